@@ -1,0 +1,84 @@
+cmake_minimum_required(VERSION 3.16)
+project(camdyn VERSION 0.1.0 LANGUAGES C)
+
+set(CMAKE_C_STANDARD 11)
+set(CMAKE_C_STANDARD_REQUIRED ON)
+set(CMAKE_C_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo)
+endif()
+
+option(CAMDYN_READLINE "Use GNU readline in the REPL (falls back to fgets)" ON)
+option(CAMDYN_SANITIZE "Build with -fsanitize=address,undefined" OFF)
+
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(LUA REQUIRED IMPORTED_TARGET lua5.4)
+pkg_check_modules(GSL REQUIRED IMPORTED_TARGET gsl)
+find_package(Threads REQUIRED)
+
+add_compile_options(-Wall -Wextra -Wno-unused-parameter)
+add_compile_definitions(_POSIX_C_SOURCE=200809L CAMDYN_VERSION="${PROJECT_VERSION}")
+if(CAMDYN_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+# --- the Lua-side library and docs/, embedded so one binary runs anywhere --------
+file(GLOB CAMDYN_LUA_FILES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/lua/*.lua)
+file(GLOB CAMDYN_DOC_FILES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/docs/*.md)
+set(EMBED_C ${CMAKE_BINARY_DIR}/embedded.c)
+string(REPLACE ";" "|" EMBED_LUA "${CAMDYN_LUA_FILES}")
+string(REPLACE ";" "|" EMBED_DOC "${CAMDYN_DOC_FILES}")
+add_custom_command(
+  OUTPUT ${EMBED_C}
+  COMMAND ${CMAKE_COMMAND} -DOUT=${EMBED_C} "-DLUA_FILES=${EMBED_LUA}" "-DDOC_FILES=${EMBED_DOC}"
+          -P ${CMAKE_SOURCE_DIR}/cmake/embed.cmake
+  DEPENDS ${CAMDYN_LUA_FILES} ${CAMDYN_DOC_FILES} ${CMAKE_SOURCE_DIR}/cmake/embed.cmake
+  COMMENT "Embedding lua/ and docs/" VERBATIM)
+
+# --- kernel: pure C11 + libm + GSL, knows nothing of Lua -------------------------
+file(GLOB KERNEL_SRC CONFIGURE_DEPENDS src/kernel/*.c)
+add_library(cdkernel STATIC ${KERNEL_SRC})
+target_include_directories(cdkernel PUBLIC src/kernel)
+target_link_libraries(cdkernel PUBLIC PkgConfig::GSL Threads::Threads m)
+set_target_properties(cdkernel PROPERTIES POSITION_INDEPENDENT_CODE ON)
+
+# --- bindings: luaopen_camdyn, one file per userdata type ------------------------
+file(GLOB BIND_SRC CONFIGURE_DEPENDS src/bind/*.c)
+list(REMOVE_ITEM BIND_SRC ${CMAKE_SOURCE_DIR}/src/bind/module.c)
+add_library(cdbind STATIC ${BIND_SRC} ${EMBED_C})
+target_include_directories(cdbind PUBLIC src/bind)
+target_link_libraries(cdbind PUBLIC cdkernel PkgConfig::LUA)
+set_target_properties(cdbind PROPERTIES POSITION_INDEPENDENT_CODE ON)
+
+# --- the camdyn program ----------------------------------------------------------
+add_executable(camdyn src/app/main.c src/app/repl.c)
+target_link_libraries(camdyn PRIVATE cdbind)
+if(CAMDYN_READLINE)
+  find_library(READLINE_LIB readline REQUIRED)
+  target_compile_definitions(camdyn PRIVATE CAMDYN_USE_READLINE=1)
+  target_link_libraries(camdyn PRIVATE ${READLINE_LIB})
+endif()
+set_target_properties(camdyn PROPERTIES ENABLE_EXPORTS OFF)
+
+# --- the camdyn Lua C module: require "camdyn" from a stock lua5.4 --------------
+add_library(camdyn_module MODULE src/bind/module.c)
+target_link_libraries(camdyn_module PRIVATE cdbind)
+set_target_properties(camdyn_module PROPERTIES OUTPUT_NAME camdyn PREFIX "")
+
+# --- install ---------------------------------------------------------------------
+include(GNUInstallDirs)
+pkg_get_variable(LUA_CMOD_DIR lua5.4 INSTALL_CMOD)
+if(NOT LUA_CMOD_DIR)
+  set(LUA_CMOD_DIR ${CMAKE_INSTALL_LIBDIR}/lua/5.4)
+endif()
+install(TARGETS camdyn RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(TARGETS camdyn_module LIBRARY DESTINATION ${LUA_CMOD_DIR})
+install(FILES ${CAMDYN_DOC_FILES} README.md LICENSE DESTINATION ${CMAKE_INSTALL_DOCDIR})
+install(DIRECTORY examples/ DESTINATION ${CMAKE_INSTALL_DOCDIR}/examples)
+
+# --- tests -----------------------------------------------------------------------
+include(CTest)
+if(BUILD_TESTING)
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,197 @@
+-- camdyn.lua: the Lua side of camdyn, run once when the module opens. It adds
+-- units, readable summaries, what-if copies, explain(), and help() to the
+-- table the C bindings built.
+local camdyn = ...
+local T = camdyn._types
+
+---------------------------------------------------------------- units
+-- SI inside; multiply to convert in (8*mm), divide to convert out (w/rpm).
+local units = {
+  m = 1, cm = 1e-2, mm = 1e-3, um = 1e-6,
+  rad = 1, deg = math.pi / 180, rev = 2 * math.pi,
+  s = 1, ms = 1e-3, us = 1e-6,
+  rpm = 2 * math.pi / 60, hz = 2 * math.pi,   -- angular speeds, rad/s
+  kg = 1, gram = 1e-3, g = 1e-3,
+  N = 1, kN = 1e3, Nm = 1, Nmm = 1e-3,
+  N_per_mm = 1e3, kN_per_m = 1e3,
+  g0 = 9.80665,                                -- standard gravity, m/s^2
+}
+camdyn.units = units
+
+-- The units made global in the camdyn program (not by require "camdyn"):
+-- one- and two-letter names such as m, s, g are left to the user.
+camdyn._global_units = {"mm", "cm", "um", "deg", "rad", "rpm", "ms", "us", "kg", "gram", "N", "kN", "Nm", "Nmm"}
+
+---------------------------------------------------------------- formatting
+local fmt = {}
+camdyn._fmt = fmt
+
+function fmt.num(v, digits)
+  digits = digits or 4
+  if v ~= v then return "nan" end
+  if v == math.huge then return "inf" elseif v == -math.huge then return "-inf" end
+  if v == 0 then return "0" end
+  local a = math.abs(v)
+  if a >= 1e-3 and a < 1e6 then
+    local d = math.max(0, digits - 1 - math.floor(math.log(a, 10)))
+    local s = string.format("%." .. d .. "f", v)
+    return s
+  end
+  return string.format("%." .. (digits - 1) .. "e", v)
+end
+
+-- Engineering display of each channel: factor from SI and the unit shown.
+local display = {
+  t = {1e-3, "ms"}, phi = {math.pi / 180, "deg"}, omega = {2 * math.pi / 60, "rpm"},
+  alpha = {1, "rad/s²"},
+  ["tappet.y"] = {1e-3, "mm"}, ["tappet.v"] = {1, "m/s"}, ["tappet.a"] = {1, "m/s²"},
+  ["tappet.j"] = {1, "m/s³"}, ["rocker.psi"] = {math.pi / 180, "deg"},
+  ["valve.z"] = {1e-3, "mm"}, ["valve.v"] = {1, "m/s"}, ["valve.a"] = {1, "m/s²"},
+  ["spring.force"] = {1, "N"}, ["spring.deformation"] = {1e-3, "mm"}, ["spring.velocity"] = {1, "m/s"},
+  ["contact.force"] = {1, "N"}, ["cam.torque"] = {1, "N m"},
+  ["energy.kinetic"] = {1, "J"}, ["energy.potential"] = {1, "J"}, ["energy.total"] = {1, "J"},
+}
+camdyn._display = display
+
+local function mm(v) return fmt.num(v / 1e-3, 3) .. " mm" end
+local function deg(v) return fmt.num(v * 180 / math.pi, 4) .. "°" end
+
+---------------------------------------------------------------- laws
+local law_mt = T.Law
+
+---------------------------------------------------------------- cams
+local cam_mt = T.Cam
+
+local function follower_text(f)
+  if f.kind == "roller" then
+    return string.format("roller r %s%s", mm(f.radius), f.offset ~= 0 and (", offset " .. mm(f.offset)) or "")
+  elseif f.kind == "knife" then
+    return "knife-edge" .. (f.offset ~= 0 and (" offset " .. mm(f.offset)) or "")
+  end
+  return "flat-faced"
+end
+
+cam_mt.__tostring = function(c)
+  local i = c:info()
+  local f = follower_text(i.follower)
+  if i.kind == "eccentric" then
+    return string.format("cam  eccentric disc R %s e %s, %s follower, lift %s",
+      mm(i.radius), mm(i.eccentricity), f, mm(i.max_lift))
+  elseif i.kind == "segments" then
+    local s = {}
+    for _, g in ipairs(i.segments) do
+      s[#s + 1] = string.format("%s %s%s", g.kind, deg(g.beta), g.law and (" " .. g.law) or "")
+    end
+    return string.format("cam  %d segments (%s), base radius %s, %s follower, lift %s",
+      #i.segments, table.concat(s, ", "), mm(i.base_radius), f, mm(i.max_lift))
+  end
+  return string.format("cam  spline through %d points, base radius %s, %s follower, lift %s",
+    i.points, mm(i.base_radius), f, mm(i.max_lift))
+end
+
+---------------------------------------------------------------- trains
+local train_mt = T.Train
+local tmethods = train_mt.__index
+
+local function deep_merge(base, changes)
+  local out = {}
+  for k, v in pairs(base) do out[k] = v end
+  for k, v in pairs(changes) do
+    if type(v) == "table" and type(out[k]) == "table" and getmetatable(v) == nil then
+      out[k] = deep_merge(out[k], v)
+    else
+      out[k] = v
+    end
+  end
+  return out
+end
+
+-- train:with{...}: a changed copy; nested tables merge, the rest is kept.
+function tmethods.with(train, changes)
+  if type(changes) ~= "table" then
+    error("train:with: changes must be a table such as {spring = {stiffness = 15e3}} (got " .. type(changes) .. ")", 2)
+  end
+  return camdyn.valvetrain(deep_merge(train:params(), changes))
+end
+
+train_mt.__tostring = function(tr)
+  local p, k = tr:params(), tr:terms()
+  local r, s = p.rocker, p.spring
+  local lines = {
+    "valvetrain  " .. tostring(tr:cam()):gsub("^cam%s+", ""),
+    string.format("  cam_inertia  %-12s tappet_mass  %-8s rocker  I %s kg m², l1 %s, l2 %s",
+      fmt.num(p.cam_inertia or 0, 3) .. " kg m²", fmt.num((p.tappet_mass or 0) * 1e3, 3) .. " g",
+      fmt.num(r.inertia or 0, 3), mm(r.l1), mm(r.l2)),
+    string.format("  valve_mass   %-12s spring  %s kN/m, preload %s",
+      fmt.num((p.valve_mass or 0) * 1e3, 3) .. " g", fmt.num(s.stiffness / 1e3, 4), mm(s.preload or 0)),
+    string.format("  B = %s kg reduced to the tappet, lever ratio l2/l1 = %s", fmt.num(k.B, 4), fmt.num(k.ratio, 4)),
+  }
+  if type(p.gas_force) == "function" then
+    lines[#lines + 1] = "  gas force F(phi) from a function (sampled at 720 angles)"
+  elseif (p.gas_force or 0) ~= 0 then
+    lines[#lines + 1] = "  gas force " .. fmt.num(p.gas_force, 4) .. " N"
+  end
+  return table.concat(lines, "\n")
+end
+
+-- train:explain(): the equation of motion with this train's numbers.
+function tmethods.explain(tr)
+  local p, k = tr:params(), tr:terms()
+  local r = p.rocker
+  local F = type(p.gas_force) == "function" and "F(φ)" or (fmt.num(p.gas_force or 0, 4) .. " N")
+  local out = {
+    "  J(φ) φ'' + ½ J'(φ) φ'² = Q",
+    string.format("  J(φ) = A + B y'(φ)²,  A = I20 = %s kg m²", fmt.num(k.A, 4)),
+    string.format("  B = m3 + I40/l1² + m5 (l2/l1)² = %s + %s + %s = %s kg",
+      fmt.num(k.B_tappet, 4), fmt.num(k.B_rocker, 4), fmt.num(k.B_valve, 4), fmt.num(k.B, 4)),
+    string.format("  l2/l1 = %s / %s = %s", mm(r.l2), mm(r.l1), fmt.num(k.ratio, 4)),
+    "  Q = M2 + y'(φ) [ −G3 + (l2/l1)(G5 − c (z + b) − F) ],  z = (l2/l1) y",
+    string.format("  G3 = m3 g = %s N,  G5 = m5 g = %s N,  c = %s N/m,  b = %s,  F = %s",
+      fmt.num(k.G3, 4), fmt.num(k.G5, 4), fmt.num(p.spring.stiffness, 4), mm(p.spring.preload or 0), F),
+    "  contact force N = B (y'' φ'² + y' φ'') + G3 − (l2/l1)(G5 − c (z + b) − F)  (must stay ≥ 0)",
+  }
+  local text = table.concat(out, "\n")
+  print(text)
+  return text
+end
+
+---------------------------------------------------------------- histories
+local hist_mt = T.History
+
+hist_mt.__tostring = function(h)
+  local i = h:info()
+  local dur = i.t1 - i.t0
+  local head
+  if i.drive == "speed" then
+    local rev = dur * i.speed / (2 * math.pi)
+    head = string.format("history  %s rev at %s rpm, %s s, %d samples, %d channels, %s",
+      fmt.num(rev, 3), fmt.num(i.speed / units.rpm, 4), fmt.num(dur, 3), i.samples, #h:channels(),
+      fmt.num(i.bytes / 1024, 3) .. " KiB")
+  else
+    head = string.format("history  dynamic (%s torque, %s, %d steps), %s s, %d samples, %d channels, %s",
+      i.drive, i.method, i.steps, fmt.num(dur, 3), i.samples, #h:channels(), fmt.num(i.bytes / 1024, 3) .. " KiB")
+  end
+  local lines = {head}
+  local shown = {"omega", "valve.z", "valve.v", "valve.a", "spring.force", "contact.force", "cam.torque"}
+  for _, name in ipairs(shown) do
+    local lo, hi = h:range(name)
+    local d = display[name]
+    lines[#lines + 1] = string.format("  %-14s %10s … %-10s %s", name, fmt.num(lo / d[1], 4), fmt.num(hi / d[1], 4), d[2])
+  end
+  local lost = h.contact_lost
+  if lost then
+    lines[#lines + 1] = string.format(
+      "  ! contact lost at t = %s ms, φ = %s: the spring cannot hold the tappet on the cam",
+      fmt.num(lost.t * 1e3, 4), deg(lost.phi))
+  else
+    lines[#lines + 1] = "  contact held (contact force ≥ 0 throughout)"
+  end
+  return table.concat(lines, "\n")
+end
+
+---------------------------------------------------------------- help
+local help = require("camdyn.help")
+camdyn.help = help.help
+camdyn._help = help
+
+return camdyn

@@ -1,0 +1,123 @@
+-- camdyn.help: help() texts, read from the docs/ pages embedded in the
+-- binary, so the REPL and docs/ can never drift apart.
+local camdyn = ...
+local M = {}
+
+local sections, order = nil, {}
+
+-- The key of a heading: the code in backticks up to its argument list,
+-- e.g. "### `cam:eval(phi)`" -> "cam:eval".
+local function heading_key(text)
+  local code = text:match("`([^`]+)`")
+  if not code then return nil end
+  return (code:match("^([^%s({]+)"))
+end
+
+local function parse()
+  if sections then return sections end
+  sections = {}
+  local names = {}
+  for name in pairs(camdyn._docs) do names[#names + 1] = name end
+  table.sort(names)
+  for _, name in ipairs(names) do
+    local lines = {}
+    for line in (camdyn._docs[name] .. "\n"):gmatch("(.-)\n") do lines[#lines + 1] = line end
+    local i = 1
+    local in_code = false
+    local heads = {}
+    for n, line in ipairs(lines) do
+      if line:match("^```") then in_code = not in_code end
+      if not in_code then
+        local hashes, text = line:match("^(#+)%s+(.*)$")
+        if hashes then heads[#heads + 1] = {n = n, level = #hashes, text = text} end
+      end
+    end
+    for k, h in ipairs(heads) do
+      local stop = #lines
+      for j = k + 1, #heads do
+        if heads[j].level <= h.level then stop = heads[j].n - 1 break end
+      end
+      local key = heading_key(h.text)
+      if key and not sections[key] then
+        sections[key] = table.concat(lines, "\n", h.n, stop):gsub("%s+$", "")
+        order[#order + 1] = key
+      end
+    end
+    i = i + 1
+  end
+  return sections
+end
+
+-- Function values -> documented names, by walking camdyn and its types.
+local function name_of(fn)
+  for k, v in pairs(camdyn) do
+    if v == fn then return "camdyn." .. k end
+    if type(v) == "table" and k:sub(1, 1) ~= "_" then
+      for k2, v2 in pairs(v) do
+        if v2 == fn then return "camdyn." .. k .. "." .. k2 end
+      end
+    end
+  end
+  local prefixes = {Law = "law", Cam = "cam", Train = "train", History = "h"}
+  for tname, mt in pairs(camdyn._types) do
+    local methods = type(mt.__index) == "table" and mt.__index or mt.methods
+    for k, v in pairs(methods or {}) do
+      if v == fn then return prefixes[tname] .. ":" .. k end
+    end
+  end
+  return nil
+end
+
+local function type_key(x)
+  local mt = getmetatable(x)
+  local prefixes = {Law = "law", Cam = "cam", Train = "train", History = "h"}
+  for tname, m in pairs(camdyn._types) do
+    if m == mt then return prefixes[tname] end
+  end
+  return nil
+end
+
+-- Markdown for a terminal: drop the code fences and backticks.
+local function plain(text)
+  local out = text:gsub("\n?```[%w]*\n", "\n"):gsub("`", "")
+  return out
+end
+
+function M.text(x)
+  local s = parse()
+  if x == nil then
+    return plain(camdyn._docs["guide.md"] or "camdyn: no guide found")
+  end
+  local key
+  if type(x) == "string" then
+    key = x:gsub("%(.*$", "")
+    if x == camdyn then key = "camdyn" end
+  elseif x == camdyn then
+    key = "camdyn"
+  elseif type(x) == "function" then
+    key = name_of(x)
+  else
+    key = type_key(x)
+  end
+  if key and s[key] then return plain(s[key]) end
+  if type(x) == "string" then
+    local hits = {}
+    for _, k in ipairs(order) do
+      if k:find(x, 1, true) then hits[#hits + 1] = k end
+    end
+    if #hits == 1 then return plain(s[hits[1]]) end
+    if #hits > 1 then return "help: several entries match '" .. x .. "': " .. table.concat(hits, ", ") end
+  end
+  return "help: nothing documented for " .. (key or tostring(x)) .. ". Try help() for the guide or help(\"keyword\")."
+end
+
+function M.keys()
+  parse()
+  return order
+end
+
+function M.help(x)
+  print(M.text(x))
+end
+
+return M

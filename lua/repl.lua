@@ -1,0 +1,100 @@
+-- camdyn.repl: what the REPL prints and how it completes. Completion reads
+-- tables raw (next, rawget, debug.getmetatable) so it never runs user code.
+local pretty = require("camdyn.pretty")
+local M = {}
+
+local function width()
+  local c = tonumber(os.getenv("COLUMNS"))
+  return (c and c >= 20) and c or 80
+end
+
+-- Auto-print: strings as they are, tables readably, objects by __tostring.
+function M.print(...)
+  local n = select("#", ...)
+  local parts = {}
+  for i = 1, n do
+    local v = select(i, ...)
+    if type(v) == "table" then
+      parts[i] = pretty.render(v, width())
+    elseif type(v) == "string" then
+      parts[i] = v
+    else
+      parts[i] = pretty.render(v, width())
+    end
+  end
+  io.stdout:write(table.concat(parts, "\t"), "\n")
+  io.stdout:flush()
+end
+
+local function fields(t, out, seen)
+  if type(t) ~= "table" or seen[t] then return end
+  seen[t] = true
+  for k in next, t do
+    if type(k) == "string" then out[k] = true end
+  end
+  local mt = debug.getmetatable(t)
+  if mt then
+    local idx = rawget(mt, "__index")
+    if type(idx) == "table" then fields(idx, out, seen) end
+  end
+end
+
+-- Candidates reachable from a value: its own fields (tables), then the
+-- __index chain of its metatable, and a type's `methods` table.
+local function candidates(v, colon)
+  local out, seen = {}, {}
+  if type(v) == "table" then fields(v, out, seen) end
+  local mt = debug.getmetatable(v)
+  if mt then
+    local idx = rawget(mt, "__index")
+    if type(idx) == "table" then fields(idx, out, seen) end
+    local methods = rawget(mt, "methods")
+    if type(methods) == "table" then fields(methods, out, seen) end
+  end
+  return out
+end
+
+local keywords = {"and", "break", "do", "else", "elseif", "end", "false", "for", "function",
+  "goto", "if", "in", "local", "nil", "not", "or", "repeat", "return", "then", "true", "until", "while"}
+
+-- complete("camdyn.un") -> {"camdyn.units"}
+function M.complete(text)
+  local path, sep, last = text:match("^(.*)([%.:])([%w_]*)$")
+  local base
+  if path then
+    base = _G
+    for part in path:gmatch("[^%.:]+") do
+      if type(base) ~= "table" and type(base) ~= "userdata" then return {} end
+      local nextv
+      if type(base) == "table" then nextv = rawget(base, part) end
+      if nextv == nil then
+        local c = candidates(base)
+        if c[part] then
+          local mt = debug.getmetatable(base)
+          local idx = mt and rawget(mt, "__index")
+          if type(idx) == "table" then nextv = rawget(idx, part) end
+        end
+      end
+      base = nextv
+      if base == nil then return {} end
+    end
+  else
+    base, sep, last, path = _G, "", text, ""
+  end
+  local names = candidates(base, sep == ":")
+  local out = {}
+  for name in pairs(names) do
+    if name:sub(1, #last) == last and name:match("^[%a_][%w_]*$") then
+      if sep ~= ":" or true then out[#out + 1] = path .. sep .. name end
+    end
+  end
+  if sep == "" then
+    for _, k in ipairs(keywords) do
+      if k:sub(1, #last) == last then out[#out + 1] = k end
+    end
+  end
+  table.sort(out)
+  return out
+end
+
+return M

@@ -1,0 +1,250 @@
+/*
+ * main.c — the camdyn program: `camdyn [options] [script [args]]`, with the
+ * habits of the lua5.4 program (-e, -l, -i, -v, -h, -, --, the global `arg`),
+ * camdyn preloaded as a global, and the REPL when stdin is a terminal.
+ */
+#include <signal.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#include <lauxlib.h>
+#include <lua.h>
+#include <lualib.h>
+
+#include "app.h"
+#include "cd_base.h"
+#include "cdlua.h"
+
+static const char *progname = "camdyn";
+static lua_State *globalL = NULL;
+
+/* ------------------------------------------------------------ Ctrl-C */
+
+/* As lua.c: the signal handler only sets a hook; the hook raises the error at
+ * a safe point. The kernel polls its own flag. */
+static void lstop(lua_State *L, lua_Debug *ar) {
+  (void)ar;
+  lua_sethook(L, NULL, 0, 0);
+  luaL_error(L, "interrupted!");
+}
+
+static void laction(int sig) {
+  (void)sig;
+  int flag = LUA_MASKCALL | LUA_MASKRET | LUA_MASKLINE | LUA_MASKCOUNT;
+  cd_interrupt_request();
+  if (globalL) lua_sethook(globalL, lstop, flag, 1);
+}
+
+static int msghandler(lua_State *L) {
+  const char *msg = lua_tostring(L, 1);
+  if (msg == NULL) {
+    if (luaL_callmeta(L, 1, "__tostring") && lua_type(L, -1) == LUA_TSTRING) return 1;
+    msg = lua_pushfstring(L, "(error object is a %s value)", luaL_typename(L, 1));
+  }
+  luaL_traceback(L, L, msg, 1);
+  return 1;
+}
+
+int cd_app_docall(lua_State *L, int nargs, int nres) {
+  int base = lua_gettop(L) - nargs;
+  lua_pushcfunction(L, msghandler);
+  lua_insert(L, base);
+  globalL = L;
+  cd_interrupt_clear();
+  struct sigaction sa, old;
+  memset(&sa, 0, sizeof sa);
+  sa.sa_handler = laction;
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGINT, &sa, &old);
+  int status = lua_pcall(L, nargs, nres, base);
+  sigaction(SIGINT, &old, NULL);
+  lua_sethook(L, NULL, 0, 0);
+  cd_interrupt_clear();
+  lua_remove(L, base);
+  return status;
+}
+
+void cd_app_report(lua_State *L, const char *name) {
+  const char *msg = lua_tostring(L, -1);
+  if (!msg) msg = "(error object is not a string)";
+  fprintf(stderr, "%s: %s\n", name ? name : progname, msg);
+  fflush(stderr);
+  lua_pop(L, 1);
+}
+
+/* ------------------------------------------------------------ options */
+
+static void print_usage(FILE *f) {
+  fprintf(f,
+          "usage: %s [options] [script [args]]\n"
+          "Available options are:\n"
+          "  -e stat   execute string 'stat'\n"
+          "  -i        enter the REPL after running 'script'\n"
+          "  -l mod    require library 'mod' into global 'mod'\n"
+          "  -v        show version information\n"
+          "  -h        show this help\n"
+          "  --        stop handling options\n"
+          "  -         execute stdin and stop handling options\n"
+          "With no script: the REPL when stdin is a terminal, else stdin runs as a script.\n"
+          "Manual: docs/manual.md, or help() in the REPL.\n",
+          progname);
+}
+
+static void print_version(void) {
+  printf("camdyn %s — cam and valve-train dynamics (%s)\n", CAMDYN_VERSION, LUA_RELEASE);
+}
+
+enum { HAS_I = 1, HAS_V = 2, HAS_E = 4, HAS_H = 8 };
+
+/* Returns the index of the script argument (argc if none), or -1 on a bad
+ * option (*bad is its index). */
+static int collect_args(char **argv, int *flags, int *bad) {
+  int i;
+  for (i = 1; argv[i] != NULL; i++) {
+    const char *a = argv[i];
+    if (a[0] != '-') return i;
+    if (strcmp(a, "--") == 0) return argv[i + 1] ? i + 1 : i + 1;
+    if (strcmp(a, "-") == 0) return i;
+    if (strcmp(a, "-i") == 0) { *flags |= HAS_I | HAS_V; continue; }
+    if (strcmp(a, "-v") == 0 || strcmp(a, "--version") == 0) { *flags |= HAS_V; continue; }
+    if (strcmp(a, "-h") == 0 || strcmp(a, "--help") == 0) { *flags |= HAS_H; continue; }
+    if (strcmp(a, "-e") == 0 || strcmp(a, "-l") == 0) {
+      if (a[1] == 'e') *flags |= HAS_E;
+      if (argv[i + 1] == NULL || argv[i + 1][0] == '-') { *bad = i; return -1; }
+      i++;
+      continue;
+    }
+    if ((a[1] == 'e' || a[1] == 'l') && a[2] != '\0') {  /* -estat, -lmod */
+      if (a[1] == 'e') *flags |= HAS_E;
+      continue;
+    }
+    *bad = i;
+    return -1;
+  }
+  return i;
+}
+
+static int run_chunk_status(lua_State *L, int status) {
+  if (status == LUA_OK) status = cd_app_docall(L, 0, 0);
+  if (status != LUA_OK) cd_app_report(L, NULL);
+  return status;
+}
+
+static int run_options(lua_State *L, char **argv, int script) {
+  for (int i = 1; i < script; i++) {
+    const char *a = argv[i];
+    if (strcmp(a, "--") == 0) break;
+    if (a[0] == '-' && (a[1] == 'e' || a[1] == 'l')) {
+      const char *extra = a[2] ? a + 2 : argv[++i];
+      int st;
+      if (a[1] == 'e') {
+        st = run_chunk_status(L, luaL_loadbuffer(L, extra, strlen(extra), "=(command line)"));
+      } else {
+        lua_getglobal(L, "require");
+        lua_pushstring(L, extra);
+        st = cd_app_docall(L, 1, 1);
+        if (st == LUA_OK) lua_setglobal(L, extra);
+        else cd_app_report(L, NULL);
+      }
+      if (st != LUA_OK) return 0;
+    }
+  }
+  return 1;
+}
+
+/* The global `arg`, as lua5.4 builds it: arg[0] the script, options below. */
+static void create_arg_table(lua_State *L, char **argv, int argc, int script) {
+  int narg = argc - (script + 1);
+  lua_createtable(L, narg, script + 1);
+  for (int i = 0; i < argc; i++) {
+    lua_pushstring(L, argv[i]);
+    lua_rawseti(L, -2, i - script);
+  }
+  lua_setglobal(L, "arg");
+}
+
+static int run_script(lua_State *L, char **argv, int argc, int script) {
+  const char *fname = argv[script];
+  if (strcmp(fname, "-") == 0 && strcmp(argv[script - 1], "--") != 0) fname = NULL;
+  int status = luaL_loadfile(L, fname);
+  if (status == LUA_OK) {
+    int n = 0;
+    for (int i = script + 1; i < argc; i++, n++) lua_pushstring(L, argv[i]);
+    status = cd_app_docall(L, n, LUA_MULTRET);
+  }
+  if (status != LUA_OK) cd_app_report(L, NULL);
+  return status == LUA_OK;
+}
+
+/* camdyn as a global, its common units as globals, help(). */
+static void open_camdyn(lua_State *L) {
+  luaL_requiref(L, "camdyn", cd_luaopen_camdyn, 1);
+  lua_pop(L, 1);
+  static const char setup[] =
+    "for _, k in ipairs(camdyn._global_units) do _G[k] = camdyn.units[k] end\n"
+    "help = camdyn.help\n";
+  if (luaL_dostring(L, setup) != LUA_OK) cd_app_report(L, NULL);
+}
+
+static int pmain(lua_State *L) {
+  int argc = (int)lua_tointeger(L, 1);
+  char **argv = lua_touserdata(L, 2);
+  int flags = 0, bad = 0;
+  int script = collect_args(argv, &flags, &bad);
+  if (script < 0) {
+    const char *a = argv[bad];
+    if ((a[1] == 'e' || a[1] == 'l') && a[2] == '\0')
+      fprintf(stderr, "%s: '%s' needs an argument\n", progname, a);
+    else
+      fprintf(stderr, "%s: unrecognized option '%s'\n", progname, a);
+    print_usage(stderr);
+    lua_pushboolean(L, 0);
+    return 1;
+  }
+  if (flags & HAS_H) {
+    print_usage(stdout);
+    lua_pushboolean(L, 1);
+    return 1;
+  }
+  luaL_checkversion(L);
+  luaL_openlibs(L);
+  open_camdyn(L);
+  create_arg_table(L, argv, argc, script < argc ? script : 0);
+  if ((flags & HAS_V) && !(flags & HAS_I)) print_version();
+  if (!run_options(L, argv, script)) { lua_pushboolean(L, 0); return 1; }
+  if (script < argc && !run_script(L, argv, argc, script)) { lua_pushboolean(L, 0); return 1; }
+  if (flags & HAS_I) {
+    cd_repl(L);
+  } else if (script >= argc && !(flags & (HAS_E | HAS_V))) {
+    if (isatty(0)) {
+      cd_repl(L);
+    } else {
+      int st = luaL_loadfile(L, NULL);
+      if (run_chunk_status(L, st) != LUA_OK) { lua_pushboolean(L, 0); return 1; }
+    }
+  }
+  lua_pushboolean(L, 1);
+  return 1;
+}
+
+int main(int argc, char **argv) {
+  if (argv[0] && argv[0][0]) {
+    const char *slash = strrchr(argv[0], '/');
+    progname = slash ? slash + 1 : argv[0];
+  }
+  lua_State *L = luaL_newstate();
+  if (!L) {
+    fprintf(stderr, "%s: cannot create state: not enough memory\n", progname);
+    return EXIT_FAILURE;
+  }
+  lua_pushcfunction(L, pmain);
+  lua_pushinteger(L, argc);
+  lua_pushlightuserdata(L, argv);
+  int status = lua_pcall(L, 2, 1, 0);
+  int ok = lua_toboolean(L, -1);
+  if (status != LUA_OK) cd_app_report(L, NULL);
+  lua_close(L);
+  return (ok && status == LUA_OK) ? EXIT_SUCCESS : EXIT_FAILURE;
+}

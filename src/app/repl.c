@@ -1,0 +1,300 @@
+/*
+ * repl.c — the interactive loop: readline editing and completion, history in
+ * $XDG_STATE_HOME/camdyn/history written after every entry, auto-printing of
+ * expressions, multi-line chunks, Ctrl-C that never loses the session.
+ * Without readline (CAMDYN_READLINE=OFF) it falls back to fgets, as lua.c does.
+ */
+#include <errno.h>
+#include <signal.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <lauxlib.h>
+#include <lua.h>
+
+#include "app.h"
+
+#ifdef CAMDYN_USE_READLINE
+#include <readline/history.h>
+#include <readline/readline.h>
+#endif
+
+#define PROMPT "> "
+#define PROMPT2 ">> "
+#define EOFMARK "<eof>"
+
+static lua_State *replL = NULL;
+static volatile sig_atomic_t prompt_interrupted = 0;
+static char history_path[4096] = "";
+
+/* ------------------------------------------------------------ history */
+
+static int mkdirs(char *path) {
+  for (char *p = path + 1; *p; p++) {
+    if (*p != '/') continue;
+    *p = '\0';
+    int r = mkdir(path, 0700);
+    *p = '/';
+    if (r != 0 && errno != EEXIST) return -1;
+  }
+  return 0;
+}
+
+static void history_setup(void) {
+  const char *state = getenv("XDG_STATE_HOME");
+  const char *home = getenv("HOME");
+  if (state && state[0] == '/')
+    snprintf(history_path, sizeof history_path, "%s/camdyn/history", state);
+  else if (home && home[0])
+    snprintf(history_path, sizeof history_path, "%s/.local/state/camdyn/history", home);
+  else
+    return;
+  if (mkdirs(history_path) != 0) history_path[0] = '\0';
+#ifdef CAMDYN_USE_READLINE
+  history_write_timestamps = 1;    /* timestamps delimit multi-line entries */
+  history_multiline_entries = 1;
+  if (history_path[0]) read_history(history_path);
+#endif
+}
+
+/* Every entry goes to disk at once, so a crash or a kill loses nothing. */
+static void history_save(const char *entry) {
+#ifdef CAMDYN_USE_READLINE
+  add_history(entry);
+  if (!history_path[0]) return;
+  if (access(history_path, F_OK) != 0) {
+    FILE *f = fopen(history_path, "w");
+    if (f) fclose(f);
+  }
+  append_history(1, history_path);
+  history_truncate_file(history_path, 2000);
+#else
+  (void)entry;
+#endif
+}
+
+/* ------------------------------------------------------------ completion */
+
+#ifdef CAMDYN_USE_READLINE
+static char **matches = NULL;
+static int nmatches = 0, match_index = 0;
+
+static void free_matches(void) {
+  for (int i = 0; i < nmatches; i++) free(matches[i]);
+  free(matches);
+  matches = NULL;
+  nmatches = 0;
+}
+
+/* Asks camdyn.repl.complete (Lua, reads tables raw, never runs user code). */
+static void collect_matches(const char *text) {
+  free_matches();
+  lua_State *L = replL;
+  int top = lua_gettop(L);
+  lua_getglobal(L, "require");
+  lua_pushliteral(L, "camdyn.repl");
+  if (lua_pcall(L, 1, 1, 0) != LUA_OK) { lua_settop(L, top); return; }
+  lua_getfield(L, -1, "complete");
+  lua_pushstring(L, text);
+  if (lua_pcall(L, 1, 1, 0) != LUA_OK || !lua_istable(L, -1)) { lua_settop(L, top); return; }
+  int n = (int)lua_rawlen(L, -1);
+  matches = calloc((size_t)n + 1, sizeof *matches);
+  for (int i = 0; matches && i < n; i++) {
+    lua_rawgeti(L, -1, i + 1);
+    const char *s = lua_tostring(L, -1);
+    if (s) matches[nmatches++] = strdup(s);
+    lua_pop(L, 1);
+  }
+  lua_settop(L, top);
+}
+
+static char *generator(const char *text, int state) {
+  if (state == 0) {
+    collect_matches(text);
+    match_index = 0;
+  }
+  if (match_index < nmatches) return strdup(matches[match_index++]);
+  return NULL;
+}
+
+static char **attempt_completion(const char *text, int start, int end) {
+  (void)start; (void)end;
+  rl_attempted_completion_over = 1;     /* never fall back to file names */
+  rl_completion_append_character = '\0';
+  return rl_completion_matches(text, generator);
+}
+
+/* Ctrl-C at the prompt: readline's read() returns EINTR and calls this hook;
+ * we empty the line and finish it, and the loop drops any pending chunk. */
+static int signal_hook(void) {
+  if (prompt_interrupted) {
+    rl_replace_line("", 0);
+    rl_done = 1;
+  }
+  return 0;
+}
+#endif
+
+static void prompt_action(int sig) {
+  (void)sig;
+  prompt_interrupted = 1;
+}
+
+/* Reads one line; NULL at end of input. Sets *cancelled on Ctrl-C. */
+static char *read_line(const char *prompt, int *cancelled) {
+  struct sigaction sa, old;
+  memset(&sa, 0, sizeof sa);
+  sa.sa_handler = prompt_action;   /* no SA_RESTART: read() must return EINTR */
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGINT, &sa, &old);
+  prompt_interrupted = 0;
+  *cancelled = 0;
+  char *line;
+#ifdef CAMDYN_USE_READLINE
+  line = readline(prompt);
+#else
+  static char buf[8192];
+  fputs(prompt, stdout);
+  fflush(stdout);
+  line = fgets(buf, sizeof buf, stdin) ? strdup(buf) : NULL;
+  if (line) {
+    size_t n = strlen(line);
+    if (n && line[n - 1] == '\n') line[n - 1] = '\0';
+  } else if (errno == EINTR) {
+    clearerr(stdin);
+    line = strdup("");
+  }
+#endif
+  sigaction(SIGINT, &old, NULL);
+  if (prompt_interrupted) {
+    *cancelled = 1;
+    fputs("\n", stdout);
+    fflush(stdout);
+  }
+  return line;
+}
+
+/* ------------------------------------------------------------ evaluation */
+
+static int incomplete(lua_State *L, int status) {
+  if (status == LUA_ERRSYNTAX) {
+    size_t lmsg;
+    const char *msg = lua_tolstring(L, -1, &lmsg);
+    if (lmsg >= sizeof(EOFMARK) - 1 && strcmp(msg + lmsg - (sizeof(EOFMARK) - 1), EOFMARK) == 0) {
+      lua_pop(L, 1);
+      return 1;
+    }
+  }
+  return 0;
+}
+
+/* Tries "return <line>" first, so bare expressions print. */
+static int try_return(lua_State *L, const char *code) {
+  const char *ret = lua_pushfstring(L, "return %s;", code);
+  int status = luaL_loadbuffer(L, ret, strlen(ret), "=stdin");
+  lua_remove(L, -2);
+  if (status != LUA_OK) lua_pop(L, 1);
+  return status;
+}
+
+static int ends_with_semicolon(const char *s) {
+  size_t n = strlen(s);
+  while (n > 0 && (s[n - 1] == ' ' || s[n - 1] == '\t' || s[n - 1] == '\n')) n--;
+  return n > 0 && s[n - 1] == ';';
+}
+
+static void print_results(lua_State *L, int base) {
+  int n = lua_gettop(L) - base;
+  if (n <= 0) return;
+  lua_getglobal(L, "require");
+  lua_pushliteral(L, "camdyn.repl");
+  if (lua_pcall(L, 1, 1, 0) != LUA_OK) {
+    cd_app_report(L, "camdyn");
+    lua_settop(L, base);
+    return;
+  }
+  lua_getfield(L, -1, "print");
+  lua_remove(L, -2);
+  lua_insert(L, base + 1);
+  if (lua_pcall(L, n, 0, 0) != LUA_OK) cd_app_report(L, "camdyn");
+  lua_settop(L, base);
+}
+
+void cd_repl(lua_State *L) {
+  replL = L;
+  history_setup();
+#ifdef CAMDYN_USE_READLINE
+  rl_readline_name = "camdyn";
+  rl_catch_signals = 0;
+  rl_signal_event_hook = signal_hook;
+  rl_attempted_completion_function = attempt_completion;
+  rl_basic_word_break_characters = " \t\n\"\\'><=;+-*/%^~#{}()[],&|";
+  rl_completer_word_break_characters = (char *)" \t\n\"\\'><=;+-*/%^~#{}()[],&|";
+#endif
+  if (isatty(1))
+    printf("camdyn %s — cam and valve-train dynamics (%s).  help() for a guide, Ctrl-D to leave.\n",
+           CAMDYN_VERSION, LUA_RELEASE);
+  for (;;) {
+    int cancelled;
+    char *line = read_line(PROMPT, &cancelled);
+    if (!line) break;
+    if (cancelled || line[0] == '\0') {
+      free(line);
+      continue;
+    }
+    char *chunk = line;
+    int base = lua_gettop(L);
+    int quiet = ends_with_semicolon(chunk);
+    int status;
+    if (quiet) {   /* "x;" : evaluate x, print nothing */
+      char *bare = strdup(chunk);
+      char *e = bare + strlen(bare);
+      while (e > bare && e[-1] != ';') e--;
+      if (e > bare) e[-1] = '\0';
+      status = try_return(L, bare);
+      free(bare);
+    } else {
+      status = try_return(L, chunk);
+    }
+    if (status != LUA_OK) {
+      for (;;) {
+        status = luaL_loadbuffer(L, chunk, strlen(chunk), "=stdin");
+        if (!incomplete(L, status)) break;
+        char *more = read_line(PROMPT2, &cancelled);
+        if (!more || cancelled) {
+          free(more);
+          status = -1;
+          break;
+        }
+        size_t n = strlen(chunk) + strlen(more) + 2;
+        char *joined = malloc(n);
+        snprintf(joined, n, "%s\n%s", chunk, more);
+        free(chunk);
+        free(more);
+        chunk = joined;
+      }
+    }
+    history_save(chunk);
+    if (status == -1) {          /* Ctrl-C or Ctrl-D inside a chunk: drop it */
+      free(chunk);
+      lua_settop(L, base);
+      continue;
+    }
+    if (status == LUA_OK) {
+      status = cd_app_docall(L, 0, LUA_MULTRET);
+      if (status == LUA_OK && !quiet) print_results(L, base);
+    }
+    if (status != LUA_OK) {
+      const char *msg = lua_tostring(L, -1);
+      fprintf(stderr, "error: %s\n", msg ? msg : "(error object is not a string)");
+      fflush(stderr);
+    }
+    lua_settop(L, base);
+    free(chunk);
+  }
+  if (isatty(1)) fputs("\n", stdout);
+  fflush(stdout);
+}

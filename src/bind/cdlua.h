@@ -1,0 +1,58 @@
+/*
+ * cdlua.h — shared helpers of the Lua bindings: option tables, argument
+ * errors that name the function, the parameter, the value and what is allowed,
+ * and the registry names of camdyn's userdata types.
+ */
+#ifndef CD_LUA_H
+#define CD_LUA_H
+
+#include <lauxlib.h>
+#include <lua.h>
+
+#include "cd_base.h"
+
+#define CD_LAW_MT "camdyn.Law"
+#define CD_CAM_MT "camdyn.Cam"
+#define CD_TRAIN_MT "camdyn.Train"
+#define CD_HISTORY_MT "camdyn.History"
+
+/* Raises "fname: message". */
+int cdL_error(lua_State *L, const char *fname, const char *fmt, ...);
+
+/* Refuses string keys of the table at idx that are not in allowed (NULL-
+ * terminated); integer keys are left to the caller. */
+void cdL_check_keys(lua_State *L, int idx, const char *fname, const char *prefix,
+                    const char *const allowed[]);
+
+/* A number field: absent -> def (or an error when required); present but not
+ * a finite number -> an error naming the field. */
+double cdL_opt_number(lua_State *L, int idx, const char *fname, const char *field, double def,
+                      int required);
+
+/* Registers a metatable with __index = methods, plus the given metamethods. */
+void cdL_new_type(lua_State *L, const char *tname, const luaL_Reg *methods, const luaL_Reg *meta);
+
+/* Type openers (each leaves nothing on the stack) and the camdyn table. */
+void cdL_open_law(lua_State *L, int camdyn);
+void cdL_open_cam(lua_State *L, int camdyn);
+void cdL_open_train(lua_State *L, int camdyn);
+void cdL_open_history(lua_State *L, int camdyn);
+
+
+/* Shared by modules. */
+struct cd_law;
+struct cd_cam;
+struct cd_train;
+struct cd_history;
+const struct cd_law *cdL_checklaw(lua_State *L, int idx);
+struct cd_law *cdL_tolaw(lua_State *L, int idx);
+const struct cd_cam *cdL_checkcam(lua_State *L, int idx);
+const struct cd_train *cdL_checktrain(lua_State *L, int idx);
+/* Pushes a new history userdata owning h, keeping the train at train_idx alive. */
+void cdL_push_history(lua_State *L, struct cd_history *h, int train_idx);
+/* The channel index of a name, or an error listing the channels. */
+int cdL_check_channel(lua_State *L, int arg, const char *fname);
+
+int cd_luaopen_camdyn(lua_State *L);
+
+#endif

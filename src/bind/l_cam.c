@@ -1,0 +1,475 @@
+/* l_cam.c — camdyn.cam.*: cam profiles and follower geometry. */
+#include <errno.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "cd_cam.h"
+#include "cdlua.h"
+
+typedef struct lcam { cd_cam *cam; } lcam;
+
+/* User values: 1 = the table the cam was built from. */
+
+static lcam *newcam(lua_State *L) {
+  lcam *c = lua_newuserdatauv(L, sizeof *c, 1);
+  c->cam = NULL;
+  luaL_setmetatable(L, CD_CAM_MT);
+  return c;
+}
+
+const struct cd_cam *cdL_checkcam(lua_State *L, int idx) {
+  lcam *c = luaL_checkudata(L, idx, CD_CAM_MT);
+  if (!c->cam) luaL_argerror(L, idx, "cam already closed");
+  return c->cam;
+}
+
+static void keep_params(lua_State *L, int ud, int params) {
+  lua_pushvalue(L, params);
+  lua_setiuservalue(L, ud, 1);
+}
+
+/* "flat", "knife", "roller" (needs a radius, so only as a table) or
+ * {kind = ..., radius = ..., offset = ...}; absent -> flat. */
+static void read_follower(lua_State *L, int idx, const char *fname, cd_follower *f) {
+  static const char *const keys[] = {"kind", "radius", "offset", NULL};
+  memset(f, 0, sizeof *f);
+  f->kind = CD_FOLLOWER_FLAT;
+  lua_getfield(L, idx, "follower");
+  int fi = lua_gettop(L);
+  const char *kind = NULL;
+  if (lua_isnil(L, fi)) {
+    lua_pop(L, 1);
+    return;
+  }
+  if (lua_type(L, fi) == LUA_TSTRING) {
+    kind = lua_tostring(L, fi);
+  } else if (lua_istable(L, fi)) {
+    cdL_check_keys(L, fi, fname, "follower.", keys);
+    lua_getfield(L, fi, "kind");
+    if (lua_type(L, -1) != LUA_TSTRING)
+      cdL_error(L, fname, "follower.kind must be \"flat\", \"knife\" or \"roller\" (got %s)",
+                luaL_typename(L, -1));
+    kind = lua_tostring(L, -1);
+    lua_pop(L, 1);
+    f->radius = cdL_opt_number(L, fi, fname, "radius", 0.0, 0);
+    f->offset = cdL_opt_number(L, fi, fname, "offset", 0.0, 0);
+  } else {
+    cdL_error(L, fname, "follower must be a kind name or a table (got %s)", luaL_typename(L, fi));
+  }
+  if (strcmp(kind, "flat") == 0) f->kind = CD_FOLLOWER_FLAT;
+  else if (strcmp(kind, "knife") == 0) f->kind = CD_FOLLOWER_KNIFE;
+  else if (strcmp(kind, "roller") == 0) {
+    f->kind = CD_FOLLOWER_ROLLER;
+    if (lua_type(L, fi) == LUA_TSTRING)
+      cdL_error(L, fname, "a roller follower needs its radius: follower = {kind = \"roller\", radius = r}");
+  } else
+    cdL_error(L, fname, "unknown follower kind '%s' (allowed: flat, knife, roller)", kind);
+  if (f->kind == CD_FOLLOWER_FLAT && f->offset != 0.0)
+    cdL_error(L, fname, "a flat follower takes no offset (its contact point moves along the face)");
+  lua_pop(L, 1);
+}
+
+static int finish(lua_State *L, lcam *c, cd_cam *cam, cd_error *err, const char *fname) {
+  if (!cam) return cdL_error(L, fname, "%s", err->msg);
+  c->cam = cam;
+  return 1;
+}
+
+/* camdyn.cam.eccentric{radius = R, eccentricity = e, follower = ...} */
+static int l_eccentric(lua_State *L) {
+  static const char *const keys[] = {"radius", "eccentricity", "follower", NULL};
+  const char *fn = "camdyn.cam.eccentric";
+  luaL_checktype(L, 1, LUA_TTABLE);
+  cdL_check_keys(L, 1, fn, "", keys);
+  double R = cdL_opt_number(L, 1, fn, "radius", 0, 1);
+  double e = cdL_opt_number(L, 1, fn, "eccentricity", 0, 1);
+  cd_follower f;
+  read_follower(L, 1, fn, &f);
+  lcam *c = newcam(L);
+  keep_params(L, -1, 1);
+  cd_error err;
+  return finish(L, c, cd_cam_eccentric_create(R, e, &f, &err), &err, fn);
+}
+
+/* camdyn.cam.segments{base_radius = Rb, follower = ..., {"rise", beta, lift = h, law = ...}, ...} */
+static int l_segments(lua_State *L) {
+  static const char *const keys[] = {"base_radius", "follower", NULL};
+  static const char *const seg_keys[] = {"lift", "law", NULL};
+  const char *fn = "camdyn.cam.segments";
+  luaL_checktype(L, 1, LUA_TTABLE);
+  cdL_check_keys(L, 1, fn, "", keys);
+  double rb = cdL_opt_number(L, 1, fn, "base_radius", 0, 1);
+  cd_follower f;
+  read_follower(L, 1, fn, &f);
+  int n = (int)lua_rawlen(L, 1);
+  if (n < 1) return cdL_error(L, fn, "needs at least one segment, e.g. {\"rise\", 120*deg, lift = 8*mm, law = \"cycloidal\"}");
+  cd_segment *seg = lua_newuserdatauv(L, sizeof(cd_segment) * n, 0);   /* freed by the GC */
+  memset(seg, 0, sizeof(cd_segment) * n);
+  for (int i = 0; i < n; i++) {
+    lua_rawgeti(L, 1, i + 1);
+    int si = lua_gettop(L);
+    if (!lua_istable(L, si))
+      return cdL_error(L, fn, "segment %d must be a table like {\"rise\", beta, lift = h} (got %s)", i + 1,
+                       luaL_typename(L, si));
+    cdL_check_keys(L, si, fn, "segment.", seg_keys);
+    lua_rawgeti(L, si, 1);
+    const char *kind = lua_tostring(L, -1);
+    if (lua_type(L, -1) != LUA_TSTRING)
+      return cdL_error(L, fn, "segment %d: first entry must be \"rise\", \"dwell\" or \"return\" (got %s)", i + 1,
+                       luaL_typename(L, -1));
+    if (strcmp(kind, "rise") == 0) seg[i].kind = CD_SEG_RISE;
+    else if (strcmp(kind, "dwell") == 0) seg[i].kind = CD_SEG_DWELL;
+    else if (strcmp(kind, "return") == 0) seg[i].kind = CD_SEG_RETURN;
+    else return cdL_error(L, fn, "segment %d: unknown kind '%s' (allowed: rise, dwell, return)", i + 1, kind);
+    lua_pop(L, 1);
+    lua_rawgeti(L, si, 2);
+    if (lua_type(L, -1) != LUA_TNUMBER)
+      return cdL_error(L, fn, "segment %d: second entry must be its angle in rad (got %s)", i + 1,
+                       luaL_typename(L, -1));
+    seg[i].beta = lua_tonumber(L, -1);
+    lua_pop(L, 1);
+    char what[48];
+    snprintf(what, sizeof what, "segment %d: lift", i + 1);
+    lua_getfield(L, si, "lift");
+    int has_lift = !lua_isnil(L, -1);
+    lua_pop(L, 1);
+    if (seg[i].kind == CD_SEG_RISE && !has_lift)
+      return cdL_error(L, fn, "segment %d: a rise needs lift = h (m, > 0)", i + 1);
+    if (seg[i].kind == CD_SEG_DWELL && has_lift)
+      return cdL_error(L, fn, "segment %d: a dwell takes no lift", i + 1);
+    seg[i].lift = has_lift ? cdL_opt_number(L, si, fn, "lift", 0, 1) : -1.0;
+    if (seg[i].kind == CD_SEG_RETURN && has_lift && !(seg[i].lift > 0.0))
+      return cdL_error(L, fn, "segment %d: a return's lift must be > 0 (got %f)", i + 1, seg[i].lift);
+    if (seg[i].kind != CD_SEG_DWELL) {
+      lua_getfield(L, si, "law");
+      cd_error err;
+      if (lua_isnil(L, -1)) {
+        cd_law_named(&seg[i].law, "cycloidal", &err);
+      } else if (lua_type(L, -1) == LUA_TSTRING) {
+        if (cd_law_named(&seg[i].law, lua_tostring(L, -1), &err))
+          return cdL_error(L, fn, "segment %d: %s", i + 1, err.msg);
+      } else if (cdL_tolaw(L, -1)) {
+        seg[i].law = *cdL_tolaw(L, -1);
+      } else {
+        return cdL_error(L, fn, "segment %d: law must be a name or a camdyn.law (got %s)", i + 1,
+                         luaL_typename(L, -1));
+      }
+      lua_pop(L, 1);
+    } else {
+      lua_getfield(L, si, "law");
+      if (!lua_isnil(L, -1)) return cdL_error(L, fn, "segment %d: a dwell takes no law", i + 1);
+      lua_pop(L, 1);
+    }
+    lua_pop(L, 1);
+  }
+  lcam *c = newcam(L);
+  keep_params(L, -1, 1);
+  cd_error err;
+  return finish(L, c, cd_cam_segments_create(rb, &f, seg, n, &err), &err, fn);
+}
+
+/* Reads a list of numbers into a userdata buffer left on the stack. */
+static double *read_list(lua_State *L, int tbl, const char *fname, const char *field, int *n) {
+  lua_getfield(L, tbl, field);
+  if (!lua_istable(L, -1))
+    cdL_error(L, fname, "%s must be a list of numbers (got %s)", field, luaL_typename(L, -1));
+  int m = (int)lua_rawlen(L, -1);
+  double *v = lua_newuserdatauv(L, sizeof(double) * (m > 0 ? m : 1), 0);
+  for (int i = 0; i < m; i++) {
+    lua_rawgeti(L, -2, i + 1);
+    if (lua_type(L, -1) != LUA_TNUMBER)
+      cdL_error(L, fname, "%s[%d] must be a number (got %s)", field, i + 1, luaL_typename(L, -1));
+    v[i] = lua_tonumber(L, -1);
+    if (!isfinite(v[i])) cdL_error(L, fname, "%s[%d] must be finite (got %f)", field, i + 1, v[i]);
+    lua_pop(L, 1);
+  }
+  lua_remove(L, -2);
+  *n = m;
+  return v;
+}
+
+/* camdyn.cam.table{angle = {...}, lift = {...}, base_radius = Rb, follower = ...} */
+static int l_table(lua_State *L) {
+  static const char *const keys[] = {"angle", "lift", "base_radius", "follower", NULL};
+  const char *fn = "camdyn.cam.table";
+  luaL_checktype(L, 1, LUA_TTABLE);
+  cdL_check_keys(L, 1, fn, "", keys);
+  double rb = cdL_opt_number(L, 1, fn, "base_radius", 0, 1);
+  cd_follower f;
+  read_follower(L, 1, fn, &f);
+  int na, nl;
+  double *a = read_list(L, 1, fn, "angle", &na);
+  double *y = read_list(L, 1, fn, "lift", &nl);
+  if (na != nl) return cdL_error(L, fn, "angle and lift must have the same length (got %d and %d)", na, nl);
+  if (na < 4) return cdL_error(L, fn, "needs at least 4 points (got %d)", na);
+  lcam *c = newcam(L);
+  keep_params(L, -1, 1);
+  cd_error err;
+  return finish(L, c, cd_cam_spline_create(rb, &f, a, y, na, &err), &err, fn);
+}
+
+/* camdyn.cam.fn{lift = function(phi) ... end, samples = n, base_radius = Rb, follower = ...}
+ * The function is sampled once; the integrator never calls Lua. */
+static int l_fn(lua_State *L) {
+  static const char *const keys[] = {"lift", "samples", "base_radius", "follower", NULL};
+  const char *fn = "camdyn.cam.fn";
+  luaL_checktype(L, 1, LUA_TTABLE);
+  cdL_check_keys(L, 1, fn, "", keys);
+  double rb = cdL_opt_number(L, 1, fn, "base_radius", 0, 1);
+  cd_follower f;
+  read_follower(L, 1, fn, &f);
+  double ns = cdL_opt_number(L, 1, fn, "samples", 720, 0);
+  if (!(ns >= 16 && ns <= 1000000 && ns == floor(ns)))
+    return cdL_error(L, fn, "samples must be a whole number from 16 to 1000000 (got %f)", ns);
+  int n = (int)ns;
+  lua_getfield(L, 1, "lift");
+  if (!lua_isfunction(L, -1)) return cdL_error(L, fn, "lift must be a function of phi (got %s)", luaL_typename(L, -1));
+  int fi = lua_gettop(L);
+  double *a = lua_newuserdatauv(L, sizeof(double) * n, 0);
+  double *y = lua_newuserdatauv(L, sizeof(double) * n, 0);
+  for (int i = 0; i < n; i++) {
+    a[i] = 2.0 * CD_PI * i / n;
+    lua_pushvalue(L, fi);
+    lua_pushnumber(L, a[i]);
+    if (lua_pcall(L, 1, 1, 0) != LUA_OK)
+      return cdL_error(L, fn, "the lift function failed at phi = %f rad: %s", a[i], lua_tostring(L, -1));
+    if (lua_type(L, -1) != LUA_TNUMBER)
+      return cdL_error(L, fn, "the lift function returned %s at phi = %f rad (needs a number, m)",
+                       luaL_typename(L, -1), a[i]);
+    y[i] = lua_tonumber(L, -1);
+    if (!isfinite(y[i]))
+      return cdL_error(L, fn, "the lift function returned %f at phi = %f rad (needs a finite number)", y[i], a[i]);
+    lua_pop(L, 1);
+  }
+  lcam *c = newcam(L);
+  keep_params(L, -1, 1);
+  cd_error err;
+  return finish(L, c, cd_cam_spline_create(rb, &f, a, y, n, &err), &err, fn);
+}
+
+/* ---------------------------------------------------------------- methods */
+
+static double check_angle(lua_State *L, int i, const char *fname) {
+  if (lua_type(L, i) != LUA_TNUMBER) cdL_error(L, fname, "phi must be a number, rad (got %s)", luaL_typename(L, i));
+  double phi = lua_tonumber(L, i);
+  if (!isfinite(phi)) cdL_error(L, fname, "phi must be finite (got %f)", phi);
+  return phi;
+}
+
+static int cam_eval(lua_State *L) {
+  const cd_cam *cam = cdL_checkcam(L, 1);
+  double y[4];
+  cd_cam_eval(cam, check_angle(L, 2, "cam:eval"), y);
+  for (int i = 0; i < 4; i++) lua_pushnumber(L, y[i]);
+  return 4;
+}
+
+static int cam_pressure_angle(lua_State *L) {
+  const cd_cam *cam = cdL_checkcam(L, 1);
+  lua_pushnumber(L, cd_cam_pressure_angle(cam, check_angle(L, 2, "cam:pressure_angle")));
+  return 1;
+}
+
+static int cam_curvature_radius(lua_State *L) {
+  const cd_cam *cam = cdL_checkcam(L, 1);
+  lua_pushnumber(L, cd_cam_curvature_radius(cam, check_angle(L, 2, "cam:curvature_radius")));
+  return 1;
+}
+
+static int check_count(lua_State *L, int i, const char *fname) {
+  lua_Number n = luaL_optnumber(L, i, 360);
+  if (!(n >= 3 && n <= 1000000 && n == floor(n)))
+    cdL_error(L, fname, "n must be a whole number from 3 to 1000000 (got %f)", n);
+  return (int)n;
+}
+
+static int cam_surface(lua_State *L) {
+  const cd_cam *cam = cdL_checkcam(L, 1);
+  int n = check_count(L, 2, "cam:surface");
+  lua_createtable(L, n, 0);
+  for (int i = 0; i < n; i++) {
+    double xy[2];
+    cd_cam_surface_point(cam, 2.0 * CD_PI * i / n, xy);
+    lua_createtable(L, 2, 0);
+    lua_pushnumber(L, xy[0]);
+    lua_rawseti(L, -2, 1);
+    lua_pushnumber(L, xy[1]);
+    lua_rawseti(L, -2, 2);
+    lua_rawseti(L, -2, i + 1);
+  }
+  return 1;
+}
+
+/* Written to a temporary name and renamed, so a failure never leaves half a file. */
+static int cam_write_profile(lua_State *L) {
+  const cd_cam *cam = cdL_checkcam(L, 1);
+  const char *path = luaL_checkstring(L, 2);
+  int n = check_count(L, 3, "cam:write_profile");
+  const char *tmp = lua_pushfstring(L, "%s.tmp", path);
+  FILE *fp = fopen(tmp, "w");
+  if (!fp) return cdL_error(L, "cam:write_profile", "cannot write '%s': %s", path, strerror(errno));
+  int ok = fprintf(fp, "phi [rad],x [m],y [m]\n") > 0;
+  for (int i = 0; i < n && ok; i++) {
+    double phi = 2.0 * CD_PI * i / n, xy[2];
+    cd_cam_surface_point(cam, phi, xy);
+    ok = fprintf(fp, "%.12g,%.12g,%.12g\n", phi, xy[0], xy[1]) > 0;
+  }
+  if (fclose(fp) != 0) ok = 0;
+  if (!ok || rename(tmp, path) != 0) {
+    int e = errno;
+    remove(tmp);
+    return cdL_error(L, "cam:write_profile", "cannot write '%s': %s", path, strerror(e));
+  }
+  lua_pushstring(L, path);
+  return 1;
+}
+
+static void setnum(lua_State *L, const char *k, double v) {
+  lua_pushnumber(L, v);
+  lua_setfield(L, -2, k);
+}
+
+static int cam_check(lua_State *L) {
+  const cd_cam *cam = cdL_checkcam(L, 1);
+  cd_cam_report r;
+  cd_cam_check(cam, 7200, &r);
+  lua_newtable(L);
+  setnum(L, "max_pressure_angle", r.max_pressure_angle);
+  setnum(L, "max_pressure_angle_at", r.max_pressure_angle_at);
+  if (isfinite(r.min_curvature_radius)) {
+    setnum(L, "min_curvature_radius", r.min_curvature_radius);
+    setnum(L, "min_curvature_radius_at", r.min_curvature_radius_at);
+  }
+  lua_pushboolean(L, r.concave);
+  lua_setfield(L, -2, "concave");
+  if (r.concave) {
+    setnum(L, "min_concave_radius", r.min_concave_radius);
+    setnum(L, "min_concave_radius_at", r.min_concave_radius_at);
+  }
+  lua_pushboolean(L, r.undercut);
+  lua_setfield(L, -2, "undercut");
+  if (r.undercut) {
+    setnum(L, "undercut_from", r.undercut_from);
+    setnum(L, "undercut_to", r.undercut_to);
+  }
+  setnum(L, "max_lift", r.max_lift);
+  setnum(L, "max_lift_at", r.max_lift_at);
+  if (cd_cam_follower(cam)->kind == CD_FOLLOWER_FLAT) {
+    setnum(L, "face_width", r.face_width);
+    setnum(L, "face_min", r.face_min);
+    setnum(L, "face_max", r.face_max);
+  }
+  static const char *const what[] = {"lift", "velocity", "acceleration"};
+  lua_createtable(L, r.njump, 0);
+  int infinite_jerk = 0;
+  for (int i = 0; i < r.njump; i++) {
+    lua_createtable(L, 0, 4);
+    setnum(L, "angle", r.jump[i].angle);
+    lua_pushstring(L, what[r.jump[i].order]);
+    lua_setfield(L, -2, "what");
+    setnum(L, "left", r.jump[i].left);
+    setnum(L, "right", r.jump[i].right);
+    lua_rawseti(L, -2, i + 1);
+    if (r.jump[i].order <= 2) infinite_jerk = 1;
+  }
+  lua_setfield(L, -2, "jumps");
+  lua_pushboolean(L, infinite_jerk);
+  lua_setfield(L, -2, "infinite_jerk");
+  return 1;
+}
+
+static int cam_info(lua_State *L) {
+  const cd_cam *cam = cdL_checkcam(L, 1);
+  static const char *const kinds[] = {"eccentric", "segments", "spline"};
+  static const char *const fkinds[] = {"knife", "roller", "flat"};
+  const cd_follower *f = cd_cam_follower(cam);
+  lua_newtable(L);
+  lua_pushstring(L, kinds[cd_cam_kind_of(cam)]);
+  lua_setfield(L, -2, "kind");
+  setnum(L, "base_radius", cd_cam_base_radius(cam));
+  setnum(L, "max_lift", cd_cam_max_lift(cam));
+  lua_newtable(L);
+  lua_pushstring(L, fkinds[f->kind]);
+  lua_setfield(L, -2, "kind");
+  if (f->kind == CD_FOLLOWER_ROLLER) setnum(L, "radius", f->radius);
+  if (f->kind != CD_FOLLOWER_FLAT) setnum(L, "offset", f->offset);
+  lua_setfield(L, -2, "follower");
+  if (cd_cam_kind_of(cam) == CD_CAM_ECCENTRIC) {
+    double R, e;
+    cd_cam_eccentric_params(cam, &R, &e);
+    setnum(L, "radius", R);
+    setnum(L, "eccentricity", e);
+  } else if (cd_cam_kind_of(cam) == CD_CAM_SEGMENTS) {
+    static const char *const sk[] = {"rise", "dwell", "return"};
+    int n = cd_cam_segment_count(cam);
+    lua_createtable(L, n, 0);
+    for (int i = 0; i < n; i++) {
+      const cd_segment *s = cd_cam_segment(cam, i);
+      lua_newtable(L);
+      lua_pushstring(L, sk[s->kind]);
+      lua_setfield(L, -2, "kind");
+      setnum(L, "start", s->start);
+      setnum(L, "beta", s->beta);
+      setnum(L, "lift0", s->y0);
+      setnum(L, "dlift", s->dy);
+      if (s->kind != CD_SEG_DWELL) {
+        lua_pushstring(L, s->law.name);
+        lua_setfield(L, -2, "law");
+      }
+      lua_rawseti(L, -2, i + 1);
+    }
+    lua_setfield(L, -2, "segments");
+  } else {
+    lua_pushinteger(L, cd_cam_spline_points(cam));
+    lua_setfield(L, -2, "points");
+  }
+  return 1;
+}
+
+static int cam_params(lua_State *L) {
+  cdL_checkcam(L, 1);
+  lua_getiuservalue(L, 1, 1);
+  return 1;
+}
+
+static int cam_gc(lua_State *L) {
+  lcam *c = luaL_checkudata(L, 1, CD_CAM_MT);
+  cd_cam_destroy(c->cam);
+  c->cam = NULL;
+  return 0;
+}
+
+/* A cam may be shared by trains and histories that borrow it, so closing it
+ * early must not free it: the collector does that once nothing refers to it. */
+static int cam_close(lua_State *L) {
+  luaL_checkudata(L, 1, CD_CAM_MT);
+  return 0;
+}
+
+static int cam_tostring(lua_State *L) {
+  lcam *c = luaL_checkudata(L, 1, CD_CAM_MT);
+  if (!c->cam) lua_pushliteral(L, "cam (closed)");
+  else lua_pushfstring(L, "cam %p", (void *)c->cam);
+  return 1;
+}
+
+void cdL_open_cam(lua_State *L, int camdyn) {
+  static const luaL_Reg methods[] = {
+    {"eval", cam_eval}, {"pressure_angle", cam_pressure_angle},
+    {"curvature_radius", cam_curvature_radius}, {"surface", cam_surface},
+    {"write_profile", cam_write_profile}, {"check", cam_check}, {"info", cam_info},
+    {"params", cam_params}, {NULL, NULL}
+  };
+  static const luaL_Reg meta[] = {
+    {"__gc", cam_gc}, {"__close", cam_close}, {"__tostring", cam_tostring}, {NULL, NULL}
+  };
+  static const luaL_Reg ctors[] = {
+    {"eccentric", l_eccentric}, {"segments", l_segments}, {"table", l_table}, {"fn", l_fn}, {NULL, NULL}
+  };
+  cdL_new_type(L, CD_CAM_MT, methods, meta);
+  lua_newtable(L);
+  luaL_setfuncs(L, ctors, 0);
+  lua_setfield(L, camdyn, "cam");
+}

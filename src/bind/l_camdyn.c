@@ -1,0 +1,83 @@
+/* l_camdyn.c — the camdyn table: C types, units, and the embedded Lua library. */
+#include <stdio.h>
+#include <string.h>
+
+#include "cd_base.h"
+#include "cdlua.h"
+#include "embedded.h"
+
+/* camdyn._interrupt(): raises the kernel's interrupt flag (tests use it);
+ * camdyn._clear_interrupt() lowers it. */
+static int l_interrupt(lua_State *L) { (void)L; cd_interrupt_request(); return 0; }
+static int l_clear_interrupt(lua_State *L) { (void)L; cd_interrupt_clear(); return 0; }
+
+/* Loads an embedded Lua file as a module: package.preload["camdyn.<name>"]. */
+static int load_embedded(lua_State *L) {
+  const cd_embedded *e = lua_touserdata(L, lua_upvalueindex(1));
+  char chunk[96];
+  snprintf(chunk, sizeof chunk, "@lua/%s", e->name);
+  if (luaL_loadbuffer(L, e->data, e->len, chunk) != LUA_OK) return lua_error(L);
+  lua_pushvalue(L, lua_upvalueindex(2));   /* each module receives the camdyn table */
+  lua_call(L, 1, 1);
+  return 1;
+}
+
+int cd_luaopen_camdyn(lua_State *L) {
+  lua_newtable(L);
+  int cd = lua_gettop(L);
+  lua_pushliteral(L, CAMDYN_VERSION);
+  lua_setfield(L, cd, "version");
+  cdL_open_law(L, cd);
+  cdL_open_cam(L, cd);
+  cdL_open_train(L, cd);
+  cdL_open_history(L, cd);
+  lua_pushcfunction(L, l_interrupt);
+  lua_setfield(L, cd, "_interrupt");
+  lua_pushcfunction(L, l_clear_interrupt);
+  lua_setfield(L, cd, "_clear_interrupt");
+
+  /* the metatables, for the Lua side to add summaries and methods */
+  lua_newtable(L);
+  static const char *const types[][2] = {
+    {"Law", CD_LAW_MT}, {"Cam", CD_CAM_MT}, {"Train", CD_TRAIN_MT}, {"History", CD_HISTORY_MT}
+  };
+  for (size_t i = 0; i < sizeof types / sizeof types[0]; i++) {
+    luaL_getmetatable(L, types[i][1]);
+    lua_setfield(L, -2, types[i][0]);
+  }
+  lua_setfield(L, cd, "_types");
+
+  /* the pages of docs/ as strings, the one source of help() */
+  lua_newtable(L);
+  for (const cd_embedded *e = cd_embedded_files; e->name; e++) {
+    if (e->kind != 1) continue;
+    lua_pushlstring(L, e->data, e->len);
+    lua_setfield(L, -2, e->name);
+  }
+  lua_setfield(L, cd, "_docs");
+
+  /* the files of lua/ as preloadable modules camdyn.<name> */
+  luaL_getsubtable(L, LUA_REGISTRYINDEX, LUA_PRELOAD_TABLE);
+  const cd_embedded *main = NULL;
+  for (const cd_embedded *e = cd_embedded_files; e->name; e++) {
+    if (e->kind != 0) continue;
+    if (strcmp(e->name, "camdyn.lua") == 0) { main = e; continue; }
+    char mod[96];
+    size_t n = strlen(e->name);
+    snprintf(mod, sizeof mod, "camdyn.%.*s", (int)(n > 4 ? n - 4 : n), e->name);
+    lua_pushlightuserdata(L, (void *)e);
+    lua_pushvalue(L, cd);
+    lua_pushcclosure(L, load_embedded, 2);
+    lua_setfield(L, -2, mod);
+  }
+  lua_pop(L, 1);
+
+  /* lua/camdyn.lua completes the table (units, summaries, help, plots) */
+  if (main) {
+    if (luaL_loadbuffer(L, main->data, main->len, "@lua/camdyn.lua") != LUA_OK) return lua_error(L);
+    lua_pushvalue(L, cd);
+    lua_call(L, 1, 0);
+  }
+  lua_settop(L, cd);
+  return 1;
+}

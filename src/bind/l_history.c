@@ -1,0 +1,271 @@
+/* l_history.c — time histories: channels, interpolation, extremes, CSV. */
+#include <errno.h>
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
+#include "cd_train.h"
+#include "cdlua.h"
+
+typedef struct lhist { cd_history *h; } lhist;
+
+/* User value 1: the train the history came from (kept alive). */
+
+static cd_history *checkhist(lua_State *L, int idx) {
+  lhist *x = luaL_checkudata(L, idx, CD_HISTORY_MT);
+  if (!x->h) luaL_argerror(L, idx, "history already closed");
+  return x->h;
+}
+
+void cdL_push_history(lua_State *L, cd_history *h, int train_idx) {
+  train_idx = lua_absindex(L, train_idx);
+  lhist *x = lua_newuserdatauv(L, sizeof *x, 1);
+  x->h = h;
+  luaL_setmetatable(L, CD_HISTORY_MT);
+  lua_pushvalue(L, train_idx);
+  lua_setiuservalue(L, -2, 1);
+}
+
+int cdL_check_channel(lua_State *L, int arg, const char *fname) {
+  const char *name = luaL_checkstring(L, arg);
+  int ch = cd_channel_find(name);
+  if (ch < 0) {
+    luaL_Buffer b;
+    luaL_buffinit(L, &b);
+    for (int i = 0; i < CD_NCHANNEL; i++) {
+      if (i) luaL_addstring(&b, ", ");
+      luaL_addstring(&b, cd_channel_name(i));
+    }
+    luaL_pushresult(&b);
+    cdL_error(L, fname, "unknown channel '%s' (channels: %s)", name, lua_tostring(L, -1));
+  }
+  return ch;
+}
+
+static int h_len(lua_State *L) {
+  lua_pushinteger(L, (lua_Integer)cd_history_size(checkhist(L, 1)));
+  return 1;
+}
+
+static int h_channels(lua_State *L) {
+  checkhist(L, 1);
+  lua_createtable(L, CD_NCHANNEL, 0);
+  for (int i = 0; i < CD_NCHANNEL; i++) {
+    lua_pushstring(L, cd_channel_name(i));
+    lua_rawseti(L, -2, i + 1);
+  }
+  return 1;
+}
+
+static int h_unit(lua_State *L) {
+  checkhist(L, 1);
+  lua_pushstring(L, cd_channel_unit(cdL_check_channel(L, 2, "h:unit")));
+  return 1;
+}
+
+static int h_get(lua_State *L) {
+  const cd_history *h = checkhist(L, 1);
+  int ch = cdL_check_channel(L, 2, "h:get");
+  size_t n = cd_history_size(h);
+  double out[CD_NCHANNEL];
+  lua_createtable(L, (int)n, 0);
+  for (size_t i = 0; i < n; i++) {
+    cd_history_sample(h, i, out);
+    lua_pushnumber(L, out[ch]);
+    lua_rawseti(L, -2, (lua_Integer)i + 1);
+  }
+  return 1;
+}
+
+static void push_all(lua_State *L, const double *out) {
+  lua_createtable(L, 0, CD_NCHANNEL);
+  for (int i = 0; i < CD_NCHANNEL; i++) {
+    lua_pushnumber(L, out[i]);
+    lua_setfield(L, -2, cd_channel_name(i));
+  }
+}
+
+static double check_finite(lua_State *L, int i, const char *fname, const char *what) {
+  if (lua_type(L, i) != LUA_TNUMBER) cdL_error(L, fname, "%s must be a number (got %s)", what, luaL_typename(L, i));
+  double v = lua_tonumber(L, i);
+  if (!isfinite(v)) cdL_error(L, fname, "%s must be finite (got %f)", what, v);
+  return v;
+}
+
+static int h_at(lua_State *L) {
+  const cd_history *h = checkhist(L, 1);
+  double t = check_finite(L, 2, "h:at", "t");
+  double out[CD_NCHANNEL];
+  cd_error err;
+  if (cd_history_at(h, t, out, &err)) return cdL_error(L, "h:at", "%s", err.msg);
+  push_all(L, out);
+  return 1;
+}
+
+static int h_at_angle(lua_State *L) {
+  const cd_history *h = checkhist(L, 1);
+  double phi = check_finite(L, 2, "h:at_angle", "phi");
+  double out[CD_NCHANNEL];
+  cd_error err;
+  if (cd_history_at_angle(h, phi, out, &err)) return cdL_error(L, "h:at_angle", "%s", err.msg);
+  push_all(L, out);
+  return 1;
+}
+
+static int extreme(lua_State *L, int sign, const char *fname) {
+  const cd_history *h = checkhist(L, 1);
+  int ch = cdL_check_channel(L, 2, fname);
+  double v, t;
+  cd_history_extreme(h, ch, sign, &v, &t);
+  lua_pushnumber(L, v);
+  lua_pushnumber(L, t);
+  return 2;
+}
+static int h_max(lua_State *L) { return extreme(L, +1, "h:max"); }
+static int h_min(lua_State *L) { return extreme(L, -1, "h:min"); }
+
+/* min and max over the samples only: cheap, for summaries */
+static int h_range(lua_State *L) {
+  const cd_history *h = checkhist(L, 1);
+  int ch = cdL_check_channel(L, 2, "h:range");
+  double lo = HUGE_VAL, hi = -HUGE_VAL, out[CD_NCHANNEL];
+  for (size_t i = 0; i < cd_history_size(h); i++) {
+    cd_history_sample(h, i, out);
+    if (out[ch] < lo) lo = out[ch];
+    if (out[ch] > hi) hi = out[ch];
+  }
+  lua_pushnumber(L, lo);
+  lua_pushnumber(L, hi);
+  return 2;
+}
+
+static int h_slice(lua_State *L) {
+  const cd_history *h = checkhist(L, 1);
+  double t0 = check_finite(L, 2, "h:slice", "t0"), t1 = check_finite(L, 3, "h:slice", "t1");
+  cd_error err;
+  cd_history *s = cd_history_slice(h, t0, t1, &err);
+  if (!s) return cdL_error(L, "h:slice", "%s", err.msg);
+  lua_getiuservalue(L, 1, 1);
+  cdL_push_history(L, s, -1);
+  return 1;
+}
+
+/* h:csv(path [, names]): header "name [unit]", written to path.tmp then renamed. */
+static int h_csv(lua_State *L) {
+  const cd_history *h = checkhist(L, 1);
+  const char *path = luaL_checkstring(L, 2);
+  int chans[CD_NCHANNEL * 4], nc = 0;
+  if (lua_isnoneornil(L, 3)) {
+    for (int i = 0; i < CD_NCHANNEL; i++) chans[nc++] = i;
+  } else {
+    luaL_checktype(L, 3, LUA_TTABLE);
+    int n = (int)lua_rawlen(L, 3);
+    if (n < 1 || n > CD_NCHANNEL * 4) return cdL_error(L, "h:csv", "names must list 1 to %d channels (got %d)", CD_NCHANNEL * 4, n);
+    for (int i = 0; i < n; i++) {
+      lua_rawgeti(L, 3, i + 1);
+      chans[nc++] = cdL_check_channel(L, -1, "h:csv");
+      lua_pop(L, 1);
+    }
+  }
+  const char *tmp = lua_pushfstring(L, "%s.tmp", path);
+  FILE *fp = fopen(tmp, "w");
+  if (!fp) return cdL_error(L, "h:csv", "cannot write '%s': %s", path, strerror(errno));
+  int ok = 1;
+  for (int c = 0; c < nc; c++)
+    ok &= fprintf(fp, "%s%s [%s]", c ? "," : "", cd_channel_name(chans[c]), cd_channel_unit(chans[c])) > 0;
+  ok &= fputc('\n', fp) != EOF;
+  double out[CD_NCHANNEL];
+  for (size_t i = 0; ok && i < cd_history_size(h); i++) {
+    cd_history_sample(h, i, out);
+    for (int c = 0; c < nc; c++) ok &= fprintf(fp, "%s%.10g", c ? "," : "", out[chans[c]]) > 0;
+    ok &= fputc('\n', fp) != EOF;
+  }
+  if (fclose(fp) != 0) ok = 0;
+  if (!ok || rename(tmp, path) != 0) {
+    int e = errno;
+    remove(tmp);
+    return cdL_error(L, "h:csv", "cannot write '%s': %s", path, strerror(e));
+  }
+  lua_pushstring(L, path);
+  return 1;
+}
+
+static int h_train(lua_State *L) {
+  checkhist(L, 1);
+  lua_getiuservalue(L, 1, 1);
+  return 1;
+}
+
+/* Plain facts about the run, for summaries. */
+static int h_info(lua_State *L) {
+  const cd_history *h = checkhist(L, 1);
+  const cd_run_def *r = cd_history_run_def(h);
+  static const char *const drives[] = {"speed", "torque", "motor", "function"};
+  lua_newtable(L);
+  lua_pushstring(L, drives[r->drive]);
+  lua_setfield(L, -2, "drive");
+  lua_pushnumber(L, r->drive == CD_DRIVE_SPEED ? r->speed : r->omega0);
+  lua_setfield(L, -2, r->drive == CD_DRIVE_SPEED ? "speed" : "omega0");
+  lua_pushnumber(L, cd_history_t0(h));
+  lua_setfield(L, -2, "t0");
+  lua_pushnumber(L, cd_history_t1(h));
+  lua_setfield(L, -2, "t1");
+  lua_pushinteger(L, (lua_Integer)cd_history_size(h));
+  lua_setfield(L, -2, "samples");
+  lua_pushinteger(L, (lua_Integer)cd_history_bytes(h));
+  lua_setfield(L, -2, "bytes");
+  if (r->drive != CD_DRIVE_SPEED) {
+    lua_pushstring(L, cd_method_name(r->method));
+    lua_setfield(L, -2, "method");
+    lua_pushinteger(L, (lua_Integer)cd_history_steps(h));
+    lua_setfield(L, -2, "steps");
+  }
+  return 1;
+}
+
+static int h_index(lua_State *L) {
+  const cd_history *h = checkhist(L, 1);
+  const char *k = lua_tostring(L, 2);
+  if (lua_type(L, 2) == LUA_TSTRING && strcmp(k, "contact_lost") == 0) {
+    double t, phi;
+    if (!cd_history_contact_lost(h, &t, &phi)) return 0;
+    lua_createtable(L, 0, 2);
+    lua_pushnumber(L, t);
+    lua_setfield(L, -2, "t");
+    lua_pushnumber(L, phi);
+    lua_setfield(L, -2, "phi");
+    return 1;
+  }
+  luaL_getmetatable(L, CD_HISTORY_MT);
+  lua_getfield(L, -1, "methods");
+  lua_pushvalue(L, 2);
+  lua_rawget(L, -2);
+  return 1;
+}
+
+static int h_gc(lua_State *L) {
+  lhist *x = luaL_checkudata(L, 1, CD_HISTORY_MT);
+  cd_history_destroy(x->h);
+  x->h = NULL;
+  return 0;
+}
+
+static int h_tostring(lua_State *L) {
+  const cd_history *h = checkhist(L, 1);
+  lua_pushfstring(L, "history %d samples", (int)cd_history_size(h));
+  return 1;
+}
+
+void cdL_open_history(lua_State *L, int camdyn) {
+  static const luaL_Reg methods[] = {
+    {"channels", h_channels}, {"unit", h_unit}, {"get", h_get}, {"at", h_at}, {"at_angle", h_at_angle},
+    {"max", h_max}, {"min", h_min}, {"range", h_range}, {"slice", h_slice}, {"csv", h_csv},
+    {"train", h_train}, {"info", h_info}, {NULL, NULL}
+  };
+  static const luaL_Reg meta[] = {
+    {"__index", h_index}, {"__len", h_len}, {"__gc", h_gc}, {"__close", h_gc},
+    {"__tostring", h_tostring}, {NULL, NULL}
+  };
+  (void)camdyn;
+  cdL_new_type(L, CD_HISTORY_MT, methods, meta);
+}

@@ -1,0 +1,335 @@
+/* l_train.c — camdyn.valvetrain: the paper's mechanism, its runs and jump speed. */
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
+#include "cd_train.h"
+#include "cdlua.h"
+
+typedef struct ltrain { cd_train *tr; } ltrain;
+
+/* User values: 1 = the table it was built from, 2 = the cam. */
+
+const struct cd_train *cdL_checktrain(lua_State *L, int idx) {
+  ltrain *t = luaL_checkudata(L, idx, CD_TRAIN_MT);
+  if (!t->tr) luaL_argerror(L, idx, "train already closed");
+  return t->tr;
+}
+
+static double sub_number(lua_State *L, int tbl, const char *fn, const char *sub, const char *field,
+                         double def, int required) {
+  lua_getfield(L, tbl, field);
+  if (lua_isnil(L, -1)) {
+    lua_pop(L, 1);
+    if (required) cdL_error(L, fn, "%s.%s is required", sub, field);
+    return def;
+  }
+  if (lua_type(L, -1) != LUA_TNUMBER)
+    cdL_error(L, fn, "%s.%s must be a number (got %s)", sub, field, luaL_typename(L, -1));
+  double v = lua_tonumber(L, -1);
+  lua_pop(L, 1);
+  return v;
+}
+
+/* A required sub-table such as rocker = {...} or spring = {...}. */
+static int sub_table(lua_State *L, int idx, const char *fn, const char *name, const char *const keys[]) {
+  lua_getfield(L, idx, name);
+  if (!lua_istable(L, -1))
+    cdL_error(L, fn, "%s must be a table (got %s)", name, luaL_typename(L, -1));
+  char prefix[32];
+  snprintf(prefix, sizeof prefix, "%s.", name);
+  cdL_check_keys(L, -1, fn, prefix, keys);
+  return lua_gettop(L);
+}
+
+/* camdyn.valvetrain{cam = ..., cam_inertia = I20, tappet_mass = m3,
+ *   rocker = {inertia = I40, l1 = .., l2 = ..}, valve_mass = m5,
+ *   spring = {stiffness = c, preload = b}, gas_force = F | function(phi), gravity = g} */
+static int l_valvetrain(lua_State *L) {
+  static const char *const keys[] = {"cam", "cam_inertia", "tappet_mass", "rocker", "valve_mass",
+                                     "spring", "gas_force", "gravity", NULL};
+  static const char *const rocker_keys[] = {"inertia", "l1", "l2", NULL};
+  static const char *const spring_keys[] = {"stiffness", "preload", NULL};
+  const char *fn = "camdyn.valvetrain";
+  luaL_checktype(L, 1, LUA_TTABLE);
+  cdL_check_keys(L, 1, fn, "", keys);
+  cd_train_def d = cd_train_def_default();
+  lua_getfield(L, 1, "cam");
+  if (!luaL_testudata(L, -1, CD_CAM_MT))
+    return cdL_error(L, fn, "cam must be a camdyn cam, e.g. camdyn.cam.eccentric{...} (got %s)",
+                     luaL_typename(L, -1));
+  d.cam = cdL_checkcam(L, -1);
+  int cam_idx = lua_gettop(L);
+  d.cam_inertia = cdL_opt_number(L, 1, fn, "cam_inertia", 0.0, 0);
+  d.tappet_mass = cdL_opt_number(L, 1, fn, "tappet_mass", 0.0, 0);
+  d.valve_mass = cdL_opt_number(L, 1, fn, "valve_mass", 0.0, 0);
+  d.gravity = cdL_opt_number(L, 1, fn, "gravity", 9.81, 0);
+  int ri = sub_table(L, 1, fn, "rocker", rocker_keys);
+  d.rocker_inertia = sub_number(L, ri, fn, "rocker", "inertia", 0.0, 0);
+  d.l1 = sub_number(L, ri, fn, "rocker", "l1", 0.0, 1);
+  d.l2 = sub_number(L, ri, fn, "rocker", "l2", 0.0, 1);
+  int si = sub_table(L, 1, fn, "spring", spring_keys);
+  d.stiffness = sub_number(L, si, fn, "spring", "stiffness", 0.0, 1);
+  d.preload = sub_number(L, si, fn, "spring", "preload", 0.0, 0);
+  /* gas force: a number, or a function of phi sampled once */
+  enum { NGAS = 720 };
+  double *ga = NULL, *gv = NULL;
+  lua_getfield(L, 1, "gas_force");
+  if (lua_isfunction(L, -1)) {
+    int fi = lua_gettop(L);
+    ga = lua_newuserdatauv(L, sizeof(double) * NGAS, 0);
+    gv = lua_newuserdatauv(L, sizeof(double) * NGAS, 0);
+    for (int i = 0; i < NGAS; i++) {
+      ga[i] = 2.0 * CD_PI * i / NGAS;
+      lua_pushvalue(L, fi);
+      lua_pushnumber(L, ga[i]);
+      if (lua_pcall(L, 1, 1, 0) != LUA_OK)
+        return cdL_error(L, fn, "gas_force failed at phi = %f rad: %s", ga[i], lua_tostring(L, -1));
+      if (lua_type(L, -1) != LUA_TNUMBER || !isfinite(lua_tonumber(L, -1)))
+        return cdL_error(L, fn, "gas_force must return a finite number, N (got %s at phi = %f rad)",
+                         luaL_typename(L, -1), ga[i]);
+      gv[i] = lua_tonumber(L, -1);
+      lua_pop(L, 1);
+    }
+    d.gas_angle = ga;
+    d.gas_value = gv;
+    d.gas_n = NGAS;
+  } else if (!lua_isnil(L, -1)) {
+    d.gas_force = cdL_opt_number(L, 1, fn, "gas_force", 0.0, 0);
+  }
+  ltrain *t = lua_newuserdatauv(L, sizeof *t, 2);
+  t->tr = NULL;
+  luaL_setmetatable(L, CD_TRAIN_MT);
+  lua_pushvalue(L, 1);
+  lua_setiuservalue(L, -2, 1);
+  lua_pushvalue(L, cam_idx);
+  lua_setiuservalue(L, -2, 2);
+  cd_error err;
+  t->tr = cd_train_create(&d, &err);
+  if (!t->tr) return cdL_error(L, fn, "%s", err.msg);
+  return 1;
+}
+
+/* ------------------------------------------------------------------ runs */
+
+typedef struct torque_cb { lua_State *L; int fidx; int errref; } torque_cb;
+
+/* Calls the user's Lua torque; a Lua error is kept for the message. */
+static double lua_torque(void *ud, double t, double phi, double omega, int *failed) {
+  torque_cb *cb = ud;
+  lua_State *L = cb->L;
+  lua_pushvalue(L, cb->fidx);
+  lua_pushnumber(L, t);
+  lua_pushnumber(L, phi);
+  lua_pushnumber(L, omega);
+  if (lua_pcall(L, 3, 1, 0) != LUA_OK) {
+    if (cb->errref == LUA_NOREF) cb->errref = luaL_ref(L, LUA_REGISTRYINDEX);
+    else lua_pop(L, 1);
+    *failed = 1;
+    return 0.0;
+  }
+  if (lua_type(L, -1) != LUA_TNUMBER) {
+    lua_pushfstring(L, "it returned %s, not a number (N m)", luaL_typename(L, -1));
+    if (cb->errref == LUA_NOREF) cb->errref = luaL_ref(L, LUA_REGISTRYINDEX);
+    else lua_pop(L, 1);
+    lua_pop(L, 1);
+    *failed = 1;
+    return 0.0;
+  }
+  double M = lua_tonumber(L, -1);
+  lua_pop(L, 1);
+  return M;
+}
+
+static int opt_present(lua_State *L, int idx, const char *k) {
+  lua_getfield(L, idx, k);
+  int p = !lua_isnil(L, -1);
+  lua_pop(L, 1);
+  return p;
+}
+
+/* train:run{speed = w, revolutions = n | t_end = T, step = dt}            kinematic
+ * train:run{torque = M | {stall, no_load_speed} | f, t_end = T, omega0, phi0,
+ *           rtol, atol, method, step}                                       dynamic */
+static int train_run(lua_State *L) {
+  static const char *const keys[] = {"speed", "revolutions", "t_end", "step", "torque", "omega0", "phi0",
+                                     "rtol", "atol", "method", "max_samples", NULL};
+  const char *fn = "train:run";
+  const cd_train *tr = cdL_checktrain(L, 1);
+  luaL_checktype(L, 2, LUA_TTABLE);
+  lua_settop(L, 2);
+  cdL_check_keys(L, 2, fn, "", keys);
+  cd_run_def r = cd_run_def_default();
+  int has_speed = opt_present(L, 2, "speed"), has_torque = opt_present(L, 2, "torque");
+  if (has_speed == has_torque)
+    return cdL_error(L, fn, has_speed ? "give speed (kinematic drive) or torque (dynamic drive), not both"
+                                      : "give speed = omega (kinematic drive) or torque = M (dynamic drive)");
+  r.phi0 = cdL_opt_number(L, 2, fn, "phi0", 0.0, 0);
+  double ms = cdL_opt_number(L, 2, fn, "max_samples", (double)r.max_samples, 0);
+  if (!(ms >= 2)) return cdL_error(L, fn, "max_samples must be >= 2 (got %f)", ms);
+  r.max_samples = (size_t)ms;
+  torque_cb cb = {L, 0, LUA_NOREF};
+  if (has_speed) {
+    r.drive = CD_DRIVE_SPEED;
+    r.speed = cdL_opt_number(L, 2, fn, "speed", 0, 1);
+    if (!(r.speed > 0)) return cdL_error(L, fn, "speed must be > 0 rad/s (got %f)", r.speed);
+    static const char *const dyn_only[] = {"omega0", "rtol", "atol", "method", NULL};
+    for (int i = 0; dyn_only[i]; i++)
+      if (opt_present(L, 2, dyn_only[i]))
+        return cdL_error(L, fn, "%s applies to dynamic runs (torque = ...), not to speed = ...", dyn_only[i]);
+    int has_rev = opt_present(L, 2, "revolutions"), has_t = opt_present(L, 2, "t_end");
+    if (has_rev && has_t) return cdL_error(L, fn, "give revolutions or t_end, not both");
+    if (has_t) {
+      r.t_end = cdL_opt_number(L, 2, fn, "t_end", 0, 1);
+    } else {
+      double rev = cdL_opt_number(L, 2, fn, "revolutions", 1.0, 0);
+      if (!(rev > 0)) return cdL_error(L, fn, "revolutions must be > 0 (got %f)", rev);
+      r.t_end = rev * 2.0 * CD_PI / r.speed;
+    }
+    r.step = cdL_opt_number(L, 2, fn, "step", 0.5 * CD_PI / 180.0 / r.speed, 0);
+  } else {
+    if (opt_present(L, 2, "revolutions"))
+      return cdL_error(L, fn, "revolutions needs speed = ...; a dynamic run takes t_end");
+    r.t_end = cdL_opt_number(L, 2, fn, "t_end", 0, 1);
+    r.omega0 = cdL_opt_number(L, 2, fn, "omega0", 0.0, 0);
+    r.rtol = cdL_opt_number(L, 2, fn, "rtol", r.rtol, 0);
+    r.atol = cdL_opt_number(L, 2, fn, "atol", r.atol, 0);
+    lua_getfield(L, 2, "method");
+    if (!lua_isnil(L, -1)) {
+      const char *m = lua_tostring(L, -1);
+      int mi = lua_type(L, -1) == LUA_TSTRING ? cd_method_find(m) : -1;
+      if (mi < 0)
+        return cdL_error(L, fn, "unknown method '%s' (allowed: rk8pd, rkf45, rkck, rk4, msadams, msbdf)",
+                         lua_type(L, -1) == LUA_TSTRING ? m : luaL_typename(L, -1));
+      r.method = (cd_method)mi;
+    }
+    lua_pop(L, 1);
+    double w = fabs(r.omega0);
+    double def_step = w > 0 ? fmin(0.5 * CD_PI / 180.0 / w, r.t_end / 100.0) : r.t_end / 2000.0;
+    r.step = cdL_opt_number(L, 2, fn, "step", def_step, 0);
+    lua_getfield(L, 2, "torque");
+    int ti = lua_gettop(L);
+    if (lua_type(L, ti) == LUA_TNUMBER) {
+      r.drive = CD_DRIVE_TORQUE;
+      r.torque = lua_tonumber(L, ti);
+    } else if (lua_istable(L, ti)) {
+      static const char *const mkeys[] = {"stall", "no_load_speed", NULL};
+      cdL_check_keys(L, ti, fn, "torque.", mkeys);
+      r.drive = CD_DRIVE_MOTOR;
+      r.stall = sub_number(L, ti, fn, "torque", "stall", 0, 1);
+      r.no_load_speed = sub_number(L, ti, fn, "torque", "no_load_speed", 0, 1);
+    } else if (lua_isfunction(L, ti)) {
+      r.drive = CD_DRIVE_FUNCTION;
+      cb.fidx = ti;
+      r.torque_fn = lua_torque;
+      r.torque_ud = &cb;
+    } else {
+      return cdL_error(L, fn, "torque must be a number (N m), {stall = M0, no_load_speed = w0} or "
+                              "a function(t, phi, omega) (got %s)", luaL_typename(L, ti));
+    }
+  }
+  cd_error err;
+  cd_history *h = cd_train_run(tr, &r, &err);
+  if (!h) {
+    if (err.status == CD_ECALLBACK && cb.errref != LUA_NOREF) {
+      lua_rawgeti(L, LUA_REGISTRYINDEX, cb.errref);
+      luaL_unref(L, LUA_REGISTRYINDEX, cb.errref);
+      return cdL_error(L, fn, "%s: %s", err.msg, lua_tostring(L, -1));
+    }
+    if (cb.errref != LUA_NOREF) luaL_unref(L, LUA_REGISTRYINDEX, cb.errref);
+    return cdL_error(L, fn, "%s", err.msg);
+  }
+  if (cb.errref != LUA_NOREF) luaL_unref(L, LUA_REGISTRYINDEX, cb.errref);
+  cdL_push_history(L, h, 1);
+  return 1;
+}
+
+static int train_jump_speed(lua_State *L) {
+  const cd_train *tr = cdL_checktrain(L, 1);
+  double at;
+  lua_pushnumber(L, cd_train_jump_speed(tr, &at));
+  lua_pushnumber(L, at);
+  return 2;
+}
+
+static void setnum(lua_State *L, const char *k, double v) {
+  lua_pushnumber(L, v);
+  lua_setfield(L, -2, k);
+}
+
+/* The constant terms of the equation of motion, for explain() and tests. */
+static int train_terms(lua_State *L) {
+  const cd_train *tr = cdL_checktrain(L, 1);
+  cd_train_terms T = cd_train_get_terms(tr);
+  lua_newtable(L);
+  setnum(L, "A", T.A);
+  setnum(L, "B", T.B);
+  setnum(L, "B_tappet", T.B_tappet);
+  setnum(L, "B_rocker", T.B_rocker);
+  setnum(L, "B_valve", T.B_valve);
+  setnum(L, "ratio", T.ratio);
+  setnum(L, "G3", T.G3);
+  setnum(L, "G5", T.G5);
+  return 1;
+}
+
+/* The model evaluated at one state: every channel, as a table. */
+static int train_state(lua_State *L) {
+  const cd_train *tr = cdL_checktrain(L, 1);
+  double phi = luaL_checknumber(L, 2), omega = luaL_optnumber(L, 3, 0.0), alpha = luaL_optnumber(L, 4, 0.0);
+  double out[CD_NCHANNEL];
+  cd_train_eval(tr, 0.0, phi, omega, alpha, 0.0, cd_train_torque(tr, phi, omega, alpha), out);
+  lua_createtable(L, 0, CD_NCHANNEL);
+  for (int i = 1; i < CD_NCHANNEL; i++) setnum(L, cd_channel_name(i), out[i]);
+  return 1;
+}
+
+static int train_gas_force(lua_State *L) {
+  lua_pushnumber(L, cd_train_gas_force(cdL_checktrain(L, 1), luaL_checknumber(L, 2)));
+  return 1;
+}
+
+static int train_params(lua_State *L) {
+  cdL_checktrain(L, 1);
+  lua_getiuservalue(L, 1, 1);
+  return 1;
+}
+
+static int train_cam(lua_State *L) {
+  cdL_checktrain(L, 1);
+  lua_getiuservalue(L, 1, 2);
+  return 1;
+}
+
+static int train_gc(lua_State *L) {
+  ltrain *t = luaL_checkudata(L, 1, CD_TRAIN_MT);
+  cd_train_destroy(t->tr);
+  t->tr = NULL;
+  return 0;
+}
+
+/* Histories borrow their train: closing must not free it (see cam_close). */
+static int train_close(lua_State *L) {
+  luaL_checkudata(L, 1, CD_TRAIN_MT);
+  return 0;
+}
+
+static int train_tostring(lua_State *L) {
+  luaL_checkudata(L, 1, CD_TRAIN_MT);
+  lua_pushliteral(L, "valvetrain");
+  return 1;
+}
+
+void cdL_open_train(lua_State *L, int camdyn) {
+  static const luaL_Reg methods[] = {
+    {"run", train_run}, {"jump_speed", train_jump_speed}, {"terms", train_terms},
+    {"state", train_state}, {"gas_force", train_gas_force}, {"params", train_params},
+    {"cam", train_cam}, {NULL, NULL}
+  };
+  static const luaL_Reg meta[] = {
+    {"__gc", train_gc}, {"__close", train_close}, {"__tostring", train_tostring}, {NULL, NULL}
+  };
+  cdL_new_type(L, CD_TRAIN_MT, methods, meta);
+  lua_pushcfunction(L, l_valvetrain);
+  lua_setfield(L, camdyn, "valvetrain");
+}

@@ -1,0 +1,111 @@
+/*
+ * cd_cam.h — cam profiles and translating-follower geometry.
+ *
+ * Conventions: SI units; cam angle phi in rad, phi = 0 on the base circle at
+ * the lowest lift, increasing with the cam's rotation (counter-clockwise when
+ * the follower stands above the cam). Lift y(phi) is the follower's
+ * displacement from its lowest position, m; derivatives y', y'', y''' are per
+ * radian. The follower moves along the +Y axis of the ground frame, along the
+ * line x = offset. A built cam is immutable and safe to share between threads.
+ */
+#ifndef CD_CAM_H
+#define CD_CAM_H
+
+#include "cd_base.h"
+#include "cd_law.h"
+#include "cd_pspline.h"
+
+typedef enum cd_follower_kind {
+  CD_FOLLOWER_KNIFE,   /* a point on the line x = offset */
+  CD_FOLLOWER_ROLLER,  /* a roller of radius `radius` centred on x = offset */
+  CD_FOLLOWER_FLAT     /* a flat face perpendicular to the motion (offset irrelevant) */
+} cd_follower_kind;
+
+typedef struct cd_follower {
+  cd_follower_kind kind;
+  double radius;   /* roller radius, m (roller only) */
+  double offset;   /* offset of the line of motion from the cam centre, m */
+} cd_follower;
+
+typedef enum cd_segment_kind { CD_SEG_RISE, CD_SEG_DWELL, CD_SEG_RETURN } cd_segment_kind;
+
+/* One segment of a rise-dwell-return program. */
+typedef struct cd_segment {
+  cd_segment_kind kind;
+  double beta;     /* duration, rad (> 0) */
+  double lift;     /* rise: lift gained, m (> 0); return: lift lost, m
+                      (< 0 means "all the lift there is") */
+  cd_law law;      /* rise and return only */
+  double start;    /* filled by cd_cam_segments_create: start angle, rad */
+  double y0;       /* filled: lift at the start, m */
+  double dy;       /* filled: signed lift change, m */
+} cd_segment;
+
+typedef enum cd_cam_kind { CD_CAM_ECCENTRIC, CD_CAM_SEGMENTS, CD_CAM_SPLINE } cd_cam_kind;
+
+typedef struct cd_cam cd_cam;
+
+/* The paper's circular cam: a disc of radius R whose centre sits e from the
+ * shaft (0 < e < R). With a flat follower, y = e (1 - cos phi) exactly. */
+cd_cam *cd_cam_eccentric_create(double radius, double eccentricity, const cd_follower *f,
+                                cd_error *err);
+/* A program of segments whose durations add up to 2 pi. seg is copied. */
+cd_cam *cd_cam_segments_create(double base_radius, const cd_follower *f, const cd_segment *seg,
+                               int nseg, cd_error *err);
+/* Lift at n >= 4 angles, interpolated by a periodic cubic spline. */
+cd_cam *cd_cam_spline_create(double base_radius, const cd_follower *f, const double *angle,
+                             const double *lift, int n, cd_error *err);
+void cd_cam_destroy(cd_cam *cam);
+
+cd_cam_kind cd_cam_kind_of(const cd_cam *cam);
+const cd_follower *cd_cam_follower(const cd_cam *cam);
+double cd_cam_base_radius(const cd_cam *cam);   /* m */
+double cd_cam_max_lift(const cd_cam *cam);       /* m */
+int cd_cam_segment_count(const cd_cam *cam);
+const cd_segment *cd_cam_segment(const cd_cam *cam, int i);
+int cd_cam_spline_points(const cd_cam *cam);    /* spline knots, 0 for other kinds */
+void cd_cam_eccentric_params(const cd_cam *cam, double *radius, double *eccentricity);
+
+/* y[0..3] = y, y', y'', y''' at phi (any angle). */
+void cd_cam_eval(const cd_cam *cam, double phi, double y[4]);
+
+/* Pressure angle, rad: between the contact normal and the follower's line of
+ * motion; signed (positive while the normal leans against the rotation). Zero
+ * for a flat face. */
+double cd_cam_pressure_angle(const cd_cam *cam, double phi);
+
+/* Radius of curvature of the cam's working surface at the contact point for
+ * cam angle phi, m; negative where the surface is concave, infinite where flat. */
+double cd_cam_curvature_radius(const cd_cam *cam, double phi);
+
+/* The contact point on the cam surface, in the cam's frame (x, y), m. */
+void cd_cam_surface_point(const cd_cam *cam, double phi, double xy[2]);
+
+/* A discontinuity of lift (order 0), velocity (1) or acceleration (2) at a
+ * segment boundary. */
+typedef struct cd_jump {
+  double angle;    /* rad */
+  int order;
+  double left, right;   /* the limits either side, m / m per rad^order */
+} cd_jump;
+
+#define CD_MAX_JUMPS 64
+
+typedef struct cd_cam_report {
+  double max_pressure_angle, max_pressure_angle_at;      /* rad, rad (absolute value) */
+  double min_curvature_radius, min_curvature_radius_at;  /* smallest convex radius, m; rad */
+  int concave;                                           /* the surface has concave parts */
+  double min_concave_radius, min_concave_radius_at;      /* smallest |radius| where concave */
+  int undercut;                                          /* the follower cannot follow */
+  double undercut_from, undercut_to;                     /* rad: first undercut stretch */
+  double max_lift, max_lift_at;                          /* m, rad */
+  double face_min, face_max;                             /* flat: contact offsets y' range, m */
+  double face_width;                                     /* flat: face_max - face_min, m */
+  int njump;
+  cd_jump jump[CD_MAX_JUMPS];
+} cd_cam_report;
+
+/* Samples the revolution (n >= 360 points), polishes extremes between samples. */
+void cd_cam_check(const cd_cam *cam, int n, cd_cam_report *rep);
+
+#endif

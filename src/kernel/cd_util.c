@@ -1,0 +1,51 @@
+/* cd_util.c — Brent minimisation and root finding through GSL. */
+#include "cd_util.h"
+
+#include <gsl/gsl_errno.h>
+#include <gsl/gsl_min.h>
+#include <gsl/gsl_roots.h>
+#include <math.h>
+
+double cd_refine_min(cd_fn1 f, void *ctx, double a, double m, double b, double *fmin) {
+  double fm = f(m, ctx);
+  *fmin = fm;
+  if (!(a < m && m < b)) return m;
+  gsl_function F = {f, ctx};
+  gsl_error_handler_t *old = gsl_set_error_handler_off();
+  gsl_min_fminimizer *s = gsl_min_fminimizer_alloc(gsl_min_fminimizer_brent);
+  double x = m;
+  if (s && gsl_min_fminimizer_set_with_values(s, &F, m, fm, a, f(a, ctx), b, f(b, ctx)) == GSL_SUCCESS) {
+    for (int it = 0; it < 100; it++) {
+      if (gsl_min_fminimizer_iterate(s) != GSL_SUCCESS) break;
+      double lo = gsl_min_fminimizer_x_lower(s), hi = gsl_min_fminimizer_x_upper(s);
+      if (gsl_min_test_interval(lo, hi, 1e-13 * (fabs(lo) + fabs(hi)) + 1e-15, 0.0) == GSL_SUCCESS) break;
+    }
+    x = gsl_min_fminimizer_x_minimum(s);
+    *fmin = gsl_min_fminimizer_f_minimum(s);
+    if (!(*fmin <= fm)) { x = m; *fmin = fm; }
+  }
+  if (s) gsl_min_fminimizer_free(s);
+  gsl_set_error_handler(old);
+  return x;
+}
+
+double cd_find_root(cd_fn1 f, void *ctx, double a, double b) {
+  double fa = f(a, ctx), fb = f(b, ctx);
+  if (fa == 0.0) return a;
+  if (fb == 0.0) return b;
+  double x = a - fa * (b - a) / (fb - fa);
+  gsl_function F = {f, ctx};
+  gsl_error_handler_t *old = gsl_set_error_handler_off();
+  gsl_root_fsolver *s = gsl_root_fsolver_alloc(gsl_root_fsolver_brent);
+  if (s && gsl_root_fsolver_set(s, &F, a, b) == GSL_SUCCESS) {
+    for (int it = 0; it < 200; it++) {
+      if (gsl_root_fsolver_iterate(s) != GSL_SUCCESS) break;
+      double lo = gsl_root_fsolver_x_lower(s), hi = gsl_root_fsolver_x_upper(s);
+      x = gsl_root_fsolver_root(s);
+      if (gsl_root_test_interval(lo, hi, 1e-15, 1e-14) == GSL_SUCCESS) break;
+    }
+  }
+  if (s) gsl_root_fsolver_free(s);
+  gsl_set_error_handler(old);
+  return x;
+}
