@@ -327,7 +327,6 @@ static double probe_fn(double phi, void *ctx) {
   switch (p->what) {
     case 0: return -fabs(cd_cam_pressure_angle(p->cam, phi));
     case 1: return cd_cam_curvature_radius(p->cam, phi);          /* convex minimum */
-    case 2: return -cd_cam_curvature_radius(p->cam, phi);         /* concave: most negative ... */
     case 3: cd_cam_eval(p->cam, phi, y); return -y[0];
     case 4: cd_cam_eval(p->cam, phi, y); return y[1];
     default: cd_cam_eval(p->cam, phi, y); return -y[1];
@@ -410,13 +409,13 @@ void cd_cam_check(const cd_cam *cam, int n, cd_cam_report *rep) {
   }
   rep->face_width = rep->face_max - rep->face_min;
   if (cam->kind == CD_CAM_SEGMENTS) {
+    /* boundary i is the start of segment i; boundary 0 closes the revolution */
     for (int i = 0; i < cam->nseg; i++) {
-      const cd_segment *s = &cam->seg[i], *nx = &cam->seg[(i + 1) % cam->nseg];
+      const cd_segment *pv = &cam->seg[(i + cam->nseg - 1) % cam->nseg], *s = &cam->seg[i];
       double l[4], r[4];
-      segment_eval(s, s->start + s->beta, l);
-      segment_eval(nx, nx->start, r);
-      double at = i + 1 < cam->nseg ? nx->start : 0.0;
-      for (int k = 0; k < 3; k++) add_jump(rep, at, k, l[k], r[k]);
+      segment_eval(pv, pv->start + pv->beta, l);
+      segment_eval(s, s->start, r);
+      for (int k = 0; k < 3; k++) add_jump(rep, s->start, k, l[k], r[k]);
     }
   }
 }

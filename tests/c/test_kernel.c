@@ -1,0 +1,675 @@
+/*
+ * test_kernel.c — the kernel's unit tests against independent truth: closed
+ * forms, textbook peak factors, hand-computed values, conservation laws.
+ * Usage: test_kernel [name-filter]   (runs the tests whose name contains it)
+ */
+#include <gsl/gsl_errno.h>
+#include <gsl/gsl_odeiv2.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "cd_cam.h"
+#include "cd_law.h"
+#include "cd_train.h"
+#include "check.h"
+
+int check_failures = 0;
+const char *check_current = "";
+
+#define PI CD_PI
+#define MM 1e-3
+
+/* ------------------------------------------------------------ laws */
+
+static void law_closed_form(const char *name, void (*ref)(double, double *)) {
+  cd_law law;
+  cd_error err;
+  CHECK(cd_law_named(&law, name, &err) == CD_OK);
+  for (int i = 0; i <= 200; i++) {
+    double u = i / 200.0, s[4], r[4];
+    cd_law_eval(&law, u, s);
+    ref(u, r);
+    for (int k = 0; k < 4; k++) CHECK_NEAR(s[k], r[k], 1e-10 * fmax(1.0, fabs(r[k])));
+  }
+}
+
+static void ref_harmonic(double u, double *r) {
+  r[0] = 0.5 * (1 - cos(PI * u)); r[1] = 0.5 * PI * sin(PI * u);
+  r[2] = 0.5 * PI * PI * cos(PI * u); r[3] = -0.5 * PI * PI * PI * sin(PI * u);
+}
+static void ref_cycloidal(double u, double *r) {
+  r[0] = u - sin(2 * PI * u) / (2 * PI); r[1] = 1 - cos(2 * PI * u);
+  r[2] = 2 * PI * sin(2 * PI * u); r[3] = 4 * PI * PI * cos(2 * PI * u);
+}
+static void ref_poly345(double u, double *r) {
+  r[0] = 10 * pow(u, 3) - 15 * pow(u, 4) + 6 * pow(u, 5);
+  r[1] = 30 * u * u - 60 * pow(u, 3) + 30 * pow(u, 4);
+  r[2] = 60 * u - 180 * u * u + 120 * pow(u, 3);
+  r[3] = 60 - 360 * u + 360 * u * u;
+}
+static void ref_poly4567(double u, double *r) {
+  r[0] = 35 * pow(u, 4) - 84 * pow(u, 5) + 70 * pow(u, 6) - 20 * pow(u, 7);
+  r[1] = 140 * pow(u, 3) - 420 * pow(u, 4) + 420 * pow(u, 5) - 140 * pow(u, 6);
+  r[2] = 420 * u * u - 1680 * pow(u, 3) + 2100 * pow(u, 4) - 840 * pow(u, 5);
+  r[3] = 840 * u - 5040 * u * u + 8400 * pow(u, 3) - 4200 * pow(u, 4);
+}
+
+static void laws_match_closed_forms(void) {
+  law_closed_form("harmonic", ref_harmonic);
+  law_closed_form("cycloidal", ref_cycloidal);
+  law_closed_form("poly345", ref_poly345);
+  law_closed_form("poly4567", ref_poly4567);
+}
+
+/* Norton, Design of Machinery, table of cam-law peak factors. */
+static void laws_have_textbook_peak_factors(void) {
+  struct { const char *name; double cv, ca, cj; } t[] = {
+    {"harmonic", 1.5708, 4.9348, 15.5031}, {"cycloidal", 2.0000, 6.2832, 39.4784},
+    {"modtrap", 2.0000, 4.8881, 61.4227}, {"modsine", 1.7596, 5.5280, 69.4685},
+    {"poly345", 1.8750, 5.7735, 60.0000}, {"poly4567", 2.1875, 7.5132, 52.5000},
+  };
+  for (size_t i = 0; i < sizeof t / sizeof t[0]; i++) {
+    cd_law law;
+    double cv, ca, cj;
+    CHECK(cd_law_named(&law, t[i].name, NULL) == CD_OK);
+    cd_law_peaks(&law, &cv, &ca, &cj);
+    check_current = t[i].name;
+    CHECK_NEAR(cv, t[i].cv, 6e-4);
+    CHECK_NEAR(ca, t[i].ca, 6e-4);
+    CHECK_NEAR(cj, t[i].cj, 3e-3 * t[i].cj);
+  }
+}
+
+/* The piecewise laws: s(0) = 0, s(1) = 1, s' = 0 at both ends, and s, s', s''
+ * continuous across their internal breakpoints. */
+static void piecewise_laws_are_smooth_and_normalized(void) {
+  const char *names[] = {"modtrap", "modsine"};
+  for (int n = 0; n < 2; n++) {
+    cd_law law;
+    cd_law_named(&law, names[n], NULL);
+    double s[4], a[4], b[4];
+    cd_law_eval(&law, 0, s);
+    CHECK_NEAR(s[0], 0, 1e-14); CHECK_NEAR(s[1], 0, 1e-12); CHECK_NEAR(s[2], 0, 1e-12);
+    cd_law_eval(&law, 1, s);
+    CHECK_NEAR(s[0], 1, 1e-12); CHECK_NEAR(s[1], 0, 1e-12); CHECK_NEAR(s[2], 0, 1e-10);
+    for (int i = 0; i < law.npiece - 1; i++) {
+      double u = law.piece[i].u1;
+      cd_law_eval(&law, u - 1e-9, a);
+      cd_law_eval(&law, u + 1e-9, b);
+      for (int k = 0; k < 3; k++) CHECK_NEAR(a[k], b[k], 1e-6);
+    }
+    /* s' is the integral of s'' (trapezoid check), s the integral of s' */
+    double v = 0, p = 0, prev[4];
+    cd_law_eval(&law, 0, prev);
+    for (int i = 1; i <= 20000; i++) {
+      double u = i / 20000.0;
+      cd_law_eval(&law, u, s);
+      v += 0.5 * (s[2] + prev[2]) / 20000.0;
+      p += 0.5 * (s[1] + prev[1]) / 20000.0;
+      memcpy(prev, s, sizeof s);
+    }
+    CHECK_NEAR(v, 0.0, 1e-6);
+    CHECK_NEAR(p, 1.0, 1e-6);
+  }
+}
+
+/* Norton's polynomial design with s, v, a at both ends is the 3-4-5 law. */
+static void poly_from_boundary_conditions_is_345(void) {
+  cd_law law;
+  double a0[] = {0, 0, 0}, a1[] = {1, 0, 0}, s[4], r[4];
+  CHECK(cd_law_poly(&law, a0, 3, a1, 3, NULL) == CD_OK);
+  CHECK(law.ncoef == 6);
+  for (int i = 0; i <= 50; i++) {
+    cd_law_eval(&law, i / 50.0, s);
+    ref_poly345(i / 50.0, r);
+    for (int k = 0; k < 4; k++) CHECK_NEAR(s[k], r[k], 1e-9);
+  }
+  /* a conditions set with a nonzero end velocity: s'(1) = 0.5 */
+  double b0[] = {0, 0}, b1[] = {1, 0.5};
+  CHECK(cd_law_poly(&law, b0, 2, b1, 2, NULL) == CD_OK);
+  cd_law_eval(&law, 1.0, s);
+  CHECK_NEAR(s[0], 1.0, 1e-12);
+  CHECK_NEAR(s[1], 0.5, 1e-12);
+  cd_error err;
+  double bad0[] = {0.1};
+  CHECK(cd_law_poly(&law, bad0, 1, a1, 3, &err) == CD_EINVAL);
+  CHECK(cd_law_named(&law, "sinusoid", &err) == CD_EINVAL && strstr(err.msg, "cycloidal"));
+}
+
+/* ------------------------------------------------------------ cams */
+
+static void eccentric_flat_follower_is_simple_harmonic(void) {
+  cd_follower f = {CD_FOLLOWER_FLAT, 0, 0};
+  double R = 20 * MM, e = 5 * MM;
+  cd_cam *cam = cd_cam_eccentric_create(R, e, &f, NULL);
+  CHECK(cam != NULL);
+  for (int i = 0; i < 72; i++) {
+    double phi = 2 * PI * i / 72 + 0.01, y[4];
+    cd_cam_eval(cam, phi, y);
+    CHECK_NEAR(y[0], e * (1 - cos(phi)), 1e-15);
+    CHECK_NEAR(y[1], e * sin(phi), 1e-15);
+    CHECK_NEAR(y[2], e * cos(phi), 1e-15);
+    CHECK_NEAR(y[3], -e * sin(phi), 1e-15);
+    CHECK_NEAR(cd_cam_curvature_radius(cam, phi), R, 1e-15);
+    CHECK_NEAR(cd_cam_pressure_angle(cam, phi), 0.0, 0);
+    /* the contact point lies on the disc, whose centre is at (0, -e) in the cam frame */
+    double xy[2];
+    cd_cam_surface_point(cam, phi, xy);
+    CHECK_NEAR(hypot(xy[0], xy[1] + e), R, 1e-12);
+  }
+  cd_cam_report r;
+  cd_cam_check(cam, 3600, &r);
+  CHECK_NEAR(r.face_width, 2 * e, 1e-9);
+  CHECK(!r.undercut && r.njump == 0);
+  CHECK_NEAR(r.max_lift, 2 * e, 1e-12);
+  CHECK_NEAR(r.max_lift_at, PI, 1e-6);
+  cd_cam_destroy(cam);
+}
+
+/* Knife and roller on a disc: the pitch point runs on a circle of R + r
+ * about the disc centre; pressure angle from the line of centres. */
+static void eccentric_knife_and_roller_match_circle_geometry(void) {
+  double R = 20 * MM, e = 5 * MM;
+  for (int kind = 0; kind < 2; kind++) {
+    double r = kind ? 8 * MM : 0, eps = 3 * MM;
+    cd_follower f = {kind ? CD_FOLLOWER_ROLLER : CD_FOLLOWER_KNIFE, r, eps};
+    cd_cam *cam = cd_cam_eccentric_create(R, e, &f, NULL);
+    CHECK(cam != NULL);
+    double rb = R - e, rp = rb + r, d = sqrt(rp * rp - eps * eps);
+    double c0x = -e * eps / rp, c0y = -e * d / rp;
+    for (int i = 0; i < 90; i++) {
+      double phi = 2 * PI * i / 90 + 0.003, y[4];
+      double cx = c0x * cos(phi) - c0y * sin(phi), cy = c0x * sin(phi) + c0y * cos(phi);
+      double Y = cy + sqrt((R + r) * (R + r) - (eps - cx) * (eps - cx));
+      cd_cam_eval(cam, phi, y);
+      CHECK_NEAR(y[0], Y - d, 1e-14);
+      CHECK(y[0] >= -1e-15);
+      /* y' by a central difference of the closed form */
+      double h = 1e-5, yp, ym;
+      {
+        double p = phi + h, cxp = c0x * cos(p) - c0y * sin(p), cyp = c0x * sin(p) + c0y * cos(p);
+        yp = cyp + sqrt((R + r) * (R + r) - (eps - cxp) * (eps - cxp));
+        p = phi - h;
+        double cxm = c0x * cos(p) - c0y * sin(p), cym = c0x * sin(p) + c0y * cos(p);
+        ym = cym + sqrt((R + r) * (R + r) - (eps - cxm) * (eps - cxm));
+      }
+      CHECK_NEAR(y[1], (yp - ym) / (2 * h), 1e-9);
+      /* the contact normal passes through the disc centre */
+      double alpha = atan2(eps - cx, Y - cy);
+      CHECK_NEAR(cd_cam_pressure_angle(cam, phi), -alpha, 1e-10);
+      CHECK_NEAR(cd_cam_curvature_radius(cam, phi), R, 1e-9);
+      double xy[2];
+      cd_cam_surface_point(cam, phi, xy);
+      CHECK_NEAR(hypot(xy[0] - c0x, xy[1] - c0y), R, 1e-12);
+    }
+    cd_cam_destroy(cam);
+  }
+}
+
+static void eccentric_rejects_bad_geometry(void) {
+  cd_follower f = {CD_FOLLOWER_FLAT, 0, 0};
+  cd_error err;
+  CHECK(cd_cam_eccentric_create(20 * MM, 25 * MM, &f, &err) == NULL);
+  CHECK(strstr(err.msg, "eccentricity must be smaller than radius") != NULL);
+  CHECK(cd_cam_eccentric_create(-1, 1 * MM, &f, &err) == NULL);
+  CHECK(cd_cam_eccentric_create(NAN, 1 * MM, &f, &err) == NULL);
+  cd_follower k = {CD_FOLLOWER_KNIFE, 0, 30 * MM};
+  CHECK(cd_cam_eccentric_create(20 * MM, 5 * MM, &k, &err) == NULL);
+  CHECK(strstr(err.msg, "offset") != NULL);
+}
+
+static double rise_angle = PI / 2;
+
+static cd_cam *rdrd_cam(const char *rise_law, const char *ret_law, cd_follower f, double rb, double h) {
+  cd_segment s[4];
+  double b = rise_angle;
+  memset(s, 0, sizeof s);
+  s[0].kind = CD_SEG_RISE; s[0].beta = b; s[0].lift = h;
+  cd_law_named(&s[0].law, rise_law, NULL);
+  s[1].kind = CD_SEG_DWELL; s[1].beta = PI / 3;
+  s[2].kind = CD_SEG_RETURN; s[2].beta = b; s[2].lift = -1;
+  cd_law_named(&s[2].law, ret_law, NULL);
+  s[3].kind = CD_SEG_DWELL; s[3].beta = 2 * PI - b - PI / 3 - b;
+  return cd_cam_segments_create(rb, &f, s, 4, NULL);
+}
+
+/* Rise 10 mm over 90 deg (cycloidal), dwell 60, return over 90, dwell 120. */
+static void segment_program_matches_hand_values(void) {
+  cd_follower f = {CD_FOLLOWER_KNIFE, 0, 0};
+  double h = 10 * MM, b = PI / 2;
+  cd_cam *cam = rdrd_cam("cycloidal", "cycloidal", f, 30 * MM, h);
+  CHECK(cam != NULL);
+  double y[4];
+  /* mid-rise: s = 1/2, s' = 2, s'' = 0, s''' = -4 pi^2 */
+  cd_cam_eval(cam, PI / 4, y);
+  CHECK_NEAR(y[0], h / 2, 1e-15);
+  CHECK_NEAR(y[1], 2 * h / b, 1e-14);
+  CHECK_NEAR(y[2], 0, 1e-12);
+  CHECK_NEAR(y[3], -4 * PI * PI * h / (b * b * b), 1e-10);
+  /* a quarter into the rise: s = 1/4 - 1/(2 pi), s'' = 2 pi */
+  cd_cam_eval(cam, PI / 8, y);
+  CHECK_NEAR(y[0], h * (0.25 - 1 / (2 * PI)), 1e-15);
+  CHECK_NEAR(y[2], 2 * PI * h / (b * b), 1e-12);
+  /* in the dwell, at full lift; the return's middle is half way down */
+  cd_cam_eval(cam, PI / 2 + PI / 6, y);
+  CHECK_NEAR(y[0], h, 1e-15);
+  CHECK_NEAR(y[1], 0, 0);
+  cd_cam_eval(cam, PI / 2 + PI / 3 + PI / 4, y);
+  CHECK_NEAR(y[0], h / 2, 1e-15);
+  CHECK_NEAR(y[1], -2 * h / b, 1e-14);
+  /* periodic: phi and phi + 2 pi agree, the last dwell is at zero */
+  double z[4];
+  cd_cam_eval(cam, 1.0, y);
+  cd_cam_eval(cam, 1.0 + 2 * PI, z);
+  CHECK_NEAR(y[0], z[0], 1e-15);
+  cd_cam_eval(cam, 2 * PI - 0.1, y);
+  CHECK_NEAR(y[0], 0, 1e-15);
+  /* a cycloidal program has no jumps at all */
+  cd_cam_report r;
+  cd_cam_check(cam, 3600, &r);
+  CHECK(r.njump == 0);
+  cd_cam_destroy(cam);
+}
+
+/* Harmonic rise next to dwells: the acceleration jumps (infinite jerk) at
+ * all four boundaries, the velocity nowhere. */
+static void harmonic_rise_dwell_has_acceleration_jumps(void) {
+  cd_follower f = {CD_FOLLOWER_ROLLER, 10 * MM, 0};
+  cd_cam *cam = rdrd_cam("harmonic", "harmonic", f, 30 * MM, 10 * MM);
+  cd_cam_report r;
+  cd_cam_check(cam, 3600, &r);
+  CHECK(r.njump == 4);
+  for (int i = 0; i < r.njump; i++) CHECK(r.jump[i].order == 2);
+  CHECK_NEAR(r.jump[0].angle, 0.0, 1e-12);
+  CHECK_NEAR(fabs(r.jump[0].right - r.jump[0].left), 0.5 * PI * PI * 10 * MM / (PI * PI / 4), 1e-12);
+  cd_cam_destroy(cam);
+}
+
+static void segments_must_add_up_to_a_revolution(void) {
+  cd_follower f = {CD_FOLLOWER_KNIFE, 0, 0};
+  cd_segment s[2];
+  memset(s, 0, sizeof s);
+  s[0].kind = CD_SEG_RISE; s[0].beta = PI; s[0].lift = 1 * MM;
+  cd_law_named(&s[0].law, "cycloidal", NULL);
+  s[1].kind = CD_SEG_RETURN; s[1].beta = PI / 2; s[1].lift = -1;
+  cd_law_named(&s[1].law, "cycloidal", NULL);
+  cd_error err;
+  CHECK(cd_cam_segments_create(20 * MM, &f, s, 2, &err) == NULL);
+  CHECK(strstr(err.msg, "270") != NULL);
+}
+
+/* A small base circle under a big fast rise: the roller's pitch curve bends
+ * tighter than the roller, so the cam is undercut; a big base circle is not. */
+static void undercut_is_found_on_a_cam_built_to_be_undercut(void) {
+  /* 25 mm in 60 degrees on a 5 mm base circle: where the rise decelerates,
+     the pitch curve bends tighter than the 25 mm roller (a hand estimate
+     (Rp + y)^2 / (Rp + y - y'') gives about 21 mm at 40 degrees) */
+  cd_follower f = {CD_FOLLOWER_ROLLER, 25 * MM, 0};
+  rise_angle = PI / 3;
+  cd_cam *bad = rdrd_cam("cycloidal", "cycloidal", f, 5 * MM, 25 * MM);
+  cd_cam *good = rdrd_cam("cycloidal", "cycloidal", f, 80 * MM, 25 * MM);
+  rise_angle = PI / 2;
+  cd_cam_report r;
+  cd_cam_check(bad, 3600, &r);
+  CHECK(r.undercut);
+  CHECK(r.undercut_from > 30 * PI / 180 && r.undercut_to < PI / 3);   /* inside the rise's deceleration */
+  cd_cam_check(good, 3600, &r);
+  CHECK(!r.undercut);
+  /* a flat follower is undercut where Rb + y + y'' < 0 */
+  cd_follower ff = {CD_FOLLOWER_FLAT, 0, 0};
+  cd_cam *flat = rdrd_cam("cycloidal", "cycloidal", ff, 5 * MM, 25 * MM);
+  cd_cam_check(flat, 3600, &r);
+  CHECK(r.undercut);
+  CHECK(r.min_curvature_radius > 0);
+  cd_cam_destroy(bad);
+  cd_cam_destroy(good);
+  cd_cam_destroy(flat);
+}
+
+/* A spline through samples of e (1 - cos phi) converges to it at the
+ * cubic spline's fourth order as the sampling is refined. */
+static void spline_cam_converges_to_the_sampled_function(void) {
+  cd_follower f = {CD_FOLLOWER_FLAT, 0, 0};
+  double e = 5 * MM, errs[3];
+  int ns[3] = {24, 48, 96};
+  for (int k = 0; k < 3; k++) {
+    int n = ns[k];
+    double *a = malloc(sizeof(double) * n), *y = malloc(sizeof(double) * n);
+    for (int i = 0; i < n; i++) { a[i] = 2 * PI * i / n; y[i] = e * (1 - cos(a[i])); }
+    cd_cam *cam = cd_cam_spline_create(15 * MM, &f, a, y, n, NULL);
+    CHECK(cam != NULL);
+    double worst = 0, v[4];
+    for (int i = 0; i < n; i++) {   /* exact at the knots */
+      cd_cam_eval(cam, a[i], v);
+      CHECK_NEAR(v[0], y[i], 1e-15);
+    }
+    for (int i = 0; i < 1000; i++) {
+      double phi = 2 * PI * (i + 0.37) / 1000;
+      cd_cam_eval(cam, phi, v);
+      worst = fmax(worst, fabs(v[0] - e * (1 - cos(phi))));
+    }
+    errs[k] = worst;
+    cd_cam_destroy(cam);
+    free(a);
+    free(y);
+  }
+  CHECK(errs[0] / errs[1] > 12 && errs[1] / errs[2] > 12);   /* ~16 for O(h^4) */
+  CHECK(errs[2] < 1e-8);
+}
+
+/* ------------------------------------------------------------ train */
+
+static cd_cam *paper_cam(void) {
+  cd_follower f = {CD_FOLLOWER_FLAT, 0, 0};
+  return cd_cam_eccentric_create(20 * MM, 5 * MM, &f, NULL);
+}
+
+static cd_train_def paper_def(const cd_cam *cam) {
+  cd_train_def d = cd_train_def_default();
+  d.cam = cam;
+  d.cam_inertia = 1e-3;
+  d.tappet_mass = 0.08;
+  d.rocker_inertia = 4e-5;
+  d.l1 = 30 * MM;
+  d.l2 = 45 * MM;
+  d.valve_mass = 0.1;
+  d.stiffness = 30e3;
+  d.preload = 8 * MM;
+  d.gas_force = 50;
+  return d;
+}
+
+/* Every channel under constant speed against the formulas of DESIGN.md,
+ * written out here independently. */
+static void kinematic_channels_match_closed_forms(void) {
+  cd_cam *cam = paper_cam();
+  cd_train_def d = paper_def(cam);
+  cd_train *tr = cd_train_create(&d, NULL);
+  CHECK(tr != NULL);
+  cd_run_def r = cd_run_def_default();
+  r.speed = 300.0;
+  r.t_end = 2 * 2 * PI / r.speed;
+  r.step = 1e-5;
+  cd_history *h = cd_train_run(tr, &r, NULL);
+  CHECK(h != NULL);
+  double e = 5 * MM, k = 1.5, g = 9.81, c = 30e3, b = 8 * MM, F = 50, w = 300;
+  double B = 0.08 + 4e-5 / (0.03 * 0.03) + 0.1 * k * k;
+  double out[CD_NCHANNEL];
+  for (size_t i = 0; i < cd_history_size(h); i += 37) {
+    cd_history_sample(h, i, out);
+    double t = out[CD_CH_T], phi = w * t;
+    double y = e * (1 - cos(phi)), y1 = e * sin(phi), y2 = e * cos(phi), y3 = -e * sin(phi);
+    double z = k * y;
+    double N = B * y2 * w * w + 0.08 * g - k * (0.1 * g - c * (z + b) - F);
+    CHECK_NEAR(out[CD_CH_PHI], phi, 1e-12);
+    CHECK_NEAR(out[CD_CH_TAPPET_Y], y, 1e-15);
+    CHECK_NEAR(out[CD_CH_TAPPET_V], y1 * w, 1e-12);
+    CHECK_NEAR(out[CD_CH_TAPPET_A], y2 * w * w, 1e-9);
+    CHECK_NEAR(out[CD_CH_TAPPET_J], y3 * w * w * w, 1e-6);
+    CHECK_NEAR(out[CD_CH_ROCKER_PSI], asin(y / 0.03), 1e-14);
+    CHECK_NEAR(out[CD_CH_VALVE_Z], z, 1e-15);
+    CHECK_NEAR(out[CD_CH_VALVE_V], k * y1 * w, 1e-12);
+    CHECK_NEAR(out[CD_CH_VALVE_A], k * y2 * w * w, 1e-9);
+    CHECK_NEAR(out[CD_CH_SPRING_FORCE], c * (z + b), 1e-10);
+    CHECK_NEAR(out[CD_CH_SPRING_DEF], z + b, 1e-15);
+    CHECK_NEAR(out[CD_CH_SPRING_VEL], k * y1 * w, 1e-12);
+    CHECK_NEAR(out[CD_CH_CONTACT], N, 1e-9);
+    CHECK_NEAR(out[CD_CH_TORQUE], y1 * N, 1e-10);   /* M2 = A alpha + y' N, alpha = 0 */
+  }
+  cd_history_destroy(h);
+  cd_train_destroy(tr);
+  cd_cam_destroy(cam);
+}
+
+/* With no drive torque and constant F the total energy stays constant. */
+static void free_run_conserves_energy(void) {
+  cd_cam *cam = paper_cam();
+  cd_train_def d = paper_def(cam);
+  cd_train *tr = cd_train_create(&d, NULL);
+  cd_run_def r = cd_run_def_default();
+  r.drive = CD_DRIVE_TORQUE;
+  r.torque = 0.0;
+  r.omega0 = 300.0;
+  r.t_end = 0.1;
+  r.step = 1e-4;
+  r.rtol = 1e-10;
+  r.atol = 1e-10;
+  cd_history *h = cd_train_run(tr, &r, NULL);
+  CHECK(h != NULL);
+  double out[CD_NCHANNEL], e0, lo = HUGE_VAL, hi = -HUGE_VAL;
+  cd_history_sample(h, 0, out);
+  e0 = out[CD_CH_ETOT];
+  for (size_t i = 0; i < cd_history_size(h); i++) {
+    cd_history_sample(h, i, out);
+    lo = fmin(lo, out[CD_CH_ETOT]);
+    hi = fmax(hi, out[CD_CH_ETOT]);
+  }
+  CHECK((hi - lo) / fabs(e0) < 1e-8);
+  /* the speed does vary: energy moves between the cam and the spring */
+  double wmin, wmax, t;
+  cd_history_extreme(h, CD_CH_OMEGA, -1, &wmin, &t);
+  cd_history_extreme(h, CD_CH_OMEGA, +1, &wmax, &t);
+  CHECK(wmax - wmin > 10.0);
+  cd_history_destroy(h);
+  cd_train_destroy(tr);
+  cd_cam_destroy(cam);
+}
+
+/* An independent integration of the same equation, written here with GSL's
+ * rk8pd driver directly and the closed-form eccentric cam. */
+typedef struct { double A, B, k, G3, G5, c, b, F, e, M; } ref_params;
+static int ref_rhs(double t, const double y[], double f[], void *p) {
+  const ref_params *q = p;
+  double phi = y[0], w = y[1];
+  double yy = q->e * (1 - cos(phi)), y1 = q->e * sin(phi), y2 = q->e * cos(phi);
+  double Q = q->M + y1 * (-q->G3 + q->k * (q->G5 - q->c * (q->k * yy + q->b) - q->F));
+  f[0] = w;
+  f[1] = (Q - q->B * y1 * y2 * w * w) / (q->A + q->B * y1 * y1);
+  (void)t;
+  return GSL_SUCCESS;
+}
+
+static void dynamic_run_agrees_with_independent_integration(void) {
+  cd_cam *cam = paper_cam();
+  cd_train_def d = paper_def(cam);
+  cd_train *tr = cd_train_create(&d, NULL);
+  cd_run_def r = cd_run_def_default();
+  r.drive = CD_DRIVE_TORQUE;
+  r.torque = 0.5;
+  r.omega0 = 200.0;
+  r.t_end = 0.05;
+  r.step = 5e-4;
+  r.rtol = 1e-11;
+  r.atol = 1e-11;
+  cd_history *h = cd_train_run(tr, &r, NULL);
+  CHECK(h != NULL);
+  ref_params q = {1e-3, 0.08 + 4e-5 / 9e-4 + 0.1 * 2.25, 1.5, 0.08 * 9.81, 0.1 * 9.81, 30e3, 8 * MM, 50, 5 * MM, 0.5};
+  gsl_odeiv2_system sys = {ref_rhs, NULL, 2, &q};
+  gsl_odeiv2_driver *drv = gsl_odeiv2_driver_alloc_y_new(&sys, gsl_odeiv2_step_rk8pd, 1e-6, 1e-13, 1e-13);
+  double y[2] = {0, 200}, t = 0, out[CD_NCHANNEL];
+  for (size_t i = 1; i < cd_history_size(h); i++) {
+    cd_history_sample(h, i, out);
+    gsl_odeiv2_driver_apply(drv, &t, out[CD_CH_T], y);
+    CHECK_NEAR(out[CD_CH_PHI], y[0], 1e-8);
+    CHECK_NEAR(out[CD_CH_OMEGA], y[1], 1e-6);
+  }
+  /* interpolation between samples is as good as the integration */
+  double tm = 0.0123456;
+  gsl_odeiv2_driver_reset(drv);
+  t = 0; y[0] = 0; y[1] = 200;
+  gsl_odeiv2_driver_apply(drv, &t, tm, y);
+  CHECK(cd_history_at(h, tm, out, NULL) == CD_OK);
+  CHECK_NEAR(out[CD_CH_PHI], y[0], 1e-8);
+  CHECK_NEAR(out[CD_CH_OMEGA], y[1], 1e-4);
+  gsl_odeiv2_driver_free(drv);
+  cd_history_destroy(h);
+  cd_train_destroy(tr);
+  cd_cam_destroy(cam);
+}
+
+/* Fixed-step RK4 (step = output step) converges at fourth order. */
+static void rk4_converges_at_fourth_order(void) {
+  cd_cam *cam = paper_cam();
+  cd_train_def d = paper_def(cam);
+  cd_train *tr = cd_train_create(&d, NULL);
+  double ref_phi = 0, errs[3];
+  double steps[3] = {4e-4, 2e-4, 1e-4};
+  for (int k = -1; k < 3; k++) {
+    cd_run_def r = cd_run_def_default();
+    r.drive = CD_DRIVE_TORQUE;
+    r.torque = 0.0;
+    r.omega0 = 300.0;
+    r.t_end = 0.04;
+    if (k < 0) { r.step = 1e-3; r.rtol = 1e-12; r.atol = 1e-12; }
+    else { r.method = CD_METHOD_RK4; r.step = steps[k]; }
+    cd_history *h = cd_train_run(tr, &r, NULL);
+    CHECK(h != NULL);
+    double out[CD_NCHANNEL];
+    cd_history_sample(h, cd_history_size(h) - 1, out);
+    if (k < 0) ref_phi = out[CD_CH_PHI];
+    else errs[k] = fabs(out[CD_CH_PHI] - ref_phi);
+    cd_history_destroy(h);
+  }
+  double o1 = log2(errs[0] / errs[1]), o2 = log2(errs[1] / errs[2]);
+  CHECK(o1 > 3.5 && o1 < 4.6);
+  CHECK(o2 > 3.5 && o2 < 4.6);
+  cd_train_destroy(tr);
+  cd_cam_destroy(cam);
+}
+
+/* Eccentric + flat follower, kinematic: the contact force is least at
+ * phi = pi once speed matters, giving w_j^2 = (G3 - k G5 + k c (2 k e + b) + k F) / (B e). */
+static void jump_speed_matches_closed_form(void) {
+  cd_cam *cam = paper_cam();
+  cd_train_def d = paper_def(cam);
+  cd_train *tr = cd_train_create(&d, NULL);
+  double k = 1.5, e = 5 * MM, B = 0.08 + 4e-5 / 9e-4 + 0.1 * 2.25;
+  double wj = sqrt((0.08 * 9.81 - k * 0.1 * 9.81 + k * 30e3 * (2 * k * e + 8 * MM) + k * 50) / (B * e));
+  double at;
+  double w = cd_train_jump_speed(tr, &at);
+  CHECK_NEAR(w, wj, 1e-9 * wj);
+  CHECK_NEAR(at, PI, 1e-5);
+  /* just above: contact is lost near phi = pi; just below: held */
+  for (int s = 0; s < 2; s++) {
+    cd_run_def r = cd_run_def_default();
+    r.speed = s ? wj * 1.001 : wj * 0.999;
+    r.t_end = 2 * PI / r.speed;
+    r.step = 0.5 * PI / 180 / r.speed;
+    cd_history *h = cd_train_run(tr, &r, NULL);
+    double lt, lp;
+    int lost = cd_history_contact_lost(h, &lt, &lp);
+    CHECK(lost == s);
+    if (lost) {
+      CHECK(fabs(lp - PI) < 0.1);
+      /* the reported instant is a root of N (not the nearest sample) */
+      double N = cd_train_contact_force(tr, lp, r.speed, 0);
+      CHECK_NEAR(N, 0.0, 1e-6);
+    }
+    cd_history_destroy(h);
+  }
+  cd_train_destroy(tr);
+  cd_cam_destroy(cam);
+}
+
+static void history_extremes_lie_between_samples(void) {
+  cd_cam *cam = paper_cam();
+  cd_train_def d = paper_def(cam);
+  cd_train *tr = cd_train_create(&d, NULL);
+  cd_run_def r = cd_run_def_default();
+  r.speed = 300;
+  r.t_end = 2 * PI / 300;
+  r.step = 1.3e-4;   /* coarse, and not aligned with phi = pi */
+  cd_history *h = cd_train_run(tr, &r, NULL);
+  double v, t;
+  cd_history_extreme(h, CD_CH_VALVE_Z, +1, &v, &t);
+  CHECK_NEAR(v, 1.5 * 10 * MM, 1e-12);
+  CHECK_NEAR(t, PI / 300, 1e-8);
+  double out[CD_NCHANNEL];
+  CHECK(cd_history_at_angle(h, PI / 2, out, NULL) == CD_OK);
+  CHECK_NEAR(out[CD_CH_T], PI / 2 / 300, 1e-12);
+  CHECK(cd_history_at_angle(h, 10.0, out, NULL) == CD_ENOTFOUND);
+  cd_history *s = cd_history_slice(h, 0.001, 0.002, NULL);
+  CHECK(s != NULL);
+  CHECK_NEAR(cd_history_t0(s), 0.001, 0);
+  CHECK_NEAR(cd_history_t1(s), 0.002, 0);
+  cd_history_destroy(s);
+  cd_history_destroy(h);
+  cd_train_destroy(tr);
+  cd_cam_destroy(cam);
+}
+
+static void runs_refuse_bad_input(void) {
+  cd_cam *cam = paper_cam();
+  cd_train_def d = paper_def(cam);
+  cd_error err;
+  d.stiffness = -3;
+  CHECK(cd_train_create(&d, &err) == NULL && strstr(err.msg, "spring.stiffness must be > 0 (got -3)"));
+  d = paper_def(cam);
+  d.l1 = 5 * MM;   /* shorter than the 10 mm lift */
+  CHECK(cd_train_create(&d, &err) == NULL && strstr(err.msg, "rocker.l1"));
+  d = paper_def(cam);
+  cd_train *tr = cd_train_create(&d, NULL);
+  cd_run_def r = cd_run_def_default();
+  r.speed = 100;
+  r.t_end = 10;
+  r.step = 1e-7;
+  CHECK(cd_train_run(tr, &r, &err) == NULL && err.status == CD_ELIMIT);
+  r.step = -1;
+  CHECK(cd_train_run(tr, &r, &err) == NULL && err.status == CD_EINVAL);
+  /* an interrupt stops a dynamic run cleanly */
+  cd_run_def q = cd_run_def_default();
+  q.drive = CD_DRIVE_TORQUE;
+  q.omega0 = 100;
+  q.t_end = 1;
+  q.step = 1e-3;
+  cd_interrupt_request();
+  CHECK(cd_train_run(tr, &q, &err) == NULL && err.status == CD_EINTERRUPTED);
+  cd_interrupt_clear();
+  cd_train_destroy(tr);
+  cd_cam_destroy(cam);
+}
+
+/* ------------------------------------------------------------ runner */
+
+static const test_case tests[] = {
+#define T(f) {#f, f}
+  T(laws_match_closed_forms),
+  T(laws_have_textbook_peak_factors),
+  T(piecewise_laws_are_smooth_and_normalized),
+  T(poly_from_boundary_conditions_is_345),
+  T(eccentric_flat_follower_is_simple_harmonic),
+  T(eccentric_knife_and_roller_match_circle_geometry),
+  T(eccentric_rejects_bad_geometry),
+  T(segment_program_matches_hand_values),
+  T(harmonic_rise_dwell_has_acceleration_jumps),
+  T(segments_must_add_up_to_a_revolution),
+  T(undercut_is_found_on_a_cam_built_to_be_undercut),
+  T(spline_cam_converges_to_the_sampled_function),
+  T(kinematic_channels_match_closed_forms),
+  T(free_run_conserves_energy),
+  T(dynamic_run_agrees_with_independent_integration),
+  T(rk4_converges_at_fourth_order),
+  T(jump_speed_matches_closed_form),
+  T(history_extremes_lie_between_samples),
+  T(runs_refuse_bad_input),
+#undef T
+};
+
+int main(int argc, char **argv) {
+  const char *filter = argc > 1 ? argv[1] : "";
+  int ran = 0, failed = 0;
+  for (size_t i = 0; i < sizeof tests / sizeof tests[0]; i++) {
+    if (!strstr(tests[i].name, filter)) continue;
+    int before = check_failures;
+    check_current = tests[i].name;
+    tests[i].fn();
+    ran++;
+    int bad = check_failures != before;
+    failed += bad;
+    printf("%s %s\n", bad ? "FAIL" : "ok  ", tests[i].name);
+  }
+  printf("%d passed, %d failed\n", ran - failed, failed);
+  return failed || ran == 0 ? 1 : 0;
+}
