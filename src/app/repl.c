@@ -10,6 +10,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
+#include <time.h>
 #include <unistd.h>
 
 #include <lauxlib.h>
@@ -63,7 +64,12 @@ static void history_setup(void) {
 /* Every entry goes to disk at once, so a crash or a kill loses nothing. */
 static void history_save(const char *entry) {
 #ifdef CAMDYN_USE_READLINE
+  HIST_ENTRY *last = history_length > 0 ? history_get(history_base + history_length - 1) : NULL;
+  if (last && strcmp(last->line, entry) == 0) return;   /* repeating a line adds nothing */
+  char stamp[32];
+  snprintf(stamp, sizeof stamp, "#%lld", (long long)time(NULL));
   add_history(entry);
+  add_history_time(stamp);   /* a timestamp line keeps a multi-line entry whole on disk */
   if (!history_path[0]) return;
   if (access(history_path, F_OK) != 0) {
     FILE *f = fopen(history_path, "w");
@@ -127,14 +133,21 @@ static char **attempt_completion(const char *text, int start, int end) {
   return rl_completion_matches(text, generator);
 }
 
-/* Ctrl-C at the prompt: readline's read() returns EINTR and calls this hook;
- * we empty the line and finish it, and the loop drops any pending chunk. */
-static int signal_hook(void) {
-  if (prompt_interrupted) {
-    rl_replace_line("", 0);
-    rl_done = 1;
+/* readline's input: read() interrupted by Ctrl-C empties the line and ends
+ * it with a newline, so readline returns "" and the loop drops any pending
+ * chunk. (readline's own getc would retry the read.) */
+static int repl_getc(FILE *stream) {
+  for (;;) {
+    unsigned char c;
+    ssize_t r = read(fileno(stream), &c, 1);
+    if (r == 1) return c;
+    if (r == 0) return EOF;
+    if (errno != EINTR) return EOF;
+    if (prompt_interrupted) {
+      rl_replace_line("", 0);
+      return '\n';
+    }
   }
-  return 0;
 }
 #endif
 
@@ -171,8 +184,10 @@ static char *read_line(const char *prompt, int *cancelled) {
   sigaction(SIGINT, &old, NULL);
   if (prompt_interrupted) {
     *cancelled = 1;
+#ifndef CAMDYN_USE_READLINE
     fputs("\n", stdout);
     fflush(stdout);
+#endif
   }
   return line;
 }
@@ -229,7 +244,7 @@ void cd_repl(lua_State *L) {
 #ifdef CAMDYN_USE_READLINE
   rl_readline_name = "camdyn";
   rl_catch_signals = 0;
-  rl_signal_event_hook = signal_hook;
+  rl_getc_function = repl_getc;
   rl_attempted_completion_function = attempt_completion;
   rl_basic_word_break_characters = " \t\n\"\\'><=;+-*/%^~#{}()[],&|";
   rl_completer_word_break_characters = (char *)" \t\n\"\\'><=;+-*/%^~#{}()[],&|";

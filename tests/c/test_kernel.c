@@ -305,7 +305,7 @@ static void segments_must_add_up_to_a_revolution(void) {
 static void undercut_is_found_on_a_cam_built_to_be_undercut(void) {
   /* 25 mm in 60 degrees on a 5 mm base circle: where the rise decelerates,
      the pitch curve bends tighter than the 25 mm roller (a hand estimate
-     (Rp + y)^2 / (Rp + y - y'') gives about 21 mm at 40 degrees) */
+     (Rp + y)^2 / (Rp + y - y'') gives about 14 mm at 40 degrees) */
   cd_follower f = {CD_FOLLOWER_ROLLER, 25 * MM, 0};
   rise_angle = PI / 3;
   cd_cam *bad = rdrd_cam("cycloidal", "cycloidal", f, 5 * MM, 25 * MM);

@@ -1,0 +1,48 @@
+-- check.lua: assertions for the Lua test scripts. Each failure names the
+-- check and the values; the script exits non-zero if anything failed.
+local M = {failures = 0, count = 0}
+
+local function fail(msg, level)
+  M.failures = M.failures + 1
+  local info = debug.getinfo(level or 3, "Sl")
+  io.stderr:write(string.format("FAIL %s:%d: %s\n", info.short_src, info.currentline, msg))
+end
+
+function M.ok(cond, what)
+  M.count = M.count + 1
+  if not cond then fail(what or "condition is false") end
+end
+
+function M.near(got, want, tol, what)
+  M.count = M.count + 1
+  if type(got) ~= "number" or not (math.abs(got - want) <= tol) then
+    fail(string.format("%s: got %s, want %.15g (tol %g)", what or "near", tostring(got), want, tol))
+  end
+end
+
+function M.eq(got, want, what)
+  M.count = M.count + 1
+  if got ~= want then fail(string.format("%s: got %s, want %s", what or "eq", tostring(got), tostring(want))) end
+end
+
+-- The call must raise an error whose message contains every fragment.
+function M.raises(fn, ...)
+  M.count = M.count + 1
+  local fragments = {...}
+  local ok, err = pcall(fn)
+  if ok then fail("expected an error mentioning '" .. table.concat(fragments, "', '") .. "'") return end
+  err = tostring(err)
+  for _, f in ipairs(fragments) do
+    if not err:find(f, 1, true) then
+      fail(string.format("error %q does not mention %q", err, f))
+      return
+    end
+  end
+end
+
+function M.done()
+  print(string.format("%d passed, %d failed", M.count - M.failures, M.failures))
+  os.exit(M.failures == 0 and 0 or 1)
+end
+
+return M

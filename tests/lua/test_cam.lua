@@ -1,0 +1,130 @@
+-- Cams through the Lua API: constructors, geometry, tables and functions,
+-- and the errors bad input gets.
+local T = dofile((arg[0]:match("^(.*)/") or ".") .. "/check.lua")
+local mm, deg, pi = camdyn.units.mm, camdyn.units.deg, math.pi
+
+-- laws
+local names = camdyn.laws()
+T.eq(#names, 6, "six named laws")
+local cyc = camdyn.law("cycloidal")
+local s, v, a, j = cyc:eval(0.25)
+T.near(s, 0.25 - 1 / (2 * pi), 1e-15, "cycloidal s(1/4)")
+T.near(a, 2 * pi, 1e-12, "cycloidal s''(1/4)")
+local cv, ca, cj = camdyn.law("poly345"):peaks()
+T.near(ca, 5.7735, 1e-4, "poly345 Ca")
+local p = camdyn.law("poly", {0, 0, 0}, {1, 0, 0})
+local c = p:coefficients()
+T.near(c[4], 10, 1e-9, "poly from conditions: 10 u^3")
+T.near(c[5], -15, 1e-9, "-15 u^4")
+T.near(c[6], 6, 1e-9, "6 u^5")
+T.raises(function() camdyn.law("sinus") end, "camdyn.law", "unknown law 'sinus'", "cycloidal")
+T.raises(function() camdyn.law("poly", {0.5}, {1}) end, "s(0) = 0")
+T.raises(function() cyc:eval(1.5) end, "law:eval", "[0, 1]")
+
+-- eccentric
+local ecc = camdyn.cam.eccentric{radius = 20 * mm, eccentricity = 5 * mm}
+local y = ecc:eval(pi / 3)
+T.near(y, 5 * mm * (1 - math.cos(pi / 3)), 1e-15, "flat follower: e (1 - cos phi)")
+T.near(ecc:curvature_radius(1.0), 20 * mm, 1e-15, "disc curvature is R")
+T.ok(tostring(ecc):find("eccentric disc R 20.0 mm"), "tostring(cam) summarizes")
+local roller = camdyn.cam.eccentric{radius = 20 * mm, eccentricity = 5 * mm,
+  follower = {kind = "roller", radius = 10 * mm, offset = 2 * mm}}
+T.near(roller:curvature_radius(2.0), 20 * mm, 1e-9, "roller on a disc: surface radius R")
+T.raises(function() camdyn.cam.eccentric{radius = 20 * mm, eccentricity = 25 * mm} end,
+  "camdyn.cam.eccentric: eccentricity must be smaller than radius (got 0.025 >= 0.02)")
+T.raises(function() camdyn.cam.eccentric{radius = -1, eccentricity = 1 * mm} end, "radius must be > 0 (got -1)")
+T.raises(function() camdyn.cam.eccentric{radius = 0 / 0, eccentricity = 1 * mm} end, "radius must be finite")
+T.raises(function() camdyn.cam.eccentric{radius = 1 / 0, eccentricity = 1 * mm} end, "radius must be finite")
+T.raises(function() camdyn.cam.eccentric{radius = 20 * mm} end, "eccentricity is required")
+T.raises(function() camdyn.cam.eccentric{radius = 20 * mm, eccentricity = 5 * mm, follower = "pointy"} end,
+  "unknown follower kind 'pointy'", "roller")
+T.raises(function() camdyn.cam.eccentric{radius = 20 * mm, eccentricity = 5 * mm, follower = "roller"} end,
+  "needs its radius")
+T.raises(function() camdyn.cam.eccentric{radius = 20 * mm, eccentricity = 5 * mm, follower = {kind = "roller", radius = -2}} end,
+  "follower.radius must be > 0")
+T.raises(function() camdyn.cam.eccentric{radius = 20 * mm, eccentricity = 5 * mm, colour = "red"} end,
+  "unknown option 'colour'", "eccentricity")
+
+-- segments
+local seg = camdyn.cam.segments{base_radius = 30 * mm, follower = "knife",
+  {"rise", 90 * deg, lift = 10 * mm, law = "cycloidal"}, {"dwell", 60 * deg},
+  {"return", 90 * deg, law = camdyn.law("poly345")}, {"dwell", 120 * deg}}
+T.near(seg:eval(45 * deg), 5 * mm, 1e-15, "half way up a cycloidal rise")
+T.near(seg:eval(195 * deg), 5 * mm, 1e-15, "half way down a 3-4-5 return")
+T.near(seg:eval(300 * deg), 0, 1e-15, "back on the base circle")
+local chk = seg:check()
+T.eq(#chk.jumps, 0, "cycloidal and 3-4-5 join dwells smoothly")
+T.eq(chk.infinite_jerk, false, "no infinite jerk")
+T.near(chk.max_lift, 10 * mm, 1e-12, "max lift")
+-- knife pressure angle closed form at mid-rise: atan(y' / (Rb + y))
+T.near(seg:pressure_angle(45 * deg), math.atan((2 * 10 * mm / (pi / 2)) / (30 * mm + 5 * mm)), 1e-12,
+  "pressure angle at mid-rise")
+T.near(chk.max_pressure_angle, seg:pressure_angle(chk.max_pressure_angle_at), 1e-12, "max pressure angle is where it says")
+local harm = camdyn.cam.segments{base_radius = 30 * mm,
+  {"rise", 90 * deg, lift = 10 * mm, law = "harmonic"}, {"dwell", 90 * deg},
+  {"return", 90 * deg, law = "harmonic"}, {"dwell", 90 * deg}}
+local hc = harm:check()
+T.eq(#hc.jumps, 4, "harmonic rise and return next to dwells: acceleration jumps at all four ends")
+for _, jp in ipairs(hc.jumps) do T.eq(jp.what, "acceleration", "what jumps") end
+-- hand value: s''(0) of the harmonic law is pi^2/2, so y'' jumps by h pi^2 / (2 beta^2)
+T.near(hc.jumps[1].right - hc.jumps[1].left, 10 * mm * pi ^ 2 / 2 / (pi / 2) ^ 2, 1e-12, "size of the jump at 0")
+T.eq(hc.infinite_jerk, true, "infinite jerk is flagged")
+-- a program that never comes back down jumps in lift where the revolution closes
+local open = camdyn.cam.segments{base_radius = 30 * mm,
+  {"rise", 90 * deg, lift = 10 * mm, law = "cycloidal"}, {"dwell", 270 * deg}}
+local oc = open:check()
+T.eq(#oc.jumps, 1, "one jump")
+T.eq(oc.jumps[1].what, "lift", "a lift discontinuity at 0")
+T.near(oc.jumps[1].left, 10 * mm, 1e-15, "from full lift")
+T.raises(function() camdyn.cam.segments{base_radius = 30 * mm, {"rise", 90 * deg, lift = 10 * mm}, {"dwell", 180 * deg}} end,
+  "camdyn.cam.segments", "add up to 2*pi", "270")
+T.raises(function() camdyn.cam.segments{base_radius = 30 * mm, {"rise", 180 * deg}, {"return", 180 * deg}} end,
+  "a rise needs lift")
+T.raises(function() camdyn.cam.segments{base_radius = 30 * mm, {"rise", 180 * deg, lift = -1}, {"return", 180 * deg}} end,
+  "lift > 0")
+T.raises(function() camdyn.cam.segments{base_radius = 30 * mm, {"climb", 360 * deg}} end, "unknown kind 'climb'")
+T.raises(function() camdyn.cam.segments{base_radius = 30 * mm, {"rise", 180 * deg, lift = 1 * mm, law = "fast"}, {"return", 180 * deg}} end,
+  "unknown law 'fast'")
+T.raises(function() camdyn.cam.segments{base_radius = 0, {"dwell", 360 * deg}} end, "base_radius must be > 0")
+
+-- table and fn cams reproduce a known function
+local e = 5 * mm
+local angles, lifts = {}, {}
+for i = 0, 71 do angles[#angles + 1] = i * 5 * deg; lifts[#lifts + 1] = e * (1 - math.cos(i * 5 * deg)) end
+local tab = camdyn.cam.table{angle = angles, lift = lifts, base_radius = 15 * mm}
+local worst = 0
+for i = 0, 359 do
+  local phi = (i + 0.5) * deg
+  worst = math.max(worst, math.abs(tab:eval(phi) - e * (1 - math.cos(phi))))
+end
+T.ok(worst < 1e-7, "table cam within 1e-7 m of the sampled function (got " .. worst .. ")")
+local fcam = camdyn.cam.fn{lift = function(phi) return e * (1 - math.cos(phi)) end, samples = 360, base_radius = 15 * mm}
+local _, y1, y2 = fcam:eval(1.0)
+T.near(y1, e * math.sin(1.0), 1e-8, "fn cam y'")
+T.near(y2, e * math.cos(1.0), 1e-6, "fn cam y''")
+T.raises(function() camdyn.cam.table{angle = {0, 1, 2}, lift = {0, 1, 2}, base_radius = 1} end, "at least 4 points")
+T.raises(function() camdyn.cam.table{angle = {0, 1, 2, 3}, lift = {0, 1, 2}, base_radius = 1} end, "same length")
+T.raises(function() camdyn.cam.table{angle = {0, 2, 1, 3}, lift = {0, 0, 0, 0}, base_radius = 1} end, "strictly increasing")
+T.raises(function() camdyn.cam.table{angle = {0, 1, 2, 7}, lift = {0, 0, 0, 0}, base_radius = 1} end, "[0, 2*pi)")
+T.raises(function() camdyn.cam.table{angle = {0, 1, 2, 3}, lift = {0, 0 / 0, 0, 0}, base_radius = 1} end, "lift[2] must be finite")
+T.raises(function() camdyn.cam.fn{lift = function(phi) if phi > 1 then error("boom") end return 0 end, base_radius = 1} end,
+  "the lift function failed at phi = ", "boom")
+T.raises(function() camdyn.cam.fn{lift = function(phi) return "high" end, base_radius = 1} end, "returned string at phi = 0")
+T.raises(function() camdyn.cam.fn{lift = function(phi) return 0 end, samples = 3, base_radius = 1} end, "samples must be")
+T.raises(function() camdyn.cam.fn{lift = function(phi) return 0 end, samples = 1e9, base_radius = 1} end, "samples must be")
+
+-- surface and profile file
+local pts = ecc:surface(36)
+T.eq(#pts, 36, "surface(n) gives n points")
+for _, q in ipairs(pts) do T.near(math.sqrt(q[1] ^ 2 + (q[2] + e) ^ 2), 20 * mm, 1e-12, "surface on the disc") end
+local path = os.tmpname()
+T.eq(ecc:write_profile(path, 10), path, "write_profile returns the path")
+local text = io.open(path):read("a")
+T.ok(text:match("^phi %[rad%],x %[m%],y %[m%]\n"), "profile header")
+local rows = 0
+for _ in text:gmatch("\n") do rows = rows + 1 end
+T.eq(rows, 11, "header + 10 rows")
+os.remove(path)
+T.raises(function() ecc:write_profile("/nonexistent/dir/p.csv") end, "cam:write_profile", "cannot write")
+T.raises(function() ecc:eval("x") end, "cam:eval", "phi must be a number")
+T.done()

@@ -1,0 +1,114 @@
+-- The valve train and its histories through the Lua API.
+local T = dofile((arg[0]:match("^(.*)/") or ".") .. "/check.lua")
+local U = camdyn.units
+local mm, deg, rpm, pi = U.mm, U.deg, U.rpm, math.pi
+
+local cam = camdyn.cam.eccentric{radius = 20 * mm, eccentricity = 5 * mm}
+local params = {
+  cam = cam, cam_inertia = 1e-3, tappet_mass = 0.08,
+  rocker = {inertia = 4e-5, l1 = 30 * mm, l2 = 45 * mm}, valve_mass = 0.1,
+  spring = {stiffness = 30e3, preload = 8 * mm},
+}
+local train = camdyn.valvetrain(params)
+local k = train:terms()
+T.near(k.B, 0.08 + 4e-5 / 0.03 ^ 2 + 0.1 * 1.5 ^ 2, 1e-15, "B = m3 + I40/l1^2 + m5 (l2/l1)^2")
+T.near(k.A, 1e-3, 0, "A = I20")
+T.ok(tostring(train):find("30.00 kN/m"), "tostring(train) shows the spring")
+local ex = io.stdout and select(2, pcall(function() local p = print; print = function() end; local r = train:explain(); print = p; return r end))
+T.ok(ex:find("0.08000 + 0.04444 + 0.2250 = 0.3494 kg", 1, true), "explain() shows B's parts: " .. ex)
+
+-- what-if copies
+local soft = train:with{spring = {stiffness = 15e3}}
+T.eq(soft:params().spring.preload, 8 * mm, "with{} keeps the preload")
+T.eq(soft:params().spring.stiffness, 15e3, "with{} changes the stiffness")
+T.eq(train:params().spring.stiffness, 30e3, "the original is unchanged")
+T.near(soft:jump_speed() / rpm, 5193.5, 0.5, "soft spring's jump speed (SESSIONS.md's figure)")
+
+-- the paper's measures at 3000 rpm
+local h = train:run{speed = 3000 * rpm, revolutions = 2}
+T.eq(#h, 1441, "0.5 degree samples over two revolutions")
+T.eq(#h:channels(), 20, "20 channels")
+local zmax, tz = h:max("valve.z")
+T.near(zmax, 15 * mm, 1e-12, "valve lift 15 mm")
+T.near(tz, pi / (3000 * rpm), 1e-9, "at phi = pi")
+local s = h:at_angle(90 * deg)
+T.near(s["spring.force"], 30e3 * (1.5 * 5 * mm + 8 * mm), 1e-9, "spring force at 90 deg")
+T.near(s["valve.v"], 1.5 * 5 * mm * 3000 * rpm, 1e-12, "valve velocity at 90 deg")
+local at = h:at(0.004)
+T.near(at.phi, 0.004 * 3000 * rpm, 1e-12, "at(t) under kinematic drive is exact")
+local N0 = h:get("contact.force")[1]
+T.near(N0, k.B * 5 * mm * (3000 * rpm) ^ 2 + k.G3 - 1.5 * (k.G5 - 30e3 * 8 * mm), 1e-9, "contact force at phi = 0")
+T.eq(h.contact_lost, nil, "contact held at 3000 rpm")
+T.ok(tostring(h):find("contact held"), "summary says contact held")
+local sl = h:slice(0.01, 0.02)
+T.near(sl:info().t0, 0.01, 0, "slice starts at t0")
+T.near(sl:info().t1, 0.02, 0, "slice ends at t1")
+T.ok(h:info().bytes < 1441 * 48 + 1024, "a history stores 40 bytes a sample")
+
+-- contact loss above the jump speed, located between samples
+local wj = train:jump_speed()
+local lost = train:run{speed = wj * 1.02, revolutions = 1}
+T.ok(lost.contact_lost ~= nil, "contact lost above the jump speed")
+-- closed form: N = cos(phi) (B e w^2 - k^2 c e) + G3 - k G5 + k c (k e + b) = 0
+local w, e, kk, c, b = wj * 1.02, 5 * mm, 1.5, 30e3, 8 * mm
+local phi_loss = math.acos(-(k.G3 - kk * k.G5 + kk * c * (kk * e + b)) / (k.B * e * w ^ 2 - kk ^ 2 * c * e))
+T.near(lost.contact_lost.phi, phi_loss, 1e-9, "contact lost where N = 0 by the closed form")
+T.near(lost.contact_lost.t, phi_loss / w, 1e-12, "and at that instant")
+T.near(train:state(lost.contact_lost.phi, wj * 1.02)["contact.force"], 0, 1e-6, "N = 0 at the reported angle")
+T.ok(tostring(lost):find("! contact lost at t = "), "summary warns")
+T.eq(train:run{speed = wj * 0.98, revolutions = 1}.contact_lost, nil, "held just below")
+
+-- CSV
+local path = os.tmpname()
+h:csv(path, {"t", "valve.z", "spring.force"})
+local f = io.open(path)
+T.eq(f:read("l"), "t [s],valve.z [m],spring.force [N]", "CSV header names channels and units")
+local first = f:read("l")
+f:close()
+T.eq(first, "0,0,240", "first row")
+os.remove(path)
+T.raises(function() h:csv("/nonexistent/x.csv") end, "h:csv", "cannot write")
+T.raises(function() h:get("valve.q") end, "h:get", "unknown channel 'valve.q'", "valve.z")
+
+-- dynamic runs
+local free = train:run{torque = 0, omega0 = 300, t_end = 0.05}
+local e0 = free:get("energy.total")
+local lo, hi = free:range("energy.total")
+T.ok((hi - lo) / e0[1] < 1e-7, "free run conserves energy")
+local motor = train:run{torque = {stall = 10, no_load_speed = 3200 * rpm}, omega0 = 3000 * rpm, t_end = 0.05}
+T.ok(motor:info().steps > 0, "integrator steps recorded")
+local fn = train:run{torque = function(t, phi, w) return 0.5 end, omega0 = 300, t_end = 0.02}
+local const = train:run{torque = 0.5, omega0 = 300, t_end = 0.02}
+T.near(fn:at(0.02).phi, const:at(0.02).phi, 1e-9, "a Lua torque function equals the same constant")
+
+-- bad input
+T.raises(function() camdyn.valvetrain{} end, "camdyn.valvetrain", "cam must be a camdyn cam")
+T.raises(function() train:with{spring = {stiffness = -3}} end, "camdyn.valvetrain: spring.stiffness must be > 0 (got -3)")
+T.raises(function() train:with{tappet_mass = -1} end, "tappet_mass must be >= 0")
+T.raises(function() train:with{rocker = {l1 = 0}} end, "rocker.l1 must be > 0")
+T.raises(function() train:with{spring = {preload = -1e-3}} end, "spring.preload must be >= 0")
+T.raises(function() train:with{spring = {stifness = 1}} end, "unknown option 'spring.stifness'")
+T.raises(function() train:with{rocker = {l1 = 5 * mm}} end, "must stay below rocker.l1")
+T.raises(function() train:with{gas_force = function(phi) error("no gas") end} end, "gas_force failed at phi", "no gas")
+T.raises(function() train:run{} end, "train:run", "give speed")
+T.raises(function() train:run{speed = -1} end, "speed must be > 0")
+T.raises(function() train:run{speed = 100, revolutions = 0} end, "revolutions must be > 0")
+T.raises(function() train:run{speed = 100, step = 0} end, "step must be > 0")
+T.raises(function() train:run{speed = 100, t_end = 1e3, step = 1e-6} end, "samples", "limit")
+T.raises(function() train:run{speed = 100, sped = 2} end, "unknown option 'sped'")
+T.raises(function() train:run{torque = 1, t_end = 0.01, rtol = 0} end, "rtol must be in (0, 1)")
+T.raises(function() train:run{torque = 1, t_end = 0.01, method = "euler"} end, "unknown method 'euler'", "rk8pd")
+T.raises(function() train:run{torque = 1} end, "t_end is required")
+T.raises(function() train:run{torque = function() error("motor fault") end, t_end = 0.01, omega0 = 100} end,
+  "the torque function failed at t = 0", "motor fault")
+T.raises(function() train:run{torque = function(t) return t > 0.005 and 0 / 0 or 1 end, t_end = 0.01, omega0 = 100} end,
+  "non-finite value at t = 0.005")
+T.raises(function() train:run{torque = function() return "lots" end, t_end = 0.01, omega0 = 100} end,
+  "returned string, not a number")
+-- an interrupt (as Ctrl-C raises it) stops a run with "interrupted"
+T.raises(function()
+  train:run{torque = function(t) if t > 0.001 then camdyn._interrupt() end return 1 end, t_end = 1, omega0 = 100}
+end, "interrupted")
+camdyn._clear_interrupt()
+T.ok(train:run{speed = 100, revolutions = 1} ~= nil, "and the next run works")
+T.done()

@@ -1,0 +1,94 @@
+"""ptydrive: runs camdyn on a real pseudo-terminal and talks to it, for the
+REPL tests. send() types, expect() waits for a pattern (ANSI escapes removed)."""
+import os, pty, re, select, signal, sys, time
+
+ANSI = re.compile(r"\x1b\[[0-9;?]*[A-Za-z]|\x1b[()][A-Z0-9]|\x1b[=>]|\r")
+
+
+class Session:
+    def __init__(self, exe, args=(), env=None, cols=100):
+        self.pid, self.fd = pty.fork()
+        if self.pid == 0:
+            e = dict(os.environ)
+            e.update(env or {})
+            e["TERM"] = "xterm"
+            e["COLUMNS"] = str(cols)
+            os.execve(exe, [exe] + list(args), e)
+        self.buf = ""
+        self.seen = 0
+
+    def send(self, text):
+        os.write(self.fd, text.encode())
+
+    def _read(self, timeout):
+        r, _, _ = select.select([self.fd], [], [], timeout)
+        if not r:
+            return False
+        try:
+            data = os.read(self.fd, 65536)
+        except OSError:
+            return None
+        if not data:
+            return None
+        self.buf += ANSI.sub("", data.decode("utf-8", "replace"))
+        return True
+
+    def expect(self, pattern, timeout=10.0):
+        """Waits until pattern (a regex) appears after the last match; returns
+        the text up to and including the match."""
+        rx = re.compile(pattern)
+        end = time.time() + timeout
+        while True:
+            m = rx.search(self.buf, self.seen)
+            if m:
+                text = self.buf[self.seen:m.end()]
+                self.seen = m.end()
+                return text
+            left = end - time.time()
+            if left <= 0 or self._read(min(left, 0.2)) is None:
+                m = rx.search(self.buf, self.seen)
+                if m:
+                    continue
+                raise AssertionError("timed out waiting for %r; got:\n%s" % (pattern, self.buf[self.seen:]))
+
+    def drain(self, quiet=0.3):
+        """Reads until nothing arrives for `quiet` seconds; returns the new text."""
+        while self._read(quiet):
+            pass
+        text = self.buf[self.seen:]
+        self.seen = len(self.buf)
+        return text
+
+    def close(self):
+        try:
+            self.send("\x04")
+            end = time.time() + 5
+            while time.time() < end:
+                pid, status = os.waitpid(self.pid, os.WNOHANG)
+                if pid:
+                    return status
+                self._read(0.1)
+            os.kill(self.pid, signal.SIGKILL)
+            os.waitpid(self.pid, 0)
+            raise AssertionError("camdyn did not exit on Ctrl-D")
+        finally:
+            os.close(self.fd)
+
+
+class Tests:
+    def __init__(self):
+        self.passed = 0
+        self.failed = 0
+
+    def run(self, fn):
+        try:
+            fn()
+            print("ok   " + fn.__name__)
+            self.passed += 1
+        except Exception as e:  # a failed expectation or a crash of the driver
+            print("FAIL %s: %s" % (fn.__name__, e))
+            self.failed += 1
+
+    def done(self):
+        print("%d passed, %d failed" % (self.passed, self.failed))
+        sys.exit(1 if self.failed or not self.passed else 0)
