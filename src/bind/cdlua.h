@@ -48,8 +48,10 @@ const struct cd_law *cdL_checklaw(lua_State *L, int idx);
 struct cd_law *cdL_tolaw(lua_State *L, int idx);
 const struct cd_cam *cdL_checkcam(lua_State *L, int idx);
 const struct cd_train *cdL_checktrain(lua_State *L, int idx);
-/* Pushes a new history userdata owning h, keeping the train at train_idx alive. */
-void cdL_push_history(lua_State *L, struct cd_history *h, int train_idx);
+/* Pushes an empty history userdata that keeps the train at train_idx alive;
+ * cdL_set_history gives it the kernel history it then owns. */
+void cdL_new_history(lua_State *L, int train_idx);
+void cdL_set_history(lua_State *L, int idx, struct cd_history *h);
 /* The channel index of a name, or an error listing the channels. */
 int cdL_check_channel(lua_State *L, int arg, const char *fname);
 

@@ -17,13 +17,20 @@ static cd_history *checkhist(lua_State *L, int idx) {
   return x->h;
 }
 
-void cdL_push_history(lua_State *L, cd_history *h, int train_idx) {
+/* The userdata comes first, empty, so an allocation error cannot leak the
+ * kernel history; cdL_set_history fills it. */
+void cdL_new_history(lua_State *L, int train_idx) {
   train_idx = lua_absindex(L, train_idx);
   lhist *x = lua_newuserdatauv(L, sizeof *x, 1);
-  x->h = h;
+  x->h = NULL;
   luaL_setmetatable(L, CD_HISTORY_MT);
   lua_pushvalue(L, train_idx);
   lua_setiuservalue(L, -2, 1);
+}
+
+void cdL_set_history(lua_State *L, int idx, cd_history *h) {
+  lhist *x = luaL_checkudata(L, idx, CD_HISTORY_MT);
+  x->h = h;
 }
 
 int cdL_check_channel(lua_State *L, int arg, const char *fname) {
@@ -142,11 +149,12 @@ static int h_range(lua_State *L) {
 static int h_slice(lua_State *L) {
   const cd_history *h = checkhist(L, 1);
   double t0 = check_finite(L, 2, "h:slice", "t0"), t1 = check_finite(L, 3, "h:slice", "t1");
+  lua_getiuservalue(L, 1, 1);
+  cdL_new_history(L, -1);
   cd_error err;
   cd_history *s = cd_history_slice(h, t0, t1, &err);
   if (!s) return cdL_error(L, "h:slice", "%s", err.msg);
-  lua_getiuservalue(L, 1, 1);
-  cdL_push_history(L, s, -1);
+  cdL_set_history(L, -1, s);
   return 1;
 }
 

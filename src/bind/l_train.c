@@ -228,6 +228,8 @@ static int train_run(lua_State *L) {
                               "a function(t, phi, omega) (got %s)", luaL_typename(L, ti));
     }
   }
+  cdL_new_history(L, 1);
+  int hidx = lua_gettop(L);
   cd_error err;
   cd_history *h = cd_train_run(tr, &r, &err);
   if (!h) {
@@ -240,7 +242,8 @@ static int train_run(lua_State *L) {
     return cdL_error(L, fn, "%s", err.msg);
   }
   if (cb.errref != LUA_NOREF) luaL_unref(L, LUA_REGISTRYINDEX, cb.errref);
-  cdL_push_history(L, h, 1);
+  cdL_set_history(L, hidx, h);
+  lua_settop(L, hidx);
   return 1;
 }
 
