@@ -89,6 +89,44 @@ cam_mt.__tostring = function(c)
     i.points, mm(i.base_radius), f, mm(i.max_lift))
 end
 
+-- cam:svaj{speed = omega [, samples = n]}: lift, velocity, acceleration and
+-- jerk of the follower in time over one revolution at constant speed.
+local series = require("camdyn.series")
+camdyn.series = series.new
+T.Series = series.Series
+
+function cam_mt.__index.svaj(cam, opts)
+  if type(opts) ~= "table" then error("cam:svaj: options must be a table such as {speed = 3000*rpm}", 2) end
+  for k in pairs(opts) do
+    if k ~= "speed" and k ~= "samples" then
+      error("cam:svaj: unknown option '" .. tostring(k) .. "' (allowed: speed, samples)", 2)
+    end
+  end
+  local w = opts.speed
+  if type(w) ~= "number" or not (w > 0) or w == math.huge then
+    error("cam:svaj: speed must be a number > 0, rad/s (got " .. tostring(w) .. ")", 2)
+  end
+  local n = opts.samples or 720
+  if math.type(n) == "float" and n == math.floor(n) then n = math.tointeger(n) end
+  if math.type(n) ~= "integer" or n < 8 or n > 1000000 then
+    error("cam:svaj: samples must be a whole number from 8 to 1000000 (got " .. tostring(opts.samples) .. ")", 2)
+  end
+  local function eval(t)
+    local phi = w * t
+    local y, y1, y2, y3 = cam:eval(phi)
+    return {t = t, phi = phi, s = y, v = y1 * w, a = y2 * w * w, j = y3 * w * w * w}
+  end
+  local cols = {t = {}, phi = {}, s = {}, v = {}, a = {}, j = {}}
+  local T = 2 * math.pi / w
+  for i = 0, n do
+    local row = eval(T * i / n)
+    for k, v in pairs(row) do cols[k][i + 1] = v end
+  end
+  return series.new{columns = cols, order = {"t", "phi", "s", "v", "a", "j"},
+    units = {t = "s", phi = "rad", s = "m", v = "m/s", a = "m/s^2", j = "m/s^3"}, eval = eval,
+    title = string.format("s-v-a-j at %s rpm", fmt.num(w / units.rpm, 4))}
+end
+
 ---------------------------------------------------------------- trains
 local train_mt = T.Train
 local tmethods = train_mt.__index

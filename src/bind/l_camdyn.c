@@ -1,8 +1,10 @@
 /* l_camdyn.c — the camdyn table: C types, units, and the embedded Lua library. */
+#include <math.h>
 #include <stdio.h>
 #include <string.h>
 
 #include "cd_base.h"
+#include "cd_util.h"
 #include "cdlua.h"
 #include "embedded.h"
 
@@ -10,6 +12,41 @@
  * camdyn._clear_interrupt() lowers it. */
 static int l_interrupt(lua_State *L) { (void)L; cd_interrupt_request(); return 0; }
 static int l_clear_interrupt(lua_State *L) { (void)L; cd_interrupt_clear(); return 0; }
+
+/* camdyn._minimize(f, a, m, b) -> x, f(x): Brent's method (GSL) on a Lua
+ * function, from an interior point m with f(m) <= f(a), f(b). For the Lua
+ * side's "true extreme between samples"; errors in f propagate. */
+typedef struct { lua_State *L; int failed; } minctx;
+
+static double call_lua(double x, void *ctx) {
+  minctx *c = ctx;
+  lua_State *L = c->L;
+  if (c->failed) return HUGE_VAL;
+  lua_pushvalue(L, 1);
+  lua_pushnumber(L, x);
+  if (lua_pcall(L, 1, 1, 0) != LUA_OK) {
+    c->failed = 1;
+    lua_replace(L, 5);     /* keep the message in slot 5 */
+    return HUGE_VAL;
+  }
+  double v = lua_tonumber(L, -1);
+  lua_pop(L, 1);
+  return isfinite(v) ? v : HUGE_VAL;
+}
+
+static int l_minimize(lua_State *L) {
+  luaL_checktype(L, 1, LUA_TFUNCTION);
+  double a = luaL_checknumber(L, 2), m = luaL_checknumber(L, 3), b = luaL_checknumber(L, 4);
+  lua_settop(L, 4);
+  lua_pushnil(L);    /* slot 5: an error message */
+  minctx c = {L, 0};
+  double fmin;
+  double x = cd_refine_min(call_lua, &c, a, m, b, &fmin);
+  if (c.failed) return lua_error(L);
+  lua_pushnumber(L, x);
+  lua_pushnumber(L, fmin);
+  return 2;
+}
 
 /* Loads an embedded Lua file as a module: package.preload["camdyn.<name>"]. */
 static int load_embedded(lua_State *L) {
@@ -35,6 +72,8 @@ int cd_luaopen_camdyn(lua_State *L) {
   lua_setfield(L, cd, "_interrupt");
   lua_pushcfunction(L, l_clear_interrupt);
   lua_setfield(L, cd, "_clear_interrupt");
+  lua_pushcfunction(L, l_minimize);
+  lua_setfield(L, cd, "_minimize");
 
   /* the metatables, for the Lua side to add summaries and methods */
   lua_newtable(L);

@@ -127,4 +127,17 @@ T.eq(rows, 11, "header + 10 rows")
 os.remove(path)
 T.raises(function() ecc:write_profile("/nonexistent/dir/p.csv") end, "cam:write_profile", "cannot write")
 T.raises(function() ecc:eval("x") end, "cam:eval", "phi must be a number")
+-- s-v-a-j of the disc at 3000 rpm: y = e (1 - cos wt), so a = e w^2 cos wt, j = -e w^3 sin wt
+local w = 3000 * camdyn.units.rpm
+local svaj = ecc:svaj{speed = w, samples = 100}
+T.eq(#svaj, 101, "n intervals, n + 1 samples")
+local amax, tam = svaj:max("a")
+T.near(amax, e * w ^ 2, 1e-9, "peak acceleration e w^2")
+local jmax, tj = svaj:max("j")
+T.near(jmax, e * w ^ 3, 1e-6 * e * w ^ 3, "peak jerk e w^3 (between samples)")
+T.near(tj, 1.5 * math.pi / w, 1e-8, "at phi = 3 pi / 2")
+T.near(svaj:at(0.001).v, e * w * math.sin(w * 0.001), 1e-12, "v(t) exact between samples")
+T.raises(function() ecc:svaj{speed = -1} end, "cam:svaj: speed must be a number > 0")
+T.raises(function() ecc:svaj{speed = 1, step = 2} end, "unknown option 'step'")
+T.raises(function() svaj:get("x") end, "series:get: unknown channel 'x'")
 T.done()

@@ -1,0 +1,137 @@
+-- camdyn.series: a time series held in Lua arrays, with the same query
+-- methods as a simulation history (channels, get, at, max, min, csv, plot).
+-- cam:svaj{} returns one; an optional exact evaluator makes at(), max() and
+-- min() exact between samples.
+local camdyn = ...
+local M = {}
+local Series = {}
+Series.__index = Series
+Series.__name = "camdyn.Series"
+M.Series = Series
+
+-- M.new{columns = {t = {...}, ...}, order = {"t", ...}, units = {t = "s", ...},
+--       eval = function(t) -> {name = value, ...} (optional), title = "..."}
+function M.new(def)
+  local n = #def.columns[def.order[1]]
+  for _, name in ipairs(def.order) do
+    assert(#def.columns[name] == n, "series: columns differ in length")
+  end
+  return setmetatable({_c = def.columns, _order = def.order, _units = def.units or {},
+    _eval = def.eval, _n = n, title = def.title}, Series)
+end
+
+local function check_channel(self, name, fname)
+  if type(name) ~= "string" or not self._c[name] then
+    error(string.format("%s: unknown channel '%s' (channels: %s)", fname, tostring(name),
+      table.concat(self._order, ", ")), 3)
+  end
+end
+
+Series.__len = function(self) return self._n end
+
+function Series:channels()
+  local out = {}
+  for i, k in ipairs(self._order) do out[i] = k end
+  return out
+end
+
+function Series:unit(name)
+  check_channel(self, name, "series:unit")
+  return self._units[name]
+end
+
+function Series:get(name)
+  check_channel(self, name, "series:get")
+  local out = {}
+  for i, v in ipairs(self._c[name]) do out[i] = v end
+  return out
+end
+
+-- Index i with t[i] <= t <= t[i+1].
+local function locate(t, x)
+  local lo, hi = 1, #t
+  while hi - lo > 1 do
+    local mid = (lo + hi) // 2
+    if t[mid] <= x then lo = mid else hi = mid end
+  end
+  return lo
+end
+
+function Series:at(x)
+  local t = self._c.t
+  if type(x) ~= "number" or not (x >= t[1] and x <= t[#t]) then
+    error(string.format("series:at: t must be within [%g, %g] s (got %s)", t[1], t[#t], tostring(x)), 2)
+  end
+  if self._eval then return self._eval(x) end
+  local i = locate(t, x)
+  local j = math.min(i + 1, #t)
+  local u = (j > i) and (x - t[i]) / (t[j] - t[i]) or 0
+  local out = {}
+  for _, k in ipairs(self._order) do out[k] = self._c[k][i] + u * (self._c[k][j] - self._c[k][i]) end
+  return out
+end
+
+-- The true extreme: the extreme sample, then Brent's method (GSL) between its
+-- neighbours when an exact evaluator exists.
+local function extreme(self, name, sign, fname)
+  check_channel(self, name, fname)
+  local col, t = self._c[name], self._c.t
+  local best, ib = -math.huge, 1
+  for i = 1, self._n do
+    if sign * col[i] > best then best, ib = sign * col[i], i end
+  end
+  if self._eval and ib > 1 and ib < self._n then
+    local x, f = camdyn._minimize(function(tt) return -sign * self._eval(tt)[name] end, t[ib - 1], t[ib], t[ib + 1])
+    if -f >= best then return -sign * f, x end
+  end
+  return sign * best, t[ib]
+end
+
+function Series:max(name) return extreme(self, name, 1, "series:max") end
+function Series:min(name) return extreme(self, name, -1, "series:min") end
+
+function Series:range(name)
+  check_channel(self, name, "series:range")
+  local lo, hi = math.huge, -math.huge
+  for _, v in ipairs(self._c[name]) do
+    if v < lo then lo = v end
+    if v > hi then hi = v end
+  end
+  return lo, hi
+end
+
+-- Written to path.tmp and renamed, so a failure leaves no half-written file.
+function Series:csv(path, names)
+  names = names or self._order
+  for _, k in ipairs(names) do check_channel(self, k, "series:csv") end
+  local tmp = path .. ".tmp"
+  local f, err = io.open(tmp, "w")
+  if not f then error("series:csv: cannot write '" .. path .. "': " .. tostring(err), 2) end
+  local head = {}
+  for i, k in ipairs(names) do head[i] = string.format("%s [%s]", k, self._units[k] or "") end
+  local ok = f:write(table.concat(head, ","), "\n")
+  local row = {}
+  for i = 1, self._n do
+    for j, k in ipairs(names) do row[j] = string.format("%.10g", self._c[k][i]) end
+    ok = ok and f:write(table.concat(row, ","), "\n")
+  end
+  local closed = f:close()
+  if not (ok and closed) or not os.rename(tmp, path) then
+    os.remove(tmp)
+    error("series:csv: cannot write '" .. path .. "'", 2)
+  end
+  return path
+end
+
+Series.__tostring = function(self)
+  local fmt = camdyn._fmt
+  local lines = {string.format("series  %s%d samples, %d channels", self.title and (self.title .. ", ") or "",
+    self._n, #self._order)}
+  for _, k in ipairs(self._order) do
+    local lo, hi = self:range(k)
+    lines[#lines + 1] = string.format("  %-8s %12s … %-12s %s", k, fmt.num(lo, 4), fmt.num(hi, 4), self._units[k] or "")
+  end
+  return table.concat(lines, "\n")
+end
+
+return M
