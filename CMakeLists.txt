@@ -66,6 +66,10 @@ add_library(camdyn_module MODULE src/bind/module.c)
 target_link_libraries(camdyn_module PRIVATE cdbind)
 set_target_properties(camdyn_module PROPERTIES OUTPUT_NAME camdyn PREFIX "")
 
+# --- benchmarks (run on demand: make bench) --------------------------------------
+add_executable(bench_handc EXCLUDE_FROM_ALL bench/handc.c)
+target_link_libraries(bench_handc PRIVATE PkgConfig::GSL m)
+
 # --- install ---------------------------------------------------------------------
 include(GNUInstallDirs)
 pkg_get_variable(LUA_CMOD_DIR lua5.4 INSTALL_CMOD)

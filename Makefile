@@ -44,7 +44,8 @@ asan: deps
 	  ctest --test-dir $(ASAN_BUILD) -j$(JOBS) --output-on-failure
 
 bench: build
-	./$(BUILD)/bench_dynamic
+	$(CMAKE) --build $(BUILD) --target bench_handc
+	./$(BUILD)/camdyn bench/bench_dynamic.lua ./$(BUILD)/bench_handc
 
 install: build
 	$(CMAKE) --install $(BUILD)

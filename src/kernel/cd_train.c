@@ -421,6 +421,7 @@ cd_history *cd_train_run(const cd_train *tr, const cd_run_def *r, cd_error *err)
         break;
       }
       int st = gsl_odeiv2_driver_apply(drv, &t, ti, y);
+      h->steps += drv->n;   /* the driver counts the steps of one apply */
       if (st != GSL_SUCCESS) {
         if (ctx.failed == 1)
           status = cd_fail(err, CD_ECALLBACK, "the torque function failed at t = %.9g s", ctx.fail_t);
@@ -448,7 +449,6 @@ cd_history *cd_train_run(const cd_train *tr, const cd_run_def *r, cd_error *err)
     h->alpha[i] = cd_train_alpha(tr, y[0], y[1], M);
   }
   gsl_set_error_handler(old);
-  h->steps = drv->n;
   gsl_odeiv2_driver_free(drv);
   if (status) {
     cd_history_destroy(h);
