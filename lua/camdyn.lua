@@ -210,11 +210,12 @@ hist_mt.__tostring = function(h)
       i.drive, i.method, i.steps, fmt.num(dur, 3), i.samples, #h:channels(), fmt.num(i.bytes / 1024, 3) .. " KiB")
   end
   local lines = {head}
-  local shown = {"omega", "valve.z", "valve.v", "valve.a", "spring.force", "contact.force", "cam.torque"}
-  for _, name in ipairs(shown) do
+  for _, name in ipairs(h:channels()) do
     local lo, hi = h:range(name)
     local d = display[name]
-    lines[#lines + 1] = string.format("  %-14s %10s … %-10s %s", name, fmt.num(lo / d[1], 4), fmt.num(hi / d[1], 4), d[2])
+    if name ~= "t" then
+      lines[#lines + 1] = string.format("  %-18s %10s … %-10s %s", name, fmt.num(lo / d[1], 4), fmt.num(hi / d[1], 4), d[2])
+    end
   end
   local lost = h.contact_lost
   if lost then
@@ -225,6 +226,118 @@ hist_mt.__tostring = function(h)
     lines[#lines + 1] = "  contact held (contact force ≥ 0 throughout)"
   end
   return table.concat(lines, "\n")
+end
+
+---------------------------------------------------------------- plots
+local plot = require("camdyn.plot")
+local draw = require("camdyn.draw")
+camdyn._plot = plot
+
+-- h:plot("valve.z"), h:plot{"valve.z", {"tappet.y", "valve.z"}, x = "phi", unit = "mm", file = "f.svg"}
+function hist_mt.methods.plot(h, spec)
+  return plot.plot_source(h, spec, "h:plot", "t")
+end
+
+-- series:plot(...); a cam's s-v-a-j series plots its four panels by default.
+function series.Series.plot(s, spec)
+  if spec == nil or (type(spec) == "table" and spec[1] == nil) then
+    local t = type(spec) == "table" and spec or {}
+    local full = {"s", "v", "a", "j", x = "phi"}
+    for k, v in pairs(t) do full[k] = v end
+    if not s._c.s then full = {s._order[2], x = s._order[1]} end
+    spec = full
+  end
+  return plot.plot_source(s, spec, "series:plot", "t")
+end
+
+local function check_opts(opts, fname, allowed)
+  if opts == nil then return {} end
+  if type(opts) ~= "table" then error(fname .. ": options must be a table (got " .. type(opts) .. ")", 3) end
+  for k in pairs(opts) do
+    if not allowed[k] then
+      local names = {}
+      for n in pairs(allowed) do names[#names + 1] = n end
+      table.sort(names)
+      error(string.format("%s: unknown option '%s' (allowed: %s)", fname, tostring(k), table.concat(names, ", ")), 3)
+    end
+  end
+  return opts
+end
+
+local function check_phi(phi, fname)
+  if type(phi) ~= "number" or phi ~= phi or math.abs(phi) == math.huge then
+    error(fname .. ": phi must be a finite number, rad (got " .. tostring(phi) .. ")", 3)
+  end
+end
+
+-- cam:plot{phi = 0, width, height, ascii, text, file = "cam.svg"}: the working
+-- surface (x-y, equal aspect) with the base circle.
+function cam_mt.__index.plot(c, opts)
+  opts = check_opts(opts, "cam:plot", {phi = true, width = true, height = true, ascii = true, text = true,
+    file = true, title = true, colour = true})
+  local phi = opts.phi or 0
+  check_phi(phi, "cam:plot")
+  local shapes, b = draw.cam_shapes(c, phi)
+  local title = opts.title or (tostring(c):gsub("^cam%s+", "") .. string.format("   (φ = %s)", deg(phi)))
+  if opts.file then return draw.svg(shapes, opts.file, {title = title, width = opts.width}, "cam:plot") end
+  local text = draw.render(shapes, {bounds = b, width = opts.width or 60, height = opts.height,
+    ascii = opts.ascii, colour = opts.colour, title = title})
+  if opts.text then return text end
+  print(text)
+end
+
+-- train:draw(phi) or train:draw{phi = ..., file = "mech.svg", width, ascii, text}
+function tmethods.draw(tr, opts)
+  if type(opts) == "number" then opts = {phi = opts} end
+  opts = check_opts(opts, "train:draw", {phi = true, width = true, height = true, ascii = true, text = true,
+    file = true, title = true, colour = true})
+  local phi = opts.phi or 0
+  check_phi(phi, "train:draw")
+  local shapes = draw.train_shapes(tr, phi)
+  local st = tr:state(phi)
+  local title = opts.title or string.format("φ = %s   lift %s   valve %s   spring %s N", deg(phi),
+    mm(st["tappet.y"]), mm(st["valve.z"]), fmt.num(st["spring.force"], 4))
+  if opts.file then return draw.svg(shapes, opts.file, {title = title, width = opts.width}, "train:draw") end
+  local text = draw.render(shapes, {width = opts.width or math.min(plot.columns(), 80), height = opts.height,
+    ascii = opts.ascii, colour = opts.colour, title = title})
+  if opts.text then return text end
+  print(text)
+end
+
+-- train:animate{speed = omega, revolutions = 1, fps = 20}: plays the
+-- mechanism in the terminal; a key or Ctrl-C stops it and the terminal is restored.
+function tmethods.animate(tr, opts)
+  opts = check_opts(opts, "train:animate", {speed = true, revolutions = true, fps = true, width = true,
+    ascii = true, frames = true})
+  local w = opts.speed or 30 * units.rpm
+  if type(w) ~= "number" or not (w > 0) or w == math.huge then
+    error("train:animate: speed must be a number > 0, rad/s (got " .. tostring(w) .. ")", 2)
+  end
+  local fps = opts.fps or 20
+  if type(fps) ~= "number" or not (fps >= 1 and fps <= 60) then
+    error("train:animate: fps must be from 1 to 60 (got " .. tostring(fps) .. ")", 2)
+  end
+  local rev = opts.revolutions or 1
+  if type(rev) ~= "number" or not (rev > 0 and rev <= 100) then
+    error("train:animate: revolutions must be in (0, 100] (got " .. tostring(rev) .. ")", 2)
+  end
+  local frames = opts.frames or math.max(2, math.floor(rev * 2 * math.pi / w * fps + 0.5))
+  local tty = camdyn._isatty(1)
+  local out = io.stdout
+  local ok, err = pcall(function()
+    if tty then out:write("[?25l[2J") end
+    for i = 0, frames - 1 do
+      local phi = rev * 2 * math.pi * i / frames
+      local text = tr:draw{phi = phi, text = true, width = opts.width, ascii = opts.ascii}
+      if tty then out:write("[H") end
+      out:write(text, "\n")
+      out:flush()
+      if camdyn._wait_key(1 / fps) then break end
+    end
+  end)
+  if tty then out:write("[?25h") end
+  out:flush()
+  if not ok then error(err, 0) end
 end
 
 ---------------------------------------------------------------- help

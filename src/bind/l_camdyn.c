@@ -2,6 +2,10 @@
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
+#include <sys/ioctl.h>
+#include <sys/select.h>
+#include <termios.h>
+#include <unistd.h>
 
 #include "cd_base.h"
 #include "cd_util.h"
@@ -48,6 +52,57 @@ static int l_minimize(lua_State *L) {
   return 2;
 }
 
+/* ---------------------------------------------------------- terminal */
+
+/* camdyn._isatty(fd): is stdin (0) / stdout (1) / stderr (2) a terminal? */
+static int l_isatty(lua_State *L) {
+  lua_pushboolean(L, isatty((int)luaL_checkinteger(L, 1)));
+  return 1;
+}
+
+/* camdyn._term_columns(): the terminal's width from ioctl, else nil. */
+static int l_term_columns(lua_State *L) {
+  struct winsize ws;
+  if (isatty(1) && ioctl(1, TIOCGWINSZ, &ws) == 0 && ws.ws_col > 0) {
+    lua_pushinteger(L, ws.ws_col);
+    return 1;
+  }
+  return 0;
+}
+
+/* camdyn._wait_key(seconds): waits up to `seconds` for a key on a terminal
+ * stdin (read without echo, the terminal restored before returning); true if
+ * one was pressed. On a non-terminal stdin it just sleeps. */
+static int l_wait_key(lua_State *L) {
+  double sec = luaL_checknumber(L, 1);
+  if (!(sec >= 0)) sec = 0;
+  struct timeval tv = {(time_t)sec, (suseconds_t)((sec - floor(sec)) * 1e6)};
+  if (!isatty(0)) {
+    select(0, NULL, NULL, NULL, &tv);
+    lua_pushboolean(L, 0);
+    return 1;
+  }
+  struct termios old, raw;
+  tcgetattr(0, &old);
+  raw = old;
+  raw.c_lflag &= ~(tcflag_t)(ICANON | ECHO);
+  raw.c_cc[VMIN] = 0;
+  raw.c_cc[VTIME] = 0;
+  tcsetattr(0, TCSANOW, &raw);
+  fd_set fds;
+  FD_ZERO(&fds);
+  FD_SET(0, &fds);
+  int r = select(1, &fds, NULL, NULL, &tv);
+  int key = 0;
+  if (r > 0) {
+    char c;
+    key = read(0, &c, 1) == 1;
+  }
+  tcsetattr(0, TCSANOW, &old);
+  lua_pushboolean(L, key);
+  return 1;
+}
+
 /* Loads an embedded Lua file as a module: package.preload["camdyn.<name>"]. */
 static int load_embedded(lua_State *L) {
   const cd_embedded *e = lua_touserdata(L, lua_upvalueindex(1));
@@ -74,6 +129,12 @@ int cd_luaopen_camdyn(lua_State *L) {
   lua_setfield(L, cd, "_clear_interrupt");
   lua_pushcfunction(L, l_minimize);
   lua_setfield(L, cd, "_minimize");
+  lua_pushcfunction(L, l_isatty);
+  lua_setfield(L, cd, "_isatty");
+  lua_pushcfunction(L, l_term_columns);
+  lua_setfield(L, cd, "_term_columns");
+  lua_pushcfunction(L, l_wait_key);
+  lua_setfield(L, cd, "_wait_key");
 
   /* the metatables, for the Lua side to add summaries and methods */
   lua_newtable(L);
