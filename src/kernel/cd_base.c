@@ -1,7 +1,9 @@
 /* cd_base.c — status names, error reports, the interrupt flag. */
 #include "cd_base.h"
 
+#include <gsl/gsl_errno.h>
 #include <math.h>
+#include <pthread.h>
 #include <signal.h>
 #include <stdarg.h>
 #include <stdio.h>
@@ -30,6 +32,10 @@ int cd_fail(cd_error *err, int status, const char *fmt, ...) {
   }
   return status;
 }
+
+static pthread_once_t init_once = PTHREAD_ONCE_INIT;
+static void init_gsl(void) { gsl_set_error_handler_off(); }
+void cd_init(void) { pthread_once(&init_once, init_gsl); }
 
 /* sig_atomic_t is what a signal handler may write; worker threads only read
  * it, and a stale read merely delays the stop by one step. */

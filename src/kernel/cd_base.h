@@ -38,6 +38,11 @@ int cd_fail(cd_error *err, int status, const char *fmt, ...)
 #endif
     ;
 
+/* Turns GSL's abort-on-error handler off, once for the process (GSL's
+ * handler is a global: setting and restoring it per call would race between
+ * sweep threads). Every kernel entry that calls GSL calls this first. */
+void cd_init(void);
+
 /* The interrupt flag: set from a signal handler, polled by long kernel loops
  * (integration, sweeps), which then return CD_EINTERRUPTED. */
 void cd_interrupt_request(void);

@@ -33,6 +33,7 @@ int cd_law_poly(cd_law *law, const double *at0, int n0, const double *at1, int n
     return cd_fail(err, CD_EINVAL,
                    "a normalized law needs s(0) = 0 and s(1) = 1 (got %g and %g)", at0[0], at1[0]);
   int n = n0 + n1;
+  cd_init();
   memset(law, 0, sizeof *law);
   law->kind = CD_LAW_POLY;
   law->ncoef = n;

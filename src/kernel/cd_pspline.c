@@ -54,9 +54,8 @@ cd_pspline *cd_pspline_create(const double *angle, const double *value, int n, c
   }
   sp->x[n] = angle[0] + CD_TWO_PI;
   y[n] = value[0];
-  gsl_error_handler_t *old = gsl_set_error_handler_off();
+  cd_init();
   int st = gsl_spline_init(sp->spline, sp->x, y, m);
-  gsl_set_error_handler(old);
   free(y);
   if (st) {
     cd_pspline_destroy(sp);

@@ -410,7 +410,7 @@ cd_history *cd_train_run(const cd_train *tr, const cd_run_def *r, cd_error *err)
   }
   if (r->method == CD_METHOD_RK4) gsl_odeiv2_driver_set_hmax(drv, r->step);
   gsl_odeiv2_driver_set_nmax(drv, 10000000);
-  gsl_error_handler_t *old = gsl_set_error_handler_off();
+  cd_init();
   double y[2] = {r->phi0, r->omega0}, t = 0.0;
   int status = CD_OK;
   for (size_t i = 0; i < n; i++) {
@@ -448,7 +448,6 @@ cd_history *cd_train_run(const cd_train *tr, const cd_run_def *r, cd_error *err)
     h->torque[i] = M;
     h->alpha[i] = cd_train_alpha(tr, y[0], y[1], M);
   }
-  gsl_set_error_handler(old);
   gsl_odeiv2_driver_free(drv);
   if (status) {
     cd_history_destroy(h);

@@ -1,5 +1,6 @@
 /* cd_util.c — Brent minimisation and root finding through GSL. */
 #include "cd_util.h"
+#include "cd_base.h"
 
 #include <gsl/gsl_errno.h>
 #include <gsl/gsl_min.h>
@@ -11,7 +12,7 @@ double cd_refine_min(cd_fn1 f, void *ctx, double a, double m, double b, double *
   *fmin = fm;
   if (!(a < m && m < b)) return m;
   gsl_function F = {f, ctx};
-  gsl_error_handler_t *old = gsl_set_error_handler_off();
+  cd_init();
   gsl_min_fminimizer *s = gsl_min_fminimizer_alloc(gsl_min_fminimizer_brent);
   double x = m;
   if (s && gsl_min_fminimizer_set_with_values(s, &F, m, fm, a, f(a, ctx), b, f(b, ctx)) == GSL_SUCCESS) {
@@ -25,7 +26,6 @@ double cd_refine_min(cd_fn1 f, void *ctx, double a, double m, double b, double *
     if (!(*fmin <= fm)) { x = m; *fmin = fm; }
   }
   if (s) gsl_min_fminimizer_free(s);
-  gsl_set_error_handler(old);
   return x;
 }
 
@@ -35,7 +35,7 @@ double cd_find_root(cd_fn1 f, void *ctx, double a, double b) {
   if (fb == 0.0) return b;
   double x = a - fa * (b - a) / (fb - fa);
   gsl_function F = {f, ctx};
-  gsl_error_handler_t *old = gsl_set_error_handler_off();
+  cd_init();
   gsl_root_fsolver *s = gsl_root_fsolver_alloc(gsl_root_fsolver_brent);
   if (s && gsl_root_fsolver_set(s, &F, a, b) == GSL_SUCCESS) {
     for (int it = 0; it < 200; it++) {
@@ -46,6 +46,5 @@ double cd_find_root(cd_fn1 f, void *ctx, double a, double b) {
     }
   }
   if (s) gsl_root_fsolver_free(s);
-  gsl_set_error_handler(old);
   return x;
 }
