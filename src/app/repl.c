@@ -9,6 +9,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/select.h>
 #include <sys/stat.h>
 #include <time.h>
 #include <unistd.h>
@@ -133,20 +134,32 @@ static char **attempt_completion(const char *text, int start, int end) {
   return rl_completion_matches(text, generator);
 }
 
-/* readline's input: read() interrupted by Ctrl-C empties the line and ends
- * it with a newline, so readline returns "" and the loop drops any pending
- * chunk. (readline's own getc would retry the read.) */
+/* readline's input. SIGINT stays blocked while readline works and is let in
+ * only inside pselect(), so a Ctrl-C can never slip between the flag check
+ * and a blocking read: it empties the line and ends it with a newline, and
+ * readline returns "" (the loop then drops any pending chunk). */
+static sigset_t wait_mask;   /* the mask to wait with: SIGINT unblocked */
+
 static int repl_getc(FILE *stream) {
+  int fd = fileno(stream);
   for (;;) {
-    unsigned char c;
-    ssize_t r = read(fileno(stream), &c, 1);
-    if (r == 1) return c;
-    if (r == 0) return EOF;
-    if (errno != EINTR) return EOF;
     if (prompt_interrupted) {
       rl_replace_line("", 0);
       return '\n';
     }
+    fd_set fds;
+    FD_ZERO(&fds);
+    FD_SET(fd, &fds);
+    int r = pselect(fd + 1, &fds, NULL, NULL, NULL, &wait_mask);
+    if (r < 0) {
+      if (errno == EINTR) continue;
+      return EOF;
+    }
+    unsigned char c;
+    ssize_t n = read(fd, &c, 1);
+    if (n == 1) return c;
+    if (n == 0) return EOF;
+    if (errno != EINTR && errno != EAGAIN) return EOF;
   }
 }
 #endif
@@ -167,7 +180,14 @@ static char *read_line(const char *prompt, int *cancelled) {
   *cancelled = 0;
   char *line;
 #ifdef CAMDYN_USE_READLINE
+  sigset_t block, saved;
+  sigemptyset(&block);
+  sigaddset(&block, SIGINT);
+  sigprocmask(SIG_BLOCK, &block, &saved);
+  wait_mask = saved;
+  sigdelset(&wait_mask, SIGINT);
   line = readline(prompt);
+  sigprocmask(SIG_SETMASK, &saved, NULL);
 #else
   static char buf[8192];
   fputs(prompt, stdout);
