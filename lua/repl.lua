@@ -97,4 +97,21 @@ function M.complete(text)
   return out
 end
 
+-- "loaded script.lua: cam, train": the globals a script run with -i defined.
+local before
+function M.snapshot()
+  before = {}
+  for k in next, _G do before[k] = true end
+end
+
+function M.loaded(script)
+  if not before then return end
+  local new = {}
+  for k in next, _G do
+    if not before[k] and type(k) == "string" then new[#new + 1] = k end
+  end
+  table.sort(new)
+  if #new > 0 then io.stdout:write("loaded ", script, ": ", table.concat(new, ", "), "\n") end
+end
+
 return M

@@ -188,6 +188,17 @@ static void open_camdyn(lua_State *L) {
   if (luaL_dostring(L, setup) != LUA_OK) cd_app_report(L, NULL);
 }
 
+/* Calls camdyn.repl.<fn>(arg); failures are reported, never fatal. */
+static void repl_call(lua_State *L, const char *fn, const char *arg) {
+  lua_getglobal(L, "require");
+  lua_pushliteral(L, "camdyn.repl");
+  if (lua_pcall(L, 1, 1, 0) != LUA_OK) { cd_app_report(L, NULL); return; }
+  lua_getfield(L, -1, fn);
+  lua_remove(L, -2);
+  if (arg) lua_pushstring(L, arg); else lua_pushnil(L);
+  if (lua_pcall(L, 1, 0, 0) != LUA_OK) cd_app_report(L, NULL);
+}
+
 static int pmain(lua_State *L) {
   int argc = (int)lua_tointeger(L, 1);
   char **argv = lua_touserdata(L, 2);
@@ -214,8 +225,11 @@ static int pmain(lua_State *L) {
   create_arg_table(L, argv, argc, script < argc ? script : 0);
   if ((flags & HAS_V) && !(flags & HAS_I)) print_version();
   if (!run_options(L, argv, script)) { lua_pushboolean(L, 0); return 1; }
+  int announce = (flags & HAS_I) && script < argc;
+  if (announce) repl_call(L, "snapshot", NULL);
   if (script < argc && !run_script(L, argv, argc, script)) { lua_pushboolean(L, 0); return 1; }
   if (flags & HAS_I) {
+    if (announce) repl_call(L, "loaded", argv[script]);
     cd_repl(L);
   } else if (script >= argc && !(flags & (HAS_E | HAS_V))) {
     if (isatty(0)) {

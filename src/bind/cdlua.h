@@ -55,6 +55,17 @@ void cdL_set_history(lua_State *L, int idx, struct cd_history *h);
 /* The channel index of a name, or an error listing the channels. */
 int cdL_check_channel(lua_State *L, int arg, const char *fname);
 
+/* A Lua torque function called by the kernel (train:run{torque = f}). */
+typedef struct cdL_torque_cb {
+  lua_State *L;
+  int fidx;     /* the function's stack index, 0 if none */
+  int errref;   /* registry reference to the first error message */
+} cdL_torque_cb;
+double cdL_lua_torque(void *ud, double t, double phi, double omega, int *failed);
+
+struct cd_run_def;
+void cdL_read_run(lua_State *L, int idx, const char *fname, struct cd_run_def *r, cdL_torque_cb *cb);
+
 int cd_luaopen_camdyn(lua_State *L);
 
 #endif

@@ -112,11 +112,10 @@ static int l_valvetrain(lua_State *L) {
 
 /* ------------------------------------------------------------------ runs */
 
-typedef struct torque_cb { lua_State *L; int fidx; int errref; } torque_cb;
 
 /* Calls the user's Lua torque; a Lua error is kept for the message. */
-static double lua_torque(void *ud, double t, double phi, double omega, int *failed) {
-  torque_cb *cb = ud;
+double cdL_lua_torque(void *ud, double t, double phi, double omega, int *failed) {
+  cdL_torque_cb *cb = ud;
   lua_State *L = cb->L;
   lua_pushvalue(L, cb->fidx);
   lua_pushnumber(L, t);
@@ -148,66 +147,67 @@ static int opt_present(lua_State *L, int idx, const char *k) {
   return p;
 }
 
-/* train:run{speed = w, revolutions = n | t_end = T, step = dt}            kinematic
- * train:run{torque = M | {stall, no_load_speed} | f, t_end = T, omega0, phi0,
- *           rtol, atol, method, step}                                       dynamic */
-static int train_run(lua_State *L) {
+/* Reads train:run's options from the table at idx into out. A Lua torque
+ * function is left on the stack and named in cb (its index); the caller pops
+ * what this pushed with lua_settop. Shared with camdyn.sweep. */
+void cdL_read_run(lua_State *L, int idx, const char *fn, cd_run_def *out, cdL_torque_cb *cb) {
   static const char *const keys[] = {"speed", "revolutions", "t_end", "step", "torque", "omega0", "phi0",
                                      "rtol", "atol", "method", "max_samples", NULL};
-  const char *fn = "train:run";
-  const cd_train *tr = cdL_checktrain(L, 1);
-  luaL_checktype(L, 2, LUA_TTABLE);
-  lua_settop(L, 2);
-  cdL_check_keys(L, 2, fn, "", keys);
+  idx = lua_absindex(L, idx);
+  if (!lua_istable(L, idx)) cdL_error(L, fn, "run options must be a table such as {speed = 3000*rpm} (got %s)",
+                                      luaL_typename(L, idx));
+  cdL_check_keys(L, idx, fn, "", keys);
   cd_run_def r = cd_run_def_default();
-  int has_speed = opt_present(L, 2, "speed"), has_torque = opt_present(L, 2, "torque");
+  int has_speed = opt_present(L, idx, "speed"), has_torque = opt_present(L, idx, "torque");
   if (has_speed == has_torque)
-    return cdL_error(L, fn, has_speed ? "give speed (kinematic drive) or torque (dynamic drive), not both"
+    cdL_error(L, fn, has_speed ? "give speed (kinematic drive) or torque (dynamic drive), not both"
                                       : "give speed = omega (kinematic drive) or torque = M (dynamic drive)");
-  r.phi0 = cdL_opt_number(L, 2, fn, "phi0", 0.0, 0);
-  double ms = cdL_opt_number(L, 2, fn, "max_samples", (double)r.max_samples, 0);
-  if (!(ms >= 2)) return cdL_error(L, fn, "max_samples must be >= 2 (got %f)", ms);
+  r.phi0 = cdL_opt_number(L, idx, fn, "phi0", 0.0, 0);
+  double ms = cdL_opt_number(L, idx, fn, "max_samples", (double)r.max_samples, 0);
+  if (!(ms >= 2)) cdL_error(L, fn, "max_samples must be >= 2 (got %f)", ms);
   r.max_samples = (size_t)ms;
-  torque_cb cb = {L, 0, LUA_NOREF};
+  cb->L = L;
+  cb->fidx = 0;
+  cb->errref = LUA_NOREF;
   if (has_speed) {
     r.drive = CD_DRIVE_SPEED;
-    r.speed = cdL_opt_number(L, 2, fn, "speed", 0, 1);
-    if (!(r.speed > 0)) return cdL_error(L, fn, "speed must be > 0 rad/s (got %f)", r.speed);
+    r.speed = cdL_opt_number(L, idx, fn, "speed", 0, 1);
+    if (!(r.speed > 0)) cdL_error(L, fn, "speed must be > 0 rad/s (got %f)", r.speed);
     static const char *const dyn_only[] = {"omega0", "rtol", "atol", "method", NULL};
     for (int i = 0; dyn_only[i]; i++)
-      if (opt_present(L, 2, dyn_only[i]))
-        return cdL_error(L, fn, "%s applies to dynamic runs (torque = ...), not to speed = ...", dyn_only[i]);
-    int has_rev = opt_present(L, 2, "revolutions"), has_t = opt_present(L, 2, "t_end");
-    if (has_rev && has_t) return cdL_error(L, fn, "give revolutions or t_end, not both");
+      if (opt_present(L, idx, dyn_only[i]))
+        cdL_error(L, fn, "%s applies to dynamic runs (torque = ...), not to speed = ...", dyn_only[i]);
+    int has_rev = opt_present(L, idx, "revolutions"), has_t = opt_present(L, idx, "t_end");
+    if (has_rev && has_t) cdL_error(L, fn, "give revolutions or t_end, not both");
     if (has_t) {
-      r.t_end = cdL_opt_number(L, 2, fn, "t_end", 0, 1);
+      r.t_end = cdL_opt_number(L, idx, fn, "t_end", 0, 1);
     } else {
-      double rev = cdL_opt_number(L, 2, fn, "revolutions", 1.0, 0);
-      if (!(rev > 0)) return cdL_error(L, fn, "revolutions must be > 0 (got %f)", rev);
+      double rev = cdL_opt_number(L, idx, fn, "revolutions", 1.0, 0);
+      if (!(rev > 0)) cdL_error(L, fn, "revolutions must be > 0 (got %f)", rev);
       r.t_end = rev * 2.0 * CD_PI / r.speed;
     }
-    r.step = cdL_opt_number(L, 2, fn, "step", 0.5 * CD_PI / 180.0 / r.speed, 0);
+    r.step = cdL_opt_number(L, idx, fn, "step", 0.5 * CD_PI / 180.0 / r.speed, 0);
   } else {
-    if (opt_present(L, 2, "revolutions"))
-      return cdL_error(L, fn, "revolutions needs speed = ...; a dynamic run takes t_end");
-    r.t_end = cdL_opt_number(L, 2, fn, "t_end", 0, 1);
-    r.omega0 = cdL_opt_number(L, 2, fn, "omega0", 0.0, 0);
-    r.rtol = cdL_opt_number(L, 2, fn, "rtol", r.rtol, 0);
-    r.atol = cdL_opt_number(L, 2, fn, "atol", r.atol, 0);
-    lua_getfield(L, 2, "method");
+    if (opt_present(L, idx, "revolutions"))
+      cdL_error(L, fn, "revolutions needs speed = ...; a dynamic run takes t_end");
+    r.t_end = cdL_opt_number(L, idx, fn, "t_end", 0, 1);
+    r.omega0 = cdL_opt_number(L, idx, fn, "omega0", 0.0, 0);
+    r.rtol = cdL_opt_number(L, idx, fn, "rtol", r.rtol, 0);
+    r.atol = cdL_opt_number(L, idx, fn, "atol", r.atol, 0);
+    lua_getfield(L, idx, "method");
     if (!lua_isnil(L, -1)) {
       const char *m = lua_tostring(L, -1);
       int mi = lua_type(L, -1) == LUA_TSTRING ? cd_method_find(m) : -1;
       if (mi < 0)
-        return cdL_error(L, fn, "unknown method '%s' (allowed: rk8pd, rkf45, rkck, rk4, msadams, msbdf)",
+        cdL_error(L, fn, "unknown method '%s' (allowed: rk8pd, rkf45, rkck, rk4, msadams, msbdf)",
                          lua_type(L, -1) == LUA_TSTRING ? m : luaL_typename(L, -1));
       r.method = (cd_method)mi;
     }
     lua_pop(L, 1);
     double w = fabs(r.omega0);
     double def_step = w > 0 ? fmin(0.5 * CD_PI / 180.0 / w, r.t_end / 100.0) : r.t_end / 2000.0;
-    r.step = cdL_opt_number(L, 2, fn, "step", def_step, 0);
-    lua_getfield(L, 2, "torque");
+    r.step = cdL_opt_number(L, idx, fn, "step", def_step, 0);
+    lua_getfield(L, idx, "torque");
     int ti = lua_gettop(L);
     if (lua_type(L, ti) == LUA_TNUMBER) {
       r.drive = CD_DRIVE_TORQUE;
@@ -220,14 +220,28 @@ static int train_run(lua_State *L) {
       r.no_load_speed = sub_number(L, ti, fn, "torque", "no_load_speed", 0, 1);
     } else if (lua_isfunction(L, ti)) {
       r.drive = CD_DRIVE_FUNCTION;
-      cb.fidx = ti;
-      r.torque_fn = lua_torque;
-      r.torque_ud = &cb;
+      cb->fidx = ti;
+      r.torque_fn = cdL_lua_torque;
+      r.torque_ud = cb;
     } else {
-      return cdL_error(L, fn, "torque must be a number (N m), {stall = M0, no_load_speed = w0} or "
+      cdL_error(L, fn, "torque must be a number (N m), {stall = M0, no_load_speed = w0} or "
                               "a function(t, phi, omega) (got %s)", luaL_typename(L, ti));
     }
   }
+  *out = r;
+}
+
+/* train:run{speed = w, revolutions = n | t_end = T, step = dt}            kinematic
+ * train:run{torque = M | {stall, no_load_speed} | f, t_end = T, omega0, phi0,
+ *           rtol, atol, method, step}                                       dynamic */
+static int train_run(lua_State *L) {
+  const char *fn = "train:run";
+  const cd_train *tr = cdL_checktrain(L, 1);
+  luaL_checktype(L, 2, LUA_TTABLE);
+  lua_settop(L, 2);
+  cd_run_def r;
+  cdL_torque_cb cb;
+  cdL_read_run(L, 2, fn, &r, &cb);
   cdL_new_history(L, 1);
   int hidx = lua_gettop(L);
   cd_error err;

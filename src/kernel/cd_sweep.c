@@ -1,0 +1,165 @@
+/* cd_sweep.c — a thread pool for parameter studies. */
+#include "cd_sweep.h"
+
+#include <math.h>
+#include <pthread.h>
+#include <stdatomic.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+#include <unistd.h>
+
+/* ------------------------------------------------------------- measures */
+
+static const struct { const char *prefix; cd_measure_kind kind; } forms[] = {
+  {"max:", CD_MEASURE_MAX}, {"min:", CD_MEASURE_MIN}, {"absmax:", CD_MEASURE_ABSMAX},
+  {"mean:", CD_MEASURE_MEAN}, {"rms:", CD_MEASURE_RMS}, {"range:", CD_MEASURE_RANGE},
+  {"final:", CD_MEASURE_FINAL},
+};
+
+int cd_measure_parse(const char *name, cd_measure *m, cd_error *err) {
+  m->channel = -1;
+  if (strcmp(name, "contact_lost") == 0) { m->kind = CD_MEASURE_LOST; return CD_OK; }
+  if (strcmp(name, "contact_lost.t") == 0) { m->kind = CD_MEASURE_LOST_T; return CD_OK; }
+  if (strcmp(name, "contact_lost.phi") == 0) { m->kind = CD_MEASURE_LOST_PHI; return CD_OK; }
+  for (size_t i = 0; i < sizeof forms / sizeof forms[0]; i++) {
+    size_t n = strlen(forms[i].prefix);
+    if (strncmp(name, forms[i].prefix, n) == 0) {
+      int ch = cd_channel_find(name + n);
+      if (ch < 0)
+        return cd_fail(err, CD_EINVAL, "measure '%s' names an unknown channel '%s' (see h:channels())", name, name + n);
+      m->kind = forms[i].kind;
+      m->channel = ch;
+      return CD_OK;
+    }
+  }
+  return cd_fail(err, CD_EINVAL,
+                 "unknown measure '%s' (known forms: max:<channel>, min:<channel>, absmax:<channel>, "
+                 "mean:<channel>, rms:<channel>, range:<channel>, final:<channel>, contact_lost, "
+                 "contact_lost.t, contact_lost.phi, or a Lua function of the history)", name);
+}
+
+const char *cd_measure_unit(const cd_measure *m) {
+  switch (m->kind) {
+    case CD_MEASURE_LOST: return "";
+    case CD_MEASURE_LOST_T: return "s";
+    case CD_MEASURE_LOST_PHI: return "rad";
+    default: return cd_channel_unit(m->channel);
+  }
+}
+
+double cd_measure_eval(const cd_measure *m, const cd_history *h) {
+  double t, phi, v, v2;
+  size_t n = cd_history_size(h);
+  double out[CD_NCHANNEL];
+  switch (m->kind) {
+    case CD_MEASURE_MAX: cd_history_extreme(h, m->channel, +1, &v, &t); return v;
+    case CD_MEASURE_MIN: cd_history_extreme(h, m->channel, -1, &v, &t); return v;
+    case CD_MEASURE_ABSMAX:
+      cd_history_extreme(h, m->channel, +1, &v, &t);
+      cd_history_extreme(h, m->channel, -1, &v2, &t);
+      return fmax(fabs(v), fabs(v2));
+    case CD_MEASURE_RANGE:
+      cd_history_extreme(h, m->channel, +1, &v, &t);
+      cd_history_extreme(h, m->channel, -1, &v2, &t);
+      return v - v2;
+    case CD_MEASURE_FINAL:
+      cd_history_sample(h, n - 1, out);
+      return out[m->channel];
+    case CD_MEASURE_MEAN:
+    case CD_MEASURE_RMS: {
+      double sum = 0, prev = 0, tprev = 0;
+      for (size_t i = 0; i < n; i++) {
+        cd_history_sample(h, i, out);
+        double x = m->kind == CD_MEASURE_RMS ? out[m->channel] * out[m->channel] : out[m->channel];
+        if (i > 0) sum += 0.5 * (x + prev) * (out[CD_CH_T] - tprev);
+        prev = x;
+        tprev = out[CD_CH_T];
+      }
+      double span = cd_history_t1(h) - cd_history_t0(h);
+      double mean = span > 0 ? sum / span : prev;
+      return m->kind == CD_MEASURE_RMS ? sqrt(mean) : mean;
+    }
+    case CD_MEASURE_LOST: return cd_history_contact_lost(h, &t, &phi) ? 1.0 : 0.0;
+    case CD_MEASURE_LOST_T: return cd_history_contact_lost(h, &t, &phi) ? t : NAN;
+    case CD_MEASURE_LOST_PHI: return cd_history_contact_lost(h, &t, &phi) ? phi : NAN;
+  }
+  return NAN;
+}
+
+/* ------------------------------------------------------------- the pool */
+
+typedef struct pool {
+  cd_job *jobs;
+  size_t njob;
+  const cd_measure *m;
+  int nm;
+  int keep;
+  atomic_size_t next;
+  atomic_size_t done;
+} pool;
+
+static void run_job(pool *p, cd_job *j) {
+  cd_history *h = cd_train_run(j->train, &j->run, &j->err);
+  if (!h) {
+    j->status = j->err.status;
+    return;
+  }
+  for (int k = 0; k < p->nm; k++) j->values[k] = cd_measure_eval(&p->m[k], h);
+  j->status = CD_OK;
+  if (p->keep) j->history = h;
+  else cd_history_destroy(h);
+}
+
+static void *worker(void *arg) {
+  pool *p = arg;
+  for (;;) {
+    if (cd_interrupt_pending()) break;
+    size_t i = atomic_fetch_add(&p->next, 1);
+    if (i >= p->njob) break;
+    run_job(p, &p->jobs[i]);
+    if (p->jobs[i].status == CD_EINTERRUPTED) break;   /* stopped mid-run */
+    atomic_fetch_add(&p->done, 1);
+  }
+  return NULL;
+}
+
+int cd_cpu_count(void) {
+  long n = sysconf(_SC_NPROCESSORS_ONLN);
+  return n > 0 ? (int)n : 1;
+}
+
+int cd_sweep_run(cd_job *jobs, size_t njob, const cd_measure *m, int nmeasure, int threads, int keep,
+                 cd_progress_fn progress, void *ud) {
+  cd_init();
+  pool p = {jobs, njob, m, nmeasure, keep, 0, 0};
+  for (size_t i = 0; i < njob; i++) {
+    jobs[i].status = CD_EINTERRUPTED;
+    jobs[i].history = NULL;
+    cd_fail(&jobs[i].err, CD_EINTERRUPTED, "not run: the study was interrupted");
+  }
+  if (threads < 1) threads = 1;
+  if ((size_t)threads > njob) threads = njob > 0 ? (int)njob : 1;
+  pthread_t *tid = malloc(sizeof(pthread_t) * threads);
+  int started = 0;
+  if (tid)
+    for (; started < threads; started++)
+      if (pthread_create(&tid[started], NULL, worker, &p) != 0) break;
+  if (started == 0) {
+    worker(&p);   /* no threads to be had: run here */
+  } else {
+    /* poll briefly (a batch of short runs takes milliseconds), report ten
+       times a second */
+    int ticks = 0;
+    while (atomic_load(&p.done) < njob && !cd_interrupt_pending()) {
+      struct timespec ts = {0, 1000 * 1000};
+      nanosleep(&ts, NULL);
+      if (progress && ++ticks % 100 == 0) progress(ud, atomic_load(&p.done), njob);
+    }
+    for (int k = 0; k < started; k++) pthread_join(tid[k], NULL);
+  }
+  free(tid);
+  if (progress) progress(ud, atomic_load(&p.done), njob);
+  return cd_interrupt_pending() ? CD_EINTERRUPTED : CD_OK;
+}
