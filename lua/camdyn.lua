@@ -340,6 +340,13 @@ function tmethods.animate(tr, opts)
   if not ok then error(err, 0) end
 end
 
+---------------------------------------------------------------- studies
+local sweep = require("camdyn.sweep")
+camdyn.sweep = sweep.sweep
+camdyn.range = sweep.range
+camdyn._sweep_parse_shard = function(spec) sweep.parse_shard(spec, "camdyn --shard") end
+T.SweepResult = sweep.Results
+
 ---------------------------------------------------------------- help
 local help = require("camdyn.help")
 camdyn.help = help.help

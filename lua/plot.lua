@@ -250,11 +250,16 @@ function P.render(data, opts)
       end
       if #pan.curves > 1 then
         local sym = braille and "━" or c.mark
+        local used = utf8.len(pan.label) + 3
+        for _, hd in ipairs(head) do used = used + hd[2] + 2 end
+        local item_len = 2 + utf8.len(c.name)
         if colour then sym = palette[(ci - 1) % #palette + 1] .. sym .. "\27[0m" end
-        head[#head + 1] = sym .. " " .. c.name
+        if margin + used + item_len <= width then head[#head + 1] = {sym .. " " .. c.name, item_len} end
       end
     end
-    lines[#lines + 1] = string.rep(" ", margin) .. pan.label .. (#head > 0 and ("   " .. table.concat(head, "  ")) or "")
+    local items = {}
+    for k, hd in ipairs(head) do items[k] = hd[1] end
+    lines[#lines + 1] = string.rep(" ", margin) .. pan.label .. (#items > 0 and ("   " .. table.concat(items, "  ")) or "")
     local labels = {}
     for _, t in ipairs(yticks) do
       local r = math.floor(math.floor((yb - t) / (yb - ya) * (cv.h - 1) + 0.5) / cv.dy)

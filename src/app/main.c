@@ -84,6 +84,7 @@ static void print_usage(FILE *f) {
           "  -i        enter the REPL after running 'script'\n"
           "  -l mod    require library 'mod' into global 'mod'\n"
           "  -v        show version information\n"
+          "  --shard k/n  run only the k-th of n parts of every camdyn.sweep\n"
           "  -h        show this help\n"
           "  --        stop handling options\n"
           "  -         execute stdin and stop handling options\n"
@@ -110,6 +111,11 @@ static int collect_args(char **argv, int *flags, int *bad) {
     if (strcmp(a, "-i") == 0) { *flags |= HAS_I | HAS_V; continue; }
     if (strcmp(a, "-v") == 0 || strcmp(a, "--version") == 0) { *flags |= HAS_V; continue; }
     if (strcmp(a, "-h") == 0 || strcmp(a, "--help") == 0) { *flags |= HAS_H; continue; }
+    if (strcmp(a, "--shard") == 0) {
+      if (argv[i + 1] == NULL) { *bad = i; return -1; }
+      i++;
+      continue;
+    }
     if (strcmp(a, "-e") == 0 || strcmp(a, "-l") == 0) {
       if (a[1] == 'e') *flags |= HAS_E;
       if (argv[i + 1] == NULL || argv[i + 1][0] == '-') { *bad = i; return -1; }
@@ -136,6 +142,17 @@ static int run_options(lua_State *L, char **argv, int script) {
   for (int i = 1; i < script; i++) {
     const char *a = argv[i];
     if (strcmp(a, "--") == 0) break;
+    if (strcmp(a, "--shard") == 0) {
+      /* camdyn.sweep runs only this part of every study: camdyn._shard */
+      lua_getglobal(L, "camdyn");
+      lua_getfield(L, -1, "_sweep_parse_shard");
+      lua_pushstring(L, argv[++i]);
+      if (lua_pcall(L, 1, 0, 0) != LUA_OK) { cd_app_report(L, NULL); lua_pop(L, 1); return 0; }
+      lua_pushstring(L, argv[i]);
+      lua_setfield(L, -2, "_shard");
+      lua_pop(L, 1);
+      continue;
+    }
     if (a[0] == '-' && (a[1] == 'e' || a[1] == 'l')) {
       const char *extra = a[2] ? a + 2 : argv[++i];
       int st;
@@ -206,7 +223,7 @@ static int pmain(lua_State *L) {
   int script = collect_args(argv, &flags, &bad);
   if (script < 0) {
     const char *a = argv[bad];
-    if ((a[1] == 'e' || a[1] == 'l') && a[2] == '\0')
+    if (((a[1] == 'e' || a[1] == 'l') && a[2] == '\0') || strcmp(a, "--shard") == 0)
       fprintf(stderr, "%s: '%s' needs an argument\n", progname, a);
     else
       fprintf(stderr, "%s: unrecognized option '%s'\n", progname, a);

@@ -37,6 +37,7 @@ void cdL_open_law(lua_State *L, int camdyn);
 void cdL_open_cam(lua_State *L, int camdyn);
 void cdL_open_train(lua_State *L, int camdyn);
 void cdL_open_history(lua_State *L, int camdyn);
+void cdL_open_sweep(lua_State *L, int camdyn);
 
 
 /* Shared by modules. */

@@ -123,6 +123,7 @@ int cd_luaopen_camdyn(lua_State *L) {
   cdL_open_cam(L, cd);
   cdL_open_train(L, cd);
   cdL_open_history(L, cd);
+  cdL_open_sweep(L, cd);
   lua_pushcfunction(L, l_interrupt);
   lua_setfield(L, cd, "_interrupt");
   lua_pushcfunction(L, l_clear_interrupt);

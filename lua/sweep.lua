@@ -1,0 +1,467 @@
+-- camdyn.sweep: parameter studies. Models are built here in Lua (cheap), the
+-- runs execute in C on worker threads, measures named as strings are computed
+-- in C; a study can be cut into shards for a cluster.
+local camdyn = ...
+local P = require("camdyn.plot")
+local M = {}
+
+local function fail(fmt, ...) error("camdyn.sweep: " .. string.format(fmt, ...), 3) end
+
+---------------------------------------------------------------- ranges
+
+-- camdyn.range(a, b, n): n evenly spaced values from a to b, both included.
+function M.range(a, b, n)
+  local function finite(x) return type(x) == "number" and x == x and math.abs(x) ~= math.huge end
+  if not finite(a) or not finite(b) then
+    error(string.format("camdyn.range: the ends must be finite numbers (got %s, %s)", tostring(a), tostring(b)), 2)
+  end
+  if type(n) ~= "number" or n ~= math.floor(n) then
+    error(string.format("camdyn.range: n must be a whole number >= 1 (got %s)", tostring(n)), 2)
+  end
+  if n < 1 then error(string.format("camdyn.range: the range is empty: n must be >= 1 (got %d)", n), 2) end
+  if n > 10000000 then error(string.format("camdyn.range: n must be at most 10000000 (got %d)", n), 2) end
+  local out = {}
+  if n == 1 then return {a} end
+  for i = 0, n - 1 do out[i + 1] = a + (b - a) * i / (n - 1) end
+  out[n] = b
+  return out
+end
+
+---------------------------------------------------------------- shards
+
+-- "k/n" -> k, n (1 <= k <= n).
+function M.parse_shard(spec, fname)
+  local k, n = tostring(spec):match("^%s*(%d+)%s*/%s*(%d+)%s*$")
+  k, n = tonumber(k), tonumber(n)
+  if not k or n < 1 or k < 1 or k > n then
+    error(string.format("%s: shard must be \"k/n\" with 1 <= k <= n, e.g. \"3/16\" (got %s)", fname, tostring(spec)), 0)
+  end
+  return math.tointeger(k), math.tointeger(n)
+end
+
+-- The k-th of n contiguous blocks of 1..N: concatenated in order they give 1..N.
+function M.shard_bounds(N, k, n)
+  return (k - 1) * N // n + 1, k * N // n
+end
+
+---------------------------------------------------------------- points
+
+local function points_of(def)
+  if def.points then
+    if type(def.points) ~= "table" or #def.points == 0 then fail("points must be a non-empty list of tables") end
+    local names, seen = {}, {}
+    for i, p in ipairs(def.points) do
+      if type(p) ~= "table" then fail("point %d must be a table of parameters (got %s)", i, type(p)) end
+      for k in pairs(p) do
+        if type(k) ~= "string" then fail("point %d: parameter names must be strings", i) end
+        if not seen[k] then seen[k] = true; names[#names + 1] = k end
+      end
+    end
+    table.sort(names)
+    return def.points, names
+  end
+  local vary = def.vary
+  if type(vary) ~= "table" then fail("give vary = {name = camdyn.range(...), ...} or points = {{...}, ...}") end
+  -- ordered: {{"name", values}, ...} keeps the given order; {name = values} sorts the names
+  local axes = {}
+  if #vary > 0 then
+    for i, a in ipairs(vary) do
+      if type(a) ~= "table" or type(a[1]) ~= "string" or type(a[2]) ~= "table" then
+        fail("vary[%d] must be {\"name\", values}", i)
+      end
+      axes[#axes + 1] = {a[1], a[2]}
+    end
+  else
+    for k, v in pairs(vary) do
+      if type(k) ~= "string" then fail("vary's keys must be parameter names") end
+      axes[#axes + 1] = {k, v}
+    end
+    table.sort(axes, function(x, y) return x[1] < y[1] end)
+  end
+  if #axes == 0 then fail("vary names no parameter") end
+  local total = 1
+  for _, a in ipairs(axes) do
+    if type(a[2]) ~= "table" or #a[2] == 0 then fail("vary.%s is empty (use camdyn.range(a, b, n) with n >= 1)", a[1]) end
+    for i, v in ipairs(a[2]) do
+      if type(v) ~= "number" and type(v) ~= "string" and type(v) ~= "boolean" then
+        fail("vary.%s[%d] must be a number, string or boolean (got %s)", a[1], i, type(v))
+      end
+    end
+    total = total * #a[2]
+  end
+  if total > 10000000 then fail("the study has %d points, more than 10000000: split it with shards", total) end
+  -- full factorial, the last axis varying fastest
+  local pts, names = {}, {}
+  for i, a in ipairs(axes) do names[i] = a[1] end
+  local idx = {}
+  for i = 1, #axes do idx[i] = 1 end
+  for _ = 1, total do
+    local p = {}
+    for i, a in ipairs(axes) do p[a[1]] = a[2][idx[i]] end
+    pts[#pts + 1] = p
+    for i = #axes, 1, -1 do
+      idx[i] = idx[i] + 1
+      if idx[i] <= #axes[i][2] then break end
+      idx[i] = 1
+    end
+  end
+  return pts, names
+end
+
+local function measures_of(def)
+  local ms = def.measure
+  if type(ms) ~= "table" then fail("measure must be a list such as {\"max:valve.z\", \"min:contact.force\"}") end
+  local out = {}
+  for i, m in ipairs(ms) do
+    if type(m) == "string" then
+      out[#out + 1] = {name = m, unit = camdyn._check_measure(m)}
+    elseif type(m) == "function" then
+      out[#out + 1] = {name = "f" .. i, fn = m, unit = ""}
+    else
+      fail("measure %d must be a name or a function of the history (got %s)", i, type(m))
+    end
+  end
+  for k, m in pairs(ms) do
+    if type(k) == "string" then
+      if type(m) ~= "function" then fail("measure.%s must be a function of the history (got %s)", k, type(m)) end
+      out[#out + 1] = {name = k, fn = m, unit = ""}
+    end
+  end
+  if #out == 0 then fail("measure names nothing to measure") end
+  return out
+end
+
+---------------------------------------------------------------- results
+
+local Results = {}
+Results.__index = Results
+Results.__name = "camdyn.SweepResult"
+M.Results = Results
+
+Results.__len = function(r) return #r.rows end
+
+function Results:channels()
+  local out = {}
+  for _, n in ipairs(self.params) do out[#out + 1] = n end
+  for _, m in ipairs(self.measures) do out[#out + 1] = m end
+  return out
+end
+
+function Results:unit(name) return self.units[name] or "" end
+
+-- A column as a Lua array (NaN where a row failed).
+function Results:get(name)
+  if not self.units[name] and not self._is[name] then
+    error(string.format("res:get: unknown column '%s' (columns: %s)", tostring(name),
+      table.concat(self:channels(), ", ")), 2)
+  end
+  local out = {}
+  for i, row in ipairs(self.rows) do
+    local v = row[name]
+    if type(v) == "boolean" then v = v and 1 or 0 end
+    out[i] = type(v) == "number" and v or 0 / 0
+  end
+  return out
+end
+
+-- The row with the smallest or largest value of a measure (failed rows skipped).
+function Results:best(measure, sense)
+  if not self._is[measure] then
+    error(string.format("res:best: unknown measure '%s' (measures: %s)", tostring(measure),
+      table.concat(self.measures, ", ")), 2)
+  end
+  sense = sense or "max"
+  if sense ~= "min" and sense ~= "max" then
+    error("res:best: sense must be \"min\" or \"max\" (got " .. tostring(sense) .. ")", 2)
+  end
+  local best, row
+  for _, r in ipairs(self.rows) do
+    local v = r[measure]
+    if type(v) == "number" and v == v and (not best or (sense == "max" and v > best) or (sense == "min" and v < best)) then
+      best, row = v, r
+    end
+  end
+  return row
+end
+
+local function cell(v)
+  if v == nil then return "" end
+  if type(v) == "number" then
+    if v ~= v then return "" end
+    return string.format("%.10g", v)
+  end
+  return tostring(v)
+end
+
+local function csv_field(s)
+  if s:find('[,"\n]') then return '"' .. s:gsub('"', '""') .. '"' end
+  return s
+end
+
+-- The CSV of the rows: index, parameters, measures (with units), error.
+function Results:csv_text(header)
+  local cols = {"index"}
+  for _, n in ipairs(self.params) do cols[#cols + 1] = n end
+  local head = {}
+  for i, c in ipairs(cols) do head[i] = c end
+  for _, m in ipairs(self.measures) do
+    local u = self.units[m]
+    cols[#cols + 1] = m
+    head[#head + 1] = (u and u ~= "") and string.format("%s [%s]", m, u) or m
+  end
+  cols[#cols + 1] = "error"
+  head[#head + 1] = "error"
+  local lines = {}
+  if header ~= false then lines[1] = table.concat(head, ",") end
+  for _, r in ipairs(self.rows) do
+    local f = {}
+    for i, c in ipairs(cols) do f[i] = csv_field(cell(r[c])) end
+    lines[#lines + 1] = table.concat(f, ",")
+  end
+  return table.concat(lines, "\n") .. "\n"
+end
+
+-- res:csv(path): written atomically; a shard's part gets "-k-of-n" before the
+-- extension, so parts can run side by side in one folder.
+function Results:csv(path)
+  if type(path) ~= "string" or path == "" then error("res:csv: path must be a file name", 2) end
+  if self.shard then
+    local k, n = M.parse_shard(self.shard, "res:csv")
+    local stem, ext = path:match("^(.*)(%.[^./]*)$")
+    if not stem then stem, ext = path, "" end
+    path = string.format("%s-%0" .. #tostring(n) .. "d-of-%d%s", stem, k, n, ext)
+  end
+  P.write_atomic(path, self:csv_text(), "res:csv")
+  return path
+end
+
+-- res:plot(x, y [, opts]): y against x; one curve per combination of the
+-- other parameters (a legend names them).
+function Results:plot(x, y, opts)
+  opts = opts or {}
+  if type(x) ~= "string" or type(y) ~= "string" then
+    error("res:plot: give the x column and the y column, e.g. res:plot(\"speed\", \"min:contact.force\")", 2)
+  end
+  self:get(x); self:get(y)
+  local others = {}
+  for _, p in ipairs(self.params) do if p ~= x then others[#others + 1] = p end end
+  local groups, order = {}, {}
+  for _, r in ipairs(self.rows) do
+    local key = {}
+    for _, o in ipairs(others) do key[#key + 1] = o .. "=" .. cell(r[o]) end
+    local k = table.concat(key, " ")
+    if not groups[k] then groups[k] = {}; order[#order + 1] = k end
+    table.insert(groups[k], r)
+  end
+  local xs, seen = {}, {}
+  for _, r in ipairs(self.rows) do
+    local v = r[x]
+    if type(v) == "number" and not seen[v] then seen[v] = true; xs[#xs + 1] = v end
+  end
+  table.sort(xs)
+  local curves = {}
+  for gi, k in ipairs(order) do
+    if gi > 8 then break end
+    local byx = {}
+    for _, r in ipairs(groups[k]) do byx[r[x]] = r[y] end
+    local ys = {}
+    for i, xv in ipairs(xs) do
+      local v = byx[xv]
+      if type(v) == "boolean" then v = v and 1 or 0 end
+      ys[i] = type(v) == "number" and v or 0 / 0
+    end
+    curves[#curves + 1] = {y = ys, name = (k ~= "" and k or y)}
+  end
+  local ux, uy = self:unit(x), self:unit(y)
+  local data = {x = xs, xlabel = ux ~= "" and string.format("%s [%s]", x, ux) or x,
+    panels = {{label = uy ~= "" and string.format("%s [%s]", y, uy) or y, curves = curves}}}
+  return P.emit(data, opts, "res:plot")
+end
+
+Results.__tostring = function(r)
+  local cols = {"index"}
+  for _, n in ipairs(r.params) do cols[#cols + 1] = n end
+  for _, m in ipairs(r.measures) do cols[#cols + 1] = m end
+  local shown = {}
+  local n = #r.rows
+  for i = 1, n do
+    if i <= 15 or i > n - 5 then shown[#shown + 1] = r.rows[i]
+    elseif i == 16 then shown[#shown + 1] = false end
+  end
+  local widths = {}
+  local function fmtv(v)
+    if math.type(v) == "integer" then return tostring(v) end
+    if type(v) == "number" then return v ~= v and "-" or camdyn._fmt.num(v, 5) end
+    if v == nil then return "-" end
+    return tostring(v)
+  end
+  for j, c in ipairs(cols) do
+    widths[j] = #c
+    for _, row in ipairs(shown) do
+      if row then widths[j] = math.max(widths[j], #fmtv(row[c])) end
+    end
+  end
+  local lines = {}
+  local head = {}
+  for j, c in ipairs(cols) do head[j] = string.format("%" .. widths[j] .. "s", c) end
+  lines[1] = table.concat(head, "  ")
+  for _, row in ipairs(shown) do
+    if not row then
+      lines[#lines + 1] = string.format("%" .. widths[1] .. "s", "...")
+    else
+      local f = {}
+      for j, c in ipairs(cols) do f[j] = string.format("%" .. widths[j] .. "s", fmtv(row[c])) end
+      local line = table.concat(f, "  ")
+      if row.error then line = line .. "  ! " .. row.error end
+      lines[#lines + 1] = line
+    end
+  end
+  local foot = string.format("sweep  %d rows", n)
+  if r.shard then foot = foot .. string.format(" (shard %s of a study of %d points)", r.shard, r.total) end
+  if r.partial then foot = foot .. string.format(", PARTIAL: interrupted after %d of %d", n, r.planned) end
+  if r.failed > 0 then foot = foot .. string.format(", %d failed", r.failed) end
+  if r.note then foot = foot .. "\n  note: " .. r.note end
+  lines[#lines + 1] = foot
+  return table.concat(lines, "\n")
+end
+
+---------------------------------------------------------------- the study
+
+local allowed = {model = true, vary = true, points = true, run = true, measure = true, threads = true,
+  shard = true, batch = true}
+
+function M.sweep(def)
+  if type(def) ~= "table" then fail("give a table {model = ..., vary = ..., run = ..., measure = ...}") end
+  for k in pairs(def) do
+    if not allowed[k] then
+      fail("unknown option '%s' (allowed: model, vary, points, run, measure, threads, shard, batch)", tostring(k))
+    end
+  end
+  if type(def.model) ~= "function" and not (getmetatable(def.model) == camdyn._types.Train) then
+    fail("model must be a function(p) returning a camdyn.valvetrain, or a train")
+  end
+  if type(def.run) ~= "function" and type(def.run) ~= "table" then
+    fail("run must be a function(p) returning train:run's options, or an options table")
+  end
+  local threads = def.threads or camdyn._cpu_count()
+  if type(threads) ~= "number" or threads ~= math.floor(threads) or threads < 1 or threads > 1024 then
+    fail("threads must be a whole number from 1 to 1024 (got %s)", tostring(def.threads))
+  end
+  local batch = def.batch or 256
+  if type(batch) ~= "number" or batch < 1 or batch ~= math.floor(batch) then
+    fail("batch must be a whole number >= 1 (got %s)", tostring(def.batch))
+  end
+  local points, names = points_of(def)
+  local measures = measures_of(def)
+  local shard = def.shard or camdyn._shard
+  local first, last = 1, #points
+  if shard then
+    local k, n = M.parse_shard(shard, "camdyn.sweep")
+    first, last = M.shard_bounds(#points, k, n)
+  end
+  local cnames, lua_ms, mnames, units, is = {}, {}, {}, {}, {}
+  for _, m in ipairs(measures) do
+    mnames[#mnames + 1] = m.name
+    units[m.name] = m.unit
+    is[m.name] = true
+    if m.fn then lua_ms[#lua_ms + 1] = m else cnames[#cnames + 1] = m.name end
+  end
+  for _, n in ipairs(names) do units[n] = units[n] or "" ; is[n] = true end
+  local res = setmetatable({rows = {}, params = names, measures = mnames, units = units, _is = is,
+    total = #points, planned = last - first + 1, shard = shard, partial = false, failed = 0}, Results)
+  local t0 = camdyn._now()
+  local done = 0
+  local function model_of(p)
+    if type(def.model) == "function" then return def.model(p) end
+    return def.model
+  end
+  local function run_of(p)
+    if type(def.run) == "function" then return def.run(p) end
+    return def.run
+  end
+  local ok, err = pcall(function()
+    local i = first
+    while i <= last do
+      local jobs, rows, jrow = {}, {}, {}
+      for j = i, math.min(last, i + batch - 1) do
+        local p = points[j]
+        local row = {index = j}
+        for _, n in ipairs(names) do row[n] = p[n] end
+        rows[#rows + 1] = row
+        local okm, train = pcall(model_of, p)
+        if okm and getmetatable(train) ~= camdyn._types.Train then
+          okm, train = false, "model returned " .. type(train) .. ", not a camdyn.valvetrain"
+        end
+        local okr, opts
+        if okm then
+          okr, opts = pcall(run_of, p)
+          if okr and type(opts) ~= "table" then okr, opts = false, "run returned " .. type(opts) .. ", not an options table" end
+        end
+        if not okm or not okr then
+          local msg = tostring(okm and opts or train)
+          if msg:find("interrupted") then error("interrupted", 0) end
+          row.error = (okm and "run: " or "model: ") .. msg
+        else
+          jobs[#jobs + 1] = {train = train, run = opts}
+          jrow[#jobs] = row
+        end
+      end
+      local results, stopped, serial = camdyn._run_batch(jobs, cnames,
+        {threads = threads, keep = #lua_ms > 0, base = done, total = res.planned, t0 = t0})
+      if serial then
+        res.note = "runs with a Lua torque function ran one by one on the main thread (worker threads never call Lua)"
+      end
+      for k, r in ipairs(results) do
+        local row = jrow[k]
+        if r.values then
+          for c, name in ipairs(cnames) do
+            local v = r.values[c]
+            if name == "contact_lost" then row[name] = (v == 1) else row[name] = v end
+          end
+          for _, m in ipairs(lua_ms) do
+            local okf, v = pcall(m.fn, r.history)
+            if okf and (type(v) == "number" or type(v) == "boolean") then row[m.name] = v
+            elseif okf then row.error = string.format("measure %s returned %s, not a number", m.name, type(v))
+            else
+              if tostring(v):find("interrupted") then error("interrupted", 0) end
+              row.error = "measure " .. m.name .. ": " .. tostring(v)
+            end
+          end
+        elseif r.interrupted then
+          row.interrupted = true
+        else
+          row.error = r.error
+        end
+      end
+      for _, row in ipairs(rows) do
+        if row.interrupted then stopped = true else
+          res.rows[#res.rows + 1] = row
+          if row.error then res.failed = res.failed + 1 end
+        end
+      end
+      done = done + #rows
+      if stopped then error("interrupted", 0) end
+      i = i + batch
+    end
+  end)
+  camdyn._progress_done()
+  if not ok then
+    if tostring(err):find("interrupted") then
+      res.partial = true
+      camdyn._clear_interrupt()
+      debug.sethook()
+    else
+      error(err, 0)
+    end
+  end
+  for _, r in ipairs(res.rows) do
+    if r.error and r.index then
+      local parts = {}
+      for _, n in ipairs(names) do parts[#parts + 1] = n .. " = " .. cell(r[n]) end
+      r.point = table.concat(parts, ", ")
+    end
+  end
+  return res
+end
+
+return M

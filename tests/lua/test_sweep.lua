@@ -1,0 +1,195 @@
+-- Parameter studies: rows equal single runs, threads change nothing, shards
+-- partition the study and merge back, bad input gets clear errors.
+local T = dofile((arg[0]:match("^(.*)/") or ".") .. "/check.lua")
+local U = camdyn.units
+local mm, rpm = U.mm, U.rpm
+
+local cam = camdyn.cam.eccentric{radius = 20 * mm, eccentricity = 5 * mm}
+local train = camdyn.valvetrain{cam = cam, cam_inertia = 1e-3, tappet_mass = 0.08,
+  rocker = {inertia = 4e-5, l1 = 30 * mm, l2 = 45 * mm}, valve_mass = 0.1,
+  spring = {stiffness = 30e3, preload = 8 * mm}}
+
+-- ranges
+local r = camdyn.range(1, 2, 5)
+T.eq(#r, 5, "range has n values")
+T.eq(r[1], 1, "from a"); T.eq(r[5], 2, "to b"); T.near(r[2], 1.25, 1e-15, "evenly spaced")
+T.eq(#camdyn.range(3, 3, 1), 1, "n = 1 gives one value")
+T.raises(function() camdyn.range(0, 1, 0) end, "camdyn.range", "empty", "n must be >= 1 (got 0)")
+T.raises(function() camdyn.range(0, 1, -2) end, "n must be >= 1")
+T.raises(function() camdyn.range(0, 1 / 0, 3) end, "ends must be finite")
+T.raises(function() camdyn.range(0 / 0, 1, 3) end, "ends must be finite")
+T.raises(function() camdyn.range(0, 1, 2.5) end, "whole number")
+
+local function study(extra)
+  local def = {
+    model = function(p) return train:with{spring = {stiffness = p.stiffness}} end,
+    vary = {stiffness = camdyn.range(10e3, 30e3, 5), speed = camdyn.range(2000 * rpm, 8000 * rpm, 7)},
+    run = function(p) return {speed = p.speed, revolutions = 1} end,
+    measure = {"max:valve.z", "min:contact.force", "contact_lost", "contact_lost.phi"},
+  }
+  for k, v in pairs(extra or {}) do def[k] = v end
+  return camdyn.sweep(def)
+end
+
+local res = study{threads = 2}
+T.eq(#res, 35, "full factorial: 5 x 7 rows")
+T.eq(res.partial, false, "not partial")
+-- names sort: speed before stiffness, the last name varies fastest
+T.eq(res.rows[1].speed, 2000 * rpm, "first row: first speed")
+T.eq(res.rows[2].stiffness, 15e3, "stiffness varies fastest")
+-- each row equals the same run done by itself
+for _, i in ipairs{1, 9, 23, 35} do
+  local row = res.rows[i]
+  local h = train:with{spring = {stiffness = row.stiffness}}:run{speed = row.speed, revolutions = 1}
+  T.eq(row["max:valve.z"], (h:max("valve.z")), "row " .. i .. " max:valve.z equals a single run")
+  T.eq(row["min:contact.force"], (h:min("contact.force")), "row " .. i .. " min:contact.force equals a single run")
+  T.eq(row.contact_lost, h.contact_lost ~= nil, "row " .. i .. " contact_lost")
+  if h.contact_lost then T.eq(row["contact_lost.phi"], h.contact_lost.phi, "row " .. i .. " loss angle") end
+end
+-- physics: contact is lost at high speed with a soft spring, not at low speed
+T.eq(res.rows[1].contact_lost, false, "2000 rpm, 10 kN/m: contact held")
+local soft_fast = res.rows[31]
+T.eq(soft_fast.stiffness, 10e3, "row 31 is the soft spring")
+T.eq(soft_fast.contact_lost, true, "8000 rpm, 10 kN/m: contact lost")
+-- threads change nothing
+local one = study{threads = 1}
+local same = true
+for i, row in ipairs(res.rows) do
+  for _, m in ipairs(res.measures) do
+    local a, b = row[m], one.rows[i][m]
+    if not (a == b or (a ~= a and b ~= b)) then same = false end
+  end
+end
+T.ok(same, "threads = 1 and threads = 2 give identical numbers")
+-- best
+-- closed form for the disc and a flat tappet: N(phi) = cos(phi) (B e w^2 - k^2 c e) + G3 - k G5 + k c (k e + b),
+-- so min N = -|B e w^2 - k^2 c e| + G3 - k G5 + k c (k e + b)
+local kt = train:terms()
+local function nmin(w, c)
+  local k, e, b = 1.5, 5 * mm, 8 * mm
+  return -math.abs(kt.B * e * w ^ 2 - k ^ 2 * c * e) + kt.G3 - k * kt.G5 + k * c * (k * e + b)
+end
+local want, wrow = -math.huge
+for _, row in ipairs(res.rows) do
+  T.near(row["min:contact.force"], nmin(row.speed, row.stiffness), 1e-6, "min contact force, closed form")
+  if nmin(row.speed, row.stiffness) > want then want, wrow = nmin(row.speed, row.stiffness), row end
+end
+local best = res:best("min:contact.force", "max")
+T.eq(best.index, wrow.index, "res:best finds the row the closed form picks")
+T.raises(function() res:best("max:valve.q") end, "res:best: unknown measure")
+
+-- CSV and shards
+local dir = os.tmpname(); os.remove(dir); os.execute("mkdir -p " .. dir)
+local full = dir .. "/full.csv"
+res:csv(full)
+local text = io.open(full):read("a")
+T.ok(text:match("^index,speed,stiffness,max:valve.z %[m%],min:contact.force %[N%],contact_lost,contact_lost.phi %[rad%],error\n"),
+  "CSV header with units")
+local parts, seen, count = {}, {}, 0
+for k = 1, 4 do
+  local part = study{shard = k .. "/4", threads = 2}
+  local path = part:csv(dir .. "/map.csv")
+  T.eq(path, dir .. "/map-" .. k .. "-of-4.csv", "a shard's CSV is named for its part")
+  for _, row in ipairs(part.rows) do
+    T.ok(not seen[row.index], "no point in two shards")
+    seen[row.index] = true
+    count = count + 1
+  end
+  parts[k] = io.open(path):read("a")
+end
+T.eq(count, 35, "the shards cover every point")
+local merged = parts[1]
+for k = 2, 4 do merged = merged .. parts[k]:gsub("^[^\n]*\n", "") end
+T.eq(merged, text, "the shards' CSVs, concatenated with one header, are the unsharded CSV")
+T.raises(function() study{shard = "5/4"} end, "shard must be \"k/n\"")
+T.raises(function() study{shard = "two"} end, "shard must be")
+
+-- a model that fails for some points: the others survive, the failed rows say why
+local bad = camdyn.sweep{
+  model = function(p)
+    if p.stiffness < 0 then error("no such spring") end
+    return train:with{spring = {stiffness = p.stiffness}}
+  end,
+  points = {{stiffness = 20e3}, {stiffness = -1}, {stiffness = 30e3}},
+  run = {speed = 3000 * rpm, revolutions = 1},
+  measure = {"max:spring.force"},
+}
+T.eq(#bad, 3, "three rows")
+T.eq(bad.failed, 1, "one failed")
+T.ok(bad.rows[2].error:find("no such spring"), "the failed row gives the error")
+T.eq(bad.rows[2].point, "stiffness = -1", "and names the point")
+T.near(bad.rows[3]["max:spring.force"], 30e3 * (15 * mm + 8 * mm), 1e-9, "the other rows survive")
+T.ok(tostring(bad):find("1 failed"), "print(res) counts failures")
+-- a run option error is a row error too
+local badrun = camdyn.sweep{model = train, points = {{w = 100}, {w = -5}},
+  run = function(p) return {speed = p.w, revolutions = 1} end, measure = {"max:valve.z"}}
+T.ok(badrun.rows[2].error:find("speed must be > 0"), "a bad run option marks its row")
+T.eq(badrun.rows[1].error, nil, "the good row is fine")
+
+-- Lua measures and Lua torque functions (which run serially, with a note)
+local lm = camdyn.sweep{model = train, points = {{m = 0.5}, {m = 1.0}},
+  run = function(p) return {torque = function() return p.m end, omega0 = 100, t_end = 0.01} end,
+  measure = {"final:omega", speed_gain = function(h) return h:get("omega")[#h] - h:get("omega")[1] end}}
+T.ok(lm.note and lm.note:find("one by one"), "a Lua torque function makes the study serial, with a note")
+T.ok(lm.rows[2].speed_gain > lm.rows[1].speed_gain, "more torque, more speed")
+T.near(lm.rows[1].speed_gain, lm.rows[1]["final:omega"] - 100, 1e-9, "a Lua measure sees the history")
+
+-- bad definitions
+T.raises(function() camdyn.sweep{model = train, vary = {s = {}}, run = {speed = 1}, measure = {"max:valve.z"}} end,
+  "vary.s is empty")
+T.raises(function() camdyn.sweep{model = train, vary = {s = {1}}, run = {speed = 1}, measure = {"top:valve.z"}} end,
+  "unknown measure 'top:valve.z'", "max:<channel>")
+T.raises(function() camdyn.sweep{model = train, vary = {s = {1}}, run = {speed = 1}, measure = {"max:valve.q"}} end,
+  "unknown channel 'valve.q'")
+T.raises(function() camdyn.sweep{model = 3, vary = {s = {1}}, run = {speed = 1}, measure = {"max:valve.z"}} end,
+  "model must be")
+T.raises(function() camdyn.sweep{model = train, vary = {s = {1}}, run = {speed = 1}, measure = {"max:valve.z"}, cores = 2} end,
+  "unknown option 'cores'")
+T.raises(function() camdyn.sweep{model = train, vary = {s = {1}}, run = {speed = 1}, measure = {"max:valve.z"}, threads = 0} end,
+  "threads must be")
+
+-- an interrupt (Ctrl-C raises the same flag) returns the rows finished so far
+local n = 0
+local part = camdyn.sweep{
+  model = function(p)
+    n = n + 1
+    if n == 40 then camdyn._interrupt() end
+    return train
+  end,
+  vary = {speed = camdyn.range(1000 * rpm, 2000 * rpm, 200)},
+  run = function(p) return {speed = p.speed, revolutions = 1} end,
+  measure = {"max:valve.z"}, batch = 16, threads = 2,
+}
+T.eq(part.partial, true, "marked partial")
+T.ok(#part > 0 and #part < 200, "some rows, not all (got " .. #part .. ")")
+for i, row in ipairs(part.rows) do T.eq(row.index, i, "the finished rows are the first ones, in order") end
+T.ok(tostring(part):find("PARTIAL"), "print(res) says partial")
+T.ok(train:run{speed = 100, revolutions = 1} ~= nil, "and the session goes on")
+
+-- res:plot
+local pt = res:plot("speed", "min:contact.force", {text = true, ascii = true, colour = false, width = 80})
+T.ok(pt:find("stiffness=10000", 1, true), "one curve per stiffness, in the legend")
+
+-- the program's --shard option
+local exe = arg[-1]
+local script = dir .. "/study.lua"
+local f = io.open(script, "w")
+f:write([[
+local mm = camdyn.units.mm
+local cam = camdyn.cam.eccentric{radius = 20 * mm, eccentricity = 5 * mm}
+local train = camdyn.valvetrain{cam = cam, rocker = {l1 = 30 * mm, l2 = 45 * mm}, valve_mass = 0.1,
+  spring = {stiffness = 30e3, preload = 8 * mm}}
+local res = camdyn.sweep{model = train, vary = {speed = camdyn.range(100, 1000, 10)},
+  run = function(p) return {speed = p.speed, revolutions = 1} end, measure = {"min:contact.force"}}
+print(res:csv(arg[1]))
+]])
+f:close()
+local p = io.popen(string.format("%s --shard 2/3 %s %s/cli.csv", exe, script, dir))
+local out = p:read("a")
+p:close()
+T.eq(out, dir .. "/cli-2-of-3.csv\n", "--shard 2/3 runs the second part and names its CSV")
+local rows = 0
+for line in io.lines(dir .. "/cli-2-of-3.csv") do rows = rows + 1 end
+T.eq(rows, 1 + 3, "points 4..6 of 10 (plus the header)")
+os.execute("rm -rf " .. dir)
+T.done()
