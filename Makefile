@@ -46,6 +46,7 @@ asan: deps
 bench: build
 	$(CMAKE) --build $(BUILD) --target bench_handc
 	./$(BUILD)/camdyn bench/bench_dynamic.lua ./$(BUILD)/bench_handc
+	./$(BUILD)/camdyn bench/bench_sweep.lua
 
 install: build
 	$(CMAKE) --install $(BUILD)

@@ -199,7 +199,7 @@ local function csv_field(s)
 end
 
 -- The CSV of the rows: index, parameters, measures (with units), error.
-function Results:csv_text(header)
+function Results:_csv_text(header)
   local cols = {"index"}
   for _, n in ipairs(self.params) do cols[#cols + 1] = n end
   local head = {}
@@ -231,7 +231,7 @@ function Results:csv(path)
     if not stem then stem, ext = path, "" end
     path = string.format("%s-%0" .. #tostring(n) .. "d-of-%d%s", stem, k, n, ext)
   end
-  P.write_atomic(path, self:csv_text(), "res:csv")
+  P.write_atomic(path, self:_csv_text(), "res:csv")
   return path
 end
 

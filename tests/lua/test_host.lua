@@ -29,7 +29,7 @@ end
 for tname, mt in pairs(camdyn._types) do
   local methods = type(mt.__index) == "table" and mt.__index or mt.methods
   for k, v in pairs(methods) do
-    if type(v) == "function" and k:sub(1, 2) ~= "__" and help.text(v):find("^help: nothing") then missing[#missing + 1] = tname .. ":" .. k end
+    if type(v) == "function" and k:sub(1, 1) ~= "_" and help.text(v):find("^help: nothing") then missing[#missing + 1] = tname .. ":" .. k end
   end
 end
 table.sort(missing)

@@ -1,0 +1,41 @@
+-- bench_sweep.lua: a sweep of a few hundred dynamic runs on 1 thread and on
+-- every core: throughput (runs/s) and speedup. Run on demand: make bench
+local U = camdyn.units
+local mm, rpm = U.mm, U.rpm
+local cam = camdyn.cam.eccentric{radius = 20 * mm, eccentricity = 5 * mm}
+local train = camdyn.valvetrain{cam = cam, cam_inertia = 1e-3, tappet_mass = 0.08,
+  rocker = {inertia = 4e-5, l1 = 30 * mm, l2 = 45 * mm}, valve_mass = 0.1,
+  spring = {stiffness = 30e3, preload = 8 * mm}}
+
+local function study(threads, kinematic)
+  return camdyn.sweep{
+    model = function(p) return train:with{spring = {stiffness = p.stiffness}} end,
+    vary = {stiffness = camdyn.range(15e3, 40e3, 20), speed = camdyn.range(1000 * rpm, 7000 * rpm, kinematic and 100 or 20)},
+    run = function(p)
+      if kinematic then return {speed = p.speed, revolutions = 2} end
+      return {torque = {stall = 20, no_load_speed = p.speed * 1.05}, omega0 = p.speed, t_end = 0.05}
+    end,
+    measure = {"min:contact.force", "contact_lost", "max:valve.z", "range:omega"},
+    threads = threads,
+  }
+end
+
+local cores = camdyn._cpu_count()
+print(string.format("%d cores", cores))
+for _, kin in ipairs{false, true} do
+  local times = {}
+  local n
+  for _, th in ipairs{1, cores} do
+    local best = math.huge
+    for _ = 1, 3 do
+      local t0 = camdyn._now()
+      local res = study(th, kin)
+      best = math.min(best, camdyn._now() - t0)
+      n = #res
+    end
+    times[th] = best
+    print(string.format("%-34s threads %d: %7.3f s  %8.0f runs/s", kin and "kinematic, 2 rev, 2000 runs" or
+      "dynamic motor drive 50 ms, 400 runs", th, best, n / best))
+  end
+  print(string.format("  speedup on %d threads: %.2f (ideal %d)", cores, times[1] / times[cores], cores))
+end
