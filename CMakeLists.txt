@@ -72,10 +72,9 @@ target_link_libraries(bench_handc PRIVATE PkgConfig::GSL m)
 
 # --- install ---------------------------------------------------------------------
 include(GNUInstallDirs)
-pkg_get_variable(LUA_CMOD_DIR lua5.4 INSTALL_CMOD)
-if(NOT LUA_CMOD_DIR)
-  set(LUA_CMOD_DIR ${CMAKE_INSTALL_LIBDIR}/lua/5.4)
-endif()
+# lib/lua/5.4 under the prefix is on stock Lua's package.cpath (/usr/local/lib/lua/5.4)
+set(CAMDYN_LUA_CMOD_DIR "lib/lua/5.4" CACHE STRING "Where the camdyn Lua C module is installed")
+set(LUA_CMOD_DIR ${CAMDYN_LUA_CMOD_DIR})
 install(TARGETS camdyn RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(TARGETS camdyn_module LIBRARY DESTINATION ${LUA_CMOD_DIR})
 install(FILES ${CAMDYN_DOC_FILES} README.md LICENSE DESTINATION ${CMAKE_INSTALL_DOCDIR})

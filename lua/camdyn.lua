@@ -172,8 +172,12 @@ train_mt.__tostring = function(tr)
   return table.concat(lines, "\n")
 end
 
--- train:explain(): the equation of motion with this train's numbers.
-function tmethods.explain(tr)
+-- train:explain(): prints the equation of motion with this train's numbers;
+-- train:explain{text = true} returns it instead.
+function tmethods.explain(tr, opts)
+  if opts ~= nil and (type(opts) ~= "table" or next(opts) ~= "text" or next(opts, "text") ~= nil) then
+    error("train:explain: the only option is {text = true}", 2)
+  end
   local p, k = tr:params(), tr:terms()
   local r = p.rocker
   local F = type(p.gas_force) == "function" and "F(φ)" or (fmt.num(p.gas_force or 0, 4) .. " N")
@@ -189,8 +193,8 @@ function tmethods.explain(tr)
     "  contact force N = B (y'' φ'² + y' φ'') + G3 − (l2/l1)(G5 − c (z + b) − F)  (must stay ≥ 0)",
   }
   local text = table.concat(out, "\n")
+  if opts and opts.text then return text end
   print(text)
-  return text
 end
 
 ---------------------------------------------------------------- histories
@@ -210,8 +214,9 @@ hist_mt.__tostring = function(h)
       i.drive, i.method, i.steps, fmt.num(dur, 3), i.samples, #h:channels(), fmt.num(i.bytes / 1024, 3) .. " KiB")
   end
   local lines = {head}
+  local ranges = h:ranges()
   for _, name in ipairs(h:channels()) do
-    local lo, hi = h:range(name)
+    local lo, hi = ranges[name][1], ranges[name][2]
     local d = display[name]
     if name ~= "t" then
       lines[#lines + 1] = string.format("  %-18s %10s … %-10s %s", name, fmt.num(lo / d[1], 4), fmt.num(hi / d[1], 4), d[2])

@@ -146,6 +146,30 @@ static int h_range(lua_State *L) {
   return 2;
 }
 
+/* Every channel's smallest and largest sample in one pass: {name = {lo, hi}}. */
+static int h_ranges(lua_State *L) {
+  const cd_history *h = checkhist(L, 1);
+  double lo[CD_NCHANNEL], hi[CD_NCHANNEL], out[CD_NCHANNEL];
+  for (int c = 0; c < CD_NCHANNEL; c++) { lo[c] = HUGE_VAL; hi[c] = -HUGE_VAL; }
+  for (size_t i = 0; i < cd_history_size(h); i++) {
+    cd_history_sample(h, i, out);
+    for (int c = 0; c < CD_NCHANNEL; c++) {
+      if (out[c] < lo[c]) lo[c] = out[c];
+      if (out[c] > hi[c]) hi[c] = out[c];
+    }
+  }
+  lua_createtable(L, 0, CD_NCHANNEL);
+  for (int c = 0; c < CD_NCHANNEL; c++) {
+    lua_createtable(L, 2, 0);
+    lua_pushnumber(L, lo[c]);
+    lua_rawseti(L, -2, 1);
+    lua_pushnumber(L, hi[c]);
+    lua_rawseti(L, -2, 2);
+    lua_setfield(L, -2, cd_channel_name(c));
+  }
+  return 1;
+}
+
 static int h_slice(lua_State *L) {
   const cd_history *h = checkhist(L, 1);
   double t0 = check_finite(L, 2, "h:slice", "t0"), t1 = check_finite(L, 3, "h:slice", "t1");
@@ -267,7 +291,7 @@ static int h_tostring(lua_State *L) {
 void cdL_open_history(lua_State *L, int camdyn) {
   static const luaL_Reg methods[] = {
     {"channels", h_channels}, {"unit", h_unit}, {"get", h_get}, {"at", h_at}, {"at_angle", h_at_angle},
-    {"max", h_max}, {"min", h_min}, {"range", h_range}, {"slice", h_slice}, {"csv", h_csv},
+    {"max", h_max}, {"min", h_min}, {"range", h_range}, {"ranges", h_ranges}, {"slice", h_slice}, {"csv", h_csv},
     {"train", h_train}, {"info", h_info}, {NULL, NULL}
   };
   static const luaL_Reg meta[] = {

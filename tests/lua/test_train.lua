@@ -14,7 +14,7 @@ local k = train:terms()
 T.near(k.B, 0.08 + 4e-5 / 0.03 ^ 2 + 0.1 * 1.5 ^ 2, 1e-15, "B = m3 + I40/l1^2 + m5 (l2/l1)^2")
 T.near(k.A, 1e-3, 0, "A = I20")
 T.ok(tostring(train):find("30.00 kN/m"), "tostring(train) shows the spring")
-local ex = io.stdout and select(2, pcall(function() local p = print; print = function() end; local r = train:explain(); print = p; return r end))
+local ex = train:explain{text = true}
 T.ok(ex:find("0.08000 + 0.04444 + 0.2250 = 0.3494 kg", 1, true), "explain() shows B's parts: " .. ex)
 
 -- what-if copies
