@@ -99,6 +99,21 @@ function M.text(x)
   else
     key = type_key(x)
   end
+  if key and s[key] and type(x) ~= "string" and type(x) ~= "function" and x ~= camdyn then
+    -- an object: its type's introduction and the list of its methods
+    local text = s[key]
+    local intro = text:match("^(.-)\n###") or text
+    local methods = {}
+    for _, k in ipairs(order) do
+      if k:sub(1, #key + 1) == key .. ":" then methods[#methods + 1] = k end
+    end
+    local out = plain(intro):gsub("%s+$", "")
+    if #methods > 0 then
+      out = out .. "\n\nMethods: " .. table.concat(methods, ", ") ..
+        "\nhelp(\"" .. methods[1] .. "\") shows one."
+    end
+    return out
+  end
   if key and s[key] then return plain(s[key]) end
   if type(x) == "string" then
     local hits = {}
