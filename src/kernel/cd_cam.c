@@ -339,8 +339,10 @@ static double polish(const cd_cam *cam, int what, int n, int i, double *val) {
   return cd_refine_min(probe_fn, &p, (i - 1) * h, i * h, (i + 1) * h, val);
 }
 
-static void add_jump(cd_cam_report *rep, double angle, int order, double left, double right) {
-  double scale = fmax(fabs(left), fabs(right));
+/* scale: the size the derivative has in these segments (lift / beta^order),
+ * so round-off in a law's coefficients is not mistaken for a jump. */
+static void add_jump(cd_cam_report *rep, double angle, int order, double left, double right, double scale) {
+  scale = fmax(scale, fmax(fabs(left), fabs(right)));
   if (fabs(left - right) <= 1e-9 * scale + 1e-15) return;
   if (rep->njump >= CD_MAX_JUMPS) return;
   cd_jump *j = &rep->jump[rep->njump++];
@@ -415,7 +417,10 @@ void cd_cam_check(const cd_cam *cam, int n, cd_cam_report *rep) {
       double l[4], r[4];
       segment_eval(pv, pv->start + pv->beta, l);
       segment_eval(s, s->start, r);
-      for (int k = 0; k < 3; k++) add_jump(rep, s->start, k, l[k], r[k]);
+      for (int k = 0; k < 3; k++) {
+        double scale = fmax(fabs(pv->dy) / pow(pv->beta, k), fabs(s->dy) / pow(s->beta, k));
+        add_jump(rep, s->start, k, l[k], r[k], scale);
+      }
     }
   }
 }

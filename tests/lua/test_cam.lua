@@ -69,6 +69,13 @@ for _, jp in ipairs(hc.jumps) do T.eq(jp.what, "acceleration", "what jumps") end
 -- hand value: s''(0) of the harmonic law is pi^2/2, so y'' jumps by h pi^2 / (2 beta^2)
 T.near(hc.jumps[1].right - hc.jumps[1].left, 10 * mm * pi ^ 2 / 2 / (pi / 2) ^ 2, 1e-12, "size of the jump at 0")
 T.eq(hc.infinite_jerk, true, "infinite jerk is flagged")
+-- laws that start and end at rest join dwells without jumps (round-off in a
+-- solved polynomial is not a jump)
+for _, law in ipairs{"poly345", "poly4567", "modtrap", "modsine"} do
+  local c = camdyn.cam.segments{base_radius = 30 * mm, {"rise", 90 * deg, lift = 10 * mm, law = law},
+    {"dwell", 90 * deg}, {"return", 90 * deg, law = law}, {"dwell", 90 * deg}}
+  T.eq(#c:check().jumps, 0, law .. " has no jumps")
+end
 -- a program that never comes back down jumps in lift where the revolution closes
 local open = camdyn.cam.segments{base_radius = 30 * mm,
   {"rise", 90 * deg, lift = 10 * mm, law = "cycloidal"}, {"dwell", 270 * deg}}
