@@ -330,17 +330,17 @@ function tmethods.animate(tr, opts)
   local tty = camdyn._isatty(1)
   local out = io.stdout
   local ok, err = pcall(function()
-    if tty then out:write("[?25l[2J") end
+    if tty then out:write("\27[?25l\27[2J") end
     for i = 0, frames - 1 do
       local phi = rev * 2 * math.pi * i / frames
       local text = tr:draw{phi = phi, text = true, width = opts.width, ascii = opts.ascii}
-      if tty then out:write("[H") end
+      if tty then out:write("\27[H") end
       out:write(text, "\n")
       out:flush()
       if camdyn._wait_key(1 / fps) then break end
     end
   end)
-  if tty then out:write("[?25h") end
+  if tty then out:write("\27[?25h") end
   out:flush()
   if not ok then error(err, 0) end
 end

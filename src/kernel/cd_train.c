@@ -250,8 +250,9 @@ static double drive_torque(const cd_run_def *r, double t, double phi, double ome
 typedef struct rhs_ctx {
   const cd_train *tr;
   const cd_run_def *run;
-  int failed;           /* 1: callback failed, 2: callback returned non-finite */
-  double fail_t;
+  int failed;           /* 1: callback failed, 2: callback returned non-finite,
+                           3: the acceleration came out non-finite */
+  double fail_t, fail_phi, fail_omega;
 } rhs_ctx;
 
 static int rhs(double t, const double y[], double dydt[], void *params) {
@@ -265,7 +266,14 @@ static int rhs(double t, const double y[], double dydt[], void *params) {
   }
   dydt[0] = y[1];
   dydt[1] = cd_train_alpha(c->tr, y[0], y[1], M);
-  return isfinite(dydt[1]) ? GSL_SUCCESS : GSL_EBADFUNC;
+  if (!isfinite(dydt[1]) || !isfinite(y[0]) || !isfinite(y[1])) {
+    c->failed = 3;
+    c->fail_t = t;
+    c->fail_phi = y[0];
+    c->fail_omega = y[1];
+    return GSL_EBADFUNC;
+  }
+  return GSL_SUCCESS;
 }
 
 /* Finite-difference Jacobian for the implicit multistep methods. */
@@ -399,7 +407,7 @@ cd_history *cd_train_run(const cd_train *tr, const cd_run_def *r, cd_error *err)
     return h;
   }
 
-  rhs_ctx ctx = {tr, &h->run, 0, 0.0};
+  rhs_ctx ctx = {tr, &h->run, 0, 0.0, 0.0, 0.0};
   gsl_odeiv2_system sys = {rhs, jac, 2, &ctx};
   gsl_odeiv2_driver *drv = gsl_odeiv2_driver_alloc_y_new(&sys, step_type(r->method),
                                                          fmin(r->step, r->t_end) * 0.1, r->atol, r->rtol);
@@ -428,6 +436,11 @@ cd_history *cd_train_run(const cd_train *tr, const cd_run_def *r, cd_error *err)
         else if (ctx.failed == 2)
           status = cd_fail(err, CD_ECALLBACK, "the torque function returned a non-finite value at t = %.9g s",
                            ctx.fail_t);
+        else if (ctx.failed == 3)
+          status = cd_fail(err, CD_EINTEGRATION,
+                           "integration failed at t = %.9g s: the motion diverged (phi = %g rad, omega = %g rad/s "
+                           "give a non-finite acceleration); check the torque and the masses",
+                           ctx.fail_t, ctx.fail_phi, ctx.fail_omega);
         else
           status = cd_fail(err, CD_EINTEGRATION,
                            "integration failed at t = %.9g s (%s): try a looser rtol, a smaller step or method = \"msbdf\"",

@@ -119,6 +119,15 @@ else
   print("gnuplot not installed: file plots not tested")
 end
 
+-- without gnuplot on the PATH: a clear error, and terminal plots still work
+out = run("PATH=/nonexistent LANG=C", [[
+local s = camdyn.series{columns = {t = {0, 1, 2}, y = {0, 1, 0}}, order = {"t", "y"}, units = {t = "s", y = "m"}}
+print(pcall(s.plot, s, {"y", file = "/tmp/never.svg"}))
+s:plot{"y", width = 40, height = 4}
+]])
+T.ok(out:find("gnuplot is not installed: apt-get install gnuplot-nox", 1, true), "without gnuplot: says how to install it")
+T.ok(out:find("y [m]", 1, true), "and terminal plots still work")
+
 -- the cam drawing at phi and phi + pi is the same picture turned half a turn
 local function dots(text)
   local rows = {}

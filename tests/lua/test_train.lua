@@ -105,6 +105,9 @@ T.raises(function() train:run{torque = function(t) return t > 0.005 and 0 / 0 or
   "non-finite value at t = 0.005")
 T.raises(function() train:run{torque = function() return "lots" end, t_end = 0.01, omega0 = 100} end,
   "returned string, not a number")
+T.raises(function() train:run{torque = 1e300, t_end = 1, omega0 = 1} end, "integration failed at t = ", "diverged")
+T.raises(function() train:run{torque = 0, t_end = 0.01, omega0 = 100, rtol = 1e-300, atol = 1e-300} end,
+  "integration failed at t = ", "try a looser rtol")
 -- an interrupt (as Ctrl-C raises it) stops a run with "interrupted"
 T.raises(function()
   train:run{torque = function(t) if t > 0.001 then camdyn._interrupt() end return 1 end, t_end = 1, omega0 = 100}

@@ -59,6 +59,15 @@ class Session:
         self.seen = len(self.buf)
         return text
 
+    def read_for(self, seconds):
+        """Reads whatever arrives for `seconds`; returns the new text."""
+        end = time.time() + seconds
+        while time.time() < end:
+            self._read(max(0.0, min(0.1, end - time.time())))
+        text = self.buf[self.seen:]
+        self.seen = len(self.buf)
+        return text
+
     def close(self):
         try:
             self.send("\x04")

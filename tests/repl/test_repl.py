@@ -128,6 +128,21 @@ def history_persists_across_sessions():
     s.close()
 
 
+def a_key_stops_an_animation():
+    s = session()
+    s.send("cam = camdyn.cam.eccentric{radius = 20*mm, eccentricity = 5*mm}\n"); s.expect(P)
+    s.send("train = camdyn.valvetrain{cam = cam, cam_inertia = 1e-3, rocker = {l1 = 30*mm, l2 = 45*mm}, "
+           "valve_mass = 0.1, spring = {stiffness = 3e4, preload = 8*mm}}\n"); s.expect(P)
+    s.send("train:animate{speed = 1*rpm, width = 40}\n")   # a minute a revolution
+    frames = s.read_for(1.0)
+    assert frames.count("\u03c6 = ") >= 5, frames[-300:]    # it is playing: a title a frame
+    s.send("q")
+    s.expect(r"> $", timeout=5)
+    s.send("1 + 1\n"); out = s.expect(P)
+    assert "\n2\n" in out, out
+    s.close()
+
+
 def help_shows_the_docs():
     s = session()
     s.send("help(camdyn.valvetrain)\n"); out = s.expect(P)
@@ -140,6 +155,7 @@ def help_shows_the_docs():
 t = Tests()
 for fn in (expressions_print_their_values, multi_line_chunks_continue, errors_print_and_the_session_goes_on,
            tab_completes_fields_and_methods, ctrl_c_stops_a_loop_and_keeps_state, ctrl_c_stops_a_simulation,
-           ctrl_c_at_the_prompt_clears_the_line, history_persists_across_sessions, help_shows_the_docs):
+           ctrl_c_at_the_prompt_clears_the_line, history_persists_across_sessions, a_key_stops_an_animation,
+           help_shows_the_docs):
     t.run(fn)
 t.done()
