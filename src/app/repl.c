@@ -5,6 +5,7 @@
  * Without readline (CAMDYN_READLINE=OFF) it falls back to fgets, as lua.c does.
  */
 #include <errno.h>
+#include <fcntl.h>
 #include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -139,9 +140,14 @@ static char **attempt_completion(const char *text, int start, int end) {
  * and a blocking read: it empties the line and ends it with a newline, and
  * readline returns "" (the loop then drops any pending chunk). */
 static sigset_t wait_mask;   /* the mask to wait with: SIGINT unblocked */
+/* The terminal opened a second time, non-blocking: a Ctrl-C flushes the
+ * input queue between pselect() saying "readable" and read(), and a blocking
+ * read would then wait with SIGINT blocked. Its own file description keeps
+ * O_NONBLOCK away from the shell's. */
+static int input_fd = -1;
 
 static int repl_getc(FILE *stream) {
-  int fd = fileno(stream);
+  int fd = input_fd >= 0 ? input_fd : fileno(stream);
   for (;;) {
     if (prompt_interrupted) {
       rl_replace_line("", 0);
@@ -159,7 +165,7 @@ static int repl_getc(FILE *stream) {
     ssize_t n = read(fd, &c, 1);
     if (n == 1) return c;
     if (n == 0) return EOF;
-    if (errno != EINTR && errno != EAGAIN) return EOF;
+    if (errno != EINTR && errno != EAGAIN && errno != EWOULDBLOCK) return EOF;
   }
 }
 #endif
@@ -265,6 +271,8 @@ void cd_repl(lua_State *L) {
   rl_readline_name = "camdyn";
   rl_catch_signals = 0;
   rl_getc_function = repl_getc;
+  const char *tty = isatty(0) ? ttyname(0) : NULL;
+  if (tty) input_fd = open(tty, O_RDONLY | O_NONBLOCK | O_NOCTTY | O_CLOEXEC);
   rl_attempted_completion_function = attempt_completion;
   rl_basic_word_break_characters = " \t\n\"\\'><=;+-*/%^~#{}()[],&|";
   rl_completer_word_break_characters = (char *)" \t\n\"\\'><=;+-*/%^~#{}()[],&|";
@@ -332,4 +340,8 @@ void cd_repl(lua_State *L) {
   }
   if (isatty(1)) fputs("\n", stdout);
   fflush(stdout);
+#ifdef CAMDYN_USE_READLINE
+  if (input_fd >= 0) close(input_fd);
+  input_fd = -1;
+#endif
 }
