@@ -192,6 +192,11 @@ function tmethods.explain(tr, opts)
       fmt.num(k.G3, 4), fmt.num(k.G5, 4), fmt.num(p.spring.stiffness, 4), mm(p.spring.preload or 0), F),
     "  contact force N = B (y'' φ'² + y' φ'') + G3 − (l2/l1)(G5 − c (z + b) − F)  (must stay ≥ 0)",
   }
+  if r.small_angle == false then
+    out[3] = out[3] .. "  at zero lift"
+    out[#out + 1] = "  exact rocker: I40/l1² becomes I40/(l1² cos²ψ), so B = B(y), ½J' = y'(B y'' + ½ B'(y) y'²)"
+    out[#out + 1] = "  and N gains ½ B'(y) (y' φ')²"
+  end
   local text = table.concat(out, "\n")
   if opts and opts.text then return text end
   print(text)

@@ -48,7 +48,7 @@ static int sub_table(lua_State *L, int idx, const char *fn, const char *name, co
 static int l_valvetrain(lua_State *L) {
   static const char *const keys[] = {"cam", "cam_inertia", "tappet_mass", "rocker", "valve_mass",
                                      "spring", "gas_force", "gravity", NULL};
-  static const char *const rocker_keys[] = {"inertia", "l1", "l2", NULL};
+  static const char *const rocker_keys[] = {"inertia", "l1", "l2", "small_angle", NULL};
   static const char *const spring_keys[] = {"stiffness", "preload", NULL};
   const char *fn = "camdyn.valvetrain";
   luaL_checktype(L, 1, LUA_TTABLE);
@@ -68,6 +68,12 @@ static int l_valvetrain(lua_State *L) {
   d.rocker_inertia = sub_number(L, ri, fn, "rocker", "inertia", 0.0, 0);
   d.l1 = sub_number(L, ri, fn, "rocker", "l1", 0.0, 1);
   d.l2 = sub_number(L, ri, fn, "rocker", "l2", 0.0, 1);
+  lua_getfield(L, ri, "small_angle");
+  if (!lua_isnil(L, -1) && !lua_isboolean(L, -1))
+    return cdL_error(L, fn, "rocker.small_angle must be true (the paper's psi' = y' phi'/l1) or false (exact) (got %s)",
+                     luaL_typename(L, -1));
+  d.rocker_exact = lua_isboolean(L, -1) && !lua_toboolean(L, -1);
+  lua_pop(L, 1);
   int si = sub_table(L, 1, fn, "spring", spring_keys);
   d.stiffness = sub_number(L, si, fn, "spring", "stiffness", 0.0, 1);
   d.preload = sub_number(L, si, fn, "spring", "preload", 0.0, 0);

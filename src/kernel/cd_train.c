@@ -165,19 +165,45 @@ static double static_load(const cd_train *tr, double phi, double y) {
   return T->G3 - T->ratio * (T->G5 - tr->def.stiffness * (z + tr->def.preload) - F);
 }
 
+/* B(y) = m3 + m5 (l2/l1)^2 + I40 / (l1^2 cos^2 psi), sin psi = y / l1. */
+void cd_train_reduced_mass(const cd_train *tr, double y, double *B, double *dB) {
+  const cd_train_terms *T = &tr->terms;
+  if (!tr->def.rocker_exact) {
+    *B = T->B;
+    *dB = 0.0;
+    return;
+  }
+  double l1 = tr->def.l1, u = y / l1;
+  double g = 1.0 / (1.0 - u * u);                 /* 1 / cos^2 psi */
+  *B = T->B_tappet + T->B_valve + T->B_rocker * g;
+  *dB = T->B_rocker * 2.0 * u / l1 * g * g;
+}
+
+/* The contact force from the follower chain's Lagrange equation:
+ * N = B(y) y_tt + 1/2 B'(y) y_t^2 + L. */
+static double contact_force(const cd_train *tr, double phi, const double y[4], double omega, double alpha) {
+  double B, dB;
+  cd_train_reduced_mass(tr, y[0], &B, &dB);
+  double yt = y[1] * omega, ytt = y[2] * omega * omega + y[1] * alpha;
+  return B * ytt + 0.5 * dB * yt * yt + static_load(tr, phi, y[0]);
+}
+
+/* M2 = A phi'' + y' N: the virtual work of the drive equals the cam's inertia
+ * plus what the cam pushes into the follower. */
 double cd_train_torque(const cd_train *tr, double phi, double omega, double alpha) {
   double y[4];
   cd_cam_eval(tr->def.cam, phi, y);
-  double N = tr->terms.B * (y[2] * omega * omega + y[1] * alpha) + static_load(tr, phi, y[0]);
-  return tr->terms.A * alpha + y[1] * N;
+  return tr->terms.A * alpha + y[1] * contact_force(tr, phi, y, omega, alpha);
 }
 
+/* J phi'' + 1/2 J' phi'^2 = Q with J = A + B(y) y'^2, so
+ * 1/2 J' = y' (B y'' + 1/2 B'(y) y'^2). */
 double cd_train_alpha(const cd_train *tr, double phi, double omega, double torque) {
-  double y[4];
+  double y[4], B, dB;
   cd_cam_eval(tr->def.cam, phi, y);
-  const cd_train_terms *T = &tr->terms;
-  double J = T->A + T->B * y[1] * y[1];
-  double Jp2 = T->B * y[1] * y[2];               /* 1/2 J' */
+  cd_train_reduced_mass(tr, y[0], &B, &dB);
+  double J = tr->terms.A + B * y[1] * y[1];
+  double Jp2 = y[1] * (B * y[2] + 0.5 * dB * y[1] * y[1]);
   double Q = torque - y[1] * static_load(tr, phi, y[0]);
   return (Q - Jp2 * omega * omega) / J;
 }
@@ -185,7 +211,7 @@ double cd_train_alpha(const cd_train *tr, double phi, double omega, double torqu
 double cd_train_contact_force(const cd_train *tr, double phi, double omega, double alpha) {
   double y[4];
   cd_cam_eval(tr->def.cam, phi, y);
-  return tr->terms.B * (y[2] * omega * omega + y[1] * alpha) + static_load(tr, phi, y[0]);
+  return contact_force(tr, phi, y, omega, alpha);
 }
 
 void cd_train_eval(const cd_train *tr, double t, double phi, double omega, double alpha,
@@ -215,9 +241,11 @@ void cd_train_eval(const cd_train *tr, double t, double phi, double omega, doubl
   out[CD_CH_SPRING_DEF] = z + d->preload;
   out[CD_CH_SPRING_FORCE] = d->stiffness * (z + d->preload);
   out[CD_CH_SPRING_VEL] = k * v;
-  out[CD_CH_CONTACT] = T->B * a + T->G3 - k * (T->G5 - d->stiffness * (z + d->preload) - F);
+  double B, dB;
+  cd_train_reduced_mass(tr, y[0], &B, &dB);
+  out[CD_CH_CONTACT] = B * a + 0.5 * dB * v * v + T->G3 - k * (T->G5 - d->stiffness * (z + d->preload) - F);
   out[CD_CH_TORQUE] = torque;
-  double ek = 0.5 * w2 * (T->A + T->B * y[1] * y[1]);
+  double ek = 0.5 * w2 * (T->A + B * y[1] * y[1]);
   double ep = T->G3 * y[0] - T->G5 * z + 0.5 * d->stiffness * (z + d->preload) * (z + d->preload) + F * z;
   out[CD_CH_EKIN] = ek;
   out[CD_CH_EPOT] = ep;
@@ -692,8 +720,9 @@ static void find_contact_loss(cd_history *h) {
 
 /* --------------------------------------------------------- jump speed */
 
-/* At constant speed N = B y'' w^2 + L(phi); where y'' < 0 contact is lost
- * above w^2 = L / (-B y''). The jump speed is the smallest such w. */
+/* At constant speed N = (B y'' + 1/2 B'(y) y'^2) w^2 + L(phi); where the
+ * bracket is negative contact is lost above w^2 = L / -(...). The jump speed
+ * is the smallest such w. */
 typedef struct { const cd_train *tr; } jctx;
 
 static double jump_w2(double phi, void *c) {
@@ -701,7 +730,9 @@ static double jump_w2(double phi, void *c) {
   double y[4];
   cd_cam_eval(tr->def.cam, phi, y);
   double L = static_load(tr, phi, y[0]);
-  double den = -tr->terms.B * y[2];
+  double B, dB;
+  cd_train_reduced_mass(tr, y[0], &B, &dB);
+  double den = -(B * y[2] + 0.5 * dB * y[1] * y[1]);
   if (den <= 0.0) return L <= 0.0 ? 0.0 : HUGE_VAL;
   return L <= 0.0 ? 0.0 : L / den;
 }

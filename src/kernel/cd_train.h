@@ -5,6 +5,8 @@
  *
  *   J(phi) phi'' + 1/2 J'(phi) phi'^2 = Q
  *   J = A + B y'^2,  A = I20,  B = m3 + I40/l1^2 + m5 (l2/l1)^2
+ *   (with rocker_exact, B(y) = m3 + I40/(l1^2 cos^2 psi) + m5 (l2/l1)^2 and
+ *   N gains 1/2 dB/dy (y' phi')^2: a lever ratio that varies with phi)
  *   Q = M2 + y' [ -G3 + (l2/l1)(G5 - c (z + b) - F) ],  z = (l2/l1) y
  *   N = B (y'' phi'^2 + y' phi'') + G3 - (l2/l1)(G5 - c (z + b) - F)
  *
@@ -24,6 +26,9 @@ typedef struct cd_train_def {
   double rocker_inertia;    /* I40, rocker about its pivot O4, kg m^2 */
   double l1;                /* rocker arm at the tappet, m */
   double l2;                /* rocker arm at the valve, m */
+  int rocker_exact;         /* 0: the paper's small rocker angles, psi' = y' phi' / l1;
+                               1: exact, psi' = y' phi' / (l1 cos psi), so the rocker's
+                               share of the reduced mass grows with the lift */
   double valve_mass;        /* m5, kg */
   double stiffness;         /* c, spring rate, N/m */
   double preload;           /* b, spring compression at zero lift, m */
@@ -54,6 +59,10 @@ cd_train_terms cd_train_get_terms(const cd_train *tr);
 
 /* Gas force at phi, N. */
 double cd_train_gas_force(const cd_train *tr, double phi);
+
+/* The follower chain's mass reduced to the tappet at lift y, kg, and its
+ * derivative dB/dy, kg/m (0 under the small-angle assumption). */
+void cd_train_reduced_mass(const cd_train *tr, double y, double *B, double *dB);
 
 /* Inverse and forward dynamics at one state. */
 double cd_train_torque(const cd_train *tr, double phi, double omega, double alpha);  /* N m */

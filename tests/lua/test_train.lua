@@ -114,4 +114,38 @@ T.raises(function()
 end, "interrupted")
 camdyn._clear_interrupt()
 T.ok(train:run{speed = 100, revolutions = 1} ~= nil, "and the next run works")
+-- the exact rocker (small_angle = false): psi' = y' phi' / (l1 cos psi) makes the
+-- reduced mass vary with the lift, the general J(phi) phi'' + 1/2 J' phi'^2 = Q
+local exact = train:with{rocker = {small_angle = false}}
+local st = exact:state(pi, 0)
+local psi = math.asin(10 * mm / (30 * mm))
+T.near(st["rocker.psi"], psi, 1e-12, "psi at full lift")
+-- energy is conserved in a free run
+local fe = exact:run{torque = 0, omega0 = 300, t_end = 0.05, rtol = 1e-11, atol = 1e-11}
+local elo, ehi = fe:range("energy.total")
+T.ok((ehi - elo) / elo < 1e-8, "exact rocker: free run conserves energy (" .. (ehi - elo) / elo .. ")")
+-- and the contact force agrees with the equation of motion: 0 = A alpha + y' N
+for _, t in ipairs{0.0031, 0.0107, 0.0234} do
+  local s = fe:at(t)
+  local _, y1 = cam:eval(s.phi)
+  T.near(s["contact.force"] * y1, -k.A * s.alpha, 1e-6 * math.abs(k.A * s.alpha) + 1e-9,
+    "exact rocker: y' N = -A alpha in a free run")
+end
+-- power balance under kinematic drive: dE/dt = M2 omega (E by finite differences)
+local w = 3000 * rpm
+local hk = exact:run{speed = w, revolutions = 1}
+for _, t in ipairs{0.002, 0.0071, 0.013} do
+  local d = 1e-7
+  local dE = (hk:at(t + d)["energy.total"] - hk:at(t - d)["energy.total"]) / (2 * d)
+  T.near(dE, hk:at(t)["cam.torque"] * w, 1e-5 * math.abs(dE) + 1e-3, "exact rocker: dE/dt = M2 omega")
+end
+-- and at the jump speed (found by bisection over runs) contact is just lost
+local lo, hi = 100.0, 2000.0
+for _ = 1, 40 do
+  local mid = 0.5 * (lo + hi)
+  if exact:run{speed = mid, revolutions = 1, step = 0.1 * deg / mid}:min("contact.force") < 0 then hi = mid else lo = mid end
+end
+T.near(exact:jump_speed(), 0.5 * (lo + hi), 1e-6 * hi, "exact rocker: jump speed by bisection over runs")
+T.ok(exact:jump_speed() < train:jump_speed(), "the exact rocker's larger inertia at lift floats earlier")
+T.raises(function() train:with{rocker = {small_angle = "no"}} end, "rocker.small_angle must be true")
 T.done()
