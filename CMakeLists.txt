@@ -42,6 +42,13 @@ add_library(cdkernel STATIC ${KERNEL_SRC})
 target_include_directories(cdkernel PUBLIC src/kernel)
 target_link_libraries(cdkernel PUBLIC PkgConfig::GSL Threads::Threads m)
 set_target_properties(cdkernel PROPERTIES POSITION_INDEPENDENT_CODE ON)
+# The integration loop crosses kernel files (train -> cam -> law): let the
+# optimizer inline across them in optimized builds.
+include(CheckIPOSupported)
+check_ipo_supported(RESULT CAMDYN_IPO OUTPUT ipo_msg LANGUAGES C)
+if(CAMDYN_IPO AND NOT CAMDYN_SANITIZE AND NOT CMAKE_BUILD_TYPE STREQUAL "Debug")
+  set_target_properties(cdkernel PROPERTIES INTERPROCEDURAL_OPTIMIZATION ON)
+endif()
 
 # --- bindings: luaopen_camdyn, one file per userdata type ------------------------
 file(GLOB BIND_SRC CONFIGURE_DEPENDS src/bind/*.c)

@@ -208,6 +208,21 @@ double cd_train_alpha(const cd_train *tr, double phi, double omega, double torqu
   return (Q - Jp2 * omega * omega) / J;
 }
 
+/* Forward dynamics and the contact force from one evaluation of the cam: the
+ * run loop's per-sample work. */
+static void forward_state(const cd_train *tr, double phi, double omega, double torque, double *alpha, double *N) {
+  double y[4], B, dB;
+  cd_cam_eval(tr->def.cam, phi, y);
+  cd_train_reduced_mass(tr, y[0], &B, &dB);
+  double L = static_load(tr, phi, y[0]);
+  double J = tr->terms.A + B * y[1] * y[1];
+  double Jp2 = y[1] * (B * y[2] + 0.5 * dB * y[1] * y[1]);
+  double a = (torque - y[1] * L - Jp2 * omega * omega) / J;
+  double yt = y[1] * omega;
+  *alpha = a;
+  *N = B * (y[2] * omega * omega + y[1] * a) + 0.5 * dB * yt * yt + L;
+}
+
 double cd_train_contact_force(const cd_train *tr, double phi, double omega, double alpha) {
   double y[4];
   cd_cam_eval(tr->def.cam, phi, y);
@@ -366,6 +381,7 @@ void cd_history_destroy(cd_history *h) {
 
 static double contact_at(double t, void *ctx);
 static void find_contact_loss(cd_history *h);
+static void locate_contact_loss(cd_history *h, size_t first);
 
 static int check_run(const cd_run_def *r, cd_error *err) {
   if (r->drive == CD_DRIVE_SPEED && !(r->speed > 0.0 && isfinite(r->speed)))
@@ -417,6 +433,7 @@ cd_history *cd_train_run(const cd_train *tr, const cd_run_def *r, cd_error *err)
     cd_fail(err, CD_ENOMEM, "out of memory for %zu samples", n);
     return NULL;
   }
+  size_t first_loss = n;   /* the first sample with N < 0 */
   if (r->drive == CD_DRIVE_SPEED) {
     for (size_t i = 0; i < n; i++) {
       if ((i & 4095) == 0 && cd_interrupt_pending()) {
@@ -429,9 +446,13 @@ cd_history *cd_train_run(const cd_train *tr, const cd_run_def *r, cd_error *err)
       h->phi[i] = r->phi0 + r->speed * t;
       h->omega[i] = r->speed;
       h->alpha[i] = 0.0;
-      h->torque[i] = cd_train_torque(tr, h->phi[i], r->speed, 0.0);
+      double y[4];
+      cd_cam_eval(tr->def.cam, h->phi[i], y);
+      double N = contact_force(tr, h->phi[i], y, r->speed, 0.0);
+      h->torque[i] = y[1] * N;
+      if (N < 0.0 && first_loss == n) first_loss = i;
     }
-    find_contact_loss(h);
+    locate_contact_loss(h, first_loss);
     return h;
   }
 
@@ -487,14 +508,16 @@ cd_history *cd_train_run(const cd_train *tr, const cd_run_def *r, cd_error *err)
     h->phi[i] = y[0];
     h->omega[i] = y[1];
     h->torque[i] = M;
-    h->alpha[i] = cd_train_alpha(tr, y[0], y[1], M);
+    double N;
+    forward_state(tr, y[0], y[1], M, &h->alpha[i], &N);
+    if (N < 0.0 && first_loss == n) first_loss = i;
   }
   gsl_odeiv2_driver_free(drv);
   if (status) {
     cd_history_destroy(h);
     return NULL;
   }
-  find_contact_loss(h);
+  locate_contact_loss(h, first_loss);
   return h;
 }
 
@@ -699,23 +722,25 @@ static double contact_at(double t, void *ctx) {
   return cd_train_contact_force(h->train, s[0], s[1], s[2]);
 }
 
-static void find_contact_loss(cd_history *h) {
+/* Polishes the first loss of contact, given the first sample with N < 0 (or
+ * n for none): Brent's method on N(t) between it and the sample before. */
+static void locate_contact_loss(cd_history *h, size_t first) {
   h->lost = 0;
-  double prev = 0.0;
-  for (size_t i = 0; i < h->n; i++) {
-    double N = cd_train_contact_force(h->train, h->phi[i], h->omega[i], h->alpha[i]);
-    if (N < 0.0) {
-      double t = h->t[i];
-      if (i > 0 && prev >= 0.0) t = cd_find_root(contact_at, h, h->t[i - 1], h->t[i]);
-      double s[4];
-      state_at(h, t, s);
-      h->lost = 1;
-      h->lost_t = t;
-      h->lost_phi = s[0];
-      return;
-    }
-    prev = N;
-  }
+  if (first >= h->n) return;
+  double t = h->t[first];
+  if (first > 0) t = cd_find_root(contact_at, h, h->t[first - 1], h->t[first]);
+  double s[4];
+  state_at(h, t, s);
+  h->lost = 1;
+  h->lost_t = t;
+  h->lost_phi = s[0];
+}
+
+static void find_contact_loss(cd_history *h) {
+  size_t i = 0;
+  for (; i < h->n; i++)
+    if (cd_train_contact_force(h->train, h->phi[i], h->omega[i], h->alpha[i]) < 0.0) break;
+  locate_contact_loss(h, i);
 }
 
 /* --------------------------------------------------------- jump speed */
