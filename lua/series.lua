@@ -104,22 +104,17 @@ end
 function Series:csv(path, names)
   names = names or self._order
   for _, k in ipairs(names) do check_channel(self, k, "series:csv") end
-  local tmp = path .. ".tmp"
-  local f, err = io.open(tmp, "w")
-  if not f then error("series:csv: cannot write '" .. path .. "': " .. tostring(err), 2) end
+  if type(path) ~= "string" or path == "" then error("series:csv: path must be a file name", 2) end
+  local lines = {}
   local head = {}
   for i, k in ipairs(names) do head[i] = string.format("%s [%s]", k, self._units[k] or "") end
-  local ok = f:write(table.concat(head, ","), "\n")
+  lines[1] = table.concat(head, ",")
   local row = {}
   for i = 1, self._n do
     for j, k in ipairs(names) do row[j] = string.format("%.10g", self._c[k][i]) end
-    ok = ok and f:write(table.concat(row, ","), "\n")
+    lines[#lines + 1] = table.concat(row, ",")
   end
-  local closed = f:close()
-  if not (ok and closed) or not os.rename(tmp, path) then
-    os.remove(tmp)
-    error("series:csv: cannot write '" .. path .. "'", 2)
-  end
+  require("camdyn.plot").write_atomic(path, table.concat(lines, "\n") .. "\n", "series:csv")
   return path
 end
 

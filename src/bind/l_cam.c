@@ -77,6 +77,15 @@ static int finish(lua_State *L, lcam *c, cd_cam *cam, cd_error *err, const char 
   return 1;
 }
 
+/* The opening every profile constructor shares: an option table with known
+ * keys, a base radius and a follower. */
+static void read_profile(lua_State *L, const char *fn, const char *const keys[], double *rb, cd_follower *f) {
+  luaL_checktype(L, 1, LUA_TTABLE);
+  cdL_check_keys(L, 1, fn, "", keys);
+  *rb = cdL_opt_number(L, 1, fn, "base_radius", 0, 1);
+  read_follower(L, 1, fn, f);
+}
+
 /* camdyn.cam.eccentric{radius = R, eccentricity = e, follower = ...} */
 static int l_eccentric(lua_State *L) {
   static const char *const keys[] = {"radius", "eccentricity", "follower", NULL};
@@ -98,11 +107,9 @@ static int l_segments(lua_State *L) {
   static const char *const keys[] = {"base_radius", "follower", NULL};
   static const char *const seg_keys[] = {"lift", "law", NULL};
   const char *fn = "camdyn.cam.segments";
-  luaL_checktype(L, 1, LUA_TTABLE);
-  cdL_check_keys(L, 1, fn, "", keys);
-  double rb = cdL_opt_number(L, 1, fn, "base_radius", 0, 1);
+  double rb;
   cd_follower f;
-  read_follower(L, 1, fn, &f);
+  read_profile(L, fn, keys, &rb, &f);
   int n = (int)lua_rawlen(L, 1);
   if (n < 1) return cdL_error(L, fn, "needs at least one segment, e.g. {\"rise\", 120*deg, lift = 8*mm, law = \"cycloidal\"}");
   cd_segment *seg = lua_newuserdatauv(L, sizeof(cd_segment) * n, 0);   /* freed by the GC */
@@ -194,11 +201,9 @@ static double *read_list(lua_State *L, int tbl, const char *fname, const char *f
 static int l_table(lua_State *L) {
   static const char *const keys[] = {"angle", "lift", "base_radius", "follower", NULL};
   const char *fn = "camdyn.cam.table";
-  luaL_checktype(L, 1, LUA_TTABLE);
-  cdL_check_keys(L, 1, fn, "", keys);
-  double rb = cdL_opt_number(L, 1, fn, "base_radius", 0, 1);
+  double rb;
   cd_follower f;
-  read_follower(L, 1, fn, &f);
+  read_profile(L, fn, keys, &rb, &f);
   int na, nl;
   double *a = read_list(L, 1, fn, "angle", &na);
   double *y = read_list(L, 1, fn, "lift", &nl);
@@ -215,11 +220,9 @@ static int l_table(lua_State *L) {
 static int l_fn(lua_State *L) {
   static const char *const keys[] = {"lift", "samples", "base_radius", "follower", NULL};
   const char *fn = "camdyn.cam.fn";
-  luaL_checktype(L, 1, LUA_TTABLE);
-  cdL_check_keys(L, 1, fn, "", keys);
-  double rb = cdL_opt_number(L, 1, fn, "base_radius", 0, 1);
+  double rb;
   cd_follower f;
-  read_follower(L, 1, fn, &f);
+  read_profile(L, fn, keys, &rb, &f);
   double ns = cdL_opt_number(L, 1, fn, "samples", 720, 0);
   if (!(ns >= 16 && ns <= 1000000 && ns == floor(ns)))
     return cdL_error(L, fn, "samples must be a whole number from 16 to 1000000 (got %f)", ns);

@@ -124,18 +124,11 @@ int cd_luaopen_camdyn(lua_State *L) {
   cdL_open_train(L, cd);
   cdL_open_history(L, cd);
   cdL_open_sweep(L, cd);
-  lua_pushcfunction(L, l_interrupt);
-  lua_setfield(L, cd, "_interrupt");
-  lua_pushcfunction(L, l_clear_interrupt);
-  lua_setfield(L, cd, "_clear_interrupt");
-  lua_pushcfunction(L, l_minimize);
-  lua_setfield(L, cd, "_minimize");
-  lua_pushcfunction(L, l_isatty);
-  lua_setfield(L, cd, "_isatty");
-  lua_pushcfunction(L, l_term_columns);
-  lua_setfield(L, cd, "_term_columns");
-  lua_pushcfunction(L, l_wait_key);
-  lua_setfield(L, cd, "_wait_key");
+  static const luaL_Reg private_fns[] = {
+    {"_interrupt", l_interrupt}, {"_clear_interrupt", l_clear_interrupt}, {"_minimize", l_minimize},
+    {"_isatty", l_isatty}, {"_term_columns", l_term_columns}, {"_wait_key", l_wait_key}, {NULL, NULL}
+  };
+  luaL_setfuncs(L, private_fns, 0);
 
   /* the metatables, for the Lua side to add summaries and methods */
   lua_newtable(L);
