@@ -129,7 +129,6 @@ static int l_run_batch(lua_State *L) {
   cd_job *jobs = lua_newuserdatauv(L, sizeof(cd_job) * (n > 0 ? n : 1), 0);
   double *values = lua_newuserdatauv(L, sizeof(double) * (n * nm > 0 ? n * nm : 1), 0);
   memset(jobs, 0, sizeof(cd_job) * (n > 0 ? n : 1));
-  int base = lua_gettop(L);
   char *bad = lua_newuserdatauv(L, n > 0 ? n : 1, 0);   /* options that failed to read */
   memset(bad, 0, n > 0 ? n : 1);
   int serial = 0;
@@ -230,7 +229,6 @@ static int l_run_batch(lua_State *L) {
     }
     lua_rawseti(L, res, i + 1);
   }
-  (void)base;
   lua_pushboolean(L, interrupted);
   lua_pushboolean(L, serial);
   return 3;
