@@ -1,11 +1,31 @@
 -- camdyn.repl: what the REPL prints and how it completes. Completion reads
 -- tables raw (next, rawget, debug.getmetatable) so it never runs user code.
+local camdyn = ...
 local pretty = require("camdyn.pretty")
 local M = {}
 
 local function width()
   local c = tonumber(os.getenv("COLUMNS"))
-  return (c and c >= 20) and c or 80
+  if c and c >= 20 then return c end
+  return camdyn._term_columns() or 80
+end
+
+-- An error for the REPL: the message, then only the frames of Lua code that
+-- say where (no C frames, no "main chunk" of the line just typed), at most 6.
+function M.format_error(msg)
+  msg = tostring(msg)
+  local text, tb = msg:match("^(.-)\nstack traceback:\n(.*)$")
+  if not text then return msg end
+  local frames = {}
+  for line in tb:gmatch("[^\n]+") do
+    line = line:gsub("^%s+", "")
+    if not line:match("^%[C%]") and not line:match("^%(%.%.%.tail calls%.%.%.%)")
+      and not line:match("^stdin:%d+: in main chunk") and #frames < 6 then
+      frames[#frames + 1] = "  at " .. line
+    end
+  end
+  if #frames == 0 then return text end
+  return text .. "\n" .. table.concat(frames, "\n")
 end
 
 -- Auto-print: strings as they are, tables readably, objects by __tostring.

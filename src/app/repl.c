@@ -264,6 +264,24 @@ static void print_results(lua_State *L, int base) {
   lua_settop(L, base);
 }
 
+/* Prints the error on the stack through camdyn.repl.format_error (message and
+ * the Lua frames that say where), or raw if that fails. */
+static void report_error(lua_State *L) {
+  int top = lua_gettop(L);
+  const char *msg = NULL;
+  lua_getglobal(L, "require");
+  lua_pushliteral(L, "camdyn.repl");
+  if (lua_pcall(L, 1, 1, 0) == LUA_OK) {
+    lua_getfield(L, -1, "format_error");
+    lua_pushvalue(L, top);
+    if (lua_pcall(L, 1, 1, 0) == LUA_OK) msg = lua_tostring(L, -1);
+  }
+  if (!msg) msg = lua_tostring(L, top);
+  fprintf(stderr, "error: %s\n", msg ? msg : "(error object is not a string)");
+  fflush(stderr);
+  lua_settop(L, top);
+}
+
 void cd_repl(lua_State *L) {
   replL = L;
   history_setup();
@@ -330,11 +348,7 @@ void cd_repl(lua_State *L) {
       status = cd_app_docall(L, 0, LUA_MULTRET);
       if (status == LUA_OK && !quiet) print_results(L, base);
     }
-    if (status != LUA_OK) {
-      const char *msg = lua_tostring(L, -1);
-      fprintf(stderr, "error: %s\n", msg ? msg : "(error object is not a string)");
-      fflush(stderr);
-    }
+    if (status != LUA_OK) report_error(L);
     lua_settop(L, base);
     free(chunk);
   }
