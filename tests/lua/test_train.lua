@@ -114,6 +114,17 @@ T.raises(function()
 end, "interrupted")
 camdyn._clear_interrupt()
 T.ok(train:run{speed = 100, revolutions = 1} ~= nil, "and the next run works")
+-- a gas force given as a function of phi, sampled once into a periodic spline
+local gas = train:with{gas_force = function(phi) return 100 + 50 * math.cos(phi) end}
+for _, phi in ipairs{0.3, 1.234, 4.5} do
+  T.near(gas:gas_force(phi), 100 + 50 * math.cos(phi), 1e-5, "gas force F(phi) from the function")
+  -- it loads the follower chain through the lever: N grows by (l2/l1) F
+  T.near(gas:state(phi, 300)["contact.force"] - train:state(phi, 300)["contact.force"],
+    1.5 * (100 + 50 * math.cos(phi)), 1e-4, "contact force carries (l2/l1) F")
+end
+T.raises(function() train:with{gas_force = function() return "lots" end} end, "gas_force must return a finite number")
+T.raises(function() train:with{gas_force = "lots"} end, "gas_force must be a number")
+
 -- the exact rocker (small_angle = false): psi' = y' phi' / (l1 cos psi) makes the
 -- reduced mass vary with the lift, the general J(phi) phi'' + 1/2 J' phi'^2 = Q
 local exact = train:with{rocker = {small_angle = false}}
