@@ -63,6 +63,10 @@ local law_mt = T.Law
 local cam_mt = T.Cam
 
 local function follower_text(f)
+  if f.kind == "oscillating" then
+    return string.format("oscillating (arm %s about (%s, %s)%s)", mm(f.arm), mm(f.pivot[1]), mm(f.pivot[2]),
+      f.radius > 0 and (", roller r " .. mm(f.radius)) or ", knife tip")
+  end
   if f.kind == "roller" then
     return string.format("roller r %s%s", mm(f.radius), f.offset ~= 0 and (", offset " .. mm(f.offset)) or "")
   elseif f.kind == "knife" then
@@ -82,11 +86,13 @@ cam_mt.__tostring = function(c)
     for _, g in ipairs(i.segments) do
       s[#s + 1] = string.format("%s %s%s", g.kind, deg(g.beta), g.law and (" " .. g.law) or "")
     end
-    return string.format("cam  %d segments (%s), base radius %s, %s follower, lift %s",
-      #i.segments, table.concat(s, ", "), mm(i.base_radius), f, mm(i.max_lift))
+    local lift = i.follower.kind == "oscillating" and ("swing " .. deg(i.max_lift)) or ("lift " .. mm(i.max_lift))
+    return string.format("cam  %d segments (%s), base radius %s, %s follower, %s",
+      #i.segments, table.concat(s, ", "), mm(i.base_radius), f, lift)
   end
+  local lift = i.follower.kind == "oscillating" and deg(i.max_lift) or mm(i.max_lift)
   return string.format("cam  spline through %d points, base radius %s, %s follower, lift %s",
-    i.points, mm(i.base_radius), f, mm(i.max_lift))
+    i.points, mm(i.base_radius), f, lift)
 end
 
 -- cam:svaj{speed = omega [, samples = n]}: lift, velocity, acceleration and

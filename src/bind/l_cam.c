@@ -33,7 +33,7 @@ static void keep_params(lua_State *L, int ud, int params) {
 /* "flat", "knife", "roller" (needs a radius, so only as a table) or
  * {kind = ..., radius = ..., offset = ...}; absent -> flat. */
 static void read_follower(lua_State *L, int idx, const char *fname, cd_follower *f) {
-  static const char *const keys[] = {"kind", "radius", "offset", NULL};
+  static const char *const keys[] = {"kind", "radius", "offset", "pivot", "arm", NULL};
   memset(f, 0, sizeof *f);
   f->kind = CD_FOLLOWER_FLAT;
   lua_getfield(L, idx, "follower");
@@ -55,6 +55,26 @@ static void read_follower(lua_State *L, int idx, const char *fname, cd_follower 
     lua_pop(L, 1);
     f->radius = cdL_opt_number(L, fi, fname, "radius", 0.0, 0);
     f->offset = cdL_opt_number(L, fi, fname, "offset", 0.0, 0);
+    if (strcmp(kind, "oscillating") == 0) {
+      f->arm = cdL_opt_number(L, fi, fname, "arm", 0.0, 1);
+      lua_getfield(L, fi, "pivot");
+      if (!lua_istable(L, -1) || lua_rawlen(L, -1) != 2)
+        cdL_error(L, fname, "follower.pivot must be {x, y}, the arm's pivot in m (got %s)", luaL_typename(L, -1));
+      lua_rawgeti(L, -1, 1);
+      lua_rawgeti(L, -2, 2);
+      if (lua_type(L, -2) != LUA_TNUMBER || lua_type(L, -1) != LUA_TNUMBER)
+        cdL_error(L, fname, "follower.pivot must hold two numbers {x, y}");
+      f->pivot_x = lua_tonumber(L, -2);
+      f->pivot_y = lua_tonumber(L, -1);
+      lua_pop(L, 3);
+      if (f->offset != 0.0) cdL_error(L, fname, "an oscillating follower takes pivot and arm, not offset");
+    } else {
+      lua_getfield(L, fi, "pivot");
+      lua_getfield(L, fi, "arm");
+      if (!lua_isnil(L, -1) || !lua_isnil(L, -2))
+        cdL_error(L, fname, "pivot and arm belong to an oscillating follower (kind = \"oscillating\")");
+      lua_pop(L, 2);
+    }
   } else {
     cdL_error(L, fname, "follower must be a kind name or a table (got %s)", luaL_typename(L, fi));
   }
@@ -64,8 +84,13 @@ static void read_follower(lua_State *L, int idx, const char *fname, cd_follower 
     f->kind = CD_FOLLOWER_ROLLER;
     if (lua_type(L, fi) == LUA_TSTRING)
       cdL_error(L, fname, "a roller follower needs its radius: follower = {kind = \"roller\", radius = r}");
+  } else if (strcmp(kind, "oscillating") == 0) {
+    f->kind = CD_FOLLOWER_OSCILLATING;
+    if (lua_type(L, fi) == LUA_TSTRING)
+      cdL_error(L, fname, "an oscillating follower needs its geometry: "
+                          "follower = {kind = \"oscillating\", pivot = {x, y}, arm = L, radius = r}");
   } else
-    cdL_error(L, fname, "unknown follower kind '%s' (allowed: flat, knife, roller)", kind);
+    cdL_error(L, fname, "unknown follower kind '%s' (allowed: flat, knife, roller, oscillating)", kind);
   if (f->kind == CD_FOLLOWER_FLAT && f->offset != 0.0)
     cdL_error(L, fname, "a flat follower takes no offset (its contact point moves along the face)");
   lua_pop(L, 1);
@@ -386,7 +411,7 @@ static int cam_check(lua_State *L) {
 static int cam_info(lua_State *L) {
   const cd_cam *cam = cdL_checkcam(L, 1);
   static const char *const kinds[] = {"eccentric", "segments", "spline"};
-  static const char *const fkinds[] = {"knife", "roller", "flat"};
+  static const char *const fkinds[] = {"knife", "roller", "flat", "oscillating"};
   const cd_follower *f = cd_cam_follower(cam);
   lua_newtable(L);
   lua_pushstring(L, kinds[cd_cam_kind_of(cam)]);
@@ -396,8 +421,18 @@ static int cam_info(lua_State *L) {
   lua_newtable(L);
   lua_pushstring(L, fkinds[f->kind]);
   lua_setfield(L, -2, "kind");
-  if (f->kind == CD_FOLLOWER_ROLLER) setnum(L, "radius", f->radius);
-  if (f->kind != CD_FOLLOWER_FLAT) setnum(L, "offset", f->offset);
+  if (f->kind == CD_FOLLOWER_ROLLER || f->kind == CD_FOLLOWER_OSCILLATING) setnum(L, "radius", f->radius);
+  if (f->kind == CD_FOLLOWER_KNIFE || f->kind == CD_FOLLOWER_ROLLER) setnum(L, "offset", f->offset);
+  if (f->kind == CD_FOLLOWER_OSCILLATING) {
+    setnum(L, "arm", f->arm);
+    setnum(L, "angle0", cd_cam_arm_angle0(cam));
+    lua_createtable(L, 2, 0);
+    lua_pushnumber(L, f->pivot_x);
+    lua_rawseti(L, -2, 1);
+    lua_pushnumber(L, f->pivot_y);
+    lua_rawseti(L, -2, 2);
+    lua_setfield(L, -2, "pivot");
+  }
   lua_setfield(L, -2, "follower");
   if (cd_cam_kind_of(cam) == CD_CAM_ECCENTRIC) {
     double R, e;

@@ -60,6 +60,9 @@ static int l_valvetrain(lua_State *L) {
                      luaL_typename(L, -1));
   d.cam = cdL_checkcam(L, -1);
   int cam_idx = lua_gettop(L);
+  if (cd_cam_follower(d.cam)->kind == CD_FOLLOWER_OSCILLATING)
+    return cdL_error(L, fn, "the paper's mechanism needs a translating tappet (flat, knife or roller "
+                            "follower); an oscillating follower is for cam geometry");
   d.cam_inertia = cdL_opt_number(L, 1, fn, "cam_inertia", 0.0, 0);
   d.tappet_mass = cdL_opt_number(L, 1, fn, "tappet_mass", 0.0, 0);
   d.valve_mass = cdL_opt_number(L, 1, fn, "valve_mass", 0.0, 0);

@@ -12,6 +12,7 @@ struct cd_cam {
   double base_radius;   /* Rb, m */
   double pitch_d;       /* knife/roller: sqrt((Rb + r)^2 - offset^2), the pitch point's
                            height at zero lift, m */
+  double theta0;        /* oscillating: the arm's angle at zero swing, rad */
   double radius, ecc;   /* eccentric disc, m */
   double c0x, c0y;      /* eccentric: disc centre at phi = 0, m */
   int nseg;
@@ -25,6 +26,21 @@ struct cd_cam {
 static int check_follower(const cd_follower *f, double rb, cd_error *err) {
   if (f->kind == CD_FOLLOWER_ROLLER && !(f->radius > 0.0 && isfinite(f->radius)))
     return cd_fail(err, CD_EINVAL, "follower.radius must be > 0 (got %g)", f->radius);
+  if (f->kind == CD_FOLLOWER_OSCILLATING) {
+    if (!(f->radius >= 0.0 && isfinite(f->radius)))
+      return cd_fail(err, CD_EINVAL, "follower.radius must be >= 0 (got %g)", f->radius);
+    if (!(f->arm > 0.0 && isfinite(f->arm)))
+      return cd_fail(err, CD_EINVAL, "follower.arm must be > 0 (got %g)", f->arm);
+    if (!isfinite(f->pivot_x) || !isfinite(f->pivot_y))
+      return cd_fail(err, CD_EINVAL, "follower.pivot must be finite (got %g, %g)", f->pivot_x, f->pivot_y);
+    /* the arm's end must reach the pitch base circle, |P + arm u| = Rb + r */
+    double D = hypot(f->pivot_x, f->pivot_y), rp = rb + f->radius;
+    if (!(D > 0.0) || fabs(D - f->arm) > rp || D + f->arm < rp)
+      return cd_fail(err, CD_EINVAL,
+                     "follower.arm (%g m) from the pivot %g m away cannot put the roller on the base circle "
+                     "(radius %g m plus roller %g m)", f->arm, D, rb, f->radius);
+    return CD_OK;
+  }
   if (!isfinite(f->offset))
     return cd_fail(err, CD_EINVAL, "follower.offset must be finite (got %g)", f->offset);
   double rr = f->kind == CD_FOLLOWER_ROLLER ? f->radius : 0.0;
@@ -40,11 +56,22 @@ static cd_cam *cam_new(cd_cam_kind kind, double rb, const cd_follower *f) {
   if (!cam) return NULL;
   cam->kind = kind;
   cam->follower = *f;
-  if (f->kind != CD_FOLLOWER_ROLLER) cam->follower.radius = 0.0;
+  if (f->kind != CD_FOLLOWER_ROLLER && f->kind != CD_FOLLOWER_OSCILLATING) cam->follower.radius = 0.0;
   if (f->kind == CD_FOLLOWER_FLAT) cam->follower.offset = 0.0;
   cam->base_radius = rb;
   double rp = rb + cam->follower.radius;
-  cam->pitch_d = sqrt(rp * rp - cam->follower.offset * cam->follower.offset);
+  if (f->kind == CD_FOLLOWER_OSCILLATING) {
+    /* P.u = (rp^2 - D^2 - arm^2) / (2 arm) = D cos(theta - beta); the root
+       with sin(theta - beta) <= 0 moves the roller outwards as the swing grows */
+    double px = f->pivot_x, py = f->pivot_y, D = hypot(px, py), La = f->arm;
+    double q = (rp * rp - D * D - La * La) / (2.0 * La * D);
+    if (q > 1.0) q = 1.0;
+    if (q < -1.0) q = -1.0;
+    cam->theta0 = atan2(py, px) - acos(q);
+    cam->follower.offset = 0.0;
+  } else {
+    cam->pitch_d = sqrt(rp * rp - cam->follower.offset * cam->follower.offset);
+  }
   return cam;
 }
 
@@ -71,6 +98,11 @@ cd_cam *cd_cam_eccentric_create(double radius, double ecc, const cd_follower *f,
     return NULL;
   }
   double rb = radius - ecc;
+  if (f->kind == CD_FOLLOWER_OSCILLATING) {
+    cd_fail(err, CD_EINVAL, "an oscillating follower needs a cam given by its motion program "
+                            "(camdyn.cam.segments, table or fn)");
+    return NULL;
+  }
   if (check_follower(f, rb, err)) return NULL;
   cd_cam *cam = cam_new(CD_CAM_ECCENTRIC, rb, f);
   if (!cam) {
@@ -267,32 +299,75 @@ void cd_cam_eval(const cd_cam *cam, double phi, double y[4]) {
 
 /* ------------------------------------------------------------ geometry */
 
-double cd_cam_pressure_angle(const cd_cam *cam, double phi) {
-  if (cam->follower.kind == CD_FOLLOWER_FLAT) return 0.0;
-  double y[4];
-  cd_cam_eval(cam, phi, y);
-  return atan2(y[1] - cam->follower.offset, cam->pitch_d + y[0]);
+/* The pitch point (the knife tip or the roller's centre) in the ground frame,
+ * its first two derivatives in phi, and the unit direction the follower moves
+ * it: along +Y for translating followers, across the arm for oscillating ones. */
+static void pitch_point(const cd_cam *cam, const double y[4], double C[2], double C1[2], double C2[2],
+                        double dir[2]) {
+  const cd_follower *f = &cam->follower;
+  if (f->kind == CD_FOLLOWER_OSCILLATING) {
+    double th = cam->theta0 + y[0], La = f->arm;
+    double ux = cos(th), uy = sin(th);
+    C[0] = f->pivot_x + La * ux;
+    C[1] = f->pivot_y + La * uy;
+    C1[0] = -La * y[1] * uy;
+    C1[1] = La * y[1] * ux;
+    C2[0] = La * (-y[2] * uy - y[1] * y[1] * ux);
+    C2[1] = La * (y[2] * ux - y[1] * y[1] * uy);
+    dir[0] = -uy;
+    dir[1] = ux;
+    return;
+  }
+  C[0] = f->offset;
+  C[1] = cam->pitch_d + y[0];
+  C1[0] = 0.0;
+  C1[1] = y[1];
+  C2[0] = 0.0;
+  C2[1] = y[2];
+  dir[0] = 0.0;
+  dir[1] = 1.0;
 }
 
-/* Radius of curvature of the pitch curve (the path of the knife tip or the
- * roller centre in the cam frame), from its tangent T = (d + y, y' - eps) and
- * T' - J T = (2 y' - eps, y'' - d - y) written in the rotating frame. */
-static double pitch_radius(const cd_cam *cam, const double y[4]) {
-  double e = cam->follower.offset, d = cam->pitch_d;
-  double tx = d + y[0], ty = y[1] - e;
-  double ax = 2.0 * y[1] - e, ay = y[2] - d - y[0];
-  double cross = tx * ay - ty * ax;
-  double t3 = pow(tx * tx + ty * ty, 1.5);
+/* The pitch curve as the cam sees it, written in the rotating frame:
+ * tangent T = C' - J C and second derivative A = C'' - 2 J C' - C
+ * (J turns a vector by +90 degrees). */
+static void pitch_frame(const double C[2], const double C1[2], const double C2[2], double T[2], double A[2]) {
+  T[0] = C1[0] + C[1];
+  T[1] = C1[1] - C[0];
+  A[0] = C2[0] + 2.0 * C1[1] - C[0];
+  A[1] = C2[1] - 2.0 * C1[0] - C[1];
+}
+
+double cd_cam_pressure_angle(const cd_cam *cam, double phi) {
+  if (cam->follower.kind == CD_FOLLOWER_FLAT) return 0.0;
+  double y[4], C[2], C1[2], C2[2], dir[2], T[2], A[2];
+  cd_cam_eval(cam, phi, y);
+  pitch_point(cam, y, C, C1, C2, dir);
+  pitch_frame(C, C1, C2, T, A);
+  /* the contact normal (-Ty, Tx) against the follower's direction of motion */
+  double nx = -T[1], ny = T[0];
+  return atan2(dir[0] * ny - dir[1] * nx, dir[0] * nx + dir[1] * ny);
+}
+
+/* Radius of curvature of the pitch curve: |T|^3 / (A x T), positive where
+ * convex (the curve runs clockwise in the cam's frame). */
+static double pitch_radius(const double T[2], const double A[2]) {
+  double cross = T[0] * A[1] - T[1] * A[0];
+  double t3 = pow(T[0] * T[0] + T[1] * T[1], 1.5);
   if (cross == 0.0) return HUGE_VAL;
   return -t3 / cross;
 }
 
 double cd_cam_curvature_radius(const cd_cam *cam, double phi) {
-  double y[4];
+  double y[4], C[2], C1[2], C2[2], dir[2], T[2], A[2];
   cd_cam_eval(cam, phi, y);
   if (cam->follower.kind == CD_FOLLOWER_FLAT) return cam->base_radius + y[0] + y[2];
-  return pitch_radius(cam, y) - cam->follower.radius;
+  pitch_point(cam, y, C, C1, C2, dir);
+  pitch_frame(C, C1, C2, T, A);
+  return pitch_radius(T, A) - cam->follower.radius;
 }
+
+double cd_cam_arm_angle0(const cd_cam *cam) { return cam->theta0; }
 
 void cd_cam_surface_point(const cd_cam *cam, double phi, double xy[2]) {
   double y[4], gx, gy;
@@ -301,14 +376,13 @@ void cd_cam_surface_point(const cd_cam *cam, double phi, double xy[2]) {
     gx = y[1];
     gy = cam->base_radius + y[0];
   } else {
-    double e = cam->follower.offset, d = cam->pitch_d;
-    gx = e;
-    gy = d + y[0];
-    if (cam->follower.kind == CD_FOLLOWER_ROLLER) {
-      double nx = -(y[1] - e), ny = d + y[0], nn = hypot(nx, ny);
-      gx -= cam->follower.radius * nx / nn;
-      gy -= cam->follower.radius * ny / nn;
-    }
+    double C[2], C1[2], C2[2], dir[2], T[2], A[2];
+    pitch_point(cam, y, C, C1, C2, dir);
+    pitch_frame(C, C1, C2, T, A);
+    /* the contact lies one roller radius inside the pitch curve */
+    double nx = -T[1], ny = T[0], nn = hypot(nx, ny);
+    gx = C[0] - cam->follower.radius * nx / nn;
+    gy = C[1] - cam->follower.radius * ny / nn;
   }
   /* the ground-frame point seen from the cam, which has turned by phi */
   double c = cos(phi), s = sin(phi);
@@ -354,7 +428,8 @@ static void add_jump(cd_cam_report *rep, double angle, int order, double left, d
 
 static int is_undercut(const cd_cam *cam, double rho_surface) {
   if (cam->follower.kind == CD_FOLLOWER_FLAT) return rho_surface < 0.0;
-  if (cam->follower.kind == CD_FOLLOWER_ROLLER) {
+  if (cam->follower.kind == CD_FOLLOWER_ROLLER ||
+      (cam->follower.kind == CD_FOLLOWER_OSCILLATING && cam->follower.radius > 0.0)) {
     double rp = rho_surface + cam->follower.radius;   /* pitch radius */
     return rp > 0.0 && rp < cam->follower.radius;
   }

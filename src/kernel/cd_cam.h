@@ -18,13 +18,18 @@
 typedef enum cd_follower_kind {
   CD_FOLLOWER_KNIFE,   /* a point on the line x = offset */
   CD_FOLLOWER_ROLLER,  /* a roller of radius `radius` centred on x = offset */
-  CD_FOLLOWER_FLAT     /* a flat face perpendicular to the motion (offset irrelevant) */
+  CD_FOLLOWER_FLAT,    /* a flat face perpendicular to the motion (offset irrelevant) */
+  CD_FOLLOWER_OSCILLATING  /* an arm of length `arm` swinging about (pivot_x, pivot_y),
+                              with a roller of `radius` (0: a knife tip) at its end;
+                              the program's "lift" is the arm's swing, rad */
 } cd_follower_kind;
 
 typedef struct cd_follower {
   cd_follower_kind kind;
-  double radius;   /* roller radius, m (roller only) */
+  double radius;   /* roller radius, m (roller, oscillating) */
   double offset;   /* offset of the line of motion from the cam centre, m */
+  double pivot_x, pivot_y;  /* oscillating: the arm's pivot in the ground frame, m */
+  double arm;               /* oscillating: pivot to roller centre, m */
 } cd_follower;
 
 typedef enum cd_segment_kind { CD_SEG_RISE, CD_SEG_DWELL, CD_SEG_RETURN } cd_segment_kind;
@@ -46,7 +51,8 @@ typedef enum cd_cam_kind { CD_CAM_ECCENTRIC, CD_CAM_SEGMENTS, CD_CAM_SPLINE } cd
 typedef struct cd_cam cd_cam;
 
 /* The paper's circular cam: a disc of radius R whose centre sits e from the
- * shaft (0 < e < R). With a flat follower, y = e (1 - cos phi) exactly. */
+ * shaft (0 < e < R). With a flat follower, y = e (1 - cos phi) exactly.
+ * Translating followers only. */
 cd_cam *cd_cam_eccentric_create(double radius, double eccentricity, const cd_follower *f,
                                 cd_error *err);
 /* A program of segments whose durations add up to 2 pi. seg is copied. */
@@ -77,6 +83,9 @@ double cd_cam_pressure_angle(const cd_cam *cam, double phi);
 /* Radius of curvature of the cam's working surface at the contact point for
  * cam angle phi, m; negative where the surface is concave, infinite where flat. */
 double cd_cam_curvature_radius(const cd_cam *cam, double phi);
+
+/* The arm's angle at zero swing (oscillating followers), rad from +x. */
+double cd_cam_arm_angle0(const cd_cam *cam);
 
 /* The contact point on the cam surface, in the cam's frame (x, y), m. */
 void cd_cam_surface_point(const cd_cam *cam, double phi, double xy[2]);

@@ -141,7 +141,7 @@ static void poly_from_boundary_conditions_is_345(void) {
 /* ------------------------------------------------------------ cams */
 
 static void eccentric_flat_follower_is_simple_harmonic(void) {
-  cd_follower f = {CD_FOLLOWER_FLAT, 0, 0};
+  cd_follower f = {.kind = CD_FOLLOWER_FLAT, .radius = 0, .offset = 0};
   double R = 20 * MM, e = 5 * MM;
   cd_cam *cam = cd_cam_eccentric_create(R, e, &f, NULL);
   CHECK(cam != NULL);
@@ -174,7 +174,7 @@ static void eccentric_knife_and_roller_match_circle_geometry(void) {
   double R = 20 * MM, e = 5 * MM;
   for (int kind = 0; kind < 2; kind++) {
     double r = kind ? 8 * MM : 0, eps = 3 * MM;
-    cd_follower f = {kind ? CD_FOLLOWER_ROLLER : CD_FOLLOWER_KNIFE, r, eps};
+    cd_follower f = {.kind = kind ? CD_FOLLOWER_ROLLER : CD_FOLLOWER_KNIFE, .radius = r, .offset = eps};
     cd_cam *cam = cd_cam_eccentric_create(R, e, &f, NULL);
     CHECK(cam != NULL);
     double rb = R - e, rp = rb + r, d = sqrt(rp * rp - eps * eps);
@@ -209,13 +209,13 @@ static void eccentric_knife_and_roller_match_circle_geometry(void) {
 }
 
 static void eccentric_rejects_bad_geometry(void) {
-  cd_follower f = {CD_FOLLOWER_FLAT, 0, 0};
+  cd_follower f = {.kind = CD_FOLLOWER_FLAT, .radius = 0, .offset = 0};
   cd_error err;
   CHECK(cd_cam_eccentric_create(20 * MM, 25 * MM, &f, &err) == NULL);
   CHECK(strstr(err.msg, "eccentricity must be smaller than radius") != NULL);
   CHECK(cd_cam_eccentric_create(-1, 1 * MM, &f, &err) == NULL);
   CHECK(cd_cam_eccentric_create(NAN, 1 * MM, &f, &err) == NULL);
-  cd_follower k = {CD_FOLLOWER_KNIFE, 0, 30 * MM};
+  cd_follower k = {.kind = CD_FOLLOWER_KNIFE, .radius = 0, .offset = 30 * MM};
   CHECK(cd_cam_eccentric_create(20 * MM, 5 * MM, &k, &err) == NULL);
   CHECK(strstr(err.msg, "offset") != NULL);
 }
@@ -237,7 +237,7 @@ static cd_cam *rdrd_cam(const char *rise_law, const char *ret_law, cd_follower f
 
 /* Rise 10 mm over 90 deg (cycloidal), dwell 60, return over 90, dwell 120. */
 static void segment_program_matches_hand_values(void) {
-  cd_follower f = {CD_FOLLOWER_KNIFE, 0, 0};
+  cd_follower f = {.kind = CD_FOLLOWER_KNIFE, .radius = 0, .offset = 0};
   double h = 10 * MM, b = PI / 2;
   cd_cam *cam = rdrd_cam("cycloidal", "cycloidal", f, 30 * MM, h);
   CHECK(cam != NULL);
@@ -276,7 +276,7 @@ static void segment_program_matches_hand_values(void) {
 /* Harmonic rise next to dwells: the acceleration jumps (infinite jerk) at
  * all four boundaries, the velocity nowhere. */
 static void harmonic_rise_dwell_has_acceleration_jumps(void) {
-  cd_follower f = {CD_FOLLOWER_ROLLER, 10 * MM, 0};
+  cd_follower f = {.kind = CD_FOLLOWER_ROLLER, .radius = 10 * MM, .offset = 0};
   cd_cam *cam = rdrd_cam("harmonic", "harmonic", f, 30 * MM, 10 * MM);
   cd_cam_report r;
   cd_cam_check(cam, 3600, &r);
@@ -288,7 +288,7 @@ static void harmonic_rise_dwell_has_acceleration_jumps(void) {
 }
 
 static void segments_must_add_up_to_a_revolution(void) {
-  cd_follower f = {CD_FOLLOWER_KNIFE, 0, 0};
+  cd_follower f = {.kind = CD_FOLLOWER_KNIFE, .radius = 0, .offset = 0};
   cd_segment s[2];
   memset(s, 0, sizeof s);
   s[0].kind = CD_SEG_RISE; s[0].beta = PI; s[0].lift = 1 * MM;
@@ -306,7 +306,7 @@ static void undercut_is_found_on_a_cam_built_to_be_undercut(void) {
   /* 25 mm in 60 degrees on a 5 mm base circle: where the rise decelerates,
      the pitch curve bends tighter than the 25 mm roller (a hand estimate
      (Rp + y)^2 / (Rp + y - y'') gives about 14 mm at 40 degrees) */
-  cd_follower f = {CD_FOLLOWER_ROLLER, 25 * MM, 0};
+  cd_follower f = {.kind = CD_FOLLOWER_ROLLER, .radius = 25 * MM, .offset = 0};
   rise_angle = PI / 3;
   cd_cam *bad = rdrd_cam("cycloidal", "cycloidal", f, 5 * MM, 25 * MM);
   cd_cam *good = rdrd_cam("cycloidal", "cycloidal", f, 80 * MM, 25 * MM);
@@ -318,7 +318,7 @@ static void undercut_is_found_on_a_cam_built_to_be_undercut(void) {
   cd_cam_check(good, 3600, &r);
   CHECK(!r.undercut);
   /* a flat follower is undercut where Rb + y + y'' < 0 */
-  cd_follower ff = {CD_FOLLOWER_FLAT, 0, 0};
+  cd_follower ff = {.kind = CD_FOLLOWER_FLAT, .radius = 0, .offset = 0};
   cd_cam *flat = rdrd_cam("cycloidal", "cycloidal", ff, 5 * MM, 25 * MM);
   cd_cam_check(flat, 3600, &r);
   CHECK(r.undercut);
@@ -328,10 +328,81 @@ static void undercut_is_found_on_a_cam_built_to_be_undercut(void) {
   cd_cam_destroy(flat);
 }
 
+/* The pitch point of an oscillating follower, built here from the arm's
+ * angle theta0 + s(phi), in the cam's frame. */
+static void osc_pitch_cam_frame(const cd_cam *cam, const cd_follower *f, double phi, double out[2]) {
+  double y[4];
+  cd_cam_eval(cam, phi, y);
+  double th = cd_cam_arm_angle0(cam) + y[0];
+  double cx = f->pivot_x + f->arm * cos(th), cy = f->pivot_y + f->arm * sin(th);
+  out[0] = cx * cos(phi) + cy * sin(phi);
+  out[1] = -cx * sin(phi) + cy * cos(phi);
+}
+
+/* An oscillating roller follower: on the base circle the roller sits Rb + r
+ * from the shaft; elsewhere curvature and pressure angle agree with finite
+ * differences of the pitch curve, and the surface lies one roller radius in. */
+static void oscillating_follower_matches_finite_differences(void) {
+  cd_follower f = {.kind = CD_FOLLOWER_OSCILLATING, .radius = 8 * MM, .pivot_x = 60 * MM, .pivot_y = 40 * MM,
+                   .arm = 50 * MM};
+  double rb = 30 * MM;
+  cd_cam *cam = rdrd_cam("cycloidal", "poly345", f, rb, 15 * PI / 180);
+  CHECK(cam != NULL);
+  double p[2], q[2], m[2], y[4];
+  osc_pitch_cam_frame(cam, &f, 6.0, p);    /* in the last dwell: on the base circle */
+  CHECK_NEAR(hypot(p[0], p[1]), rb + f.radius, 1e-12);
+  double sp[2];
+  cd_cam_surface_point(cam, 6.0, sp);
+  CHECK_NEAR(hypot(sp[0], sp[1]), rb, 1e-12);
+  osc_pitch_cam_frame(cam, &f, PI / 2 + 0.5, p);   /* in the top dwell: lifted */
+  CHECK(hypot(p[0], p[1]) > rb + f.radius + 1 * MM);
+  double phis[] = {0.3, 0.7, 1.2, 2.3, 2.8, 3.4};
+  for (int i = 0; i < 6; i++) {
+    double phi = phis[i], h = 1e-4;
+    osc_pitch_cam_frame(cam, &f, phi, p);
+    osc_pitch_cam_frame(cam, &f, phi + h, q);
+    osc_pitch_cam_frame(cam, &f, phi - h, m);
+    double d1x = (q[0] - m[0]) / (2 * h), d1y = (q[1] - m[1]) / (2 * h);
+    double d2x = (q[0] - 2 * p[0] + m[0]) / (h * h), d2y = (q[1] - 2 * p[1] + m[1]) / (h * h);
+    double rho = -pow(d1x * d1x + d1y * d1y, 1.5) / (d1x * d2y - d1y * d2x);
+    CHECK_NEAR(cd_cam_curvature_radius(cam, phi) + f.radius, rho, 1e-6 * fabs(rho));
+    /* the normal in the ground frame against the direction the arm moves the roller */
+    double tx = d1x * cos(phi) - d1y * sin(phi), ty = d1x * sin(phi) + d1y * cos(phi);
+    double nx = -ty, ny = tx;
+    cd_cam_eval(cam, phi, y);
+    double th = cd_cam_arm_angle0(cam) + y[0], dx = -sin(th), dy = cos(th);
+    CHECK_NEAR(cd_cam_pressure_angle(cam, phi), atan2(dx * ny - dy * nx, dx * nx + dy * ny), 1e-7);
+    cd_cam_surface_point(cam, phi, sp);
+    CHECK_NEAR(hypot(sp[0] - p[0], sp[1] - p[1]), f.radius, 1e-12);
+  }
+  cd_cam_report r;
+  cd_cam_check(cam, 3600, &r);
+  CHECK(!r.undercut);
+  CHECK_NEAR(r.max_lift, 15 * PI / 180, 1e-12);
+  cd_cam_destroy(cam);
+  /* the same swing with a roller bigger than the pitch curve's sharpest bend */
+  cd_follower big = f;
+  big.radius = 40 * MM;
+  big.arm = 70 * MM;
+  rise_angle = PI / 4;
+  cam = rdrd_cam("cycloidal", "cycloidal", big, 5 * MM, 40 * PI / 180);
+  rise_angle = PI / 2;
+  CHECK(cam != NULL);
+  cd_cam_check(cam, 3600, &r);
+  CHECK(r.undercut);
+  cd_cam_destroy(cam);
+  /* the arm must reach the base circle, and a disc cam is refused */
+  cd_error err;
+  cd_follower far = f;
+  far.pivot_x = 500 * MM;
+  CHECK(rdrd_cam("cycloidal", "cycloidal", far, rb, 0.1) == NULL);
+  CHECK(cd_cam_eccentric_create(20 * MM, 5 * MM, &f, &err) == NULL && strstr(err.msg, "oscillating"));
+}
+
 /* A spline through samples of e (1 - cos phi) converges to it at the
  * cubic spline's fourth order as the sampling is refined. */
 static void spline_cam_converges_to_the_sampled_function(void) {
-  cd_follower f = {CD_FOLLOWER_FLAT, 0, 0};
+  cd_follower f = {.kind = CD_FOLLOWER_FLAT, .radius = 0, .offset = 0};
   double e = 5 * MM, errs[3];
   int ns[3] = {24, 48, 96};
   for (int k = 0; k < 3; k++) {
@@ -362,7 +433,7 @@ static void spline_cam_converges_to_the_sampled_function(void) {
 /* ------------------------------------------------------------ train */
 
 static cd_cam *paper_cam(void) {
-  cd_follower f = {CD_FOLLOWER_FLAT, 0, 0};
+  cd_follower f = {.kind = CD_FOLLOWER_FLAT, .radius = 0, .offset = 0};
   return cd_cam_eccentric_create(20 * MM, 5 * MM, &f, NULL);
 }
 
@@ -647,6 +718,7 @@ static const test_case tests[] = {
   T(segments_must_add_up_to_a_revolution),
   T(undercut_is_found_on_a_cam_built_to_be_undercut),
   T(spline_cam_converges_to_the_sampled_function),
+  T(oscillating_follower_matches_finite_differences),
   T(kinematic_channels_match_closed_forms),
   T(free_run_conserves_energy),
   T(dynamic_run_agrees_with_independent_integration),

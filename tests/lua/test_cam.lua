@@ -120,6 +120,33 @@ T.raises(function() camdyn.cam.fn{lift = function(phi) return "high" end, base_r
 T.raises(function() camdyn.cam.fn{lift = function(phi) return 0 end, samples = 3, base_radius = 1} end, "samples must be")
 T.raises(function() camdyn.cam.fn{lift = function(phi) return 0 end, samples = 1e9, base_radius = 1} end, "samples must be")
 
+-- an oscillating (rocker-arm) follower: the program's lift is the arm's swing
+local osc = camdyn.cam.segments{base_radius = 30 * mm,
+  follower = {kind = "oscillating", pivot = {60 * mm, 40 * mm}, arm = 50 * mm, radius = 8 * mm},
+  {"rise", 90 * deg, lift = 15 * deg}, {"dwell", 60 * deg}, {"return", 90 * deg}, {"dwell", 120 * deg}}
+T.ok(tostring(osc):find("oscillating (arm 50.0 mm", 1, true) and tostring(osc):find("swing 15.00°", 1, true),
+  "tostring(cam) describes the oscillating follower")
+local oi = osc:info().follower
+T.eq(oi.kind, "oscillating", "info: kind")
+T.eq(oi.arm, 50 * mm, "info: arm")
+-- on the base circle the surface point is Rb from the shaft
+local sp = osc:surface(360)[300]
+T.near(math.sqrt(sp[1] ^ 2 + sp[2] ^ 2), 30 * mm, 1e-12, "oscillating: base circle in the dwell")
+T.raises(function() camdyn.cam.segments{base_radius = 30 * mm, follower = "oscillating", {"dwell", 2 * pi}} end,
+  "needs its geometry")
+T.raises(function() camdyn.cam.segments{base_radius = 30 * mm, follower = {kind = "oscillating", arm = 0.05},
+  {"dwell", 2 * pi}} end, "follower.pivot must be {x, y}")
+T.raises(function() camdyn.cam.segments{base_radius = 30 * mm, follower = {kind = "oscillating", pivot = {0.06, 0.04}},
+  {"dwell", 2 * pi}} end, "arm is required")
+T.raises(function() camdyn.cam.segments{base_radius = 30 * mm,
+  follower = {kind = "oscillating", pivot = {0.5, 0}, arm = 0.05}, {"dwell", 2 * pi}} end, "cannot put the roller on the base circle")
+T.raises(function() camdyn.cam.segments{base_radius = 30 * mm, follower = {kind = "knife", arm = 0.05},
+  {"dwell", 2 * pi}} end, "pivot and arm belong to an oscillating follower")
+T.raises(function() camdyn.cam.eccentric{radius = 20 * mm, eccentricity = 5 * mm,
+  follower = {kind = "oscillating", pivot = {0.06, 0.04}, arm = 0.05}} end, "needs a cam given by its motion program")
+T.raises(function() camdyn.valvetrain{cam = osc, rocker = {l1 = 0.03, l2 = 0.045}, spring = {stiffness = 1e4}} end,
+  "needs a translating tappet")
+
 -- surface and profile file
 local pts = ecc:surface(36)
 T.eq(#pts, 36, "surface(n) gives n points")
