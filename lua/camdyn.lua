@@ -1,6 +1,6 @@
 -- camdyn.lua: the Lua side of camdyn, run once when the module opens. It adds
--- units, readable summaries, what-if copies, explain(), and help() to the
--- table the C bindings built.
+-- units, readable summaries, what-if copies, explain(), s-v-a-j series, plots
+-- and drawings, studies and help() to the table the C bindings built.
 local camdyn = ...
 local T = camdyn._types
 
@@ -55,9 +55,6 @@ camdyn._display = display
 
 local function mm(v) return fmt.num(v / 1e-3, 3) .. " mm" end
 local function deg(v) return fmt.num(v * 180 / math.pi, 4) .. "°" end
-
----------------------------------------------------------------- laws
-local law_mt = T.Law
 
 ---------------------------------------------------------------- cams
 local cam_mt = T.Cam
