@@ -106,7 +106,7 @@ static int collect_args(char **argv, int *flags, int *bad) {
   for (i = 1; argv[i] != NULL; i++) {
     const char *a = argv[i];
     if (a[0] != '-') return i;
-    if (strcmp(a, "--") == 0) return argv[i + 1] ? i + 1 : i + 1;
+    if (strcmp(a, "--") == 0) return i + 1;
     if (strcmp(a, "-") == 0) return i;
     if (strcmp(a, "-i") == 0) { *flags |= HAS_I | HAS_V; continue; }
     if (strcmp(a, "-v") == 0 || strcmp(a, "--version") == 0) { *flags |= HAS_V; continue; }

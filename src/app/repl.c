@@ -124,7 +124,7 @@ static char *generator(const char *text, int state) {
     collect_matches(text);
     match_index = 0;
   }
-  if (match_index < nmatches) return strdup(matches[match_index++]);
+  if (matches && match_index < nmatches) return strdup(matches[match_index++]);
   return NULL;
 }
 

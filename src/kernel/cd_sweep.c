@@ -153,7 +153,7 @@ int cd_sweep_run(cd_job *jobs, size_t njob, const cd_measure *m, int nmeasure, i
        times a second */
     int ticks = 0;
     while (atomic_load(&p.done) < njob && !cd_interrupt_pending()) {
-      struct timespec ts = {0, 1000 * 1000};
+      struct timespec ts = {0, 1000000L};
       nanosleep(&ts, NULL);
       if (progress && ++ticks % 100 == 0) progress(ud, atomic_load(&p.done), njob);
     }
