@@ -466,7 +466,10 @@ cd_history *cd_train_run(const cd_train *tr, const cd_run_def *r, cd_error *err)
     return NULL;
   }
   if (r->method == CD_METHOD_RK4) gsl_odeiv2_driver_set_hmax(drv, r->step);
-  gsl_odeiv2_driver_set_nmax(drv, 10000000);
+  /* a step a trillion times finer than the output spacing, or a million steps
+     between two samples, means the problem cannot be solved as posed */
+  gsl_odeiv2_driver_set_nmax(drv, 1000000);
+  gsl_odeiv2_driver_set_hmin(drv, r->step * 1e-12);
   cd_init();
   double y[2] = {r->phi0, r->omega0}, t = 0.0;
   int status = CD_OK;
@@ -492,7 +495,7 @@ cd_history *cd_train_run(const cd_train *tr, const cd_run_def *r, cd_error *err)
                            ctx.fail_t, ctx.fail_phi, ctx.fail_omega);
         else
           status = cd_fail(err, CD_EINTEGRATION,
-                           "integration failed at t = %.9g s (%s): try a looser rtol, a smaller step or method = \"msbdf\"",
+                           "integration failed at t = %.9g s (%s): try a looser rtol or atol, or method = \"msbdf\" for a stiff problem",
                            t, gsl_strerror(st));
         break;
       }
