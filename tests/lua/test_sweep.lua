@@ -147,6 +147,10 @@ T.raises(function() camdyn.sweep{model = train, vary = {s = {1}}, run = {speed =
   "unknown option 'cores'")
 T.raises(function() camdyn.sweep{model = train, vary = {s = {1}}, run = {speed = 1}, measure = {"max:valve.z"}, threads = 0} end,
   "threads must be")
+T.raises(function() camdyn.sweep{model = train, vary = {s = {1}}, run = {speed = 1}, measure = {"max:valve.z"}, batch = 0.5} end,
+  "batch must be a whole number")
+T.raises(function() camdyn.sweep{model = train, points = {}, run = {speed = 1}, measure = {"max:valve.z"}} end,
+  "points must be a non-empty list")
 
 -- an interrupt (Ctrl-C raises the same flag) returns the rows finished so far
 local n = 0
