@@ -247,7 +247,13 @@ local draw = require("camdyn.draw")
 camdyn._plot = plot
 
 -- h:plot("valve.z"), h:plot{"valve.z", {"tappet.y", "valve.z"}, x = "phi", unit = "mm", file = "f.svg"}
+-- h:plot() with no channels shows the valve's lift, velocity and acceleration.
 function hist_mt.methods.plot(h, spec)
+  if spec == nil or (type(spec) == "table" and spec[1] == nil) then
+    local full = {"valve.z", "valve.v", "valve.a", x = "phi", unit = "mm"}
+    for k, v in pairs(spec or {}) do full[k] = v end
+    spec = full
+  end
   return plot.plot_source(h, spec, "h:plot", "t")
 end
 

@@ -86,6 +86,9 @@ T.ok(ht:find("valve.z [mm]", 1, true), "unit = mm shows lengths in mm")
 T.ok(ht:find("phi [deg]", 1, true), "x = phi in degrees")
 T.ok(ht:find("* spring.force", 1, true) and ht:find("o contact.force", 1, true), "a legend when curves share a panel")
 T.ok(ht:find("720", 1, true), "x axis reaches 720 degrees")
+local dflt = h:plot{text = true, ascii = true, colour = false}
+T.ok(dflt:find("valve.z [mm]", 1, true) and dflt:find("valve.a [m/s^2]", 1, true) and dflt:find("phi [deg]", 1, true),
+  "h:plot() shows the valve's lift, velocity and acceleration against the cam angle")
 T.raises(function() h:plot{"valve.q"} end, "h:plot", "unknown channel 'valve.q'")
 T.raises(function() h:plot{"valve.z", colour_map = 1} end, "unknown option 'colour_map'")
 T.raises(function() h:plot{"valve.z", unit = "furlong"} end, "unit must be one of")
