@@ -55,5 +55,7 @@ print(string.format("\nsmallest contact force %.1f N at t = %.2f ms; jump speed 
 -- starting at 3000 rpm; the cam's speed now breathes with the valve load.
 hd = train:run{torque = {stall = 10, no_load_speed = 3200*rpm}, omega0 = 3000*rpm, t_end = 0.2}
 local wlo, whi = hd:range("omega")
-print(string.format("dynamic run: speed %.1f ... %.1f rpm over the last revolutions",
-  wlo / rpm, whi / rpm))
+local last = hd:slice(0.15, 0.2)
+local llo, lhi = last:range("omega")
+print(string.format("dynamic run: speed %.1f ... %.1f rpm over 0.2 s; in the last 50 ms %.1f ... %.1f rpm",
+  wlo / rpm, whi / rpm, llo / rpm, lhi / rpm))
