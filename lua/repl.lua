@@ -117,6 +117,31 @@ function M.complete(text)
   return out
 end
 
+-- Inside a string: the channel names of histories and the measure forms, so
+-- h:get("val<Tab> and measure = {"min:con<Tab> complete.
+local channels = {"t", "phi", "omega", "alpha", "tappet.y", "tappet.v", "tappet.a", "tappet.j", "rocker.psi",
+  "valve.z", "valve.v", "valve.a", "spring.force", "spring.deformation", "spring.velocity", "contact.force",
+  "cam.torque", "energy.kinetic", "energy.potential", "energy.total"}
+function M.complete_string(text)
+  local out = {}
+  local prefix, rest = text:match("^(%a+:)(.*)$")
+  for _, c in ipairs(channels) do
+    if prefix then
+      if c:sub(1, #rest) == rest then out[#out + 1] = prefix .. c end
+    elseif c:sub(1, #text) == text then
+      out[#out + 1] = c
+    end
+  end
+  if not prefix then
+    for _, m in ipairs{"max:", "min:", "absmax:", "range:", "mean:", "rms:", "final:", "contact_lost",
+      "contact_lost.t", "contact_lost.phi"} do
+      if m:sub(1, #text) == text then out[#out + 1] = m end
+    end
+  end
+  table.sort(out)
+  return out
+end
+
 -- "loaded script.lua: cam, train": the globals a script run with -i defined.
 local before
 function M.snapshot()

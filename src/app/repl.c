@@ -97,7 +97,10 @@ static void free_matches(void) {
   nmatches = 0;
 }
 
-/* Asks camdyn.repl.complete (Lua, reads tables raw, never runs user code). */
+/* Asks camdyn.repl.complete (Lua, reads tables raw, never runs user code);
+ * inside a string literal, camdyn.repl.complete_string offers channel names. */
+static int in_string = 0;
+
 static void collect_matches(const char *text) {
   free_matches();
   lua_State *L = replL;
@@ -105,7 +108,7 @@ static void collect_matches(const char *text) {
   lua_getglobal(L, "require");
   lua_pushliteral(L, "camdyn.repl");
   if (lua_pcall(L, 1, 1, 0) != LUA_OK) { lua_settop(L, top); return; }
-  lua_getfield(L, -1, "complete");
+  lua_getfield(L, -1, in_string ? "complete_string" : "complete");
   lua_pushstring(L, text);
   if (lua_pcall(L, 1, 1, 0) != LUA_OK || !lua_istable(L, -1)) { lua_settop(L, top); return; }
   int n = (int)lua_rawlen(L, -1);
@@ -129,7 +132,8 @@ static char *generator(const char *text, int state) {
 }
 
 static char **attempt_completion(const char *text, int start, int end) {
-  (void)start; (void)end;
+  (void)end;
+  in_string = start > 0 && (rl_line_buffer[start - 1] == '"' || rl_line_buffer[start - 1] == '\'');
   rl_attempted_completion_over = 1;     /* never fall back to file names */
   rl_completion_append_character = '\0';
   return rl_completion_matches(text, generator);

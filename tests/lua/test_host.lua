@@ -60,4 +60,18 @@ trap = setmetatable({}, {__index = function() error("completion ran user code") 
 T.eq(#repl.complete("trap.x"), 0, "no candidates, and no call, through an __index function")
 local cands = repl.complete("cam:ev")
 T.eq(cands[1], "cam:eval", "methods complete through the metatable")
+local sc = repl.complete_string("min:contact.f")
+T.eq(sc[1], "min:contact.force", "inside a string, measures complete")
+local vc = repl.complete_string("valve.")
+T.eq(#vc, 3, "valve.z, valve.v, valve.a")
+-- the channel list the completer offers is the kernel's
+local cam2 = camdyn.cam.eccentric{radius = 20 * mm, eccentricity = 5 * mm}
+local h = camdyn.valvetrain{cam = cam2, cam_inertia = 1e-3, rocker = {l1 = 0.03, l2 = 0.045},
+  spring = {stiffness = 1e4}}:run{speed = 100}
+local all = repl.complete_string("")
+for _, c in ipairs(h:channels()) do
+  local found = false
+  for _, x in ipairs(all) do if x == c then found = true end end
+  T.ok(found, "completion knows channel " .. c)
+end
 T.done()

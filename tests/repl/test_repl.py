@@ -63,6 +63,10 @@ def tab_completes_fields_and_methods():
     s.send("c:curv\t"); s.expect(r"c:curvature_radius")
     s.send("(0)\n"); out = s.expect(P)
     assert "0.02" in out, out
+    # inside a string: channel names
+    s.send("'contact.fo\t"); s.expect(r"rce")
+    s.send("'\n"); out = s.expect(P)
+    assert "contact.force" in out, out
     s.close()
 
 
