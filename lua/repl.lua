@@ -119,9 +119,7 @@ end
 
 -- Inside a string: the channel names of histories and the measure forms, so
 -- h:get("val<Tab> and measure = {"min:con<Tab> complete.
-local channels = {"t", "phi", "omega", "alpha", "tappet.y", "tappet.v", "tappet.a", "tappet.j", "rocker.psi",
-  "valve.z", "valve.v", "valve.a", "spring.force", "spring.deformation", "spring.velocity", "contact.force",
-  "cam.torque", "energy.kinetic", "energy.potential", "energy.total"}
+local channels = camdyn._channels
 function M.complete_string(text)
   local out = {}
   local prefix, rest = text:match("^(%a+:)(.*)$")

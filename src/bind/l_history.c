@@ -298,6 +298,12 @@ void cdL_open_history(lua_State *L, int camdyn) {
     {"__index", h_index}, {"__len", h_len}, {"__gc", h_gc}, {"__close", h_gc},
     {"__tostring", h_tostring}, {NULL, NULL}
   };
-  (void)camdyn;
   cdL_new_type(L, CD_HISTORY_MT, methods, meta);
+  /* camdyn._channels: the channel names, for completion */
+  lua_createtable(L, CD_NCHANNEL, 0);
+  for (int i = 0; i < CD_NCHANNEL; i++) {
+    lua_pushstring(L, cd_channel_name(i));
+    lua_rawseti(L, -2, i + 1);
+  }
+  lua_setfield(L, camdyn, "_channels");
 }
