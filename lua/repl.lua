@@ -46,32 +46,34 @@ function M.print(...)
   io.stdout:flush()
 end
 
-local function fields(t, out, seen)
-  if type(t) ~= "table" or seen[t] then return end
-  seen[t] = true
-  for k in next, t do
-    if type(k) == "string" then out[k] = true end
-  end
-  local mt = debug.getmetatable(t)
-  if mt then
-    local idx = rawget(mt, "__index")
-    if type(idx) == "table" then fields(idx, out, seen) end
-  end
-end
-
--- Candidates reachable from a value: its own fields (tables), then the
--- __index chain of its metatable, and a type's `methods` table.
-local function candidates(v, colon)
+-- The tables a value's names come from, in lookup order: the value itself
+-- (a table), then its metatable's __index chain of tables, then a type's
+-- `methods` table. Raw reads only, so no user code runs.
+local function sources(v)
   local out, seen = {}, {}
-  if type(v) == "table" then fields(v, out, seen) end
+  local function chain(t)
+    while type(t) == "table" and not seen[t] do
+      seen[t] = true
+      out[#out + 1] = t
+      local mt = debug.getmetatable(t)
+      t = mt and rawget(mt, "__index")
+    end
+  end
+  if type(v) == "table" then chain(v) end
   local mt = debug.getmetatable(v)
   if mt then
-    local idx = rawget(mt, "__index")
-    if type(idx) == "table" then fields(idx, out, seen) end
-    local methods = rawget(mt, "methods")
-    if type(methods) == "table" then fields(methods, out, seen) end
+    chain(rawget(mt, "__index"))
+    chain(rawget(mt, "methods"))
   end
   return out
+end
+
+local function lookup(v, key)
+  for _, t in ipairs(sources(v)) do
+    local x = rawget(t, key)
+    if x ~= nil then return x end
+  end
+  return nil
 end
 
 local keywords = {"and", "break", "do", "else", "elseif", "end", "false", "for", "function",
@@ -84,28 +86,20 @@ function M.complete(text)
   if path then
     base = _G
     for part in path:gmatch("[^%.:]+") do
-      if type(base) ~= "table" and type(base) ~= "userdata" then return {} end
-      local nextv
-      if type(base) == "table" then nextv = rawget(base, part) end
-      if nextv == nil then
-        local c = candidates(base)
-        if c[part] then
-          local mt = debug.getmetatable(base)
-          local idx = mt and rawget(mt, "__index")
-          if type(idx) == "table" then nextv = rawget(idx, part) end
-        end
-      end
-      base = nextv
+      base = lookup(base, part)
       if base == nil then return {} end
     end
   else
     base, sep, last, path = _G, "", text, ""
   end
-  local names = candidates(base, sep == ":")
-  local out = {}
-  for name in pairs(names) do
-    if name:sub(1, #last) == last and name:match("^[%a_][%w_]*$") then
-      if sep ~= ":" or true then out[#out + 1] = path .. sep .. name end
+  local out, seen = {}, {}
+  for _, t in ipairs(sources(base)) do
+    for name in next, t do
+      if type(name) == "string" and not seen[name] and name:sub(1, #last) == last
+        and name:match("^[%a_][%w_]*$") then
+        seen[name] = true
+        out[#out + 1] = path .. sep .. name
+      end
     end
   end
   if sep == "" then

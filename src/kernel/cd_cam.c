@@ -392,6 +392,8 @@ void cd_cam_surface_point(const cd_cam *cam, double phi, double xy[2]) {
 
 /* ------------------------------------------------------------- check */
 
+/* What the check's polishing step minimises. */
+enum { PROBE_PRESSURE, PROBE_CURVATURE, PROBE_LIFT, PROBE_FACE_LOW, PROBE_FACE_HIGH };
 typedef struct { const cd_cam *cam; int what; } probe;
 
 /* Quantities minimised by the check's polishing step. */
@@ -399,11 +401,11 @@ static double probe_fn(double phi, void *ctx) {
   const probe *p = ctx;
   double y[4];
   switch (p->what) {
-    case 0: return -fabs(cd_cam_pressure_angle(p->cam, phi));
-    case 1: return cd_cam_curvature_radius(p->cam, phi);          /* convex minimum */
-    case 3: cd_cam_eval(p->cam, phi, y); return -y[0];
-    case 4: cd_cam_eval(p->cam, phi, y); return y[1];
-    default: cd_cam_eval(p->cam, phi, y); return -y[1];
+    case PROBE_PRESSURE: return -fabs(cd_cam_pressure_angle(p->cam, phi));
+    case PROBE_CURVATURE: return cd_cam_curvature_radius(p->cam, phi);   /* convex minimum */
+    case PROBE_LIFT: cd_cam_eval(p->cam, phi, y); return -y[0];
+    case PROBE_FACE_LOW: cd_cam_eval(p->cam, phi, y); return y[1];
+    default: cd_cam_eval(p->cam, phi, y); return -y[1];                  /* PROBE_FACE_HIGH */
   }
 }
 
@@ -462,10 +464,10 @@ void cd_cam_check(const cd_cam *cam, int n, cd_cam_report *rep) {
     }
   }
   double v;
-  rep->max_pressure_angle_at = cd_wrap_angle(polish(cam, 0, n, ipa, &v));
+  rep->max_pressure_angle_at = cd_wrap_angle(polish(cam, PROBE_PRESSURE, n, ipa, &v));
   rep->max_pressure_angle = -v;
   if (irc >= 0) {
-    rep->min_curvature_radius_at = cd_wrap_angle(polish(cam, 1, n, irc, &v));
+    rep->min_curvature_radius_at = cd_wrap_angle(polish(cam, PROBE_CURVATURE, n, irc, &v));
     rep->min_curvature_radius = v > 0 ? v : rc;
   }
   if (icc >= 0) {
@@ -473,14 +475,14 @@ void cd_cam_check(const cd_cam *cam, int n, cd_cam_report *rep) {
     rep->min_concave_radius_at = CD_TWO_PI * icc / n;
     rep->min_concave_radius = cc;
   }
-  rep->max_lift_at = cd_wrap_angle(polish(cam, 3, n, ilift, &v));
+  rep->max_lift_at = cd_wrap_angle(polish(cam, PROBE_LIFT, n, ilift, &v));
   rep->max_lift = -v;
   rep->face_min = flo;
   rep->face_max = fhi;
   {
     double lo, hi;
-    polish(cam, 4, n, iface_lo, &lo);
-    polish(cam, 5, n, iface_hi, &hi);
+    polish(cam, PROBE_FACE_LOW, n, iface_lo, &lo);
+    polish(cam, PROBE_FACE_HIGH, n, iface_hi, &hi);
     rep->face_min = fmin(lo, flo);
     rep->face_max = fmax(-hi, fhi);
   }
