@@ -125,8 +125,7 @@ function M.complete_string(text)
     end
   end
   if not prefix then
-    for _, m in ipairs{"max:", "min:", "absmax:", "range:", "mean:", "rms:", "final:", "contact_lost",
-      "contact_lost.t", "contact_lost.phi"} do
+    for _, m in ipairs(camdyn._measure_forms) do
       if m:sub(1, #text) == text then out[#out + 1] = m end
     end
   end

@@ -241,5 +241,12 @@ void cdL_open_sweep(lua_State *L, int camdyn) {
   };
   lua_pushvalue(L, camdyn);
   luaL_setfuncs(L, fns, 0);
+  lua_newtable(L);   /* camdyn._measure_forms, for completion */
+  const char *const *forms = cd_measure_forms();
+  for (int i = 0; forms[i]; i++) {
+    lua_pushstring(L, forms[i]);
+    lua_rawseti(L, -2, i + 1);
+  }
+  lua_setfield(L, -2, "_measure_forms");
   lua_pop(L, 1);
 }

@@ -18,6 +18,12 @@ static const struct { const char *prefix; cd_measure_kind kind; } forms[] = {
   {"final:", CD_MEASURE_FINAL},
 };
 
+const char *const *cd_measure_forms(void) {
+  static const char *const names[] = {"max:", "min:", "absmax:", "mean:", "rms:", "range:", "final:",
+                                      "contact_lost", "contact_lost.t", "contact_lost.phi", NULL};
+  return names;
+}
+
 int cd_measure_parse(const char *name, cd_measure *m, cd_error *err) {
   m->channel = -1;
   if (strcmp(name, "contact_lost") == 0) { m->kind = CD_MEASURE_LOST; return CD_OK; }

@@ -26,6 +26,9 @@ typedef struct cd_measure {
   int channel;
 } cd_measure;
 
+/* The measure forms, NULL-terminated: "max:", ..., "contact_lost.phi". */
+const char *const *cd_measure_forms(void);
+
 /* Parses a measure name; the error lists the known forms. */
 int cd_measure_parse(const char *name, cd_measure *m, cd_error *err);
 /* The SI unit of a measure's value ("" for contact_lost). */
