@@ -49,12 +49,13 @@ const struct cd_law *cdL_checklaw(lua_State *L, int idx);
 struct cd_law *cdL_tolaw(lua_State *L, int idx);
 const struct cd_cam *cdL_checkcam(lua_State *L, int idx);
 const struct cd_train *cdL_checktrain(lua_State *L, int idx);
-/* Pushes an empty history userdata that keeps the train at train_idx alive;
+/* Any model userdata (a train, a compliant train), or NULL. */
+struct cd_model;
+const struct cd_model *cdL_tomodel(lua_State *L, int idx);
+/* Pushes an empty history userdata that keeps the model at model_idx alive;
  * cdL_set_history gives it the kernel history it then owns. */
-void cdL_new_history(lua_State *L, int train_idx);
+void cdL_new_history(lua_State *L, int model_idx);
 void cdL_set_history(lua_State *L, int idx, struct cd_history *h);
-/* The channel index of a name, or an error listing the channels. */
-int cdL_check_channel(lua_State *L, int arg, const char *fname);
 
 /* A Lua torque function called by the kernel (train:run{torque = f}). */
 typedef struct cdL_torque_cb {

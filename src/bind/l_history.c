@@ -1,15 +1,20 @@
-/* l_history.c — time histories: channels, interpolation, extremes, CSV. */
+/* l_history.c — time histories of any model: channels, interpolation,
+ * extremes, events, CSV. */
 #include <errno.h>
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
 
-#include "cd_train.h"
+#include "cd_history.h"
+#include "cd_rigid.h"
+#include "cd_sweep.h"
 #include "cdlua.h"
 
 typedef struct lhist { cd_history *h; } lhist;
 
-/* User value 1: the train the history came from (kept alive). */
+enum { MAXCH = 256 };
+
+/* User value 1: the model (train) the history came from, kept alive. */
 
 static cd_history *checkhist(lua_State *L, int idx) {
   lhist *x = luaL_checkudata(L, idx, CD_HISTORY_MT);
@@ -19,12 +24,12 @@ static cd_history *checkhist(lua_State *L, int idx) {
 
 /* The userdata comes first, empty, so an allocation error cannot leak the
  * kernel history; cdL_set_history fills it. */
-void cdL_new_history(lua_State *L, int train_idx) {
-  train_idx = lua_absindex(L, train_idx);
+void cdL_new_history(lua_State *L, int model_idx) {
+  model_idx = lua_absindex(L, model_idx);
   lhist *x = lua_newuserdatauv(L, sizeof *x, 1);
   x->h = NULL;
   luaL_setmetatable(L, CD_HISTORY_MT);
-  lua_pushvalue(L, train_idx);
+  lua_pushvalue(L, model_idx);
   lua_setiuservalue(L, -2, 1);
 }
 
@@ -33,15 +38,16 @@ void cdL_set_history(lua_State *L, int idx, cd_history *h) {
   x->h = h;
 }
 
-int cdL_check_channel(lua_State *L, int arg, const char *fname) {
+/* The channel of a history named at arg, or an error listing its channels. */
+static int check_channel(lua_State *L, const cd_history *h, int arg, const char *fname) {
   const char *name = luaL_checkstring(L, arg);
-  int ch = cd_channel_find(name);
+  int ch = cd_history_channel(h, name);
   if (ch < 0) {
     luaL_Buffer b;
     luaL_buffinit(L, &b);
-    for (int i = 0; i < CD_NCHANNEL; i++) {
+    for (int i = 0; i < cd_history_nchannel(h); i++) {
       if (i) luaL_addstring(&b, ", ");
-      luaL_addstring(&b, cd_channel_name(i));
+      luaL_addstring(&b, cd_history_channel_name(h, i));
     }
     luaL_pushresult(&b);
     cdL_error(L, fname, "unknown channel '%s' (channels: %s)", name, lua_tostring(L, -1));
@@ -55,27 +61,28 @@ static int h_len(lua_State *L) {
 }
 
 static int h_channels(lua_State *L) {
-  checkhist(L, 1);
-  lua_createtable(L, CD_NCHANNEL, 0);
-  for (int i = 0; i < CD_NCHANNEL; i++) {
-    lua_pushstring(L, cd_channel_name(i));
+  const cd_history *h = checkhist(L, 1);
+  int nc = cd_history_nchannel(h);
+  lua_createtable(L, nc, 0);
+  for (int i = 0; i < nc; i++) {
+    lua_pushstring(L, cd_history_channel_name(h, i));
     lua_rawseti(L, -2, i + 1);
   }
   return 1;
 }
 
 static int h_unit(lua_State *L) {
-  checkhist(L, 1);
-  lua_pushstring(L, cd_channel_unit(cdL_check_channel(L, 2, "h:unit")));
+  const cd_history *h = checkhist(L, 1);
+  lua_pushstring(L, cd_history_channel_unit(h, check_channel(L, h, 2, "h:unit")));
   return 1;
 }
 
 static int h_get(lua_State *L) {
   const cd_history *h = checkhist(L, 1);
-  int ch = cdL_check_channel(L, 2, "h:get");
+  int ch = check_channel(L, h, 2, "h:get");
   size_t n = cd_history_size(h);
-  double out[CD_NCHANNEL];
-  lua_createtable(L, (int)n, 0);
+  double out[MAXCH];
+  lua_createtable(L, n < 0x7fffffff ? (int)n : 0, 0);
   for (size_t i = 0; i < n; i++) {
     cd_history_sample(h, i, out);
     lua_pushnumber(L, out[ch]);
@@ -84,11 +91,12 @@ static int h_get(lua_State *L) {
   return 1;
 }
 
-static void push_all(lua_State *L, const double *out) {
-  lua_createtable(L, 0, CD_NCHANNEL);
-  for (int i = 0; i < CD_NCHANNEL; i++) {
+static void push_all(lua_State *L, const cd_history *h, const double *out) {
+  int nc = cd_history_nchannel(h);
+  lua_createtable(L, 0, nc);
+  for (int i = 0; i < nc; i++) {
     lua_pushnumber(L, out[i]);
-    lua_setfield(L, -2, cd_channel_name(i));
+    lua_setfield(L, -2, cd_history_channel_name(h, i));
   }
 }
 
@@ -102,26 +110,26 @@ static double check_finite(lua_State *L, int i, const char *fname, const char *w
 static int h_at(lua_State *L) {
   const cd_history *h = checkhist(L, 1);
   double t = check_finite(L, 2, "h:at", "t");
-  double out[CD_NCHANNEL];
+  double out[MAXCH];
   cd_error err;
   if (cd_history_at(h, t, out, &err)) return cdL_error(L, "h:at", "%s", err.msg);
-  push_all(L, out);
+  push_all(L, h, out);
   return 1;
 }
 
 static int h_at_angle(lua_State *L) {
   const cd_history *h = checkhist(L, 1);
   double phi = check_finite(L, 2, "h:at_angle", "phi");
-  double out[CD_NCHANNEL];
+  double out[MAXCH];
   cd_error err;
   if (cd_history_at_angle(h, phi, out, &err)) return cdL_error(L, "h:at_angle", "%s", err.msg);
-  push_all(L, out);
+  push_all(L, h, out);
   return 1;
 }
 
 static int extreme(lua_State *L, int sign, const char *fname) {
   const cd_history *h = checkhist(L, 1);
-  int ch = cdL_check_channel(L, 2, fname);
+  int ch = check_channel(L, h, 2, fname);
   double v, t;
   cd_history_extreme(h, ch, sign, &v, &t);
   lua_pushnumber(L, v);
@@ -131,13 +139,14 @@ static int extreme(lua_State *L, int sign, const char *fname) {
 static int h_max(lua_State *L) { return extreme(L, +1, "h:max"); }
 static int h_min(lua_State *L) { return extreme(L, -1, "h:min"); }
 
-/* min and max over the samples only: cheap, for summaries */
+/* min and max over the samples only: cheap, for summaries; NaN wins */
 static int h_range(lua_State *L) {
   const cd_history *h = checkhist(L, 1);
-  int ch = cdL_check_channel(L, 2, "h:range");
-  double lo = HUGE_VAL, hi = -HUGE_VAL, out[CD_NCHANNEL];
+  int ch = check_channel(L, h, 2, "h:range");
+  double lo = HUGE_VAL, hi = -HUGE_VAL, out[MAXCH];
   for (size_t i = 0; i < cd_history_size(h); i++) {
     cd_history_sample(h, i, out);
+    if (out[ch] != out[ch]) { lo = hi = NAN; break; }
     if (out[ch] < lo) lo = out[ch];
     if (out[ch] > hi) hi = out[ch];
   }
@@ -149,23 +158,25 @@ static int h_range(lua_State *L) {
 /* Every channel's smallest and largest sample in one pass: {name = {lo, hi}}. */
 static int h_ranges(lua_State *L) {
   const cd_history *h = checkhist(L, 1);
-  double lo[CD_NCHANNEL], hi[CD_NCHANNEL], out[CD_NCHANNEL];
-  for (int c = 0; c < CD_NCHANNEL; c++) { lo[c] = HUGE_VAL; hi[c] = -HUGE_VAL; }
+  int nc = cd_history_nchannel(h);
+  double lo[MAXCH], hi[MAXCH], out[MAXCH];
+  for (int c = 0; c < nc; c++) { lo[c] = HUGE_VAL; hi[c] = -HUGE_VAL; }
   for (size_t i = 0; i < cd_history_size(h); i++) {
     cd_history_sample(h, i, out);
-    for (int c = 0; c < CD_NCHANNEL; c++) {
+    for (int c = 0; c < nc; c++) {
+      if (out[c] != out[c]) lo[c] = hi[c] = NAN;
       if (out[c] < lo[c]) lo[c] = out[c];
       if (out[c] > hi[c]) hi[c] = out[c];
     }
   }
-  lua_createtable(L, 0, CD_NCHANNEL);
-  for (int c = 0; c < CD_NCHANNEL; c++) {
+  lua_createtable(L, 0, nc);
+  for (int c = 0; c < nc; c++) {
     lua_createtable(L, 2, 0);
     lua_pushnumber(L, lo[c]);
     lua_rawseti(L, -2, 1);
     lua_pushnumber(L, hi[c]);
     lua_rawseti(L, -2, 2);
-    lua_setfield(L, -2, cd_channel_name(c));
+    lua_setfield(L, -2, cd_history_channel_name(h, c));
   }
   return 1;
 }
@@ -186,16 +197,18 @@ static int h_slice(lua_State *L) {
 static int h_csv(lua_State *L) {
   const cd_history *h = checkhist(L, 1);
   const char *path = luaL_checkstring(L, 2);
-  int chans[CD_NCHANNEL * 4], nc = 0;
+  int nc = cd_history_nchannel(h);
+  int chans[MAXCH * 4], n = 0;
   if (lua_isnoneornil(L, 3)) {
-    for (int i = 0; i < CD_NCHANNEL; i++) chans[nc++] = i;
+    for (int i = 0; i < nc; i++) chans[n++] = i;
   } else {
     luaL_checktype(L, 3, LUA_TTABLE);
-    int n = (int)lua_rawlen(L, 3);
-    if (n < 1 || n > CD_NCHANNEL * 4) return cdL_error(L, "h:csv", "names must list 1 to %d channels (got %d)", CD_NCHANNEL * 4, n);
-    for (int i = 0; i < n; i++) {
+    lua_Integer m = (lua_Integer)lua_rawlen(L, 3);
+    if (m < 1 || m > MAXCH * 4)
+      return cdL_error(L, "h:csv", "names must list 1 to %d channels (got %d)", MAXCH * 4, (int)m);
+    for (int i = 0; i < (int)m; i++) {
       lua_rawgeti(L, 3, i + 1);
-      chans[nc++] = cdL_check_channel(L, -1, "h:csv");
+      chans[n++] = check_channel(L, h, -1, "h:csv");
       lua_pop(L, 1);
     }
   }
@@ -203,13 +216,14 @@ static int h_csv(lua_State *L) {
   FILE *fp = fopen(tmp, "w");
   if (!fp) return cdL_error(L, "h:csv", "cannot write '%s': %s", path, strerror(errno));
   int ok = 1;
-  for (int c = 0; c < nc; c++)
-    ok &= fprintf(fp, "%s%s [%s]", c ? "," : "", cd_channel_name(chans[c]), cd_channel_unit(chans[c])) > 0;
+  for (int c = 0; c < n; c++)
+    ok &= fprintf(fp, "%s%s [%s]", c ? "," : "", cd_history_channel_name(h, chans[c]),
+                  cd_history_channel_unit(h, chans[c])) > 0;
   ok &= fputc('\n', fp) != EOF;
-  double out[CD_NCHANNEL];
+  double out[MAXCH];
   for (size_t i = 0; ok && i < cd_history_size(h); i++) {
     cd_history_sample(h, i, out);
-    for (int c = 0; c < nc; c++) ok &= fprintf(fp, "%s%.10g", c ? "," : "", out[chans[c]]) > 0;
+    for (int c = 0; c < n; c++) ok &= fprintf(fp, "%s%.10g", c ? "," : "", out[chans[c]]) > 0;
     ok &= fputc('\n', fp) != EOF;
   }
   if (fclose(fp) != 0) ok = 0;
@@ -222,11 +236,41 @@ static int h_csv(lua_State *L) {
   return 1;
 }
 
-static int h_train(lua_State *L) {
+/* The model the history came from (h:train() for the paper's train). */
+static int h_model(lua_State *L) {
   checkhist(L, 1);
   lua_getiuservalue(L, 1, 1);
   return 1;
 }
+
+/* h:events(): {kind, t, phi, speed [, value]} for each event, in time order. */
+static int h_events(lua_State *L) {
+  const cd_history *h = checkhist(L, 1);
+  const cd_model_type *ty = cd_history_type(h);
+  size_t n = cd_history_event_count(h);
+  lua_createtable(L, n < 0x7fffffff ? (int)n : 0, 0);
+  for (size_t i = 0; i < n; i++) {
+    const cd_event_record *e = cd_history_event(h, i);
+    lua_createtable(L, 0, 5);
+    lua_pushstring(L, e->kind >= 0 && e->kind < ty->nevent_kind ? ty->event_kind_name[e->kind] : "?");
+    lua_setfield(L, -2, "kind");
+    lua_pushnumber(L, e->t);
+    lua_setfield(L, -2, "t");
+    lua_pushnumber(L, e->phi);
+    lua_setfield(L, -2, "phi");
+    lua_pushnumber(L, e->speed);
+    lua_setfield(L, -2, "speed");
+    if (e->value != 0.0) {
+      lua_pushnumber(L, e->value);
+      lua_setfield(L, -2, "value");
+    }
+    lua_rawseti(L, -2, (lua_Integer)i + 1);
+  }
+  return 1;
+}
+
+/* h:measure(name): one of the sweep's C measures on this history. */
+static int h_measure(lua_State *L);
 
 /* Plain facts about the run, for summaries. */
 static int h_info(lua_State *L) {
@@ -234,29 +278,62 @@ static int h_info(lua_State *L) {
   const cd_run_def *r = cd_history_run_def(h);
   static const char *const drives[] = {"speed", "torque", "motor", "function"};
   lua_newtable(L);
+  lua_pushstring(L, cd_history_type(h)->name);
+  lua_setfield(L, -2, "model");
   lua_pushstring(L, drives[r->drive]);
   lua_setfield(L, -2, "drive");
   lua_pushnumber(L, r->drive == CD_DRIVE_SPEED ? r->speed : r->omega0);
   lua_setfield(L, -2, r->drive == CD_DRIVE_SPEED ? "speed" : "omega0");
+  if (r->drive == CD_DRIVE_TORQUE) {
+    lua_pushnumber(L, r->torque);
+    lua_setfield(L, -2, "torque");
+  } else if (r->drive == CD_DRIVE_MOTOR) {
+    lua_pushnumber(L, r->stall);
+    lua_setfield(L, -2, "stall");
+    lua_pushnumber(L, r->no_load_speed);
+    lua_setfield(L, -2, "no_load_speed");
+  }
   lua_pushnumber(L, cd_history_t0(h));
   lua_setfield(L, -2, "t0");
   lua_pushnumber(L, cd_history_t1(h));
   lua_setfield(L, -2, "t1");
+  lua_pushnumber(L, r->step);
+  lua_setfield(L, -2, "step");
   lua_pushinteger(L, (lua_Integer)cd_history_size(h));
   lua_setfield(L, -2, "samples");
   lua_pushinteger(L, (lua_Integer)cd_history_bytes(h));
   lua_setfield(L, -2, "bytes");
-  if (r->drive != CD_DRIVE_SPEED) {
+  lua_pushinteger(L, (lua_Integer)cd_history_event_count(h));
+  lua_setfield(L, -2, "events");
+  if (r->drive != CD_DRIVE_SPEED || cd_history_stats_of(h)->steps > 0) {
+    const cd_history_stats *s = cd_history_stats_of(h);
     lua_pushstring(L, cd_method_name(r->method));
     lua_setfield(L, -2, "method");
-    lua_pushinteger(L, (lua_Integer)cd_history_steps(h));
+    lua_pushinteger(L, (lua_Integer)s->steps);
     lua_setfield(L, -2, "steps");
+    lua_pushinteger(L, (lua_Integer)s->rejected);
+    lua_setfield(L, -2, "rejected");
+    lua_pushinteger(L, (lua_Integer)s->rhs_evals);
+    lua_setfield(L, -2, "evaluations");
+    lua_pushnumber(L, r->rtol);
+    lua_setfield(L, -2, "rtol");
+    lua_pushnumber(L, r->atol);
+    lua_setfield(L, -2, "atol");
   }
   return 1;
 }
 
+/* h[i]: sample i as a table of channels; h.contact_lost; methods. */
 static int h_index(lua_State *L) {
   const cd_history *h = checkhist(L, 1);
+  if (lua_isinteger(L, 2)) {
+    lua_Integer i = lua_tointeger(L, 2);
+    if (i < 1 || (lua_Unsigned)i > cd_history_size(h)) return 0;
+    double out[MAXCH];
+    cd_history_sample(h, (size_t)(i - 1), out);
+    push_all(L, h, out);
+    return 1;
+  }
   const char *k = lua_tostring(L, 2);
   if (lua_type(L, 2) == LUA_TSTRING && strcmp(k, "contact_lost") == 0) {
     double t, phi;
@@ -288,18 +365,40 @@ static int h_tostring(lua_State *L) {
   return 1;
 }
 
+static int h_measure(lua_State *L) {
+  const cd_history *h = checkhist(L, 1);
+  const char *name = luaL_checkstring(L, 2);
+  cd_measure m;
+  cd_error err;
+  if (cd_measure_parse(name, cd_history_type(h), &m, &err)) return cdL_error(L, "h:measure", "%s", err.msg);
+  lua_pushnumber(L, cd_measure_eval(&m, h));
+  return 1;
+}
+
+/* h:measures(): the names of this history's model's own measures. */
+static int h_measures(lua_State *L) {
+  const cd_model_type *ty = cd_history_type(checkhist(L, 1));
+  lua_createtable(L, ty->nmeasure, 0);
+  for (int i = 0; i < ty->nmeasure; i++) {
+    lua_pushstring(L, ty->measure[i].name);
+    lua_rawseti(L, -2, i + 1);
+  }
+  return 1;
+}
+
 void cdL_open_history(lua_State *L, int camdyn) {
   static const luaL_Reg methods[] = {
     {"channels", h_channels}, {"unit", h_unit}, {"get", h_get}, {"at", h_at}, {"at_angle", h_at_angle},
     {"max", h_max}, {"min", h_min}, {"range", h_range}, {"ranges", h_ranges}, {"slice", h_slice}, {"csv", h_csv},
-    {"train", h_train}, {"info", h_info}, {NULL, NULL}
+    {"train", h_model}, {"model", h_model}, {"info", h_info}, {"events", h_events}, {"measure", h_measure},
+    {"measures", h_measures}, {NULL, NULL}
   };
   static const luaL_Reg meta[] = {
     {"__index", h_index}, {"__len", h_len}, {"__gc", h_gc}, {"__close", h_gc},
     {"__tostring", h_tostring}, {NULL, NULL}
   };
   cdL_new_type(L, CD_HISTORY_MT, methods, meta);
-  /* camdyn._channels: the channel names, for completion */
+  /* camdyn._channels: the rigid train's channel names, for completion */
   lua_createtable(L, CD_NCHANNEL, 0);
   for (int i = 0; i < CD_NCHANNEL; i++) {
     lua_pushstring(L, cd_channel_name(i));

@@ -6,6 +6,7 @@
 #include <time.h>
 #include <unistd.h>
 
+#include "cd_rigid.h"
 #include "cd_sweep.h"
 #include "cdlua.h"
 
@@ -26,11 +27,18 @@ static int l_cpu_count(lua_State *L) {
   return 1;
 }
 
-/* camdyn._check_measure(name) -> unit, or an error listing the known forms. */
+/* camdyn._check_measure(name [, model]) -> unit, or an error listing the
+ * known forms; for the model's type (the paper's train by default). */
+static const cd_model_type *type_arg(lua_State *L, int idx) {
+  const cd_model *mo = lua_isnoneornil(L, idx) ? NULL : cdL_tomodel(L, idx);
+  return mo ? mo->type : cd_rigid_type();
+}
+
 static int l_check_measure(lua_State *L) {
   cd_measure m;
   cd_error err;
-  if (cd_measure_parse(luaL_checkstring(L, 1), &m, &err)) return cdL_error(L, "camdyn.sweep", "%s", err.msg);
+  if (cd_measure_parse(luaL_checkstring(L, 1), type_arg(L, 2), &m, &err))
+    return cdL_error(L, "camdyn.sweep", "%s", err.msg);
   lua_pushstring(L, cd_measure_unit(&m));
   return 1;
 }
@@ -93,8 +101,48 @@ static void push_values(lua_State *L, const double *v, int nm) {
   }
 }
 
-/* camdyn._run_batch(jobs, measures, opts) -> results, interrupted
- *   jobs     {{train = <train>, run = {...}}, ...}
+/* One serial run, under lua_pcall (arguments: the job's table, the job, the
+ * measures, their count, keep): reads the options (a Lua torque function
+ * stays on this stack while the run calls it), runs, measures, and returns
+ * the history userdata when it is kept, so nothing can leak on an error. */
+static int serial_job(lua_State *L) {
+  cd_job *j = lua_touserdata(L, 2);
+  const cd_measure *m = lua_touserdata(L, 3);
+  int nm = (int)lua_tointeger(L, 4), keep = lua_toboolean(L, 5);
+  lua_settop(L, 1);
+  lua_getfield(L, 1, "train");
+  int model_idx = lua_gettop(L);
+  lua_getfield(L, 1, "run");
+  cdL_torque_cb cb;
+  cdL_read_run(L, -1, "camdyn.sweep: run", &j->run, &cb);
+  if (keep) cdL_new_history(L, model_idx);
+  else lua_pushnil(L);
+  int hidx = lua_gettop(L);
+  cd_history *h = j->model->type->run(j->model, &j->run, &j->err);
+  if (cb.errref != LUA_NOREF) {
+    lua_rawgeti(L, LUA_REGISTRYINDEX, cb.errref);
+    luaL_unref(L, LUA_REGISTRYINDEX, cb.errref);
+    if (!h) {
+      size_t len = strlen(j->err.msg);
+      snprintf(j->err.msg + len, sizeof j->err.msg - len, ": %s", lua_tostring(L, -1));
+    }
+    lua_pop(L, 1);
+  }
+  if (!h) {
+    j->status = j->err.status;
+    lua_pushnil(L);
+    return 1;
+  }
+  if (keep) cdL_set_history(L, hidx, h);
+  for (int k = 0; k < nm; k++) j->values[k] = cd_measure_eval(&m[k], h);
+  j->status = CD_OK;
+  if (!keep) cd_history_destroy(h);
+  lua_pushvalue(L, hidx);
+  return 1;
+}
+
+/* camdyn._run_batch(jobs, measures, opts) -> results, interrupted, serial
+ *   jobs     {{train = <model>, run = {...}}, ...}   (one model type)
  *   measures {"max:valve.z", ...}  (C measures)
  *   opts     {threads = n, keep = bool, base = done so far, total = n, t0 = start}
  * results[i] = {values = {...}, error = "..." | nil, history = <history> | nil};
@@ -105,94 +153,127 @@ static int l_run_batch(lua_State *L) {
   luaL_checktype(L, 1, LUA_TTABLE);
   luaL_checktype(L, 2, LUA_TTABLE);
   luaL_checktype(L, 3, LUA_TTABLE);
-  int n = (int)lua_rawlen(L, 1), nm = (int)lua_rawlen(L, 2);
+  lua_Unsigned un = lua_rawlen(L, 1), unm = lua_rawlen(L, 2);
+  if (un > 1000000 || unm > 4096 || un * (unm ? unm : 1) > 50000000)
+    return cdL_error(L, "camdyn.sweep", "a batch of %d runs with %d measures is too large (at most 1000000 runs, "
+                     "4096 measures, 5e7 values): use a smaller batch", (int)(un > 0x7fffffff ? 0x7fffffff : un),
+                     (int)(unm > 0x7fffffff ? 0x7fffffff : unm));
+  size_t n = (size_t)un;
+  int nm = (int)unm;
   lua_getfield(L, 3, "threads");
-  int threads = (int)luaL_optinteger(L, -1, cd_cpu_count());
+  lua_Integer th = luaL_optinteger(L, -1, cd_cpu_count());
+  int threads = th < 1 ? 1 : th > 1024 ? 1024 : (int)th;
   lua_getfield(L, 3, "keep");
   int keep = lua_toboolean(L, -1);
-  progress pg = {now(), 0, (size_t)n};
+  progress pg = {now(), 0, n};
   lua_getfield(L, 3, "base");
-  pg.base = (size_t)luaL_optinteger(L, -1, 0);
+  lua_Integer base = luaL_optinteger(L, -1, 0);
+  pg.base = base > 0 ? (size_t)base : 0;
   lua_getfield(L, 3, "total");
-  pg.total = (size_t)luaL_optinteger(L, -1, n);
+  lua_Integer total = luaL_optinteger(L, -1, (lua_Integer)n);
+  pg.total = total > 0 ? (size_t)total : n;
   lua_getfield(L, 3, "t0");
   pg.t0 = luaL_optnumber(L, -1, pg.t0);
   lua_settop(L, 3);
 
+  size_t nalloc = n > 0 ? n : 1;
+  cd_job *jobs = lua_newuserdatauv(L, sizeof(cd_job) * nalloc, 0);
+  memset(jobs, 0, sizeof(cd_job) * nalloc);
+  size_t nval = n * (size_t)nm;
+  double *values = lua_newuserdatauv(L, sizeof(double) * (nval > 0 ? nval : 1), 0);
+  char *bad = lua_newuserdatauv(L, nalloc, 0);   /* options that failed to read */
+  memset(bad, 0, nalloc);
+  /* the models first: the measures are parsed for their type */
+  const cd_model_type *type = NULL;
+  for (size_t i = 0; i < n; i++) {
+    lua_rawgeti(L, 1, (lua_Integer)i + 1);
+    if (!lua_istable(L, -1)) return cdL_error(L, "camdyn.sweep", "job %d is not a table", (int)i + 1);
+    lua_getfield(L, -1, "train");
+    const cd_model *mo = cdL_tomodel(L, -1);
+    if (!mo) return cdL_error(L, "camdyn.sweep", "job %d has no model (a camdyn.valvetrain or compliant train)",
+                              (int)i + 1);
+    if (type && mo->type != type)
+      return cdL_error(L, "camdyn.sweep", "every point of a study must build the same kind of model (point %d "
+                       "gives a %s, the first a %s)", (int)i + 1, mo->type->name, type->name);
+    type = mo->type;
+    jobs[i].model = mo;
+    lua_pop(L, 2);
+  }
   cd_measure *m = lua_newuserdatauv(L, sizeof(cd_measure) * (nm > 0 ? nm : 1), 0);
-  for (int k = 0; k < nm; k++) {
+  for (int k = 0; k < nm && type; k++) {
     lua_rawgeti(L, 2, k + 1);
     cd_error err;
-    if (cd_measure_parse(luaL_checkstring(L, -1), &m[k], &err)) return cdL_error(L, "camdyn.sweep", "%s", err.msg);
+    if (lua_type(L, -1) != LUA_TSTRING) return cdL_error(L, "camdyn.sweep", "measure %d must be a name", k + 1);
+    if (cd_measure_parse(lua_tostring(L, -1), type, &m[k], &err)) return cdL_error(L, "camdyn.sweep", "%s", err.msg);
     lua_pop(L, 1);
   }
-  cd_job *jobs = lua_newuserdatauv(L, sizeof(cd_job) * (n > 0 ? n : 1), 0);
-  double *values = lua_newuserdatauv(L, sizeof(double) * (n * nm > 0 ? n * nm : 1), 0);
-  memset(jobs, 0, sizeof(cd_job) * (n > 0 ? n : 1));
-  char *bad = lua_newuserdatauv(L, n > 0 ? n : 1, 0);   /* options that failed to read */
-  memset(bad, 0, n > 0 ? n : 1);
   int serial = 0;
   lua_newtable(L);   /* option errors by job index */
   int errs = lua_gettop(L);
-  for (int i = 0; i < n; i++) {
-    lua_rawgeti(L, 1, i + 1);
-    lua_getfield(L, -1, "train");
-    jobs[i].train = cdL_checktrain(L, -1);
-    jobs[i].values = values + (size_t)i * nm;
+  for (size_t i = 0; i < n; i++) {
+    jobs[i].values = values + i * (size_t)nm;
     for (int k = 0; k < nm; k++) jobs[i].values[k] = NAN;
+    lua_rawgeti(L, 1, (lua_Integer)i + 1);
     lua_pushcfunction(L, read_job);
-    lua_getfield(L, -3, "run");
+    lua_getfield(L, -2, "run");
     lua_pushlightuserdata(L, &jobs[i]);
     if (lua_pcall(L, 2, 0, 0) != LUA_OK) {
       bad[i] = 1;
-      lua_rawseti(L, errs, i + 1);
+      lua_rawseti(L, errs, (lua_Integer)i + 1);
     } else if (jobs[i].run.drive == CD_DRIVE_FUNCTION) {
       serial = 1;
     }
     lua_settop(L, errs);
   }
+  lua_newtable(L);   /* kept histories by job index */
+  int kept = lua_gettop(L);
 
   int interrupted = 0;
   if (serial) {
     /* the Lua torque functions need this thread: one run after another */
-    for (int i = 0; i < n; i++) {
+    for (size_t i = 0; i < n; i++) {
       if (bad[i]) continue;
       jobs[i].status = CD_EINTERRUPTED;
       cd_fail(&jobs[i].err, CD_EINTERRUPTED, "not run: the study was interrupted");
       if (cd_interrupt_pending()) { interrupted = 1; continue; }
-      lua_rawgeti(L, 1, i + 1);
-      lua_getfield(L, -1, "run");
-      cdL_torque_cb cb;
-      cdL_read_run(L, -1, "camdyn.sweep: run", &jobs[i].run, &cb);
-      cd_history *h = cd_train_run(jobs[i].train, &jobs[i].run, &jobs[i].err);
-      if (cb.errref != LUA_NOREF) {
-        lua_rawgeti(L, LUA_REGISTRYINDEX, cb.errref);
-        luaL_unref(L, LUA_REGISTRYINDEX, cb.errref);
-        size_t len = strlen(jobs[i].err.msg);
-        snprintf(jobs[i].err.msg + len, sizeof jobs[i].err.msg - len, ": %s", lua_tostring(L, -1));
-      }
-      if (h) {
-        for (int k = 0; k < nm; k++) jobs[i].values[k] = cd_measure_eval(&m[k], h);
-        jobs[i].status = CD_OK;
-        if (keep) jobs[i].history = h; else cd_history_destroy(h);
+      lua_pushcfunction(L, serial_job);
+      lua_rawgeti(L, 1, (lua_Integer)i + 1);
+      lua_pushlightuserdata(L, &jobs[i]);
+      lua_pushlightuserdata(L, m);
+      lua_pushinteger(L, nm);
+      lua_pushboolean(L, keep);
+      if (lua_pcall(L, 5, 1, 0) != LUA_OK) {
+        bad[i] = 1;
+        lua_rawseti(L, errs, (lua_Integer)i + 1);
       } else {
-        jobs[i].status = jobs[i].err.status;
+        if (!lua_isnil(L, -1)) lua_rawseti(L, kept, (lua_Integer)i + 1);
         if (jobs[i].status == CD_EINTERRUPTED) interrupted = 1;
       }
-      lua_settop(L, errs);
-      show_progress(&pg, (size_t)i + 1, (size_t)n);
+      lua_settop(L, kept);
+      show_progress(&pg, i + 1, n);
     }
   } else {
     /* jobs whose options failed are not given to the pool */
-    int good = 0;
-    for (int i = 0; i < n; i++) if (!bad[i]) good++;
+    size_t good = 0;
+    for (size_t i = 0; i < n; i++) if (!bad[i]) good++;
     cd_job *pool = lua_newuserdatauv(L, sizeof(cd_job) * (good > 0 ? good : 1), 0);
-    int g = 0;
-    for (int i = 0; i < n; i++) if (!bad[i]) pool[g++] = jobs[i];
-    interrupted = cd_sweep_run(pool, (size_t)good, m, nm, threads, keep, show_progress, &pg) == CD_EINTERRUPTED;
+    size_t g = 0;
+    for (size_t i = 0; i < n; i++) if (!bad[i]) pool[g++] = jobs[i];
+    interrupted = cd_sweep_run(pool, good, m, nm, threads, keep, show_progress, &pg) == CD_EINTERRUPTED;
     g = 0;
-    for (int i = 0; i < n; i++) if (!bad[i]) jobs[i] = pool[g++];
-    lua_settop(L, errs);
+    for (size_t i = 0; i < n; i++) if (!bad[i]) jobs[i] = pool[g++];
+    lua_settop(L, kept);
+    /* own every history at once, before anything can raise */
+    for (size_t i = 0; i < n; i++) {
+      if (!jobs[i].history) continue;
+      lua_rawgeti(L, 1, (lua_Integer)i + 1);
+      lua_getfield(L, -1, "train");
+      cdL_new_history(L, -1);
+      cdL_set_history(L, -1, jobs[i].history);
+      jobs[i].history = NULL;
+      lua_rawseti(L, kept, (lua_Integer)i + 1);
+      lua_settop(L, kept);
+    }
   }
   if (interrupted) {
     /* a clean stop: return what was finished, and let the caller go on */
@@ -200,12 +281,12 @@ static int l_run_batch(lua_State *L) {
     cd_interrupt_clear();
   }
 
-  lua_createtable(L, n, 0);
+  lua_createtable(L, n < 0x7fffffff ? (int)n : 0, 0);
   int res = lua_gettop(L);
-  for (int i = 0; i < n; i++) {
+  for (size_t i = 0; i < n; i++) {
     lua_createtable(L, 0, 3);
     if (bad[i]) {
-      lua_rawgeti(L, errs, i + 1);
+      lua_rawgeti(L, errs, (lua_Integer)i + 1);
       lua_setfield(L, -2, "error");
     } else if (jobs[i].status != CD_OK) {
       lua_pushstring(L, jobs[i].err.msg);
@@ -217,17 +298,10 @@ static int l_run_batch(lua_State *L) {
     } else {
       push_values(L, jobs[i].values, nm);
       lua_setfield(L, -2, "values");
-      if (jobs[i].history) {
-        lua_rawgeti(L, 1, i + 1);
-        lua_getfield(L, -1, "train");
-        cdL_new_history(L, -1);
-        cdL_set_history(L, -1, jobs[i].history);
-        jobs[i].history = NULL;
-        lua_setfield(L, -4, "history");
-        lua_pop(L, 2);
-      }
+      lua_rawgeti(L, kept, (lua_Integer)i + 1);
+      lua_setfield(L, -2, "history");
     }
-    lua_rawseti(L, res, i + 1);
+    lua_rawseti(L, res, (lua_Integer)i + 1);
   }
   lua_pushboolean(L, interrupted);
   lua_pushboolean(L, serial);
@@ -243,10 +317,17 @@ void cdL_open_sweep(lua_State *L, int camdyn) {
   luaL_setfuncs(L, fns, 0);
   lua_newtable(L);   /* camdyn._measure_forms, for completion */
   const char *const *forms = cd_measure_forms();
+  int nf = 0;
   for (int i = 0; forms[i]; i++) {
     lua_pushstring(L, forms[i]);
-    lua_rawseti(L, -2, i + 1);
+    lua_rawseti(L, -2, ++nf);
   }
+  const cd_model_type *types[] = {cd_rigid_type()};
+  for (size_t t = 0; t < sizeof types / sizeof types[0]; t++)
+    for (int i = 0; i < types[t]->nmeasure; i++) {
+      lua_pushstring(L, types[t]->measure[i].name);
+      lua_rawseti(L, -2, ++nf);
+    }
   lua_setfield(L, -2, "_measure_forms");
   lua_pop(L, 1);
 }

@@ -3,7 +3,7 @@
 #include <stdio.h>
 #include <string.h>
 
-#include "cd_train.h"
+#include "cd_rigid.h"
 #include "cdlua.h"
 
 typedef struct ltrain { cd_train *tr; } ltrain;
@@ -14,6 +14,12 @@ const struct cd_train *cdL_checktrain(lua_State *L, int idx) {
   ltrain *t = luaL_checkudata(L, idx, CD_TRAIN_MT);
   if (!t->tr) luaL_argerror(L, idx, "train already closed");
   return t->tr;
+}
+
+const struct cd_model *cdL_tomodel(lua_State *L, int idx) {
+  ltrain *t = luaL_testudata(L, idx, CD_TRAIN_MT);
+  if (t) return t->tr ? cd_train_model(t->tr) : NULL;
+  return NULL;
 }
 
 static double sub_number(lua_State *L, int tbl, const char *fn, const char *sub, const char *field,
@@ -160,8 +166,8 @@ static int opt_present(lua_State *L, int idx, const char *k) {
  * function is left on the stack and named in cb (its index); the caller pops
  * what this pushed with lua_settop. Shared with camdyn.sweep. */
 void cdL_read_run(lua_State *L, int idx, const char *fn, cd_run_def *out, cdL_torque_cb *cb) {
-  static const char *const keys[] = {"speed", "revolutions", "t_end", "step", "torque", "omega0", "phi0",
-                                     "rtol", "atol", "method", "max_samples", NULL};
+  static const char *const keys[] = {"speed", "revolutions", "t_end", "step", "step_angle", "torque", "omega0",
+                                     "phi0", "rtol", "atol", "method", "h", "max_samples", "max_steps", NULL};
   idx = lua_absindex(L, idx);
   if (!lua_istable(L, idx)) cdL_error(L, fn, "run options must be a table such as {speed = 3000*rpm} (got %s)",
                                       luaL_typename(L, idx));
@@ -172,9 +178,17 @@ void cdL_read_run(lua_State *L, int idx, const char *fn, cd_run_def *out, cdL_to
     cdL_error(L, fn, has_speed ? "give speed (kinematic drive) or torque (dynamic drive), not both"
                                       : "give speed = omega (kinematic drive) or torque = M (dynamic drive)");
   r.phi0 = cdL_opt_number(L, idx, fn, "phi0", 0.0, 0);
+  /* limits are checked as doubles first: 3e18 or 1e300 do not fit a size_t */
   double ms = cdL_opt_number(L, idx, fn, "max_samples", (double)r.max_samples, 0);
-  if (!(ms >= 2)) cdL_error(L, fn, "max_samples must be >= 2 (got %f)", ms);
+  if (!(ms >= 2 && ms <= 1e12 && ms == floor(ms)))
+    cdL_error(L, fn, "max_samples must be a whole number from 2 to 1e12 (got %g)", ms);
   r.max_samples = (size_t)ms;
+  double mst = cdL_opt_number(L, idx, fn, "max_steps", (double)r.max_steps, 0);
+  if (!(mst >= 1 && mst <= 1e12 && mst == floor(mst)))
+    cdL_error(L, fn, "max_steps must be a whole number from 1 to 1e12 (got %g)", mst);
+  r.max_steps = (size_t)mst;
+  if (opt_present(L, idx, "step") && opt_present(L, idx, "step_angle"))
+    cdL_error(L, fn, "give step (s) or step_angle (rad), not both");
   cb->L = L;
   cb->fidx = 0;
   cb->errref = LUA_NOREF;
@@ -182,7 +196,7 @@ void cdL_read_run(lua_State *L, int idx, const char *fn, cd_run_def *out, cdL_to
     r.drive = CD_DRIVE_SPEED;
     r.speed = cdL_opt_number(L, idx, fn, "speed", 0, 1);
     if (!(r.speed > 0)) cdL_error(L, fn, "speed must be > 0 rad/s (got %f)", r.speed);
-    static const char *const dyn_only[] = {"omega0", "rtol", "atol", "method", NULL};
+    static const char *const dyn_only[] = {"omega0", "rtol", "atol", "method", "h", "max_steps", NULL};
     for (int i = 0; dyn_only[i]; i++)
       if (opt_present(L, idx, dyn_only[i]))
         cdL_error(L, fn, "%s applies to dynamic runs (torque = ...), not to speed = ...", dyn_only[i]);
@@ -196,6 +210,11 @@ void cdL_read_run(lua_State *L, int idx, const char *fn, cd_run_def *out, cdL_to
       r.t_end = rev * 2.0 * CD_PI / r.speed;
     }
     r.step = cdL_opt_number(L, idx, fn, "step", 0.5 * CD_PI / 180.0 / r.speed, 0);
+    if (opt_present(L, idx, "step_angle")) {
+      double a = cdL_opt_number(L, idx, fn, "step_angle", 0, 1);
+      if (!(a > 0)) cdL_error(L, fn, "step_angle must be > 0 rad (got %g)", a);
+      r.step = a / r.speed;
+    }
   } else {
     if (opt_present(L, idx, "revolutions"))
       cdL_error(L, fn, "revolutions needs speed = ...; a dynamic run takes t_end");
@@ -216,6 +235,20 @@ void cdL_read_run(lua_State *L, int idx, const char *fn, cd_run_def *out, cdL_to
     double w = fabs(r.omega0);
     double def_step = w > 0 ? fmin(0.5 * CD_PI / 180.0 / w, r.t_end / 100.0) : r.t_end / 2000.0;
     r.step = cdL_opt_number(L, idx, fn, "step", def_step, 0);
+    if (opt_present(L, idx, "step_angle")) {
+      double a = cdL_opt_number(L, idx, fn, "step_angle", 0, 1);
+      if (!(a > 0)) cdL_error(L, fn, "step_angle must be > 0 rad (got %g)", a);
+      if (!(w > 0))
+        cdL_error(L, fn, "step_angle needs omega0 > 0 in a dynamic run (the angle per sample is step_angle = "
+                         "omega0 * step); give step in s instead");
+      r.step = a / w;
+    }
+    if (opt_present(L, idx, "h")) {
+      if (r.method != CD_METHOD_RK4)
+        cdL_error(L, fn, "h is rk4's fixed step: it needs method = \"rk4\" (the adaptive methods choose their own steps)");
+      r.h = cdL_opt_number(L, idx, fn, "h", 0, 1);
+      if (!(r.h > 0)) cdL_error(L, fn, "h must be > 0 s (got %g)", r.h);
+    }
     lua_getfield(L, idx, "torque");
     int ti = lua_gettop(L);
     if (lua_type(L, ti) == LUA_TNUMBER) {

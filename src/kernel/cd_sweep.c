@@ -19,46 +19,50 @@ static const struct { const char *prefix; cd_measure_kind kind; } forms[] = {
 };
 
 const char *const *cd_measure_forms(void) {
-  static const char *const names[] = {"max:", "min:", "absmax:", "mean:", "rms:", "range:", "final:",
-                                      "contact_lost", "contact_lost.t", "contact_lost.phi", NULL};
+  static const char *const names[] = {"max:", "min:", "absmax:", "mean:", "rms:", "range:", "final:", NULL};
   return names;
 }
 
-int cd_measure_parse(const char *name, cd_measure *m, cd_error *err) {
+int cd_measure_parse(const char *name, const cd_model_type *type, cd_measure *m, cd_error *err) {
   m->channel = -1;
-  if (strcmp(name, "contact_lost") == 0) { m->kind = CD_MEASURE_LOST; return CD_OK; }
-  if (strcmp(name, "contact_lost.t") == 0) { m->kind = CD_MEASURE_LOST_T; return CD_OK; }
-  if (strcmp(name, "contact_lost.phi") == 0) { m->kind = CD_MEASURE_LOST_PHI; return CD_OK; }
+  m->type = type;
+  for (int i = 0; i < type->nmeasure; i++)
+    if (strcmp(name, type->measure[i].name) == 0) {
+      m->kind = CD_MEASURE_NAMED;
+      m->channel = i;
+      return CD_OK;
+    }
   for (size_t i = 0; i < sizeof forms / sizeof forms[0]; i++) {
     size_t n = strlen(forms[i].prefix);
     if (strncmp(name, forms[i].prefix, n) == 0) {
-      int ch = cd_channel_find(name + n);
+      int ch = cd_model_channel(type, name + n);
       if (ch < 0)
-        return cd_fail(err, CD_EINVAL, "measure '%s' names an unknown channel '%s' (see h:channels())", name, name + n);
+        return cd_fail(err, CD_EINVAL, "measure '%s' names an unknown channel '%s' (see h:channels())", name,
+                       name + n);
       m->kind = forms[i].kind;
       m->channel = ch;
       return CD_OK;
     }
   }
+  char own[200] = "";
+  size_t len = 0;
+  for (int i = 0; i < type->nmeasure && len + 2 < sizeof own; i++)
+    len += (size_t)snprintf(own + len, sizeof own - len, ", %s", type->measure[i].name);
   return cd_fail(err, CD_EINVAL,
                  "unknown measure '%s' (known forms: max:<channel>, min:<channel>, absmax:<channel>, "
-                 "mean:<channel>, rms:<channel>, range:<channel>, final:<channel>, contact_lost, "
-                 "contact_lost.t, contact_lost.phi, or a Lua function of the history)", name);
+                 "mean:<channel>, rms:<channel>, range:<channel>, final:<channel>%s, or a Lua function of "
+                 "the history)", name, own);
 }
 
 const char *cd_measure_unit(const cd_measure *m) {
-  switch (m->kind) {
-    case CD_MEASURE_LOST: return "";
-    case CD_MEASURE_LOST_T: return "s";
-    case CD_MEASURE_LOST_PHI: return "rad";
-    default: return cd_channel_unit(m->channel);
-  }
+  if (m->kind == CD_MEASURE_NAMED) return m->type->measure[m->channel].unit;
+  return m->type->channel_unit[m->channel];
 }
 
 double cd_measure_eval(const cd_measure *m, const cd_history *h) {
-  double t, phi, v, v2;
+  double t, v, v2;
   size_t n = cd_history_size(h);
-  double out[CD_NCHANNEL];
+  double out[256];
   switch (m->kind) {
     case CD_MEASURE_MAX: cd_history_extreme(h, m->channel, +1, &v, &t); return v;
     case CD_MEASURE_MIN: cd_history_extreme(h, m->channel, -1, &v, &t); return v;
@@ -79,17 +83,15 @@ double cd_measure_eval(const cd_measure *m, const cd_history *h) {
       for (size_t i = 0; i < n; i++) {
         cd_history_sample(h, i, out);
         double x = m->kind == CD_MEASURE_RMS ? out[m->channel] * out[m->channel] : out[m->channel];
-        if (i > 0) sum += 0.5 * (x + prev) * (out[CD_CH_T] - tprev);
+        if (i > 0) sum += 0.5 * (x + prev) * (out[0] - tprev);
         prev = x;
-        tprev = out[CD_CH_T];
+        tprev = out[0];
       }
       double span = cd_history_t1(h) - cd_history_t0(h);
       double mean = span > 0 ? sum / span : prev;
       return m->kind == CD_MEASURE_RMS ? sqrt(mean) : mean;
     }
-    case CD_MEASURE_LOST: return cd_history_contact_lost(h, &t, &phi) ? 1.0 : 0.0;
-    case CD_MEASURE_LOST_T: return cd_history_contact_lost(h, &t, &phi) ? t : NAN;
-    case CD_MEASURE_LOST_PHI: return cd_history_contact_lost(h, &t, &phi) ? phi : NAN;
+    case CD_MEASURE_NAMED: return m->type->measure[m->channel].eval(h);
   }
   return NAN;
 }
@@ -107,7 +109,7 @@ typedef struct pool {
 } pool;
 
 static void run_job(pool *p, cd_job *j) {
-  cd_history *h = cd_train_run(j->train, &j->run, &j->err);
+  cd_history *h = j->model->type->run(j->model, &j->run, &j->err);
   if (!h) {
     j->status = j->err.status;
     return;

@@ -12,7 +12,7 @@
 
 #include "cd_cam.h"
 #include "cd_law.h"
-#include "cd_train.h"
+#include "cd_rigid.h"
 #include "check.h"
 
 int check_failures = 0;
@@ -580,23 +580,25 @@ static void dynamic_run_agrees_with_independent_integration(void) {
   cd_cam_destroy(cam);
 }
 
-/* Fixed-step RK4 (step = output step) converges at fourth order. */
+/* Fixed-step RK4 (h = the output step) takes exactly t_end / h steps and
+ * converges at fourth order. */
 static void rk4_converges_at_fourth_order(void) {
   cd_cam *cam = paper_cam();
   cd_train_def d = paper_def(cam);
   cd_train *tr = cd_train_create(&d, NULL);
   double ref_phi = 0, errs[3];
-  double steps[3] = {4e-4, 2e-4, 1e-4};
+  double steps[3] = {8e-4, 4e-4, 2e-4};
   for (int k = -1; k < 3; k++) {
     cd_run_def r = cd_run_def_default();
     r.drive = CD_DRIVE_TORQUE;
     r.torque = 0.0;
     r.omega0 = 300.0;
     r.t_end = 0.04;
-    if (k < 0) { r.step = 1e-3; r.rtol = 1e-12; r.atol = 1e-12; }
+    if (k < 0) { r.step = 1e-3; r.rtol = 1e-14; r.atol = 1e-14; }
     else { r.method = CD_METHOD_RK4; r.step = steps[k]; }
     cd_history *h = cd_train_run(tr, &r, NULL);
     CHECK(h != NULL);
+    if (k >= 0) CHECK(cd_history_stats_of(h)->steps == (size_t)lround(0.04 / steps[k]));
     double out[CD_NCHANNEL];
     cd_history_sample(h, cd_history_size(h) - 1, out);
     if (k < 0) ref_phi = out[CD_CH_PHI];
@@ -604,6 +606,7 @@ static void rk4_converges_at_fourth_order(void) {
     cd_history_destroy(h);
   }
   double o1 = log2(errs[0] / errs[1]), o2 = log2(errs[1] / errs[2]);
+  if (getenv("CD_DEBUG")) printf("rk4 errs %g %g %g\n", errs[0], errs[1], errs[2]);
   CHECK(o1 > 3.5 && o1 < 4.6);
   CHECK(o2 > 3.5 && o2 < 4.6);
   cd_train_destroy(tr);

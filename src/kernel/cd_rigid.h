@@ -1,7 +1,7 @@
 /*
- * cd_train.h — the paper's cam–tappet–rocker–valve mechanism, one degree of
+ * cd_rigid.h — the paper's cam–tappet–rocker–valve mechanism, one degree of
  * freedom (the cam angle phi), rigid members, permanent contact assumed and
- * checked.
+ * checked: a model of the run engine (cd_model.h).
  *
  *   J(phi) phi'' + 1/2 J'(phi) phi'^2 = Q
  *   J = A + B y'^2,  A = I20,  B = m3 + I40/l1^2 + m5 (l2/l1)^2
@@ -13,11 +13,13 @@
  * A built train is immutable and may be shared by threads; it borrows its cam,
  * which must outlive it.
  */
-#ifndef CD_TRAIN_H
-#define CD_TRAIN_H
+#ifndef CD_RIGID_H
+#define CD_RIGID_H
 
 #include "cd_base.h"
 #include "cd_cam.h"
+#include "cd_history.h"
+#include "cd_model.h"
 
 typedef struct cd_train_def {
   const cd_cam *cam;        /* the cam profile (borrowed) */
@@ -46,6 +48,12 @@ typedef struct cd_train cd_train;
 cd_train *cd_train_create(const cd_train_def *def, cd_error *err);
 void cd_train_destroy(cd_train *tr);
 const cd_train_def *cd_train_get_def(const cd_train *tr);  /* gas table pointers not kept */
+/* The train as a model of the engine (histories, sweeps). */
+const cd_model *cd_train_model(const cd_train *tr);
+/* The rigid model's type (its channels and measures). */
+const cd_model_type *cd_rigid_type(void);
+/* The train a rigid model is, or NULL for another model. */
+const cd_train *cd_model_train(const cd_model *m);
 
 /* The constant parts of the equation of motion. */
 typedef struct cd_train_terms {
@@ -69,6 +77,10 @@ double cd_train_torque(const cd_train *tr, double phi, double omega, double alph
 double cd_train_alpha(const cd_train *tr, double phi, double omega, double torque); /* rad/s^2 */
 double cd_train_contact_force(const cd_train *tr, double phi, double omega, double alpha); /* N */
 
+/* The smallest cam angle that resolves the cam's features (its shortest
+ * segment, its knot spacing), rad: output samples must be finer. */
+double cd_cam_feature_angle(const cd_cam *cam);
+
 /* ------------------------------------------------------------- channels */
 
 typedef enum cd_channel {
@@ -90,45 +102,10 @@ int cd_channel_find(const char *name); /* -1 when unknown */
 void cd_train_eval(const cd_train *tr, double t, double phi, double omega, double alpha,
                    double alpha_dot, double torque, double out[CD_NCHANNEL]);
 
+/* The rigid model's event kinds (h:events()). */
+enum { CD_RIGID_EV_LOST, CD_RIGID_EV_REGAINED };
+
 /* ---------------------------------------------------------------- runs */
-
-typedef enum cd_drive {
-  CD_DRIVE_SPEED,     /* kinematic: phi = phi0 + speed t */
-  CD_DRIVE_TORQUE,    /* dynamic: constant torque */
-  CD_DRIVE_MOTOR,     /* dynamic: M = stall (1 - omega / no_load_speed) */
-  CD_DRIVE_FUNCTION   /* dynamic: a user callback */
-} cd_drive;
-
-/* A user torque, N m; sets *failed (and returns anything) to stop the run. */
-typedef double (*cd_torque_fn)(void *ud, double t, double phi, double omega, int *failed);
-
-typedef enum cd_method {
-  CD_METHOD_RK8PD, CD_METHOD_RKF45, CD_METHOD_RKCK, CD_METHOD_RK4,
-  CD_METHOD_MSADAMS, CD_METHOD_MSBDF, CD_NMETHOD
-} cd_method;
-const char *cd_method_name(int m);
-int cd_method_find(const char *name);  /* -1 when unknown */
-
-typedef struct cd_run_def {
-  cd_drive drive;
-  double speed;          /* kinematic speed, rad/s */
-  double torque;         /* constant torque, N m */
-  double stall;          /* motor stall torque, N m */
-  double no_load_speed;  /* motor no-load speed, rad/s */
-  cd_torque_fn torque_fn;
-  void *torque_ud;
-  double t_end;          /* duration, s */
-  double step;           /* output sample spacing, s */
-  double phi0;           /* initial cam angle, rad */
-  double omega0;         /* initial speed (dynamic), rad/s */
-  double rtol, atol;     /* integrator tolerances */
-  cd_method method;
-  size_t max_samples;    /* refuse runs that need more samples than this */
-} cd_run_def;
-
-cd_run_def cd_run_def_default(void);
-
-typedef struct cd_history cd_history;
 
 /* Runs the train; the history borrows the train (keep it alive). */
 cd_history *cd_train_run(const cd_train *tr, const cd_run_def *def, cd_error *err);
@@ -138,32 +115,8 @@ cd_history *cd_train_run(const cd_train *tr, const cd_run_def *def, cd_error *er
  * *at receives the cam angle where it happens. */
 double cd_train_jump_speed(const cd_train *tr, double *at);
 
-/* ----------------------------------------------------------- histories */
-
-void cd_history_destroy(cd_history *h);
-size_t cd_history_size(const cd_history *h);
-size_t cd_history_bytes(const cd_history *h);
-const cd_train *cd_history_train(const cd_history *h);
-const cd_run_def *cd_history_run_def(const cd_history *h);
-double cd_history_t0(const cd_history *h);
-double cd_history_t1(const cd_history *h);
-
-/* Every channel at sample i. */
-void cd_history_sample(const cd_history *h, size_t i, double out[CD_NCHANNEL]);
-/* Every channel at time t (t0 <= t <= t1), interpolated to the integration's
- * accuracy (exact under kinematic drive). */
-int cd_history_at(const cd_history *h, double t, double out[CD_NCHANNEL], cd_error *err);
-/* The first instant the (unwrapped) cam angle equals phi. */
-int cd_history_at_angle(const cd_history *h, double phi, double out[CD_NCHANNEL], cd_error *err);
-/* The true extreme of a channel (sign = +1 max, -1 min), between samples. */
-void cd_history_extreme(const cd_history *h, int ch, int sign, double *value, double *t);
-/* The part between t0 and t1 as a new history (endpoints interpolated). */
-cd_history *cd_history_slice(const cd_history *h, double t0, double t1, cd_error *err);
-
-/* The first loss of contact (N < 0), located by root finding. */
+/* The first loss of contact (N < 0) of a rigid history: 1 and its instant and
+ * cam angle, or 0. */
 int cd_history_contact_lost(const cd_history *h, double *t, double *phi);
-
-/* Integrator statistics of a dynamic run. */
-size_t cd_history_steps(const cd_history *h);
 
 #endif

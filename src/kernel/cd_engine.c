@@ -1,0 +1,530 @@
+/* cd_engine.c — free adaptive steps, dense output and events (see cd_engine.h). */
+#include "cd_engine.h"
+
+#include <float.h>
+#include <gsl/gsl_errno.h>
+#include <gsl/gsl_odeiv2.h>
+#include <gsl/gsl_roots.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+cd_engine_def cd_engine_def_default(void) {
+  cd_engine_def d;
+  memset(&d, 0, sizeof d);
+  d.method = CD_METHOD_RK8PD;
+  d.rtol = 1e-9;
+  d.atol = 1e-9;
+  d.max_steps = 10000000;
+  d.max_events = 1000000;
+  return d;
+}
+
+/* ------------------------------------------------------------- workspace */
+
+typedef struct engine {
+  const cd_ode *ode;
+  const cd_engine_def *def;
+  int n;
+  int ne;
+  size_t evals;
+  int rhs_status;        /* the model's failure, kept for the message */
+  /* the step being interpolated */
+  double ta, tb, hstep;
+  double *ya, *fa, *pa;  /* start: y, f, f' */
+  double *yb, *fb, *pb;  /* end */
+  double *yt, *ft, *ft2; /* scratch */
+  double *ga, *gb, *gt;  /* event values */
+  double *ys;            /* sample scratch */
+  double *fs;
+  /* event bookkeeping */
+  double *burst;         /* times of the last events (ring) */
+  int burst_n, burst_i;
+  size_t nevents;
+  int skip_event;        /* the event that just restarted the run, or -1 */
+  int skip_sign;         /* its sign right after the restart */
+  double *jf0, *jf1, *jy; /* finite-difference Jacobian scratch */
+} engine;
+
+static int eval_rhs(engine *E, double t, const double *y, double *f) {
+  E->evals++;
+  int st = E->ode->rhs(t, y, f, E->ode->ctx);
+  if (st) E->rhs_status = st;
+  return st;
+}
+
+static int gsl_rhs(double t, const double y[], double f[], void *p) {
+  return eval_rhs(p, t, y, f) ? GSL_EBADFUNC : GSL_SUCCESS;
+}
+
+/* Forward differences for the implicit methods when the model gives no
+ * Jacobian: one column a right-hand side. */
+static int gsl_jac(double t, const double y[], double *dfdy, double dfdt[], void *p) {
+  engine *E = p;
+  int n = E->n;
+  if (E->ode->jac) {
+    E->evals++;
+    return E->ode->jac(t, y, dfdy, dfdt, E->ode->ctx) ? GSL_EBADFUNC : GSL_SUCCESS;
+  }
+  if (eval_rhs(E, t, y, E->jf0)) return GSL_EBADFUNC;
+  memcpy(E->jy, y, sizeof(double) * n);
+  for (int j = 0; j < n; j++) {
+    double h = 1.5e-8 * fmax(1.0, fabs(y[j]));
+    E->jy[j] = y[j] + h;
+    if (eval_rhs(E, t, E->jy, E->jf1)) return GSL_EBADFUNC;
+    for (int i = 0; i < n; i++) dfdy[i * n + j] = (E->jf1[i] - E->jf0[i]) / h;
+    E->jy[j] = y[j];
+  }
+  double ht = 1.5e-8 * fmax(1e-3, fabs(t));
+  if (eval_rhs(E, t + ht, y, E->jf1)) return GSL_EBADFUNC;
+  for (int i = 0; i < n; i++) dfdt[i] = (E->jf1[i] - E->jf0[i]) / ht;
+  return GSL_SUCCESS;
+}
+
+static const gsl_odeiv2_step_type *step_type(cd_method m) {
+  switch (m) {
+    case CD_METHOD_RKF45: return gsl_odeiv2_step_rkf45;
+    case CD_METHOD_RKCK: return gsl_odeiv2_step_rkck;
+    case CD_METHOD_RK4: return gsl_odeiv2_step_rk4;
+    case CD_METHOD_MSADAMS: return gsl_odeiv2_step_msadams;
+    case CD_METHOD_MSBDF: return gsl_odeiv2_step_msbdf;
+    default: return gsl_odeiv2_step_rk8pd;
+  }
+}
+
+/* ------------------------------------------------------------- dense output */
+
+/* f' = df/dt along the solution, by a central difference in the direction
+ * (1, f): two more right-hand sides. The spacing is a thousandth of the
+ * step: its truncation error is far below what the quintic needs, and its
+ * rounding error, which grows as the spacing shrinks, enters the interpolant
+ * times h^2, so it vanishes with the step. */
+static int rate_of_rates(engine *E, double t, const double *y, const double *f, double h, double *fp) {
+  double e = 1e-3 * fabs(h);
+  double tp = t + e, tm = t - e;
+  double dt = tp - tm;    /* the increment t really took */
+  if (!(dt > 0.0)) {
+    memset(fp, 0, sizeof(double) * E->n);
+    return CD_OK;
+  }
+  double ep = tp - t, em = t - tm;
+  for (int k = 0; k < E->n; k++) E->yt[k] = y[k] + ep * f[k];
+  if (eval_rhs(E, tp, E->yt, E->ft2)) return CD_ECALLBACK;
+  for (int k = 0; k < E->n; k++) E->yt[k] = y[k] - em * f[k];
+  if (eval_rhs(E, tm, E->yt, E->ft)) return CD_ECALLBACK;
+  for (int k = 0; k < E->n; k++) fp[k] = (E->ft2[k] - E->ft[k]) / dt;
+  return CD_OK;
+}
+
+/* The quintic Hermite interpolant of the current step at t: y (and y' if yd). */
+static void interp(const engine *E, double t, double *y, double *yd) {
+  double h = E->hstep, u = (t - E->ta) / h;
+  if (u < 0.0) u = 0.0;
+  if (u > 1.0) u = 1.0;
+  double u2 = u * u, u3 = u2 * u, u4 = u3 * u, u5 = u4 * u;
+  double H0 = 1 - 10 * u3 + 15 * u4 - 6 * u5, H1 = u - 6 * u3 + 8 * u4 - 3 * u5;
+  double H2 = 0.5 * (u2 - 3 * u3 + 3 * u4 - u5), H3 = 0.5 * (u3 - 2 * u4 + u5);
+  double H4 = -4 * u3 + 7 * u4 - 3 * u5, H5 = 10 * u3 - 15 * u4 + 6 * u5;
+  double h2 = h * h;
+  for (int k = 0; k < E->n; k++)
+    y[k] = H0 * E->ya[k] + H1 * h * E->fa[k] + H2 * h2 * E->pa[k] + H3 * h2 * E->pb[k] + H4 * h * E->fb[k] +
+           H5 * E->yb[k];
+  if (!yd) return;
+  double D0 = -30 * u2 + 60 * u3 - 30 * u4, D1 = 1 - 18 * u2 + 32 * u3 - 15 * u4;
+  double D2 = 0.5 * (2 * u - 9 * u2 + 12 * u3 - 5 * u4), D3 = 0.5 * (3 * u2 - 8 * u3 + 5 * u4);
+  double D4 = -12 * u2 + 28 * u3 - 15 * u4, D5 = 30 * u2 - 60 * u3 + 30 * u4;
+  for (int k = 0; k < E->n; k++)
+    yd[k] = (D0 * E->ya[k] + D1 * h * E->fa[k] + D2 * h2 * E->pa[k] + D3 * h2 * E->pb[k] + D4 * h * E->fb[k] +
+             D5 * E->yb[k]) / h;
+}
+
+/* The interpolant's error, relative to the tolerance, estimated from the
+ * defect at u = 0.2: for the leading error term K u^3 (1-u)^3 the largest
+ * error is 0.34 h times the defect there. */
+static int interp_error(engine *E, double *ratio) {
+  double t = E->ta + 0.2 * E->hstep;
+  interp(E, t, E->yt, E->ft2);
+  if (eval_rhs(E, t, E->yt, E->ft)) return CD_ECALLBACK;
+  double worst = 0.0;
+  for (int k = 0; k < E->n; k++) {
+    double scale = E->def->atol + E->def->rtol * fmax(fabs(E->ya[k]), fabs(E->yb[k]));
+    double e = 0.34 * fabs(E->hstep) * fabs(E->ft2[k] - E->ft[k]) / scale;
+    if (e > worst || e != e) worst = e;
+  }
+  *ratio = worst;
+  return CD_OK;
+}
+
+/* ------------------------------------------------------------- events */
+
+typedef struct { engine *E; int k; } event_probe;
+
+/* Event k along the interpolant; f from the model at the interpolated state. */
+static double event_at(double t, void *p) {
+  event_probe *q = p;
+  engine *E = q->E;
+  interp(E, t, E->yt, NULL);
+  if (eval_rhs(E, t, E->yt, E->ft)) return NAN;
+  E->ode->events(t, E->yt, E->ft, E->gt, E->ode->ctx);
+  return E->gt[q->k];
+}
+
+/* Does event k change sign from ga to gb, in its direction? Returns +1 for a
+ * rise, -1 for a fall, 0 for none. A value of exactly 0 at the start counts
+ * as the side the event left it on (skip_sign), so a restart at an event does
+ * not find it again. */
+static int crossing(const engine *E, int k, double ga, double gb, int first) {
+  double a = ga;
+  if (first && k == E->skip_event && a == 0.0) a = E->skip_sign;
+  int dir = 0;
+  if (a < 0.0 && gb >= 0.0) dir = +1;
+  else if (a > 0.0 && gb <= 0.0) dir = -1;
+  if (!dir) return 0;
+  int want = E->ode->direction ? E->ode->direction[k] : 0;
+  return (want == 0 || want == dir) ? dir : 0;
+}
+
+/* The instant event k crosses zero in [a, b] (g(a), g(b) of opposite signs):
+ * the bracket's far end, so the state there is already across. */
+static double locate_event(engine *E, int k, double a, double b) {
+  event_probe q = {E, k};
+  gsl_function F = {event_at, &q};
+  gsl_root_fsolver *s = gsl_root_fsolver_alloc(gsl_root_fsolver_brent);
+  double x = b;
+  if (s && gsl_root_fsolver_set(s, &F, a, b) == GSL_SUCCESS) {
+    double lo = a, hi = b;
+    for (int it = 0; it < 200; it++) {
+      if (gsl_root_fsolver_iterate(s) != GSL_SUCCESS) break;
+      lo = gsl_root_fsolver_x_lower(s);
+      hi = gsl_root_fsolver_x_upper(s);
+      if (gsl_root_test_interval(lo, hi, 1e-15, 4.0 * DBL_EPSILON) == GSL_SUCCESS) break;
+    }
+    x = hi;
+  }
+  if (s) gsl_root_fsolver_free(s);
+  return x;
+}
+
+/* ------------------------------------------------------------- the loop */
+
+static int emit(engine *E, double t, const double *y, const double *f, cd_engine_stats *st) {
+  st->points++;
+  return E->ode->point(t, y, f, E->ode->ctx);
+}
+
+static int model_failure(engine *E, cd_error *err, double t) {
+  if (E->ode->fail && E->ode->fail(E->ode->ctx, err) && err) return err->status;
+  return cd_fail(err, CD_EINTEGRATION, "integration failed at t = %.9g s: the model could not be evaluated", t);
+}
+
+/* A bounded number of events, and no pile-up of them in a short time (a
+ * chattering contact, Zeno's ever shorter bounces). */
+static int burst_check(engine *E, double t, int k, cd_error *err) {
+  const cd_engine_def *d = E->def;
+  E->nevents++;
+  if (E->nevents > d->max_events)
+    return cd_fail(err, CD_ELIMIT, "more than %zu events by t = %.9g s: the run chatters; shorten t_end",
+                   d->max_events, t);
+  if (d->burst_count <= 0) return CD_OK;
+  double oldest = E->burst[E->burst_i];
+  int full = E->burst_n >= d->burst_count;
+  E->burst[E->burst_i] = t;
+  E->burst_i = (E->burst_i + 1) % d->burst_count;
+  if (E->burst_n < d->burst_count) E->burst_n++;
+  if (full && t - oldest < d->burst_window) {
+    const char *name = E->ode->event_name ? E->ode->event_name(k, E->ode->ctx) : "an event";
+    return cd_fail(err, CD_ELIMIT,
+                   "events pile up: %d events within %.3g s up to t = %.9g s (%s chatters: a Zeno sequence "
+                   "of ever shorter bounces)",
+                   d->burst_count, t - oldest, t, name);
+  }
+  return CD_OK;
+}
+
+/* Grid sample i of nsamp: t0 + i dt, the last one t_end. */
+static double sample_t(const cd_engine_def *d, size_t i, size_t nsamp) {
+  return i + 1 == nsamp ? d->t_end : d->t0 + (double)i * d->dt;
+}
+
+int cd_engine_run(const cd_ode *ode, const cd_engine_def *d, const double *y0, cd_engine_stats *st,
+                  cd_error *err) {
+  cd_init();
+  memset(st, 0, sizeof *st);
+  if (!(d->t_end > d->t0) || !(d->dt > 0.0))
+    return cd_fail(err, CD_EINVAL, "the run needs t_end > t0 and a positive output spacing");
+  int n = ode->dim, ne = ode->nevent;
+  engine E;
+  memset(&E, 0, sizeof E);
+  E.ode = ode;
+  E.def = d;
+  E.n = n;
+  E.ne = ne;
+  E.skip_event = -1;
+  size_t ng = (size_t)(ne > 0 ? ne : 1);
+  size_t nd = (size_t)n * 16 + ng * 5 + (size_t)(d->burst_count > 0 ? d->burst_count : 1);
+  double *mem = calloc(nd, sizeof(double));
+  if (!mem) return cd_fail(err, CD_ENOMEM, "out of memory for the integrator");
+  double *m = mem;
+  E.ya = m; m += n; E.fa = m; m += n; E.pa = m; m += n;
+  E.yb = m; m += n; E.fb = m; m += n; E.pb = m; m += n;
+  E.yt = m; m += n; E.ft = m; m += n; E.ft2 = m; m += n;
+  E.ys = m; m += n; E.fs = m; m += n;
+  E.jf0 = m; m += n; E.jf1 = m; m += n; E.jy = m; m += n;
+  double *yl = m; m += n;       /* an event's left limit */
+  double *fl = m; m += n;
+  E.ga = m; m += ng;            /* at the step's start */
+  E.gb = m; m += ng;            /* at its end */
+  E.gt = m; m += ng;            /* probes of the root finder */
+  double *gp = m; m += ng;      /* at the start of the piece being scanned */
+  double *gs = m; m += ng;      /* at its end */
+  E.burst = m;
+
+  gsl_odeiv2_system sys = {gsl_rhs, gsl_jac, (size_t)n, &E};
+  int fixed = d->method == CD_METHOD_RK4;
+  int multistep = d->method == CD_METHOD_MSADAMS || d->method == CD_METHOD_MSBDF;
+  double span = d->t_end - d->t0;
+  double h = fixed ? (d->fixed_h > 0 ? d->fixed_h : d->dt) : fmin(0.1 * d->dt, 0.01 * span);
+  if (!fixed && d->hmax > 0 && h > d->hmax) h = d->hmax;
+  if (fixed && (double)d->max_steps < span / h) {
+    free(mem);
+    return cd_fail(err, CD_ELIMIT, "rk4 with h = %g s needs %.0f steps, more than the limit of %zu: use a larger h",
+                   h, ceil(span / h), d->max_steps);
+  }
+  gsl_odeiv2_driver *drv = gsl_odeiv2_driver_alloc_y_new(&sys, step_type(d->method), h, d->atol, d->rtol);
+  if (!drv) {
+    free(mem);
+    return cd_fail(err, CD_ENOMEM, "out of memory for the integrator");
+  }
+  size_t nsamp;
+  {
+    double q = span / d->dt;
+    size_t m2 = (size_t)floor(q * (1.0 + 1e-12));
+    nsamp = (span - (double)m2 * d->dt > 1e-9 * d->dt) ? m2 + 2 : m2 + 1;
+  }
+  const double hfloor = 1e-13 * fmax(span, fabs(d->t0));
+  double hcap = HUGE_VAL;        /* the longest step dense output allows */
+  /* GSL's proposal after a step it chose freely: after a step shortened for
+     dense output its next proposal (up to 5x that short step) is no guide to
+     what its error control accepts, and trying it would fail over and over */
+  double hfree = h;
+  const double order = (double)gsl_odeiv2_step_order(drv->s);
+  double t = d->t0;
+  memcpy(E.ya, y0, sizeof(double) * n);
+  size_t next = 0;               /* the next grid sample to emit */
+  int status = CD_OK, restarted = 0;
+  int fresh = 1;                 /* (re)start: f, f' and g at ya need computing */
+  while (status == CD_OK) {
+    if (fresh) {
+      if (eval_rhs(&E, t, E.ya, E.fa)) { status = model_failure(&E, err, t); break; }
+      if (rate_of_rates(&E, t, E.ya, E.fa, h, E.pa)) { status = model_failure(&E, err, t); break; }
+      if (ne > 0) ode->events(t, E.ya, E.fa, E.ga, ode->ctx);
+      if (next == 0) {
+        if ((status = emit(&E, t, E.ya, E.fa, st)) != CD_OK) break;
+        next = 1;
+      }
+      st->rejected += drv->e->failed_steps;
+      gsl_odeiv2_driver_reset(drv);
+      fresh = 0;
+    }
+    if (t >= d->t_end) break;
+    if (cd_interrupt_pending()) {
+      status = cd_fail(err, CD_EINTERRUPTED, "interrupted at t = %g s", t);
+      break;
+    }
+    if (st->steps >= d->max_steps ||
+        (st->steps > 1000 && st->steps % 1000 == 0 &&
+         (double)st->steps * (1.0 + (d->t_end - t) / (t - d->t0)) > (double)d->max_steps)) {
+      status = cd_fail(err, CD_ELIMIT,
+                       "the run would need more than %zu integrator steps (at t = %.9g s the step is %.3g s): "
+                       "loosen rtol/atol, shorten t_end, or check the drive (an exploding speed?)",
+                       d->max_steps, t, E.hstep);
+      break;
+    }
+    /* one step from (t, ya) into yb */
+    double t0 = t, hnow = h;
+    int capped = 0;
+    if (!fixed && hnow > hcap) { hnow = hcap; capped = 1; }
+    if (!fixed && d->hmax > 0 && hnow > d->hmax) { hnow = d->hmax; capped = 1; }
+    memcpy(E.yb, E.ya, sizeof(double) * n);
+    int gst;
+    if (fixed) {
+      double hh = hnow;
+      if (t0 + hh >= d->t_end - 1e-9 * hh) hh = d->t_end - t0;
+      gst = gsl_odeiv2_evolve_apply_fixed_step(drv->e, NULL, drv->s, &sys, &t, hh, E.yb);
+      if (gst == GSL_SUCCESS && hh == d->t_end - t0) t = d->t_end;
+    } else {
+      gst = gsl_odeiv2_evolve_apply(drv->e, drv->c, drv->s, &sys, &t, d->t_end, &hnow, E.yb);
+    }
+    if (gst != GSL_SUCCESS) {
+      if (E.rhs_status) status = model_failure(&E, err, t0);
+      else
+        status = cd_fail(err, CD_EINTEGRATION,
+                         "integration failed at t = %.9g s (%s; the step had shrunk to %.3g s): try a looser "
+                         "rtol or atol, or method = \"msbdf\" for a stiff problem",
+                         t0, gsl_strerror(gst), hnow);
+      break;
+    }
+    E.ta = t0;
+    E.tb = t;
+    E.hstep = t - t0;
+    if (!(E.hstep > 0.0)) {
+      status = cd_fail(err, CD_EINTEGRATION, "integration stalled at t = %.9g s: the step underflowed", t0);
+      break;
+    }
+    if (!fixed && E.hstep < hfloor && t < d->t_end) {
+      status = cd_fail(err, CD_EINTEGRATION,
+                       "integration failed at t = %.9g s: the step shrank to %.3g s, below the engine's floor "
+                       "(state y[0] = %.9g, y[1] = %.9g); the motion is too violent for rtol = %g, atol = %g: "
+                       "try a looser rtol or atol, or method = \"msbdf\" for a stiff problem",
+                       t0, E.hstep, E.yb[0], n > 1 ? E.yb[1] : 0.0, d->rtol, d->atol);
+      break;
+    }
+    if (drv->s->type->gives_exact_dydt_out) {
+      memcpy(E.fb, drv->e->dydt_out, sizeof(double) * n);
+    } else if (eval_rhs(&E, t, E.yb, E.fb)) {
+      status = model_failure(&E, err, t);
+      break;
+    }
+    int finite = 1;
+    for (int k = 0; k < n; k++)
+      if (!isfinite(E.yb[k]) || !isfinite(E.fb[k])) finite = 0;
+    if (!finite) {
+      status = cd_fail(err, CD_EINTEGRATION,
+                       "integration failed at t = %.9g s: the motion diverged (a non-finite state); check the "
+                       "drive and the masses", t);
+      break;
+    }
+    if (rate_of_rates(&E, t, E.yb, E.fb, E.hstep, E.pb)) { status = model_failure(&E, err, t); break; }
+    if (!fixed) {
+      /* is the step's interpolant as good as the step? */
+      double ratio;
+      if (interp_error(&E, &ratio)) { status = model_failure(&E, err, t); break; }
+      double grow = ratio > 0 ? 0.8 * pow(ratio, -1.0 / 6.0) : 5.0;
+      if (!(grow <= 5.0)) grow = 5.0;
+      if (grow < 0.2) grow = 0.2;
+      hcap = E.hstep * grow;
+      if (!(ratio <= 1.0)) {
+        st->rejected++;
+        t = t0;
+        h = hcap;
+        /* GSL would take the last step's end rates as this step's start */
+        st->rejected += drv->e->failed_steps;
+        gsl_odeiv2_step_reset(drv->s);
+        gsl_odeiv2_evolve_reset(drv->e);
+        continue;
+      }
+      if (!multistep) {
+        /* the next step GSL's error control would accept, from this step's
+           error estimate, not GSL's proposal (which, after a step shortened
+           for dense output, is 5x that short step: too much, or too little) */
+        double r = 0.0;
+        for (int k = 0; k < n; k++) {
+          double D = d->atol + d->rtol * fabs(E.yb[k]);
+          double q = fabs(drv->e->yerr[k]) / D;
+          if (q > r) r = q;
+        }
+        double g = r > 0 ? 0.9 * pow(r, -1.0 / (order + 1.0)) : 10.0;
+        if (!(g <= 10.0)) g = 10.0;
+        if (g < 0.2) g = 0.2;
+        hfree = E.hstep * g;
+        h = capped ? hfree : fmin(hnow, hfree);
+      } else {
+        h = hnow;
+      }
+    }
+    st->steps++;
+    if (ne > 0) ode->events(t, E.yb, E.fb, E.gb, ode->ctx);
+
+    /* Scan the step piece by piece, [t0, s1], [s1, s2], ..., [sk, t] with
+     * s1..sk the grid samples inside it, for the first event of each piece. */
+    size_t last = next;
+    while (last < nsamp && sample_t(d, last, nsamp) <= t) last++;
+    if (ne > 0) memcpy(gp, E.ga, sizeof(double) * ne);
+    double tprev = t0;
+    int from_event = restarted;   /* the piece starts at an event instant */
+    int restart = 0, stop = 0;
+    restarted = 0;
+    for (;;) {
+      int at_end = next >= last;
+      double tnext = at_end ? t : sample_t(d, next, nsamp);
+      if (at_end) {
+        memcpy(E.ys, E.yb, sizeof(double) * n);
+        memcpy(E.fs, E.fb, sizeof(double) * n);
+        if (ne > 0) memcpy(gs, E.gb, sizeof(double) * ne);
+      } else {
+        if (tnext == t) memcpy(E.ys, E.yb, sizeof(double) * n);
+        else interp(&E, tnext, E.ys, NULL);
+        if (eval_rhs(&E, tnext, E.ys, E.fs)) { status = model_failure(&E, err, tnext); break; }
+        if (ne > 0) ode->events(tnext, E.ys, E.fs, gs, ode->ctx);
+      }
+      int kbest = -1, dbest = 0;
+      double tbest = HUGE_VAL;
+      for (int k = 0; k < ne; k++) {
+        int dir = crossing(&E, k, gp[k], gs[k], from_event);
+        if (!dir) continue;
+        double te = locate_event(&E, k, tprev, tnext);
+        if (te < tbest) { tbest = te; kbest = k; dbest = dir; }
+      }
+      if (kbest < 0) {
+        if (at_end) break;
+        if ((status = emit(&E, tnext, E.ys, E.fs, st)) != CD_OK) break;
+        next++;
+        if (ne > 0) memcpy(gp, gs, sizeof(double) * ne);
+        tprev = tnext;
+        from_event = 0;
+        continue;
+      }
+      /* an event at te, inside (tprev, tnext] */
+      double te = tbest;
+      if ((status = burst_check(&E, te, kbest, err)) != CD_OK) break;
+      st->events++;
+      if (te == t) memcpy(yl, E.yb, sizeof(double) * n);
+      else interp(&E, te, yl, NULL);
+      if (eval_rhs(&E, te, yl, fl)) { status = model_failure(&E, err, te); break; }
+      memcpy(E.ys, yl, sizeof(double) * n);
+      int action = ode->on_event(kbest, dbest, te, E.ys, fl, ode->ctx);
+      if (action < 0) {
+        status = model_failure(&E, err, te);
+        break;
+      }
+      if (action == CD_EVENT_CONTINUE) {
+        /* recorded; scan on from te (its crossing is behind us) */
+        if (ne > 0) ode->events(te, yl, fl, gp, ode->ctx);
+        E.skip_event = kbest;
+        E.skip_sign = dbest;
+        from_event = 1;
+        tprev = te;
+        continue;
+      }
+      /* the model switched: the left limit, then (unless it stops) the right */
+      if ((status = emit(&E, te, yl, fl, st)) != CD_OK) break;
+      while (next < nsamp && sample_t(d, next, nsamp) <= te) next++;
+      t = te;
+      if (action == CD_EVENT_STOP) { stop = 1; break; }
+      if (eval_rhs(&E, te, E.ys, E.fs)) { status = model_failure(&E, err, te); break; }
+      if ((status = emit(&E, te, E.ys, E.fs, st)) != CD_OK) break;
+      memcpy(E.ya, E.ys, sizeof(double) * n);
+      E.skip_event = kbest;
+      E.skip_sign = dbest;
+      restart = 1;
+      break;
+    }
+    if (status || stop) break;
+    if (restart) {
+      fresh = 1;
+      restarted = 1;
+      continue;
+    }
+    /* the end of this step starts the next */
+    memcpy(E.ya, E.yb, sizeof(double) * n);
+    memcpy(E.fa, E.fb, sizeof(double) * n);
+    memcpy(E.pa, E.pb, sizeof(double) * n);
+    if (ne > 0) memcpy(E.ga, E.gb, sizeof(double) * ne);
+  }
+  st->rhs_evals = E.evals;
+  st->rejected += drv->e->failed_steps;
+  st->t_stop = t;
+  gsl_odeiv2_driver_free(drv);
+  free(mem);
+  return status;
+}

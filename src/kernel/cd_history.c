@@ -1,0 +1,350 @@
+/* cd_history.c — storage, interpolation and queries of any model's history. */
+#include "cd_history.h"
+#include "cd_util.h"
+
+#include <math.h>
+#include <stdint.h>
+#include <stdlib.h>
+#include <string.h>
+
+enum { MAXDIM = 512, MAXCH = 256 };
+
+struct cd_history {
+  const cd_model *model;
+  const cd_model_type *type;
+  cd_run_def run;
+  int dim, nq, naux;
+  int exact;             /* the model gives the state at any t: only t is stored */
+  int rec;               /* doubles a point: t, y, rates of nq..dim-1, aux */
+  size_t n, cap;
+  double *data;
+  size_t nevent, evcap;
+  cd_event_record *ev;
+  cd_history_stats stats;
+};
+
+/* ------------------------------------------------------------ building */
+
+cd_history *cd_history_new(const cd_model *m, const cd_run_def *r, size_t hint, cd_error *err) {
+  cd_history *h = calloc(1, sizeof *h);
+  if (!h) {
+    cd_fail(err, CD_ENOMEM, "out of memory for a history");
+    return NULL;
+  }
+  h->model = m;
+  h->type = m->type;
+  h->run = *r;
+  h->exact = m->type->layout(m, r, &h->dim, &h->nq, &h->naux) == 1;
+  if (h->dim < 0 || h->dim > MAXDIM || h->nq < 0 || 2 * h->nq > h->dim || h->naux < 0 || h->naux > 16 ||
+      h->type->nchannel > MAXCH) {
+    free(h);
+    cd_fail(err, CD_EINVAL, "a model with an impossible state layout");
+    return NULL;
+  }
+  h->rec = h->exact ? 1 : 1 + h->dim + (h->dim - h->nq) + h->naux;
+  if (hint > 0) {
+    if (hint > SIZE_MAX / sizeof(double) / (size_t)h->rec) {
+      free(h);
+      cd_fail(err, CD_ELIMIT, "a history of %zu samples does not fit in memory", hint);
+      return NULL;
+    }
+    h->data = malloc(sizeof(double) * (size_t)h->rec * hint);
+    if (!h->data) {
+      free(h);
+      cd_fail(err, CD_ENOMEM, "out of memory for %zu samples", hint);
+      return NULL;
+    }
+    h->cap = hint;
+  }
+  return h;
+}
+
+void cd_history_destroy(cd_history *h) {
+  if (!h) return;
+  free(h->data);
+  free(h->ev);
+  free(h);
+}
+
+int cd_history_append(cd_history *h, double t, const double *y, const double *f, const double *aux) {
+  if (h->n == h->cap) {
+    size_t cap = h->cap ? 2 * h->cap : 64;
+    if (cap < h->cap || cap > SIZE_MAX / sizeof(double) / (size_t)h->rec) return CD_ELIMIT;
+    double *d = realloc(h->data, sizeof(double) * (size_t)h->rec * cap);
+    if (!d) return CD_ENOMEM;
+    h->data = d;
+    h->cap = cap;
+  }
+  double *p = h->data + h->n * (size_t)h->rec;
+  p[0] = t;
+  if (!h->exact) {
+    memcpy(p + 1, y, sizeof(double) * h->dim);
+    memcpy(p + 1 + h->dim, f + h->nq, sizeof(double) * (h->dim - h->nq));
+    if (h->naux) memcpy(p + 1 + h->dim + (h->dim - h->nq), aux, sizeof(double) * h->naux);
+  }
+  h->n++;
+  return CD_OK;
+}
+
+int cd_history_add_event(cd_history *h, const cd_event_record *e) {
+  if (h->nevent == h->evcap) {
+    size_t cap = h->evcap ? 2 * h->evcap : 16;
+    cd_event_record *v = realloc(h->ev, sizeof *v * cap);
+    if (!v) return CD_ENOMEM;
+    h->ev = v;
+    h->evcap = cap;
+  }
+  h->ev[h->nevent++] = *e;
+  return CD_OK;
+}
+
+void cd_history_set_stats(cd_history *h, const cd_history_stats *s) { h->stats = *s; }
+
+/* ------------------------------------------------------------ access */
+
+size_t cd_history_size(const cd_history *h) { return h->n; }
+size_t cd_history_bytes(const cd_history *h) {
+  return sizeof *h + sizeof(double) * (size_t)h->rec * h->n + sizeof(cd_event_record) * h->nevent;
+}
+const cd_model *cd_history_model(const cd_history *h) { return h->model; }
+const cd_model_type *cd_history_type(const cd_history *h) { return h->type; }
+const cd_run_def *cd_history_run_def(const cd_history *h) { return &h->run; }
+double cd_history_t0(const cd_history *h) { return h->data[0]; }
+double cd_history_t1(const cd_history *h) { return h->data[(h->n - 1) * (size_t)h->rec]; }
+const cd_history_stats *cd_history_stats_of(const cd_history *h) { return &h->stats; }
+int cd_history_dim(const cd_history *h) { return h->dim; }
+int cd_history_nchannel(const cd_history *h) { return h->type->nchannel; }
+const char *cd_history_channel_name(const cd_history *h, int ch) {
+  return ch >= 0 && ch < h->type->nchannel ? h->type->channel_name[ch] : NULL;
+}
+const char *cd_history_channel_unit(const cd_history *h, int ch) {
+  return ch >= 0 && ch < h->type->nchannel ? h->type->channel_unit[ch] : NULL;
+}
+int cd_history_channel(const cd_history *h, const char *name) { return cd_model_channel(h->type, name); }
+size_t cd_history_event_count(const cd_history *h) { return h->nevent; }
+const cd_event_record *cd_history_event(const cd_history *h, size_t i) { return i < h->nevent ? &h->ev[i] : NULL; }
+const cd_event_record *cd_history_find_event(const cd_history *h, int kind, double t) {
+  for (size_t i = 0; i < h->nevent; i++)
+    if (h->ev[i].kind == kind && h->ev[i].t >= t) return &h->ev[i];
+  return NULL;
+}
+
+static double tpt(const cd_history *h, size_t i) { return h->data[i * (size_t)h->rec]; }
+
+void cd_history_point(const cd_history *h, size_t i, double *t, double *y, double *f, double *aux) {
+  const double *p = h->data + i * (size_t)h->rec;
+  *t = p[0];
+  if (h->exact) {
+    h->type->exact(h, p[0], y, aux);
+    h->type->rates(h, p[0], y, aux, f);
+    return;
+  }
+  memcpy(y, p + 1, sizeof(double) * h->dim);
+  for (int k = 0; k < h->nq; k++) f[k] = y[h->nq + k];
+  memcpy(f + h->nq, p + 1 + h->dim, sizeof(double) * (h->dim - h->nq));
+  if (h->naux && aux) memcpy(aux, p + 1 + h->dim + (h->dim - h->nq), sizeof(double) * h->naux);
+}
+
+/* The index i with t_i <= t < t_{i+1} (the later side of an event's pair of
+ * points), clamped so that i + 1 is a point. */
+static size_t locate(const cd_history *h, double t) {
+  if (h->n < 2) return 0;
+  size_t lo = 0, hi = h->n - 1;
+  while (hi - lo > 1) {
+    size_t mid = (lo + hi) / 2;
+    if (tpt(h, mid) <= t) lo = mid; else hi = mid;
+  }
+  if (lo + 1 < h->n - 1 && tpt(h, lo + 1) <= t) lo++;
+  return lo;
+}
+
+void cd_history_state(const cd_history *h, double t, double *y, double *f, double *aux) {
+  if (h->exact) {
+    h->type->exact(h, t, y, aux);
+    h->type->rates(h, t, y, aux, f);
+    return;
+  }
+  size_t i = locate(h, t);
+  double ta, tb;
+  double ya[MAXDIM], fa[MAXDIM], yb[MAXDIM], fb[MAXDIM], xa[16], xb[16];
+  cd_history_point(h, i, &ta, ya, fa, xa);
+  if (h->n < 2 || i + 1 >= h->n) {
+    memcpy(y, ya, sizeof(double) * h->dim);
+    if (h->naux) memcpy(aux, xa, sizeof(double) * h->naux);
+    h->type->rates(h, t, y, aux, f);
+    return;
+  }
+  cd_history_point(h, i + 1, &tb, yb, fb, xb);
+  double dt = tb - ta;
+  double u = dt > 0 ? (t - ta) / dt : 1.0;
+  if (u < 0) u = 0;
+  if (u > 1) u = 1;
+  double u2 = u * u, u3 = u2 * u, u4 = u3 * u, u5 = u4 * u;
+  /* quintic Hermite for positions, from position, velocity, acceleration */
+  double H0 = 1 - 10 * u3 + 15 * u4 - 6 * u5, H1 = u - 6 * u3 + 8 * u4 - 3 * u5;
+  double H2 = 0.5 * (u2 - 3 * u3 + 3 * u4 - u5), H3 = 0.5 * (u3 - 2 * u4 + u5);
+  double H4 = -4 * u3 + 7 * u4 - 3 * u5, H5 = 10 * u3 - 15 * u4 + 6 * u5;
+  int nq = h->nq;
+  for (int k = 0; k < nq; k++) {
+    double v0 = ya[nq + k] * dt, v1 = yb[nq + k] * dt;
+    double a0 = fa[nq + k] * dt * dt, a1 = fb[nq + k] * dt * dt;
+    y[k] = H0 * ya[k] + H1 * v0 + H2 * a0 + H3 * a1 + H4 * v1 + H5 * yb[k];
+  }
+  /* cubic Hermite for the rest, from value and rate */
+  double C0 = 2 * u3 - 3 * u2 + 1, C1 = u3 - 2 * u2 + u, C2 = -2 * u3 + 3 * u2, C3 = u3 - u2;
+  for (int k = nq; k < h->dim; k++) y[k] = C0 * ya[k] + C1 * fa[k] * dt + C2 * yb[k] + C3 * fb[k] * dt;
+  for (int k = 0; k < h->naux; k++) aux[k] = xa[k] + u * (xb[k] - xa[k]);
+  h->type->rates(h, t, y, aux, f);
+}
+
+/* ------------------------------------------------------------ channels */
+
+void cd_history_sample(const cd_history *h, size_t i, double *out) {
+  double t, y[MAXDIM], f[MAXDIM], aux[16];
+  cd_history_point(h, i, &t, y, f, aux);
+  h->type->channels(h, t, y, f, aux, out);
+}
+
+static void channels_at(const cd_history *h, double t, double *out) {
+  double y[MAXDIM], f[MAXDIM], aux[16];
+  cd_history_state(h, t, y, f, aux);
+  h->type->channels(h, t, y, f, aux, out);
+}
+
+int cd_history_at(const cd_history *h, double t, double *out, cd_error *err) {
+  double t0 = cd_history_t0(h), t1 = cd_history_t1(h);
+  if (!(t >= t0 && t <= t1))
+    return cd_fail(err, CD_EINVAL, "t must be within the history's [%g, %g] s (got %g)", t0, t1, t);
+  channels_at(h, t, out);
+  return CD_OK;
+}
+
+typedef struct { const cd_history *h; double phi; int ch; int sign; } hctx;
+
+static double channel_fn(double t, void *c) {
+  const hctx *x = c;
+  double out[MAXCH];
+  channels_at(x->h, t, out);
+  return -x->sign * out[x->ch];
+}
+
+static double phi_minus(double t, void *c) {
+  const hctx *x = c;
+  double out[MAXCH];
+  channels_at(x->h, t, out);
+  return out[x->ch] - x->phi;
+}
+
+int cd_history_at_angle(const cd_history *h, double phi, double *out, cd_error *err) {
+  if (!isfinite(phi)) return cd_fail(err, CD_EINVAL, "phi must be finite (got %g)", phi);
+  int ch = cd_model_channel(h->type, "phi");
+  if (ch < 0) return cd_fail(err, CD_EINVAL, "this history has no cam angle");
+  double prev = 0, cur[MAXCH], lo = HUGE_VAL, hi = -HUGE_VAL;
+  for (size_t i = 0; i < h->n; i++) {
+    cd_history_sample(h, i, cur);
+    double a = cur[ch] - phi;
+    if (cur[ch] < lo) lo = cur[ch];
+    if (cur[ch] > hi) hi = cur[ch];
+    if (a == 0.0) {
+      memcpy(out, cur, sizeof(double) * h->type->nchannel);
+      return CD_OK;
+    }
+    if (i > 0 && (prev < 0) != (a < 0)) {
+      hctx c = {h, phi, ch, 0};
+      double t = cd_find_root(phi_minus, &c, tpt(h, i - 1), tpt(h, i));
+      channels_at(h, t, out);
+      return CD_OK;
+    }
+    prev = a;
+  }
+  return cd_fail(err, CD_ENOTFOUND, "the cam angle never reaches %g rad in this history (%g ... %g rad)", phi, lo,
+                 hi);
+}
+
+/* The extreme over a grid (the points, or for exact histories a grid fine
+ * enough for every feature of the motion), then Brent's method between the
+ * best grid point's neighbours. */
+void cd_history_extreme(const cd_history *h, int ch, int sign, double *value, double *t) {
+  double out[MAXCH], best = -HUGE_VAL;
+  double tb = cd_history_t0(h), ta = tb, tc = tb;
+  size_t ngrid = h->n;
+  double t0 = cd_history_t0(h), t1 = cd_history_t1(h);
+  double fine = 0.0;
+  if (h->exact && h->type->scan_step) {
+    double s = h->type->scan_step(h);
+    if (s > 0 && (t1 - t0) / s > (double)h->n && (t1 - t0) / s < 1e8) {
+      fine = s;
+      ngrid = (size_t)ceil((t1 - t0) / s) + 1;
+    }
+  }
+  double prev_t = t0;
+  for (size_t i = 0; i < ngrid; i++) {
+    double ti;
+    if (fine > 0) {
+      ti = i + 1 == ngrid ? t1 : t0 + (double)i * fine;
+      channels_at(h, ti, out);
+    } else {
+      ti = tpt(h, i);
+      cd_history_sample(h, i, out);
+    }
+    double v = sign * out[ch];
+    if (v != v) {
+      *value = NAN;
+      *t = ti;
+      return;
+    }
+    if (v > best) {
+      best = v;
+      tb = ti;
+      ta = prev_t;
+      tc = ti;
+      if (i + 1 < ngrid) tc = fine > 0 ? (i + 2 == ngrid ? t1 : t0 + (double)(i + 1) * fine) : tpt(h, i + 1);
+    }
+    prev_t = ti;
+  }
+  *value = sign * best;
+  *t = tb;
+  if (ch == 0 || !(ta < tb && tb < tc)) return;
+  hctx c = {h, 0.0, ch, sign};
+  double f;
+  double x = cd_refine_min(channel_fn, &c, ta, tb, tc, &f);
+  if (-f >= best) {
+    *value = -sign * f;
+    *t = x;
+  }
+}
+
+cd_history *cd_history_slice(const cd_history *h, double t0, double t1, cd_error *err) {
+  double a = cd_history_t0(h), b = cd_history_t1(h);
+  if (!(t0 >= a && t1 <= b && t0 < t1)) {
+    cd_fail(err, CD_EINVAL, "needs %g <= t0 < t1 <= %g s (got %g, %g)", a, b, t0, t1);
+    return NULL;
+  }
+  cd_run_def r = h->run;
+  cd_history *s = cd_history_new(h->model, &r, 64, err);
+  if (!s) return NULL;
+  double y[MAXDIM], f[MAXDIM], aux[16], t;
+  /* points closer to an end than this are that end: no near-duplicates */
+  double span = t1 - t0, eps = 1e-9 * span;
+  int st = CD_OK;
+  cd_history_state(h, t0, y, f, aux);
+  st = cd_history_append(s, t0, y, f, aux);
+  for (size_t i = 0; i < h->n && st == CD_OK; i++) {
+    t = tpt(h, i);
+    if (!(t > t0 + eps && t < t1 - eps)) continue;
+    cd_history_point(h, i, &t, y, f, aux);
+    st = cd_history_append(s, t, y, f, aux);
+  }
+  if (st == CD_OK) {
+    cd_history_state(h, t1, y, f, aux);
+    st = cd_history_append(s, t1, y, f, aux);
+  }
+  for (size_t i = 0; i < h->nevent && st == CD_OK; i++)
+    if (h->ev[i].t >= t0 && h->ev[i].t <= t1) st = cd_history_add_event(s, &h->ev[i]);
+  if (st) {
+    cd_history_destroy(s);
+    cd_fail(err, st, "out of memory for a slice");
+    return NULL;
+  }
+  return s;
+}

@@ -1,0 +1,619 @@
+/* cd_rigid.c — the one-degree-of-freedom valve train: model, runs on the
+ * engine, contact checks, jump speed. */
+#include "cd_rigid.h"
+#include "cd_engine.h"
+#include "cd_util.h"
+
+#include <gsl/gsl_errno.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+struct cd_train {
+  cd_model base;        /* first: a train is a model */
+  cd_train_def def;
+  cd_train_terms terms;
+  cd_pspline *gas;      /* F(phi) when tabulated */
+};
+
+static const cd_model_type rigid_type;
+
+const cd_model *cd_train_model(const cd_train *tr) { return &tr->base; }
+const cd_model_type *cd_rigid_type(void) { return &rigid_type; }
+const cd_train *cd_model_train(const cd_model *m) {
+  return m && m->type == &rigid_type ? (const cd_train *)m : NULL;
+}
+
+/* ------------------------------------------------------------- channels */
+
+static const char *const channel_names[CD_NCHANNEL] = {
+  "t", "phi", "omega", "alpha",
+  "tappet.y", "tappet.v", "tappet.a", "tappet.j",
+  "rocker.psi",
+  "valve.z", "valve.v", "valve.a",
+  "spring.force", "spring.deformation", "spring.velocity",
+  "contact.force", "cam.torque",
+  "energy.kinetic", "energy.potential", "energy.total"
+};
+static const char *const channel_units[CD_NCHANNEL] = {
+  "s", "rad", "rad/s", "rad/s^2",
+  "m", "m/s", "m/s^2", "m/s^3",
+  "rad",
+  "m", "m/s", "m/s^2",
+  "N", "m", "m/s",
+  "N", "N m",
+  "J", "J", "J"
+};
+
+const char *cd_channel_name(int ch) { return ch >= 0 && ch < CD_NCHANNEL ? channel_names[ch] : NULL; }
+const char *cd_channel_unit(int ch) { return ch >= 0 && ch < CD_NCHANNEL ? channel_units[ch] : NULL; }
+int cd_channel_find(const char *name) {
+  for (int i = 0; i < CD_NCHANNEL; i++)
+    if (strcmp(name, channel_names[i]) == 0) return i;
+  return -1;
+}
+
+/* ---------------------------------------------------------------- model */
+
+cd_train_def cd_train_def_default(void) {
+  cd_train_def d;
+  memset(&d, 0, sizeof d);
+  d.gravity = 9.81;
+  return d;
+}
+
+static int nonneg(cd_error *err, const char *name, double v) {
+  if (!(v >= 0.0 && isfinite(v))) return cd_fail(err, CD_EINVAL, "%s must be >= 0 (got %g)", name, v);
+  return CD_OK;
+}
+static int positive(cd_error *err, const char *name, double v) {
+  if (!(v > 0.0 && isfinite(v))) return cd_fail(err, CD_EINVAL, "%s must be > 0 (got %g)", name, v);
+  return CD_OK;
+}
+
+cd_train *cd_train_create(const cd_train_def *def, cd_error *err) {
+  if (!def->cam) {
+    cd_fail(err, CD_EINVAL, "cam is required");
+    return NULL;
+  }
+  if (nonneg(err, "cam_inertia", def->cam_inertia) || nonneg(err, "tappet_mass", def->tappet_mass) ||
+      nonneg(err, "rocker.inertia", def->rocker_inertia) || positive(err, "rocker.l1", def->l1) ||
+      positive(err, "rocker.l2", def->l2) || nonneg(err, "valve_mass", def->valve_mass) ||
+      positive(err, "spring.stiffness", def->stiffness) || nonneg(err, "spring.preload", def->preload))
+    return NULL;
+  if (!isfinite(def->gas_force)) {
+    cd_fail(err, CD_EINVAL, "gas_force must be finite (got %g)", def->gas_force);
+    return NULL;
+  }
+  if (!(isfinite(def->gravity))) {
+    cd_fail(err, CD_EINVAL, "gravity must be finite (got %g)", def->gravity);
+    return NULL;
+  }
+  double ymax = cd_cam_max_lift(def->cam);
+  if (!(ymax < def->l1)) {
+    cd_fail(err, CD_EINVAL,
+            "the cam's lift (%g m) must stay below rocker.l1 (%g m): l1 sin(psi) = y has no solution",
+            ymax, def->l1);
+    return NULL;
+  }
+  cd_train *tr = calloc(1, sizeof *tr);
+  if (!tr) {
+    cd_fail(err, CD_ENOMEM, "out of memory");
+    return NULL;
+  }
+  tr->base.type = &rigid_type;
+  tr->def = *def;
+  if (def->gas_n > 0) {
+    cd_error e2;
+    tr->gas = cd_pspline_create(def->gas_angle, def->gas_value, def->gas_n, &e2);
+    if (!tr->gas) {
+      cd_fail(err, e2.status, "gas_force table: %s", e2.msg);
+      free(tr);
+      return NULL;
+    }
+  }
+  tr->def.gas_angle = tr->def.gas_value = NULL;
+  double k = def->l2 / def->l1;
+  cd_train_terms *T = &tr->terms;
+  T->A = def->cam_inertia;
+  T->B_tappet = def->tappet_mass;
+  T->B_rocker = def->rocker_inertia / (def->l1 * def->l1);
+  T->B_valve = def->valve_mass * k * k;
+  T->B = T->B_tappet + T->B_rocker + T->B_valve;
+  T->ratio = k;
+  T->G3 = def->tappet_mass * def->gravity;
+  T->G5 = def->valve_mass * def->gravity;
+  if (!(T->A + 0.0 > 0.0) && !(T->B > 0.0)) {
+    cd_train_destroy(tr);
+    cd_fail(err, CD_EINVAL, "the train has no inertia at all: give cam_inertia or a mass");
+    return NULL;
+  }
+  /* huge but finite inputs can still overflow what is computed from them */
+  const char *bad = !isfinite(T->B_tappet) ? "tappet_mass" : !isfinite(T->B_rocker) ? "rocker.inertia / rocker.l1^2"
+                    : !isfinite(T->B_valve) ? "valve_mass (l2/l1)^2" : !isfinite(T->B) ? "the reduced mass B"
+                    : !isfinite(T->G3) ? "tappet_mass * gravity" : !isfinite(T->G5) ? "valve_mass * gravity"
+                    : !isfinite(def->stiffness * (T->ratio * ymax + def->preload)) ? "spring.stiffness * (lift + preload)"
+                    : NULL;
+  if (bad) {
+    cd_train_destroy(tr);
+    cd_fail(err, CD_EINVAL, "%s overflows (it is not a finite number): use realistic masses, arms and stiffness", bad);
+    return NULL;
+  }
+  return tr;
+}
+
+void cd_train_destroy(cd_train *tr) {
+  if (!tr) return;
+  cd_pspline_destroy(tr->gas);
+  free(tr);
+}
+
+const cd_train_def *cd_train_get_def(const cd_train *tr) { return &tr->def; }
+cd_train_terms cd_train_get_terms(const cd_train *tr) { return tr->terms; }
+
+double cd_train_gas_force(const cd_train *tr, double phi) {
+  if (!tr->gas) return tr->def.gas_force;
+  double f[4];
+  cd_pspline_eval(tr->gas, phi, f);
+  return f[0];
+}
+
+/* The follower chain's load reduced to the tappet, apart from inertia:
+ * G3 - (l2/l1)(G5 - c (z + b) - F). */
+static double static_load(const cd_train *tr, double phi, double y) {
+  const cd_train_terms *T = &tr->terms;
+  double z = T->ratio * y;
+  double F = cd_train_gas_force(tr, phi);
+  return T->G3 - T->ratio * (T->G5 - tr->def.stiffness * (z + tr->def.preload) - F);
+}
+
+/* B(y) = m3 + m5 (l2/l1)^2 + I40 / (l1^2 cos^2 psi), sin psi = y / l1. */
+void cd_train_reduced_mass(const cd_train *tr, double y, double *B, double *dB) {
+  const cd_train_terms *T = &tr->terms;
+  if (!tr->def.rocker_exact) {
+    *B = T->B;
+    *dB = 0.0;
+    return;
+  }
+  double l1 = tr->def.l1, u = y / l1;
+  double g = 1.0 / (1.0 - u * u);                 /* 1 / cos^2 psi */
+  *B = T->B_tappet + T->B_valve + T->B_rocker * g;
+  *dB = T->B_rocker * 2.0 * u / l1 * g * g;
+}
+
+/* The contact force from the follower chain's Lagrange equation:
+ * N = B(y) y_tt + 1/2 B'(y) y_t^2 + L. */
+static double contact_force(const cd_train *tr, double phi, const double y[4], double omega, double alpha) {
+  double B, dB;
+  cd_train_reduced_mass(tr, y[0], &B, &dB);
+  double yt = y[1] * omega, ytt = y[2] * omega * omega + y[1] * alpha;
+  return B * ytt + 0.5 * dB * yt * yt + static_load(tr, phi, y[0]);
+}
+
+/* M2 = A phi'' + y' N: the virtual work of the drive equals the cam's inertia
+ * plus what the cam pushes into the follower. */
+double cd_train_torque(const cd_train *tr, double phi, double omega, double alpha) {
+  double y[4];
+  cd_cam_eval(tr->def.cam, phi, y);
+  return tr->terms.A * alpha + y[1] * contact_force(tr, phi, y, omega, alpha);
+}
+
+/* J phi'' + 1/2 J' phi'^2 = Q with J = A + B(y) y'^2, so
+ * 1/2 J' = y' (B y'' + 1/2 B'(y) y'^2). */
+double cd_train_alpha(const cd_train *tr, double phi, double omega, double torque) {
+  double y[4], B, dB;
+  cd_cam_eval(tr->def.cam, phi, y);
+  cd_train_reduced_mass(tr, y[0], &B, &dB);
+  double J = tr->terms.A + B * y[1] * y[1];
+  double Jp2 = y[1] * (B * y[2] + 0.5 * dB * y[1] * y[1]);
+  double Q = torque - y[1] * static_load(tr, phi, y[0]);
+  return (Q - Jp2 * omega * omega) / J;
+}
+
+double cd_train_contact_force(const cd_train *tr, double phi, double omega, double alpha) {
+  double y[4];
+  cd_cam_eval(tr->def.cam, phi, y);
+  return contact_force(tr, phi, y, omega, alpha);
+}
+
+void cd_train_eval(const cd_train *tr, double t, double phi, double omega, double alpha,
+                   double alpha_dot, double torque, double out[CD_NCHANNEL]) {
+  const cd_train_terms *T = &tr->terms;
+  const cd_train_def *d = &tr->def;
+  double y[4];
+  cd_cam_eval(d->cam, phi, y);
+  double k = T->ratio, w2 = omega * omega;
+  double v = y[1] * omega;
+  double a = y[2] * w2 + y[1] * alpha;
+  double j = y[3] * w2 * omega + 3.0 * y[2] * omega * alpha + y[1] * alpha_dot;
+  double z = k * y[0];
+  double F = cd_train_gas_force(tr, phi);
+  out[CD_CH_T] = t;
+  out[CD_CH_PHI] = phi;
+  out[CD_CH_OMEGA] = omega;
+  out[CD_CH_ALPHA] = alpha;
+  out[CD_CH_TAPPET_Y] = y[0];
+  out[CD_CH_TAPPET_V] = v;
+  out[CD_CH_TAPPET_A] = a;
+  out[CD_CH_TAPPET_J] = j;
+  out[CD_CH_ROCKER_PSI] = asin(y[0] / d->l1);
+  out[CD_CH_VALVE_Z] = z;
+  out[CD_CH_VALVE_V] = k * v;
+  out[CD_CH_VALVE_A] = k * a;
+  out[CD_CH_SPRING_DEF] = z + d->preload;
+  out[CD_CH_SPRING_FORCE] = d->stiffness * (z + d->preload);
+  out[CD_CH_SPRING_VEL] = k * v;
+  double B, dB;
+  cd_train_reduced_mass(tr, y[0], &B, &dB);
+  out[CD_CH_CONTACT] = B * a + 0.5 * dB * v * v + T->G3 - k * (T->G5 - d->stiffness * (z + d->preload) - F);
+  out[CD_CH_TORQUE] = torque;
+  double ek = 0.5 * w2 * (T->A + B * y[1] * y[1]);
+  double ep = T->G3 * y[0] - T->G5 * z + 0.5 * d->stiffness * (z + d->preload) * (z + d->preload) + F * z;
+  out[CD_CH_EKIN] = ek;
+  out[CD_CH_EPOT] = ep;
+  out[CD_CH_ETOT] = ek + ep;
+}
+
+
+/* ------------------------------------------------------------ the model */
+
+static const cd_train *train_of(const cd_history *h) { return (const cd_train *)cd_history_model(h); }
+
+/* State (phi, omega), positions first; the torque as aux (a Lua torque
+ * function cannot be called again when the history is read). */
+static int rigid_layout(const cd_model *m, const cd_run_def *r, int *dim, int *nq, int *naux) {
+  (void)m;
+  *dim = 2;
+  *nq = 1;
+  *naux = 1;
+  return r->drive == CD_DRIVE_SPEED ? 1 : 0;
+}
+
+static int rigid_exact(const cd_history *h, double t, double *y, double *aux) {
+  const cd_run_def *r = cd_history_run_def(h);
+  y[0] = r->phi0 + r->speed * t;
+  y[1] = r->speed;
+  if (aux) aux[0] = cd_train_torque(train_of(h), y[0], y[1], 0.0);
+  return CD_OK;
+}
+
+/* The torque at an interpolated state: the drive's law, or for a Lua
+ * function the stored values, interpolated. */
+static double state_torque(const cd_history *h, double t, const double *y, const double *aux) {
+  const cd_run_def *r = cd_history_run_def(h);
+  if (r->drive == CD_DRIVE_FUNCTION || r->drive == CD_DRIVE_SPEED) return aux[0];
+  int failed = 0;
+  return cd_run_torque(r, t, y[0], y[1], &failed);
+}
+
+static void rigid_rates(const cd_history *h, double t, const double *y, const double *aux, double *f) {
+  const cd_run_def *r = cd_history_run_def(h);
+  f[0] = y[1];
+  f[1] = r->drive == CD_DRIVE_SPEED ? 0.0 : cd_train_alpha(train_of(h), y[0], y[1], state_torque(h, t, y, aux));
+}
+
+/* alpha's rate for the tappet's jerk: a difference along the motion. */
+static double alpha_rate(const cd_history *h, double t, const double *y, const double *f, const double *aux) {
+  const cd_run_def *r = cd_history_run_def(h);
+  if (r->drive == CD_DRIVE_SPEED) return 0.0;
+  double e = 1e-7 * fmax(1e-6, 1.0 / fmax(fabs(y[1]), 1e-9));
+  double y2[2] = {y[0] + e * y[1], y[1] + e * f[1]};
+  double f2[2];
+  rigid_rates(h, t + e, y2, aux, f2);
+  return (f2[1] - f[1]) / e;
+}
+
+static void rigid_channels(const cd_history *h, double t, const double *y, const double *f, const double *aux,
+                           double *out) {
+  cd_train_eval(train_of(h), t, y[0], y[1], f[1], alpha_rate(h, t, y, f, aux), state_torque(h, t, y, aux), out);
+}
+
+/* Fine enough for every feature: a quarter degree, or a sixteenth of the
+ * cam's shortest feature. */
+static double rigid_scan_step(const cd_history *h) {
+  const cd_run_def *r = cd_history_run_def(h);
+  double a = fmin(0.25 * CD_PI / 180.0, cd_cam_feature_angle(train_of(h)->def.cam) / 16.0);
+  return a / r->speed;
+}
+
+static double m_lost(const cd_history *h) {
+  double t, p;
+  return cd_history_contact_lost(h, &t, &p) ? 1.0 : 0.0;
+}
+static double m_lost_t(const cd_history *h) {
+  double t, p;
+  return cd_history_contact_lost(h, &t, &p) ? t : NAN;
+}
+static double m_lost_phi(const cd_history *h) {
+  double t, p;
+  return cd_history_contact_lost(h, &t, &p) ? p : NAN;
+}
+
+static const cd_named_measure rigid_measures[] = {
+  {"contact_lost", "", m_lost}, {"contact_lost.t", "s", m_lost_t}, {"contact_lost.phi", "rad", m_lost_phi},
+};
+static const char *const rigid_events[] = {"contact_lost", "contact_regained"};
+
+static cd_history *rigid_run(const cd_model *m, const cd_run_def *r, cd_error *err) {
+  return cd_train_run((const cd_train *)m, r, err);
+}
+
+static const cd_model_type rigid_type = {
+  "valvetrain", CD_NCHANNEL, channel_names, channel_units,
+  2, rigid_events,
+  3, rigid_measures,
+  rigid_layout, rigid_run, rigid_rates, rigid_channels, rigid_exact, rigid_scan_step,
+};
+
+double cd_cam_feature_angle(const cd_cam *cam) {
+  switch (cd_cam_kind_of(cam)) {
+    case CD_CAM_SEGMENTS: {
+      double a = CD_TWO_PI;
+      for (int i = 0; i < cd_cam_segment_count(cam); i++) a = fmin(a, cd_cam_segment(cam, i)->beta);
+      return a;
+    }
+    case CD_CAM_SPLINE: return CD_TWO_PI / cd_cam_spline_points(cam);
+    default: return CD_TWO_PI / 4.0;
+  }
+}
+
+int cd_history_contact_lost(const cd_history *h, double *t, double *phi) {
+  if (!cd_model_train(cd_history_model(h))) return 0;
+  const cd_event_record *e = cd_history_find_event(h, CD_RIGID_EV_LOST, -HUGE_VAL);
+  if (!e) return 0;
+  *t = e->t;
+  *phi = e->phi;
+  return 1;
+}
+
+/* ---------------------------------------------------------------- runs */
+
+/* The sample spacing must resolve the cam: at most a quarter of its shortest
+ * feature and 30 degrees. */
+static int check_spacing(const cd_train *tr, const cd_run_def *r, cd_error *err) {
+  double w = r->drive == CD_DRIVE_SPEED ? r->speed : fabs(r->omega0);
+  if (!(w > 0)) return CD_OK;
+  double feat = cd_cam_feature_angle(tr->def.cam);
+  double lim = fmin(feat / 4.0, 30.0 * CD_PI / 180.0);
+  double a = w * r->step;
+  if (a > lim * (1.0 + 1e-9))
+    return cd_fail(err, CD_EINVAL,
+                   "step (%g s) spaces the samples %.4g deg apart at %.6g rad/s, coarser than the cam allows "
+                   "(%.4g deg: a quarter of its shortest feature, at most 30 deg): use a smaller step, or "
+                   "step_angle = 0.5*deg", r->step, a * 180.0 / CD_PI, w, lim * 180.0 / CD_PI);
+  return CD_OK;
+}
+
+static int record_event(cd_history *h, int kind, double t, double phi) {
+  cd_event_record e = {kind, t, phi, 0.0, 0.0};
+  return cd_history_add_event(h, &e);
+}
+
+/* N(t) of a kinematic run, exact from the cam. */
+static double kin_contact(double t, void *ctx) {
+  const cd_history *h = ctx;
+  const cd_run_def *r = cd_history_run_def(h);
+  return cd_train_contact_force(train_of(h), r->phi0 + r->speed * t, r->speed, 0.0);
+}
+
+/* Every change of sign of N over a kinematic run, on a grid fine enough for
+ * the cam's features (not the output samples), each polished by Brent. */
+static int kinematic_contact(cd_history *h, cd_error *err) {
+  const cd_run_def *r = cd_history_run_def(h);
+  double s = rigid_scan_step(h);
+  double n = ceil(r->t_end / s);
+  if (n > 5e7) n = 5e7;
+  size_t m = (size_t)n;
+  double prev = kin_contact(0.0, h), tprev = 0.0;
+  if (prev < 0.0 && record_event(h, CD_RIGID_EV_LOST, 0.0, r->phi0)) goto oom;
+  for (size_t i = 1; i <= m; i++) {
+    if ((i & 65535) == 0 && cd_interrupt_pending()) return cd_fail(err, CD_EINTERRUPTED, "interrupted");
+    double t = i == m ? r->t_end : r->t_end * (double)i / (double)m;
+    double N = kin_contact(t, h);
+    if ((prev >= 0.0) != (N >= 0.0)) {
+      double te = cd_find_root(kin_contact, h, tprev, t);
+      if (record_event(h, N < 0.0 ? CD_RIGID_EV_LOST : CD_RIGID_EV_REGAINED, te, r->phi0 + r->speed * te)) goto oom;
+    }
+    prev = N;
+    tprev = t;
+  }
+  return CD_OK;
+oom:
+  return cd_fail(err, CD_ENOMEM, "out of memory for the events");
+}
+
+/* The dynamic run's right-hand side and events, on the engine. */
+typedef struct rigid_ctx {
+  const cd_train *tr;
+  const cd_run_def *run;
+  cd_history *h;
+  int failed;           /* 1: callback failed, 2: returned non-finite, 3: non-finite acceleration,
+                           4: out of memory */
+  double fail_t, fail_phi, fail_omega;
+  double last_t, last_phi, last_omega, last_M;   /* the torque of the last rhs call */
+} rigid_ctx;
+
+static int rigid_rhs(double t, const double *y, double *f, void *p) {
+  rigid_ctx *c = p;
+  int failed = 0;
+  double M = cd_run_torque(c->run, t, y[0], y[1], &failed);
+  if (failed || !isfinite(M)) {
+    c->failed = failed ? 1 : 2;
+    c->fail_t = t;
+    return CD_ECALLBACK;
+  }
+  c->last_t = t;
+  c->last_phi = y[0];
+  c->last_omega = y[1];
+  c->last_M = M;
+  f[0] = y[1];
+  f[1] = cd_train_alpha(c->tr, y[0], y[1], M);
+  if (!isfinite(f[1]) || !isfinite(y[0]) || !isfinite(y[1])) {
+    c->failed = 3;
+    c->fail_t = t;
+    c->fail_phi = y[0];
+    c->fail_omega = y[1];
+    return CD_EINTEGRATION;
+  }
+  return CD_OK;
+}
+
+static int rigid_fail(void *p, cd_error *err) {
+  rigid_ctx *c = p;
+  switch (c->failed) {
+    case 1: cd_fail(err, CD_ECALLBACK, "the torque function failed at t = %.9g s", c->fail_t); return 1;
+    case 2:
+      cd_fail(err, CD_ECALLBACK, "the torque function returned a non-finite value at t = %.9g s", c->fail_t);
+      return 1;
+    case 3:
+      cd_fail(err, CD_EINTEGRATION,
+              "integration failed at t = %.9g s: the motion diverged (phi = %g rad, omega = %g rad/s give a "
+              "non-finite acceleration); check the torque and the masses",
+              c->fail_t, c->fail_phi, c->fail_omega);
+      return 1;
+    case 4: cd_fail(err, CD_ENOMEM, "out of memory for the history"); return 1;
+    default: return 0;
+  }
+}
+
+static void rigid_events_fn(double t, const double *y, const double *f, double *g, void *p) {
+  rigid_ctx *c = p;
+  (void)t;
+  g[0] = cd_train_contact_force(c->tr, y[0], y[1], f[1]);
+}
+
+static int rigid_on_event(int k, int dir, double t, double *y, const double *f, void *p) {
+  rigid_ctx *c = p;
+  (void)k;
+  (void)f;
+  if (record_event(c->h, dir < 0 ? CD_RIGID_EV_LOST : CD_RIGID_EV_REGAINED, t, y[0])) {
+    c->failed = 4;
+    return CD_ENOMEM;
+  }
+  return CD_EVENT_CONTINUE;
+}
+
+static int rigid_point(double t, const double *y, const double *f, void *p) {
+  rigid_ctx *c = p;
+  double M = c->last_M;
+  if (!(c->last_t == t && c->last_phi == y[0] && c->last_omega == y[1])) {
+    int failed = 0;
+    M = cd_run_torque(c->run, t, y[0], y[1], &failed);
+  }
+  if (cd_history_append(c->h, t, y, f, &M)) {
+    c->failed = 4;
+    return CD_ENOMEM;
+  }
+  return CD_OK;
+}
+
+static const char *rigid_event_name(int k, void *p) {
+  (void)k;
+  (void)p;
+  return "the contact force";
+}
+
+cd_history *cd_train_run(const cd_train *tr, const cd_run_def *r, cd_error *err) {
+  size_t n;
+  if (cd_run_check(r, &n, err) || check_spacing(tr, r, err)) return NULL;
+  cd_init();
+  cd_history *h = cd_history_new(&tr->base, r, n, err);
+  if (!h) return NULL;
+  if (r->drive == CD_DRIVE_SPEED) {
+    for (size_t i = 0; i < n; i++) {
+      if ((i & 65535) == 0 && cd_interrupt_pending()) {
+        cd_history_destroy(h);
+        cd_fail(err, CD_EINTERRUPTED, "interrupted");
+        return NULL;
+      }
+      if (cd_history_append(h, cd_run_sample_time(r, i, n), NULL, NULL, NULL)) {
+        cd_history_destroy(h);
+        cd_fail(err, CD_ENOMEM, "out of memory for %zu samples", n);
+        return NULL;
+      }
+    }
+    if (kinematic_contact(h, err)) {
+      cd_history_destroy(h);
+      return NULL;
+    }
+    return h;
+  }
+  rigid_ctx c;
+  memset(&c, 0, sizeof c);
+  c.tr = tr;
+  c.run = cd_history_run_def(h);
+  c.h = h;
+  c.last_t = NAN;
+  static const int dir[1] = {0};
+  cd_ode ode = {2, rigid_rhs, NULL, 1, dir, rigid_events_fn, rigid_on_event, rigid_point, rigid_fail,
+                rigid_event_name, &c};
+  cd_engine_def d = cd_engine_def_default();
+  d.method = r->method;
+  d.rtol = r->rtol;
+  d.atol = r->atol;
+  d.t0 = 0.0;
+  d.t_end = r->t_end;
+  d.dt = r->step;
+  d.fixed_h = r->h;
+  d.max_steps = r->max_steps;
+  double y0[2] = {r->phi0, r->omega0};
+  {
+    /* lost from the start: the engine only sees changes of sign */
+    double f0[2];
+    if (rigid_rhs(0.0, y0, f0, &c) == CD_OK && cd_train_contact_force(tr, y0[0], y0[1], f0[1]) < 0.0 &&
+        record_event(h, CD_RIGID_EV_LOST, 0.0, y0[0])) {
+      cd_history_destroy(h);
+      cd_fail(err, CD_ENOMEM, "out of memory for the events");
+      return NULL;
+    }
+    c.failed = 0;
+  }
+  cd_engine_stats st;
+  int status = cd_engine_run(&ode, &d, y0, &st, err);
+  if (status) {
+    cd_history_destroy(h);
+    return NULL;
+  }
+  cd_history_stats hs = {st.steps, st.rejected, st.rhs_evals, st.events};
+  cd_history_set_stats(h, &hs);
+  return h;
+}
+
+/* --------------------------------------------------------- jump speed */
+
+/* At constant speed N = (B y'' + 1/2 B'(y) y'^2) w^2 + L(phi); where the
+ * bracket is negative contact is lost above w^2 = L / -(...). The jump speed
+ * is the smallest such w. */
+typedef struct { const cd_train *tr; } jctx;
+
+static double jump_w2(double phi, void *c) {
+  const cd_train *tr = ((const jctx *)c)->tr;
+  double y[4];
+  cd_cam_eval(tr->def.cam, phi, y);
+  double L = static_load(tr, phi, y[0]);
+  double B, dB;
+  cd_train_reduced_mass(tr, y[0], &B, &dB);
+  double den = -(B * y[2] + 0.5 * dB * y[1] * y[1]);
+  if (den <= 0.0) return L <= 0.0 ? 0.0 : HUGE_VAL;
+  return L <= 0.0 ? 0.0 : L / den;
+}
+
+double cd_train_jump_speed(const cd_train *tr, double *at) {
+  enum { N = 7200 };
+  jctx c = {tr};
+  double best = HUGE_VAL;
+  int ib = -1;
+  for (int i = 0; i < N; i++) {
+    double w2 = jump_w2(CD_TWO_PI * i / N, &c);
+    if (w2 < best) { best = w2; ib = i; }
+  }
+  if (ib < 0 || !isfinite(best)) {
+    if (at) *at = 0.0;
+    return HUGE_VAL;
+  }
+  double h = CD_TWO_PI / N, f;
+  double x = cd_refine_min(jump_w2, &c, (ib - 1) * h, ib * h, (ib + 1) * h, &f);
+  if (f < best) best = f; else x = ib * h;
+  if (at) *at = cd_wrap_angle(x);
+  return sqrt(best);
+}
