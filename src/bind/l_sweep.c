@@ -134,7 +134,7 @@ static int serial_job(lua_State *L) {
     return 1;
   }
   if (keep) cdL_set_history(L, hidx, h);
-  for (int k = 0; k < nm; k++) j->values[k] = cd_measure_eval(&m[k], h);
+  cd_measure_eval_all(m, nm, h, j->values);
   j->status = CD_OK;
   if (!keep) cd_history_destroy(h);
   lua_pushvalue(L, hidx);

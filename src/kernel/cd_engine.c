@@ -290,7 +290,14 @@ int cd_engine_run(const cd_ode *ode, const cd_engine_def *d, const double *y0, c
     return cd_fail(err, CD_ELIMIT, "rk4 with h = %g s needs %.0f steps, more than the limit of %zu: use a larger h",
                    h, ceil(span / h), d->max_steps);
   }
-  gsl_odeiv2_driver *drv = gsl_odeiv2_driver_alloc_y_new(&sys, step_type(d->method), h, d->atol, d->rtol);
+  /* GSL's multistep methods control the local error of each step, and over a
+     run their global error grows to a hundred or more times the tolerance
+     (the paper's train: 120 to 300x at 1e-9): they get a tenth of it, so
+     that what they deliver is within the tolerance asked for, like the
+     Runge-Kutta methods' */
+  double tolk = multistep ? 0.1 : 1.0;
+  gsl_odeiv2_driver *drv =
+    gsl_odeiv2_driver_alloc_y_new(&sys, step_type(d->method), h, tolk * d->atol, tolk * d->rtol);
   if (!drv) {
     free(mem);
     return cd_fail(err, CD_ENOMEM, "out of memory for the integrator");
@@ -435,86 +442,99 @@ int cd_engine_run(const cd_ode *ode, const cd_engine_def *d, const double *y0, c
     st->steps++;
     if (ne > 0) ode->events(t, E.yb, E.fb, E.gb, ode->ctx);
 
-    /* Scan the step piece by piece, [t0, s1], [s1, s2], ..., [sk, t] with
-     * s1..sk the grid samples inside it, for the first event of each piece. */
+    /* Events: the event functions at a quarter, half and three quarters of
+     * the step and at its end; the first change of sign (in an event's
+     * direction) is located on the interpolant. A model that only records the
+     * event lets the scan go on from there. */
     size_t last = next;
     while (last < nsamp && sample_t(d, last, nsamp) <= t) last++;
-    if (ne > 0) memcpy(gp, E.ga, sizeof(double) * ne);
-    double tprev = t0;
-    int from_event = restarted;   /* the piece starts at an event instant */
-    int restart = 0, stop = 0;
-    restarted = 0;
-    for (;;) {
-      int at_end = next >= last;
-      double tnext = at_end ? t : sample_t(d, next, nsamp);
-      if (at_end) {
-        memcpy(E.ys, E.yb, sizeof(double) * n);
-        memcpy(E.fs, E.fb, sizeof(double) * n);
-        if (ne > 0) memcpy(gs, E.gb, sizeof(double) * ne);
-      } else {
-        if (tnext == t) memcpy(E.ys, E.yb, sizeof(double) * n);
-        else interp(&E, tnext, E.ys, NULL);
-        if (eval_rhs(&E, tnext, E.ys, E.fs)) { status = model_failure(&E, err, tnext); break; }
-        if (ne > 0) ode->events(tnext, E.ys, E.fs, gs, ode->ctx);
-      }
-      int kbest = -1, dbest = 0;
-      double tbest = HUGE_VAL;
-      for (int k = 0; k < ne; k++) {
-        int dir = crossing(&E, k, gp[k], gs[k], from_event);
-        if (!dir) continue;
-        double te = locate_event(&E, k, tprev, tnext);
-        if (te < tbest) { tbest = te; kbest = k; dbest = dir; }
-      }
-      if (kbest < 0) {
-        if (at_end) break;
-        if ((status = emit(&E, tnext, E.ys, E.fs, st)) != CD_OK) break;
-        next++;
-        if (ne > 0) memcpy(gp, gs, sizeof(double) * ne);
-        tprev = tnext;
-        from_event = 0;
-        continue;
-      }
-      /* an event at te, inside (tprev, tnext] */
-      double te = tbest;
-      if ((status = burst_check(&E, te, kbest, err)) != CD_OK) break;
-      st->events++;
-      if (te == t) memcpy(yl, E.yb, sizeof(double) * n);
-      else interp(&E, te, yl, NULL);
-      if (eval_rhs(&E, te, yl, fl)) { status = model_failure(&E, err, te); break; }
-      memcpy(E.ys, yl, sizeof(double) * n);
-      int action = ode->on_event(kbest, dbest, te, E.ys, fl, ode->ctx);
-      if (action < 0) {
-        status = model_failure(&E, err, te);
-        break;
-      }
-      if (action == CD_EVENT_CONTINUE) {
-        /* recorded; scan on from te (its crossing is behind us) */
-        if (ne > 0) ode->events(te, yl, fl, gp, ode->ctx);
+    double te = HUGE_VAL;          /* a restarting or stopping event, if any */
+    int kstop = -1, dstop = 0, action = CD_EVENT_CONTINUE;
+    if (ne > 0) {
+      memcpy(gp, E.ga, sizeof(double) * ne);
+      double tprev = t0;
+      int from_event = restarted;  /* the piece starts at an event instant */
+      for (int j = 1; j <= 4 && status == CD_OK;) {
+        double tj = j < 4 ? t0 + 0.25 * j * E.hstep : t;
+        if (j < 4) {
+          interp(&E, tj, E.ys, NULL);
+          if (eval_rhs(&E, tj, E.ys, E.fs)) { status = model_failure(&E, err, tj); break; }
+          ode->events(tj, E.ys, E.fs, gs, ode->ctx);
+        } else {
+          memcpy(gs, E.gb, sizeof(double) * ne);
+        }
+        int kbest = -1, dbest = 0;
+        double tbest = HUGE_VAL;
+        for (int k = 0; k < ne; k++) {
+          int dir = crossing(&E, k, gp[k], gs[k], from_event);
+          if (!dir) continue;
+          double tk = locate_event(&E, k, tprev, tj);
+          if (tk < tbest) { tbest = tk; kbest = k; dbest = dir; }
+        }
+        if (kbest < 0) {
+          memcpy(gp, gs, sizeof(double) * ne);
+          tprev = tj;
+          from_event = 0;
+          j++;
+          continue;
+        }
+        if ((status = burst_check(&E, tbest, kbest, err)) != CD_OK) break;
+        st->events++;
+        if (tbest == t) memcpy(yl, E.yb, sizeof(double) * n);
+        else interp(&E, tbest, yl, NULL);
+        if (eval_rhs(&E, tbest, yl, fl)) { status = model_failure(&E, err, tbest); break; }
+        memcpy(E.ys, yl, sizeof(double) * n);
+        action = ode->on_event(kbest, dbest, tbest, E.ys, fl, ode->ctx);
+        if (action < 0) { status = model_failure(&E, err, tbest); break; }
+        if (action != CD_EVENT_CONTINUE) {
+          te = tbest;
+          kstop = kbest;
+          dstop = dbest;
+          break;
+        }
+        /* recorded; scan on from it (its crossing is behind us) */
+        ode->events(tbest, yl, fl, gp, ode->ctx);
         E.skip_event = kbest;
         E.skip_sign = dbest;
         from_event = 1;
-        tprev = te;
-        continue;
+        tprev = tbest;
       }
-      /* the model switched: the left limit, then (unless it stops) the right */
+    }
+    if (status) break;
+    /* the grid samples of this step, up to the event if one stops it */
+    while (next < last && status == CD_OK) {
+      double ts = sample_t(d, next, nsamp);
+      if (ts >= te) break;
+      if (ts == t) {
+        memcpy(E.yt, E.yb, sizeof(double) * n);
+        memcpy(E.ft, E.fb, sizeof(double) * n);
+      } else if (ode->point_rates == 2) {
+        interp(&E, ts, E.yt, NULL);
+        if (eval_rhs(&E, ts, E.yt, E.ft)) { status = model_failure(&E, err, ts); break; }
+      } else {
+        interp(&E, ts, E.yt, ode->point_rates ? E.ft : NULL);
+      }
+      status = emit(&E, ts, E.yt, E.ft, st);
+      next++;
+    }
+    if (status) break;
+    if (kstop >= 0) {
+      /* the model switched at te: its left limit, then (unless it stops) the
+         right one, where the integration starts afresh */
       if ((status = emit(&E, te, yl, fl, st)) != CD_OK) break;
       while (next < nsamp && sample_t(d, next, nsamp) <= te) next++;
       t = te;
-      if (action == CD_EVENT_STOP) { stop = 1; break; }
+      if (action == CD_EVENT_STOP) break;
       if (eval_rhs(&E, te, E.ys, E.fs)) { status = model_failure(&E, err, te); break; }
       if ((status = emit(&E, te, E.ys, E.fs, st)) != CD_OK) break;
       memcpy(E.ya, E.ys, sizeof(double) * n);
-      E.skip_event = kbest;
-      E.skip_sign = dbest;
-      restart = 1;
-      break;
-    }
-    if (status || stop) break;
-    if (restart) {
+      E.skip_event = kstop;
+      E.skip_sign = dstop;
       fresh = 1;
       restarted = 1;
       continue;
     }
+    restarted = 0;
     /* the end of this step starts the next */
     memcpy(E.ya, E.yb, sizeof(double) * n);
     memcpy(E.fa, E.fb, sizeof(double) * n);

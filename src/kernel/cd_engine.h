@@ -49,8 +49,12 @@ typedef struct cd_ode {
   /* at event k (dir = +1 rising, -1 falling) located at t: may change y and
      the model's mode; returns a cd_event_action or a negative cd_status */
   int (*on_event)(int k, int dir, double t, double *y, const double *f, void *ctx);
-  /* an output point (a sample of the grid, or an event's left/right limit) */
+  /* an output point (a sample of the grid, or an event's left/right limit);
+     f is exact at events; at samples it is what point_rates asks for: 0
+     nothing (f is not to be read), 1 the interpolant's derivative, 2 the
+     model's right-hand side there (one more evaluation a sample) */
   int (*point)(double t, const double *y, const double *f, void *ctx);
+  int point_rates;
   /* why rhs or on_event failed, as a sentence in err (optional; returns
      non-zero when it filled err) */
   int (*fail)(void *ctx, cd_error *err);

@@ -41,7 +41,7 @@ cd_history *cd_history_new(const cd_model *m, const cd_run_def *r, size_t hint, 
     cd_fail(err, CD_EINVAL, "a model with an impossible state layout");
     return NULL;
   }
-  h->rec = h->exact ? 1 : 1 + h->dim + (h->dim - h->nq) + h->naux;
+  h->rec = h->exact ? 1 : 1 + h->dim + h->naux;
   if (hint > 0) {
     if (hint > SIZE_MAX / sizeof(double) / (size_t)h->rec) {
       free(h);
@@ -66,7 +66,7 @@ void cd_history_destroy(cd_history *h) {
   free(h);
 }
 
-int cd_history_append(cd_history *h, double t, const double *y, const double *f, const double *aux) {
+int cd_history_append(cd_history *h, double t, const double *y, const double *aux) {
   if (h->n == h->cap) {
     size_t cap = h->cap ? 2 * h->cap : 64;
     if (cap < h->cap || cap > SIZE_MAX / sizeof(double) / (size_t)h->rec) return CD_ELIMIT;
@@ -79,8 +79,7 @@ int cd_history_append(cd_history *h, double t, const double *y, const double *f,
   p[0] = t;
   if (!h->exact) {
     memcpy(p + 1, y, sizeof(double) * h->dim);
-    memcpy(p + 1 + h->dim, f + h->nq, sizeof(double) * (h->dim - h->nq));
-    if (h->naux) memcpy(p + 1 + h->dim + (h->dim - h->nq), aux, sizeof(double) * h->naux);
+    if (h->naux) memcpy(p + 1 + h->dim, aux, sizeof(double) * h->naux);
   }
   h->n++;
   return CD_OK;
@@ -130,19 +129,17 @@ const cd_event_record *cd_history_find_event(const cd_history *h, int kind, doub
 }
 
 static double tpt(const cd_history *h, size_t i) { return h->data[i * (size_t)h->rec]; }
+double cd_history_time(const cd_history *h, size_t i) { return tpt(h, i); }
 
-void cd_history_point(const cd_history *h, size_t i, double *t, double *y, double *f, double *aux) {
+void cd_history_point(const cd_history *h, size_t i, double *t, double *y, double *aux) {
   const double *p = h->data + i * (size_t)h->rec;
   *t = p[0];
   if (h->exact) {
     h->type->exact(h, p[0], y, aux);
-    h->type->rates(h, p[0], y, aux, f);
     return;
   }
   memcpy(y, p + 1, sizeof(double) * h->dim);
-  for (int k = 0; k < h->nq; k++) f[k] = y[h->nq + k];
-  memcpy(f + h->nq, p + 1 + h->dim, sizeof(double) * (h->dim - h->nq));
-  if (h->naux && aux) memcpy(aux, p + 1 + h->dim + (h->dim - h->nq), sizeof(double) * h->naux);
+  if (h->naux && aux) memcpy(aux, p + 1 + h->dim, sizeof(double) * h->naux);
 }
 
 /* The index i with t_i <= t < t_{i+1} (the later side of an event's pair of
@@ -158,27 +155,34 @@ static size_t locate(const cd_history *h, double t) {
   return lo;
 }
 
-void cd_history_state(const cd_history *h, double t, double *y, double *f, double *aux) {
+/* Hermite interpolation between the points either side of t, from the
+ * states and the model's rates there. */
+void cd_history_state(const cd_history *h, double t, double *y, double *aux) {
   if (h->exact) {
     h->type->exact(h, t, y, aux);
-    h->type->rates(h, t, y, aux, f);
     return;
   }
   size_t i = locate(h, t);
   double ta, tb;
   double ya[MAXDIM], fa[MAXDIM], yb[MAXDIM], fb[MAXDIM], xa[16], xb[16];
-  cd_history_point(h, i, &ta, ya, fa, xa);
+  cd_history_point(h, i, &ta, ya, xa);
   if (h->n < 2 || i + 1 >= h->n) {
     memcpy(y, ya, sizeof(double) * h->dim);
     if (h->naux) memcpy(aux, xa, sizeof(double) * h->naux);
-    h->type->rates(h, t, y, aux, f);
     return;
   }
-  cd_history_point(h, i + 1, &tb, yb, fb, xb);
+  cd_history_point(h, i + 1, &tb, yb, xb);
   double dt = tb - ta;
   double u = dt > 0 ? (t - ta) / dt : 1.0;
   if (u < 0) u = 0;
   if (u > 1) u = 1;
+  if (u == 0.0 || u == 1.0) {
+    memcpy(y, u == 0.0 ? ya : yb, sizeof(double) * h->dim);
+    if (h->naux) memcpy(aux, u == 0.0 ? xa : xb, sizeof(double) * h->naux);
+    return;
+  }
+  h->type->rates(h, ta, ya, xa, fa);
+  h->type->rates(h, tb, yb, xb, fb);
   double u2 = u * u, u3 = u2 * u, u4 = u3 * u, u5 = u4 * u;
   /* quintic Hermite for positions, from position, velocity, acceleration */
   double H0 = 1 - 10 * u3 + 15 * u4 - 6 * u5, H1 = u - 6 * u3 + 8 * u4 - 3 * u5;
@@ -194,28 +198,48 @@ void cd_history_state(const cd_history *h, double t, double *y, double *f, doubl
   double C0 = 2 * u3 - 3 * u2 + 1, C1 = u3 - 2 * u2 + u, C2 = -2 * u3 + 3 * u2, C3 = u3 - u2;
   for (int k = nq; k < h->dim; k++) y[k] = C0 * ya[k] + C1 * fa[k] * dt + C2 * yb[k] + C3 * fb[k] * dt;
   for (int k = 0; k < h->naux; k++) aux[k] = xa[k] + u * (xb[k] - xa[k]);
-  h->type->rates(h, t, y, aux, f);
 }
 
 /* ------------------------------------------------------------ channels */
 
 void cd_history_sample(const cd_history *h, size_t i, double *out) {
-  double t, y[MAXDIM], f[MAXDIM], aux[16];
-  cd_history_point(h, i, &t, y, f, aux);
-  h->type->channels(h, t, y, f, aux, out);
+  double t, y[MAXDIM], aux[16];
+  cd_history_point(h, i, &t, y, aux);
+  h->type->channels(h, t, y, aux, -1, out);
 }
 
-static void channels_at(const cd_history *h, double t, double *out) {
-  double y[MAXDIM], f[MAXDIM], aux[16];
-  cd_history_state(h, t, y, f, aux);
-  h->type->channels(h, t, y, f, aux, out);
+double cd_history_sample_channel(const cd_history *h, size_t i, int ch) {
+  double t, y[MAXDIM], aux[16], out[MAXCH];
+  cd_history_point(h, i, &t, y, aux);
+  h->type->channels(h, t, y, aux, ch, out);
+  return out[ch];
+}
+
+void cd_history_sample_set(const cd_history *h, size_t i, const int *ch, int n, double *values) {
+  double t, y[MAXDIM], aux[16];
+  cd_history_point(h, i, &t, y, aux);
+  if (h->type->channel_set) {
+    h->type->channel_set(h, t, y, aux, ch, n, values);
+    return;
+  }
+  double out[MAXCH];
+  h->type->channels(h, t, y, aux, -1, out);
+  for (int k = 0; k < n; k++) values[k] = out[ch[k]];
+}
+
+int cd_history_is_exact(const cd_history *h) { return h->exact && h->type->scan_step; }
+
+static void channels_at(const cd_history *h, double t, int want, double *out) {
+  double y[MAXDIM], aux[16];
+  cd_history_state(h, t, y, aux);
+  h->type->channels(h, t, y, aux, want, out);
 }
 
 int cd_history_at(const cd_history *h, double t, double *out, cd_error *err) {
   double t0 = cd_history_t0(h), t1 = cd_history_t1(h);
   if (!(t >= t0 && t <= t1))
     return cd_fail(err, CD_EINVAL, "t must be within the history's [%g, %g] s (got %g)", t0, t1, t);
-  channels_at(h, t, out);
+  channels_at(h, t, -1, out);
   return CD_OK;
 }
 
@@ -224,14 +248,14 @@ typedef struct { const cd_history *h; double phi; int ch; int sign; } hctx;
 static double channel_fn(double t, void *c) {
   const hctx *x = c;
   double out[MAXCH];
-  channels_at(x->h, t, out);
+  channels_at(x->h, t, x->ch, out);
   return -x->sign * out[x->ch];
 }
 
 static double phi_minus(double t, void *c) {
   const hctx *x = c;
   double out[MAXCH];
-  channels_at(x->h, t, out);
+  channels_at(x->h, t, x->ch, out);
   return out[x->ch] - x->phi;
 }
 
@@ -239,20 +263,20 @@ int cd_history_at_angle(const cd_history *h, double phi, double *out, cd_error *
   if (!isfinite(phi)) return cd_fail(err, CD_EINVAL, "phi must be finite (got %g)", phi);
   int ch = cd_model_channel(h->type, "phi");
   if (ch < 0) return cd_fail(err, CD_EINVAL, "this history has no cam angle");
-  double prev = 0, cur[MAXCH], lo = HUGE_VAL, hi = -HUGE_VAL;
+  double prev = 0, lo = HUGE_VAL, hi = -HUGE_VAL;
   for (size_t i = 0; i < h->n; i++) {
-    cd_history_sample(h, i, cur);
-    double a = cur[ch] - phi;
-    if (cur[ch] < lo) lo = cur[ch];
-    if (cur[ch] > hi) hi = cur[ch];
+    double v = cd_history_sample_channel(h, i, ch);
+    double a = v - phi;
+    if (v < lo) lo = v;
+    if (v > hi) hi = v;
     if (a == 0.0) {
-      memcpy(out, cur, sizeof(double) * h->type->nchannel);
+      cd_history_sample(h, i, out);
       return CD_OK;
     }
     if (i > 0 && (prev < 0) != (a < 0)) {
       hctx c = {h, phi, ch, 0};
       double t = cd_find_root(phi_minus, &c, tpt(h, i - 1), tpt(h, i));
-      channels_at(h, t, out);
+      channels_at(h, t, -1, out);
       return CD_OK;
     }
     prev = a;
@@ -266,6 +290,7 @@ int cd_history_at_angle(const cd_history *h, double phi, double *out, cd_error *
  * best grid point's neighbours. */
 void cd_history_extreme(const cd_history *h, int ch, int sign, double *value, double *t) {
   double out[MAXCH], best = -HUGE_VAL;
+  (void)out;
   double tb = cd_history_t0(h), ta = tb, tc = tb;
   size_t ngrid = h->n;
   double t0 = cd_history_t0(h), t1 = cd_history_t1(h);
@@ -280,14 +305,15 @@ void cd_history_extreme(const cd_history *h, int ch, int sign, double *value, do
   double prev_t = t0;
   for (size_t i = 0; i < ngrid; i++) {
     double ti;
+    double v;
     if (fine > 0) {
       ti = i + 1 == ngrid ? t1 : t0 + (double)i * fine;
-      channels_at(h, ti, out);
+      channels_at(h, ti, ch, out);
+      v = sign * out[ch];
     } else {
       ti = tpt(h, i);
-      cd_history_sample(h, i, out);
+      v = sign * cd_history_sample_channel(h, i, ch);
     }
-    double v = sign * out[ch];
     if (v != v) {
       *value = NAN;
       *t = ti;
@@ -314,6 +340,65 @@ void cd_history_extreme(const cd_history *h, int ch, int sign, double *value, do
   }
 }
 
+/* The extreme's polish evaluates the channel between three points many
+ * times: their states and rates are read once. */
+typedef struct polish_ctx {
+  const cd_history *h;
+  int ch, sign;
+  double t[3], y[3][MAXDIM], f[3][MAXDIM], aux[3][16];
+} polish_ctx;
+
+static void hermite(const cd_history *h, double ta, const double *ya, const double *fa, const double *xa, double tb,
+                    const double *yb, const double *fb, const double *xb, double t, double *y, double *aux) {
+  double dt = tb - ta, u = (t - ta) / dt;
+  double u2 = u * u, u3 = u2 * u, u4 = u3 * u, u5 = u4 * u;
+  double H0 = 1 - 10 * u3 + 15 * u4 - 6 * u5, H1 = u - 6 * u3 + 8 * u4 - 3 * u5;
+  double H2 = 0.5 * (u2 - 3 * u3 + 3 * u4 - u5), H3 = 0.5 * (u3 - 2 * u4 + u5);
+  double H4 = -4 * u3 + 7 * u4 - 3 * u5, H5 = 10 * u3 - 15 * u4 + 6 * u5;
+  int nq = h->nq;
+  for (int k = 0; k < nq; k++)
+    y[k] = H0 * ya[k] + H1 * ya[nq + k] * dt + H2 * fa[nq + k] * dt * dt + H3 * fb[nq + k] * dt * dt +
+           H4 * yb[nq + k] * dt + H5 * yb[k];
+  double C0 = 2 * u3 - 3 * u2 + 1, C1 = u3 - 2 * u2 + u, C2 = -2 * u3 + 3 * u2, C3 = u3 - u2;
+  for (int k = nq; k < h->dim; k++) y[k] = C0 * ya[k] + C1 * fa[k] * dt + C2 * yb[k] + C3 * fb[k] * dt;
+  for (int k = 0; k < h->naux; k++) aux[k] = xa[k] + u * (xb[k] - xa[k]);
+}
+
+static double polish_fn(double t, void *c) {
+  polish_ctx *p = c;
+  const cd_history *h = p->h;
+  double y[MAXDIM], aux[16], out[MAXCH];
+  int s = t <= p->t[1] ? 0 : 1;
+  if (h->exact) h->type->exact(h, t, y, aux);
+  else hermite(h, p->t[s], p->y[s], p->f[s], p->aux[s], p->t[s + 1], p->y[s + 1], p->f[s + 1], p->aux[s + 1], t, y, aux);
+  h->type->channels(h, t, y, aux, p->ch, out);
+  return -p->sign * out[p->ch];
+}
+
+void cd_history_polish(const cd_history *h, int ch, int sign, size_t i, double *value, double *t) {
+  *value = cd_history_sample_channel(h, i, ch);
+  *t = tpt(h, i);
+  if (ch == 0 || i == 0 || i + 1 >= h->n) return;
+  polish_ctx *p = malloc(sizeof *p);
+  if (!p) return;
+  p->h = h;
+  p->ch = ch;
+  p->sign = sign;
+  for (int k = 0; k < 3; k++) {
+    cd_history_point(h, i - 1 + (size_t)k, &p->t[k], p->y[k], p->aux[k]);
+    if (!h->exact) h->type->rates(h, p->t[k], p->y[k], p->aux[k], p->f[k]);
+  }
+  if (p->t[0] < p->t[1] && p->t[1] < p->t[2]) {
+    double f;
+    double x = cd_refine_min(polish_fn, p, p->t[0], p->t[1], p->t[2], &f);
+    if (-f >= sign * *value) {
+      *value = -sign * f;
+      *t = x;
+    }
+  }
+  free(p);
+}
+
 cd_history *cd_history_slice(const cd_history *h, double t0, double t1, cd_error *err) {
   double a = cd_history_t0(h), b = cd_history_t1(h);
   if (!(t0 >= a && t1 <= b && t0 < t1)) {
@@ -323,21 +408,21 @@ cd_history *cd_history_slice(const cd_history *h, double t0, double t1, cd_error
   cd_run_def r = h->run;
   cd_history *s = cd_history_new(h->model, &r, 64, err);
   if (!s) return NULL;
-  double y[MAXDIM], f[MAXDIM], aux[16], t;
+  double y[MAXDIM], aux[16], t;
   /* points closer to an end than this are that end: no near-duplicates */
   double span = t1 - t0, eps = 1e-9 * span;
   int st = CD_OK;
-  cd_history_state(h, t0, y, f, aux);
-  st = cd_history_append(s, t0, y, f, aux);
+  cd_history_state(h, t0, y, aux);
+  st = cd_history_append(s, t0, y, aux);
   for (size_t i = 0; i < h->n && st == CD_OK; i++) {
     t = tpt(h, i);
     if (!(t > t0 + eps && t < t1 - eps)) continue;
-    cd_history_point(h, i, &t, y, f, aux);
-    st = cd_history_append(s, t, y, f, aux);
+    cd_history_point(h, i, &t, y, aux);
+    st = cd_history_append(s, t, y, aux);
   }
   if (st == CD_OK) {
-    cd_history_state(h, t1, y, f, aux);
-    st = cd_history_append(s, t1, y, f, aux);
+    cd_history_state(h, t1, y, aux);
+    st = cd_history_append(s, t1, y, aux);
   }
   for (size_t i = 0; i < h->nevent && st == CD_OK; i++)
     if (h->ev[i].t >= t0 && h->ev[i].t <= t1) st = cd_history_add_event(s, &h->ev[i]);

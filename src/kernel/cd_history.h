@@ -32,15 +32,15 @@ typedef struct cd_history_stats {
 
 /* An empty history of model m for run r, with room for `hint` points. */
 cd_history *cd_history_new(const cd_model *m, const cd_run_def *r, size_t hint, cd_error *err);
-/* Appends a point: t, the state y, its rates f (only components nq.. are
- * kept) and aux. Points come in time order. CD_ENOMEM or CD_ELIMIT on failure. */
-int cd_history_append(cd_history *h, double t, const double *y, const double *f, const double *aux);
+/* Appends a point: t, the state y and aux (nothing but t for an exact
+ * history). Points come in time order. CD_ENOMEM or CD_ELIMIT on failure. */
+int cd_history_append(cd_history *h, double t, const double *y, const double *aux);
 int cd_history_add_event(cd_history *h, const cd_event_record *e);
 void cd_history_set_stats(cd_history *h, const cd_history_stats *s);
-/* The stored state at t (interpolated; exact histories ask the model). */
-void cd_history_state(const cd_history *h, double t, double *y, double *f, double *aux);
-/* The stored state at point i (y, f and aux as appended). */
-void cd_history_point(const cd_history *h, size_t i, double *t, double *y, double *f, double *aux);
+/* The state at t (interpolated; exact histories ask the model). */
+void cd_history_state(const cd_history *h, double t, double *y, double *aux);
+/* The state at point i, as appended. */
+void cd_history_point(const cd_history *h, size_t i, double *t, double *y, double *aux);
 int cd_history_dim(const cd_history *h);
 
 /* ------------------------------------------------------- for users */
@@ -60,8 +60,20 @@ const char *cd_history_channel_name(const cd_history *h, int ch);
 const char *cd_history_channel_unit(const cd_history *h, int ch);
 int cd_history_channel(const cd_history *h, const char *name);   /* -1 if unknown */
 
+/* The time of point i, s. */
+double cd_history_time(const cd_history *h, size_t i);
 /* Every channel at point i (out has nchannel values). */
 void cd_history_sample(const cd_history *h, size_t i, double *out);
+/* Channel ch at point i (cheaper than all of them). */
+double cd_history_sample_channel(const cd_history *h, size_t i, int ch);
+/* Channels ch[0..n-1] at point i. */
+void cd_history_sample_set(const cd_history *h, size_t i, const int *ch, int n, double *values);
+/* Polishes an extreme found at point i (the best of the points) by Brent's
+ * method between its neighbours. */
+void cd_history_polish(const cd_history *h, int ch, int sign, size_t i, double *value, double *t);
+/* 1 when the history's state is exact at any t (its extremes are searched
+ * on a grid finer than its points). */
+int cd_history_is_exact(const cd_history *h);
 /* Every channel at time t, t0 <= t <= t1 (at an event's instant: just after it). */
 int cd_history_at(const cd_history *h, double t, double *out, cd_error *err);
 /* Every channel at the first instant the (unwrapped) cam angle, channel

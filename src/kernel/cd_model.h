@@ -89,17 +89,23 @@ typedef struct cd_model_type {
   int nmeasure;
   const cd_named_measure *measure;
   /* The stored state of a history: dim values, of which the first nq are
-   * positions whose rates are the next nq values (so only the rates of
-   * components nq..dim-1 are stored), plus naux values the model keeps with
-   * each sample (e.g. a tabulated torque). Returns 1 when the run's state is
-   * known exactly at any t (exact() below): then nothing but t is stored. */
+   * positions whose rates are the next nq values (they are interpolated by
+   * quintic Hermite polynomials from position, velocity and acceleration, the
+   * others by cubic ones from value and rate), plus naux values the model
+   * keeps with each sample (e.g. a tabulated torque). Returns 1 when the
+   * run's state is known exactly at any t (exact() below): then nothing but
+   * t is stored. */
   int (*layout)(const cd_model *m, const cd_run_def *r, int *dim, int *nq, int *naux);
   cd_history *(*run)(const cd_model *m, const cd_run_def *r, cd_error *err);
-  /* The rates f = dy/dt at a state, for interpolated states of a history. */
+  /* The rates f = dy/dt at a stored state (for interpolation). */
   void (*rates)(const cd_history *h, double t, const double *y, const double *aux, double *f);
-  /* Every channel at a state; f as from rates(). */
-  void (*channels)(const cd_history *h, double t, const double *y, const double *f, const double *aux,
-                   double *out);
+  /* The channels at a state: all of them (want < 0), or at least channel
+   * `want` (a model may then skip work the others need). */
+  void (*channels)(const cd_history *h, double t, const double *y, const double *aux, int want, double *out);
+  /* Optional: the channels ch[0..n-1] at a state into values[0..n-1],
+   * sharing the work they have in common (measures of a sweep). */
+  void (*channel_set)(const cd_history *h, double t, const double *y, const double *aux, const int *ch, int n,
+                      double *values);
   /* Optional: the state at t exactly (kinematic runs of a rigid model), so
    * the history needs no stored state and its extremes are exact. */
   int (*exact)(const cd_history *h, double t, double *y, double *aux);

@@ -216,27 +216,26 @@ double cd_train_contact_force(const cd_train *tr, double phi, double omega, doub
   return contact_force(tr, phi, y, omega, alpha);
 }
 
-void cd_train_eval(const cd_train *tr, double t, double phi, double omega, double alpha,
-                   double alpha_dot, double torque, double out[CD_NCHANNEL]) {
+/* Every channel, from the cam's lift and its derivatives c[0..3] at phi. */
+static void fill_channels(const cd_train *tr, const double c[4], double t, double phi, double omega, double alpha,
+                          double alpha_dot, double torque, double *out) {
   const cd_train_terms *T = &tr->terms;
   const cd_train_def *d = &tr->def;
-  double y[4];
-  cd_cam_eval(d->cam, phi, y);
   double k = T->ratio, w2 = omega * omega;
-  double v = y[1] * omega;
-  double a = y[2] * w2 + y[1] * alpha;
-  double j = y[3] * w2 * omega + 3.0 * y[2] * omega * alpha + y[1] * alpha_dot;
-  double z = k * y[0];
+  double v = c[1] * omega;
+  double a = c[2] * w2 + c[1] * alpha;
+  double j = c[3] * w2 * omega + 3.0 * c[2] * omega * alpha + c[1] * alpha_dot;
+  double z = k * c[0];
   double F = cd_train_gas_force(tr, phi);
   out[CD_CH_T] = t;
   out[CD_CH_PHI] = phi;
   out[CD_CH_OMEGA] = omega;
   out[CD_CH_ALPHA] = alpha;
-  out[CD_CH_TAPPET_Y] = y[0];
+  out[CD_CH_TAPPET_Y] = c[0];
   out[CD_CH_TAPPET_V] = v;
   out[CD_CH_TAPPET_A] = a;
   out[CD_CH_TAPPET_J] = j;
-  out[CD_CH_ROCKER_PSI] = asin(y[0] / d->l1);
+  out[CD_CH_ROCKER_PSI] = asin(c[0] / d->l1);
   out[CD_CH_VALVE_Z] = z;
   out[CD_CH_VALVE_V] = k * v;
   out[CD_CH_VALVE_A] = k * a;
@@ -244,44 +243,85 @@ void cd_train_eval(const cd_train *tr, double t, double phi, double omega, doubl
   out[CD_CH_SPRING_FORCE] = d->stiffness * (z + d->preload);
   out[CD_CH_SPRING_VEL] = k * v;
   double B, dB;
-  cd_train_reduced_mass(tr, y[0], &B, &dB);
+  cd_train_reduced_mass(tr, c[0], &B, &dB);
   out[CD_CH_CONTACT] = B * a + 0.5 * dB * v * v + T->G3 - k * (T->G5 - d->stiffness * (z + d->preload) - F);
   out[CD_CH_TORQUE] = torque;
-  double ek = 0.5 * w2 * (T->A + B * y[1] * y[1]);
-  double ep = T->G3 * y[0] - T->G5 * z + 0.5 * d->stiffness * (z + d->preload) * (z + d->preload) + F * z;
+  double ek = 0.5 * w2 * (T->A + B * c[1] * c[1]);
+  double ep = T->G3 * c[0] - T->G5 * z + 0.5 * d->stiffness * (z + d->preload) * (z + d->preload) + F * z;
   out[CD_CH_EKIN] = ek;
   out[CD_CH_EPOT] = ep;
   out[CD_CH_ETOT] = ek + ep;
 }
 
+/* One channel, as fill_channels computes it (what a measure or an extreme
+ * search asks for, sample after sample). */
+static double one_channel(const cd_train *tr, const double c[4], double t, double phi, double omega, double alpha,
+                          double alpha_dot, double torque, int ch) {
+  const cd_train_terms *T = &tr->terms;
+  const cd_train_def *d = &tr->def;
+  double k = T->ratio;
+  switch (ch) {
+    case CD_CH_T: return t;
+    case CD_CH_PHI: return phi;
+    case CD_CH_OMEGA: return omega;
+    case CD_CH_ALPHA: return alpha;
+    case CD_CH_TAPPET_Y: return c[0];
+    case CD_CH_TAPPET_V: return c[1] * omega;
+    case CD_CH_TAPPET_A: return c[2] * omega * omega + c[1] * alpha;
+    case CD_CH_VALVE_Z: return k * c[0];
+    case CD_CH_VALVE_V: return k * c[1] * omega;
+    case CD_CH_VALVE_A: return k * (c[2] * omega * omega + c[1] * alpha);
+    case CD_CH_SPRING_DEF: return k * c[0] + d->preload;
+    case CD_CH_SPRING_FORCE: return d->stiffness * (k * c[0] + d->preload);
+    case CD_CH_SPRING_VEL: return k * c[1] * omega;
+    case CD_CH_TORQUE: return torque;
+    case CD_CH_CONTACT: {
+      double B, dB, v = c[1] * omega, a = c[2] * omega * omega + c[1] * alpha;
+      cd_train_reduced_mass(tr, c[0], &B, &dB);
+      return B * a + 0.5 * dB * v * v + static_load(tr, phi, c[0]);
+    }
+    default: {
+      double out[CD_NCHANNEL];
+      fill_channels(tr, c, t, phi, omega, alpha, alpha_dot, torque, out);
+      return out[ch];
+    }
+  }
+}
+
+void cd_train_eval(const cd_train *tr, double t, double phi, double omega, double alpha,
+                   double alpha_dot, double torque, double out[CD_NCHANNEL]) {
+  double c[4];
+  cd_cam_eval(tr->def.cam, phi, c);
+  fill_channels(tr, c, t, phi, omega, alpha, alpha_dot, torque, out);
+}
 
 /* ------------------------------------------------------------ the model */
 
 static const cd_train *train_of(const cd_history *h) { return (const cd_train *)cd_history_model(h); }
 
-/* State (phi, omega), positions first; the torque as aux (a Lua torque
+/* State (phi, omega), position first; a Lua torque's values as aux (the
  * function cannot be called again when the history is read). */
 static int rigid_layout(const cd_model *m, const cd_run_def *r, int *dim, int *nq, int *naux) {
   (void)m;
   *dim = 2;
   *nq = 1;
-  *naux = 1;
+  *naux = r->drive == CD_DRIVE_FUNCTION ? 1 : 0;
   return r->drive == CD_DRIVE_SPEED ? 1 : 0;
 }
 
 static int rigid_exact(const cd_history *h, double t, double *y, double *aux) {
   const cd_run_def *r = cd_history_run_def(h);
+  (void)aux;
   y[0] = r->phi0 + r->speed * t;
   y[1] = r->speed;
-  if (aux) aux[0] = cd_train_torque(train_of(h), y[0], y[1], 0.0);
   return CD_OK;
 }
 
-/* The torque at an interpolated state: the drive's law, or for a Lua
- * function the stored values, interpolated. */
+/* The drive's torque at a stored state: its law, or a Lua function's stored
+ * values (interpolated between samples). */
 static double state_torque(const cd_history *h, double t, const double *y, const double *aux) {
   const cd_run_def *r = cd_history_run_def(h);
-  if (r->drive == CD_DRIVE_FUNCTION || r->drive == CD_DRIVE_SPEED) return aux[0];
+  if (r->drive == CD_DRIVE_FUNCTION) return aux[0];
   int failed = 0;
   return cd_run_torque(r, t, y[0], y[1], &failed);
 }
@@ -292,20 +332,66 @@ static void rigid_rates(const cd_history *h, double t, const double *y, const do
   f[1] = r->drive == CD_DRIVE_SPEED ? 0.0 : cd_train_alpha(train_of(h), y[0], y[1], state_torque(h, t, y, aux));
 }
 
-/* alpha's rate for the tappet's jerk: a difference along the motion. */
-static double alpha_rate(const cd_history *h, double t, const double *y, const double *f, const double *aux) {
+/* One evaluation of the cam gives every channel; alpha's rate (for the
+ * tappet's jerk in a dynamic run) takes a second, by a difference along the
+ * motion, and only when the jerk is wanted. */
+static void rigid_channels(const cd_history *h, double t, const double *y, const double *aux, int want, double *out) {
+  const cd_train *tr = train_of(h);
   const cd_run_def *r = cd_history_run_def(h);
-  if (r->drive == CD_DRIVE_SPEED) return 0.0;
-  double e = 1e-7 * fmax(1e-6, 1.0 / fmax(fabs(y[1]), 1e-9));
-  double y2[2] = {y[0] + e * y[1], y[1] + e * f[1]};
-  double f2[2];
-  rigid_rates(h, t + e, y2, aux, f2);
-  return (f2[1] - f[1]) / e;
+  double c[4];
+  cd_cam_eval(tr->def.cam, y[0], c);
+  if (r->drive == CD_DRIVE_SPEED) {
+    if (want >= 0 && want != CD_CH_TORQUE) {
+      out[want] = one_channel(tr, c, t, y[0], y[1], 0.0, 0.0, 0.0, want);
+      return;
+    }
+    fill_channels(tr, c, t, y[0], y[1], 0.0, 0.0, 0.0, out);
+    out[CD_CH_TORQUE] = c[1] * out[CD_CH_CONTACT];   /* M2 = A alpha + y' N, alpha = 0 */
+    return;
+  }
+  double M = state_torque(h, t, y, aux);
+  double B, dB;
+  cd_train_reduced_mass(tr, c[0], &B, &dB);
+  double L = static_load(tr, y[0], c[0]);
+  double J = tr->terms.A + B * c[1] * c[1];
+  double Jp2 = c[1] * (B * c[2] + 0.5 * dB * c[1] * c[1]);
+  double alpha = (M - c[1] * L - Jp2 * y[1] * y[1]) / J;
+  double adot = 0.0;
+  if (want < 0 || want == CD_CH_TAPPET_J) {
+    double e = 1e-7 * fmax(1e-6, 1.0 / fmax(fabs(y[1]), 1e-9));
+    double y2[2] = {y[0] + e * y[1], y[1] + e * alpha}, f2[2];
+    rigid_rates(h, t + e, y2, aux, f2);
+    adot = (f2[1] - alpha) / e;
+  }
+  if (want >= 0) out[want] = one_channel(tr, c, t, y[0], y[1], alpha, adot, M, want);
+  else fill_channels(tr, c, t, y[0], y[1], alpha, adot, M, out);
 }
 
-static void rigid_channels(const cd_history *h, double t, const double *y, const double *f, const double *aux,
-                           double *out) {
-  cd_train_eval(train_of(h), t, y[0], y[1], f[1], alpha_rate(h, t, y, f, aux), state_torque(h, t, y, aux), out);
+/* Several channels from one evaluation of the cam. */
+static void rigid_channel_set(const cd_history *h, double t, const double *y, const double *aux, const int *ch, int n,
+                              double *values) {
+  const cd_train *tr = train_of(h);
+  const cd_run_def *r = cd_history_run_def(h);
+  for (int k = 0; k < n; k++)
+    if (ch[k] == CD_CH_TAPPET_J || (r->drive == CD_DRIVE_SPEED && ch[k] == CD_CH_TORQUE)) {
+      double out[CD_NCHANNEL];
+      rigid_channels(h, t, y, aux, -1, out);
+      for (int j = 0; j < n; j++) values[j] = out[ch[j]];
+      return;
+    }
+  double c[4];
+  cd_cam_eval(tr->def.cam, y[0], c);
+  double M = 0.0, alpha = 0.0;
+  if (r->drive != CD_DRIVE_SPEED) {
+    M = state_torque(h, t, y, aux);
+    double B, dB;
+    cd_train_reduced_mass(tr, c[0], &B, &dB);
+    double L = static_load(tr, y[0], c[0]);
+    double J = tr->terms.A + B * c[1] * c[1];
+    double Jp2 = c[1] * (B * c[2] + 0.5 * dB * c[1] * c[1]);
+    alpha = (M - c[1] * L - Jp2 * y[1] * y[1]) / J;
+  }
+  for (int k = 0; k < n; k++) values[k] = one_channel(tr, c, t, y[0], y[1], alpha, 0.0, M, ch[k]);
 }
 
 /* Fine enough for every feature: a quarter degree, or a sixteenth of the
@@ -339,10 +425,11 @@ static cd_history *rigid_run(const cd_model *m, const cd_run_def *r, cd_error *e
 }
 
 static const cd_model_type rigid_type = {
-  "valvetrain", CD_NCHANNEL, channel_names, channel_units,
-  2, rigid_events,
-  3, rigid_measures,
-  rigid_layout, rigid_run, rigid_rates, rigid_channels, rigid_exact, rigid_scan_step,
+  .name = "valvetrain", .nchannel = CD_NCHANNEL, .channel_name = channel_names, .channel_unit = channel_units,
+  .nevent_kind = 2, .event_kind_name = rigid_events,
+  .nmeasure = 3, .measure = rigid_measures,
+  .layout = rigid_layout, .run = rigid_run, .rates = rigid_rates, .channels = rigid_channels,
+  .channel_set = rigid_channel_set, .exact = rigid_exact, .scan_step = rigid_scan_step,
 };
 
 double cd_cam_feature_angle(const cd_cam *cam) {
@@ -430,8 +517,24 @@ typedef struct rigid_ctx {
   int failed;           /* 1: callback failed, 2: returned non-finite, 3: non-finite acceleration,
                            4: out of memory */
   double fail_t, fail_phi, fail_omega;
-  double last_t, last_phi, last_omega, last_M;   /* the torque of the last rhs call */
+  /* the last rhs call's state and what it found: the torque for the point
+     that follows, the contact force for the events at the same state */
+  double last_t, last_phi, last_omega, last_M, last_N;
 } rigid_ctx;
+
+/* alpha and the contact force N from one evaluation of the cam. */
+static double alpha_and_contact(const cd_train *tr, double phi, double omega, double torque, double *N) {
+  double y[4], B, dB;
+  cd_cam_eval(tr->def.cam, phi, y);
+  cd_train_reduced_mass(tr, y[0], &B, &dB);
+  double L = static_load(tr, phi, y[0]);
+  double J = tr->terms.A + B * y[1] * y[1];
+  double Jp2 = y[1] * (B * y[2] + 0.5 * dB * y[1] * y[1]);
+  double a = (torque - y[1] * L - Jp2 * omega * omega) / J;
+  double yt = y[1] * omega;
+  *N = B * (y[2] * omega * omega + y[1] * a) + 0.5 * dB * yt * yt + L;
+  return a;
+}
 
 static int rigid_rhs(double t, const double *y, double *f, void *p) {
   rigid_ctx *c = p;
@@ -442,12 +545,12 @@ static int rigid_rhs(double t, const double *y, double *f, void *p) {
     c->fail_t = t;
     return CD_ECALLBACK;
   }
+  f[0] = y[1];
+  f[1] = alpha_and_contact(c->tr, y[0], y[1], M, &c->last_N);
   c->last_t = t;
   c->last_phi = y[0];
   c->last_omega = y[1];
   c->last_M = M;
-  f[0] = y[1];
-  f[1] = cd_train_alpha(c->tr, y[0], y[1], M);
   if (!isfinite(f[1]) || !isfinite(y[0]) || !isfinite(y[1])) {
     c->failed = 3;
     c->fail_t = t;
@@ -478,8 +581,8 @@ static int rigid_fail(void *p, cd_error *err) {
 
 static void rigid_events_fn(double t, const double *y, const double *f, double *g, void *p) {
   rigid_ctx *c = p;
-  (void)t;
-  g[0] = cd_train_contact_force(c->tr, y[0], y[1], f[1]);
+  if (c->last_t == t && c->last_phi == y[0] && c->last_omega == y[1]) g[0] = c->last_N;
+  else g[0] = cd_train_contact_force(c->tr, y[0], y[1], f[1]);
 }
 
 static int rigid_on_event(int k, int dir, double t, double *y, const double *f, void *p) {
@@ -493,14 +596,17 @@ static int rigid_on_event(int k, int dir, double t, double *y, const double *f, 
   return CD_EVENT_CONTINUE;
 }
 
+/* A point of the history; a Lua torque's value comes from the right-hand
+ * side just evaluated at this state (point_rates), so Lua is not called twice. */
 static int rigid_point(double t, const double *y, const double *f, void *p) {
   rigid_ctx *c = p;
+  (void)f;
   double M = c->last_M;
-  if (!(c->last_t == t && c->last_phi == y[0] && c->last_omega == y[1])) {
+  if (c->run->drive == CD_DRIVE_FUNCTION && !(c->last_t == t && c->last_phi == y[0] && c->last_omega == y[1])) {
     int failed = 0;
     M = cd_run_torque(c->run, t, y[0], y[1], &failed);
   }
-  if (cd_history_append(c->h, t, y, f, &M)) {
+  if (cd_history_append(c->h, t, y, &M)) {
     c->failed = 4;
     return CD_ENOMEM;
   }
@@ -526,7 +632,7 @@ cd_history *cd_train_run(const cd_train *tr, const cd_run_def *r, cd_error *err)
         cd_fail(err, CD_EINTERRUPTED, "interrupted");
         return NULL;
       }
-      if (cd_history_append(h, cd_run_sample_time(r, i, n), NULL, NULL, NULL)) {
+      if (cd_history_append(h, cd_run_sample_time(r, i, n), NULL, NULL)) {
         cd_history_destroy(h);
         cd_fail(err, CD_ENOMEM, "out of memory for %zu samples", n);
         return NULL;
@@ -545,8 +651,9 @@ cd_history *cd_train_run(const cd_train *tr, const cd_run_def *r, cd_error *err)
   c.h = h;
   c.last_t = NAN;
   static const int dir[1] = {0};
-  cd_ode ode = {2, rigid_rhs, NULL, 1, dir, rigid_events_fn, rigid_on_event, rigid_point, rigid_fail,
-                rigid_event_name, &c};
+  cd_ode ode = {.dim = 2, .rhs = rigid_rhs, .nevent = 1, .direction = dir, .events = rigid_events_fn,
+                .on_event = rigid_on_event, .point = rigid_point, .point_rates = r->drive == CD_DRIVE_FUNCTION ? 2 : 0,
+                .fail = rigid_fail, .event_name = rigid_event_name, .ctx = &c};
   cd_engine_def d = cd_engine_def_default();
   d.method = r->method;
   d.rtol = r->rtol;

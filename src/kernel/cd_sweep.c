@@ -96,6 +96,76 @@ double cd_measure_eval(const cd_measure *m, const cd_history *h) {
   return NAN;
 }
 
+/* One pass over the points serves every extreme, mean and rms of a list:
+ * each point's channels are evaluated together (a model shares the work
+ * they have in common), then each extreme is polished between points. */
+void cd_measure_eval_all(const cd_measure *m, int nm, const cd_history *h, double *values) {
+  enum { MAXSET = 64 };
+  int ch[MAXSET], nch = 0;
+  int shared = !cd_history_is_exact(h);
+  for (int k = 0; k < nm && shared; k++) {
+    if (m[k].kind == CD_MEASURE_NAMED || m[k].kind == CD_MEASURE_FINAL) continue;
+    int c = m[k].channel, seen = 0;
+    for (int j = 0; j < nch; j++) if (ch[j] == c) seen = 1;
+    if (!seen) {
+      if (nch == MAXSET) shared = 0;
+      else ch[nch++] = c;
+    }
+  }
+  if (!shared || nch == 0) {
+    for (int k = 0; k < nm; k++) values[k] = cd_measure_eval(&m[k], h);
+    return;
+  }
+  double v[MAXSET], hi[MAXSET], lo[MAXSET], sum[MAXSET], sq[MAXSET], prev[MAXSET];
+  size_t ihi[MAXSET], ilo[MAXSET];
+  int nan[MAXSET];
+  for (int j = 0; j < nch; j++) {
+    hi[j] = -HUGE_VAL; lo[j] = HUGE_VAL; sum[j] = sq[j] = 0; ihi[j] = ilo[j] = 0; nan[j] = 0;
+  }
+  size_t n = cd_history_size(h);
+  double tprev = 0;
+  for (size_t i = 0; i < n; i++) {
+    cd_history_sample_set(h, i, ch, nch, v);
+    double t = cd_history_time(h, i);
+    for (int j = 0; j < nch; j++) {
+      double x = v[j];
+      if (x != x) nan[j] = 1;
+      if (x > hi[j]) { hi[j] = x; ihi[j] = i; }
+      if (x < lo[j]) { lo[j] = x; ilo[j] = i; }
+      if (i > 0) {
+        sum[j] += 0.5 * (x + prev[j]) * (t - tprev);
+        sq[j] += 0.5 * (x * x + prev[j] * prev[j]) * (t - tprev);
+      }
+      prev[j] = x;
+    }
+    tprev = t;
+  }
+  double span = cd_history_t1(h) - cd_history_t0(h);
+  for (int k = 0; k < nm; k++) {
+    if (m[k].kind == CD_MEASURE_NAMED || m[k].kind == CD_MEASURE_FINAL) {
+      values[k] = cd_measure_eval(&m[k], h);
+      continue;
+    }
+    int j = 0;
+    while (ch[j] != m[k].channel) j++;
+    if (nan[j]) { values[k] = NAN; continue; }
+    double vmax = 0, vmin = 0, t;
+    int need_max = m[k].kind == CD_MEASURE_MAX || m[k].kind == CD_MEASURE_ABSMAX || m[k].kind == CD_MEASURE_RANGE;
+    int need_min = m[k].kind == CD_MEASURE_MIN || m[k].kind == CD_MEASURE_ABSMAX || m[k].kind == CD_MEASURE_RANGE;
+    if (need_max) cd_history_polish(h, ch[j], +1, ihi[j], &vmax, &t);
+    if (need_min) cd_history_polish(h, ch[j], -1, ilo[j], &vmin, &t);
+    switch (m[k].kind) {
+      case CD_MEASURE_MAX: values[k] = vmax; break;
+      case CD_MEASURE_MIN: values[k] = vmin; break;
+      case CD_MEASURE_ABSMAX: values[k] = fmax(fabs(vmax), fabs(vmin)); break;
+      case CD_MEASURE_RANGE: values[k] = vmax - vmin; break;
+      case CD_MEASURE_MEAN: values[k] = span > 0 ? sum[j] / span : prev[j]; break;
+      case CD_MEASURE_RMS: values[k] = span > 0 ? sqrt(sq[j] / span) : fabs(prev[j]); break;
+      default: values[k] = NAN;
+    }
+  }
+}
+
 /* ------------------------------------------------------------- the pool */
 
 typedef struct pool {
@@ -114,7 +184,7 @@ static void run_job(pool *p, cd_job *j) {
     j->status = j->err.status;
     return;
   }
-  for (int k = 0; k < p->nm; k++) j->values[k] = cd_measure_eval(&p->m[k], h);
+  cd_measure_eval_all(p->m, p->nm, h, j->values);
   j->status = CD_OK;
   if (p->keep) j->history = h;
   else cd_history_destroy(h);

@@ -36,6 +36,9 @@ int cd_measure_parse(const char *name, const cd_model_type *type, cd_measure *m,
 /* The SI unit of a measure's value ("" for a count or a flag). */
 const char *cd_measure_unit(const cd_measure *m);
 double cd_measure_eval(const cd_measure *m, const cd_history *h);
+/* Every measure of a list on one history, in one pass over its points where
+ * the measures allow (values[k] for m[k]). */
+void cd_measure_eval_all(const cd_measure *m, int nm, const cd_history *h, double *values);
 
 /* One run of a study. */
 typedef struct cd_job {

@@ -19,7 +19,9 @@ double cd_refine_min(cd_fn1 f, void *ctx, double a, double m, double b, double *
     for (int it = 0; it < 100; it++) {
       if (gsl_min_fminimizer_iterate(s) != GSL_SUCCESS) break;
       double lo = gsl_min_fminimizer_x_lower(s), hi = gsl_min_fminimizer_x_upper(s);
-      if (gsl_min_test_interval(lo, hi, 1e-13 * (fabs(lo) + fabs(hi)) + 1e-15, 0.0) == GSL_SUCCESS) break;
+      /* the value near a minimum errs by the square of the abscissa's error: a
+         ten-millionth of the bracket is ample */
+      if (gsl_min_test_interval(lo, hi, 1e-7 * (b - a) + 1e-15 * (fabs(lo) + fabs(hi)), 0.0) == GSL_SUCCESS) break;
     }
     x = gsl_min_fminimizer_x_minimum(s);
     *fmin = gsl_min_fminimizer_f_minimum(s);
