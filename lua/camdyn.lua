@@ -175,35 +175,9 @@ train_mt.__tostring = function(tr)
   return table.concat(lines, "\n")
 end
 
--- train:explain(): prints the equation of motion with this train's numbers;
--- train:explain{text = true} returns it instead.
-function tmethods.explain(tr, opts)
-  if opts ~= nil and (type(opts) ~= "table" or next(opts) ~= "text" or next(opts, "text") ~= nil) then
-    error("train:explain: the only option is {text = true}", 2)
-  end
-  local p, k = tr:params(), tr:terms()
-  local r = p.rocker
-  local F = type(p.gas_force) == "function" and "F(φ)" or (fmt.num(p.gas_force or 0, 4) .. " N")
-  local out = {
-    "  J(φ) φ'' + ½ J'(φ) φ'² = Q",
-    string.format("  J(φ) = A + B y'(φ)²,  A = I20 = %s kg m²", fmt.num(k.A, 4)),
-    string.format("  B = m3 + I40/l1² + m5 (l2/l1)² = %s + %s + %s = %s kg",
-      fmt.num(k.B_tappet, 4), fmt.num(k.B_rocker, 4), fmt.num(k.B_valve, 4), fmt.num(k.B, 4)),
-    string.format("  l2/l1 = %s / %s = %s", mm(r.l2), mm(r.l1), fmt.num(k.ratio, 4)),
-    "  Q = M2 + y'(φ) [ −G3 + (l2/l1)(G5 − c (z + b) − F) ],  z = (l2/l1) y",
-    string.format("  G3 = m3 g = %s N,  G5 = m5 g = %s N,  c = %s N/m,  b = %s,  F = %s",
-      fmt.num(k.G3, 4), fmt.num(k.G5, 4), fmt.num(p.spring.stiffness, 4), mm(p.spring.preload or 0), F),
-    "  contact force N = B (y'' φ'² + y' φ'') + G3 − (l2/l1)(G5 − c (z + b) − F)  (must stay ≥ 0)",
-  }
-  if r.small_angle == false then
-    out[3] = out[3] .. "  at zero lift"
-    out[#out + 1] = "  exact rocker: I40/l1² becomes I40/(l1² cos²ψ), so B = B(y), ½J' = y'(B y'' + ½ B'(y) y'²)"
-    out[#out + 1] = "  and N gains ½ B'(y) (y' φ')²"
-  end
-  local text = table.concat(out, "\n")
-  if opts and opts.text then return text end
-  print(text)
-end
+-- train:explain(): the equation of motion with this train's numbers;
+-- {steps = true} the paper's derivation step by step (lua/explain.lua).
+tmethods.explain = require("camdyn.explain").explain
 
 ---------------------------------------------------------------- histories
 local hist_mt = T.History
