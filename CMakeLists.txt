@@ -23,18 +23,20 @@ if(CAMDYN_SANITIZE)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
-# --- the Lua-side library and docs/, embedded so one binary runs anywhere --------
+# --- the Lua-side library, docs/ and lessons/, embedded so one binary runs anywhere
 file(GLOB CAMDYN_LUA_FILES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/lua/*.lua)
 file(GLOB CAMDYN_DOC_FILES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/docs/*.md)
+file(GLOB CAMDYN_LESSON_FILES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/lessons/*.lua)
 set(EMBED_C ${CMAKE_BINARY_DIR}/embedded.c)
 string(REPLACE ";" "|" EMBED_LUA "${CAMDYN_LUA_FILES}")
 string(REPLACE ";" "|" EMBED_DOC "${CAMDYN_DOC_FILES}")
+string(REPLACE ";" "|" EMBED_LESSON "${CAMDYN_LESSON_FILES}")
 add_custom_command(
   OUTPUT ${EMBED_C}
   COMMAND ${CMAKE_COMMAND} -DOUT=${EMBED_C} "-DLUA_FILES=${EMBED_LUA}" "-DDOC_FILES=${EMBED_DOC}"
-          -P ${CMAKE_SOURCE_DIR}/cmake/embed.cmake
-  DEPENDS ${CAMDYN_LUA_FILES} ${CAMDYN_DOC_FILES} ${CMAKE_SOURCE_DIR}/cmake/embed.cmake
-  COMMENT "Embedding lua/ and docs/" VERBATIM)
+          "-DLESSON_FILES=${EMBED_LESSON}" -P ${CMAKE_SOURCE_DIR}/cmake/embed.cmake
+  DEPENDS ${CAMDYN_LUA_FILES} ${CAMDYN_DOC_FILES} ${CAMDYN_LESSON_FILES} ${CMAKE_SOURCE_DIR}/cmake/embed.cmake
+  COMMENT "Embedding lua/, docs/ and lessons/" VERBATIM)
 
 # --- kernel: pure C11 + libm + GSL, knows nothing of Lua -------------------------
 file(GLOB KERNEL_SRC CONFIGURE_DEPENDS src/kernel/*.c)
@@ -85,6 +87,7 @@ set(LUA_CMOD_DIR ${CAMDYN_LUA_CMOD_DIR})
 install(TARGETS camdyn RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(TARGETS camdyn_module LIBRARY DESTINATION ${LUA_CMOD_DIR})
 install(FILES ${CAMDYN_DOC_FILES} README.md LICENSE DESTINATION ${CMAKE_INSTALL_DOCDIR})
+install(FILES camdyn.1 DESTINATION ${CMAKE_INSTALL_MANDIR}/man1)
 install(DIRECTORY examples/ DESTINATION ${CMAKE_INSTALL_DOCDIR}/examples)
 
 # --- tests -----------------------------------------------------------------------

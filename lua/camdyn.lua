@@ -345,4 +345,8 @@ local help = require("camdyn.help")
 camdyn.help = help.help
 camdyn._help = help
 
+---------------------------------------------------------------- lessons
+-- lesson(), lesson.list(): guided lessons in the REPL (lua/lesson.lua, lessons/).
+camdyn.lesson = require("camdyn.lesson")
+
 return camdyn

@@ -85,6 +85,7 @@ static void print_usage(FILE *f) {
           "  -l mod    require library 'mod' into global 'mod'\n"
           "  -v        show version information\n"
           "  --shard k/n  run only the k-th of n parts of every camdyn.sweep\n"
+          "  --lesson [name]  a guided lesson in the REPL (resumes where you left off)\n"
           "  -h        show this help\n"
           "  --        stop handling options\n"
           "  -         execute stdin and stop handling options\n"
@@ -97,7 +98,33 @@ static void print_version(void) {
   printf("camdyn %s — cam and valve-train dynamics (%s)\n", CAMDYN_VERSION, LUA_RELEASE);
 }
 
-enum { HAS_I = 1, HAS_V = 2, HAS_E = 4, HAS_H = 8 };
+enum { HAS_I = 1, HAS_V = 2, HAS_E = 4, HAS_H = 8, HAS_LESSON = 16 };
+
+/* --lesson [name]: the lesson to start in the REPL; NULL resumes the last. */
+static const char *lesson_name = NULL;
+
+/* --lesson takes the next argument as the lesson's name (or a lesson file)
+ * unless it is an option; --lesson=name too. Returns how many extra
+ * arguments it used. */
+static int lesson_option(char **argv, int i, int *flags) {
+  *flags |= HAS_LESSON;
+  const char *a = argv[i];
+  if (strncmp(a, "--lesson=", 9) == 0) { lesson_name = a + 9; return 0; }
+  if (argv[i + 1] != NULL && argv[i + 1][0] != '-') { lesson_name = argv[i + 1]; return 1; }
+  return 0;
+}
+
+/* Starts the lesson (camdyn.lesson.start); 0 if it could not start. */
+static int start_lesson(lua_State *L) {
+  lua_getglobal(L, "camdyn");
+  lua_getfield(L, -1, "lesson");
+  lua_remove(L, -2);
+  lua_getfield(L, -1, "start");
+  lua_remove(L, -2);
+  if (lesson_name) lua_pushstring(L, lesson_name); else lua_pushnil(L);
+  if (cd_app_docall(L, 1, 0) != LUA_OK) { cd_app_report(L, NULL); return 0; }
+  return 1;
+}
 
 /* Returns the index of the script argument (argc if none), or -1 on a bad
  * option (*bad is its index). */
@@ -111,6 +138,10 @@ static int collect_args(char **argv, int *flags, int *bad) {
     if (strcmp(a, "-i") == 0) { *flags |= HAS_I | HAS_V; continue; }
     if (strcmp(a, "-v") == 0 || strcmp(a, "--version") == 0) { *flags |= HAS_V; continue; }
     if (strcmp(a, "-h") == 0 || strcmp(a, "--help") == 0) { *flags |= HAS_H; continue; }
+    if (strcmp(a, "--lesson") == 0 || strncmp(a, "--lesson=", 9) == 0) {
+      i += lesson_option(argv, i, flags);
+      continue;
+    }
     if (strcmp(a, "--shard") == 0) {
       if (argv[i + 1] == NULL) { *bad = i; return -1; }
       i++;
@@ -142,6 +173,11 @@ static int run_options(lua_State *L, char **argv, int script) {
   for (int i = 1; i < script; i++) {
     const char *a = argv[i];
     if (strcmp(a, "--") == 0) break;
+    if (strcmp(a, "--lesson") == 0) {   /* handled by collect_args; skip its name */
+      if (argv[i + 1] == lesson_name && lesson_name) i++;
+      continue;
+    }
+    if (strncmp(a, "--lesson=", 9) == 0) continue;
     if (strcmp(a, "--shard") == 0) {
       /* camdyn.sweep runs only this part of every study: camdyn._shard */
       lua_getglobal(L, "camdyn");
@@ -201,7 +237,8 @@ static void open_camdyn(lua_State *L) {
   lua_pop(L, 1);
   static const char setup[] =
     "for _, k in ipairs(camdyn._global_units) do _G[k] = camdyn.units[k] end\n"
-    "help = camdyn.help\n";
+    "help = camdyn.help\n"
+    "lesson = camdyn.lesson\n";
   if (luaL_dostring(L, setup) != LUA_OK) cd_app_report(L, NULL);
 }
 
@@ -245,7 +282,11 @@ static int pmain(lua_State *L) {
   int announce = (flags & HAS_I) && script < argc;
   if (announce) repl_call(L, "snapshot", NULL);
   if (script < argc && !run_script(L, argv, argc, script)) { lua_pushboolean(L, 0); return 1; }
-  if (flags & HAS_I) {
+  if (flags & HAS_LESSON) {   /* a lesson: the REPL, even on a pipe (scripted answers) */
+    if (announce) repl_call(L, "loaded", argv[script]);
+    if (!start_lesson(L)) { lua_pushboolean(L, 0); return 1; }
+    cd_repl(L);
+  } else if (flags & HAS_I) {
     if (announce) repl_call(L, "loaded", argv[script]);
     cd_repl(L);
   } else if (script >= argc && !(flags & (HAS_E | HAS_V))) {

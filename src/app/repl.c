@@ -286,6 +286,48 @@ static void report_error(lua_State *L) {
   lua_settop(L, top);
 }
 
+/* ------------------------------------------------------------ entry hook */
+
+/* Pushes camdyn.repl.on_entry if a Lua hook is set there (the lessons set
+ * it), else pushes nothing and returns 0. */
+static int push_entry_hook(lua_State *L) {
+  lua_getglobal(L, "require");
+  lua_pushliteral(L, "camdyn.repl");
+  if (lua_pcall(L, 1, 1, 0) != LUA_OK || !lua_istable(L, -1)) { lua_pop(L, 1); return 0; }
+  lua_getfield(L, -1, "on_entry");
+  lua_remove(L, -2);
+  if (lua_isfunction(L, -1)) return 1;
+  lua_pop(L, 1);
+  return 0;
+}
+
+/* After each entry the hook sees what was typed and how it ended:
+ * on_entry(chunk, true, {n = k, results...}) or on_entry(chunk, false, err).
+ * It runs like an entry (Ctrl-C stops it, an error is reported, never fatal). */
+static void run_entry_hook(lua_State *L, const char *chunk, int ok, int outcome) {
+  int top = lua_gettop(L);
+  if (!push_entry_hook(L)) return;
+  lua_pushstring(L, chunk);
+  lua_pushboolean(L, ok);
+  if (outcome) lua_pushvalue(L, outcome); else lua_createtable(L, 0, 1);
+  if (cd_app_docall(L, 3, 0) != LUA_OK) report_error(L);
+  lua_settop(L, top);
+}
+
+/* Moves the results above base into a table {n = k, ...} at base + 1,
+ * leaving the results above it (for the hook to see them after printing). */
+static void pack_results(lua_State *L, int base) {
+  int n = lua_gettop(L) - base;
+  lua_createtable(L, n, 1);
+  for (int i = 1; i <= n; i++) {
+    lua_pushvalue(L, base + i);
+    lua_rawseti(L, -2, i);
+  }
+  lua_pushinteger(L, n);
+  lua_setfield(L, -2, "n");
+  lua_insert(L, base + 1);
+}
+
 void cd_repl(lua_State *L) {
   replL = L;
   history_setup();
@@ -299,7 +341,9 @@ void cd_repl(lua_State *L) {
   rl_basic_word_break_characters = " \t\n\"\\'><=;+-*/%^~#{}()[],&|";
   rl_completer_word_break_characters = (char *)" \t\n\"\\'><=;+-*/%^~#{}()[],&|";
 #endif
-  if (isatty(1))
+  int lesson = push_entry_hook(L);   /* a lesson under way has introduced itself */
+  if (lesson) lua_pop(L, 1);
+  if (isatty(1) && !lesson)
     printf("camdyn %s — cam and valve-train dynamics (%s).  help() for a guide, Ctrl-D to leave.\n",
            CAMDYN_VERSION, LUA_RELEASE);
   for (;;) {
@@ -307,6 +351,7 @@ void cd_repl(lua_State *L) {
     char *line = read_line(PROMPT, &cancelled);
     if (!line) break;
     if (cancelled || line[0] == '\0') {
+      if (!cancelled) run_entry_hook(L, "", 1, 0);   /* Enter: a lesson goes on */
       free(line);
       continue;
     }
@@ -350,9 +395,16 @@ void cd_repl(lua_State *L) {
     }
     if (status == LUA_OK) {
       status = cd_app_docall(L, 0, LUA_MULTRET);
-      if (status == LUA_OK && !quiet) print_results(L, base);
+      if (status == LUA_OK) {
+        pack_results(L, base);
+        if (!quiet) print_results(L, base + 1);
+        run_entry_hook(L, chunk, 1, base + 1);
+      }
     }
-    if (status != LUA_OK) report_error(L);
+    if (status != LUA_OK) {
+      report_error(L);
+      run_entry_hook(L, chunk, 0, lua_gettop(L));
+    }
     lua_settop(L, base);
     free(chunk);
   }

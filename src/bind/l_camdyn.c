@@ -1,9 +1,11 @@
 /* l_camdyn.c — the camdyn table: C types, units, and the embedded Lua library. */
+#include <errno.h>
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
 #include <sys/ioctl.h>
 #include <sys/select.h>
+#include <sys/stat.h>
 #include <termios.h>
 #include <unistd.h>
 
@@ -103,6 +105,30 @@ static int l_wait_key(lua_State *L) {
   return 1;
 }
 
+/* camdyn._mkdirs(dir) -> true | nil, message: creates dir and its parents
+ * (mode 0700), as `mkdir -p`; for the lessons' progress in the XDG state
+ * directory, which plain Lua cannot create. */
+static int l_mkdirs(lua_State *L) {
+  size_t n;
+  const char *dir = luaL_checklstring(L, 1, &n);
+  luaL_Buffer b;
+  char *p = luaL_buffinitsize(L, &b, n + 1);
+  memcpy(p, dir, n + 1);
+  for (size_t i = 1; i <= n; i++) {
+    if (p[i] != '/' && p[i] != '\0') continue;
+    char c = p[i];
+    p[i] = '\0';
+    if (mkdir(p, 0700) != 0 && errno != EEXIST) {
+      lua_pushnil(L);
+      lua_pushfstring(L, "cannot create '%s': %s", p, strerror(errno));
+      return 2;
+    }
+    p[i] = c;
+  }
+  lua_pushboolean(L, 1);
+  return 1;
+}
+
 /* Loads an embedded Lua file as a module: package.preload["camdyn.<name>"]. */
 static int load_embedded(lua_State *L) {
   const cd_embedded *e = lua_touserdata(L, lua_upvalueindex(1));
@@ -126,7 +152,7 @@ int cd_luaopen_camdyn(lua_State *L) {
   cdL_open_sweep(L, cd);
   static const luaL_Reg private_fns[] = {
     {"_interrupt", l_interrupt}, {"_clear_interrupt", l_clear_interrupt}, {"_minimize", l_minimize},
-    {"_isatty", l_isatty}, {"_term_columns", l_term_columns}, {"_wait_key", l_wait_key}, {NULL, NULL}
+    {"_isatty", l_isatty}, {"_term_columns", l_term_columns}, {"_wait_key", l_wait_key}, {"_mkdirs", l_mkdirs}, {NULL, NULL}
   };
   luaL_setfuncs(L, private_fns, 0);
 
@@ -149,6 +175,15 @@ int cd_luaopen_camdyn(lua_State *L) {
     lua_setfield(L, -2, e->name);
   }
   lua_setfield(L, cd, "_docs");
+
+  /* the lessons of lessons/ as sources, for camdyn.lesson */
+  lua_newtable(L);
+  for (const cd_embedded *e = cd_embedded_files; e->name; e++) {
+    if (e->kind != 2) continue;
+    lua_pushlstring(L, e->data, e->len);
+    lua_setfield(L, -2, e->name);
+  }
+  lua_setfield(L, cd, "_lessons");
 
   /* the files of lua/ as preloadable modules camdyn.<name> */
   luaL_getsubtable(L, LUA_REGISTRYINDEX, LUA_PRELOAD_TABLE);
