@@ -1,7 +1,7 @@
 -- Lesson 2: the paper's Lagrange derivation, checked by hand with the
 -- train's numbers. About 12 minutes.
 return {
-  title = "The derivation by hand: B, N and the jump speed",
+  title = "Derivation by hand: B, N, jump speed",
   minutes = 12,
   setup = [[
     cam = camdyn.cam.eccentric{radius = 20*mm, eccentricity = 5*mm, follower = "flat"}

@@ -1,7 +1,7 @@
 -- Lesson 3: cam motion laws, why jerk matters, cam:check() and undercut.
 -- About 12 minutes.
 return {
-  title = "Motion laws: why jerk matters, and undercut",
+  title = "Motion laws, jerk and undercut",
   minutes = 12,
   setup = [[
     -- a rise-dwell-return-dwell program with the given law: 8 mm in 110°
