@@ -38,3 +38,10 @@ endif()
 # The man page renders cleanly, covers every option, and is installed.
 add_test(NAME man_page COMMAND ${PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/docs/test_man.py
          $<TARGET_FILE:camdyn> ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR})
+
+# docs/tutorial.md typed into camdyn on an 80-column pseudo-terminal: every
+# command runs, every output shown is what camdyn prints.
+if(CAMDYN_READLINE)
+  add_test(NAME tutorial COMMAND ${PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/docs/test_tutorial.py
+           $<TARGET_FILE:camdyn> ${CMAKE_SOURCE_DIR})
+endif()
