@@ -36,10 +36,10 @@ return {
       See it to scale, with the cam turned by 90 degrees: the cam, the
       tappet on it, the rocker and its pivot, the valve and the spring.
     ]],
-      try = "train:draw(90*deg)",
+      try = "train:draw{phi = 90*deg, height = 18}",
       check = {plot = true},
-      hint = "train:draw(angle) draws the mechanism; angles in rad, so 90*deg.",
-      ok = "Try other angles later: train:draw(180*deg) is full lift."},
+      hint = "train:draw{phi = angle} draws the mechanism; angles in rad, so 90*deg.",
+      ok = "Try other angles later: phi = 180*deg is full lift."},
     {text = [[
       The disc is 5 mm off-centre, so the tappet rises 2 × 5 = 10 mm. The
       rocker multiplies the tappet's lift by l2/l1 = 45/30. By how much does
@@ -102,7 +102,7 @@ return {
       Plot the valve's lift and the spring force against the cam angle.
       (Tab completes names: type h:pl and press Tab.)
     ]],
-      try = [[h:plot{"valve.z", "spring.force", x = "phi", unit = "mm"}]],
+      try = [[h:plot{"valve.z", "spring.force", x = "phi", unit = "mm", height = 8}]],
       check = {plot = "spring.force"},
       wrong = [[h:plot("valve.z")]],
       hint = "Name spring.force among the channels: h:plot{\"valve.z\", \"spring.force\"}",
@@ -140,10 +140,20 @@ return {
       end},
       wrong = "h8 = train:run{speed = 6000*rpm, revolutions = 1}",
       hint = "Use a speed above the jump speed, e.g. speed = 8000*rpm.",
+      ok = "h8.contact_lost says when and where the contact force crossed zero."},
+    {text = [[
+      Type h8 and read the last line of its summary.
+    ]],
+      try = "h8",
+      check = {type = "history", test = function(h)
+        return h.contact_lost ~= nil, "that run kept contact: look at h8"
+      end},
+      wrong = "h",
+      hint = "Type just h8.",
       ok = [[
-        h8.contact_lost says when and where the contact force crossed
-        zero. Beyond it the paper's rigid model is not physical: the valve
-        floats. Type h8 to read it in words.]]},
+        The contact force crosses zero at φ = 141.6°, before full lift,
+        where the cam decelerates the follower. Beyond that instant the
+        paper's rigid model is not physical: the valve floats.]]},
     {text = [[
       What if the spring were half as stiff? train:with makes a changed
       copy (train itself stays as it is). Make one called soft.

@@ -20,7 +20,7 @@ local function out(...)
   io.stdout:flush()
 end
 
-local function columns() return math.min(plot.columns(), 80) end
+local function columns() return math.min(plot.columns(), 80) - 1 end
 local function rule_char() return plot.utf8_locale() and "─" or "-" end
 
 -- Removes the indentation every line shares, and blank lines at both ends.
@@ -464,8 +464,8 @@ local function begin(def, name, path, at)
     show_step()
     return
   end
-  out(string.format("\ncamdyn lesson: %s%s, %d steps\n", def.title,
-    def.minutes and string.format(" (about %d minutes)", def.minutes) or "", n))
+  out(string.format("\ncamdyn lesson: %s\n  %d steps%s.\n", def.title, n,
+    def.minutes and string.format(", about %d minutes", def.minutes) or ""))
   out("  Read each step, then type the command after 'try:' (or your own variant)\n"
     .. "  and press Enter; I check the result. lesson.hint() gives a hint,\n"
     .. "  lesson.skip() skips a step, lesson.back() goes back, lesson.stop() stops.\n"

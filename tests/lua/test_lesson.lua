@@ -154,12 +154,12 @@ do
   local f = io.open(state .. "/camdyn/lessons")
   local saved = f and f:read("a") or ""
   if f then f:close() end
-  T.ok(saved:find("^basics\t7\t15\topen\t"), "progress on disk: " .. saved)
+  T.ok(saved:find("^basics\t7\t16\topen\t"), "progress on disk: " .. saved)
   -- a new session: camdyn --lesson (no name) resumes there; the earlier
   -- steps' variables (h from step 6) exist again
   local rest, meta = script(def, upto + 1)
   local out2 = play("--lesson", rest, state)
-  T.ok(out2:find("Welcome back: step 7 of 15", 1, true), "the second session resumes at step 7:\n" .. out2)
+  T.ok(out2:find("Welcome back: step 7 of 16", 1, true), "the second session resumes at step 7:\n" .. out2)
   T.ok(not out2:find(header("basics", 1, #def.steps), 1, true), "and does not start over")
   check_steps("basics", def, out2, rest, meta)
   -- lesson.list() in a third session says what is done and what is not
@@ -184,11 +184,11 @@ do
     "error('boom')", "x = (", ")", "lesson.skip()", "", "lesson.stop()", "lesson.hint()", "1 + 1"}, state)
   T.ok(out:find("hint: Type just the word train", 1, true), "lesson.hint() on step 2\n" .. out)
   T.ok(out:find("Skipped. The proposed command was:  train", 1, true), "lesson.skip()")
-  local _, n2 = out:gsub("basics · step 2 of 15", "")
+  local _, n2 = out:gsub("basics · step 2 of 16", "")
   T.ok(n2 >= 3, "back and again show step 2 again (" .. n2 .. " times)")
   T.ok(out:find("error: stdin:1: boom", 1, true), "an error is reported as in the REPL")
   T.ok(out:find("✗ Not yet: that gave an error", 1, true), "and counts as a wrong answer")
-  T.ok(out:find("Stopped at step 3 of 15", 1, true), "stop after the error and a skip\n" .. out)
+  T.ok(out:find("Stopped at step 3 of 16", 1, true), "stop after the error and a skip\n" .. out)
   T.ok(out:find("lesson.hint: no lesson is under way", 1, true), "commands need a lesson")
   T.ok(out:find("\n2\n", 1, true), "the REPL goes on after stop")
   -- unknown lessons and bad lesson files are clear errors

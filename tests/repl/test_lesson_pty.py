@@ -21,7 +21,7 @@ def lesson(name="basics"):
 def ctrl_c_in_a_lesson_keeps_the_lesson():
     s = lesson()
     s.send("\n"); out = s.expect(P)
-    assert "step 2 of 15" in out, out
+    assert "step 2 of 16" in out, out
     # a runaway loop, stopped: reported, counted as not yet, same step
     s.send("while true do end\n")
     s.drain(0.5)
@@ -39,7 +39,7 @@ def ctrl_c_in_a_lesson_keeps_the_lesson():
     s.send("camdyn.cam.eccentric{radius = 20*mm, eccentricity = 25*mm}\n"); out = s.expect(P)
     assert "eccentricity must be smaller than radius" in out and "Not yet" in out, out
     s.send("train\n"); out = s.expect(P)
-    assert "✓" in out and "step 3 of 15" in out, out
+    assert "✓" in out and "step 3 of 16" in out, out
     s.close()
 
 
