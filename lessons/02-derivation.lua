@@ -14,11 +14,19 @@ return {
       The paper writes the kinetic energy of cam, tappet, rocker and valve
       with one coordinate, φ, and finds Ek = ½ φ'² (A + B y'²). Lagrange's
       equation then gives the equation of motion. camdyn walks through it
-      with this train's numbers; read steps 1 and 2 (scroll up if needed).
+      in six steps with this train's numbers (train:explain{steps = true}
+      shows them all). Read the first, the kinetic energy:
     ]],
-      try = "train:explain{steps = true}",
-      hint = "Type it as shown: train:explain{steps = true}",
+      try = "train:explain{step = 1}",
+      hint = "Type it as shown: train:explain{step = 1}",
       ok = "Each step names the paper's equations it restates."},
+    {text = [[
+      Step 2 gathers the masses into A (the cam) and B (everything the cam
+      lifts, reduced to the tappet):
+    ]],
+      try = "train:explain{step = 2}",
+      hint = "train:explain{step = 2}",
+      ok = "The next task: compute B yourself."},
     {text = [[
       Compute B yourself: B = m3 + I40/l1² + m5 (l2/l1)², with m3 = 0.080
       kg, I40 = 4.0e-5 kg m², l1 = 30 mm, l2 = 45 mm, m5 = 0.100 kg.
@@ -40,6 +48,13 @@ return {
       ok = [[
         64 %: a light valve at the end of a long arm costs more than a
         heavy tappet. That is why engines use short rocker ratios or none.]]},
+    {text = [[
+      Steps 3 to 5 give the equation of motion; step 6 the contact force
+      between cam and tappet, with one instant worked by hand. Read it:
+    ]],
+      try = "train:explain{step = 6}",
+      hint = "train:explain{step = 6}",
+      ok = "Now an instant of your own."},
     {text = [[
       The contact force is N = B ÿ + G3 − (l2/l1)(G5 − c (z + b)), with
       ÿ = y'' φ'² at constant speed. At φ = 180° (full lift) the disc has

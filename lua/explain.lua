@@ -258,24 +258,28 @@ local function derivation(tr, o)
   return steps, {N = N, M2 = M2, ydd = ydd}
 end
 
-local function render_text(steps)
+local function render_text(steps, only)
   local out = {"The paper's derivation with this train's numbers.  φ', φ'': the cam's speed",
     "and acceleration (d/dt); y', y'': dy/dφ, d²y/dφ² of the profile y(φ)."}
+  if only then out = {} end
   for i, st in ipairs(steps) do
-    out[#out + 1] = ""
+    if only and i ~= only then goto continue end
+    if #out > 0 then out[#out + 1] = "" end
     out[#out + 1] = string.format("Step %d of %d: %s%s", i, #steps, st.title,
       st.eqs ~= "" and ("   paper eqs. " .. st.eqs) or "")
     for _, l in ipairs(st.lines) do
       out[#out + 1] = (l[1] == "m" and "    " or "  ") .. l[2]
     end
+    ::continue::
   end
   return lines_out(out)
 end
 
-local function render_latex(steps, tr)
+local function render_latex(steps, only)
   local out = {"% camdyn train:explain{steps = true, format = \"latex\"}: one beamer frame a step;",
     "% \\input this file in a beamer document (packages: amsmath).", ""}
   for i, st in ipairs(steps) do
+    if only and i ~= only then goto continue end
     out[#out + 1] = string.format("\\begin{frame}{%d. %s}", i, st.title)
     if st.eqs ~= "" then out[#out + 1] = "\\framesubtitle{paper, eqs.~" .. st.eqs:gsub("%-", "--") .. "}" end
     local in_math = false
@@ -292,14 +296,17 @@ local function render_latex(steps, tr)
     if in_math then out[#out + 1] = "\\end{align*}" end
     out[#out + 1] = "\\end{frame}"
     out[#out + 1] = ""
+    ::continue::
   end
   return table.concat(out, "\n")
 end
 
-local allowed = {text = true, steps = true, format = true, phi = true, speed = true, alpha = true, file = true}
+local allowed = {text = true, steps = true, step = true, format = true, phi = true, speed = true, alpha = true,
+  file = true}
 
 -- train:explain() prints the short form; {text = true} returns it;
--- {steps = true [, phi, speed, alpha]} the derivation; format = "latex" the
+-- {steps = true [, phi, speed, alpha]} the derivation, {step = k} its k-th
+-- step alone; format = "latex" the
 -- same as beamer frames; file = "derivation.tex" writes it.
 function M.explain(tr, opts)
   if opts ~= nil and type(opts) ~= "table" then
@@ -309,7 +316,7 @@ function M.explain(tr, opts)
   for key in pairs(opts) do
     if not allowed[key] then
       error("train:explain: unknown option '" .. tostring(key)
-        .. "' (allowed: alpha, file, format, phi, speed, steps, text)", 2)
+        .. "' (allowed: alpha, file, format, phi, speed, step, steps, text)", 2)
     end
   end
   local format = opts.format or "text"
@@ -325,13 +332,18 @@ function M.explain(tr, opts)
   if opts.speed ~= nil and not (opts.speed > 0) then
     error("train:explain: speed must be > 0, rad/s (got " .. tostring(opts.speed) .. ")", 2)
   end
+  local only = opts.step
+  if only ~= nil and (math.type(only) == nil or only ~= math.floor(only) or only < 1 or only > 6) then
+    error("train:explain: step must be a whole number from 1 to 6 (got " .. tostring(only) .. ")", 2)
+  end
+  only = only and math.tointeger(only)
   if opts.file ~= nil and type(opts.file) ~= "string" then
     error("train:explain: file must be a path (got " .. type(opts.file) .. ")", 2)
   end
   local text
-  if opts.steps or format == "latex" or opts.phi or opts.speed or opts.alpha then
+  if opts.steps or only or format == "latex" or opts.phi or opts.speed or opts.alpha then
     local steps = derivation(tr, opts)
-    text = format == "latex" and render_latex(steps, tr) or render_text(steps)
+    text = format == "latex" and render_latex(steps, only) or render_text(steps, only)
   else
     text = short(tr)
   end

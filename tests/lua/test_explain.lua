@@ -101,7 +101,17 @@ local f = io.open(path)
 T.eq(f:read("a"), tex .. "\n", "file holds the LaTeX")
 f:close()
 os.remove(path)
-T.raises(function() train:explain{step = true} end, "train:explain", "unknown option 'step'", "steps")
+T.raises(function() train:explain{stesp = true} end, "train:explain", "unknown option 'stesp'", "steps")
+T.raises(function() train:explain{step = 7} end, "train:explain", "step must be a whole number from 1 to 6", "7")
+T.raises(function() train:explain{step = 1.5} end, "train:explain", "step", "1.5")
+
+-- one step alone, as text and as one frame
+local one = train:explain{step = 2, text = true}
+T.ok(one:find("^Step 2 of 6: The reduced masses"), "step = 2 starts with step 2: " .. one)
+T.ok(not one:find("Step 1 of 6", 1, true) and not one:find("Step 3 of 6", 1, true), "and shows no other step")
+T.ok(steps:find(one, 1, true), "the same text as in the whole derivation")
+local _, nf = train:explain{step = 6, format = "latex", text = true}:gsub("\\begin{frame}", "")
+T.eq(nf, 1, "step = 6 in LaTeX is one frame")
 T.raises(function() train:explain{format = "html"} end, "train:explain", "format", "latex", "html")
 T.raises(function() train:explain{steps = true, speed = -1} end, "train:explain", "speed", "-1")
 T.raises(function() train:explain{phi = 0 / 0} end, "train:explain", "phi", "finite")
