@@ -25,7 +25,9 @@ const struct cd_cam *cdL_checkcam(lua_State *L, int idx) {
   return c->cam;
 }
 
+/* ud may be relative (-1 is the cam): make it absolute before pushing. */
 static void keep_params(lua_State *L, int ud, int params) {
+  ud = lua_absindex(L, ud);
   lua_pushvalue(L, params);
   lua_setiuservalue(L, ud, 1);
 }

@@ -1,0 +1,36 @@
+-- Memory safety and robustness (issues 13 and 14): each check here failed, or
+-- crashed, before its fix. Runs in the camdyn program and in a stock lua5.4
+-- with the camdyn module (CTest: lua_test_safety and module_safety); the
+-- use-after-free checks are caught by the sanitized build (make asan).
+local T = dofile((arg[0]:match("^(.*)/") or ".") .. "/check.lua")
+local camdyn = camdyn or require("camdyn")
+local mm = camdyn.units.mm
+
+local function ecc(extra)
+  local o = {radius = 20 * mm, eccentricity = 4 * mm}
+  for k, v in pairs(extra or {}) do o[k] = v end
+  return camdyn.cam.eccentric(o)
+end
+local function train_on(cam)
+  return camdyn.valvetrain{cam = cam, tappet_mass = 0.1, rocker = {l1 = 40 * mm, l2 = 50 * mm},
+    spring = {stiffness = 2e4}}
+end
+
+---------------------------------------------------------------- 14.1
+-- keep_params wrote the user value into the options table, not the cam.
+do
+  local opts = {radius = 20 * mm, eccentricity = 4 * mm}
+  local c = camdyn.cam.eccentric(opts)
+  T.eq(c:params(), opts, "14.1: cam:params() is the options table")
+  T.eq(getmetatable(opts), nil, "14.1: the options table is left alone")
+  local seg = {base_radius = 30 * mm, {"rise", math.pi, lift = 5 * mm}, {"return", math.pi}}
+  T.eq(camdyn.cam.segments(seg):params(), seg, "14.1: segments keep their table")
+  -- re-used option tables with the collector running: crashed within a second
+  for i = 1, 3000 do
+    local cc = camdyn.cam.eccentric(opts)
+    if i % 100 == 0 then collectgarbage("step") end
+  end
+  T.eq(getmetatable(opts), nil, "14.1: still untouched after many cams")
+end
+
+T.done()
