@@ -115,6 +115,7 @@ static int load_embedded(lua_State *L) {
 }
 
 int cd_luaopen_camdyn(lua_State *L) {
+  cd_init();   /* GSL's default handler aborts: off before any GSL call, in the program and the module */
   lua_newtable(L);
   int cd = lua_gettop(L);
   lua_pushliteral(L, CAMDYN_VERSION);

@@ -22,6 +22,7 @@ static double factorial_ratio(int j, int k) { /* j! / (j - k)! */
 
 int cd_law_poly(cd_law *law, const double *at0, int n0, const double *at1, int n1,
                 cd_error *err) {
+  cd_init();
   if (n0 < 1 || n0 > 4 || n1 < 1 || n1 > 4)
     return cd_fail(err, CD_EINVAL,
                    "each end takes 1 to 4 conditions (s, s', s'', s''') (got %d and %d)", n0, n1);
@@ -33,7 +34,6 @@ int cd_law_poly(cd_law *law, const double *at0, int n0, const double *at1, int n
     return cd_fail(err, CD_EINVAL,
                    "a normalized law needs s(0) = 0 and s(1) = 1 (got %g and %g)", at0[0], at1[0]);
   int n = n0 + n1;
-  cd_init();
   memset(law, 0, sizeof *law);
   law->kind = CD_LAW_POLY;
   law->ncoef = n;

@@ -33,6 +33,7 @@ cd_pspline *cd_pspline_create(const double *angle, const double *value, int n, c
       return NULL;
     }
   }
+  cd_init();   /* gsl_spline_alloc reports a failed allocation through GSL's handler */
   cd_pspline *sp = calloc(1, sizeof *sp);
   int m = n + 1;
   double *y = malloc(sizeof(double) * m);
@@ -54,7 +55,6 @@ cd_pspline *cd_pspline_create(const double *angle, const double *value, int n, c
   }
   sp->x[n] = angle[0] + CD_TWO_PI;
   y[n] = value[0];
-  cd_init();
   int st = gsl_spline_init(sp->spline, sp->x, y, m);
   free(y);
   if (st) {

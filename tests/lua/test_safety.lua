@@ -33,4 +33,15 @@ do
   T.eq(getmetatable(opts), nil, "14.1: still untouched after many cams")
 end
 
+---------------------------------------------------------------- 14.4
+-- GSL's default error handler aborted the process (rc 134) in a run whose
+-- driver refused its step limits; the handler is off from luaopen on.
+do
+  local tr = train_on(ecc())
+  for _, o in ipairs{{torque = 1, t_end = 1e-13, step = 1}, {torque = 1, t_end = 1e-320, step = 1e-323}} do
+    local ok, err = pcall(tr.run, tr, o)
+    T.ok(ok or tostring(err):find("^train:run: "), "14.4: a run GSL refuses is a clean result or error: " .. tostring(err))
+  end
+end
+
 T.done()
