@@ -32,6 +32,19 @@ static void keep_params(lua_State *L, int ud, int params) {
   lua_setiuservalue(L, ud, 1);
 }
 
+/* The kind named by the string at index i: parsed at once, while the string
+ * is on the stack (reading further fields may run __index and the collector). */
+static cd_follower_kind follower_kind(lua_State *L, int i, const char *fname) {
+  static const char *const names[] = {"flat", "knife", "roller", "oscillating", NULL};
+  static const cd_follower_kind kinds[] = {CD_FOLLOWER_FLAT, CD_FOLLOWER_KNIFE, CD_FOLLOWER_ROLLER,
+                                           CD_FOLLOWER_OSCILLATING};
+  const char *k = lua_tostring(L, i);
+  for (int j = 0; names[j]; j++)
+    if (strcmp(k, names[j]) == 0) return kinds[j];
+  cdL_error(L, fname, "unknown follower kind '%s' (allowed: flat, knife, roller, oscillating)", k);
+  return CD_FOLLOWER_FLAT;
+}
+
 /* "flat", "knife", "roller" (needs a radius, so only as a table) or
  * {kind = ..., radius = ..., offset = ...}; absent -> flat. */
 static void read_follower(lua_State *L, int idx, const char *fname, cd_follower *f) {
@@ -40,24 +53,28 @@ static void read_follower(lua_State *L, int idx, const char *fname, cd_follower 
   f->kind = CD_FOLLOWER_FLAT;
   lua_getfield(L, idx, "follower");
   int fi = lua_gettop(L);
-  const char *kind = NULL;
   if (lua_isnil(L, fi)) {
     lua_pop(L, 1);
     return;
   }
   if (lua_type(L, fi) == LUA_TSTRING) {
-    kind = lua_tostring(L, fi);
+    f->kind = follower_kind(L, fi, fname);
+    if (f->kind == CD_FOLLOWER_ROLLER)
+      cdL_error(L, fname, "a roller follower needs its radius: follower = {kind = \"roller\", radius = r}");
+    if (f->kind == CD_FOLLOWER_OSCILLATING)
+      cdL_error(L, fname, "an oscillating follower needs its geometry: "
+                          "follower = {kind = \"oscillating\", pivot = {x, y}, arm = L, radius = r}");
   } else if (lua_istable(L, fi)) {
     cdL_check_keys(L, fi, fname, "follower.", keys);
     lua_getfield(L, fi, "kind");
     if (lua_type(L, -1) != LUA_TSTRING)
       cdL_error(L, fname, "follower.kind must be \"flat\", \"knife\" or \"roller\" (got %s)",
                 luaL_typename(L, -1));
-    kind = lua_tostring(L, -1);
+    f->kind = follower_kind(L, -1, fname);
     lua_pop(L, 1);
     f->radius = cdL_opt_number(L, fi, fname, "radius", 0.0, 0);
     f->offset = cdL_opt_number(L, fi, fname, "offset", 0.0, 0);
-    if (strcmp(kind, "oscillating") == 0) {
+    if (f->kind == CD_FOLLOWER_OSCILLATING) {
       f->arm = cdL_opt_number(L, fi, fname, "arm", 0.0, 1);
       lua_getfield(L, fi, "pivot");
       if (!lua_istable(L, -1) || lua_rawlen(L, -1) != 2)
@@ -80,19 +97,6 @@ static void read_follower(lua_State *L, int idx, const char *fname, cd_follower 
   } else {
     cdL_error(L, fname, "follower must be a kind name or a table (got %s)", luaL_typename(L, fi));
   }
-  if (strcmp(kind, "flat") == 0) f->kind = CD_FOLLOWER_FLAT;
-  else if (strcmp(kind, "knife") == 0) f->kind = CD_FOLLOWER_KNIFE;
-  else if (strcmp(kind, "roller") == 0) {
-    f->kind = CD_FOLLOWER_ROLLER;
-    if (lua_type(L, fi) == LUA_TSTRING)
-      cdL_error(L, fname, "a roller follower needs its radius: follower = {kind = \"roller\", radius = r}");
-  } else if (strcmp(kind, "oscillating") == 0) {
-    f->kind = CD_FOLLOWER_OSCILLATING;
-    if (lua_type(L, fi) == LUA_TSTRING)
-      cdL_error(L, fname, "an oscillating follower needs its geometry: "
-                          "follower = {kind = \"oscillating\", pivot = {x, y}, arm = L, radius = r}");
-  } else
-    cdL_error(L, fname, "unknown follower kind '%s' (allowed: flat, knife, roller, oscillating)", kind);
   if (f->kind == CD_FOLLOWER_FLAT && f->offset != 0.0)
     cdL_error(L, fname, "a flat follower takes no offset (its contact point moves along the face)");
   lua_pop(L, 1);

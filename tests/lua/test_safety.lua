@@ -44,4 +44,22 @@ do
   end
 end
 
+---------------------------------------------------------------- 14.5
+-- read_follower popped follower.kind and compared it after reading other
+-- fields, whose __index may drop the string and run the collector.
+do
+  -- the kind string is made here, so only the follower table holds it
+  local function hostile(...)
+    return setmetatable({kind = table.concat{...}}, {__index = function(t, k)
+      rawset(t, "kind", nil)
+      collectgarbage(); collectgarbage()
+    end})
+  end
+  local c = camdyn.cam.eccentric{radius = 20 * mm, eccentricity = 4 * mm, follower = hostile("kni", "fe")}
+  T.eq(c:info().follower.kind, "knife", "14.5: the kind read before __index ran is the kind used")
+  local long = ("x"):rep(60)   -- a long string is not interned: freed once the table lets go
+  T.raises(function() camdyn.cam.eccentric{radius = 20 * mm, eccentricity = 4 * mm, follower = hostile(long, "y")} end,
+    "unknown follower kind '" .. long .. "y'")
+end
+
 T.done()
