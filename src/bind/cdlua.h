@@ -16,8 +16,13 @@
 #define CD_TRAIN_MT "camdyn.Train"
 #define CD_HISTORY_MT "camdyn.History"
 
-/* Raises "fname: message". */
-int cdL_error(lua_State *L, const char *fname, const char *fmt, ...);
+/* Raises "fname: message". fmt is a lua_pushfstring format: %s %d %f %p %c
+ * %% only, no width or precision (tests/lint/check_fstring.py checks). */
+int cdL_error(lua_State *L, const char *fname, const char *fmt, ...)
+#if defined(__GNUC__)
+    __attribute__((format(printf, 3, 4)))
+#endif
+    ;
 
 /* Refuses string keys of the table at idx that are not in allowed (NULL-
  * terminated); integer keys are left to the caller. */

@@ -1,5 +1,6 @@
 /* l_law.c — camdyn.law: normalized motion laws as Lua values. */
 #include <math.h>
+#include <stdio.h>
 #include <string.h>
 
 #include "cd_law.h"
@@ -99,7 +100,9 @@ static int law_tostring(lua_State *L) {
   const cd_law *law = cdL_checklaw(L, 1);
   double cv, ca, cj;
   cd_law_peaks(law, &cv, &ca, &cj);
-  lua_pushfstring(L, "law %s  Cv %.4f  Ca %.4f  Cj %.4f", law->name, cv, ca, cj);
+  char buf[160];   /* lua_pushfstring has no precision: format here */
+  snprintf(buf, sizeof buf, "law %s  Cv %.4f  Ca %.4f  Cj %.4f", law->name, cv, ca, cj);
+  lua_pushstring(L, buf);
   return 1;
 }
 

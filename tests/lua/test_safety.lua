@@ -62,4 +62,13 @@ do
     "unknown follower kind '" .. long .. "y'")
 end
 
+---------------------------------------------------------------- 13: formats
+-- lua_pushfstring has no precision formats: tostring(law) raised.
+do
+  local ok, s = pcall(tostring, camdyn.law("cycloidal"))
+  T.ok(ok and s:find("^law cycloidal  Cv 2%.0000  Ca 6%.2832"), "13: tostring(law) formats its peaks: " .. tostring(s))
+  ok, s = pcall(tostring, camdyn.law("poly", {0, 0, 0}, {1, 0, 0}))
+  T.ok(ok and s:find("^law poly%(3,3%)"), "13: tostring of a polynomial law: " .. tostring(s))
+end
+
 T.done()
