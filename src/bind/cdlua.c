@@ -76,3 +76,104 @@ void cdL_new_type(lua_State *L, const char *tname, const luaL_Reg *methods, cons
   lua_setfield(L, -2, "__name");
   lua_pop(L, 1);
 }
+
+/* ------------------------------------------------------------- lifetimes */
+
+cdL_handle *cdL_handle_new(lua_State *L, const char *tname, int nuv, void (*destroy)(void *)) {
+  cdL_handle *h = lua_newuserdatauv(L, sizeof *h, nuv);
+  memset(h, 0, sizeof *h);
+  h->destroy = destroy;
+  luaL_setmetatable(L, tname);
+  return h;
+}
+
+void cdL_handle_set(cdL_handle *h, void *obj, cdL_handle *parent) {
+  h->obj = obj;
+  h->parent = parent;
+  if (parent) parent->borrows++;
+}
+
+/* Frees the object of a closed handle that nothing borrows, then gives back
+ * its borrow on the parent, which may free that in turn. */
+static void collect(cdL_handle *h) {
+  while (h && h->closed && h->borrows == 0 && h->obj) {
+    h->destroy(h->obj);
+    h->obj = NULL;
+    cdL_handle *p = h->parent;
+    h->parent = NULL;
+    if (p) p->borrows--;
+    h = p;
+  }
+}
+
+void *cdL_handle_check(lua_State *L, int idx, const char *tname, const char *what) {
+  cdL_handle *h = luaL_checkudata(L, idx, tname);
+  if (h->closed || !h->obj)
+    luaL_argerror(L, idx, lua_pushfstring(L, "%s is closed (its __close or __gc has run): make a new one", what));
+  return h->obj;
+}
+
+cdL_handle *cdL_handle_test(lua_State *L, int idx, const char *tname) {
+  cdL_handle *h = luaL_testudata(L, idx, tname);
+  return h && !h->closed && h->obj ? h : NULL;
+}
+
+void cdL_handle_close(cdL_handle *h) {
+  h->closed = 1;
+  collect(h);
+}
+
+#define CD_GUARD_MT "camdyn.Guard"
+
+/* A guard: user value 1 lists the handle userdata it holds (and keeps alive). */
+typedef struct guard { int n; } guard;
+
+static int guard_close(lua_State *L) {
+  guard *g = luaL_checkudata(L, 1, CD_GUARD_MT);
+  if (lua_getiuservalue(L, 1, 1) == LUA_TTABLE) {
+    for (int i = 1; i <= g->n; i++) {
+      lua_rawgeti(L, -1, i);
+      cdL_handle *h = lua_touserdata(L, -1);
+      if (h) {
+        h->borrows--;
+        collect(h);
+      }
+      lua_pop(L, 1);
+    }
+  }
+  g->n = 0;
+  lua_pushnil(L);
+  lua_setiuservalue(L, 1, 1);
+  return 0;
+}
+
+int cdL_guard_new(lua_State *L) {
+  guard *g = lua_newuserdatauv(L, sizeof *g, 1);
+  g->n = 0;
+  lua_newtable(L);
+  lua_setiuservalue(L, -2, 1);
+  if (luaL_newmetatable(L, CD_GUARD_MT)) {
+    lua_pushcfunction(L, guard_close);
+    lua_setfield(L, -2, "__close");
+    lua_pushcfunction(L, guard_close);
+    lua_setfield(L, -2, "__gc");
+    lua_pushliteral(L, "camdyn");
+    lua_setfield(L, -2, "__metatable");
+  }
+  lua_setmetatable(L, -2);
+  int idx = lua_gettop(L);
+  lua_toclose(L, idx);
+  return idx;
+}
+
+void cdL_guard_hold(lua_State *L, int gidx, int idx) {
+  idx = lua_absindex(L, idx);
+  guard *g = luaL_checkudata(L, gidx, CD_GUARD_MT);
+  cdL_handle *h = lua_touserdata(L, idx);
+  lua_getiuservalue(L, gidx, 1);
+  lua_pushvalue(L, idx);
+  lua_rawseti(L, -2, g->n + 1);   /* recorded before it is held: an error here holds nothing */
+  lua_pop(L, 1);
+  g->n++;
+  h->borrows++;
+}

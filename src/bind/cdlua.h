@@ -37,6 +37,43 @@ double cdL_opt_number(lua_State *L, int idx, const char *fname, const char *fiel
 /* Registers a metatable with __index = methods, plus the given metamethods. */
 void cdL_new_type(lua_State *L, const char *tname, const luaL_Reg *methods, const luaL_Reg *meta);
 
+/* ------------------------------------------------------------- lifetimes
+ * Every camdyn userdata that owns a kernel object starts with a cdL_handle.
+ * Its __gc and __close close it, once (calling them again does nothing): Lua
+ * code can no longer use it (a clear error names the function), and the
+ * kernel object is freed as soon as nothing borrows it -- a child built on it
+ * (a train on its cam, a history on its train) or a run in progress. A child
+ * keeps its parent's userdata alive through a user value and gives its
+ * borrow back when its own kernel object is freed, so no order of finalizers,
+ * and no finalizer that resurrects an object, can free a parent first.
+ * Bindings fetch the kernel object after their last allocating call (an
+ * allocation may run the collector, and a finalizer may close the object). */
+typedef struct cdL_handle {
+  void *obj;                   /* the kernel object; NULL before it is made and once freed */
+  void (*destroy)(void *obj);  /* frees obj */
+  struct cdL_handle *parent;   /* the handle obj borrows from, or NULL */
+  int borrows;                 /* children and runs using obj */
+  int closed;                  /* __gc or __close has run */
+} cdL_handle;
+
+/* Pushes a new, empty handle userdata of type tname with nuv user values. */
+cdL_handle *cdL_handle_new(lua_State *L, const char *tname, int nuv, void (*destroy)(void *));
+/* Gives h its kernel object, which borrows from parent (NULL: none); the
+ * caller keeps the parent's userdata alive through a user value of h. */
+void cdL_handle_set(cdL_handle *h, void *obj, cdL_handle *parent);
+/* The kernel object of an open handle of type tname at idx, or an argument
+ * error ("<what> is closed"). */
+void *cdL_handle_check(lua_State *L, int idx, const char *tname, const char *what);
+/* The handle at idx if it is an open one of type tname, else NULL. */
+cdL_handle *cdL_handle_test(lua_State *L, int idx, const char *tname);
+/* __gc and __close: closes h; frees its object if nothing borrows it. */
+void cdL_handle_close(cdL_handle *h);
+/* Pushes a to-be-closed guard: handles held through it (cdL_guard_hold)
+ * are given back when the calling C function returns or raises an error. */
+int cdL_guard_new(lua_State *L);
+/* Holds the handle userdata at idx (open or not) until the guard closes. */
+void cdL_guard_hold(lua_State *L, int guard, int idx);
+
 /* Type openers (each leaves nothing on the stack) and the camdyn table. */
 void cdL_open_law(lua_State *L, int camdyn);
 void cdL_open_cam(lua_State *L, int camdyn);

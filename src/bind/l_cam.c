@@ -8,21 +8,15 @@
 #include "cd_cam.h"
 #include "cdlua.h"
 
-typedef struct lcam { cd_cam *cam; } lcam;
+/* A cam is a cdL_handle (cdlua.h) on a cd_cam. User values: 1 = the table
+ * the cam was built from. */
 
-/* User values: 1 = the table the cam was built from. */
+static void cam_free(void *cam) { cd_cam_destroy(cam); }
 
-static lcam *newcam(lua_State *L) {
-  lcam *c = lua_newuserdatauv(L, sizeof *c, 1);
-  c->cam = NULL;
-  luaL_setmetatable(L, CD_CAM_MT);
-  return c;
-}
+static cdL_handle *newcam(lua_State *L) { return cdL_handle_new(L, CD_CAM_MT, 1, cam_free); }
 
 const struct cd_cam *cdL_checkcam(lua_State *L, int idx) {
-  lcam *c = luaL_checkudata(L, idx, CD_CAM_MT);
-  if (!c->cam) luaL_argerror(L, idx, "cam already closed");
-  return c->cam;
+  return cdL_handle_check(L, idx, CD_CAM_MT, "cam");
 }
 
 /* ud may be relative (-1 is the cam): make it absolute before pushing. */
@@ -102,9 +96,9 @@ static void read_follower(lua_State *L, int idx, const char *fname, cd_follower 
   lua_pop(L, 1);
 }
 
-static int finish(lua_State *L, lcam *c, cd_cam *cam, cd_error *err, const char *fname) {
+static int finish(lua_State *L, cdL_handle *c, cd_cam *cam, cd_error *err, const char *fname) {
   if (!cam) return cdL_error(L, fname, "%s", err->msg);
-  c->cam = cam;
+  cdL_handle_set(c, cam, NULL);
   return 1;
 }
 
@@ -127,7 +121,7 @@ static int l_eccentric(lua_State *L) {
   double e = cdL_opt_number(L, 1, fn, "eccentricity", 0, 1);
   cd_follower f;
   read_follower(L, 1, fn, &f);
-  lcam *c = newcam(L);
+  cdL_handle *c = newcam(L);
   keep_params(L, -1, 1);
   cd_error err;
   return finish(L, c, cd_cam_eccentric_create(R, e, &f, &err), &err, fn);
@@ -202,7 +196,7 @@ static int l_segments(lua_State *L) {
     }
     lua_pop(L, 1);
   }
-  lcam *c = newcam(L);
+  cdL_handle *c = newcam(L);
   keep_params(L, -1, 1);
   cd_error err;
   return finish(L, c, cd_cam_segments_create(rb, &f, seg, n, &err), &err, fn);
@@ -240,7 +234,7 @@ static int l_table(lua_State *L) {
   double *y = read_list(L, 1, fn, "lift", &nl);
   if (na != nl) return cdL_error(L, fn, "angle and lift must have the same length (got %d and %d)", na, nl);
   if (na < 4) return cdL_error(L, fn, "needs at least 4 points (got %d)", na);
-  lcam *c = newcam(L);
+  cdL_handle *c = newcam(L);
   keep_params(L, -1, 1);
   cd_error err;
   return finish(L, c, cd_cam_spline_create(rb, &f, a, y, na, &err), &err, fn);
@@ -277,7 +271,7 @@ static int l_fn(lua_State *L) {
       return cdL_error(L, fn, "the lift function returned %f at phi = %f rad (needs a finite number)", y[i], a[i]);
     lua_pop(L, 1);
   }
-  lcam *c = newcam(L);
+  cdL_handle *c = newcam(L);
   keep_params(L, -1, 1);
   cd_error err;
   return finish(L, c, cd_cam_spline_create(rb, &f, a, y, n, &err), &err, fn);
@@ -320,12 +314,12 @@ static int check_count(lua_State *L, int i, const char *fname) {
 }
 
 static int cam_surface(lua_State *L) {
-  const cd_cam *cam = cdL_checkcam(L, 1);
+  cdL_checkcam(L, 1);
   int n = check_count(L, 2, "cam:surface");
   lua_createtable(L, n, 0);
   for (int i = 0; i < n; i++) {
     double xy[2];
-    cd_cam_surface_point(cam, 2.0 * CD_PI * i / n, xy);
+    cd_cam_surface_point(cdL_checkcam(L, 1), 2.0 * CD_PI * i / n, xy);   /* after each allocation */
     lua_createtable(L, 2, 0);
     lua_pushnumber(L, xy[0]);
     lua_rawseti(L, -2, 1);
@@ -338,10 +332,11 @@ static int cam_surface(lua_State *L) {
 
 /* Written to a temporary name and renamed, so a failure never leaves half a file. */
 static int cam_write_profile(lua_State *L) {
-  const cd_cam *cam = cdL_checkcam(L, 1);
+  cdL_checkcam(L, 1);
   const char *path = luaL_checkstring(L, 2);
   int n = check_count(L, 3, "cam:write_profile");
   const char *tmp = lua_pushfstring(L, "%s.tmp", path);
+  const cd_cam *cam = cdL_checkcam(L, 1);
   FILE *fp = fopen(tmp, "w");
   if (!fp) return cdL_error(L, "cam:write_profile", "cannot write '%s': %s", path, strerror(errno));
   int ok = fprintf(fp, "phi [rad],x [m],y [m]\n") > 0;
@@ -369,6 +364,7 @@ static int cam_check(lua_State *L) {
   const cd_cam *cam = cdL_checkcam(L, 1);
   cd_cam_report r;
   cd_cam_check(cam, 7200, &r);
+  int flat = cd_cam_follower(cam)->kind == CD_FOLLOWER_FLAT;   /* read before allocating */
   lua_newtable(L);
   setnum(L, "max_pressure_angle", r.max_pressure_angle);
   setnum(L, "max_pressure_angle_at", r.max_pressure_angle_at);
@@ -390,7 +386,7 @@ static int cam_check(lua_State *L) {
   }
   setnum(L, "max_lift", r.max_lift);
   setnum(L, "max_lift_at", r.max_lift_at);
-  if (cd_cam_follower(cam)->kind == CD_FOLLOWER_FLAT) {
+  if (flat) {
     setnum(L, "face_width", r.face_width);
     setnum(L, "face_min", r.face_min);
     setnum(L, "face_max", r.face_max);
@@ -414,16 +410,25 @@ static int cam_check(lua_State *L) {
   return 1;
 }
 
+/* Everything is read from the kernel before the first allocation, or after
+ * the last one (an allocation may run a finalizer that closes the cam). */
 static int cam_info(lua_State *L) {
   const cd_cam *cam = cdL_checkcam(L, 1);
   static const char *const kinds[] = {"eccentric", "segments", "spline"};
   static const char *const fkinds[] = {"knife", "roller", "flat", "oscillating"};
-  const cd_follower *f = cd_cam_follower(cam);
+  cd_follower fc = *cd_cam_follower(cam);
+  const cd_follower *f = &fc;
+  cd_cam_kind kind = cd_cam_kind_of(cam);
+  double rb = cd_cam_base_radius(cam), lift = cd_cam_max_lift(cam), R = 0, e = 0;
+  double angle0 = f->kind == CD_FOLLOWER_OSCILLATING ? cd_cam_arm_angle0(cam) : 0.0;
+  if (kind == CD_CAM_ECCENTRIC) cd_cam_eccentric_params(cam, &R, &e);
+  int nseg = kind == CD_CAM_SEGMENTS ? cd_cam_segment_count(cam) : 0;
+  int points = kind == CD_CAM_SPLINE ? cd_cam_spline_points(cam) : 0;
   lua_newtable(L);
-  lua_pushstring(L, kinds[cd_cam_kind_of(cam)]);
+  lua_pushstring(L, kinds[kind]);
   lua_setfield(L, -2, "kind");
-  setnum(L, "base_radius", cd_cam_base_radius(cam));
-  setnum(L, "max_lift", cd_cam_max_lift(cam));
+  setnum(L, "base_radius", rb);
+  setnum(L, "max_lift", lift);
   lua_newtable(L);
   lua_pushstring(L, fkinds[f->kind]);
   lua_setfield(L, -2, "kind");
@@ -431,7 +436,7 @@ static int cam_info(lua_State *L) {
   if (f->kind == CD_FOLLOWER_KNIFE || f->kind == CD_FOLLOWER_ROLLER) setnum(L, "offset", f->offset);
   if (f->kind == CD_FOLLOWER_OSCILLATING) {
     setnum(L, "arm", f->arm);
-    setnum(L, "angle0", cd_cam_arm_angle0(cam));
+    setnum(L, "angle0", angle0);
     lua_createtable(L, 2, 0);
     lua_pushnumber(L, f->pivot_x);
     lua_rawseti(L, -2, 1);
@@ -440,17 +445,15 @@ static int cam_info(lua_State *L) {
     lua_setfield(L, -2, "pivot");
   }
   lua_setfield(L, -2, "follower");
-  if (cd_cam_kind_of(cam) == CD_CAM_ECCENTRIC) {
-    double R, e;
-    cd_cam_eccentric_params(cam, &R, &e);
+  if (kind == CD_CAM_ECCENTRIC) {
     setnum(L, "radius", R);
     setnum(L, "eccentricity", e);
-  } else if (cd_cam_kind_of(cam) == CD_CAM_SEGMENTS) {
+  } else if (kind == CD_CAM_SEGMENTS) {
     static const char *const sk[] = {"rise", "dwell", "return"};
-    int n = cd_cam_segment_count(cam);
-    lua_createtable(L, n, 0);
-    for (int i = 0; i < n; i++) {
-      const cd_segment *s = cd_cam_segment(cam, i);
+    lua_createtable(L, nseg, 0);
+    for (int i = 0; i < nseg; i++) {
+      cd_segment sc = *cd_cam_segment(cdL_checkcam(L, 1), i);   /* after each allocation */
+      const cd_segment *s = &sc;
       lua_newtable(L);
       lua_pushstring(L, sk[s->kind]);
       lua_setfield(L, -2, "kind");
@@ -466,7 +469,7 @@ static int cam_info(lua_State *L) {
     }
     lua_setfield(L, -2, "segments");
   } else {
-    lua_pushinteger(L, cd_cam_spline_points(cam));
+    lua_pushinteger(L, points);
     lua_setfield(L, -2, "points");
   }
   return 1;
@@ -478,24 +481,17 @@ static int cam_params(lua_State *L) {
   return 1;
 }
 
+/* __gc and __close: trains built on the cam borrow it, so it is freed when
+ * the last of them is (cdL_handle_close). */
 static int cam_gc(lua_State *L) {
-  lcam *c = luaL_checkudata(L, 1, CD_CAM_MT);
-  cd_cam_destroy(c->cam);
-  c->cam = NULL;
-  return 0;
-}
-
-/* A cam may be shared by trains and histories that borrow it, so closing it
- * early must not free it: the collector does that once nothing refers to it. */
-static int cam_close(lua_State *L) {
-  luaL_checkudata(L, 1, CD_CAM_MT);
+  cdL_handle_close(luaL_checkudata(L, 1, CD_CAM_MT));
   return 0;
 }
 
 static int cam_tostring(lua_State *L) {
-  lcam *c = luaL_checkudata(L, 1, CD_CAM_MT);
-  if (!c->cam) lua_pushliteral(L, "cam (closed)");
-  else lua_pushfstring(L, "cam %p", (void *)c->cam);
+  cdL_handle *c = luaL_checkudata(L, 1, CD_CAM_MT);
+  if (c->closed || !c->obj) lua_pushliteral(L, "cam (closed)");
+  else lua_pushfstring(L, "cam %p", c->obj);
   return 1;
 }
 
@@ -507,7 +503,7 @@ void cdL_open_cam(lua_State *L, int camdyn) {
     {"params", cam_params}, {NULL, NULL}
   };
   static const luaL_Reg meta[] = {
-    {"__gc", cam_gc}, {"__close", cam_close}, {"__tostring", cam_tostring}, {NULL, NULL}
+    {"__gc", cam_gc}, {"__close", cam_gc}, {"__tostring", cam_tostring}, {NULL, NULL}
   };
   static const luaL_Reg ctors[] = {
     {"eccentric", l_eccentric}, {"segments", l_segments}, {"table", l_table}, {"fn", l_fn}, {NULL, NULL}

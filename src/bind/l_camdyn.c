@@ -114,6 +114,75 @@ static int load_embedded(lua_State *L) {
   return 1;
 }
 
+/* ------------------------------------------------------- protection */
+
+/* A closed object prints as "cam (closed)" whatever __tostring the Lua side
+ * gave its type (those call methods, which raise on a closed object).
+ * Upvalues: the Lua __tostring, the type's registry name, the word. */
+static int tostring_guard(lua_State *L) {
+  cdL_handle *h = luaL_testudata(L, 1, lua_tostring(L, lua_upvalueindex(2)));
+  if (h && (h->closed || !h->obj)) {
+    lua_pushfstring(L, "%s (closed)", lua_tostring(L, lua_upvalueindex(3)));
+    return 1;
+  }
+  lua_pushvalue(L, lua_upvalueindex(1));
+  lua_insert(L, 1);
+  lua_call(L, lua_gettop(L) - 1, 1);
+  return 1;
+}
+
+/* The public view of a metatable: what getmetatable(obj) and camdyn._types
+ * give. It reads through to the metatable (methods, __name, __tostring) but
+ * cannot change it, and hides __gc (the collector's). Upvalue: the metatable. */
+static int view_index(lua_State *L) {
+  if (lua_type(L, 2) == LUA_TSTRING && strcmp(lua_tostring(L, 2), "__gc") == 0) return 0;
+  lua_pushvalue(L, 2);
+  lua_rawget(L, lua_upvalueindex(1));
+  return 1;
+}
+
+static int view_newindex(lua_State *L) {
+  return luaL_error(L, "camdyn: the metatables of camdyn's objects are protected (got a change of '%s')",
+                    luaL_tolstring(L, 2, NULL));
+}
+
+/* After lua/camdyn.lua has added its summaries and methods: each C type's
+ * metatable is reachable only through its view (__metatable). */
+static void protect_types(lua_State *L, int cd) {
+  static const char *const types[][3] = {
+    {"Law", CD_LAW_MT, "law"}, {"Cam", CD_CAM_MT, "cam"}, {"Train", CD_TRAIN_MT, "valvetrain"},
+    {"History", CD_HISTORY_MT, "history"}
+  };
+  lua_getfield(L, cd, "_types");
+  int t = lua_gettop(L);
+  for (size_t i = 0; i < sizeof types / sizeof types[0]; i++) {
+    luaL_getmetatable(L, types[i][1]);
+    int mt = lua_gettop(L);
+    if (i > 0) {   /* laws own no kernel object: they never close */
+      lua_getfield(L, mt, "__tostring");
+      lua_pushstring(L, types[i][1]);
+      lua_pushstring(L, types[i][2]);
+      lua_pushcclosure(L, tostring_guard, 3);
+      lua_setfield(L, mt, "__tostring");
+    }
+    lua_newtable(L);   /* the view */
+    lua_createtable(L, 0, 3);
+    lua_pushvalue(L, mt);
+    lua_pushcclosure(L, view_index, 1);
+    lua_setfield(L, -2, "__index");
+    lua_pushcfunction(L, view_newindex);
+    lua_setfield(L, -2, "__newindex");
+    lua_pushboolean(L, 0);
+    lua_setfield(L, -2, "__metatable");
+    lua_setmetatable(L, -2);
+    lua_pushvalue(L, -1);
+    lua_setfield(L, mt, "__metatable");
+    lua_setfield(L, t, types[i][0]);
+    lua_settop(L, t);
+  }
+  lua_pop(L, 1);
+}
+
 int cd_luaopen_camdyn(lua_State *L) {
   cd_init();   /* GSL's default handler aborts: off before any GSL call, in the program and the module */
   lua_newtable(L);
@@ -173,6 +242,7 @@ int cd_luaopen_camdyn(lua_State *L) {
     lua_pushvalue(L, cd);
     lua_call(L, 1, 0);
   }
+  protect_types(L, cd);
   lua_settop(L, cd);
   return 1;
 }

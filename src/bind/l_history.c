@@ -7,30 +7,31 @@
 #include "cd_train.h"
 #include "cdlua.h"
 
-typedef struct lhist { cd_history *h; } lhist;
+/* A history is a cdL_handle (cdlua.h) on a cd_history, which borrows its
+ * train. User value 1: the train the history came from (kept alive). */
 
-/* User value 1: the train the history came from (kept alive). */
+static void hist_free(void *h) { cd_history_destroy(h); }
 
 static cd_history *checkhist(lua_State *L, int idx) {
-  lhist *x = luaL_checkudata(L, idx, CD_HISTORY_MT);
-  if (!x->h) luaL_argerror(L, idx, "history already closed");
-  return x->h;
+  return cdL_handle_check(L, idx, CD_HISTORY_MT, "history");
 }
 
 /* The userdata comes first, empty, so an allocation error cannot leak the
  * kernel history; cdL_set_history fills it. */
 void cdL_new_history(lua_State *L, int train_idx) {
   train_idx = lua_absindex(L, train_idx);
-  lhist *x = lua_newuserdatauv(L, sizeof *x, 1);
-  x->h = NULL;
-  luaL_setmetatable(L, CD_HISTORY_MT);
+  cdL_handle_new(L, CD_HISTORY_MT, 1, hist_free);
   lua_pushvalue(L, train_idx);
   lua_setiuservalue(L, -2, 1);
 }
 
+/* h borrows the train of user value 1 (open or closed: h's run holds it). */
 void cdL_set_history(lua_State *L, int idx, cd_history *h) {
-  lhist *x = luaL_checkudata(L, idx, CD_HISTORY_MT);
-  x->h = h;
+  cdL_handle *x = luaL_checkudata(L, idx, CD_HISTORY_MT);
+  lua_getiuservalue(L, idx, 1);
+  cdL_handle *train = luaL_testudata(L, -1, CD_TRAIN_MT);
+  lua_pop(L, 1);
+  cdL_handle_set(x, h, train);
 }
 
 int cdL_check_channel(lua_State *L, int arg, const char *fname) {
@@ -71,11 +72,11 @@ static int h_unit(lua_State *L) {
 }
 
 static int h_get(lua_State *L) {
-  const cd_history *h = checkhist(L, 1);
   int ch = cdL_check_channel(L, 2, "h:get");
-  size_t n = cd_history_size(h);
+  size_t n = cd_history_size(checkhist(L, 1));
   double out[CD_NCHANNEL];
   lua_createtable(L, (int)n, 0);
+  const cd_history *h = checkhist(L, 1);   /* after the allocation */
   for (size_t i = 0; i < n; i++) {
     cd_history_sample(h, i, out);
     lua_pushnumber(L, out[ch]);
@@ -120,8 +121,8 @@ static int h_at_angle(lua_State *L) {
 }
 
 static int extreme(lua_State *L, int sign, const char *fname) {
-  const cd_history *h = checkhist(L, 1);
   int ch = cdL_check_channel(L, 2, fname);
+  const cd_history *h = checkhist(L, 1);
   double v, t;
   cd_history_extreme(h, ch, sign, &v, &t);
   lua_pushnumber(L, v);
@@ -133,8 +134,8 @@ static int h_min(lua_State *L) { return extreme(L, -1, "h:min"); }
 
 /* min and max over the samples only: cheap, for summaries */
 static int h_range(lua_State *L) {
-  const cd_history *h = checkhist(L, 1);
   int ch = cdL_check_channel(L, 2, "h:range");
+  const cd_history *h = checkhist(L, 1);
   double lo = HUGE_VAL, hi = -HUGE_VAL, out[CD_NCHANNEL];
   for (size_t i = 0; i < cd_history_size(h); i++) {
     cd_history_sample(h, i, out);
@@ -171,10 +172,11 @@ static int h_ranges(lua_State *L) {
 }
 
 static int h_slice(lua_State *L) {
-  const cd_history *h = checkhist(L, 1);
+  checkhist(L, 1);
   double t0 = check_finite(L, 2, "h:slice", "t0"), t1 = check_finite(L, 3, "h:slice", "t1");
   lua_getiuservalue(L, 1, 1);
   cdL_new_history(L, -1);
+  const cd_history *h = checkhist(L, 1);   /* after the allocation */
   cd_error err;
   cd_history *s = cd_history_slice(h, t0, t1, &err);
   if (!s) return cdL_error(L, "h:slice", "%s", err.msg);
@@ -200,6 +202,7 @@ static int h_csv(lua_State *L) {
     }
   }
   const char *tmp = lua_pushfstring(L, "%s.tmp", path);
+  h = checkhist(L, 1);   /* after the allocations */
   FILE *fp = fopen(tmp, "w");
   if (!fp) return cdL_error(L, "h:csv", "cannot write '%s': %s", path, strerror(errno));
   int ok = 1;
@@ -231,36 +234,37 @@ static int h_train(lua_State *L) {
 /* Plain facts about the run, for summaries. */
 static int h_info(lua_State *L) {
   const cd_history *h = checkhist(L, 1);
-  const cd_run_def *r = cd_history_run_def(h);
+  const cd_run_def rd = *cd_history_run_def(h), *r = &rd;   /* copied before allocating */
+  double t0 = cd_history_t0(h), t1 = cd_history_t1(h);
+  size_t size = cd_history_size(h), bytes = cd_history_bytes(h), steps = cd_history_steps(h);
   static const char *const drives[] = {"speed", "torque", "motor", "function"};
   lua_newtable(L);
   lua_pushstring(L, drives[r->drive]);
   lua_setfield(L, -2, "drive");
   lua_pushnumber(L, r->drive == CD_DRIVE_SPEED ? r->speed : r->omega0);
   lua_setfield(L, -2, r->drive == CD_DRIVE_SPEED ? "speed" : "omega0");
-  lua_pushnumber(L, cd_history_t0(h));
+  lua_pushnumber(L, t0);
   lua_setfield(L, -2, "t0");
-  lua_pushnumber(L, cd_history_t1(h));
+  lua_pushnumber(L, t1);
   lua_setfield(L, -2, "t1");
-  lua_pushinteger(L, (lua_Integer)cd_history_size(h));
+  lua_pushinteger(L, (lua_Integer)size);
   lua_setfield(L, -2, "samples");
-  lua_pushinteger(L, (lua_Integer)cd_history_bytes(h));
+  lua_pushinteger(L, (lua_Integer)bytes);
   lua_setfield(L, -2, "bytes");
   if (r->drive != CD_DRIVE_SPEED) {
     lua_pushstring(L, cd_method_name(r->method));
     lua_setfield(L, -2, "method");
-    lua_pushinteger(L, (lua_Integer)cd_history_steps(h));
+    lua_pushinteger(L, (lua_Integer)steps);
     lua_setfield(L, -2, "steps");
   }
   return 1;
 }
 
 static int h_index(lua_State *L) {
-  const cd_history *h = checkhist(L, 1);
-  const char *k = lua_tostring(L, 2);
-  if (lua_type(L, 2) == LUA_TSTRING && strcmp(k, "contact_lost") == 0) {
+  luaL_checkudata(L, 1, CD_HISTORY_MT);   /* a closed history's methods raise when called */
+  if (lua_type(L, 2) == LUA_TSTRING && strcmp(lua_tostring(L, 2), "contact_lost") == 0) {
     double t, phi;
-    if (!cd_history_contact_lost(h, &t, &phi)) return 0;
+    if (!cd_history_contact_lost(checkhist(L, 1), &t, &phi)) return 0;
     lua_createtable(L, 0, 2);
     lua_pushnumber(L, t);
     lua_setfield(L, -2, "t");
@@ -276,9 +280,7 @@ static int h_index(lua_State *L) {
 }
 
 static int h_gc(lua_State *L) {
-  lhist *x = luaL_checkudata(L, 1, CD_HISTORY_MT);
-  cd_history_destroy(x->h);
-  x->h = NULL;
+  cdL_handle_close(luaL_checkudata(L, 1, CD_HISTORY_MT));
   return 0;
 }
 

@@ -132,12 +132,20 @@ static int l_run_batch(lua_State *L) {
   char *bad = lua_newuserdatauv(L, n > 0 ? n : 1, 0);   /* options that failed to read */
   memset(bad, 0, n > 0 ? n : 1);
   int serial = 0;
+  /* the trains run, held (and kept alive) until this returns: option reading
+     and Lua torques run Lua code, which may close one or drop it from jobs */
+  int guard = cdL_guard_new(L);
+  lua_createtable(L, n, 0);
+  int trains = lua_gettop(L);
   lua_newtable(L);   /* option errors by job index */
   int errs = lua_gettop(L);
   for (int i = 0; i < n; i++) {
     lua_rawgeti(L, 1, i + 1);
     lua_getfield(L, -1, "train");
-    jobs[i].train = cdL_checktrain(L, -1);
+    cdL_checktrain(L, -1);
+    cdL_guard_hold(L, guard, -1);
+    lua_pushvalue(L, -1);
+    lua_rawseti(L, trains, i + 1);
     jobs[i].values = values + (size_t)i * nm;
     for (int k = 0; k < nm; k++) jobs[i].values[k] = NAN;
     lua_pushcfunction(L, read_job);
@@ -150,6 +158,11 @@ static int l_run_batch(lua_State *L) {
       serial = 1;
     }
     lua_settop(L, errs);
+  }
+  for (int i = 0; i < n; i++) {   /* every train once all option reading is done */
+    lua_rawgeti(L, trains, i + 1);
+    jobs[i].train = cdL_checktrain(L, -1);
+    lua_pop(L, 1);
   }
 
   int interrupted = 0;
@@ -218,13 +231,12 @@ static int l_run_batch(lua_State *L) {
       push_values(L, jobs[i].values, nm);
       lua_setfield(L, -2, "values");
       if (jobs[i].history) {
-        lua_rawgeti(L, 1, i + 1);
-        lua_getfield(L, -1, "train");
+        lua_rawgeti(L, trains, i + 1);   /* the train this history ran on */
         cdL_new_history(L, -1);
         cdL_set_history(L, -1, jobs[i].history);
         jobs[i].history = NULL;
-        lua_setfield(L, -4, "history");
-        lua_pop(L, 2);
+        lua_setfield(L, -3, "history");
+        lua_pop(L, 1);
       }
     }
     lua_rawseti(L, res, i + 1);

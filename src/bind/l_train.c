@@ -6,14 +6,13 @@
 #include "cd_train.h"
 #include "cdlua.h"
 
-typedef struct ltrain { cd_train *tr; } ltrain;
+/* A train is a cdL_handle (cdlua.h) on a cd_train, which borrows its cam.
+ * User values: 1 = the table it was built from, 2 = the cam. */
 
-/* User values: 1 = the table it was built from, 2 = the cam. */
+static void train_free(void *tr) { cd_train_destroy(tr); }
 
 const struct cd_train *cdL_checktrain(lua_State *L, int idx) {
-  ltrain *t = luaL_checkudata(L, idx, CD_TRAIN_MT);
-  if (!t->tr) luaL_argerror(L, idx, "train already closed");
-  return t->tr;
+  return cdL_handle_check(L, idx, CD_TRAIN_MT, "train");
 }
 
 static double sub_number(lua_State *L, int tbl, const char *fn, const char *sub, const char *field,
@@ -106,16 +105,19 @@ static int l_valvetrain(lua_State *L) {
   } else if (!lua_isnil(L, -1)) {
     d.gas_force = cdL_opt_number(L, 1, fn, "gas_force", 0.0, 0);
   }
-  ltrain *t = lua_newuserdatauv(L, sizeof *t, 2);
-  t->tr = NULL;
-  luaL_setmetatable(L, CD_TRAIN_MT);
+  cdL_handle *t = cdL_handle_new(L, CD_TRAIN_MT, 2, train_free);
   lua_pushvalue(L, 1);
   lua_setiuservalue(L, -2, 1);
   lua_pushvalue(L, cam_idx);
   lua_setiuservalue(L, -2, 2);
+  /* the options' __index and gas_force ran Lua code: the cam may be closed now */
+  cdL_handle *camh = cdL_handle_test(L, cam_idx, CD_CAM_MT);
+  if (!camh) return cdL_error(L, fn, "cam is closed (its __close or __gc has run)");
+  d.cam = camh->obj;
   cd_error err;
-  t->tr = cd_train_create(&d, &err);
-  if (!t->tr) return cdL_error(L, fn, "%s", err.msg);
+  cd_train *tr = cd_train_create(&d, &err);
+  if (!tr) return cdL_error(L, fn, "%s", err.msg);
+  cdL_handle_set(t, tr, camh);
   return 1;
 }
 
@@ -245,7 +247,7 @@ void cdL_read_run(lua_State *L, int idx, const char *fn, cd_run_def *out, cdL_to
  *           rtol, atol, method, step}                                       dynamic */
 static int train_run(lua_State *L) {
   const char *fn = "train:run";
-  const cd_train *tr = cdL_checktrain(L, 1);
+  cdL_checktrain(L, 1);
   luaL_checktype(L, 2, LUA_TTABLE);
   lua_settop(L, 2);
   cd_run_def r;
@@ -253,6 +255,9 @@ static int train_run(lua_State *L) {
   cdL_read_run(L, 2, fn, &r, &cb);
   cdL_new_history(L, 1);
   int hidx = lua_gettop(L);
+  /* held while a Lua torque may run (and close it), fetched after the last allocation */
+  cdL_guard_hold(L, cdL_guard_new(L), 1);
+  const cd_train *tr = cdL_checktrain(L, 1);
   cd_error err;
   cd_history *h = cd_train_run(tr, &r, &err);
   if (!h) {
@@ -266,7 +271,7 @@ static int train_run(lua_State *L) {
   }
   if (cb.errref != LUA_NOREF) luaL_unref(L, LUA_REGISTRYINDEX, cb.errref);
   cdL_set_history(L, hidx, h);
-  lua_settop(L, hidx);
+  lua_pushvalue(L, hidx);   /* returning closes the guard above hidx */
   return 1;
 }
 
@@ -327,16 +332,9 @@ static int train_cam(lua_State *L) {
   return 1;
 }
 
+/* __gc and __close: histories borrow the train, so it is freed with the last. */
 static int train_gc(lua_State *L) {
-  ltrain *t = luaL_checkudata(L, 1, CD_TRAIN_MT);
-  cd_train_destroy(t->tr);
-  t->tr = NULL;
-  return 0;
-}
-
-/* Histories borrow their train: closing must not free it (see cam_close). */
-static int train_close(lua_State *L) {
-  luaL_checkudata(L, 1, CD_TRAIN_MT);
+  cdL_handle_close(luaL_checkudata(L, 1, CD_TRAIN_MT));
   return 0;
 }
 
@@ -353,7 +351,7 @@ void cdL_open_train(lua_State *L, int camdyn) {
     {"cam", train_cam}, {NULL, NULL}
   };
   static const luaL_Reg meta[] = {
-    {"__gc", train_gc}, {"__close", train_close}, {"__tostring", train_tostring}, {NULL, NULL}
+    {"__gc", train_gc}, {"__close", train_gc}, {"__tostring", train_tostring}, {NULL, NULL}
   };
   cdL_new_type(L, CD_TRAIN_MT, methods, meta);
   lua_pushcfunction(L, l_valvetrain);

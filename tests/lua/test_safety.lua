@@ -12,7 +12,7 @@ local function ecc(extra)
   return camdyn.cam.eccentric(o)
 end
 local function train_on(cam)
-  return camdyn.valvetrain{cam = cam, tappet_mass = 0.1, rocker = {l1 = 40 * mm, l2 = 50 * mm},
+  return camdyn.valvetrain{cam = cam, cam_inertia = 1e-3, tappet_mass = 0.1, rocker = {l1 = 40 * mm, l2 = 50 * mm},
     spring = {stiffness = 2e4}}
 end
 
@@ -69,6 +69,141 @@ do
   T.ok(ok and s:find("^law cycloidal  Cv 2%.0000  Ca 6%.2832"), "13: tostring(law) formats its peaks: " .. tostring(s))
   ok, s = pcall(tostring, camdyn.law("poly", {0, 0, 0}, {1, 0, 0}))
   T.ok(ok and s:find("^law poly%(3,3%)"), "13: tostring of a polynomial law: " .. tostring(s))
+end
+
+---------------------------------------------------------------- 13: lifetimes
+-- The three use-after-free reproducers of issue 13, then the rules they
+-- break: finalizers idempotent and safe under resurrection, closed objects
+-- refused everywhere, children keeping what they borrow.
+local function close(x) local c <close> = x end
+local function gc(x) debug.getmetatable(x).__gc(x) end   -- the finalizer, by hand
+local function closed_error(f, ...)
+  local ok, err = pcall(f, ...)
+  return not ok and tostring(err):find("is closed", 1, true) ~= nil, err
+end
+
+do -- 1. a finalizer builds a train on a cam that is being collected
+  local c = ecc()
+  setmetatable({c}, {__gc = function(o) RESURRECTED = train_on(o[1]) end})
+  c = nil; collectgarbage(); collectgarbage()
+  local ok, h = pcall(RESURRECTED.run, RESURRECTED, {speed = 100})
+  T.ok(ok and h:max("valve.z") > 0, "13.1: the train built in a finalizer runs: " .. tostring(h))
+  T.ok(closed_error(RESURRECTED:cam().eval, RESURRECTED:cam(), 1), "13.1: its cam, finalized, is closed")
+  T.eq(tostring(RESURRECTED:cam()), "cam (closed)", "13.1: a closed cam still prints")
+  RESURRECTED = nil
+end
+
+do -- 2. a history outlives its train when the train's __gc is called by hand
+  local tr = train_on(ecc())
+  local h = tr:run{speed = 100}
+  gc(tr); gc(tr)
+  T.near(h:max("valve.z"), 8 * mm * 50 / 40, 1e-9, "13.2: the history still reads its closed train")
+  T.ok(closed_error(tr.run, tr, {speed = 100}), "13.2: the closed train refuses to run")
+  T.ok(h:slice(0, 0.01):max("valve.z") > 0, "13.2: a slice of it borrows the train too")
+  T.eq(h:train(), tr, "13.2: h:train() is the (closed) train")
+  T.eq(tostring(tr), "valvetrain (closed)", "13.2: a closed train prints")
+end
+
+do -- 3. the same for a cam under a train
+  local cam = ecc()
+  local tr = train_on(cam)
+  gc(cam)
+  local w = tr:jump_speed()
+  T.ok(w > 0 and w < math.huge, "13.3: the train still reads its closed cam: " .. tostring(w))
+  T.ok(tr:run{speed = 100}:max("valve.z") > 0, "13.3: and runs")
+  T.ok(closed_error(cam.eval, cam, 1), "13.3: the closed cam refuses eval")
+  T.ok(closed_error(train_on, cam), "13.3: and refuses a new train")
+end
+
+do -- finalizers and __close are idempotent, in any order; <close> works
+  local cam = ecc()
+  local tr = train_on(cam)
+  local h = tr:run{speed = 100}
+  close(h); gc(h); close(h)
+  T.ok(closed_error(h.max, h, "valve.z"), "13: a closed history refuses max")
+  T.eq(tostring(h), "history (closed)", "13: a closed history prints")
+  close(cam); gc(tr); gc(cam); close(tr)
+  T.ok(closed_error(tr.jump_speed, tr), "13: train closed")
+  collectgarbage(); collectgarbage()
+end
+
+do -- every method of a closed object raises a clear error
+  local cam = ecc()
+  local tr = train_on(cam)
+  local h = tr:run{speed = 100}
+  close(h); close(tr); close(cam)
+  local args = {eval = {1}, pressure_angle = {1}, curvature_radius = {1}, surface = {8},
+    write_profile = {os.tmpname(), 8}, run = {{speed = 1}}, state = {1}, gas_force = {1},
+    unit = {"t"}, get = {"t"}, at = {0}, at_angle = {0}, max = {"t"}, min = {"t"}, range = {"t"},
+    slice = {0, 1}, csv = {os.tmpname()}, with = {{}}, svaj = {{speed = 1}}, plot = {{text = true}},
+    draw = {{text = true}}, animate = {{frames = 1}}, explain = {{text = true}}}
+  for name, obj in pairs{Cam = cam, Train = tr, History = h} do
+    local mt = getmetatable(obj)
+    local methods = type(mt.__index) == "table" and mt.__index or mt.methods
+    for k, f in pairs(methods) do
+      local ok, err = closed_error(f, obj, table.unpack(args[k] or {}))
+      T.ok(ok, "13: " .. name .. ":" .. k .. " on a closed object: " .. tostring(err))
+    end
+  end
+  T.ok(closed_error(function() return h.contact_lost end), "13: h.contact_lost on a closed history")
+  T.eq(#camdyn.laws() > 0, true, "laws are values: nothing to close")
+end
+
+do -- a Lua torque that closes its train mid-run; a run option's __index that closes the cam
+  local tr = train_on(ecc())
+  local h = tr:run{torque = function() close(tr); return 0.01 end, omega0 = 10, t_end = 0.01}
+  T.ok(h:max("omega") > 0, "13: the run finishes on a train closed under it")
+  T.ok(closed_error(tr.run, tr, {speed = 1}), "13: and the train is closed after")
+  local cam = ecc()
+  local opts = setmetatable({cam = cam, tappet_mass = 0.1, spring = {stiffness = 2e4}},
+    {__index = function(t, k) if k == "rocker" then close(cam); return {l1 = 0.04, l2 = 0.05} end end})
+  T.raises(function() camdyn.valvetrain(opts) end, "camdyn.valvetrain: cam is closed")
+end
+
+do -- a sweep whose trains are closed by its torques, or dropped by its options
+  local cam = ecc()
+  local trs = {train_on(cam), train_on(cam)}
+  local res = camdyn.sweep{model = function(p) return trs[p.i] end, vary = {i = {1, 2}},
+    run = {torque = function() close(trs[1]); close(trs[2]); return 0.01 end, omega0 = 10, t_end = 0.005},
+    measure = {"max:omega"}}
+  local w = res:get("max:omega")
+  T.ok(w[1] > 0 and w[2] > 0, "13: a serial sweep finishes on trains closed under it")
+end
+
+do -- closing from finalizers that run inside the bindings' allocations
+  collectgarbage("incremental", 0, 1000)   -- a cycle at every step, finalizers as soon as possible
+  local cam = ecc({follower = "knife"})
+  local tr = train_on(ecc())
+  local h = tr:run{speed = 100}
+  local calls = {
+    function() return cam:surface(200) end, function() return cam:info() end, function() return cam:check() end,
+    function() return h:get("valve.z") end, function() return h:info() end, function() return h:slice(0, 0.01) end,
+    function() return h:max(1) end, function() return tr:run{speed = 100} end,
+  }
+  for round = 1, 4 do
+    for i, f in ipairs(calls) do
+      for j = 1, 30 do setmetatable({}, {__gc = function() if round == 4 then close(cam); close(h); close(tr) end end}) end
+      local ok, err = pcall(f)
+      T.ok(ok or tostring(err):find("is closed", 1, true) or tostring(err):find("channel", 1, true),
+        "13: call " .. i .. " with closing finalizers: " .. tostring(err))
+    end
+  end
+  collectgarbage("incremental", 200, 100)
+  collectgarbage()
+end
+
+---------------------------------------------------------------- 13: metatables
+do
+  local cam = ecc()
+  local mt = getmetatable(cam)
+  T.eq(mt, camdyn._types.Cam, "13: getmetatable gives the type's public view")
+  T.eq(mt.__gc, nil, "13: the finalizer is not reachable through it")
+  T.ok(type(mt.__index.eval) == "function", "13: the methods are")
+  T.raises(function() mt.__index = nil end, "protected")
+  T.raises(function() camdyn._types.Train.__gc = nil end, "protected")
+  T.raises(function() setmetatable(mt, nil) end, "protected metatable")
+  T.eq(getmetatable(camdyn.law("cycloidal")), camdyn._types.Law, "13: laws too")
+  T.eq(getmetatable(train_on(cam):run{speed = 100}), camdyn._types.History, "13: histories too")
 end
 
 T.done()
