@@ -70,12 +70,14 @@ static int l_term_columns(lua_State *L) {
   return 0;
 }
 
-/* camdyn._wait_key(seconds): waits up to `seconds` for a key on a terminal
- * stdin (read without echo, the terminal restored before returning); true if
- * one was pressed. On a non-terminal stdin it just sleeps. */
+/* camdyn._wait_key(seconds): waits up to `seconds` (at most 10: it paces
+ * animation frames) for a key on a terminal stdin (read without echo, the
+ * terminal restored before returning); true if one was pressed. On a
+ * non-terminal stdin it just sleeps. */
 static int l_wait_key(lua_State *L) {
   double sec = luaL_checknumber(L, 1);
   if (!(sec >= 0)) sec = 0;
+  if (sec > 10) sec = 10;
   struct timeval tv = {(time_t)sec, (suseconds_t)((sec - floor(sec)) * 1e6)};
   if (!isatty(0)) {
     select(0, NULL, NULL, NULL, &tv);

@@ -55,7 +55,7 @@ static void show_progress(void *ud, size_t done, size_t n) {
   double rate = d / el;
   double left = rate > 0 ? (p->total - d) / rate : 0;
   char bar[41];
-  int filled = (int)(40.0 * d / p->total);
+  int filled = (int)fmin(40.0, 40.0 * d / p->total);
   for (int i = 0; i < 40; i++) bar[i] = i < filled ? '#' : '.';
   bar[40] = '\0';
   fprintf(stderr, "\r  [%s]  %zu/%zu  %.0f runs/s  %.1f s left ", bar, d, p->total, rate, left);

@@ -192,6 +192,47 @@ do -- closing from finalizers that run inside the bindings' allocations
   collectgarbage()
 end
 
+---------------------------------------------------------------- 13: internals
+-- camdyn._run_batch and the other C helpers are reachable: any argument gives
+-- a clean result or a clean error.
+do
+  local cam = ecc()
+  local A, B = train_on(cam), train_on(cam)
+  local reads = 0
+  -- a job whose train changes between reads: the history must belong to the train that ran
+  local job = setmetatable({run = {speed = 100}}, {__index = function(t, k)
+    if k == "train" then reads = reads + 1; return reads == 1 and A or B end end})
+  local res = camdyn._run_batch({job}, {"max:valve.z"}, {threads = 1, keep = true})
+  local h = res[1].history
+  T.eq(h:train(), A, "13: a kept history names the train it ran on")
+  close(A); A = nil; collectgarbage(); collectgarbage()
+  T.ok(h:max("valve.z") > 0, "13: and keeps it alive")
+  -- a run table whose __index closes the train of an earlier job
+  local C = train_on(cam)
+  local hostile = setmetatable({}, {__index = function(t, k) if k == "speed" then close(C); return 100 end end})
+  T.raises(function() camdyn._run_batch({{train = C, run = {speed = 100}}, {train = B, run = hostile}}, {"max:valve.z"}, {}) end,
+    "train is closed")
+  local bad = {
+    {{1}, {}, {}}, {{{train = 5}}, {}, {}}, {{{train = B, run = 5}}, {}, {}}, {{}, {"nonsense"}, {}},
+    {{{train = B, run = {speed = 100}}}, {"max:valve.z"}, {threads = -5, base = -1, total = -7, t0 = 0 / 0}},
+    {{{train = B, run = {speed = 100}}}, {"max:valve.z"}, {threads = math.maxinteger}},
+    {{{train = B, run = {speed = 100}}}, {"max:valve.z"}, {threads = 1.5}},
+  }
+  for i, a in ipairs(bad) do
+    local ok, err = pcall(camdyn._run_batch, table.unpack(a))
+    T.ok(ok or type(err) == "string", "13: _run_batch case " .. i .. ": " .. tostring(err))
+  end
+  for _, x in ipairs{-1, 0 / 0, -math.huge} do
+    T.eq(camdyn._wait_key(x), false, "13: _wait_key(" .. tostring(x) .. ") returns at once")
+  end
+  local ok, err = pcall(camdyn._minimize, function(x) error("no") end, 0, 1, 2)
+  T.ok(not ok and tostring(err):find("no"), "13: _minimize passes errors on")
+  ok, err = pcall(camdyn._minimize, function(x) return coroutine.yield(x) end, 0, 1, 2)
+  T.ok(not ok, "13: _minimize refuses a yield: " .. tostring(err))
+  local x = camdyn._minimize(function(x) return (x - 1) ^ 2 end, -math.huge, 0, math.huge)
+  T.ok(type(x) == "number", "13: _minimize on an infinite bracket returns a number")
+end
+
 ---------------------------------------------------------------- 13: metatables
 do
   local cam = ecc()
