@@ -79,6 +79,26 @@ void cdL_new_type(lua_State *L, const char *tname, const luaL_Reg *methods, cons
 
 /* ------------------------------------------------------------- lifetimes */
 
+/* The registry marks each handle type's metatable by its address, so
+ * cdL_tohandle recognizes one without allocating (it runs between a kernel
+ * run and the handle that will own its result). */
+void cdL_handle_type(lua_State *L, const char *tname) {
+  luaL_getmetatable(L, tname);
+  const void *mt = lua_topointer(L, -1);
+  lua_pop(L, 1);
+  lua_pushboolean(L, 1);
+  lua_rawsetp(L, LUA_REGISTRYINDEX, mt);
+}
+
+cdL_handle *cdL_tohandle(lua_State *L, int idx) {
+  if (lua_type(L, idx) != LUA_TUSERDATA || !lua_getmetatable(L, idx)) return NULL;
+  const void *mt = lua_topointer(L, -1);
+  lua_pop(L, 1);
+  int is = lua_rawgetp(L, LUA_REGISTRYINDEX, mt) == LUA_TBOOLEAN;
+  lua_pop(L, 1);
+  return is ? lua_touserdata(L, idx) : NULL;
+}
+
 cdL_handle *cdL_handle_new(lua_State *L, const char *tname, int nuv, void (*destroy)(void *)) {
   cdL_handle *h = lua_newuserdatauv(L, sizeof *h, nuv);
   memset(h, 0, sizeof *h);

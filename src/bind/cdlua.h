@@ -56,6 +56,10 @@ typedef struct cdL_handle {
   int closed;                  /* __gc or __close has run */
 } cdL_handle;
 
+/* Marks the registered type tname as a handle type (its openers call it). */
+void cdL_handle_type(lua_State *L, const char *tname);
+/* The handle (open or closed) at idx if it is of any handle type, else NULL. */
+cdL_handle *cdL_tohandle(lua_State *L, int idx);
 /* Pushes a new, empty handle userdata of type tname with nuv user values. */
 cdL_handle *cdL_handle_new(lua_State *L, const char *tname, int nuv, void (*destroy)(void *));
 /* Gives h its kernel object, which borrows from parent (NULL: none); the
@@ -91,12 +95,13 @@ const struct cd_law *cdL_checklaw(lua_State *L, int idx);
 struct cd_law *cdL_tolaw(lua_State *L, int idx);
 const struct cd_cam *cdL_checkcam(lua_State *L, int idx);
 const struct cd_train *cdL_checktrain(lua_State *L, int idx);
-/* Pushes an empty history userdata that keeps the train at train_idx alive;
+/* Any model userdata (a train, a compliant train), or NULL. */
+struct cd_model;
+const struct cd_model *cdL_tomodel(lua_State *L, int idx);
+/* Pushes an empty history userdata that keeps the model at model_idx alive;
  * cdL_set_history gives it the kernel history it then owns. */
-void cdL_new_history(lua_State *L, int train_idx);
+void cdL_new_history(lua_State *L, int model_idx);
 void cdL_set_history(lua_State *L, int idx, struct cd_history *h);
-/* The channel index of a name, or an error listing the channels. */
-int cdL_check_channel(lua_State *L, int arg, const char *fname);
 
 /* A Lua torque function called by the kernel (train:run{torque = f}). */
 typedef struct cdL_torque_cb {

@@ -509,6 +509,7 @@ void cdL_open_cam(lua_State *L, int camdyn) {
     {"eccentric", l_eccentric}, {"segments", l_segments}, {"table", l_table}, {"fn", l_fn}, {NULL, NULL}
   };
   cdL_new_type(L, CD_CAM_MT, methods, meta);
+  cdL_handle_type(L, CD_CAM_MT);
   lua_newtable(L);
   luaL_setfuncs(L, ctors, 0);
   lua_setfield(L, camdyn, "cam");

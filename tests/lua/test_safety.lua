@@ -135,7 +135,7 @@ do -- every method of a closed object raises a clear error
   local args = {eval = {1}, pressure_angle = {1}, curvature_radius = {1}, surface = {8},
     write_profile = {os.tmpname(), 8}, run = {{speed = 1}}, state = {1}, gas_force = {1},
     unit = {"t"}, get = {"t"}, at = {0}, at_angle = {0}, max = {"t"}, min = {"t"}, range = {"t"},
-    slice = {0, 1}, csv = {os.tmpname()}, with = {{}}, svaj = {{speed = 1}}, plot = {{text = true}},
+    slice = {0, 1}, csv = {os.tmpname()}, measure = {"max:t"}, with = {{}}, svaj = {{speed = 1}}, plot = {{text = true}},
     draw = {{text = true}}, animate = {{frames = 1}}, explain = {{text = true}}}
   for name, obj in pairs{Cam = cam, Train = tr, History = h} do
     local mt = getmetatable(obj)
@@ -211,7 +211,7 @@ do
   local C = train_on(cam)
   local hostile = setmetatable({}, {__index = function(t, k) if k == "speed" then close(C); return 100 end end})
   T.raises(function() camdyn._run_batch({{train = C, run = {speed = 100}}, {train = B, run = hostile}}, {"max:valve.z"}, {}) end,
-    "train is closed")
+    "is closed")
   local bad = {
     {{1}, {}, {}}, {{{train = 5}}, {}, {}}, {{{train = B, run = 5}}, {}, {}}, {{}, {"nonsense"}, {}},
     {{{train = B, run = {speed = 100}}}, {"max:valve.z"}, {threads = -5, base = -1, total = -7, t0 = 0 / 0}},
