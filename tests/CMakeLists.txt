@@ -30,6 +30,17 @@ if(CAMDYN_SANITIZE)
                   OUTPUT_STRIP_TRAILING_WHITESPACE)
   set_tests_properties(program_cli PROPERTIES ENVIRONMENT "CAMDYN_MODULE_PRELOAD=${ASAN_LIB}:${UBSAN_LIB}")
 endif()
+# Every lua_pushfstring-style format in the sources is one Lua understands.
+add_test(NAME lint_fstring COMMAND ${PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/lint/check_fstring.py ${CMAKE_SOURCE_DIR}/src)
+# The safety checks again in a stock lua5.4 that loads the module.
+find_program(LUA54 lua5.4)
+if(LUA54)
+  add_test(NAME module_safety COMMAND ${LUA54} -e "package.cpath = '$<TARGET_FILE_DIR:camdyn_module>/?.so;' .. package.cpath"
+           ${CMAKE_CURRENT_SOURCE_DIR}/lua/test_safety.lua WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+  if(CAMDYN_SANITIZE)
+    set_tests_properties(module_safety PROPERTIES ENVIRONMENT "LD_PRELOAD=${ASAN_LIB}:${UBSAN_LIB}")
+  endif()
+endif()
 if(CAMDYN_READLINE)
   add_test(NAME repl_pty COMMAND ${PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/repl/test_repl.py $<TARGET_FILE:camdyn>)
   add_test(NAME lesson_pty COMMAND ${PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/repl/test_lesson_pty.py $<TARGET_FILE:camdyn>)

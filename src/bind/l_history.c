@@ -10,32 +10,33 @@
 #include "cd_sweep.h"
 #include "cdlua.h"
 
-typedef struct lhist { cd_history *h; } lhist;
-
 enum { MAXCH = 256 };
 
-/* User value 1: the model (train) the history came from, kept alive. */
+/* A history is a cdL_handle (cdlua.h) on a cd_history, which borrows its
+ * model. User value 1: the model (train) the history came from, kept alive. */
+
+static void hist_free(void *h) { cd_history_destroy(h); }
 
 static cd_history *checkhist(lua_State *L, int idx) {
-  lhist *x = luaL_checkudata(L, idx, CD_HISTORY_MT);
-  if (!x->h) luaL_argerror(L, idx, "history already closed");
-  return x->h;
+  return cdL_handle_check(L, idx, CD_HISTORY_MT, "history");
 }
 
 /* The userdata comes first, empty, so an allocation error cannot leak the
  * kernel history; cdL_set_history fills it. */
 void cdL_new_history(lua_State *L, int model_idx) {
   model_idx = lua_absindex(L, model_idx);
-  lhist *x = lua_newuserdatauv(L, sizeof *x, 1);
-  x->h = NULL;
-  luaL_setmetatable(L, CD_HISTORY_MT);
+  cdL_handle_new(L, CD_HISTORY_MT, 1, hist_free);
   lua_pushvalue(L, model_idx);
   lua_setiuservalue(L, -2, 1);
 }
 
+/* h borrows the model of user value 1 (open or closed: h's run held it). */
 void cdL_set_history(lua_State *L, int idx, cd_history *h) {
-  lhist *x = luaL_checkudata(L, idx, CD_HISTORY_MT);
-  x->h = h;
+  cdL_handle *x = luaL_checkudata(L, idx, CD_HISTORY_MT);
+  lua_getiuservalue(L, idx, 1);
+  cdL_handle *model = cdL_tohandle(L, -1);
+  lua_pop(L, 1);
+  cdL_handle_set(x, h, model);
 }
 
 /* The channel of a history named at arg, or an error listing its channels. */
@@ -61,28 +62,30 @@ static int h_len(lua_State *L) {
 }
 
 static int h_channels(lua_State *L) {
-  const cd_history *h = checkhist(L, 1);
-  int nc = cd_history_nchannel(h);
+  const cd_model_type *ty = cd_history_type(checkhist(L, 1));   /* static: outlives h */
+  int nc = ty->nchannel;
   lua_createtable(L, nc, 0);
   for (int i = 0; i < nc; i++) {
-    lua_pushstring(L, cd_history_channel_name(h, i));
+    lua_pushstring(L, ty->channel_name[i]);
     lua_rawseti(L, -2, i + 1);
   }
   return 1;
 }
 
 static int h_unit(lua_State *L) {
-  const cd_history *h = checkhist(L, 1);
-  lua_pushstring(L, cd_history_channel_unit(h, check_channel(L, h, 2, "h:unit")));
+  int ch = check_channel(L, checkhist(L, 1), 2, "h:unit");
+  lua_pushstring(L, cd_history_channel_unit(checkhist(L, 1), ch));
   return 1;
 }
 
+/* Bindings re-fetch h after allocating (a finalizer may close it: cdlua.h). */
 static int h_get(lua_State *L) {
   const cd_history *h = checkhist(L, 1);
   int ch = check_channel(L, h, 2, "h:get");
-  size_t n = cd_history_size(h);
+  size_t n = cd_history_size(h = checkhist(L, 1));
   double out[MAXCH];
   lua_createtable(L, n < 0x7fffffff ? (int)n : 0, 0);
+  h = checkhist(L, 1);
   for (size_t i = 0; i < n; i++) {
     cd_history_sample(h, i, out);
     lua_pushnumber(L, out[ch]);
@@ -92,11 +95,12 @@ static int h_get(lua_State *L) {
 }
 
 static void push_all(lua_State *L, const cd_history *h, const double *out) {
-  int nc = cd_history_nchannel(h);
+  const cd_model_type *ty = cd_history_type(h);   /* static: outlives h */
+  int nc = ty->nchannel;
   lua_createtable(L, 0, nc);
   for (int i = 0; i < nc; i++) {
     lua_pushnumber(L, out[i]);
-    lua_setfield(L, -2, cd_history_channel_name(h, i));
+    lua_setfield(L, -2, ty->channel_name[i]);
   }
 }
 
@@ -130,6 +134,7 @@ static int h_at_angle(lua_State *L) {
 static int extreme(lua_State *L, int sign, const char *fname) {
   const cd_history *h = checkhist(L, 1);
   int ch = check_channel(L, h, 2, fname);
+  h = checkhist(L, 1);
   double v, t;
   cd_history_extreme(h, ch, sign, &v, &t);
   lua_pushnumber(L, v);
@@ -143,6 +148,7 @@ static int h_min(lua_State *L) { return extreme(L, -1, "h:min"); }
 static int h_range(lua_State *L) {
   const cd_history *h = checkhist(L, 1);
   int ch = check_channel(L, h, 2, "h:range");
+  h = checkhist(L, 1);
   double lo = HUGE_VAL, hi = -HUGE_VAL, out[MAXCH];
   for (size_t i = 0; i < cd_history_size(h); i++) {
     cd_history_sample(h, i, out);
@@ -158,6 +164,7 @@ static int h_range(lua_State *L) {
 /* Every channel's smallest and largest sample in one pass: {name = {lo, hi}}. */
 static int h_ranges(lua_State *L) {
   const cd_history *h = checkhist(L, 1);
+  const cd_model_type *ty = cd_history_type(h);   /* static: outlives h */
   int nc = cd_history_nchannel(h);
   double lo[MAXCH], hi[MAXCH], out[MAXCH];
   for (int c = 0; c < nc; c++) { lo[c] = HUGE_VAL; hi[c] = -HUGE_VAL; }
@@ -176,7 +183,7 @@ static int h_ranges(lua_State *L) {
     lua_rawseti(L, -2, 1);
     lua_pushnumber(L, hi[c]);
     lua_rawseti(L, -2, 2);
-    lua_setfield(L, -2, cd_history_channel_name(h, c));
+    lua_setfield(L, -2, ty->channel_name[c]);
   }
   return 1;
 }
@@ -186,6 +193,7 @@ static int h_slice(lua_State *L) {
   double t0 = check_finite(L, 2, "h:slice", "t0"), t1 = check_finite(L, 3, "h:slice", "t1");
   lua_getiuservalue(L, 1, 1);
   cdL_new_history(L, -1);
+  h = checkhist(L, 1);
   cd_error err;
   cd_history *s = cd_history_slice(h, t0, t1, &err);
   if (!s) return cdL_error(L, "h:slice", "%s", err.msg);
@@ -213,6 +221,7 @@ static int h_csv(lua_State *L) {
     }
   }
   const char *tmp = lua_pushfstring(L, "%s.tmp", path);
+  h = checkhist(L, 1);
   FILE *fp = fopen(tmp, "w");
   if (!fp) return cdL_error(L, "h:csv", "cannot write '%s': %s", path, strerror(errno));
   int ok = 1;
@@ -250,7 +259,7 @@ static int h_events(lua_State *L) {
   size_t n = cd_history_event_count(h);
   lua_createtable(L, n < 0x7fffffff ? (int)n : 0, 0);
   for (size_t i = 0; i < n; i++) {
-    const cd_event_record *e = cd_history_event(h, i);
+    cd_event_record ec = *cd_history_event(checkhist(L, 1), i), *e = &ec;
     lua_createtable(L, 0, 5);
     lua_pushstring(L, e->kind >= 0 && e->kind < ty->nevent_kind ? ty->event_kind_name[e->kind] : "?");
     lua_setfield(L, -2, "kind");
@@ -275,7 +284,10 @@ static int h_measure(lua_State *L);
 /* Plain facts about the run, for summaries. */
 static int h_info(lua_State *L) {
   const cd_history *h = checkhist(L, 1);
-  const cd_run_def *r = cd_history_run_def(h);
+  const cd_run_def rd = *cd_history_run_def(h), *r = &rd;   /* read before allocating */
+  double t0 = cd_history_t0(h), t1 = cd_history_t1(h);
+  size_t size = cd_history_size(h), bytes = cd_history_bytes(h), nev = cd_history_event_count(h);
+  const cd_history_stats st = *cd_history_stats_of(h);
   static const char *const drives[] = {"speed", "torque", "motor", "function"};
   lua_newtable(L);
   lua_pushstring(L, cd_history_type(h)->name);
@@ -293,20 +305,20 @@ static int h_info(lua_State *L) {
     lua_pushnumber(L, r->no_load_speed);
     lua_setfield(L, -2, "no_load_speed");
   }
-  lua_pushnumber(L, cd_history_t0(h));
+  lua_pushnumber(L, t0);
   lua_setfield(L, -2, "t0");
-  lua_pushnumber(L, cd_history_t1(h));
+  lua_pushnumber(L, t1);
   lua_setfield(L, -2, "t1");
   lua_pushnumber(L, r->step);
   lua_setfield(L, -2, "step");
-  lua_pushinteger(L, (lua_Integer)cd_history_size(h));
+  lua_pushinteger(L, (lua_Integer)size);
   lua_setfield(L, -2, "samples");
-  lua_pushinteger(L, (lua_Integer)cd_history_bytes(h));
+  lua_pushinteger(L, (lua_Integer)bytes);
   lua_setfield(L, -2, "bytes");
-  lua_pushinteger(L, (lua_Integer)cd_history_event_count(h));
+  lua_pushinteger(L, (lua_Integer)nev);
   lua_setfield(L, -2, "events");
-  if (r->drive != CD_DRIVE_SPEED || cd_history_stats_of(h)->steps > 0) {
-    const cd_history_stats *s = cd_history_stats_of(h);
+  if (r->drive != CD_DRIVE_SPEED || st.steps > 0) {
+    const cd_history_stats *s = &st;
     lua_pushstring(L, cd_method_name(r->method));
     lua_setfield(L, -2, "method");
     lua_pushinteger(L, (lua_Integer)s->steps);
@@ -325,8 +337,9 @@ static int h_info(lua_State *L) {
 
 /* h[i]: sample i as a table of channels; h.contact_lost; methods. */
 static int h_index(lua_State *L) {
-  const cd_history *h = checkhist(L, 1);
+  luaL_checkudata(L, 1, CD_HISTORY_MT);   /* a closed history's methods raise when called */
   if (lua_isinteger(L, 2)) {
+    const cd_history *h = checkhist(L, 1);
     lua_Integer i = lua_tointeger(L, 2);
     if (i < 1 || (lua_Unsigned)i > cd_history_size(h)) return 0;
     double out[MAXCH];
@@ -334,10 +347,9 @@ static int h_index(lua_State *L) {
     push_all(L, h, out);
     return 1;
   }
-  const char *k = lua_tostring(L, 2);
-  if (lua_type(L, 2) == LUA_TSTRING && strcmp(k, "contact_lost") == 0) {
+  if (lua_type(L, 2) == LUA_TSTRING && strcmp(lua_tostring(L, 2), "contact_lost") == 0) {
     double t, phi;
-    if (!cd_history_contact_lost(h, &t, &phi)) return 0;
+    if (!cd_history_contact_lost(checkhist(L, 1), &t, &phi)) return 0;
     lua_createtable(L, 0, 2);
     lua_pushnumber(L, t);
     lua_setfield(L, -2, "t");
@@ -353,9 +365,7 @@ static int h_index(lua_State *L) {
 }
 
 static int h_gc(lua_State *L) {
-  lhist *x = luaL_checkudata(L, 1, CD_HISTORY_MT);
-  cd_history_destroy(x->h);
-  x->h = NULL;
+  cdL_handle_close(luaL_checkudata(L, 1, CD_HISTORY_MT));
   return 0;
 }
 
@@ -366,8 +376,8 @@ static int h_tostring(lua_State *L) {
 }
 
 static int h_measure(lua_State *L) {
-  const cd_history *h = checkhist(L, 1);
   const char *name = luaL_checkstring(L, 2);
+  const cd_history *h = checkhist(L, 1);
   cd_measure m;
   cd_error err;
   if (cd_measure_parse(name, cd_history_type(h), &m, &err)) return cdL_error(L, "h:measure", "%s", err.msg);
@@ -398,6 +408,7 @@ void cdL_open_history(lua_State *L, int camdyn) {
     {"__tostring", h_tostring}, {NULL, NULL}
   };
   cdL_new_type(L, CD_HISTORY_MT, methods, meta);
+  cdL_handle_type(L, CD_HISTORY_MT);
   /* camdyn._channels: the rigid train's channel names, for completion */
   lua_createtable(L, CD_NCHANNEL, 0);
   for (int i = 0; i < CD_NCHANNEL; i++) {

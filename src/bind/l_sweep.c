@@ -63,7 +63,7 @@ static void show_progress(void *ud, size_t done, size_t n) {
   double rate = d / el;
   double left = rate > 0 ? (p->total - d) / rate : 0;
   char bar[41];
-  int filled = (int)(40.0 * d / p->total);
+  int filled = (int)fmin(40.0, 40.0 * d / p->total);
   for (int i = 0; i < 40; i++) bar[i] = i < filled ? '#' : '.';
   bar[40] = '\0';
   fprintf(stderr, "\r  [%s]  %zu/%zu  %.0f runs/s  %.1f s left ", bar, d, p->total, rate, left);
@@ -102,16 +102,16 @@ static void push_values(lua_State *L, const double *v, int nm) {
 }
 
 /* One serial run, under lua_pcall (arguments: the job's table, the job, the
- * measures, their count, keep): reads the options (a Lua torque function
- * stays on this stack while the run calls it), runs, measures, and returns
- * the history userdata when it is kept, so nothing can leak on an error. */
+ * measures, their count, keep, the model it runs): reads the options (a Lua
+ * torque function stays on this stack while the run calls it), runs,
+ * measures, and returns the history userdata when it is kept, so nothing can
+ * leak on an error. */
 static int serial_job(lua_State *L) {
   cd_job *j = lua_touserdata(L, 2);
   const cd_measure *m = lua_touserdata(L, 3);
   int nm = (int)lua_tointeger(L, 4), keep = lua_toboolean(L, 5);
-  lua_settop(L, 1);
-  lua_getfield(L, 1, "train");
-  int model_idx = lua_gettop(L);
+  lua_settop(L, 6);
+  int model_idx = 6;
   lua_getfield(L, 1, "run");
   cdL_torque_cb cb;
   cdL_read_run(L, -1, "camdyn.sweep: run", &j->run, &cb);
@@ -183,13 +183,23 @@ static int l_run_batch(lua_State *L) {
   double *values = lua_newuserdatauv(L, sizeof(double) * (nval > 0 ? nval : 1), 0);
   char *bad = lua_newuserdatauv(L, nalloc, 0);   /* options that failed to read */
   memset(bad, 0, nalloc);
-  /* the models first: the measures are parsed for their type */
+  /* the models first: the measures are parsed for their type. Each is held
+     (and kept in `models`) until this returns: reading options and Lua
+     torques run Lua code, which may close a model or drop it from its job. */
+  int guard = cdL_guard_new(L);
+  lua_createtable(L, n < 0x7fffffff ? (int)n : 0, 0);
+  int models = lua_gettop(L);
   const cd_model_type *type = NULL;
   for (size_t i = 0; i < n; i++) {
     lua_rawgeti(L, 1, (lua_Integer)i + 1);
     if (!lua_istable(L, -1)) return cdL_error(L, "camdyn.sweep", "job %d is not a table", (int)i + 1);
     lua_getfield(L, -1, "train");
     const cd_model *mo = cdL_tomodel(L, -1);
+    if (mo) {
+      cdL_guard_hold(L, guard, -1);
+      lua_pushvalue(L, -1);
+      lua_rawseti(L, models, (lua_Integer)i + 1);
+    }
     if (!mo) return cdL_error(L, "camdyn.sweep", "job %d has no model (a camdyn.valvetrain or compliant train)",
                               (int)i + 1);
     if (type && mo->type != type)
@@ -225,6 +235,11 @@ static int l_run_batch(lua_State *L) {
     }
     lua_settop(L, errs);
   }
+  for (size_t i = 0; i < n; i++) {   /* once all option reading is done: still open? */
+    lua_rawgeti(L, models, (lua_Integer)i + 1);
+    if (!cdL_tomodel(L, -1)) return cdL_error(L, "camdyn.sweep", "the model of job %d is closed", (int)i + 1);
+    lua_pop(L, 1);
+  }
   lua_newtable(L);   /* kept histories by job index */
   int kept = lua_gettop(L);
 
@@ -242,7 +257,8 @@ static int l_run_batch(lua_State *L) {
       lua_pushlightuserdata(L, m);
       lua_pushinteger(L, nm);
       lua_pushboolean(L, keep);
-      if (lua_pcall(L, 5, 1, 0) != LUA_OK) {
+      lua_rawgeti(L, models, (lua_Integer)i + 1);
+      if (lua_pcall(L, 6, 1, 0) != LUA_OK) {
         bad[i] = 1;
         lua_rawseti(L, errs, (lua_Integer)i + 1);
       } else {
@@ -266,8 +282,7 @@ static int l_run_batch(lua_State *L) {
     /* own every history at once, before anything can raise */
     for (size_t i = 0; i < n; i++) {
       if (!jobs[i].history) continue;
-      lua_rawgeti(L, 1, (lua_Integer)i + 1);
-      lua_getfield(L, -1, "train");
+      lua_rawgeti(L, models, (lua_Integer)i + 1);   /* the model this history ran on */
       cdL_new_history(L, -1);
       cdL_set_history(L, -1, jobs[i].history);
       jobs[i].history = NULL;

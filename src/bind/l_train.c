@@ -6,20 +6,19 @@
 #include "cd_rigid.h"
 #include "cdlua.h"
 
-typedef struct ltrain { cd_train *tr; } ltrain;
+/* A train is a cdL_handle (cdlua.h) on a cd_train, which borrows its cam.
+ * User values: 1 = the table it was built from, 2 = the cam. */
 
-/* User values: 1 = the table it was built from, 2 = the cam. */
+static void train_free(void *tr) { cd_train_destroy(tr); }
 
 const struct cd_train *cdL_checktrain(lua_State *L, int idx) {
-  ltrain *t = luaL_checkudata(L, idx, CD_TRAIN_MT);
-  if (!t->tr) luaL_argerror(L, idx, "train already closed");
-  return t->tr;
+  return cdL_handle_check(L, idx, CD_TRAIN_MT, "train");
 }
 
+/* An open model userdata's kernel model; NULL otherwise (closed ones too). */
 const struct cd_model *cdL_tomodel(lua_State *L, int idx) {
-  ltrain *t = luaL_testudata(L, idx, CD_TRAIN_MT);
-  if (t) return t->tr ? cd_train_model(t->tr) : NULL;
-  return NULL;
+  cdL_handle *t = cdL_handle_test(L, idx, CD_TRAIN_MT);
+  return t ? cd_train_model(t->obj) : NULL;
 }
 
 static double sub_number(lua_State *L, int tbl, const char *fn, const char *sub, const char *field,
@@ -112,16 +111,19 @@ static int l_valvetrain(lua_State *L) {
   } else if (!lua_isnil(L, -1)) {
     d.gas_force = cdL_opt_number(L, 1, fn, "gas_force", 0.0, 0);
   }
-  ltrain *t = lua_newuserdatauv(L, sizeof *t, 2);
-  t->tr = NULL;
-  luaL_setmetatable(L, CD_TRAIN_MT);
+  cdL_handle *t = cdL_handle_new(L, CD_TRAIN_MT, 2, train_free);
   lua_pushvalue(L, 1);
   lua_setiuservalue(L, -2, 1);
   lua_pushvalue(L, cam_idx);
   lua_setiuservalue(L, -2, 2);
+  /* the options' __index and gas_force ran Lua code: the cam may be closed now */
+  cdL_handle *camh = cdL_handle_test(L, cam_idx, CD_CAM_MT);
+  if (!camh) return cdL_error(L, fn, "cam is closed (its __close or __gc has run)");
+  d.cam = camh->obj;
   cd_error err;
-  t->tr = cd_train_create(&d, &err);
-  if (!t->tr) return cdL_error(L, fn, "%s", err.msg);
+  cd_train *tr = cd_train_create(&d, &err);
+  if (!tr) return cdL_error(L, fn, "%s", err.msg);
+  cdL_handle_set(t, tr, camh);
   return 1;
 }
 
@@ -181,11 +183,11 @@ void cdL_read_run(lua_State *L, int idx, const char *fn, cd_run_def *out, cdL_to
   /* limits are checked as doubles first: 3e18 or 1e300 do not fit a size_t */
   double ms = cdL_opt_number(L, idx, fn, "max_samples", (double)r.max_samples, 0);
   if (!(ms >= 2 && ms <= 1e12 && ms == floor(ms)))
-    cdL_error(L, fn, "max_samples must be a whole number from 2 to 1e12 (got %g)", ms);
+    cdL_error(L, fn, "max_samples must be a whole number from 2 to 1e12 (got %f)", ms);
   r.max_samples = (size_t)ms;
   double mst = cdL_opt_number(L, idx, fn, "max_steps", (double)r.max_steps, 0);
   if (!(mst >= 1 && mst <= 1e12 && mst == floor(mst)))
-    cdL_error(L, fn, "max_steps must be a whole number from 1 to 1e12 (got %g)", mst);
+    cdL_error(L, fn, "max_steps must be a whole number from 1 to 1e12 (got %f)", mst);
   r.max_steps = (size_t)mst;
   if (opt_present(L, idx, "step") && opt_present(L, idx, "step_angle"))
     cdL_error(L, fn, "give step (s) or step_angle (rad), not both");
@@ -212,7 +214,7 @@ void cdL_read_run(lua_State *L, int idx, const char *fn, cd_run_def *out, cdL_to
     r.step = cdL_opt_number(L, idx, fn, "step", 0.5 * CD_PI / 180.0 / r.speed, 0);
     if (opt_present(L, idx, "step_angle")) {
       double a = cdL_opt_number(L, idx, fn, "step_angle", 0, 1);
-      if (!(a > 0)) cdL_error(L, fn, "step_angle must be > 0 rad (got %g)", a);
+      if (!(a > 0)) cdL_error(L, fn, "step_angle must be > 0 rad (got %f)", a);
       r.step = a / r.speed;
     }
   } else {
@@ -237,7 +239,7 @@ void cdL_read_run(lua_State *L, int idx, const char *fn, cd_run_def *out, cdL_to
     r.step = cdL_opt_number(L, idx, fn, "step", def_step, 0);
     if (opt_present(L, idx, "step_angle")) {
       double a = cdL_opt_number(L, idx, fn, "step_angle", 0, 1);
-      if (!(a > 0)) cdL_error(L, fn, "step_angle must be > 0 rad (got %g)", a);
+      if (!(a > 0)) cdL_error(L, fn, "step_angle must be > 0 rad (got %f)", a);
       if (!(w > 0))
         cdL_error(L, fn, "step_angle needs omega0 > 0 in a dynamic run (the angle per sample is step_angle = "
                          "omega0 * step); give step in s instead");
@@ -247,7 +249,7 @@ void cdL_read_run(lua_State *L, int idx, const char *fn, cd_run_def *out, cdL_to
       if (r.method != CD_METHOD_RK4)
         cdL_error(L, fn, "h is rk4's fixed step: it needs method = \"rk4\" (the adaptive methods choose their own steps)");
       r.h = cdL_opt_number(L, idx, fn, "h", 0, 1);
-      if (!(r.h > 0)) cdL_error(L, fn, "h must be > 0 s (got %g)", r.h);
+      if (!(r.h > 0)) cdL_error(L, fn, "h must be > 0 s (got %f)", r.h);
     }
     lua_getfield(L, idx, "torque");
     int ti = lua_gettop(L);
@@ -278,7 +280,7 @@ void cdL_read_run(lua_State *L, int idx, const char *fn, cd_run_def *out, cdL_to
  *           rtol, atol, method, step}                                       dynamic */
 static int train_run(lua_State *L) {
   const char *fn = "train:run";
-  const cd_train *tr = cdL_checktrain(L, 1);
+  cdL_checktrain(L, 1);
   luaL_checktype(L, 2, LUA_TTABLE);
   lua_settop(L, 2);
   cd_run_def r;
@@ -286,6 +288,9 @@ static int train_run(lua_State *L) {
   cdL_read_run(L, 2, fn, &r, &cb);
   cdL_new_history(L, 1);
   int hidx = lua_gettop(L);
+  /* held while a Lua torque may run (and close it), fetched after the last allocation */
+  cdL_guard_hold(L, cdL_guard_new(L), 1);
+  const cd_train *tr = cdL_checktrain(L, 1);
   cd_error err;
   cd_history *h = cd_train_run(tr, &r, &err);
   if (!h) {
@@ -299,7 +304,7 @@ static int train_run(lua_State *L) {
   }
   if (cb.errref != LUA_NOREF) luaL_unref(L, LUA_REGISTRYINDEX, cb.errref);
   cdL_set_history(L, hidx, h);
-  lua_settop(L, hidx);
+  lua_pushvalue(L, hidx);   /* returning closes the guard above hidx */
   return 1;
 }
 
@@ -360,16 +365,9 @@ static int train_cam(lua_State *L) {
   return 1;
 }
 
+/* __gc and __close: histories borrow the train, so it is freed with the last. */
 static int train_gc(lua_State *L) {
-  ltrain *t = luaL_checkudata(L, 1, CD_TRAIN_MT);
-  cd_train_destroy(t->tr);
-  t->tr = NULL;
-  return 0;
-}
-
-/* Histories borrow their train: closing must not free it (see cam_close). */
-static int train_close(lua_State *L) {
-  luaL_checkudata(L, 1, CD_TRAIN_MT);
+  cdL_handle_close(luaL_checkudata(L, 1, CD_TRAIN_MT));
   return 0;
 }
 
@@ -386,9 +384,10 @@ void cdL_open_train(lua_State *L, int camdyn) {
     {"cam", train_cam}, {NULL, NULL}
   };
   static const luaL_Reg meta[] = {
-    {"__gc", train_gc}, {"__close", train_close}, {"__tostring", train_tostring}, {NULL, NULL}
+    {"__gc", train_gc}, {"__close", train_gc}, {"__tostring", train_tostring}, {NULL, NULL}
   };
   cdL_new_type(L, CD_TRAIN_MT, methods, meta);
+  cdL_handle_type(L, CD_TRAIN_MT);
   lua_pushcfunction(L, l_valvetrain);
   lua_setfield(L, camdyn, "valvetrain");
 }
