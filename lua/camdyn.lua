@@ -4,6 +4,20 @@
 local camdyn = ...
 local T = camdyn._types
 
+---------------------------------------------------------------- errors
+-- An error that names the user's call: error(msg, level) with the level of
+-- the first Lua frame outside camdyn's own lua/ files, so a message never
+-- points at lua/sweep.lua:170 but at the line that called camdyn.
+function camdyn._raise(msg)
+  local level = 2
+  while true do
+    local info = debug.getinfo(level, "S")
+    if not info then return error(msg, 0) end
+    if info.what ~= "C" and not info.source:match("^@lua/") then return error(msg, level) end
+    level = level + 1
+  end
+end
+
 ---------------------------------------------------------------- units
 -- SI inside; multiply to convert in (8*mm), divide to convert out (w/rpm).
 local units = {
@@ -363,7 +377,7 @@ end
 local sweep = require("camdyn.sweep")
 camdyn.sweep = sweep.sweep
 camdyn.range = sweep.range
-camdyn._sweep_parse_shard = function(spec) sweep.parse_shard(spec, "camdyn --shard") end
+camdyn._sweep_parse_shard = function(spec, source) sweep.parse_shard(spec, source or "camdyn --shard") end
 T.SweepResult = sweep.Results
 
 ---------------------------------------------------------------- help

@@ -5,7 +5,7 @@ local camdyn = ...
 local P = require("camdyn.plot")
 local M = {}
 
-local function fail(fmt, ...) error("camdyn.sweep: " .. string.format(fmt, ...), 3) end
+local function fail(fmt, ...) camdyn._raise("camdyn.sweep: " .. string.format(fmt, ...)) end
 
 ---------------------------------------------------------------- ranges
 
@@ -37,6 +37,35 @@ function M.parse_shard(spec, fname)
     error(string.format("%s: shard must be \"k/n\" with 1 <= k <= n, e.g. \"3/16\" (got %s)", fname, tostring(spec)), 0)
   end
   return math.tointeger(k), math.tointeger(n)
+end
+
+-- The shard this sweep runs and where it came from: the sweep's own shard
+-- option, else the program's --shard (camdyn._shard), else CAMDYN_SHARD (read
+-- here too, so `require "camdyn"` in a stock lua5.4 honours it). A "--shard"
+-- still in the script's arg means nothing took it out: running the whole study
+-- in every job would be a silent wrong result, so that is an error.
+function M.shard_of(def)
+  if def.shard ~= nil then return def.shard end
+  local a = rawget(_G, "arg")
+  if type(a) == "table" then
+    for i = 1, #a do
+      local v = a[i]
+      if v == "--" then break end
+      if type(v) == "string" and (v == "--shard" or v:match("^%-%-shard=")) then
+        local spec = v == "--shard" and tostring(a[i + 1]) or v:sub(9)
+        fail("the script's arg[%d] is '%s %s', which nothing took out, so every job would run the whole study: "
+          .. "run the script with the camdyn program (camdyn study.lua --shard %s), set CAMDYN_SHARD=%s, "
+          .. "or give shard = \"%s\" to camdyn.sweep", i, v, v == "--shard" and spec or "", spec, spec, spec)
+      end
+    end
+  end
+  if camdyn._shard then return camdyn._shard end
+  local env = os.getenv("CAMDYN_SHARD")
+  if env and env ~= "" then
+    M.parse_shard(env, "CAMDYN_SHARD")
+    return env
+  end
+  return nil
 end
 
 -- The k-th of n contiguous blocks of 1..N: concatenated in order they give 1..N.
@@ -353,7 +382,7 @@ function M.sweep(def)
   end
   local points, names = points_of(def)
   local measures = measures_of(def)
-  local shard = def.shard or camdyn._shard
+  local shard = M.shard_of(def)
   local first, last = 1, #points
   if shard then
     local k, n = M.parse_shard(shard, "camdyn.sweep")

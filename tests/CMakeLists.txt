@@ -33,3 +33,7 @@ endif()
 if(CAMDYN_READLINE)
   add_test(NAME repl_pty COMMAND ${PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/repl/test_repl.py $<TARGET_FILE:camdyn>)
 endif()
+
+# The documented shard commands (GNU parallel, Slurm, CAMDYN_SHARD, the merge), run as written.
+add_test(NAME docs_shards COMMAND ${PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/docs/test_shards.py
+         $<TARGET_FILE:camdyn> ${CMAKE_SOURCE_DIR})

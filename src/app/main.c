@@ -85,6 +85,7 @@ static void print_usage(FILE *f) {
           "  -l mod    require library 'mod' into global 'mod'\n"
           "  -v        show version information\n"
           "  --shard k/n  run only the k-th of n parts of every camdyn.sweep\n"
+          "             (before or after the script; or CAMDYN_SHARD=k/n)\n"
           "  -h        show this help\n"
           "  --        stop handling options\n"
           "  -         execute stdin and stop handling options\n"
@@ -116,6 +117,7 @@ static int collect_args(char **argv, int *flags, int *bad) {
       i++;
       continue;
     }
+    if (strncmp(a, "--shard=", 8) == 0) continue;
     if (strcmp(a, "-e") == 0 || strcmp(a, "-l") == 0) {
       if (a[1] == 'e') *flags |= HAS_E;
       if (argv[i + 1] == NULL || argv[i + 1][0] == '-') { *bad = i; return -1; }
@@ -138,21 +140,76 @@ static int run_chunk_status(lua_State *L, int status) {
   return status;
 }
 
+/* Sets camdyn._shard (every camdyn.sweep then runs only that part), after
+ * checking the spec; `source` names where it came from in the error. */
+static int set_shard(lua_State *L, const char *spec, const char *source) {
+  lua_getglobal(L, "camdyn");
+  lua_getfield(L, -1, "_sweep_parse_shard");
+  lua_pushstring(L, spec);
+  lua_pushstring(L, source);
+  if (lua_pcall(L, 2, 0, 0) != LUA_OK) {
+    cd_app_report(L, NULL);
+    lua_pop(L, 1);
+    return 0;
+  }
+  lua_pushstring(L, spec);
+  lua_setfield(L, -2, "_shard");
+  lua_pop(L, 1);
+  return 1;
+}
+
+/* "--shard k/n" or "--shard=k/n" at argv[i]: its value (and *used, the
+ * words it takes), or NULL. */
+static const char *shard_option(char **argv, int i, int *used) {
+  if (strcmp(argv[i], "--shard") == 0 && argv[i + 1]) { *used = 2; return argv[i + 1]; }
+  if (strncmp(argv[i], "--shard=", 8) == 0) { *used = 1; return argv[i] + 8; }
+  return NULL;
+}
+
+/* The shard a job runs: --shard before or after the script (the documented
+ * `camdyn study.lua --shard 3/16`), else CAMDYN_SHARD from the environment.
+ * After the script the option is taken out of the script's arguments (up to a
+ * "--", after which everything is the script's); *nargv receives the rest.
+ * Two different shards on one command line are refused. */
+static int find_shard(lua_State *L, char **argv, int argc, int script, char **nargv, int *nargc) {
+  const char *spec = NULL;
+  int n = 0, script_dashes = 0;
+  for (int i = 0; i < argc; i++) {
+    int used = 0;
+    const char *v = NULL;
+    if (i > 0 && i < script) {
+      if ((strcmp(argv[i], "-e") == 0 || strcmp(argv[i], "-l") == 0) && argv[i + 1]) {
+        nargv[n++] = argv[i++];   /* its value is code or a module name, never an option */
+      } else {
+        v = shard_option(argv, i, &used);
+      }
+    } else if (i > script && !script_dashes) {
+      script_dashes = strcmp(argv[i], "--") == 0;
+      v = shard_option(argv, i, &used);
+    }
+    if (v) {
+      if (spec && strcmp(spec, v) != 0) {
+        fprintf(stderr, "%s: --shard given twice (%s and %s); give one\n", progname, spec, v);
+        return 0;
+      }
+      spec = v;
+      if (i > script) { i += used - 1; continue; }   /* taken out of the script's arguments */
+    }
+    nargv[n++] = argv[i];
+  }
+  nargv[n] = NULL;
+  *nargc = n;
+  if (spec) return set_shard(L, spec, "camdyn --shard");
+  const char *env = getenv("CAMDYN_SHARD");
+  if (env && env[0]) return set_shard(L, env, "CAMDYN_SHARD");
+  return 1;
+}
+
 static int run_options(lua_State *L, char **argv, int script) {
   for (int i = 1; i < script; i++) {
     const char *a = argv[i];
     if (strcmp(a, "--") == 0) break;
-    if (strcmp(a, "--shard") == 0) {
-      /* camdyn.sweep runs only this part of every study: camdyn._shard */
-      lua_getglobal(L, "camdyn");
-      lua_getfield(L, -1, "_sweep_parse_shard");
-      lua_pushstring(L, argv[++i]);
-      if (lua_pcall(L, 1, 0, 0) != LUA_OK) { cd_app_report(L, NULL); lua_pop(L, 1); return 0; }
-      lua_pushstring(L, argv[i]);
-      lua_setfield(L, -2, "_shard");
-      lua_pop(L, 1);
-      continue;
-    }
+    if (strcmp(a, "--shard") == 0) { i++; continue; }   /* read by find_shard */
     if (a[0] == '-' && (a[1] == 'e' || a[1] == 'l')) {
       const char *extra = a[2] ? a + 2 : argv[++i];
       int st;
@@ -239,12 +296,16 @@ static int pmain(lua_State *L) {
   luaL_checkversion(L);
   luaL_openlibs(L);
   open_camdyn(L);
-  create_arg_table(L, argv, argc, script < argc ? script : 0);
+  /* the script's arguments without a --shard after the script's name */
+  char **sargv = lua_newuserdatauv(L, sizeof(char *) * ((size_t)argc + 1), 0);
+  int sargc;
+  if (!find_shard(L, argv, argc, script, sargv, &sargc)) { lua_pushboolean(L, 0); return 1; }
+  create_arg_table(L, sargv, sargc, script < argc ? script : 0);
   if ((flags & HAS_V) && !(flags & HAS_I)) print_version();
   if (!run_options(L, argv, script)) { lua_pushboolean(L, 0); return 1; }
   int announce = (flags & HAS_I) && script < argc;
   if (announce) repl_call(L, "snapshot", NULL);
-  if (script < argc && !run_script(L, argv, argc, script)) { lua_pushboolean(L, 0); return 1; }
+  if (script < argc && !run_script(L, sargv, sargc, script)) { lua_pushboolean(L, 0); return 1; }
   if (flags & HAS_I) {
     if (announce) repl_call(L, "loaded", argv[script]);
     cd_repl(L);

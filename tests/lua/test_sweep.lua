@@ -196,4 +196,44 @@ local rows = 0
 for line in io.lines(dir .. "/cli-2-of-3.csv") do rows = rows + 1 end
 T.eq(rows, 1 + 3, "points 4..6 of 10 (plus the header)")
 os.execute("rm -rf " .. dir)
+-- a --shard left in the script's arg (nothing took it out) is an error, not the whole study
+do
+  local saved = arg
+  arg = {[0] = "study.lua", "--shard", "3/16"}
+  T.raises(function() camdyn.sweep{model = train, vary = {speed = {100, 200}}, run = {speed = 100, revolutions = 1},
+    measure = {"max:valve.z"}} end, "camdyn.sweep: the script's arg[1] is '--shard 3/16'", "CAMDYN_SHARD=3/16")
+  arg = {[0] = "study.lua", "--shard=2/4"}
+  T.raises(function() camdyn.sweep{model = train, vary = {speed = {100, 200}}, run = {speed = 100, revolutions = 1},
+    measure = {"max:valve.z"}} end, "'--shard=2/4", "shard = \"2/4\"")
+  -- the sweep's own shard option is the script taking charge: no error
+  local own = camdyn.sweep{model = train, vary = {speed = {100, 200}}, run = {speed = 100, revolutions = 1},
+    measure = {"max:valve.z"}, shard = "2/2"}
+  T.eq(#own, 1, "shard = ... in the sweep wins")
+  arg = saved
+end
+-- the program takes --shard after the script out of arg; after "--" it is the script's
+do
+  local exe = arg[-1]
+  local d = os.tmpname(); os.remove(d); os.execute("mkdir -p " .. d)
+  local s = d .. "/args.lua"
+  local f = io.open(s, "w")
+  f:write("print(#arg, table.concat(arg, ' '), camdyn._shard, select('#', ...))\n")
+  f:close()
+  local function run(cmd)
+    local p = io.popen(cmd .. " 2>&1")
+    local out = p:read("a")
+    p:close()
+    return out
+  end
+  T.eq(run(string.format("%s %s a --shard 3/16 b", exe, s)), "2\ta b\t3/16\t2\n", "--shard after the script is consumed")
+  T.eq(run(string.format("%s %s --shard=1/2", exe, s)), "0\t\t1/2\t0\n", "--shard=k/n")
+  T.eq(run(string.format("%s --shard 1/2 %s x", exe, s)), "1\tx\t1/2\t1\n", "--shard before the script")
+  T.eq(run(string.format("%s %s -- --shard 1/2", exe, s)), "3\t-- --shard 1/2\tnil\t3\n", "after -- it is the script's")
+  T.eq(run(string.format("CAMDYN_SHARD=2/5 %s %s", exe, s)), "0\t\t2/5\t0\n", "CAMDYN_SHARD")
+  T.eq(run(string.format("CAMDYN_SHARD=2/5 %s %s --shard 4/5", exe, s)), "0\t\t4/5\t0\n", "the command line wins")
+  T.ok(run(string.format("%s --shard 1/2 %s --shard 2/2", exe, s)):find("--shard given twice (1/2 and 2/2)", 1, true),
+    "two different shards are refused")
+  T.ok(run(string.format("%s %s --shard 0/2", exe, s)):find("camdyn --shard: shard must be", 1, true), "a bad shard")
+  os.execute("rm -rf " .. d)
+end
 T.done()
