@@ -359,6 +359,22 @@ static void setnum(lua_State *L, const char *k, double v) {
   lua_setfield(L, -2, k);
 }
 
+/* {{from = rad, to = rad [, min_radius = m, min_radius_at = rad]}, ...} */
+static void push_spans(lua_State *L, const cd_span *s, int n, int radius) {
+  if (n > CD_MAX_SPANS) n = CD_MAX_SPANS;
+  lua_createtable(L, n, 0);
+  for (int i = 0; i < n; i++) {
+    lua_createtable(L, 0, 4);
+    setnum(L, "from", s[i].from);
+    setnum(L, "to", s[i].to);
+    if (radius) {
+      setnum(L, "min_radius", s[i].min_radius);
+      setnum(L, "min_radius_at", cd_wrap_angle(s[i].min_radius_at));
+    }
+    lua_rawseti(L, -2, i + 1);
+  }
+}
+
 static int cam_check(lua_State *L) {
   const cd_cam *cam = cdL_checkcam(L, 1);
   cd_cam_report r;
@@ -381,6 +397,15 @@ static int cam_check(lua_State *L) {
   if (r.undercut) {
     setnum(L, "undercut_from", r.undercut_from);
     setnum(L, "undercut_to", r.undercut_to);
+  }
+  push_spans(L, r.undercut_span, r.nundercut, 0);
+  lua_setfield(L, -2, "undercut_intervals");
+  push_spans(L, r.concave_span, r.nconcave, 1);
+  lua_setfield(L, -2, "concave_intervals");
+  if (r.nundercut > CD_MAX_SPANS || r.nconcave > CD_MAX_SPANS) {
+    lua_pushfstring(L, "only the first %d intervals of each kind are listed (%d undercut, %d concave)",
+                    CD_MAX_SPANS, r.nundercut, r.nconcave);
+    lua_setfield(L, -2, "note");
   }
   setnum(L, "max_lift", r.max_lift);
   setnum(L, "max_lift_at", r.max_lift_at);

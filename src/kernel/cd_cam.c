@@ -338,33 +338,61 @@ static void pitch_frame(const double C[2], const double C1[2], const double C2[2
   A[1] = C2[1] - 2.0 * C1[0] - C[1];
 }
 
-double cd_cam_pressure_angle(const cd_cam *cam, double phi) {
-  if (cam->follower.kind == CD_FOLLOWER_FLAT) return 0.0;
-  double y[4], C[2], C1[2], C2[2], dir[2], T[2], A[2];
-  cd_cam_eval(cam, phi, y);
-  pitch_point(cam, y, C, C1, C2, dir);
+/* What the geometry says at one angle, evaluated with one piece's formula
+ * (seg >= 0: that segment, its ends as one-sided limits; seg < 0: the cam). */
+enum { CLS_CONCAVE = -1, CLS_CONVEX = 0, CLS_UNDERCUT = 1 };
+typedef struct gpoint {
+  double y[4];
+  double pa;      /* pressure angle, rad */
+  double kappa;   /* pitch-curve curvature 1/rho_p, 1/m, positive convex (flat: unused) */
+  double rs;      /* the working surface's radius, m: negative concave, HUGE_VAL straight */
+  int cls;        /* CLS_CONCAVE (followable), CLS_CONVEX, CLS_UNDERCUT (not followable) */
+} gpoint;
+
+static void piece_eval(const cd_cam *cam, int seg, double phi, double y[4]) {
+  if (seg >= 0) segment_eval(&cam->seg[seg], phi, y);
+  else cd_cam_eval(cam, phi, y);
+}
+
+/* The pitch curve's curvature is -(T x A) / |T|^3 (positive where convex: the
+ * curve runs clockwise in the cam's frame). A flat face is undercut (cusped)
+ * where Rb + y + y'' < 0 and never follows a concave surface; a knife or a
+ * roller follows a concave pitch curve, and a roller is undercut where the
+ * convex pitch curve bends tighter than it (0 < rho_p < r: kappa r > 1). */
+static void geometry(const cd_cam *cam, int seg, double phi, gpoint *g) {
+  piece_eval(cam, seg, phi, g->y);
+  const cd_follower *f = &cam->follower;
+  if (f->kind == CD_FOLLOWER_FLAT) {
+    g->pa = 0.0;
+    g->rs = cam->base_radius + g->y[0] + g->y[2];
+    g->kappa = 0.0;
+    g->cls = g->rs < 0.0 ? CLS_UNDERCUT : CLS_CONVEX;
+    return;
+  }
+  double C[2], C1[2], C2[2], dir[2], T[2], A[2];
+  pitch_point(cam, g->y, C, C1, C2, dir);
   pitch_frame(C, C1, C2, T, A);
   /* the contact normal (-Ty, Tx) against the follower's direction of motion */
   double nx = -T[1], ny = T[0];
-  return atan2(dir[0] * ny - dir[1] * nx, dir[0] * nx + dir[1] * ny);
+  g->pa = atan2(dir[0] * ny - dir[1] * nx, dir[0] * nx + dir[1] * ny);
+  double cross = T[0] * A[1] - T[1] * A[0];
+  g->kappa = -cross / pow(T[0] * T[0] + T[1] * T[1], 1.5);
+  g->rs = cross == 0.0 ? HUGE_VAL : 1.0 / g->kappa - f->radius;
+  if (g->kappa < 0.0) g->cls = CLS_CONCAVE;
+  else if (f->radius > 0.0 && g->kappa * f->radius > 1.0) g->cls = CLS_UNDERCUT;
+  else g->cls = CLS_CONVEX;
 }
 
-/* Radius of curvature of the pitch curve: |T|^3 / (A x T), positive where
- * convex (the curve runs clockwise in the cam's frame). */
-static double pitch_radius(const double T[2], const double A[2]) {
-  double cross = T[0] * A[1] - T[1] * A[0];
-  double t3 = pow(T[0] * T[0] + T[1] * T[1], 1.5);
-  if (cross == 0.0) return HUGE_VAL;
-  return -t3 / cross;
+double cd_cam_pressure_angle(const cd_cam *cam, double phi) {
+  gpoint g;
+  geometry(cam, -1, phi, &g);
+  return g.pa;
 }
 
 double cd_cam_curvature_radius(const cd_cam *cam, double phi) {
-  double y[4], C[2], C1[2], C2[2], dir[2], T[2], A[2];
-  cd_cam_eval(cam, phi, y);
-  if (cam->follower.kind == CD_FOLLOWER_FLAT) return cam->base_radius + y[0] + y[2];
-  pitch_point(cam, y, C, C1, C2, dir);
-  pitch_frame(C, C1, C2, T, A);
-  return pitch_radius(T, A) - cam->follower.radius;
+  gpoint g;
+  geometry(cam, -1, phi, &g);
+  return g.rs;
 }
 
 double cd_cam_arm_angle0(const cd_cam *cam) { return cam->theta0; }
@@ -392,27 +420,155 @@ void cd_cam_surface_point(const cd_cam *cam, double phi, double xy[2]) {
 
 /* ------------------------------------------------------------- check */
 
-/* What the check's polishing step minimises. */
-enum { PROBE_PRESSURE, PROBE_CURVATURE, PROBE_LIFT, PROBE_FACE_LOW, PROBE_FACE_HIGH };
-typedef struct { const cd_cam *cam; int what; } probe;
+/* The check's quantities, each minimised: pressure angle (its magnitude), lift,
+ * the flat face's contact offset y' both ways, the convex surface radius
+ * outside undercut, the concave radius's magnitude. HUGE_VAL where a quantity
+ * does not apply, so a minimum never strays into the wrong kind of stretch. */
+enum { Q_PRESSURE, Q_LIFT, Q_FACE_LOW, Q_FACE_HIGH, Q_CONVEX, Q_CONCAVE, NQ };
 
-/* Quantities minimised by the check's polishing step. */
-static double probe_fn(double phi, void *ctx) {
-  const probe *p = ctx;
-  double y[4];
-  switch (p->what) {
-    case PROBE_PRESSURE: return -fabs(cd_cam_pressure_angle(p->cam, phi));
-    case PROBE_CURVATURE: return cd_cam_curvature_radius(p->cam, phi);   /* convex minimum */
-    case PROBE_LIFT: cd_cam_eval(p->cam, phi, y); return -y[0];
-    case PROBE_FACE_LOW: cd_cam_eval(p->cam, phi, y); return y[1];
-    default: cd_cam_eval(p->cam, phi, y); return -y[1];                  /* PROBE_FACE_HIGH */
+static double quantity(const gpoint *g, int q) {
+  switch (q) {
+    case Q_PRESSURE: return -fabs(g->pa);
+    case Q_LIFT: return -g->y[0];
+    case Q_FACE_LOW: return g->y[1];
+    case Q_FACE_HIGH: return -g->y[1];
+    case Q_CONVEX: return g->cls == CLS_CONVEX ? g->rs : HUGE_VAL;
+    default: return g->cls == CLS_CONCAVE ? -g->rs : HUGE_VAL;   /* Q_CONCAVE */
   }
 }
 
-static double polish(const cd_cam *cam, int what, int n, int i, double *val) {
-  probe p = {cam, what};
-  double h = CD_TWO_PI / n;
-  return cd_refine_min(probe_fn, &p, (i - 1) * h, i * h, (i + 1) * h, val);
+/* One formula's quantity (or, with q < 0, an edge function) as GSL wants it. */
+enum { EDGE_CONCAVE = -1, EDGE_UNDERCUT = -2 };
+typedef struct probe { const cd_cam *cam; int seg, q; } probe;
+
+static double probe_fn(double phi, void *ctx) {
+  const probe *p = ctx;
+  gpoint g;
+  geometry(p->cam, p->seg, phi, &g);
+  if (p->q == EDGE_CONCAVE) return g.kappa;                      /* concave where < 0 */
+  if (p->q == EDGE_UNDERCUT)                                     /* undercut where > 0 */
+    return p->cam->follower.kind == CD_FOLLOWER_FLAT ? -g.rs : g.kappa * p->cam->follower.radius - 1.0;
+  return quantity(&g, p->q);
+}
+
+/* A sample worth polishing: the angle, its neighbours within the piece, and
+ * whether it is the piece's first (-1) or last (+1) point. */
+typedef struct cand { int seg, end; double xl, x, xr, v; } cand;
+#define NCAND 4
+
+/* Keeps the NCAND smallest candidates, first come first kept among equals. */
+static void offer(cand *list, int *n, cand c) {
+  if (!(c.v < HUGE_VAL)) return;
+  if (*n < NCAND) { list[(*n)++] = c; return; }
+  int worst = 0;
+  for (int i = 1; i < NCAND; i++) if (list[i].v > list[worst].v) worst = i;
+  if (c.v < list[worst].v) list[worst] = c;
+}
+
+/* Brent from a bracket a < m < b; a sample that ties with a neighbour (the
+ * minimum halfway between them) first moves to the midpoint, since GSL needs
+ * f(m) below both ends. */
+static double refine(probe *p, double a, double m, double b, double *val) {
+  double fm = probe_fn(m, p), fa = probe_fn(a, p), fb = probe_fn(b, p);
+  if (!(fm < fb)) {
+    double x = 0.5 * (m + b), fx = probe_fn(x, p);
+    if (fx < fm && fx < fb) { a = m; m = x; }
+  } else if (!(fm < fa)) {
+    double x = 0.5 * (a + m), fx = probe_fn(x, p);
+    if (fx < fm && fx < fa) { b = m; m = x; }
+  }
+  return cd_refine_min(probe_fn, p, a, m, b, val);
+}
+
+/* The true minimum near a candidate: Brent between its neighbours; at a
+ * piece's end, the end's one-sided value unless a point inside the first
+ * sample interval is smaller. */
+static double polish(const cd_cam *cam, int q, const cand *c, double *val) {
+  probe p = {cam, c->seg, q};
+  if (c->end == 0) return refine(&p, c->xl, c->x, c->xr, val);
+  double lo = c->end < 0 ? c->x : c->xl, hi = c->end < 0 ? c->xr : c->x;
+  double best = c->v, bx = c->x;
+  int kb = -1;
+  for (int k = 1; k < 8; k++) {
+    double x = lo + (hi - lo) * k / 8.0, v = probe_fn(x, &p);
+    if (v < best) { best = v; bx = x; kb = k; }
+  }
+  *val = best;
+  if (kb < 0) return bx;
+  return refine(&p, lo + (hi - lo) * (kb - 1) / 8.0, bx, lo + (hi - lo) * (kb + 1) / 8.0, val);
+}
+
+/* The best of a quantity's candidates after polishing each. */
+static int best_of(const cd_cam *cam, int q, const cand *list, int n, double *val, double *at) {
+  int found = 0;
+  for (int i = 0; i < n; i++) {
+    double v, x = polish(cam, q, &list[i], &v);
+    if (!found || v < *val) { *val = v; *at = x; found = 1; }
+  }
+  return found;
+}
+
+/* A span being walked: its class, start, and (concave) smallest sample. */
+typedef struct walk {
+  const cd_cam *cam;
+  cd_cam_report *rep;
+  int cls;                /* class at the current point */
+  double from;            /* where the current non-convex stretch began */
+  cand cmin;              /* its smallest concave radius so far */
+  int have_cmin;
+} walk;
+
+static void close_span(walk *w, double to) {
+  if (w->cls == CLS_CONVEX) return;
+  cd_cam_report *r = w->rep;
+  cd_span s = {w->from, to, HUGE_VAL, 0.0};
+  if (w->cls == CLS_CONCAVE && w->have_cmin) s.min_radius_at = polish(w->cam, Q_CONCAVE, &w->cmin, &s.min_radius);
+  if (w->cls == CLS_CONCAVE) {
+    if (s.min_radius < r->min_concave_radius) {
+      r->min_concave_radius = s.min_radius;
+      r->min_concave_radius_at = cd_wrap_angle(s.min_radius_at);
+    }
+    if (r->nconcave < CD_MAX_SPANS) r->concave_span[r->nconcave] = s;
+    r->nconcave++;
+  } else {
+    if (r->nundercut < CD_MAX_SPANS) r->undercut_span[r->nundercut] = s;
+    r->nundercut++;
+  }
+}
+
+static void enter(walk *w, int cls, double at) {
+  if (cls == w->cls) return;
+  close_span(w, at);
+  w->cls = cls;
+  w->from = at;
+  w->have_cmin = 0;
+}
+
+/* Where the class changes between two samples of one piece: the roots of the
+ * edge functions (two when a sample step jumps from concave to undercut). */
+static void transition(walk *w, int seg, double xa, int ca, double xb, int cb) {
+  probe p = {w->cam, seg, 0};
+  if (ca < cb) {          /* curvature grows: concave -> convex -> undercut */
+    if (ca == CLS_CONCAVE) { p.q = EDGE_CONCAVE; xa = cd_find_root(probe_fn, &p, xa, xb); enter(w, CLS_CONVEX, xa); }
+    if (cb == CLS_UNDERCUT) { p.q = EDGE_UNDERCUT; enter(w, CLS_UNDERCUT, cd_find_root(probe_fn, &p, xa, xb)); }
+  } else {
+    if (ca == CLS_UNDERCUT) { p.q = EDGE_UNDERCUT; xa = cd_find_root(probe_fn, &p, xa, xb); enter(w, CLS_CONVEX, xa); }
+    if (cb == CLS_CONCAVE) { p.q = EDGE_CONCAVE; enter(w, CLS_CONCAVE, cd_find_root(probe_fn, &p, xa, xb)); }
+  }
+}
+
+/* A stretch still open at 2 pi, when another began where the revolution
+ * began, is one stretch across phi = 0: the last, from its start to the
+ * first's end + 2 pi. */
+static void merge_wrap(cd_span *s, int *count) {
+  int n = *count;
+  if (n < 2 || n > CD_MAX_SPANS || s[0].from != 0.0 || s[n - 1].to != CD_TWO_PI) return;
+  cd_span m = s[n - 1];
+  m.to = s[0].to + CD_TWO_PI;
+  if (s[0].min_radius < m.min_radius) { m.min_radius = s[0].min_radius; m.min_radius_at = s[0].min_radius_at; }
+  for (int i = 1; i < n - 1; i++) s[i - 1] = s[i];
+  s[n - 2] = m;
+  *count = n - 1;
 }
 
 /* scale: the size the derivative has in these segments (lift / beta^order),
@@ -428,14 +584,13 @@ static void add_jump(cd_cam_report *rep, double angle, int order, double left, d
   j->right = right;
 }
 
-static int is_undercut(const cd_cam *cam, double rho_surface) {
-  if (cam->follower.kind == CD_FOLLOWER_FLAT) return rho_surface < 0.0;
-  if (cam->follower.kind == CD_FOLLOWER_ROLLER ||
-      (cam->follower.kind == CD_FOLLOWER_OSCILLATING && cam->follower.radius > 0.0)) {
-    double rp = rho_surface + cam->follower.radius;   /* pitch radius */
-    return rp > 0.0 && rp < cam->follower.radius;
-  }
-  return 0;
+/* The pieces on which one formula holds: a program's segments, else the whole
+ * revolution. Each is sampled in proportion to its length. */
+static int pieces_of(const cd_cam *cam, int i, double *a, double *b) {
+  if (cam->kind != CD_CAM_SEGMENTS) { *a = 0.0; *b = CD_TWO_PI; return -1; }
+  *a = cam->seg[i].start;
+  *b = i == cam->nseg - 1 ? CD_TWO_PI : cam->seg[i + 1].start;
+  return i;
 }
 
 void cd_cam_check(const cd_cam *cam, int n, cd_cam_report *rep) {
@@ -443,50 +598,73 @@ void cd_cam_check(const cd_cam *cam, int n, cd_cam_report *rep) {
   memset(rep, 0, sizeof *rep);
   rep->min_curvature_radius = HUGE_VAL;
   rep->min_concave_radius = HUGE_VAL;
-  int ipa = 0, irc = -1, icc = -1, ilift = 0, iface_lo = 0, iface_hi = 0;
-  double pa = -1, rc = HUGE_VAL, cc = HUGE_VAL, lift = -HUGE_VAL, flo = HUGE_VAL, fhi = -HUGE_VAL;
-  int in_undercut = 0;
-  for (int i = 0; i < n; i++) {
-    double phi = CD_TWO_PI * i / n, y[4];
-    cd_cam_eval(cam, phi, y);
-    double a = fabs(cd_cam_pressure_angle(cam, phi));
-    double r = cd_cam_curvature_radius(cam, phi);
-    if (a > pa) { pa = a; ipa = i; }
-    if (r > 0 && r < rc) { rc = r; irc = i; }
-    if (r < 0 && -r < cc) { cc = -r; icc = i; }
-    if (y[0] > lift) { lift = y[0]; ilift = i; }
-    if (y[1] < flo) { flo = y[1]; iface_lo = i; }
-    if (y[1] > fhi) { fhi = y[1]; iface_hi = i; }
-    int u = is_undercut(cam, r);
-    if (u && !rep->undercut) { rep->undercut = 1; rep->undercut_from = phi; in_undercut = 1; }
-    if (in_undercut) {
-      if (u) rep->undercut_to = phi; else in_undercut = 0;
+  cand list[NQ][NCAND];
+  int nlist[NQ] = {0};
+  walk w = {cam, rep, CLS_CONVEX, 0.0, {0}, 0};
+  int npiece = cam->kind == CD_CAM_SEGMENTS ? cam->nseg : 1;
+  for (int pi = 0; pi < npiece; pi++) {
+    double a, b;
+    int seg = pieces_of(cam, pi, &a, &b);
+    int m = (int)ceil(n * (b - a) / CD_TWO_PI);
+    if (m < 16) m = 16;
+    gpoint win[3];   /* samples j - 1, j, j + 1 */
+    double xw[3];
+    xw[1] = a;
+    geometry(cam, seg, a, &win[1]);
+    if (pi == 0) w.cls = win[1].cls;   /* w.from = 0 */
+    else enter(&w, win[1].cls, a);   /* a class that jumps at a boundary changes right there */
+    for (int j = 0; j <= m; j++) {
+      if (j < m) {
+        xw[2] = j + 1 == m ? b : a + (b - a) * (j + 1) / m;
+        geometry(cam, seg, xw[2], &win[2]);
+      }
+      const gpoint *g = &win[1];
+      for (int q = 0; q < NQ; q++) {
+        double v = quantity(g, q);
+        int left_ok = j == 0 || v < quantity(&win[0], q);
+        int right_ok = j == m || v <= quantity(&win[2], q);
+        if (left_ok && right_ok) {
+          cand c = {seg, j == 0 ? -1 : (j == m ? 1 : 0), j > 0 ? xw[0] : a, xw[1], j < m ? xw[2] : b, v};
+          offer(list[q], &nlist[q], c);
+        }
+      }
+      if (g->cls == CLS_CONCAVE && w.cls == CLS_CONCAVE && (!w.have_cmin || -g->rs < w.cmin.v)) {
+        cand c = {seg, j == 0 ? -1 : (j == m ? 1 : 0), j > 0 ? xw[0] : a, xw[1], j < m ? xw[2] : b, -g->rs};
+        w.cmin = c;
+        w.have_cmin = 1;
+      }
+      if (j < m) {
+        if (win[2].cls != g->cls) transition(&w, seg, xw[1], g->cls, xw[2], win[2].cls);
+        win[0] = win[1]; xw[0] = xw[1];
+        win[1] = win[2]; xw[1] = xw[2];
+      }
     }
   }
-  double v;
-  rep->max_pressure_angle_at = cd_wrap_angle(polish(cam, PROBE_PRESSURE, n, ipa, &v));
-  rep->max_pressure_angle = -v;
-  if (irc >= 0) {
-    rep->min_curvature_radius_at = cd_wrap_angle(polish(cam, PROBE_CURVATURE, n, irc, &v));
-    rep->min_curvature_radius = v > 0 ? v : rc;
+  close_span(&w, CD_TWO_PI);
+  merge_wrap(rep->undercut_span, &rep->nundercut);
+  merge_wrap(rep->concave_span, &rep->nconcave);
+  rep->concave = rep->nconcave > 0;
+  rep->undercut = rep->nundercut > 0;
+  if (rep->undercut) {
+    rep->undercut_from = rep->undercut_span[0].from;
+    rep->undercut_to = rep->undercut_span[0].to;
   }
-  if (icc >= 0) {
-    rep->concave = 1;
-    rep->min_concave_radius_at = CD_TWO_PI * icc / n;
-    rep->min_concave_radius = cc;
+  double v, at;
+  if (best_of(cam, Q_PRESSURE, list[Q_PRESSURE], nlist[Q_PRESSURE], &v, &at)) {
+    rep->max_pressure_angle = -v;
+    rep->max_pressure_angle_at = cd_wrap_angle(at);
   }
-  rep->max_lift_at = cd_wrap_angle(polish(cam, PROBE_LIFT, n, ilift, &v));
-  rep->max_lift = -v;
-  rep->face_min = flo;
-  rep->face_max = fhi;
-  {
-    double lo, hi;
-    polish(cam, PROBE_FACE_LOW, n, iface_lo, &lo);
-    polish(cam, PROBE_FACE_HIGH, n, iface_hi, &hi);
-    rep->face_min = fmin(lo, flo);
-    rep->face_max = fmax(-hi, fhi);
+  if (best_of(cam, Q_LIFT, list[Q_LIFT], nlist[Q_LIFT], &v, &at)) {
+    rep->max_lift = -v;
+    rep->max_lift_at = cd_wrap_angle(at);
   }
+  if (best_of(cam, Q_FACE_LOW, list[Q_FACE_LOW], nlist[Q_FACE_LOW], &v, &at)) rep->face_min = v;
+  if (best_of(cam, Q_FACE_HIGH, list[Q_FACE_HIGH], nlist[Q_FACE_HIGH], &v, &at)) rep->face_max = -v;
   rep->face_width = rep->face_max - rep->face_min;
+  if (best_of(cam, Q_CONVEX, list[Q_CONVEX], nlist[Q_CONVEX], &v, &at) && v < HUGE_VAL) {
+    rep->min_curvature_radius = v;
+    rep->min_curvature_radius_at = cd_wrap_angle(at);
+  }
   if (cam->kind == CD_CAM_SEGMENTS) {
     /* boundary i is the start of segment i; boundary 0 closes the revolution */
     for (int i = 0; i < cam->nseg; i++) {

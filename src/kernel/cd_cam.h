@@ -99,22 +99,39 @@ typedef struct cd_jump {
 } cd_jump;
 
 #define CD_MAX_JUMPS 64
+#define CD_MAX_SPANS 32
 
+/* A stretch of cam angle [from, to], rad: from in [0, 2 pi), to > from; a
+ * stretch across phi = 0 has to > 2 pi. */
+typedef struct cd_span {
+  double from, to;
+  double min_radius, min_radius_at;   /* concave stretches: smallest |radius|, m; where, rad */
+} cd_span;
+
+/* Every extreme is the true one over the closed pieces of the profile: the
+ * segments of a program (one-sided limits at their ends included, where a
+ * law's derivative jumps) or the whole revolution of a smooth cam. An "_at"
+ * of a one-sided limit is the boundary's angle. */
 typedef struct cd_cam_report {
   double max_pressure_angle, max_pressure_angle_at;      /* rad, rad (absolute value) */
-  double min_curvature_radius, min_curvature_radius_at;  /* smallest convex radius, m; rad */
+  double min_curvature_radius, min_curvature_radius_at;  /* smallest convex radius outside undercut, m; rad
+                                                            (HUGE_VAL if none) */
   int concave;                                           /* the surface has concave parts */
   double min_concave_radius, min_concave_radius_at;      /* smallest |radius| where concave */
   int undercut;                                          /* the follower cannot follow */
-  double undercut_from, undercut_to;                     /* rad: first undercut stretch */
+  double undercut_from, undercut_to;                     /* rad: the first undercut stretch */
   double max_lift, max_lift_at;                          /* m, rad */
   double face_min, face_max;                             /* flat: contact offsets y' range, m */
   double face_width;                                     /* flat: face_max - face_min, m */
   int njump;
   cd_jump jump[CD_MAX_JUMPS];
+  int nundercut, nconcave;             /* stretches found (only the first CD_MAX_SPANS kept) */
+  cd_span undercut_span[CD_MAX_SPANS]; /* where the follower cannot follow (not concave) */
+  cd_span concave_span[CD_MAX_SPANS];  /* concave and followable: |radius| > the roller's */
 } cd_cam_report;
 
-/* Samples the revolution (n >= 360 points), polishes extremes between samples. */
+/* Samples each piece of the revolution (n >= 360 points in all) and polishes
+ * every extreme and every stretch's ends between samples (Brent, GSL). */
 void cd_cam_check(const cd_cam *cam, int n, cd_cam_report *rep);
 
 #endif
