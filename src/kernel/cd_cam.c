@@ -125,6 +125,68 @@ cd_cam *cd_cam_eccentric_create(double radius, double ecc, const cd_follower *f,
   return cam;
 }
 
+static const char *const seg_kind_name[] = {"rise", "dwell", "return"};
+
+/* Fills each segment's start, lift and change, and refuses a program that is
+ * impossible: a return of more than the lift reached (the cam would dip below
+ * its base circle), a law that takes the lift below zero, or a program that
+ * is not back on the base circle at 2 pi. Rounding in given lifts (5 - 3 - 2
+ * mm) is absorbed into the last change so the program closes exactly. */
+static int chain_segments(cd_cam *cam, cd_error *err) {
+  double start = 0.0, y = 0.0, top = 0.0;
+  int last_move = -1;
+  const char *u = cam->follower.kind == CD_FOLLOWER_OSCILLATING ? "rad" : "m";   /* a swing or a lift */
+  for (int i = 0; i < cam->nseg; i++) {
+    cd_segment *s = &cam->seg[i];
+    s->start = start;
+    s->y0 = y;
+    double tol = 1e-9 * fmax(top, fabs(s->lift)) + 1e-15;
+    switch (s->kind) {
+      case CD_SEG_RISE: s->dy = s->lift; break;
+      case CD_SEG_DWELL: s->dy = 0.0; break;
+      case CD_SEG_RETURN:
+        if (s->lift >= 0.0 && s->lift > y + tol)
+          return cd_fail(err, CD_EINVAL,
+                         "segment %d: the return's lift %g %s is more than the %g %s reached, so the cam would "
+                         "go below its base circle; give at most %g %s, or leave lift out to return all of it",
+                         i + 1, s->lift, u, y, u, y, u);
+        s->dy = s->lift < 0.0 || s->lift > y ? -y : -s->lift;
+        break;
+    }
+    if (s->kind != CD_SEG_DWELL) last_move = i;
+    y += s->dy;
+    top = fmax(top, y);
+    start += s->beta;
+  }
+  double tol = 1e-9 * top + 1e-15;
+  if (fabs(y) > tol) {
+    const cd_segment *s = &cam->seg[cam->nseg - 1];
+    return cd_fail(err, CD_EINVAL,
+                   "the program ends at lift %g %s, not 0: segment %d (%s, the last) leaves the follower off "
+                   "the base circle at 2*pi; a program must close: add a return, or leave out a return's lift "
+                   "to come all the way down", y, u, cam->nseg, seg_kind_name[s->kind]);
+  }
+  if (last_move >= 0) cam->seg[last_move].dy -= y;   /* rounding only: closes exactly */
+  /* a law that dips below its start (a user's polynomial) sends the follower
+     below the base circle */
+  for (int i = 0; i < cam->nseg; i++) {
+    const cd_segment *s = &cam->seg[i];
+    if (s->kind == CD_SEG_DWELL) continue;
+    for (int k = 0; k <= 512; k++) {
+      double f[4];
+      cd_law_eval(&s->law, k / 512.0, f);
+      double yk = s->y0 + s->dy * f[0];
+      if (yk < -1e-9 * top - 1e-15)
+        return cd_fail(err, CD_EINVAL,
+                       "segment %d (%s, law '%s'): the lift goes below the base circle (%g %s at %.4g deg); "
+                       "a law that overshoots its ends cannot start or end on the base circle",
+                       i + 1, seg_kind_name[s->kind], s->law.name, yk, u,
+                       (s->start + s->beta * k / 512.0) * 180.0 / CD_PI);
+    }
+  }
+  return CD_OK;
+}
+
 cd_cam *cd_cam_segments_create(double rb, const cd_follower *f, const cd_segment *seg, int nseg,
                                cd_error *err) {
   if (!(rb > 0.0 && isfinite(rb))) {
@@ -167,18 +229,9 @@ cd_cam *cd_cam_segments_create(double rb, const cd_follower *f, const cd_segment
   }
   memcpy(cam->seg, seg, sizeof(cd_segment) * nseg);
   cam->nseg = nseg;
-  double start = 0.0, y = 0.0;
-  for (int i = 0; i < nseg; i++) {
-    cd_segment *s = &cam->seg[i];
-    s->start = start;
-    s->y0 = y;
-    switch (s->kind) {
-      case CD_SEG_RISE: s->dy = s->lift; break;
-      case CD_SEG_DWELL: s->dy = 0.0; break;
-      case CD_SEG_RETURN: s->dy = s->lift < 0.0 ? -y : -s->lift; break;
-    }
-    y += s->dy;
-    start += s->beta;
+  if (chain_segments(cam, err)) {
+    cd_cam_destroy(cam);
+    return NULL;
   }
   /* absorb the rounding of the sum so the last segment ends at exactly 2 pi */
   cam->seg[nseg - 1].beta = CD_TWO_PI - cam->seg[nseg - 1].start;

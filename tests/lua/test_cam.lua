@@ -76,13 +76,7 @@ for _, law in ipairs{"poly345", "poly4567", "modtrap", "modsine"} do
     {"dwell", 90 * deg}, {"return", 90 * deg, law = law}, {"dwell", 90 * deg}}
   T.eq(#c:check().jumps, 0, law .. " has no jumps")
 end
--- a program that never comes back down jumps in lift where the revolution closes
-local open = camdyn.cam.segments{base_radius = 30 * mm,
-  {"rise", 90 * deg, lift = 10 * mm, law = "cycloidal"}, {"dwell", 270 * deg}}
-local oc = open:check()
-T.eq(#oc.jumps, 1, "one jump")
-T.eq(oc.jumps[1].what, "lift", "a lift discontinuity at 0")
-T.near(oc.jumps[1].left, 10 * mm, 1e-15, "from full lift")
+-- a program that never comes back down is refused (issue 9, item 5): see the end of this file
 T.raises(function() camdyn.cam.segments{base_radius = 30 * mm, {"rise", 90 * deg, lift = 10 * mm}, {"dwell", 180 * deg}} end,
   "camdyn.cam.segments", "add up to 2*pi", "270")
 T.raises(function() camdyn.cam.segments{base_radius = 30 * mm, {"rise", 180 * deg}, {"return", 180 * deg}} end,
@@ -174,4 +168,27 @@ T.near(svaj:at(0.001).v, e * w * math.sin(w * 0.001), 1e-12, "v(t) exact between
 T.raises(function() ecc:svaj{speed = -1} end, "cam:svaj: speed must be a number > 0")
 T.raises(function() ecc:svaj{speed = 1, step = 2} end, "unknown option 'step'")
 T.raises(function() svaj:get("x") end, "series:get: unknown channel 'x'")
+-- Impossible programs fail naming the segment (issue 9, item 5).
+T.raises(function() camdyn.cam.segments{base_radius = 15 * mm, {"rise", 90 * deg, lift = 5 * mm}, {"dwell", 90 * deg},
+  {"return", 90 * deg, lift = 8 * mm}, {"dwell", 90 * deg}} end,
+  "camdyn.cam.segments: segment 3: the return's lift 0.008 m is more than the 0.005 m reached", "below its base circle")
+T.raises(function() camdyn.cam.segments{base_radius = 30 * mm,
+  {"rise", 90 * deg, lift = 10 * mm, law = "cycloidal"}, {"dwell", 270 * deg}} end,
+  "the program ends at lift 0.01 m, not 0: segment 2 (dwell, the last)", "must close")
+T.raises(function() camdyn.cam.segments{base_radius = 30 * mm, {"rise", 90 * deg, lift = 10 * mm},
+  {"return", 90 * deg, lift = 4 * mm}, {"dwell", 180 * deg}} end, "ends at lift 0.006 m", "segment 3")
+T.raises(function() camdyn.cam.segments{base_radius = 30 * mm,
+  follower = {kind = "oscillating", pivot = {60 * mm, 40 * mm}, arm = 50 * mm},
+  {"rise", 90 * deg, lift = 10 * deg}, {"return", 90 * deg, lift = 12 * deg}, {"dwell", 180 * deg}} end,
+  "segment 2: the return's lift 0.20944 rad is more than the 0.174533 rad reached")
+-- a user's polynomial that starts downwards dips below the base circle
+T.raises(function() camdyn.cam.segments{base_radius = 30 * mm,
+  {"rise", 180 * deg, lift = 10 * mm, law = camdyn.law("poly", {0, -3}, {1, 0})}, {"return", 180 * deg}} end,
+  "segment 1 (rise, law 'poly(2,2)')", "below the base circle")
+-- partial returns that add up close the program, rounding and all
+local steps = camdyn.cam.segments{base_radius = 30 * mm, {"rise", 90 * deg, lift = 0.3 * mm},
+  {"return", 45 * deg, lift = 0.1 * mm}, {"dwell", 45 * deg}, {"return", 90 * deg, lift = 0.2 * mm}, {"dwell", 90 * deg}}
+T.eq(steps:eval(2 * pi - 1e-9), 0, "0.3 - 0.1 - 0.2 mm closes exactly")
+T.eq(#steps:check().jumps, 0, "and has no lift jump where the revolution closes")
+T.near(steps:eval(150 * deg), 0.2 * mm, 1e-18, "the partial return's level")
 T.done()
