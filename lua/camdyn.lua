@@ -139,8 +139,10 @@ function cam_mt.__index.svaj(cam, opts)
     local row = eval(T * i / n)
     for k, v in pairs(row) do cols[k][i + 1] = v end
   end
+  -- an oscillating follower's "lift" is its arm's swing: rad, rad/s, ...
+  local L = cam:info().follower.kind == "oscillating" and "rad" or "m"
   return series.new{columns = cols, order = {"t", "phi", "s", "v", "a", "j"},
-    units = {t = "s", phi = "rad", s = "m", v = "m/s", a = "m/s^2", j = "m/s^3"}, eval = eval,
+    units = {t = "s", phi = "rad", s = L, v = L .. "/s", a = L .. "/s^2", j = L .. "/s^3"}, eval = eval,
     title = string.format("s-v-a-j at %s rpm", fmt.num(w / units.rpm, 4))}
 end
 

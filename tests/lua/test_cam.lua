@@ -191,4 +191,21 @@ local steps = camdyn.cam.segments{base_radius = 30 * mm, {"rise", 90 * deg, lift
 T.eq(steps:eval(2 * pi - 1e-9), 0, "0.3 - 0.1 - 0.2 mm closes exactly")
 T.eq(#steps:check().jumps, 0, "and has no lift jump where the revolution closes")
 T.near(steps:eval(150 * deg), 0.2 * mm, 1e-18, "the partial return's level")
+-- An oscillating follower's s-v-a-j is the arm's swing: rad, rad/s, rad/s², rad/s³ (issue 9, item 6).
+do
+  local arm = camdyn.cam.segments{base_radius = 30 * mm,
+    follower = {kind = "oscillating", pivot = {60 * mm, 40 * mm}, arm = 50 * mm, radius = 8 * mm},
+    {"rise", 90 * deg, lift = 15 * deg}, {"dwell", 60 * deg}, {"return", 90 * deg}, {"dwell", 120 * deg}}
+  local sv = arm:svaj{speed = 100}
+  T.eq(sv:unit("s"), "rad", "swing in rad")
+  T.eq(sv:unit("v"), "rad/s", "angular velocity")
+  T.eq(sv:unit("a"), "rad/s^2", "angular acceleration")
+  T.eq(sv:unit("j"), "rad/s^3", "angular jerk")
+  T.near(sv:max("s"), 15 * deg, 1e-12, "the swing's maximum is the program's 15°")
+  local txt = sv:plot{"s", "v", text = true, ascii = true, width = 80}
+  T.ok(txt:find("[rad]", 1, true) and txt:find("[rad/s]", 1, true) and not txt:find("[m]", 1, true)
+    and not txt:find("[m/s]", 1, true),
+    "the plot's labels say rad and rad/s")
+  T.eq(ecc:svaj{speed = 100}:unit("a"), "m/s^2", "a translating follower stays in m")
+end
 T.done()
