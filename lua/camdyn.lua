@@ -262,9 +262,40 @@ local plot = require("camdyn.plot")
 local draw = require("camdyn.draw")
 camdyn._plot = plot
 
--- h:plot("valve.z"), h:plot{"valve.z", {"tappet.y", "valve.z"}, x = "phi", unit = "mm", file = "f.svg"}
--- h:plot() with no channels shows the valve's lift, velocity and acceleration.
-function hist_mt.methods.plot(h, spec)
+-- The plot spec from the arguments: a table as it is, or channel names one
+-- panel each, optionally followed by an options table: h:plot("valve.z",
+-- "valve.v", {x = "phi"}). Anything else is an error, never silently dropped.
+local function plot_spec(fname, first, ...)
+  local n = select("#", ...)
+  if n == 0 then return first end
+  if type(first) ~= "string" then
+    camdyn._raise(string.format("%s: give one table {\"a\", \"b\", x = ...} or channel names, not a %s followed by more",
+      fname, type(first)))
+  end
+  local spec = {first}
+  for i = 1, n do
+    local v = select(i, ...)
+    if type(v) == "string" and #spec == i then
+      spec[#spec + 1] = v
+    elseif type(v) == "table" and i == n then
+      for k, x in pairs(v) do
+        if type(k) == "number" then
+          camdyn._raise(fname .. ": after channel names the last table holds options only (x = ..., unit = ...)")
+        end
+        spec[k] = x
+      end
+    else
+      camdyn._raise(string.format("%s: argument %d must be a channel name or, last, an options table (got %s)",
+        fname, i + 1, type(v)))
+    end
+  end
+  return spec
+end
+
+-- h:plot("valve.z"), h:plot("valve.z", "valve.v"), h:plot{"valve.z", {"tappet.y", "valve.z"}, x = "phi",
+-- unit = "mm", file = "f.svg"}; h:plot() with no channels shows the valve's lift, velocity and acceleration.
+function hist_mt.methods.plot(h, ...)
+  local spec = plot_spec("h:plot", ...)
   if spec == nil or (type(spec) == "table" and spec[1] == nil) then
     local full = {"valve.z", "valve.v", "valve.a", x = "phi", unit = "mm"}
     for k, v in pairs(spec or {}) do full[k] = v end
@@ -274,7 +305,8 @@ function hist_mt.methods.plot(h, spec)
 end
 
 -- series:plot(...); a cam's s-v-a-j series plots its four panels by default.
-function series.Series.plot(s, spec)
+function series.Series.plot(s, ...)
+  local spec = plot_spec("series:plot", ...)
   if spec == nil or (type(spec) == "table" and spec[1] == nil) then
     local t = type(spec) == "table" and spec or {}
     local full = {"s", "v", "a", "j", x = "phi"}

@@ -186,4 +186,20 @@ T.raises(function() train:draw{phi = 0 / 0} end, "train:draw: phi must be a fini
 T.ok(pcall(train.animate, train, {speed = 600 * rpm, frames = 2, fps = 60, width = 40}), "animate runs")
 T.raises(function() train:animate{speed = 0} end, "speed must be a number > 0")
 os.execute("rm -rf " .. dir)
+-- h:plot("valve.z", "valve.v") plots both channels (issue 9, item 8): nothing is silently dropped
+do
+  local cam8 = camdyn.cam.eccentric{radius = 20 * mm, eccentricity = 5 * mm}
+  local tr8 = camdyn.valvetrain{cam = cam8, tappet_mass = 0.08, rocker = {l1 = 30 * mm, l2 = 45 * mm},
+    valve_mass = 0.1, spring = {stiffness = 30e3, preload = 8 * mm}}
+  local h8 = tr8:run{speed = 3000 * rpm, revolutions = 1}
+  local two = h8:plot("valve.z", "valve.v", {text = true, ascii = true, width = 80})
+  T.ok(two:find("valve.z [m]", 1, true) and two:find("valve.v [m/s]", 1, true), "two names, two panels")
+  T.eq(two, h8:plot{"valve.z", "valve.v", text = true, ascii = true, width = 80}, "the same as the table form")
+  local three = sine:plot("y", "y", {text = true, ascii = true})
+  local _, n = three:gsub("y %[m%]", "")
+  T.eq(n, 2, "series:plot takes names too")
+  T.raises(function() h8:plot("valve.z", 3) end, "h:plot: argument 2 must be a channel name")
+  T.raises(function() h8:plot("valve.z", {"valve.v"}) end, "options only")
+  T.raises(function() h8:plot({"valve.z"}, "valve.v") end, "h:plot: give one table")
+end
 T.done()
