@@ -113,20 +113,20 @@ camdyn.series = series.new
 T.Series = series.Series
 
 function cam_mt.__index.svaj(cam, opts)
-  if type(opts) ~= "table" then error("cam:svaj: options must be a table such as {speed = 3000*rpm}", 2) end
+  if type(opts) ~= "table" then camdyn._raise("cam:svaj: options must be a table such as {speed = 3000*rpm}") end
   for k in pairs(opts) do
     if k ~= "speed" and k ~= "samples" then
-      error("cam:svaj: unknown option '" .. tostring(k) .. "' (allowed: speed, samples)", 2)
+      camdyn._raise("cam:svaj: unknown option '" .. tostring(k) .. "' (allowed: speed, samples)")
     end
   end
   local w = opts.speed
   if type(w) ~= "number" or not (w > 0) or w == math.huge then
-    error("cam:svaj: speed must be a number > 0, rad/s (got " .. tostring(w) .. ")", 2)
+    camdyn._raise("cam:svaj: speed must be a number > 0, rad/s (got " .. tostring(w) .. ")")
   end
   local n = opts.samples or 720
   if math.type(n) == "float" and n == math.floor(n) then n = math.tointeger(n) end
   if math.type(n) ~= "integer" or n < 8 or n > 1000000 then
-    error("cam:svaj: samples must be a whole number from 8 to 1000000 (got " .. tostring(opts.samples) .. ")", 2)
+    camdyn._raise("cam:svaj: samples must be a whole number from 8 to 1000000 (got " .. tostring(opts.samples) .. ")")
   end
   local function eval(t)
     local phi = w * t
@@ -166,9 +166,12 @@ end
 -- train:with{...}: a changed copy; nested tables merge, the rest is kept.
 function tmethods.with(train, changes)
   if type(changes) ~= "table" then
-    error("train:with: changes must be a table such as {spring = {stiffness = 15e3}} (got " .. type(changes) .. ")", 2)
+    camdyn._raise("train:with: changes must be a table such as {spring = {stiffness = 15e3}} (got " .. type(changes) .. ")")
   end
-  return camdyn.valvetrain(deep_merge(train:params(), changes))
+  -- the constructor's complaint, under the name the user called
+  local ok, copy = pcall(camdyn.valvetrain, deep_merge(train:params(), changes))
+  if not ok then camdyn._raise((tostring(copy):gsub("^camdyn%.valvetrain: ", "train:with: "))) end
+  return copy
 end
 
 train_mt.__tostring = function(tr)
@@ -195,7 +198,7 @@ end
 -- train:explain{text = true} returns it instead.
 function tmethods.explain(tr, opts)
   if opts ~= nil and (type(opts) ~= "table" or next(opts) ~= "text" or next(opts, "text") ~= nil) then
-    error("train:explain: the only option is {text = true}", 2)
+    camdyn._raise("train:explain: the only option is {text = true}")
   end
   local p, k = tr:params(), tr:terms()
   local r = p.rocker
@@ -319,13 +322,13 @@ end
 
 local function check_opts(opts, fname, allowed)
   if opts == nil then return {} end
-  if type(opts) ~= "table" then error(fname .. ": options must be a table (got " .. type(opts) .. ")", 3) end
+  if type(opts) ~= "table" then camdyn._raise(fname .. ": options must be a table (got " .. type(opts) .. ")") end
   for k in pairs(opts) do
     if not allowed[k] then
       local names = {}
       for n in pairs(allowed) do names[#names + 1] = n end
       table.sort(names)
-      error(string.format("%s: unknown option '%s' (allowed: %s)", fname, tostring(k), table.concat(names, ", ")), 3)
+      camdyn._raise(string.format("%s: unknown option '%s' (allowed: %s)", fname, tostring(k), table.concat(names, ", ")))
     end
   end
   return opts
@@ -333,7 +336,7 @@ end
 
 local function check_phi(phi, fname)
   if type(phi) ~= "number" or phi ~= phi or math.abs(phi) == math.huge then
-    error(fname .. ": phi must be a finite number, rad (got " .. tostring(phi) .. ")", 3)
+    camdyn._raise(fname .. ": phi must be a finite number, rad (got " .. tostring(phi) .. ")")
   end
 end
 
@@ -378,15 +381,15 @@ function tmethods.animate(tr, opts)
     ascii = true, frames = true})
   local w = opts.speed or 30 * units.rpm
   if type(w) ~= "number" or not (w > 0) or w == math.huge then
-    error("train:animate: speed must be a number > 0, rad/s (got " .. tostring(w) .. ")", 2)
+    camdyn._raise("train:animate: speed must be a number > 0, rad/s (got " .. tostring(w) .. ")")
   end
   local fps = opts.fps or 20
   if type(fps) ~= "number" or not (fps >= 1 and fps <= 60) then
-    error("train:animate: fps must be from 1 to 60 (got " .. tostring(fps) .. ")", 2)
+    camdyn._raise("train:animate: fps must be from 1 to 60 (got " .. tostring(fps) .. ")")
   end
   local rev = opts.revolutions or 1
   if type(rev) ~= "number" or not (rev > 0 and rev <= 100) then
-    error("train:animate: revolutions must be in (0, 100] (got " .. tostring(rev) .. ")", 2)
+    camdyn._raise("train:animate: revolutions must be in (0, 100] (got " .. tostring(rev) .. ")")
   end
   local frames = opts.frames or math.max(2, math.floor(rev * 2 * math.pi / w * fps + 0.5))
   local tty = camdyn._isatty(1)

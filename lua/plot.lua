@@ -150,8 +150,8 @@ function P.scale(si_unit, unit_opt, fname)
   if unit_opt then
     local dim = dimension_of[unit_opt]
     if not dim then
-      error(string.format("%s: unit must be one of mm, cm, um, m, deg, rad, ms, us, s, N, kN (got %s)",
-        fname, tostring(unit_opt)), 4)
+      camdyn._raise(string.format("%s: unit must be one of mm, cm, um, m, deg, rad, ms, us, s, N, kN (got %s)",
+        fname, tostring(unit_opt)))
     end
     if si_unit == dim then return units[unit_opt], unit_opt end
   end
@@ -165,28 +165,28 @@ local allowed = {title = true, width = true, height = true, unit = true, ascii =
 function P.parse(spec, fname, default_x)
   if type(spec) == "string" then spec = {spec} end
   if type(spec) ~= "table" then
-    error(string.format("%s: give a channel name or a table such as {\"valve.z\", x = \"phi\"} (got %s)",
-      fname, type(spec)), 3)
+    camdyn._raise(string.format("%s: give a channel name or a table such as {\"valve.z\", x = \"phi\"} (got %s)",
+      fname, type(spec)))
   end
   for k in pairs(spec) do
     if type(k) ~= "number" and not allowed[k] then
-      error(string.format("%s: unknown option '%s' (allowed: title, width, height, unit, ascii, x, file, window, text)",
-        fname, tostring(k)), 3)
+      camdyn._raise(string.format("%s: unknown option '%s' (allowed: title, width, height, unit, ascii, x, file, window, text)",
+        fname, tostring(k)))
     end
   end
   local panels = {}
   for i, p in ipairs(spec) do
     if type(p) == "string" then p = {p} end
     if type(p) ~= "table" or #p == 0 then
-      error(string.format("%s: panel %d must be a channel name or a list of names", fname, i), 3)
+      camdyn._raise(string.format("%s: panel %d must be a channel name or a list of names", fname, i))
     end
     panels[#panels + 1] = p
   end
-  if #panels == 0 then error(fname .. ": name at least one channel to plot", 3) end
+  if #panels == 0 then camdyn._raise(fname .. ": name at least one channel to plot") end
   for _, k in ipairs{"width", "height"} do
     local v = spec[k]
     if v ~= nil and (type(v) ~= "number" or v ~= math.floor(v) or v < 4 or v > 2000) then
-      error(string.format("%s: %s must be a whole number from 4 to 2000 (got %s)", fname, k, tostring(v)), 3)
+      camdyn._raise(string.format("%s: %s must be a whole number from 4 to 2000 (got %s)", fname, k, tostring(v)))
     end
   end
   return panels, spec.x or default_x, spec
@@ -309,12 +309,12 @@ end
 local function write_atomic(path, text, fname)
   local tmp = path .. ".tmp"
   local f, err = io.open(tmp, "w")
-  if not f then error(string.format("%s: cannot write '%s': %s", fname, path, tostring(err)), 0) end
+  if not f then camdyn._raise(string.format("%s: cannot write '%s': %s", fname, path, tostring(err))) end
   local ok = f:write(text)
   ok = f:close() and ok
   if not ok or not os.rename(tmp, path) then
     os.remove(tmp)
-    error(string.format("%s: cannot write '%s'", fname, path), 0)
+    camdyn._raise(string.format("%s: cannot write '%s'", fname, path))
   end
 end
 P.write_atomic = write_atomic
@@ -326,7 +326,7 @@ local function gp_string(s) return "'" .. tostring(s):gsub("'", "''") .. "'" end
 function P.gnuplot(data, opts, fname)
   local file, window = opts.file, opts.window
   if not P.have_gnuplot() then
-    error(fname .. ": gnuplot is not installed: apt-get install gnuplot-nox (terminal plots work without it)", 0)
+    camdyn._raise(fname .. ": gnuplot is not installed: apt-get install gnuplot-nox (terminal plots work without it)")
   end
   local term, ext
   if file then
@@ -340,11 +340,11 @@ function P.gnuplot(data, opts, fname)
     elseif ext == "pdf" then
       term = string.format("pdfcairo size %.2fin,%.2fin enhanced font 'Sans,10'", w / 100, h / 100)
     else
-      error(string.format("%s: file must end in .svg, .png or .pdf (got '%s')", fname, file), 0)
+      camdyn._raise(string.format("%s: file must end in .svg, .png or .pdf (got '%s')", fname, file))
     end
   else
     if not os.getenv("DISPLAY") and not os.getenv("WAYLAND_DISPLAY") then
-      error(fname .. ": window = true needs a display (DISPLAY is not set); use file = \"plot.svg\"", 0)
+      camdyn._raise(fname .. ": window = true needs a display (DISPLAY is not set); use file = \"plot.svg\"")
     end
     local p = io.popen("gnuplot -e 'set terminal' 2>&1")
     local terms = p:read("a")
@@ -352,7 +352,7 @@ function P.gnuplot(data, opts, fname)
     term = terms:find("%f[%w]qt%f[%W]") and "qt" or terms:find("%f[%w]wxt%f[%W]") and "wxt"
       or terms:find("%f[%w]x11%f[%W]") and "x11"
     if not term then
-      error(fname .. ": this gnuplot has no window terminal: apt-get install gnuplot-qt", 0)
+      camdyn._raise(fname .. ": this gnuplot has no window terminal: apt-get install gnuplot-qt")
     end
   end
   local base = file and file:gsub("%.%w+$", "") or os.tmpname()
@@ -408,11 +408,11 @@ function P.gnuplot(data, opts, fname)
     local tmppath = dir .. "/" .. tmpname
     if not ok then
       os.remove(tmppath)
-      error(fname .. ": gnuplot failed: " .. out, 0)
+      camdyn._raise(fname .. ": gnuplot failed: " .. out)
     end
     if not os.rename(tmppath, file) then
       os.remove(tmppath)
-      error(fname .. ": cannot write '" .. file .. "'", 0)
+      camdyn._raise(fname .. ": cannot write '" .. file .. "'")
     end
     return file
   end
@@ -443,8 +443,8 @@ function P.plot_source(src, spec, fname, default_x)
   for _, c in ipairs(src:channels()) do chans[c] = true end
   local function check(name)
     if not chans[name] then
-      error(string.format("%s: unknown channel '%s' (channels: %s)", fname, tostring(name),
-        table.concat(src:channels(), ", ")), 0)
+      camdyn._raise(string.format("%s: unknown channel '%s' (channels: %s)", fname, tostring(name),
+        table.concat(src:channels(), ", ")))
     end
   end
   check(xname)

@@ -10,8 +10,9 @@ local function width()
   return camdyn._term_columns() or 80
 end
 
--- An error for the REPL: the message, then only the frames of Lua code that
--- say where (no C frames, no "main chunk" of the line just typed), at most 6.
+-- An error for the REPL: the message, then only the frames of the user's Lua
+-- code that say where (no C frames, none of camdyn's own lua/ files, no "main
+-- chunk" of the line just typed), at most 6.
 function M.format_error(msg)
   msg = tostring(msg)
   local text, tb = msg:match("^(.-)\nstack traceback:\n(.*)$")
@@ -20,7 +21,8 @@ function M.format_error(msg)
   for line in tb:gmatch("[^\n]+") do
     line = line:gsub("^%s+", "")
     if not line:match("^%[C%]") and not line:match("^%(%.%.%.tail calls%.%.%.%)")
-      and not line:match("^stdin:%d+: in main chunk") and #frames < 6 then
+      and not line:match("^stdin:%d+: in main chunk") and not line:match("^lua/[%w_]+%.lua:")
+      and #frames < 6 then
       frames[#frames + 1] = "  at " .. line
     end
   end

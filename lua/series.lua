@@ -22,8 +22,8 @@ end
 
 local function check_channel(self, name, fname)
   if type(name) ~= "string" or not self._c[name] then
-    error(string.format("%s: unknown channel '%s' (channels: %s)", fname, tostring(name),
-      table.concat(self._order, ", ")), 3)
+    camdyn._raise(string.format("%s: unknown channel '%s' (channels: %s)", fname, tostring(name),
+      table.concat(self._order, ", ")))
   end
 end
 
@@ -60,7 +60,7 @@ end
 function Series:at(x)
   local t = self._c.t
   if type(x) ~= "number" or not (x >= t[1] and x <= t[#t]) then
-    error(string.format("series:at: t must be within [%g, %g] s (got %s)", t[1], t[#t], tostring(x)), 2)
+    camdyn._raise(string.format("series:at: t must be within [%g, %g] s (got %s)", t[1], t[#t], tostring(x)))
   end
   if self._eval then return self._eval(x) end
   local i = locate(t, x)
@@ -104,7 +104,7 @@ end
 function Series:csv(path, names)
   names = names or self._order
   for _, k in ipairs(names) do check_channel(self, k, "series:csv") end
-  if type(path) ~= "string" or path == "" then error("series:csv: path must be a file name", 2) end
+  if type(path) ~= "string" or path == "" then camdyn._raise("series:csv: path must be a file name") end
   local lines = {}
   local head = {}
   for i, k in ipairs(names) do head[i] = string.format("%s [%s]", k, self._units[k] or "") end

@@ -13,13 +13,13 @@ local function fail(fmt, ...) camdyn._raise("camdyn.sweep: " .. string.format(fm
 function M.range(a, b, n)
   local function finite(x) return type(x) == "number" and x == x and math.abs(x) ~= math.huge end
   if not finite(a) or not finite(b) then
-    error(string.format("camdyn.range: the ends must be finite numbers (got %s, %s)", tostring(a), tostring(b)), 2)
+    camdyn._raise(string.format("camdyn.range: the ends must be finite numbers (got %s, %s)", tostring(a), tostring(b)))
   end
   if type(n) ~= "number" or n ~= math.floor(n) then
-    error(string.format("camdyn.range: n must be a whole number >= 1 (got %s)", tostring(n)), 2)
+    camdyn._raise(string.format("camdyn.range: n must be a whole number >= 1 (got %s)", tostring(n)))
   end
-  if n < 1 then error(string.format("camdyn.range: the range is empty: n must be >= 1 (got %d)", n), 2) end
-  if n > 10000000 then error(string.format("camdyn.range: n must be at most 10000000 (got %d)", n), 2) end
+  if n < 1 then camdyn._raise(string.format("camdyn.range: the range is empty: n must be >= 1 (got %d)", n)) end
+  if n > 10000000 then camdyn._raise(string.format("camdyn.range: n must be at most 10000000 (got %d)", n)) end
   local out = {}
   if n == 1 then return {a} end
   for i = 0, n - 1 do out[i + 1] = a + (b - a) * i / (n - 1) end
@@ -34,7 +34,7 @@ function M.parse_shard(spec, fname)
   local k, n = tostring(spec):match("^%s*(%d+)%s*/%s*(%d+)%s*$")
   k, n = tonumber(k), tonumber(n)
   if not k or n < 1 or k < 1 or k > n then
-    error(string.format("%s: shard must be \"k/n\" with 1 <= k <= n, e.g. \"3/16\" (got %s)", fname, tostring(spec)), 0)
+    camdyn._raise(string.format("%s: shard must be \"k/n\" with 1 <= k <= n, e.g. \"3/16\" (got %s)", fname, tostring(spec)))
   end
   return math.tointeger(k), math.tointeger(n)
 end
@@ -181,8 +181,8 @@ function Results:unit(name) return self.units[name] or "" end
 -- A column as a Lua array (NaN where a row failed).
 function Results:get(name)
   if not self.units[name] and not self._is[name] then
-    error(string.format("res:get: unknown column '%s' (columns: %s)", tostring(name),
-      table.concat(self:channels(), ", ")), 2)
+    camdyn._raise(string.format("res:get: unknown column '%s' (columns: %s)", tostring(name),
+      table.concat(self:channels(), ", ")))
   end
   local out = {}
   for i, row in ipairs(self.rows) do
@@ -196,12 +196,12 @@ end
 -- The row with the smallest or largest value of a measure (failed rows skipped).
 function Results:best(measure, sense)
   if not self._is[measure] then
-    error(string.format("res:best: unknown measure '%s' (measures: %s)", tostring(measure),
-      table.concat(self.measures, ", ")), 2)
+    camdyn._raise(string.format("res:best: unknown measure '%s' (measures: %s)", tostring(measure),
+      table.concat(self.measures, ", ")))
   end
   sense = sense or "max"
   if sense ~= "min" and sense ~= "max" then
-    error("res:best: sense must be \"min\" or \"max\" (got " .. tostring(sense) .. ")", 2)
+    camdyn._raise("res:best: sense must be \"min\" or \"max\" (got " .. tostring(sense) .. ")")
   end
   local best, row
   for _, r in ipairs(self.rows) do
@@ -253,7 +253,7 @@ end
 -- res:csv(path): written atomically; a shard's part gets "-k-of-n" before the
 -- extension, so parts can run side by side in one folder.
 function Results:csv(path)
-  if type(path) ~= "string" or path == "" then error("res:csv: path must be a file name", 2) end
+  if type(path) ~= "string" or path == "" then camdyn._raise("res:csv: path must be a file name") end
   if self.shard then
     local k, n = M.parse_shard(self.shard, "res:csv")
     local stem, ext = path:match("^(.*)(%.[^./]*)$")
@@ -269,7 +269,7 @@ end
 function Results:plot(x, y, opts)
   opts = opts or {}
   if type(x) ~= "string" or type(y) ~= "string" then
-    error("res:plot: give the x column and the y column, e.g. res:plot(\"speed\", \"min:contact.force\")", 2)
+    camdyn._raise("res:plot: give the x column and the y column, e.g. res:plot(\"speed\", \"min:contact.force\")")
   end
   self:get(x); self:get(y)
   local others = {}

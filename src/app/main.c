@@ -44,6 +44,17 @@ static int msghandler(lua_State *L) {
     msg = lua_pushfstring(L, "(error object is a %s value)", luaL_typename(L, 1));
   }
   luaL_traceback(L, L, msg, 1);
+  /* camdyn's own lua/ files are not where the user's mistake is: drop their frames */
+  const char *tb = lua_tostring(L, -1);
+  luaL_Buffer b;
+  luaL_buffinit(L, &b);
+  for (const char *p = tb; *p;) {
+    const char *nl = strchr(p, '\n');
+    size_t len = nl ? (size_t)(nl - p + 1) : strlen(p);
+    if (strncmp(p, "\tlua/", 5) != 0) luaL_addlstring(&b, p, len);
+    p += len;
+  }
+  luaL_pushresult(&b);
   return 1;
 }
 

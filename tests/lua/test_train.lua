@@ -86,7 +86,7 @@ T.near(fn:at(0.02).phi, const:at(0.02).phi, 1e-9, "a Lua torque function equals 
 
 -- bad input
 T.raises(function() camdyn.valvetrain{} end, "camdyn.valvetrain", "cam must be a camdyn cam")
-T.raises(function() train:with{spring = {stiffness = -3}} end, "camdyn.valvetrain: spring.stiffness must be > 0 (got -3)")
+T.raises(function() train:with{spring = {stiffness = -3}} end, "train:with: spring.stiffness must be > 0 (got -3)")
 T.raises(function() train:with{tappet_mass = -1} end, "tappet_mass must be >= 0")
 T.raises(function() train:with{rocker = {l1 = 0}} end, "rocker.l1 must be > 0")
 T.raises(function() train:with{spring = {preload = -1e-3}} end, "spring.preload must be >= 0")
