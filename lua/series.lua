@@ -5,9 +5,22 @@
 local camdyn = ...
 local M = {}
 local Series = {}
-Series.__index = Series
 Series.__name = "camdyn.Series"
+Series.methods = Series      -- where help() and completion find the methods
 M.Series = Series
+
+-- A sequence of samples: #s, s[i] (every channel at sample i, a table),
+-- ipairs(s); names are methods.
+Series.__index = function(self, k)
+  local i = math.type(k) == "float" and math.tointeger(k) or k
+  if math.type(i) == "integer" then
+    if i < 1 or i > rawget(self, "_n") then return nil end
+    local row = {}
+    for _, name in ipairs(rawget(self, "_order")) do row[name] = rawget(self, "_c")[name][i] end
+    return row
+  end
+  return Series[k]
+end
 
 -- M.new{columns = {t = {...}, ...}, order = {"t", ...}, units = {t = "s", ...},
 --       eval = function(t) -> {name = value, ...} (optional), title = "..."}
@@ -98,6 +111,54 @@ function Series:range(name)
     if v > hi then hi = v end
   end
   return lo, hi
+end
+
+-- Every channel's smallest and largest sample: {name = {lo, hi}, ...}.
+function Series:ranges()
+  local out = {}
+  for _, k in ipairs(self._order) do out[k] = {self:range(k)} end
+  return out
+end
+
+-- Every channel at the first time the channel phi reaches the angle (phi
+-- grows with time): exact with an evaluator, else linear between samples.
+function Series:at_angle(angle)
+  local phi, t = self._c.phi, self._c.t
+  if not phi then camdyn._raise("series:at_angle: this series has no phi channel") end
+  if type(angle) ~= "number" or not (angle >= phi[1] and angle <= phi[#phi]) then
+    camdyn._raise(string.format("series:at_angle: phi must be within [%g, %g] rad (got %s)", phi[1], phi[#phi],
+      tostring(angle)))
+  end
+  local i = locate(phi, angle)
+  local j = math.min(i + 1, #phi)
+  local u = (j > i and phi[j] > phi[i]) and (angle - phi[i]) / (phi[j] - phi[i]) or 0
+  local x = t[i] + u * (t[j] - t[i])
+  if self._eval and u > 0 and u < 1 then
+    -- the time at which the exact phi equals the angle, by Brent on (phi - angle)^2
+    x = camdyn._minimize(function(tt) return (self._eval(tt).phi - angle) ^ 2 end, t[i], x, t[j])
+  end
+  return self:at(x)
+end
+
+-- The samples between t0 and t1 as a new series, its ends interpolated (a
+-- sample within round-off of an end is that end, not a second sample).
+function Series:slice(t0, t1)
+  local t = self._c.t
+  if type(t0) ~= "number" or type(t1) ~= "number" or not (t0 < t1) or t0 < t[1] or t1 > t[#t] then
+    camdyn._raise(string.format("series:slice: give t0 < t1 within [%g, %g] s (got %s, %s)", t[1], t[#t],
+      tostring(t0), tostring(t1)))
+  end
+  local eps = 1e-12 * (t[#t] - t[1])
+  local cols = {}
+  for _, k in ipairs(self._order) do cols[k] = {} end
+  local function add(row) for _, k in ipairs(self._order) do local c = cols[k]; c[#c + 1] = row[k] end end
+  add(self:at(t0))
+  for i = 1, self._n do
+    if t[i] > t0 + eps and t[i] < t1 - eps then add(self[i]) end
+  end
+  add(self:at(t1))
+  return setmetatable({_c = cols, _order = self._order, _units = self._units, _eval = self._eval,
+    _n = #cols.t, title = self.title}, Series)
 end
 
 -- Written to path.tmp and renamed, so a failure leaves no half-written file.

@@ -163,11 +163,17 @@ end
 ---------------------------------------------------------------- results
 
 local Results = {}
-Results.__index = Results
 Results.__name = "camdyn.SweepResult"
+Results.methods = Results      -- where help() and completion find the methods
 M.Results = Results
 
+-- A sequence of rows: #res, res[i], ipairs(res); names are methods.
 Results.__len = function(r) return #r.rows end
+Results.__index = function(r, k)
+  local i = math.type(k) == "float" and math.tointeger(k) or k
+  if math.type(i) == "integer" then return rawget(r, "rows")[i] end
+  return Results[k]
+end
 
 function Results:channels()
   local out = {}
