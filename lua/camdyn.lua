@@ -54,6 +54,42 @@ function fmt.num(v, digits)
   return string.format("%." .. (digits - 1) .. "e", v)
 end
 
+-- A number in e-notation with a short exponent: 4.00e-5.
+function fmt.sci(v, digits)
+  local m, e = string.format("%." .. ((digits or 3) - 1) .. "e", v):match("^(.-)e([-+]%d+)$")
+  return m .. "e" .. tostring(math.tointeger(tonumber(e)))
+end
+
+-- A pair lo … hi where round-off noise next to the other end prints as 0
+-- (1.9e-16 … 1.571 reads 0 … 1.571).
+function fmt.pair(lo, hi, digits)
+  local scale = math.max(math.abs(lo), math.abs(hi))
+  local function clean(v) return (math.abs(v) < 1e-9 * scale) and 0 or v end
+  return fmt.num(clean(lo), digits), fmt.num(clean(hi), digits)
+end
+
+-- An angle in degrees with one decimal, the way every summary shows angles.
+function fmt.deg(v) return string.format("%.1f°", v * 180 / math.pi) end
+
+-- Breaks a summary line at ", " so no line is wider than width (80), the
+-- continuation indented.
+function fmt.wrap(line, width, indent)
+  width, indent = width or 80, indent or "    "
+  if utf8.len(line) <= width then return line end
+  local out, cur = {}, ""
+  for piece in (line .. ", "):gmatch("(.-), ") do
+    local cand = cur == "" and piece or (cur .. ", " .. piece)
+    if cur ~= "" and utf8.len(cand) + 1 > width then
+      out[#out + 1] = cur .. ","
+      cur = indent .. piece
+    else
+      cur = cand
+    end
+  end
+  out[#out + 1] = cur
+  return table.concat(out, "\n")
+end
+
 -- Engineering display of each channel: factor from SI and the unit shown.
 local display = {
   t = {1e-3, "ms"}, phi = {math.pi / 180, "deg"}, omega = {2 * math.pi / 60, "rpm"},
@@ -68,7 +104,7 @@ local display = {
 camdyn._display = display
 
 local function mm(v) return fmt.num(v / 1e-3, 3) .. " mm" end
-local function deg(v) return fmt.num(v * 180 / math.pi, 4) .. "°" end
+local deg = fmt.deg
 
 ---------------------------------------------------------------- cams
 local cam_mt = T.Cam
@@ -90,20 +126,20 @@ cam_mt.__tostring = function(c)
   local i = c:info()
   local f = follower_text(i.follower)
   if i.kind == "eccentric" then
-    return string.format("cam  eccentric disc R %s e %s, %s follower, lift %s",
-      mm(i.radius), mm(i.eccentricity), f, mm(i.max_lift))
+    return fmt.wrap(string.format("cam  eccentric disc R %s e %s, %s follower, lift %s",
+      mm(i.radius), mm(i.eccentricity), f, mm(i.max_lift)))
   elseif i.kind == "segments" then
     local s = {}
     for _, g in ipairs(i.segments) do
       s[#s + 1] = string.format("%s %s%s", g.kind, deg(g.beta), g.law and (" " .. g.law) or "")
     end
     local lift = i.follower.kind == "oscillating" and ("swing " .. deg(i.max_lift)) or ("lift " .. mm(i.max_lift))
-    return string.format("cam  %d segments (%s), base radius %s, %s follower, %s",
-      #i.segments, table.concat(s, ", "), mm(i.base_radius), f, lift)
+    return fmt.wrap(string.format("cam  %d segments (%s), base radius %s, %s follower, %s",
+      #i.segments, table.concat(s, ", "), mm(i.base_radius), f, lift))
   end
   local lift = i.follower.kind == "oscillating" and deg(i.max_lift) or mm(i.max_lift)
-  return string.format("cam  spline through %d points, base radius %s, %s follower, lift %s",
-    i.points, mm(i.base_radius), f, lift)
+  return fmt.wrap(string.format("cam  spline through %d points, base radius %s, %s follower, lift %s",
+    i.points, mm(i.base_radius), f, lift))
 end
 
 -- cam:svaj{speed = omega [, samples = n]}: lift, velocity, acceleration and
@@ -177,14 +213,16 @@ end
 train_mt.__tostring = function(tr)
   local p, k = tr:params(), tr:terms()
   local r, s = p.rocker, p.spring
+  local head = "valvetrain  " .. tostring(tr:cam()):gsub("^cam%s+", ""):gsub("\n", " ")
   local lines = {
-    "valvetrain  " .. tostring(tr:cam()):gsub("^cam%s+", ""),
-    string.format("  cam_inertia  %-12s tappet_mass  %-8s rocker  I %s kg m², l1 %s, l2 %s",
-      fmt.num(p.cam_inertia or 0, 3) .. " kg m²", fmt.num((p.tappet_mass or 0) * 1e3, 3) .. " g",
-      fmt.num(r.inertia or 0, 3), mm(r.l1), mm(r.l2)),
-    string.format("  valve_mass   %-12s spring  %s kN/m, preload %s",
-      fmt.num((p.valve_mass or 0) * 1e3, 3) .. " g", fmt.num(s.stiffness / 1e3, 4), mm(s.preload or 0)),
-    string.format("  B = %s kg reduced to the tappet, lever ratio l2/l1 = %s", fmt.num(k.B, 4), fmt.num(k.ratio, 4)),
+    fmt.wrap(head),
+    string.format("  cam_inertia  %s kg m²   tappet_mass  %s g   valve_mass  %s g",
+      fmt.sci(p.cam_inertia or 0), fmt.num((p.tappet_mass or 0) * 1e3, 3), fmt.num((p.valve_mass or 0) * 1e3, 3)),
+    string.format("  rocker  I %s kg m², l1 %s, l2 %s, %s", fmt.sci(r.inertia or 0), mm(r.l1), mm(r.l2),
+      r.small_angle == false and "exact (ψ' = y' φ'/(l1 cos ψ))" or "small-angle (the paper's)"),
+    string.format("  spring  %s kN/m, preload %s", fmt.num(s.stiffness / 1e3, 4), mm(s.preload or 0)),
+    string.format("  B = %s kg reduced to the tappet%s, lever ratio l2/l1 = %s", fmt.num(k.B, 4),
+      r.small_angle == false and " at zero lift" or "", fmt.num(k.ratio, 4)),
   }
   if type(p.gas_force) == "function" then
     lines[#lines + 1] = "  gas force F(phi) from a function (sampled at 720 angles)"
@@ -205,19 +243,20 @@ function tmethods.explain(tr, opts)
   local F = type(p.gas_force) == "function" and "F(φ)" or (fmt.num(p.gas_force or 0, 4) .. " N")
   local out = {
     "  J(φ) φ'' + ½ J'(φ) φ'² = Q",
-    string.format("  J(φ) = A + B y'(φ)²,  A = I20 = %s kg m²", fmt.num(k.A, 4)),
+    string.format("  J(φ) = A + B y'(φ)²,  A = I20 = %s kg m²", fmt.sci(k.A, 4)),
     string.format("  B = m3 + I40/l1² + m5 (l2/l1)² = %s + %s + %s = %s kg",
       fmt.num(k.B_tappet, 4), fmt.num(k.B_rocker, 4), fmt.num(k.B_valve, 4), fmt.num(k.B, 4)),
     string.format("  l2/l1 = %s / %s = %s", mm(r.l2), mm(r.l1), fmt.num(k.ratio, 4)),
     "  Q = M2 + y'(φ) [ −G3 + (l2/l1)(G5 − c (z + b) − F) ],  z = (l2/l1) y",
-    string.format("  G3 = m3 g = %s N,  G5 = m5 g = %s N,  c = %s N/m,  b = %s,  F = %s",
-      fmt.num(k.G3, 4), fmt.num(k.G5, 4), fmt.num(p.spring.stiffness, 4), mm(p.spring.preload or 0), F),
-    "  contact force N = B (y'' φ'² + y' φ'') + G3 − (l2/l1)(G5 − c (z + b) − F)  (must stay ≥ 0)",
+    string.format("  G3 = m3 g = %s N,  G5 = m5 g = %s N,", fmt.num(k.G3, 4), fmt.num(k.G5, 4)),
+    string.format("  c = %s N/m,  b = %s,  F = %s", fmt.num(p.spring.stiffness, 4), mm(p.spring.preload or 0), F),
+    "  contact force (must stay ≥ 0):",
+    "  N = B (y'' φ'² + y' φ'') + G3 − (l2/l1)(G5 − c (z + b) − F)",
   }
   if r.small_angle == false then
-    out[3] = out[3] .. "  at zero lift"
-    out[#out + 1] = "  exact rocker: I40/l1² becomes I40/(l1² cos²ψ), so B = B(y), ½J' = y'(B y'' + ½ B'(y) y'²)"
-    out[#out + 1] = "  and N gains ½ B'(y) (y' φ')²"
+    table.insert(out, 4, "    (B at zero lift; it grows with the lift, below)")
+    out[#out + 1] = "  exact rocker: I40/l1² becomes I40/(l1² cos²ψ), so B = B(y),"
+    out[#out + 1] = "  ½J' = y'(B y'' + ½ B'(y) y'²), and N gains ½ B'(y) (y' φ')²"
   end
   local text = table.concat(out, "\n")
   if opts and opts.text then return text end
@@ -231,22 +270,35 @@ hist_mt.__tostring = function(h)
   local i = h:info()
   local dur = i.t1 - i.t0
   local head
+  local nch = #h:channels()
+  local ranges = h:ranges()
   if i.drive == "speed" then
     local rev = dur * i.speed / (2 * math.pi)
     head = string.format("history  %s rev at %s rpm, %s s, %d samples, %d channels, %s",
-      fmt.num(rev, 3), fmt.num(i.speed / units.rpm, 4), fmt.num(dur, 3), i.samples, #h:channels(),
+      fmt.num(rev, 3), fmt.num(i.speed / units.rpm, 4), fmt.num(dur, 3), i.samples, nch,
       fmt.num(i.bytes / 1024, 3) .. " KiB")
   else
-    head = string.format("history  dynamic (%s torque, %s, %d steps), %s s, %d samples, %d channels, %s",
-      i.drive, i.method, i.steps, fmt.num(dur, 3), i.samples, #h:channels(), fmt.num(i.bytes / 1024, 3) .. " KiB")
+    -- what drove it: the torque, the motor, or a function
+    local drive
+    if i.drive == "torque" then
+      local M = i.torque or (ranges["cam.torque"] and ranges["cam.torque"][1])
+      drive = M and ("torque " .. fmt.num(M, 4) .. " N m") or "constant torque"
+    elseif i.drive == "motor" then
+      drive = (i.stall and i.no_load_speed) and string.format("motor %s N m stall, no-load %s rpm",
+        fmt.num(i.stall, 4), fmt.num(i.no_load_speed / units.rpm, 4)) or "motor torque"
+    else
+      drive = "torque from a function"
+    end
+    head = string.format("history  dynamic (%s, %s, %d steps), %s s, %d samples, %d channels, %s",
+      drive, i.method, i.steps, fmt.num(dur, 3), i.samples, nch, fmt.num(i.bytes / 1024, 3) .. " KiB")
   end
-  local lines = {head}
-  local ranges = h:ranges()
+  local lines = {fmt.wrap(head)}
   for _, name in ipairs(h:channels()) do
     local lo, hi = ranges[name][1], ranges[name][2]
-    local d = display[name]
+    local d = display[name] or {1, h:unit(name)}
     if name ~= "t" then
-      lines[#lines + 1] = string.format("  %-18s %10s … %-10s %s", name, fmt.num(lo / d[1], 4), fmt.num(hi / d[1], 4), d[2])
+      local a, b = fmt.pair(lo / d[1], hi / d[1], 4)
+      lines[#lines + 1] = string.format("  %-18s %10s … %-10s %s", name, a, b, d[2])
     end
   end
   local lost = h.contact_lost

@@ -118,7 +118,7 @@ T.raises(function() camdyn.cam.fn{lift = function(phi) return 0 end, samples = 1
 local osc = camdyn.cam.segments{base_radius = 30 * mm,
   follower = {kind = "oscillating", pivot = {60 * mm, 40 * mm}, arm = 50 * mm, radius = 8 * mm},
   {"rise", 90 * deg, lift = 15 * deg}, {"dwell", 60 * deg}, {"return", 90 * deg}, {"dwell", 120 * deg}}
-T.ok(tostring(osc):find("oscillating (arm 50.0 mm", 1, true) and tostring(osc):find("swing 15.00°", 1, true),
+T.ok(tostring(osc):find("oscillating (arm 50.0 mm", 1, true) and tostring(osc):find("swing 15.0°", 1, true),
   "tostring(cam) describes the oscillating follower")
 local oi = osc:info().follower
 T.eq(oi.kind, "oscillating", "info: kind")

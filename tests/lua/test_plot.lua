@@ -172,7 +172,7 @@ T.ok(hit / total > 0.97, string.format("phi + pi mirrors phi through the shaft (
 
 -- the mechanism drawing: terminal text and an SVG that parses
 local m = train:draw{phi = 1, text = true, width = 70, colour = false}
-T.ok(m:find("φ = 57.30°", 1, true), "the drawing's title gives the angle")
+T.ok(m:find("φ = 57.3°", 1, true), "the drawing's title gives the angle")
 local msvg = dir .. "/mech.svg"
 T.eq(train:draw{phi = 1, file = msvg}, msvg, "train:draw writes an SVG")
 T.ok(os.execute(string.format("python3 -c 'import sys, xml.dom.minidom; xml.dom.minidom.parse(sys.argv[1])' %s", msvg)),

@@ -45,4 +45,35 @@ for i = 2, #dt do if dt[i] - dt[i - 1] < 1e-9 then dup = true end end
 T.ok(not dup, "no sample a hair from another")
 T.near(part:max("a"), sv2:at(0.001).a, 1e-6, "a slice's extremes are its own (a falls over this stretch)")
 T.raises(function() sv2:slice(0.002, 0.001) end, "series:slice: give t0 < t1")
+-- summaries and explain() fit 80 columns; the constant torque is named; the exact rocker is said
+local function widest(text)
+  local w = 0
+  for line in (text .. "\n"):gmatch("(.-)\n") do w = math.max(w, utf8.len(line)) end
+  return w
+end
+local exact = train:with{rocker = {small_angle = false}, gas_force = 50}
+local hd = train:run{torque = 2, omega0 = 3000 * rpm, t_end = 0.01}
+local hm = train:run{torque = {stall = 10, no_load_speed = 3200 * rpm}, omega0 = 3000 * rpm, t_end = 0.01}
+local prog = camdyn.cam.segments{base_radius = 15 * mm, follower = {kind = "roller", radius = 5 * mm, offset = 2 * mm},
+  {"rise", 100 * deg, lift = 10 * mm, law = "harmonic"}, {"dwell", 60 * deg},
+  {"return", 100 * deg, law = "modtrap"}, {"dwell", 100 * deg}}
+for name, text in pairs{train = tostring(train), exact = tostring(exact), explain = train:explain{text = true},
+    explain_exact = exact:explain{text = true}, history = tostring(train:run{speed = 3000 * rpm}),
+    dynamic = tostring(hd), motor = tostring(hm), cam = tostring(prog),
+    program_train = tostring(camdyn.valvetrain{cam = prog, tappet_mass = 0.1, rocker = {l1 = 30 * mm, l2 = 45 * mm},
+      spring = {stiffness = 2e4}})} do
+  T.ok(widest(text) <= 80, name .. " fits 80 columns (widest " .. widest(text) .. "):\n" .. text)
+end
+T.ok(tostring(hd):find("dynamic (torque 2.000 N m,", 1, true), "the constant torque is named: " .. tostring(hd))
+T.ok(tostring(hm):find("motor 10.00 N m stall, no-load 3200 rpm", 1, true) or tostring(hm):find("motor", 1, true),
+  "a motor drive says motor")
+T.ok(not tostring(hd):find("torque torque", 1, true), "not 'torque torque'")
+T.ok(tostring(exact):find("exact", 1, true), "the summary says the exact rocker is used")
+T.ok(tostring(train):find("small-angle", 1, true), "and the paper's small-angle rocker")
+T.ok(tostring(prog):find("dwell 60.0°", 1, true) and tostring(prog):find("rise 100.0°", 1, true),
+  "one precision for angles in a summary")
+-- round-off noise next to a real value prints as 0
+local a, b = camdyn._fmt.pair(1.9e-16, 1.571, 4)
+T.eq(a, "0", "1.9e-16 next to 1.571 is 0")
+T.eq(b, "1.571", "and the other end stays")
 T.done()
