@@ -49,6 +49,8 @@ function fmt.num(v, digits)
   if a >= 1e-3 and a < 1e6 then
     local d = math.max(0, digits - 1 - math.floor(math.log(a, 10)))
     local s = string.format("%." .. d .. "f", v)
+    -- 9.99996 rounds up to 10.000: one digit too many
+    if d > 0 and #s:gsub("[^%d]", ""):gsub("^0+", "") > digits then s = string.format("%." .. (d - 1) .. "f", v) end
     return s
   end
   return string.format("%." .. (digits - 1) .. "e", v)
@@ -468,6 +470,182 @@ camdyn.sweep = sweep.sweep
 camdyn.range = sweep.range
 camdyn._sweep_parse_shard = function(spec, source) sweep.parse_shard(spec, source or "camdyn --shard") end
 T.SweepResult = sweep.Results
+
+---------------------------------------------------------------- labelled results
+-- Scripts get plain numbers and plain tables; a person at the REPL sees them
+-- labelled, with units. Tables (cam:check, h:at, h:at_angle, train:state)
+-- carry a metatable whose __tostring the REPL's auto-print uses; their
+-- fields stay SI numbers. Several plain numbers (h:max, jump_speed, cam:eval)
+-- stay numbers: the function that produced them notes them in `last`, and the
+-- REPL prints them labelled when a line returns exactly those values.
+local function unit_text(u) return (u:gsub("%^2", "²"):gsub("%^3", "³")) end
+camdyn._unit_text = unit_text
+
+-- A channel's value for a person: engineering unit where known.
+local function shown(name, v, si_unit)
+  local d = display[name]
+  if d then return fmt.num(v / d[1], 4) .. " " .. d[2] end
+  return fmt.num(v, 4) .. (si_unit and si_unit ~= "" and (" " .. unit_text(si_unit)) or "")
+end
+
+local source_of = setmetatable({}, {__mode = "k"})   -- labelled table -> what made it
+
+-- "name value unit" in two columns that fit 80 characters.
+local function channel_table(t, title, unit_of)
+  local order = {}
+  for _, name in ipairs(camdyn._channels) do if t[name] ~= nil then order[#order + 1] = name end end
+  for name in pairs(t) do
+    if type(name) == "string" and not display[name] then
+      local known = false
+      for _, n in ipairs(order) do known = known or n == name end
+      if not known then order[#order + 1] = name end
+    end
+  end
+  local cells = {}
+  for _, name in ipairs(order) do
+    if type(t[name]) == "number" then
+      local v = shown(name, t[name], unit_of(name))
+      cells[#cells + 1] = string.format("%-18s ", name) .. v .. string.rep(" ", math.max(0, 17 - utf8.len(v)))
+    end
+  end
+  local lines = {title}
+  for i = 1, #cells, 2 do
+    lines[#lines + 1] = ("  " .. cells[i] .. (cells[i + 1] and ("  " .. cells[i + 1]) or "")):gsub("%s+$", "")
+  end
+  return table.concat(lines, "\n")
+end
+
+local State = {__name = "camdyn.State"}
+State.__tostring = function(t)
+  local src = source_of[t] or {}
+  return channel_table(t, src.title or "state", function(name) return src.unit and src.unit(name) or "" end)
+end
+
+local function labelled_state(t, title, unit)
+  setmetatable(t, State)
+  source_of[t] = {title = title, unit = unit}
+  return t
+end
+
+local hm = hist_mt.methods
+do
+  local function hunit(h) return function(name) local ok, u = pcall(h.unit, h, name) return ok and u or "" end end
+  local at, at_angle = hm.at, hm.at_angle
+  hm.at = function(h, t) return labelled_state(at(h, t), "at t = " .. fmt.num(t * 1e3, 4) .. " ms", hunit(h)) end
+  hm.at_angle = function(h, phi) return labelled_state(at_angle(h, phi), "at φ = " .. deg(phi), hunit(h)) end
+  local state = tmethods.state
+  tmethods.state = function(tr, phi, ...)
+    local st = state(tr, phi, ...)
+    local omega = ...
+    return labelled_state(st, string.format("state at φ = %s%s", deg(phi),
+      omega and (", " .. fmt.num(omega / units.rpm, 4) .. " rpm") or " (at rest)"), function() return "" end)
+  end
+end
+
+-- The last labelled multi-value call: its values and how to say them.
+local last = {n = 0}
+local function note(label, ...)
+  last.n = select("#", ...)
+  for i = 1, last.n do last[i] = select(i, ...) end
+  last.label = label
+  return ...
+end
+
+-- Called by the REPL's auto-print: the label if these are the noted values.
+function camdyn._label_of(...)
+  local n = select("#", ...)
+  if n == 0 or n ~= last.n or not last.label then return nil end
+  for i = 1, n do
+    if not rawequal(select(i, ...), last[i]) then return nil end
+  end
+  local ok, text = pcall(last.label, ...)
+  last.label = nil
+  return ok and text or nil
+end
+
+do
+  local function extreme_label(kind, src, name)
+    return function(v, t)
+      return string.format("%s %s = %s at t = %s ms", kind, name, shown(name, v, src:unit(name)), fmt.num(t * 1e3, 4))
+    end
+  end
+  for _, kind in ipairs{"max", "min"} do
+    local f = hm[kind]
+    hm[kind] = function(h, name) return note(extreme_label(kind, h, name), f(h, name)) end
+    local g = series.Series[kind]
+    series.Series[kind] = function(sr, name) return note(extreme_label(kind, sr, name), g(sr, name)) end
+  end
+  local js = tmethods.jump_speed
+  tmethods.jump_speed = function(tr)
+    return note(function(w, phi)
+      if w == math.huge then return "jump speed: none (the contact holds at every speed)" end
+      if w == 0 then return "jump speed 0: the contact is lost even at rest" end
+      return string.format("jump speed %s rpm (%s rad/s), first at φ = %s", fmt.num(w / units.rpm, 5),
+        fmt.num(w, 5), deg(phi))
+    end, js(tr))
+  end
+  local ev = cam_mt.__index.eval
+  cam_mt.__index.eval = function(c, phi)
+    local osc = c:info().follower.kind == "oscillating"
+    return note(function(y, y1, y2, y3)
+      local u = osc and "rad" or "mm"
+      local f = osc and 1 or 1e3
+      return string.format("φ = %s:  y = %s %s,  y' = %s %s/rad,  y'' = %s %s/rad²,  y''' = %s %s/rad³",
+        deg(phi), fmt.num(y * f, 4), u, fmt.num(y1 * f, 4), u, fmt.num(y2 * f, 4), u, fmt.num(y3 * f, 4), u)
+    end, ev(c, phi))
+  end
+end
+
+-- cam:check() as a report in mm and degrees.
+local Check = {__name = "camdyn.CamCheck"}
+Check.__tostring = function(r)
+  local c = source_of[r] or {}
+  local L = {"cam check" .. (c.follower and ("  (" .. c.follower .. " follower)") or "")}
+  local function row(k, v) L[#L + 1] = string.format("  %-19s %s", k, v) end
+  row("max pressure angle", deg(r.max_pressure_angle) .. " at " .. deg(r.max_pressure_angle_at))
+  if r.min_curvature_radius and r.undercut and r.min_curvature_radius < 1e-6 then
+    row("min convex radius", "0 at the undercut's edges (a cusp)")
+  elseif r.min_curvature_radius then
+    row("min convex radius", mm(r.min_curvature_radius) .. " at " .. deg(r.min_curvature_radius_at))
+  end
+  local function spans(list, radius)
+    local parts = {}
+    for i, iv in ipairs(list) do
+      if i > 4 then parts[#parts + 1] = string.format("… (%d in all)", #list) break end
+      parts[#parts + 1] = deg(iv.from) .. "–" .. deg(iv.to % (2 * math.pi)) ..
+        (radius and (" (min " .. mm(iv.min_radius) .. ")") or "")
+    end
+    return table.concat(parts, ", ")
+  end
+  row("concave", r.concave and spans(r.concave_intervals, true) or "no")
+  row("undercut", r.undercut and ("YES " .. spans(r.undercut_intervals)) or "no")
+  row(c.osc and "max swing" or "max lift", (c.osc and deg(r.max_lift) or mm(r.max_lift)) .. " at " .. deg(r.max_lift_at))
+  if r.face_width then
+    row("face width", string.format("%s (contact from %s to %s)", mm(r.face_width), mm(r.face_min), mm(r.face_max)))
+  end
+  if #r.jumps == 0 then
+    row("jumps", "none")
+  else
+    local by = {}
+    for _, j in ipairs(r.jumps) do by[#by + 1] = j.what .. " at " .. deg(j.angle) end
+    row("jumps", table.concat(by, ", ") .. (r.infinite_jerk and ": infinite jerk" or ""))
+  end
+  if r.note then row("note", r.note) end
+  for i = 2, #L do L[i] = fmt.wrap(L[i], 80, string.rep(" ", 22)) end
+  return table.concat(L, "\n")
+end
+do
+  local check = cam_mt.__index.check
+  cam_mt.__index.check = function(c)
+    local r = setmetatable(check(c), Check)
+    local f = c:info().follower
+    source_of[r] = {follower = f.kind == "flat" and "flat-faced" or f.kind, osc = f.kind == "oscillating"}
+    return r
+  end
+end
+
+-- A law prints as what it is.
+T.Law.__tostring = function(l) return "law " .. l:name() end
 
 ---------------------------------------------------------------- help
 local help = require("camdyn.help")

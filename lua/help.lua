@@ -74,8 +74,17 @@ local function type_key(x)
   for tname, m in pairs(camdyn._types) do
     if m == mt then return prefixes[tname] end
   end
+  if type(x) == "table" then
+    for k, v in pairs(camdyn) do
+      if v == x and type(k) == "string" and k:sub(1, 1) ~= "_" then return "camdyn." .. k end
+    end
+  end
   return nil
 end
+
+-- An object's introduction where its type has no section of its own: a law
+-- is introduced by its constructor.
+local intro_of = {law = "camdyn.law"}
 
 -- Markdown for a terminal: drop the code fences and backticks.
 local function plain(text)
@@ -99,9 +108,11 @@ function M.text(x)
   else
     key = type_key(x)
   end
-  if key and s[key] and type(x) ~= "string" and type(x) ~= "function" and x ~= camdyn then
+  local ikey = key and (s[key] and key or intro_of[key])
+  if ikey and s[ikey] and type(x) ~= "string" and type(x) ~= "function" and x ~= camdyn
+      and not tostring(key):find("^camdyn%.") then
     -- an object: its type's introduction and the list of its methods
-    local text = s[key]
+    local text = s[ikey]
     local intro = text:match("^(.-)\n###") or text
     local methods = {}
     for _, k in ipairs(order) do

@@ -15,6 +15,10 @@ end
 -- chunk" of the line just typed), at most 6.
 function M.format_error(msg)
   msg = tostring(msg)
+  if msg:find("function arguments expected near ')'", 1, true) then
+    -- help(h:max) is not an expression: a method without a call is h.max
+    msg = msg .. "\n  (to name a method without calling it write a dot: help(h.max), not help(h:max))"
+  end
   local text, tb = msg:match("^(.-)\nstack traceback:\n(.*)$")
   if not text then return msg end
   local frames = {}
@@ -33,6 +37,12 @@ end
 -- Auto-print: strings as they are, tables readably, objects by __tostring.
 function M.print(...)
   local n = select("#", ...)
+  local label = camdyn._label_of and camdyn._label_of(...)
+  if label then
+    io.stdout:write(label, "\n")
+    io.stdout:flush()
+    return
+  end
   local parts = {}
   for i = 1, n do
     local v = select(i, ...)
@@ -95,10 +105,12 @@ function M.complete(text)
     base, sep, last, path = _G, "", text, ""
   end
   local out, seen = {}, {}
+  -- camdyn's _internals and metamethods are not for typing, unless asked for
+  local hidden = last:sub(1, 1) ~= "_"
   for _, t in ipairs(sources(base)) do
     for name in next, t do
       if type(name) == "string" and not seen[name] and name:sub(1, #last) == last
-        and name:match("^[%a_][%w_]*$") then
+        and name:match("^[%a_][%w_]*$") and not (hidden and name:sub(1, 1) == "_") then
         seen[name] = true
         out[#out + 1] = path .. sep .. name
       end
@@ -113,22 +125,77 @@ function M.complete(text)
   return out
 end
 
--- Inside a string: the channel names of histories and the measure forms, so
--- h:get("val<Tab> and measure = {"min:con<Tab> complete.
+-- Inside a string: what the call the string is in accepts, found from the
+-- text before it without running anything. h:get(" and h:plot{" take the
+-- history's channels, res:get(" its columns, res:best(" its measures, a
+-- sweep's measure = {" the measure forms; a string on its own, anything.
 local channels = camdyn._channels
-function M.complete_string(text)
+local T = camdyn._types
+
+local function resolve(expr)
+  local base = _G
+  for part in expr:gmatch("[^%.:]+") do
+    base = lookup(base, part)
+    if base == nil then return nil end
+  end
+  return base
+end
+
+local function names_of(obj)
+  local mt = debug.getmetatable(obj)
+  if mt == T.History then return channels end
+  if mt == T.Series then return rawget(obj, "_order") end
+  if mt == T.SweepResult then
+    local out = {}
+    for _, n in ipairs(rawget(obj, "params") or {}) do out[#out + 1] = n end
+    for _, n in ipairs(rawget(obj, "measures") or {}) do out[#out + 1] = n end
+    return out, rawget(obj, "measures")
+  end
+  return nil
+end
+
+local function measure_candidates(text)
   local out = {}
   local prefix, rest = text:match("^(%a+:)(.*)$")
   for _, c in ipairs(channels) do
     if prefix then
       if c:sub(1, #rest) == rest then out[#out + 1] = prefix .. c end
-    elseif c:sub(1, #text) == text then
-      out[#out + 1] = c
     end
   end
   if not prefix then
     for _, m in ipairs(camdyn._measure_forms) do
       if m:sub(1, #text) == text then out[#out + 1] = m end
+    end
+  end
+  return out
+end
+
+local function starting(list, text)
+  local out = {}
+  for _, c in ipairs(list or {}) do
+    if c:sub(1, #text) == text then out[#out + 1] = c end
+  end
+  return out
+end
+
+function M.complete_string(text, before)
+  before = (before or ""):sub(1, -2)   -- without the opening quote
+  local out
+  if before:match("measure%s*=%s*{[^}]*$") then
+    out = measure_candidates(text)
+  else
+    local expr, method = before:match("([%a_][%w_%.:]*)[:%.]([%a_][%w_]*)%s*[%({][^%(%){}]*$")
+    local obj = expr and resolve(expr)
+    local names, measures = nil, nil
+    if obj then names, measures = names_of(obj) end
+    if names then
+      out = starting((method == "best") and measures or names, text)
+    elseif before:match("^%s*$") then
+      -- a string on its own: the channels and the measure forms
+      out = starting(channels, text)
+      for _, m in ipairs(measure_candidates(text)) do out[#out + 1] = m end
+    else
+      out = {}
     end
   end
   table.sort(out)

@@ -32,6 +32,7 @@ if(CAMDYN_SANITIZE)
 endif()
 if(CAMDYN_READLINE)
   add_test(NAME repl_pty COMMAND ${PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/repl/test_repl.py $<TARGET_FILE:camdyn>)
+  add_test(NAME repl_trust COMMAND ${PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/repl/test_trust.py $<TARGET_FILE:camdyn>)
 endif()
 
 # The documented shard commands (GNU parallel, Slurm, CAMDYN_SHARD, the merge), run as written.

@@ -100,6 +100,7 @@ static void free_matches(void) {
 /* Asks camdyn.repl.complete (Lua, reads tables raw, never runs user code);
  * inside a string literal, camdyn.repl.complete_string offers channel names. */
 static int in_string = 0;
+static int word_start = 0;   /* where the completed word begins in rl_line_buffer */
 
 static void collect_matches(const char *text) {
   free_matches();
@@ -110,7 +111,8 @@ static void collect_matches(const char *text) {
   if (lua_pcall(L, 1, 1, 0) != LUA_OK) { lua_settop(L, top); return; }
   lua_getfield(L, -1, in_string ? "complete_string" : "complete");
   lua_pushstring(L, text);
-  if (lua_pcall(L, 1, 1, 0) != LUA_OK || !lua_istable(L, -1)) { lua_settop(L, top); return; }
+  lua_pushlstring(L, rl_line_buffer, (size_t)word_start);   /* what comes before: the call it is in */
+  if (lua_pcall(L, 2, 1, 0) != LUA_OK || !lua_istable(L, -1)) { lua_settop(L, top); return; }
   int n = (int)lua_rawlen(L, -1);
   matches = calloc((size_t)n + 1, sizeof *matches);
   for (int i = 0; matches && i < n; i++) {
@@ -134,6 +136,7 @@ static char *generator(const char *text, int state) {
 static char **attempt_completion(const char *text, int start, int end) {
   (void)end;
   in_string = start > 0 && (rl_line_buffer[start - 1] == '"' || rl_line_buffer[start - 1] == '\'');
+  word_start = start;
   rl_attempted_completion_over = 1;     /* never fall back to file names */
   rl_completion_append_character = '\0';
   return rl_completion_matches(text, generator);
@@ -300,7 +303,7 @@ void cd_repl(lua_State *L) {
   rl_completer_word_break_characters = (char *)" \t\n\"\\'><=;+-*/%^~#{}()[],&|";
 #endif
   if (isatty(1))
-    printf("camdyn %s — cam and valve-train dynamics (%s).  help() for a guide, Ctrl-D to leave.\n",
+    printf("camdyn %s — cam and valve-train dynamics (%s).  help() for a guide.\n",
            CAMDYN_VERSION, LUA_RELEASE);
   for (;;) {
     int cancelled;
