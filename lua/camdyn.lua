@@ -374,6 +374,47 @@ function series.Series.plot(s, ...)
   return plot.plot_source(s, spec, "series:plot", "t")
 end
 
+-- camdyn.plot{soft = h1, stiff = h2, "valve.z", x = "phi"}: the same
+-- channels of several histories (or series) in one plot, a curve each, named
+-- by its key; trains are run first with run = {...}. What-if in one line:
+-- camdyn.plot{soft = train:with{spring = {stiffness = 15e3}}, stiff = train,
+--   "contact.force", run = {speed = 6000*rpm}, x = "phi"}.
+local plot_options = {title = true, width = true, height = true, unit = true, ascii = true, x = true,
+  file = true, window = true, text = true, colour = true}
+function camdyn.plot(spec)
+  if type(spec) ~= "table" then
+    camdyn._raise("camdyn.plot: give a table such as {soft = h1, stiff = h2, \"valve.z\"} (got " .. type(spec) .. ")")
+  end
+  local sources, opts, names = {}, {}, {}
+  for k, v in pairs(spec) do
+    if type(k) == "number" or plot_options[k] then
+      opts[k] = v
+    elseif k ~= "run" then
+      local mt = getmetatable(v)
+      if mt ~= hist_mt and mt ~= series.Series and mt ~= train_mt then
+        camdyn._raise(string.format("camdyn.plot: '%s' must be a history, a series or a train (got %s); "
+          .. "the options are %s", tostring(k), type(v), "title, width, height, unit, ascii, x, file, window, text, colour, run"))
+      end
+      names[#names + 1] = k
+    end
+  end
+  if #names == 0 then camdyn._raise("camdyn.plot: name what to compare, e.g. {soft = h1, stiff = h2, \"valve.z\"}") end
+  table.sort(names)   -- the legend's order: alphabetical
+  for _, k in ipairs(names) do
+    local v = spec[k]
+    if getmetatable(v) == train_mt then
+      if type(spec.run) ~= "table" then
+        camdyn._raise(string.format("camdyn.plot: '%s' is a train: give run = {speed = ...} to run it", k))
+      end
+      v = v:run(spec.run)
+    end
+    sources[#sources + 1] = {name = k, src = v}
+  end
+  if opts[1] == nil then opts[1] = "valve.z" end
+  local default_x = getmetatable(sources[1].src) == series.Series and "t" or "t"
+  return plot.plot_sources(sources, opts, "camdyn.plot", default_x)
+end
+
 local function check_opts(opts, fname, allowed)
   if opts == nil then return {} end
   if type(opts) ~= "table" then camdyn._raise(fname .. ": options must be a table (got " .. type(opts) .. ")") end

@@ -57,9 +57,12 @@ function P.axis(lo, hi, n, degrees)
   return a, b, ticks, step
 end
 
+-- A tick's label shows its true value: as many decimals as the step needs
+-- (2.5 ms ticks read 2.5, 5.0, 7.5, never 2, 5, 8).
 function P.tick_label(v, step)
   if math.abs(v) < step * 1e-9 then return "0" end
-  local d = math.max(0, -math.floor(math.log(step, 10) + 1e-9))
+  local d = 0
+  while d < 12 and math.abs(step * 10 ^ d - math.floor(step * 10 ^ d + 0.5)) > 1e-6 * step * 10 ^ d do d = d + 1 end
   if math.abs(v) >= 1e6 or (v ~= 0 and math.abs(v) < 1e-4) then return string.format("%.3g", v) end
   return string.format("%." .. d .. "f", v)
 end
@@ -142,18 +145,32 @@ end
 ---------------------------------------------------------------- options
 
 -- unit = "mm" shows every length channel (SI unit "m") in mm; likewise for
--- angles ("deg") and times ("ms"). Returns the factor and the unit shown.
+-- angles ("deg"), times ("ms"), forces ("kN"), angular speeds ("rpm"), torques
+-- ("Nmm"). A list, unit = {"mm", "rpm"}, sets several. Returns the factor and
+-- the unit shown.
 local dimension_of = {m = "m", cm = "m", mm = "m", um = "m", rad = "rad", deg = "rad",
-  s = "s", ms = "s", us = "s", N = "N", kN = "N"}
+  s = "s", ms = "s", us = "s", N = "N", kN = "N", rpm = "rad/s", ["rad/s"] = "rad/s", hz = "rad/s",
+  Nm = "N m", Nmm = "N m", ["N m"] = "N m"}
+P.dimension_of = dimension_of
+local factor_of = {["rad/s"] = 1, ["N m"] = 1}
+
+local function check_unit(u, fname)
+  if not dimension_of[u] then
+    local names = {}
+    for k in pairs(dimension_of) do names[#names + 1] = k end
+    table.sort(names)
+    camdyn._raise(string.format("%s: unit must be one of %s, or a list of them (got %s)", fname,
+      table.concat(names, ", "), tostring(u)))
+  end
+end
 
 function P.scale(si_unit, unit_opt, fname)
   if unit_opt then
-    local dim = dimension_of[unit_opt]
-    if not dim then
-      camdyn._raise(string.format("%s: unit must be one of mm, cm, um, m, deg, rad, ms, us, s, N, kN (got %s)",
-        fname, tostring(unit_opt)))
+    local list = type(unit_opt) == "table" and unit_opt or {unit_opt}
+    for _, u in ipairs(list) do
+      check_unit(u, fname)
+      if si_unit == dimension_of[u] then return units[u] or factor_of[u] or 1, u end
     end
-    if si_unit == dim then return units[unit_opt], unit_opt end
   end
   return 1, si_unit
 end
@@ -207,14 +224,25 @@ function P.render(data, opts)
   local cols = math.max(10, width - margin - 1)
   local x = data.x
   local xlo, xhi = math.huge, -math.huge
-  for _, v in ipairs(x) do
-    if v < xlo then xlo = v end
-    if v > xhi then xhi = v end
+  local function widen(list)
+    for _, v in ipairs(list) do
+      if v < xlo then xlo = v end
+      if v > xhi then xhi = v end
+    end
+  end
+  widen(x)
+  for _, pan in ipairs(data.panels) do
+    for _, c in ipairs(pan.curves) do if c.x then widen(c.x) end end
   end
   local xa, xb, xticks, xstep = P.axis(xlo, xhi, math.max(2, cols // 12), data.xlabel:find("%[deg%]"))
   if xlo > xa + 0.25 * xstep or xhi < xb - 0.25 * xstep then xa, xb = xlo, xhi end
   if not (xb > xa) then xa, xb = xa - 1, xb + 1 end
   local vbar = braille and "┤" or "|"
+  -- plain ASCII spells units with ^ (m/s^2), as the ASCII fallback promises
+  local function txt(str)
+    if braille then return str end
+    return (str:gsub("²", "^2"):gsub("³", "^3"):gsub("°", " deg"):gsub("…", "..."))
+  end
   local lines = {}
   if opts.title then lines[#lines + 1] = string.rep(" ", margin) .. opts.title end
   local ci = 0
@@ -230,17 +258,22 @@ function P.render(data, opts)
     end
     if ylo == math.huge then ylo, yhi = 0, 1 end
     local ya, yb, yticks, ystep = P.axis(ylo, yhi, math.max(2, ph // 3))
-    local cv = P.canvas(cols, ph, braille)
-    local head = {}
+    -- without colour, curves sharing a panel are told apart by their marks
+    -- (one character a cell), not by braille dots that all look alike
+    local marks = not colour and #pan.curves > 1
+    local pbraille = braille and not marks
+    local cv = P.canvas(cols, ph, pbraille)
+    local head, left_out = {}, 0
     for k, c in ipairs(pan.curves) do
       ci = ci + 1
       c.colour = ci
       c.mark = ascii_marks[(k - 1) % #ascii_marks + 1]
       local prevx, prevy
-      for i = 1, #x do
+      local cx = c.x or x
+      for i = 1, #cx do
         local v = c.y[i]
         if v == v and math.abs(v) ~= math.huge then
-          local px = (x[i] - xa) / (xb - xa) * (cv.w - 1)
+          local px = (cx[i] - xa) / (xb - xa) * (cv.w - 1)
           local py = (yb - v) / (yb - ya) * (cv.h - 1)
           if prevx then cv:line(prevx, prevy, px, py, ci, c.mark) else cv:set(px, py, ci, c.mark) end
           prevx, prevy = px, py
@@ -249,17 +282,26 @@ function P.render(data, opts)
         end
       end
       if #pan.curves > 1 then
-        local sym = braille and "━" or c.mark
+        local sym = pbraille and "━" or c.mark
         local used = utf8.len(pan.label) + 3
         for _, hd in ipairs(head) do used = used + hd[2] + 2 end
         local item_len = 2 + utf8.len(c.name)
         if colour then sym = palette[(ci - 1) % #palette + 1] .. sym .. "\27[0m" end
-        if margin + used + item_len <= width then head[#head + 1] = {sym .. " " .. c.name, item_len} end
+        local reserve = k < #pan.curves and 11 or 0   -- room for "(+N more)"
+        if left_out == 0 and margin + used + item_len + reserve <= width then
+          head[#head + 1] = {sym .. " " .. c.name, item_len}
+        else
+          left_out = left_out + 1
+        end
       end
     end
     local items = {}
     for k, hd in ipairs(head) do items[k] = hd[1] end
-    lines[#lines + 1] = string.rep(" ", margin) .. pan.label .. (#items > 0 and ("   " .. table.concat(items, "  ")) or "")
+    -- a legend that cannot name every curve says how many it leaves out
+    if left_out > 0 then items[#items + 1] = string.format("(+%d more)", left_out) end
+    if (pan.hidden or 0) > 0 then items[#items + 1] = string.format("(%d curves not drawn)", pan.hidden) end
+    local head_line = txt(pan.label) .. (#items > 0 and ("   " .. txt(table.concat(items, "  "))) or "")
+    lines[#lines + 1] = string.rep(" ", margin) .. head_line
     local labels = {}
     for _, t in ipairs(yticks) do
       local r = math.floor(math.floor((yb - t) / (yb - ya) * (cv.h - 1) + 0.5) / cv.dy)
@@ -269,7 +311,7 @@ function P.render(data, opts)
       local lab = labels[r]
       local left = lab and string.format("%" .. (margin - 1) .. "s", lab:sub(1, margin - 1)) .. vbar
         or string.rep(" ", margin - 1) .. (braille and "│" or "|")
-      lines[#lines + 1] = left .. cv:row(r, colour)
+      lines[#lines + 1] = left .. cv:row(r, colour and not marks)
     end
   end
   -- the shared x axis
@@ -291,7 +333,7 @@ function P.render(data, opts)
   end
   lines[#lines + 1] = string.rep(" ", margin - 1) .. (braille and "└" or "+") .. table.concat(axis)
   lines[#lines + 1] = (table.concat(under):gsub("%s+$", ""))
-  lines[#lines + 1] = string.rep(" ", margin) .. data.xlabel
+  lines[#lines + 1] = string.rep(" ", margin) .. txt(data.xlabel)
   return lines
 end
 
@@ -359,18 +401,30 @@ function P.gnuplot(data, opts, fname)
   local dat, gp = base .. ".dat", base .. ".gp"
   -- data: x then every curve, one column each
   local cols, heads = {data.x}, {"# " .. data.xlabel}
+  local xlo, xhi = math.huge, -math.huge
+  local function widen(list) for _, v in ipairs(list) do xlo, xhi = math.min(xlo, v), math.max(xhi, v) end end
+  widen(data.x)
+  local nrow = #data.x
   for _, pan in ipairs(data.panels) do
     for _, c in ipairs(pan.curves) do
+      if c.x then   -- an overlaid source has its own x column
+        cols[#cols + 1] = c.x
+        heads[#heads + 1] = "x of " .. c.name
+        widen(c.x)
+        nrow = math.max(nrow, #c.x)
+        c.xcol = #cols
+      end
       cols[#cols + 1] = c.y
       heads[#heads + 1] = c.name
+      c.ycol = #cols
     end
   end
   local rows = {table.concat(heads, "\t")}
-  for i = 1, #data.x do
+  for i = 1, nrow do
     local r = {}
     for j, col in ipairs(cols) do
       local v = col[i]
-      r[j] = (v == v and math.abs(v) ~= math.huge) and string.format("%.10g", v) or "NaN"
+      r[j] = (v and v == v and math.abs(v) ~= math.huge) and string.format("%.10g", v) or "NaN"
     end
     rows[#rows + 1] = table.concat(r, "\t")
   end
@@ -379,6 +433,11 @@ function P.gnuplot(data, opts, fname)
     "if (!exists('outfile')) outfile = " .. gp_string(file and file:match("[^/]*$") or ""),
     "set terminal " .. term, file and "set output outfile" or "",
     "set datafile separator '\\t'", "set grid", "set key top right",
+    -- the x axis ends where the data ends (0 to 360 deg, not 400), and every
+    -- panel's plot area starts at the same place, so the panels align
+    string.format("set xrange [%.10g:%.10g]", xlo, xhi > xlo and xhi or xlo + 1),
+    data.xlabel:find("%[deg%]") and (xhi - xlo >= 180 and "set xtics 90" or "") or "",
+    "set lmargin at screen 0.12", "set rmargin at screen 0.96",
     string.format("set multiplot layout %d,1%s", #data.panels,
       opts.title and (" title " .. gp_string(opts.title)) or "")}
   local col = 2
@@ -389,7 +448,9 @@ function P.gnuplot(data, opts, fname)
     s[#s + 1] = (i == #data.panels) and ("set xlabel " .. gp_string(data.xlabel)) or "unset xlabel"
     local parts = {}
     for _, c in ipairs(pan.curves) do
-      parts[#parts + 1] = string.format("%s using 1:%d with lines lw 1.5 title %s", gp_string(datname), col, gp_string(c.name))
+      -- without colour (pdf prints, monochrome) each curve also has its own dash
+      parts[#parts + 1] = string.format("%s using %d:%d with lines lw 1.5 dt %d title %s", gp_string(datname),
+        c.xcol or 1, c.ycol, (col - 2) % 5 + 1, gp_string(c.name))
       col = col + 1
     end
     s[#s + 1] = "plot " .. table.concat(parts, ", ")
@@ -426,45 +487,60 @@ end
 local function x_channel(src, name, unit_opt, fname)
   local xs = src:get(name)
   local si = src:unit(name)
-  local f, shown
-  local dim = unit_opt and dimension_of[unit_opt]
-  if si == "rad" and dim ~= "rad" then f, shown = units.deg, "deg"
-  elseif si == "s" and dim ~= "s" then f, shown = units.ms, "ms"
-  else f, shown = P.scale(si, unit_opt, fname) end
+  local f, shown = P.scale(si, unit_opt, fname)
+  if shown == si then
+    if si == "rad" then f, shown = units.deg, "deg"
+    elseif si == "s" then f, shown = units.ms, "ms" end
+  end
   for i, v in ipairs(xs) do xs[i] = v / f end
-  return xs, string.format("%s [%s]", name, shown)
+  return xs, string.format("%s [%s]", name, camdyn._unit_text(shown))
 end
 
 -- Plots channels of anything with get(name) and unit(name): histories,
--- series, sweep results.
-function P.plot_source(src, spec, fname, default_x)
+-- series, sweep results; several sources overlay their curves, one each a
+-- channel, named by the source ({{name = "soft", src = h1}, ...}).
+function P.plot_sources(sources, spec, fname, default_x)
   local panels, xname, opts = P.parse(spec, fname, default_x or "t")
-  local chans = {}
-  for _, c in ipairs(src:channels()) do chans[c] = true end
-  local function check(name)
-    if not chans[name] then
-      camdyn._raise(string.format("%s: unknown channel '%s' (channels: %s)", fname, tostring(name),
-        table.concat(src:channels(), ", ")))
-    end
+  local function check(src, name)
+    for _, c in ipairs(src:channels()) do if c == name then return end end
+    camdyn._raise(string.format("%s: unknown channel '%s' (channels: %s)", fname, tostring(name),
+      table.concat(src:channels(), ", ")))
   end
-  check(xname)
   local data = {panels = {}}
-  data.x, data.xlabel = x_channel(src, xname, opts.unit, fname)
+  local xs = {}
+  for k, so in ipairs(sources) do
+    check(so.src, xname)
+    xs[k], data.xlabel = x_channel(so.src, xname, opts.unit, fname)
+  end
+  data.x = xs[1]
   for _, pan in ipairs(panels) do
-    local curves, unitset = {}, {}
+    local curves, unit, names = {}, nil, {}
     for _, name in ipairs(pan) do
-      check(name)
-      local f, shown = P.scale(src:unit(name), opts.unit, fname)
-      local ys = src:get(name)
-      for i, v in ipairs(ys) do ys[i] = v / f end
-      curves[#curves + 1] = {y = ys, name = name}
-      unitset[#unitset + 1] = shown
+      for k, so in ipairs(sources) do
+        check(so.src, name)
+        local f, shown = P.scale(so.src:unit(name), opts.unit, fname)
+        shown = camdyn._unit_text(shown)
+        if unit and shown ~= unit then
+          camdyn._raise(string.format("%s: the curves of one panel share one unit (%s is in %s, %s in %s): "
+            .. "give them panels of their own, {\"%s\", \"%s\"}", fname, names[1], unit, name, shown, names[1], name))
+        end
+        unit = shown
+        local ys = so.src:get(name)
+        for i, v in ipairs(ys) do ys[i] = v / f end
+        local cname = so.name and (#pan > 1 and (so.name .. " " .. name) or so.name) or name
+        curves[#curves + 1] = {y = ys, name = cname, x = #sources > 1 and xs[k] or nil}
+      end
+      names[#names + 1] = name
     end
-    local label = #pan == 1 and string.format("%s [%s]", pan[1], unitset[1])
-      or string.format("[%s]", table.concat(unitset, ", "))
+    -- one unit a y label; a shared panel's legend names its curves
+    local label = #pan == 1 and string.format("%s [%s]", pan[1], unit) or string.format("[%s]", unit)
     data.panels[#data.panels + 1] = {label = label, curves = curves}
   end
   return P.emit(data, opts, fname)
+end
+
+function P.plot_source(src, spec, fname, default_x)
+  return P.plot_sources({{src = src}}, spec, fname, default_x)
 end
 
 -- Prints the plot (or returns its text with text = true), or draws a file.

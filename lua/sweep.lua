@@ -296,7 +296,7 @@ function Results:plot(x, y, opts)
   table.sort(xs)
   local curves = {}
   for gi, k in ipairs(order) do
-    if gi > 8 then break end
+    if gi > 8 then break end   -- the panel's legend says how many are not drawn
     local byx = {}
     for _, r in ipairs(groups[k]) do byx[r[x]] = r[y] end
     local ys = {}
@@ -309,7 +309,8 @@ function Results:plot(x, y, opts)
   end
   local ux, uy = self:unit(x), self:unit(y)
   local data = {x = xs, xlabel = ux ~= "" and string.format("%s [%s]", x, ux) or x,
-    panels = {{label = uy ~= "" and string.format("%s [%s]", y, uy) or y, curves = curves}}}
+    panels = {{label = uy ~= "" and string.format("%s [%s]", y, uy) or y, curves = curves,
+      hidden = math.max(0, #order - 8)}}}
   return P.emit(data, opts, "res:plot")
 end
 

@@ -202,4 +202,60 @@ do
   T.raises(function() h8:plot("valve.z", {"valve.v"}) end, "options only")
   T.raises(function() h8:plot({"valve.z"}, "valve.v") end, "h:plot: give one table")
 end
+-- Plots a user can trust (issue 9): true tick labels, legends that say what is
+-- left out, marks without colour, rpm as a unit, one unit a panel, gnuplot
+-- figures that end at 360°, and several histories overlaid in one plot.
+do
+  T.eq(camdyn._plot.tick_label(2.5, 2.5), "2.5", "a 2.5 tick reads 2.5")
+  T.eq(camdyn._plot.tick_label(5, 2.5), "5.0", "5.0 on a 2.5 step")
+  T.eq(camdyn._plot.tick_label(7.5, 2.5), "7.5", "not 8")
+  T.eq(camdyn._plot.tick_label(0.75, 0.25), "0.75", "two decimals for a 0.25 step")
+  T.eq(camdyn._plot.tick_label(180, 90), "180", "no decimals for whole steps")
+  local cam9 = camdyn.cam.eccentric{radius = 20 * mm, eccentricity = 5 * mm}
+  local tr9 = camdyn.valvetrain{cam = cam9, cam_inertia = 1e-3, tappet_mass = 0.08,
+    rocker = {inertia = 4e-5, l1 = 30 * mm, l2 = 45 * mm}, valve_mass = 0.1, spring = {stiffness = 30e3, preload = 8 * mm}}
+  local h9 = tr9:run{speed = 3000 * rpm, revolutions = 1}
+  -- 0 .. 20 ms: ticks every 2.5 ms at 80 columns are labelled with their true values
+  local tt = h9:plot{"valve.z", width = 120, text = true, ascii = true}
+  local axis = tt:match("\n([^\n]*)\n[^\n]*t %[ms%]")
+  for lab in axis:gmatch("%S+") do
+    local v = tonumber(lab)
+    T.ok(v and math.abs(v / 2.5 - math.floor(v / 2.5 + 0.5)) < 1e-9, "tick label " .. lab .. " is a multiple of the step")
+  end
+  -- without colour two curves in a panel get two different marks, and the legend shows them
+  local two = h9:plot{{"spring.force", "contact.force"}, width = 80, text = true, colour = false}
+  T.ok(two:find("* spring.force", 1, true) and two:find("o contact.force", 1, true), "distinct marks in the legend")
+  T.ok(two:find("o", 1, true) and select(2, two:gsub("%*", "")) > 20, "and on the curves")
+  T.ok(two:find("[N]", 1, true) and not two:find("N, N", 1, true), "one unit in the y label")
+  T.raises(function() h9:plot{{"valve.z", "valve.v"}} end, "h:plot: the curves of one panel share one unit")
+  -- a legend too wide for the plot says how many it leaves out
+  local narrow = h9:plot{{"spring.force", "contact.force"}, width = 40, text = true, colour = false}
+  T.ok(narrow:find("(+1 more)", 1, true) or narrow:find("(+2 more)", 1, true), "the legend says curves are left out:\n" .. narrow)
+  -- rpm as a plot unit
+  local om = h9:plot{"omega", unit = "rpm", text = true, ascii = true, width = 80}
+  T.ok(om:find("omega [rpm]", 1, true) and om:find("3000", 1, true), "omega in rpm")
+  local both = h9:plot{"omega", "valve.z", unit = {"rpm", "mm"}, text = true, ascii = true, width = 80}
+  T.ok(both:find("omega [rpm]", 1, true) and both:find("valve.z [mm]", 1, true), "a list of units")
+  -- overlay: one curve per history, named by its key
+  local soft = tr9:with{spring = {stiffness = 15e3}}
+  local ov = camdyn.plot{soft = soft:run{speed = 3000 * rpm}, stiff = h9, "contact.force", x = "phi",
+    text = true, colour = false, width = 80}
+  T.ok(ov:find("* soft", 1, true) and ov:find("o stiff", 1, true), "camdyn.plot overlays histories with a legend")
+  local ovt = camdyn.plot{soft = soft, stiff = tr9, "contact.force", run = {speed = 3000 * rpm}, x = "phi",
+    text = true, colour = false, width = 80}
+  T.eq(ovt, ov, "trains are run with run = {...}: the same plot")
+  T.raises(function() camdyn.plot{soft = soft, "contact.force"} end, "camdyn.plot: 'soft' is a train: give run")
+  T.raises(function() camdyn.plot{soft = 3, "valve.z"} end, "camdyn.plot: 'soft' must be a history")
+  if camdyn._plot.have_gnuplot() then
+    local d = os.tmpname(); os.remove(d); os.execute("mkdir -p " .. d)
+    camdyn.plot{soft = soft, stiff = tr9, "contact.force", run = {speed = 3000 * rpm}, x = "phi", file = d .. "/ov.svg"}
+    local gp = io.open(d .. "/ov.gp"):read("a")
+    T.ok(gp:find("set xrange [0:360]", 1, true), "a 0-360° figure ends at 360°")
+    T.ok(gp:find("set xtics 90", 1, true), "ticks every 90°")
+    T.ok(gp:find("lmargin at screen", 1, true), "panels share a left margin: aligned")
+    T.ok(gp:find("using 2:3", 1, true) and gp:find("using 4:5", 1, true), "each overlaid history has its own x column")
+    T.ok(io.open(d .. "/ov.svg") ~= nil, "the figure is written")
+    os.execute("rm -rf " .. d)
+  end
+end
 T.done()
