@@ -509,6 +509,7 @@ end
 local sweep = require("camdyn.sweep")
 camdyn.sweep = sweep.sweep
 camdyn.range = sweep.range
+camdyn._sweep_unit_factor = sweep.unit_factor
 camdyn._sweep_parse_shard = function(spec, source) sweep.parse_shard(spec, source or "camdyn --shard") end
 T.SweepResult = sweep.Results
 

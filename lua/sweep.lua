@@ -27,6 +27,32 @@ function M.range(a, b, n)
   return out
 end
 
+---------------------------------------------------------------- display units
+
+-- The SI factor of a unit written as people write them: "rpm", "kN/m",
+-- "N/mm", "m/s^2", "kg m²" (camdyn.units' names, products by space or *,
+-- one /, powers ^n or ²/³). nil if a name is unknown.
+local extra_units = {J = 1, kJ = 1e3, W = 1, kW = 1e3, Pa = 1, kPa = 1e3, MPa = 1e6, ["%"] = 0.01}
+function M.unit_factor(text)
+  if type(text) ~= "string" or text == "" then return nil end
+  local num, den = text:match("^([^/]*)/([^/]*)$")
+  if not num then num, den = text, "" end
+  local function part(str)
+    local f = 1
+    for tok in str:gsub("²", "^2"):gsub("³", "^3"):gmatch("[^%s%*·]+") do
+      local name, pow = tok:match("^(.-)%^(%-?%d+)$")
+      name, pow = name or tok, tonumber(pow) or 1
+      local u = camdyn.units[name] or extra_units[name]
+      if not u then return nil end
+      f = f * u ^ pow
+    end
+    return f
+  end
+  local a, b = part(num), part(den)
+  if not a or not b then return nil end
+  return a / b
+end
+
 ---------------------------------------------------------------- shards
 
 -- "k/n" -> k, n (1 <= k <= n).
@@ -182,7 +208,19 @@ function Results:channels()
   return out
 end
 
-function Results:unit(name) return self.units[name] or "" end
+-- A column's unit as shown: the sweep's units = {...} for it, else its SI unit
+-- ("" for a parameter without one).
+function Results:unit(name)
+  local d = self.display[name]
+  return d and d[2] or self.units[name] or ""
+end
+
+-- A value as shown (in the column's display unit); booleans and text as they are.
+function Results:_shown(name, v)
+  local d = self.display[name]
+  if d and type(v) == "number" then return v / d[1] end
+  return v
+end
 
 -- A column as a Lua array (NaN where a row failed).
 function Results:get(name)
@@ -237,12 +275,11 @@ end
 function Results:_csv_text(header)
   local cols = {"index"}
   for _, n in ipairs(self.params) do cols[#cols + 1] = n end
-  local head = {}
-  for i, c in ipairs(cols) do head[i] = c end
-  for _, m in ipairs(self.measures) do
-    local u = self.units[m]
-    cols[#cols + 1] = m
-    head[#head + 1] = (u and u ~= "") and string.format("%s [%s]", m, u) or m
+  for _, m in ipairs(self.measures) do cols[#cols + 1] = m end
+  local head = {"index"}
+  for i = 2, #cols do
+    local u = self:unit(cols[i])
+    head[i] = u ~= "" and string.format("%s [%s]", cols[i], u) or cols[i]
   end
   cols[#cols + 1] = "error"
   head[#head + 1] = "error"
@@ -250,7 +287,7 @@ function Results:_csv_text(header)
   if header ~= false then lines[1] = table.concat(head, ",") end
   for _, r in ipairs(self.rows) do
     local f = {}
-    for i, c in ipairs(cols) do f[i] = csv_field(cell(r[c])) end
+    for i, c in ipairs(cols) do f[i] = csv_field(cell(self:_shown(c, r[c]))) end
     lines[#lines + 1] = table.concat(f, ",")
   end
   return table.concat(lines, "\n") .. "\n"
@@ -283,7 +320,10 @@ function Results:plot(x, y, opts)
   local groups, order = {}, {}
   for _, r in ipairs(self.rows) do
     local key = {}
-    for _, o in ipairs(others) do key[#key + 1] = o .. "=" .. cell(r[o]) end
+    for _, o in ipairs(others) do
+      local u = self.display[o]
+      key[#key + 1] = o .. "=" .. camdyn._fmt.num(self:_shown(o, r[o]), 4) .. (u and (" " .. u[2]) or "")
+    end
     local k = table.concat(key, " ")
     if not groups[k] then groups[k] = {}; order[#order + 1] = k end
     table.insert(groups[k], r)
@@ -294,6 +334,8 @@ function Results:plot(x, y, opts)
     if type(v) == "number" and not seen[v] then seen[v] = true; xs[#xs + 1] = v end
   end
   table.sort(xs)
+  local shown_x = {}
+  for i, v in ipairs(xs) do shown_x[i] = self:_shown(x, v) end
   local curves = {}
   for gi, k in ipairs(order) do
     if gi > 8 then break end   -- the panel's legend says how many are not drawn
@@ -303,12 +345,12 @@ function Results:plot(x, y, opts)
     for i, xv in ipairs(xs) do
       local v = byx[xv]
       if type(v) == "boolean" then v = v and 1 or 0 end
-      ys[i] = type(v) == "number" and v or 0 / 0
+      ys[i] = type(v) == "number" and self:_shown(y, v) or 0 / 0
     end
     curves[#curves + 1] = {y = ys, name = (k ~= "" and k or y)}
   end
   local ux, uy = self:unit(x), self:unit(y)
-  local data = {x = xs, xlabel = ux ~= "" and string.format("%s [%s]", x, ux) or x,
+  local data = {x = shown_x, xlabel = ux ~= "" and string.format("%s [%s]", x, ux) or x,
     panels = {{label = uy ~= "" and string.format("%s [%s]", y, uy) or y, curves = curves,
       hidden = math.max(0, #order - 8)}}}
   return P.emit(data, opts, "res:plot")
@@ -324,29 +366,55 @@ Results.__tostring = function(r)
     if i <= 15 or i > n - 5 then shown[#shown + 1] = r.rows[i]
     elseif i == 16 then shown[#shown + 1] = false end
   end
-  local widths = {}
-  local function fmtv(v)
-    if math.type(v) == "integer" then return tostring(v) end
-    if type(v) == "number" then return v ~= v and "-" or camdyn._fmt.num(v, 5) end
+  -- one format a column: decimals for 5 significant digits of its largest
+  -- value (e-notation when that is huge or tiny), so the column lines up
+  local format = {}
+  for j, c in ipairs(cols) do
+    local big, ints = 0, true
+    for _, row in ipairs(shown) do
+      local v = row and r:_shown(c, row[c])
+      if type(v) == "number" and v == v and math.abs(v) ~= math.huge then
+        big = math.max(big, math.abs(v))
+        ints = ints and math.type(v) == "integer"
+      end
+    end
+    if ints then format[j] = "%d"
+    elseif big >= 1e6 or (big > 0 and big < 1e-3) then format[j] = "%.4e"
+    else format[j] = "%." .. math.max(0, math.min(6, 4 - math.floor(math.log(math.max(big, 1e-300), 10)))) .. "f" end
+  end
+  local function fmtv(j, v)
+    v = r:_shown(cols[j], v)
+    if type(v) == "number" then
+      if v ~= v then return "-" end
+      if math.abs(v) == math.huge then return v > 0 and "inf" or "-inf" end
+      if format[j] == "%d" then return string.format("%d", v) end
+      return string.format(format[j], v)
+    end
     if v == nil then return "-" end
     return tostring(v)
   end
+  local titles = {}
   for j, c in ipairs(cols) do
-    widths[j] = #c
+    local u = j > 1 and r:unit(c) or ""
+    titles[j] = u ~= "" and string.format("%s [%s]", c, u) or c
+  end
+  local widths = {}
+  for j in ipairs(cols) do
+    widths[j] = utf8.len(titles[j])
     for _, row in ipairs(shown) do
-      if row then widths[j] = math.max(widths[j], #fmtv(row[c])) end
+      if row then widths[j] = math.max(widths[j], #fmtv(j, row[cols[j]])) end
     end
   end
   local lines = {}
   local head = {}
-  for j, c in ipairs(cols) do head[j] = string.format("%" .. widths[j] .. "s", c) end
+  for j in ipairs(cols) do head[j] = string.rep(" ", widths[j] - utf8.len(titles[j])) .. titles[j] end
   lines[1] = table.concat(head, "  ")
   for _, row in ipairs(shown) do
     if not row then
       lines[#lines + 1] = string.format("%" .. widths[1] .. "s", "...")
     else
       local f = {}
-      for j, c in ipairs(cols) do f[j] = string.format("%" .. widths[j] .. "s", fmtv(row[c])) end
+      for j, c in ipairs(cols) do f[j] = string.format("%" .. widths[j] .. "s", fmtv(j, row[c])) end
       local line = table.concat(f, "  ")
       if row.error then line = line .. "  ! " .. row.error end
       lines[#lines + 1] = line
@@ -364,13 +432,13 @@ end
 ---------------------------------------------------------------- the study
 
 local allowed = {model = true, vary = true, points = true, run = true, measure = true, threads = true,
-  shard = true, batch = true}
+  shard = true, batch = true, units = true}
 
 function M.sweep(def)
   if type(def) ~= "table" then fail("give a table {model = ..., vary = ..., run = ..., measure = ...}") end
   for k in pairs(def) do
     if not allowed[k] then
-      fail("unknown option '%s' (allowed: model, vary, points, run, measure, threads, shard, batch)", tostring(k))
+      fail("unknown option '%s' (allowed: model, vary, points, run, measure, threads, shard, batch, units)", tostring(k))
     end
   end
   if type(def.model) ~= "function" and not (getmetatable(def.model) == camdyn._types.Train) then
@@ -403,7 +471,23 @@ function M.sweep(def)
     if m.fn then lua_ms[#lua_ms + 1] = m else cnames[#cnames + 1] = m.name end
   end
   for _, n in ipairs(names) do units[n] = units[n] or "" ; is[n] = true end
-  local res = setmetatable({rows = {}, params = names, measures = mnames, units = units, _is = is,
+  -- units = {speed = "rpm", stiffness = "kN/m"}: how columns are shown (tables,
+  -- CSV, plots); the rows keep SI values
+  local display = {}
+  if def.units ~= nil then
+    if type(def.units) ~= "table" then fail("units must be a table such as {speed = \"rpm\"} (got %s)", type(def.units)) end
+    for k, u in pairs(def.units) do
+      if not is[k] then fail("units.%s: no such column (columns: %s)", tostring(k), table.concat(names, ", ")) end
+      local f = M.unit_factor(u)
+      if not f then fail("units.%s: unknown unit '%s' (use camdyn.units' names, e.g. \"rpm\", \"kN/m\", \"mm\")", k, tostring(u)) end
+      local si = units[k]
+      if si ~= "" and P.dimension_of[u] and P.dimension_of[u] ~= si then
+        fail("units.%s: '%s' does not measure %s's unit %s", k, u, k, si)
+      end
+      display[k] = {f, u}
+    end
+  end
+  local res = setmetatable({rows = {}, params = names, measures = mnames, units = units, display = display, _is = is,
     total = #points, planned = last - first + 1, shard = shard, partial = false, failed = 0}, Results)
   local t0 = camdyn._now()
   local done = 0

@@ -236,4 +236,48 @@ do
   T.ok(run(string.format("%s %s --shard 0/2", exe, s)):find("camdyn --shard: shard must be", 1, true), "a bad shard")
   os.execute("rm -rf " .. d)
 end
+-- units for display: tables, CSV headers and values, plot axes; rows stay SI; one format a column
+do
+  local u = camdyn.sweep{model = function(p) return train:with{spring = {stiffness = p.stiffness}} end,
+    vary = {stiffness = {10e3, 25e3}, speed = {1000 * rpm, 2500 * rpm}},
+    run = function(p) return {speed = p.speed, revolutions = 1} end,
+    measure = {"min:contact.force", "max:valve.z"}, units = {speed = "rpm", stiffness = "kN/m", ["max:valve.z"] = "mm"}}
+  T.eq(u[1].speed, 1000 * rpm, "rows keep SI values")
+  T.eq(u:unit("speed"), "rpm", "res:unit gives the display unit")
+  T.eq(u:unit("min:contact.force"), "N", "a measure without one keeps its SI unit")
+  local text = tostring(u)
+  T.ok(text:find("speed [rpm]", 1, true) and text:find("stiffness [kN/m]", 1, true), "the table's headers say the units")
+  T.ok(text:find("1000.0", 1, true) and text:find("2500.0", 1, true), "speeds in rpm")
+  T.ok(text:find("10.000", 1, true) and text:find("25.000", 1, true), "stiffness in kN/m, one precision")
+  T.ok(text:find("15.000", 1, true), "max:valve.z in mm")
+  local csv = u:_csv_text()
+  T.ok(csv:match("^index,speed %[rpm%],stiffness %[kN/m%],min:contact.force %[N%],max:valve.z %[mm%],error\n"),
+    "CSV headers with the display units")
+  T.ok(csv:find("\n1,1000,10,", 1, true), "CSV values in them")
+  local pl = u:plot("speed", "max:valve.z", {text = true, ascii = true, width = 80})
+  T.ok(pl:find("speed [rpm]", 1, true) and pl:find("max:valve.z [mm]", 1, true), "plot axes in the display units")
+  T.ok(pl:find("stiffness=10.00 kN/m", 1, true), "the legend too")
+  -- every value of a column has the same number of decimals
+  local decimals = {}
+  for line in text:gmatch("[^\n]+") do
+    local f = {}
+    for w in line:gmatch("%S+") do f[#f + 1] = w end
+    if tonumber(f[1]) then
+      local d = #(f[4]:match("%.(%d+)$") or "")
+      decimals[d] = true
+    end
+  end
+  local nd = 0
+  for _ in pairs(decimals) do nd = nd + 1 end
+  T.eq(nd, 1, "min:contact.force: one precision down the column")
+  T.eq(camdyn._sweep_unit_factor("kN/m"), 1e3, "kN/m")
+  T.near(camdyn._sweep_unit_factor("N/mm"), 1e3, 1e-9, "N/mm")
+  T.near(camdyn._sweep_unit_factor("m/s^2"), 1, 1e-15, "m/s^2")
+  T.raises(function() camdyn.sweep{model = train, vary = {speed = {100}}, run = function(p) return {speed = p.speed} end,
+    measure = {"max:valve.z"}, units = {speed = "furlongs"}} end, "units.speed: unknown unit 'furlongs'")
+  T.raises(function() camdyn.sweep{model = train, vary = {speed = {100}}, run = function(p) return {speed = p.speed} end,
+    measure = {"max:valve.z"}, units = {["max:valve.z"] = "rpm"}} end, "'rpm' does not measure")
+  T.raises(function() camdyn.sweep{model = train, vary = {speed = {100}}, run = function(p) return {speed = p.speed} end,
+    measure = {"max:valve.z"}, units = {sped = "rpm"}} end, "units.sped: no such column")
+end
 T.done()
