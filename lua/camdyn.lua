@@ -469,11 +469,14 @@ function tmethods.draw(tr, opts)
   print(text)
 end
 
--- train:animate{speed = omega, revolutions = 1, fps = 20}: plays the
--- mechanism in the terminal; a key or Ctrl-C stops it and the terminal is restored.
+-- train:animate{speed = omega, revolutions = 1, fps = 20, width, height}: plays
+-- the mechanism in the terminal at one fixed scale (the bounds of the whole
+-- revolution), each frame drawn over the last with every line cleared, sized
+-- to fit the terminal's rows; a key or Ctrl-C stops it quietly and the
+-- terminal is restored.
 function tmethods.animate(tr, opts)
   opts = check_opts(opts, "train:animate", {speed = true, revolutions = true, fps = true, width = true,
-    ascii = true, frames = true})
+    height = true, ascii = true, frames = true, colour = true})
   local w = opts.speed or 30 * units.rpm
   if type(w) ~= "number" or not (w > 0) or w == math.huge then
     camdyn._raise("train:animate: speed must be a number > 0, rad/s (got " .. tostring(w) .. ")")
@@ -486,23 +489,56 @@ function tmethods.animate(tr, opts)
   if type(rev) ~= "number" or not (rev > 0 and rev <= 100) then
     camdyn._raise("train:animate: revolutions must be in (0, 100] (got " .. tostring(rev) .. ")")
   end
+  for _, k in ipairs{"width", "height"} do
+    local v = opts[k]
+    if v ~= nil and (math.type(v) ~= "integer" and not (type(v) == "number" and v == math.floor(v)) or v < 4 or v > 1000) then
+      camdyn._raise(string.format("train:animate: %s must be a whole number from 4 to 1000 (got %s)", k, tostring(v)))
+    end
+  end
   local frames = opts.frames or math.max(2, math.floor(rev * 2 * math.pi / w * fps + 0.5))
+  -- one scale for every frame: the drawing's bounds over the revolution
+  local bounds = {math.huge, -math.huge, math.huge, -math.huge}
+  for k = 0, 23 do
+    for _, sh in ipairs(draw.train_shapes(tr, 2 * math.pi * k / 24)) do
+      for _, p in ipairs(sh.pts) do
+        bounds[1], bounds[2] = math.min(bounds[1], p[1]), math.max(bounds[2], p[1])
+        bounds[3], bounds[4] = math.min(bounds[3], p[2]), math.max(bounds[4], p[2])
+      end
+    end
+  end
+  -- the rows: the terminal's, less the title and the prompt that follows
+  local rows = opts.height or math.max(4, (camdyn._term_rows and camdyn._term_rows() or tonumber(os.getenv("LINES")) or 24) - 3)
+  local width = opts.width or math.min(plot.columns(), 80)
   local tty = camdyn._isatty(1)
   local out = io.stdout
   local ok, err = pcall(function()
-    if tty then out:write("\27[?25l\27[2J") end
+    if tty then out:write("\27[?25l\27[H\27[2J") end
     for i = 0, frames - 1 do
       local phi = rev * 2 * math.pi * i / frames
-      local text = tr:draw{phi = phi, text = true, width = opts.width, ascii = opts.ascii}
-      if tty then out:write("\27[H") end
-      out:write(text, "\n")
+      local st = tr:state(phi)
+      local title = string.format("φ = %s   lift %s   valve %s   spring %s N", deg(phi),
+        mm(st["tappet.y"]), mm(st["valve.z"]), fmt.num(st["spring.force"], 4))
+      local text = draw.render(draw.train_shapes(tr, phi), {bounds = bounds, width = width, height = rows,
+        ascii = opts.ascii, colour = opts.colour, title = title})
+      if tty then
+        out:write("\27[H", (text:gsub("\n", "\27[K\n")), "\27[K\n\27[J")
+      else
+        out:write(text, "\n")
+      end
       out:flush()
       if camdyn._wait_key(1 / fps) then break end
     end
   end)
   if tty then out:write("\27[?25h") end
   out:flush()
-  if not ok then error(err, 0) end
+  if not ok then
+    -- Ctrl-C is how a lecturer stops it: not an error
+    if tostring(err):find("interrupted") then
+      camdyn._clear_interrupt()
+      return
+    end
+    error(err, 0)
+  end
 end
 
 ---------------------------------------------------------------- studies

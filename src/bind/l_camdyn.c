@@ -70,6 +70,16 @@ static int l_term_columns(lua_State *L) {
   return 0;
 }
 
+/* camdyn._term_rows(): the terminal's height from ioctl, else nil. */
+static int l_term_rows(lua_State *L) {
+  struct winsize ws;
+  if (isatty(1) && ioctl(1, TIOCGWINSZ, &ws) == 0 && ws.ws_row > 0) {
+    lua_pushinteger(L, ws.ws_row);
+    return 1;
+  }
+  return 0;
+}
+
 /* camdyn._wait_key(seconds): waits up to `seconds` for a key on a terminal
  * stdin (read without echo, the terminal restored before returning); true if
  * one was pressed. On a non-terminal stdin it just sleeps. */
@@ -126,7 +136,8 @@ int cd_luaopen_camdyn(lua_State *L) {
   cdL_open_sweep(L, cd);
   static const luaL_Reg private_fns[] = {
     {"_interrupt", l_interrupt}, {"_clear_interrupt", l_clear_interrupt}, {"_minimize", l_minimize},
-    {"_isatty", l_isatty}, {"_term_columns", l_term_columns}, {"_wait_key", l_wait_key}, {NULL, NULL}
+    {"_isatty", l_isatty}, {"_term_columns", l_term_columns}, {"_term_rows", l_term_rows},
+    {"_wait_key", l_wait_key}, {NULL, NULL}
   };
   luaL_setfuncs(L, private_fns, 0);
 

@@ -101,7 +101,42 @@ def completion_hides_internals_and_knows_the_call():
     s.close()
 
 
+def animation_fits_a_lecture_terminal():
+    """80x24: one fixed scale, every line cleared, the frame fits the rows, and
+    Ctrl-C stops it quietly."""
+    import fcntl, struct, termios, select, time, re
+    s = session()
+    fcntl.ioctl(s.fd, termios.TIOCSWINSZ, struct.pack("HHHH", 24, 80, 0, 0))
+    s.drain(0.2)
+    s.send("train:animate{speed = 1*rpm}\n")
+    raw, end = b"", time.time() + 1.5
+    while time.time() < end:
+        r, _, _ = select.select([s.fd], [], [], 0.1)
+        if r:
+            raw += os.read(s.fd, 65536)
+    text = raw.decode("utf-8", "replace")
+    frames = text.split("\x1b[H")[2:-1]     # whole frames (the first clears the screen)
+    assert len(frames) >= 5, text[-500:]
+    heights = set()
+    for f in frames:
+        lines = f.split("\n")
+        body = [l for l in lines if l.strip("\x1b[KJ\r ")]
+        assert len(lines) <= 24, "a frame of %d lines scrolls an 80x24 terminal" % len(lines)
+        for l in lines[:-1]:
+            assert l.endswith("\x1b[K") or l.endswith("\x1b[K\r"), "every line is cleared: %r" % l
+            assert len(re.sub(r"\x1b\[[0-9;?]*[A-Za-z]|\r", "", l)) <= 80, "wider than 80: %r" % l
+        heights.add(len(body))
+    assert len(heights) == 1, "one fixed scale: every frame as tall (%s)" % heights
+    s.send("\x03")
+    out = s.expect(P, timeout=5)
+    assert "error" not in out and "interrupted" not in out, out
+    s.send("1 + 1\n"); out = s.expect(P)
+    assert "\n2\n" in out, out
+    s.close()
+
+
 t = Tests()
-for fn in (values_print_labelled_with_units, laws_help_and_hints, completion_hides_internals_and_knows_the_call):
+for fn in (values_print_labelled_with_units, laws_help_and_hints, completion_hides_internals_and_knows_the_call,
+           animation_fits_a_lecture_terminal):
     t.run(fn)
 t.done()
