@@ -4,7 +4,7 @@ ASAN_BUILD ?= build-asan
 CMAKE      ?= cmake
 JOBS       ?= $(shell nproc 2>/dev/null || echo 2)
 # Debian 12 packages the build, the tests and the plots need.
-DEB_PKGS   := cmake gcc make pkg-config liblua5.4-dev lua5.4 libreadline-dev libgsl-dev gnuplot-nox python3 parallel
+DEB_PKGS   := cmake gcc make pkg-config liblua5.4-dev lua5.4 libreadline-dev libgsl-dev gnuplot-nox python3 parallel luarocks
 
 .PHONY: all deps build run test asan install clean bench
 

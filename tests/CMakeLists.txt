@@ -38,3 +38,6 @@ endif()
 # The documented shard commands (GNU parallel, Slurm, CAMDYN_SHARD, the merge), run as written.
 add_test(NAME docs_shards COMMAND ${PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/docs/test_shards.py
          $<TARGET_FILE:camdyn> ${CMAKE_SOURCE_DIR})
+
+# `luarocks make` builds and installs the module (docs/manual.md); a separate release build.
+add_test(NAME luarocks_make COMMAND ${PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/docs/test_rockspec.py ${CMAKE_SOURCE_DIR})
