@@ -128,7 +128,7 @@ def animation_fits_a_lecture_terminal():
         heights.add(len(body))
     assert len(heights) == 1, "one fixed scale: every frame as tall (%s)" % heights
     s.send("\x03")
-    out = s.expect(P, timeout=5)
+    out = s.expect(r"> $", timeout=5)   # (the frames before were read raw, above)
     assert "error" not in out and "interrupted" not in out, out
     s.send("1 + 1\n"); out = s.expect(P)
     assert "\n2\n" in out, out
