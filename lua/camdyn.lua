@@ -4,6 +4,20 @@
 local camdyn = ...
 local T = camdyn._types
 
+---------------------------------------------------------------- errors
+-- An error that names the user's call: error(msg, level) with the level of
+-- the first Lua frame outside camdyn's own lua/ files, so a message never
+-- points at lua/sweep.lua:170 but at the line that called camdyn.
+function camdyn._raise(msg)
+  local level = 2
+  while true do
+    local info = debug.getinfo(level, "S")
+    if not info then return error(msg, 0) end
+    if info.what ~= "C" and not info.source:match("^@lua/") then return error(msg, level) end
+    level = level + 1
+  end
+end
+
 ---------------------------------------------------------------- units
 -- SI inside; multiply to convert in (8*mm), divide to convert out (w/rpm).
 local units = {
@@ -35,9 +49,47 @@ function fmt.num(v, digits)
   if a >= 1e-3 and a < 1e6 then
     local d = math.max(0, digits - 1 - math.floor(math.log(a, 10)))
     local s = string.format("%." .. d .. "f", v)
+    -- 9.99996 rounds up to 10.000: one digit too many
+    if d > 0 and #s:gsub("[^%d]", ""):gsub("^0+", "") > digits then s = string.format("%." .. (d - 1) .. "f", v) end
     return s
   end
   return string.format("%." .. (digits - 1) .. "e", v)
+end
+
+-- A number in e-notation with a short exponent: 4.00e-5.
+function fmt.sci(v, digits)
+  local m, e = string.format("%." .. ((digits or 3) - 1) .. "e", v):match("^(.-)e([-+]%d+)$")
+  return m .. "e" .. tostring(math.tointeger(tonumber(e)))
+end
+
+-- A pair lo … hi where round-off noise next to the other end prints as 0
+-- (1.9e-16 … 1.571 reads 0 … 1.571).
+function fmt.pair(lo, hi, digits)
+  local scale = math.max(math.abs(lo), math.abs(hi))
+  local function clean(v) return (math.abs(v) < 1e-9 * scale) and 0 or v end
+  return fmt.num(clean(lo), digits), fmt.num(clean(hi), digits)
+end
+
+-- An angle in degrees with one decimal, the way every summary shows angles.
+function fmt.deg(v) return string.format("%.1f°", v * 180 / math.pi) end
+
+-- Breaks a summary line at ", " so no line is wider than width (80), the
+-- continuation indented.
+function fmt.wrap(line, width, indent)
+  width, indent = width or 80, indent or "    "
+  if utf8.len(line) <= width then return line end
+  local out, cur = {}, ""
+  for piece in (line .. ", "):gmatch("(.-), ") do
+    local cand = cur == "" and piece or (cur .. ", " .. piece)
+    if cur ~= "" and utf8.len(cand) + 1 > width then
+      out[#out + 1] = cur .. ","
+      cur = indent .. piece
+    else
+      cur = cand
+    end
+  end
+  out[#out + 1] = cur
+  return table.concat(out, "\n")
 end
 
 -- Engineering display of each channel: factor from SI and the unit shown.
@@ -54,7 +106,7 @@ local display = {
 camdyn._display = display
 
 local function mm(v) return fmt.num(v / 1e-3, 3) .. " mm" end
-local function deg(v) return fmt.num(v * 180 / math.pi, 4) .. "°" end
+local deg = fmt.deg
 
 ---------------------------------------------------------------- cams
 local cam_mt = T.Cam
@@ -76,20 +128,20 @@ cam_mt.__tostring = function(c)
   local i = c:info()
   local f = follower_text(i.follower)
   if i.kind == "eccentric" then
-    return string.format("cam  eccentric disc R %s e %s, %s follower, lift %s",
-      mm(i.radius), mm(i.eccentricity), f, mm(i.max_lift))
+    return fmt.wrap(string.format("cam  eccentric disc R %s e %s, %s follower, lift %s",
+      mm(i.radius), mm(i.eccentricity), f, mm(i.max_lift)))
   elseif i.kind == "segments" then
     local s = {}
     for _, g in ipairs(i.segments) do
       s[#s + 1] = string.format("%s %s%s", g.kind, deg(g.beta), g.law and (" " .. g.law) or "")
     end
     local lift = i.follower.kind == "oscillating" and ("swing " .. deg(i.max_lift)) or ("lift " .. mm(i.max_lift))
-    return string.format("cam  %d segments (%s), base radius %s, %s follower, %s",
-      #i.segments, table.concat(s, ", "), mm(i.base_radius), f, lift)
+    return fmt.wrap(string.format("cam  %d segments (%s), base radius %s, %s follower, %s",
+      #i.segments, table.concat(s, ", "), mm(i.base_radius), f, lift))
   end
   local lift = i.follower.kind == "oscillating" and deg(i.max_lift) or mm(i.max_lift)
-  return string.format("cam  spline through %d points, base radius %s, %s follower, lift %s",
-    i.points, mm(i.base_radius), f, lift)
+  return fmt.wrap(string.format("cam  spline through %d points, base radius %s, %s follower, lift %s",
+    i.points, mm(i.base_radius), f, lift))
 end
 
 -- cam:svaj{speed = omega [, samples = n]}: lift, velocity, acceleration and
@@ -99,20 +151,20 @@ camdyn.series = series.new
 T.Series = series.Series
 
 function cam_mt.__index.svaj(cam, opts)
-  if type(opts) ~= "table" then error("cam:svaj: options must be a table such as {speed = 3000*rpm}", 2) end
+  if type(opts) ~= "table" then camdyn._raise("cam:svaj: options must be a table such as {speed = 3000*rpm}") end
   for k in pairs(opts) do
     if k ~= "speed" and k ~= "samples" then
-      error("cam:svaj: unknown option '" .. tostring(k) .. "' (allowed: speed, samples)", 2)
+      camdyn._raise("cam:svaj: unknown option '" .. tostring(k) .. "' (allowed: speed, samples)")
     end
   end
   local w = opts.speed
   if type(w) ~= "number" or not (w > 0) or w == math.huge then
-    error("cam:svaj: speed must be a number > 0, rad/s (got " .. tostring(w) .. ")", 2)
+    camdyn._raise("cam:svaj: speed must be a number > 0, rad/s (got " .. tostring(w) .. ")")
   end
   local n = opts.samples or 720
   if math.type(n) == "float" and n == math.floor(n) then n = math.tointeger(n) end
   if math.type(n) ~= "integer" or n < 8 or n > 1000000 then
-    error("cam:svaj: samples must be a whole number from 8 to 1000000 (got " .. tostring(opts.samples) .. ")", 2)
+    camdyn._raise("cam:svaj: samples must be a whole number from 8 to 1000000 (got " .. tostring(opts.samples) .. ")")
   end
   local function eval(t)
     local phi = w * t
@@ -125,8 +177,10 @@ function cam_mt.__index.svaj(cam, opts)
     local row = eval(T * i / n)
     for k, v in pairs(row) do cols[k][i + 1] = v end
   end
+  -- an oscillating follower's "lift" is its arm's swing: rad, rad/s, ...
+  local L = cam:info().follower.kind == "oscillating" and "rad" or "m"
   return series.new{columns = cols, order = {"t", "phi", "s", "v", "a", "j"},
-    units = {t = "s", phi = "rad", s = "m", v = "m/s", a = "m/s^2", j = "m/s^3"}, eval = eval,
+    units = {t = "s", phi = "rad", s = L, v = L .. "/s", a = L .. "/s^2", j = L .. "/s^3"}, eval = eval,
     title = string.format("s-v-a-j at %s rpm", fmt.num(w / units.rpm, 4))}
 end
 
@@ -150,22 +204,27 @@ end
 -- train:with{...}: a changed copy; nested tables merge, the rest is kept.
 function tmethods.with(train, changes)
   if type(changes) ~= "table" then
-    error("train:with: changes must be a table such as {spring = {stiffness = 15e3}} (got " .. type(changes) .. ")", 2)
+    camdyn._raise("train:with: changes must be a table such as {spring = {stiffness = 15e3}} (got " .. type(changes) .. ")")
   end
-  return camdyn.valvetrain(deep_merge(train:params(), changes))
+  -- the constructor's complaint, under the name the user called
+  local ok, copy = pcall(camdyn.valvetrain, deep_merge(train:params(), changes))
+  if not ok then camdyn._raise((tostring(copy):gsub("^camdyn%.valvetrain: ", "train:with: "))) end
+  return copy
 end
 
 train_mt.__tostring = function(tr)
   local p, k = tr:params(), tr:terms()
   local r, s = p.rocker, p.spring
+  local head = "valvetrain  " .. tostring(tr:cam()):gsub("^cam%s+", ""):gsub("\n", " ")
   local lines = {
-    "valvetrain  " .. tostring(tr:cam()):gsub("^cam%s+", ""),
-    string.format("  cam_inertia  %-12s tappet_mass  %-8s rocker  I %s kg m², l1 %s, l2 %s",
-      fmt.num(p.cam_inertia or 0, 3) .. " kg m²", fmt.num((p.tappet_mass or 0) * 1e3, 3) .. " g",
-      fmt.num(r.inertia or 0, 3), mm(r.l1), mm(r.l2)),
-    string.format("  valve_mass   %-12s spring  %s kN/m, preload %s",
-      fmt.num((p.valve_mass or 0) * 1e3, 3) .. " g", fmt.num(s.stiffness / 1e3, 4), mm(s.preload or 0)),
-    string.format("  B = %s kg reduced to the tappet, lever ratio l2/l1 = %s", fmt.num(k.B, 4), fmt.num(k.ratio, 4)),
+    fmt.wrap(head),
+    string.format("  cam_inertia  %s kg m²   tappet_mass  %s g   valve_mass  %s g",
+      fmt.sci(p.cam_inertia or 0), fmt.num((p.tappet_mass or 0) * 1e3, 3), fmt.num((p.valve_mass or 0) * 1e3, 3)),
+    string.format("  rocker  I %s kg m², l1 %s, l2 %s, %s", fmt.sci(r.inertia or 0), mm(r.l1), mm(r.l2),
+      r.small_angle == false and "exact (ψ' = y' φ'/(l1 cos ψ))" or "small-angle (the paper's)"),
+    string.format("  spring  %s kN/m, preload %s", fmt.num(s.stiffness / 1e3, 4), mm(s.preload or 0)),
+    string.format("  B = %s kg reduced to the tappet%s, lever ratio l2/l1 = %s", fmt.num(k.B, 4),
+      r.small_angle == false and " at zero lift" or "", fmt.num(k.ratio, 4)),
   }
   if type(p.gas_force) == "function" then
     lines[#lines + 1] = "  gas force F(phi) from a function (sampled at 720 angles)"
@@ -186,22 +245,35 @@ hist_mt.__tostring = function(h)
   local i = h:info()
   local dur = i.t1 - i.t0
   local head
+  local nch = #h:channels()
+  local ranges = h:ranges()
   if i.drive == "speed" then
     local rev = dur * i.speed / (2 * math.pi)
     head = string.format("history  %s rev at %s rpm, %s s, %d samples, %d channels, %s",
-      fmt.num(rev, 3), fmt.num(i.speed / units.rpm, 4), fmt.num(dur, 3), i.samples, #h:channels(),
+      fmt.num(rev, 3), fmt.num(i.speed / units.rpm, 4), fmt.num(dur, 3), i.samples, nch,
       fmt.num(i.bytes / 1024, 3) .. " KiB")
   else
-    head = string.format("history  dynamic (%s torque, %s, %d steps), %s s, %d samples, %d channels, %s",
-      i.drive, i.method, i.steps, fmt.num(dur, 3), i.samples, #h:channels(), fmt.num(i.bytes / 1024, 3) .. " KiB")
+    -- what drove it: the torque, the motor, or a function
+    local drive
+    if i.drive == "torque" then
+      local M = i.torque or (ranges["cam.torque"] and ranges["cam.torque"][1])
+      drive = M and ("torque " .. fmt.num(M, 4) .. " N m") or "constant torque"
+    elseif i.drive == "motor" then
+      drive = (i.stall and i.no_load_speed) and string.format("motor %s N m stall, no-load %s rpm",
+        fmt.num(i.stall, 4), fmt.num(i.no_load_speed / units.rpm, 4)) or "motor torque"
+    else
+      drive = "torque from a function"
+    end
+    head = string.format("history  dynamic (%s, %s, %d steps), %s s, %d samples, %d channels, %s",
+      drive, i.method, i.steps, fmt.num(dur, 3), i.samples, nch, fmt.num(i.bytes / 1024, 3) .. " KiB")
   end
-  local lines = {head}
-  local ranges = h:ranges()
+  local lines = {fmt.wrap(head)}
   for _, name in ipairs(h:channels()) do
     local lo, hi = ranges[name][1], ranges[name][2]
-    local d = display[name]
+    local d = display[name] or {1, h:unit(name)}
     if name ~= "t" then
-      lines[#lines + 1] = string.format("  %-18s %10s … %-10s %s", name, fmt.num(lo / d[1], 4), fmt.num(hi / d[1], 4), d[2])
+      local a, b = fmt.pair(lo / d[1], hi / d[1], 4)
+      lines[#lines + 1] = string.format("  %-18s %10s … %-10s %s", name, a, b, d[2])
     end
   end
   local lost = h.contact_lost
@@ -220,9 +292,40 @@ local plot = require("camdyn.plot")
 local draw = require("camdyn.draw")
 camdyn._plot = plot
 
--- h:plot("valve.z"), h:plot{"valve.z", {"tappet.y", "valve.z"}, x = "phi", unit = "mm", file = "f.svg"}
--- h:plot() with no channels shows the valve's lift, velocity and acceleration.
-function hist_mt.methods.plot(h, spec)
+-- The plot spec from the arguments: a table as it is, or channel names one
+-- panel each, optionally followed by an options table: h:plot("valve.z",
+-- "valve.v", {x = "phi"}). Anything else is an error, never silently dropped.
+local function plot_spec(fname, first, ...)
+  local n = select("#", ...)
+  if n == 0 then return first end
+  if type(first) ~= "string" then
+    camdyn._raise(string.format("%s: give one table {\"a\", \"b\", x = ...} or channel names, not a %s followed by more",
+      fname, type(first)))
+  end
+  local spec = {first}
+  for i = 1, n do
+    local v = select(i, ...)
+    if type(v) == "string" and #spec == i then
+      spec[#spec + 1] = v
+    elseif type(v) == "table" and i == n then
+      for k, x in pairs(v) do
+        if type(k) == "number" then
+          camdyn._raise(fname .. ": after channel names the last table holds options only (x = ..., unit = ...)")
+        end
+        spec[k] = x
+      end
+    else
+      camdyn._raise(string.format("%s: argument %d must be a channel name or, last, an options table (got %s)",
+        fname, i + 1, type(v)))
+    end
+  end
+  return spec
+end
+
+-- h:plot("valve.z"), h:plot("valve.z", "valve.v"), h:plot{"valve.z", {"tappet.y", "valve.z"}, x = "phi",
+-- unit = "mm", file = "f.svg"}; h:plot() with no channels shows the valve's lift, velocity and acceleration.
+function hist_mt.methods.plot(h, ...)
+  local spec = plot_spec("h:plot", ...)
   if spec == nil or (type(spec) == "table" and spec[1] == nil) then
     local full = {"valve.z", "valve.v", "valve.a", x = "phi", unit = "mm"}
     for k, v in pairs(spec or {}) do full[k] = v end
@@ -232,7 +335,8 @@ function hist_mt.methods.plot(h, spec)
 end
 
 -- series:plot(...); a cam's s-v-a-j series plots its four panels by default.
-function series.Series.plot(s, spec)
+function series.Series.plot(s, ...)
+  local spec = plot_spec("series:plot", ...)
   if spec == nil or (type(spec) == "table" and spec[1] == nil) then
     local t = type(spec) == "table" and spec or {}
     local full = {"s", "v", "a", "j", x = "phi"}
@@ -243,15 +347,56 @@ function series.Series.plot(s, spec)
   return plot.plot_source(s, spec, "series:plot", "t")
 end
 
+-- camdyn.plot{soft = h1, stiff = h2, "valve.z", x = "phi"}: the same
+-- channels of several histories (or series) in one plot, a curve each, named
+-- by its key; trains are run first with run = {...}. What-if in one line:
+-- camdyn.plot{soft = train:with{spring = {stiffness = 15e3}}, stiff = train,
+--   "contact.force", run = {speed = 6000*rpm}, x = "phi"}.
+local plot_options = {title = true, width = true, height = true, unit = true, ascii = true, x = true,
+  file = true, window = true, text = true, colour = true}
+function camdyn.plot(spec)
+  if type(spec) ~= "table" then
+    camdyn._raise("camdyn.plot: give a table such as {soft = h1, stiff = h2, \"valve.z\"} (got " .. type(spec) .. ")")
+  end
+  local sources, opts, names = {}, {}, {}
+  for k, v in pairs(spec) do
+    if type(k) == "number" or plot_options[k] then
+      opts[k] = v
+    elseif k ~= "run" then
+      local mt = getmetatable(v)   -- the types' protected views, as getmetatable gives them
+      if mt ~= camdyn._types.History and mt ~= series.Series and mt ~= camdyn._types.Train then
+        camdyn._raise(string.format("camdyn.plot: '%s' must be a history, a series or a train (got %s); "
+          .. "the options are %s", tostring(k), type(v), "title, width, height, unit, ascii, x, file, window, text, colour, run"))
+      end
+      names[#names + 1] = k
+    end
+  end
+  if #names == 0 then camdyn._raise("camdyn.plot: name what to compare, e.g. {soft = h1, stiff = h2, \"valve.z\"}") end
+  table.sort(names)   -- the legend's order: alphabetical
+  for _, k in ipairs(names) do
+    local v = spec[k]
+    if getmetatable(v) == camdyn._types.Train then
+      if type(spec.run) ~= "table" then
+        camdyn._raise(string.format("camdyn.plot: '%s' is a train: give run = {speed = ...} to run it", k))
+      end
+      v = v:run(spec.run)
+    end
+    sources[#sources + 1] = {name = k, src = v}
+  end
+  if opts[1] == nil then opts[1] = "valve.z" end
+  local default_x = getmetatable(sources[1].src) == series.Series and "t" or "t"
+  return plot.plot_sources(sources, opts, "camdyn.plot", default_x)
+end
+
 local function check_opts(opts, fname, allowed)
   if opts == nil then return {} end
-  if type(opts) ~= "table" then error(fname .. ": options must be a table (got " .. type(opts) .. ")", 3) end
+  if type(opts) ~= "table" then camdyn._raise(fname .. ": options must be a table (got " .. type(opts) .. ")") end
   for k in pairs(opts) do
     if not allowed[k] then
       local names = {}
       for n in pairs(allowed) do names[#names + 1] = n end
       table.sort(names)
-      error(string.format("%s: unknown option '%s' (allowed: %s)", fname, tostring(k), table.concat(names, ", ")), 3)
+      camdyn._raise(string.format("%s: unknown option '%s' (allowed: %s)", fname, tostring(k), table.concat(names, ", ")))
     end
   end
   return opts
@@ -259,7 +404,7 @@ end
 
 local function check_phi(phi, fname)
   if type(phi) ~= "number" or phi ~= phi or math.abs(phi) == math.huge then
-    error(fname .. ": phi must be a finite number, rad (got " .. tostring(phi) .. ")", 3)
+    camdyn._raise(fname .. ": phi must be a finite number, rad (got " .. tostring(phi) .. ")")
   end
 end
 
@@ -297,48 +442,261 @@ function tmethods.draw(tr, opts)
   print(text)
 end
 
--- train:animate{speed = omega, revolutions = 1, fps = 20}: plays the
--- mechanism in the terminal; a key or Ctrl-C stops it and the terminal is restored.
+-- train:animate{speed = omega, revolutions = 1, fps = 20, width, height}: plays
+-- the mechanism in the terminal at one fixed scale (the bounds of the whole
+-- revolution), each frame drawn over the last with every line cleared, sized
+-- to fit the terminal's rows; a key or Ctrl-C stops it quietly and the
+-- terminal is restored.
 function tmethods.animate(tr, opts)
   opts = check_opts(opts, "train:animate", {speed = true, revolutions = true, fps = true, width = true,
-    ascii = true, frames = true})
+    height = true, ascii = true, frames = true, colour = true})
   local w = opts.speed or 30 * units.rpm
   if type(w) ~= "number" or not (w > 0) or w == math.huge then
-    error("train:animate: speed must be a number > 0, rad/s (got " .. tostring(w) .. ")", 2)
+    camdyn._raise("train:animate: speed must be a number > 0, rad/s (got " .. tostring(w) .. ")")
   end
   local fps = opts.fps or 20
   if type(fps) ~= "number" or not (fps >= 1 and fps <= 60) then
-    error("train:animate: fps must be from 1 to 60 (got " .. tostring(fps) .. ")", 2)
+    camdyn._raise("train:animate: fps must be from 1 to 60 (got " .. tostring(fps) .. ")")
   end
   local rev = opts.revolutions or 1
   if type(rev) ~= "number" or not (rev > 0 and rev <= 100) then
-    error("train:animate: revolutions must be in (0, 100] (got " .. tostring(rev) .. ")", 2)
+    camdyn._raise("train:animate: revolutions must be in (0, 100] (got " .. tostring(rev) .. ")")
+  end
+  for _, k in ipairs{"width", "height"} do
+    local v = opts[k]
+    if v ~= nil and (math.type(v) ~= "integer" and not (type(v) == "number" and v == math.floor(v)) or v < 4 or v > 1000) then
+      camdyn._raise(string.format("train:animate: %s must be a whole number from 4 to 1000 (got %s)", k, tostring(v)))
+    end
   end
   local frames = opts.frames or math.max(2, math.floor(rev * 2 * math.pi / w * fps + 0.5))
+  -- one scale for every frame: the drawing's bounds over the revolution
+  local bounds = {math.huge, -math.huge, math.huge, -math.huge}
+  for k = 0, 23 do
+    for _, sh in ipairs(draw.train_shapes(tr, 2 * math.pi * k / 24)) do
+      for _, p in ipairs(sh.pts) do
+        bounds[1], bounds[2] = math.min(bounds[1], p[1]), math.max(bounds[2], p[1])
+        bounds[3], bounds[4] = math.min(bounds[3], p[2]), math.max(bounds[4], p[2])
+      end
+    end
+  end
+  -- the rows: the terminal's, less the title and the prompt that follows
+  local rows = opts.height or math.max(4, (camdyn._term_rows and camdyn._term_rows() or tonumber(os.getenv("LINES")) or 24) - 3)
+  local width = opts.width or math.min(plot.columns(), 80)
   local tty = camdyn._isatty(1)
   local out = io.stdout
   local ok, err = pcall(function()
-    if tty then out:write("\27[?25l\27[2J") end
+    if tty then out:write("\27[?25l\27[H\27[2J") end
     for i = 0, frames - 1 do
       local phi = rev * 2 * math.pi * i / frames
-      local text = tr:draw{phi = phi, text = true, width = opts.width, ascii = opts.ascii}
-      if tty then out:write("\27[H") end
-      out:write(text, "\n")
+      local st = tr:state(phi)
+      local title = string.format("φ = %s   lift %s   valve %s   spring %s N", deg(phi),
+        mm(st["tappet.y"]), mm(st["valve.z"]), fmt.num(st["spring.force"], 4))
+      local text = draw.render(draw.train_shapes(tr, phi), {bounds = bounds, width = width, height = rows,
+        ascii = opts.ascii, colour = opts.colour, title = title})
+      if tty then
+        out:write("\27[H", (text:gsub("\n", "\27[K\n")), "\27[K\n\27[J")
+      else
+        out:write(text, "\n")
+      end
       out:flush()
       if camdyn._wait_key(1 / fps) then break end
     end
   end)
   if tty then out:write("\27[?25h") end
   out:flush()
-  if not ok then error(err, 0) end
+  if not ok then
+    -- Ctrl-C is how a lecturer stops it: not an error
+    if tostring(err):find("interrupted") then
+      camdyn._clear_interrupt()
+      return
+    end
+    error(err, 0)
+  end
 end
 
 ---------------------------------------------------------------- studies
 local sweep = require("camdyn.sweep")
 camdyn.sweep = sweep.sweep
 camdyn.range = sweep.range
-camdyn._sweep_parse_shard = function(spec) sweep.parse_shard(spec, "camdyn --shard") end
+camdyn._sweep_unit_factor = sweep.unit_factor
+camdyn._sweep_parse_shard = function(spec, source) sweep.parse_shard(spec, source or "camdyn --shard") end
 T.SweepResult = sweep.Results
+
+---------------------------------------------------------------- labelled results
+-- Scripts get plain numbers and plain tables; a person at the REPL sees them
+-- labelled, with units. Tables (cam:check, h:at, h:at_angle, train:state)
+-- carry a metatable whose __tostring the REPL's auto-print uses; their
+-- fields stay SI numbers. Several plain numbers (h:max, jump_speed, cam:eval)
+-- stay numbers: the function that produced them notes them in `last`, and the
+-- REPL prints them labelled when a line returns exactly those values.
+local function unit_text(u) return (u:gsub("%^2", "²"):gsub("%^3", "³")) end
+camdyn._unit_text = unit_text
+
+-- A channel's value for a person: engineering unit where known.
+local function shown(name, v, si_unit)
+  local d = display[name]
+  if d then return fmt.num(v / d[1], 4) .. " " .. d[2] end
+  return fmt.num(v, 4) .. (si_unit and si_unit ~= "" and (" " .. unit_text(si_unit)) or "")
+end
+
+local source_of = setmetatable({}, {__mode = "k"})   -- labelled table -> what made it
+
+-- "name value unit" in two columns that fit 80 characters.
+local function channel_table(t, title, unit_of)
+  local order = {}
+  for _, name in ipairs(camdyn._channels) do if t[name] ~= nil then order[#order + 1] = name end end
+  for name in pairs(t) do
+    if type(name) == "string" and not display[name] then
+      local known = false
+      for _, n in ipairs(order) do known = known or n == name end
+      if not known then order[#order + 1] = name end
+    end
+  end
+  local cells = {}
+  for _, name in ipairs(order) do
+    if type(t[name]) == "number" then
+      local v = shown(name, t[name], unit_of(name))
+      cells[#cells + 1] = string.format("%-18s ", name) .. v .. string.rep(" ", math.max(0, 17 - utf8.len(v)))
+    end
+  end
+  local lines = {title}
+  for i = 1, #cells, 2 do
+    lines[#lines + 1] = ("  " .. cells[i] .. (cells[i + 1] and ("  " .. cells[i + 1]) or "")):gsub("%s+$", "")
+  end
+  return table.concat(lines, "\n")
+end
+
+local State = {__name = "camdyn.State"}
+State.__tostring = function(t)
+  local src = source_of[t] or {}
+  return channel_table(t, src.title or "state", function(name) return src.unit and src.unit(name) or "" end)
+end
+
+local function labelled_state(t, title, unit)
+  setmetatable(t, State)
+  source_of[t] = {title = title, unit = unit}
+  return t
+end
+
+local hm = hist_mt.methods
+do
+  local function hunit(h) return function(name) local ok, u = pcall(h.unit, h, name) return ok and u or "" end end
+  local at, at_angle = hm.at, hm.at_angle
+  hm.at = function(h, t) return labelled_state(at(h, t), "at t = " .. fmt.num(t * 1e3, 4) .. " ms", hunit(h)) end
+  hm.at_angle = function(h, phi) return labelled_state(at_angle(h, phi), "at φ = " .. deg(phi), hunit(h)) end
+  local state = tmethods.state
+  tmethods.state = function(tr, phi, ...)
+    local st = state(tr, phi, ...)
+    local omega = ...
+    return labelled_state(st, string.format("state at φ = %s%s", deg(phi),
+      omega and (", " .. fmt.num(omega / units.rpm, 4) .. " rpm") or " (at rest)"), function() return "" end)
+  end
+end
+
+-- The last labelled multi-value call: its values and how to say them.
+local last = {n = 0}
+local function note(label, ...)
+  last.n = select("#", ...)
+  for i = 1, last.n do last[i] = select(i, ...) end
+  last.label = label
+  return ...
+end
+
+-- Called by the REPL's auto-print: the label if these are the noted values.
+function camdyn._label_of(...)
+  local n = select("#", ...)
+  if n == 0 or n ~= last.n or not last.label then return nil end
+  for i = 1, n do
+    if not rawequal(select(i, ...), last[i]) then return nil end
+  end
+  local ok, text = pcall(last.label, ...)
+  last.label = nil
+  return ok and text or nil
+end
+
+do
+  local function extreme_label(kind, src, name)
+    return function(v, t)
+      return string.format("%s %s = %s at t = %s ms", kind, name, shown(name, v, src:unit(name)), fmt.num(t * 1e3, 4))
+    end
+  end
+  for _, kind in ipairs{"max", "min"} do
+    local f = hm[kind]
+    hm[kind] = function(h, name) return note(extreme_label(kind, h, name), f(h, name)) end
+    local g = series.Series[kind]
+    series.Series[kind] = function(sr, name) return note(extreme_label(kind, sr, name), g(sr, name)) end
+  end
+  local js = tmethods.jump_speed
+  tmethods.jump_speed = function(tr)
+    return note(function(w, phi)
+      if w == math.huge then return "jump speed: none (the contact holds at every speed)" end
+      if w == 0 then return "jump speed 0: the contact is lost even at rest" end
+      return string.format("jump speed %s rpm (%s rad/s), first at φ = %s", fmt.num(w / units.rpm, 5),
+        fmt.num(w, 5), deg(phi))
+    end, js(tr))
+  end
+  local ev = cam_mt.__index.eval
+  cam_mt.__index.eval = function(c, phi)
+    local osc = c:info().follower.kind == "oscillating"
+    return note(function(y, y1, y2, y3)
+      local u = osc and "rad" or "mm"
+      local f = osc and 1 or 1e3
+      return string.format("φ = %s:  y = %s %s,  y' = %s %s/rad,  y'' = %s %s/rad²,  y''' = %s %s/rad³",
+        deg(phi), fmt.num(y * f, 4), u, fmt.num(y1 * f, 4), u, fmt.num(y2 * f, 4), u, fmt.num(y3 * f, 4), u)
+    end, ev(c, phi))
+  end
+end
+
+-- cam:check() as a report in mm and degrees.
+local Check = {__name = "camdyn.CamCheck"}
+Check.__tostring = function(r)
+  local c = source_of[r] or {}
+  local L = {"cam check" .. (c.follower and ("  (" .. c.follower .. " follower)") or "")}
+  local function row(k, v) L[#L + 1] = string.format("  %-19s %s", k, v) end
+  row("max pressure angle", deg(r.max_pressure_angle) .. " at " .. deg(r.max_pressure_angle_at))
+  if r.min_curvature_radius and r.undercut and r.min_curvature_radius < 1e-6 then
+    row("min convex radius", "0 at the undercut's edges (a cusp)")
+  elseif r.min_curvature_radius then
+    row("min convex radius", mm(r.min_curvature_radius) .. " at " .. deg(r.min_curvature_radius_at))
+  end
+  local function spans(list, radius)
+    local parts = {}
+    for i, iv in ipairs(list) do
+      if i > 4 then parts[#parts + 1] = string.format("… (%d in all)", #list) break end
+      parts[#parts + 1] = deg(iv.from) .. "–" .. deg(iv.to % (2 * math.pi)) ..
+        (radius and (" (min " .. mm(iv.min_radius) .. ")") or "")
+    end
+    return table.concat(parts, ", ")
+  end
+  row("concave", r.concave and spans(r.concave_intervals, true) or "no")
+  row("undercut", r.undercut and ("YES " .. spans(r.undercut_intervals)) or "no")
+  row(c.osc and "max swing" or "max lift", (c.osc and deg(r.max_lift) or mm(r.max_lift)) .. " at " .. deg(r.max_lift_at))
+  if r.face_width then
+    row("face width", string.format("%s (contact from %s to %s)", mm(r.face_width), mm(r.face_min), mm(r.face_max)))
+  end
+  if #r.jumps == 0 then
+    row("jumps", "none")
+  else
+    local by = {}
+    for _, j in ipairs(r.jumps) do by[#by + 1] = j.what .. " at " .. deg(j.angle) end
+    row("jumps", table.concat(by, ", ") .. (r.infinite_jerk and ": infinite jerk" or ""))
+  end
+  if r.note then row("note", r.note) end
+  for i = 2, #L do L[i] = fmt.wrap(L[i], 80, string.rep(" ", 22)) end
+  return table.concat(L, "\n")
+end
+do
+  local check = cam_mt.__index.check
+  cam_mt.__index.check = function(c)
+    local r = setmetatable(check(c), Check)
+    local f = c:info().follower
+    source_of[r] = {follower = f.kind == "flat" and "flat-faced" or f.kind, osc = f.kind == "oscillating"}
+    return r
+  end
+end
+
+-- A law prints as what it is.
+T.Law.__tostring = function(l) return "law " .. l:name() end
 
 ---------------------------------------------------------------- help
 local help = require("camdyn.help")

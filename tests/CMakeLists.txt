@@ -44,6 +44,7 @@ endif()
 if(CAMDYN_READLINE)
   add_test(NAME repl_pty COMMAND ${PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/repl/test_repl.py $<TARGET_FILE:camdyn>)
   add_test(NAME lesson_pty COMMAND ${PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/repl/test_lesson_pty.py $<TARGET_FILE:camdyn>)
+  add_test(NAME repl_trust COMMAND ${PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/repl/test_trust.py $<TARGET_FILE:camdyn>)
 endif()
 
 # The man page renders cleanly, covers every option, and is installed.
@@ -56,3 +57,10 @@ if(CAMDYN_READLINE)
   add_test(NAME tutorial COMMAND ${PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/docs/test_tutorial.py
            $<TARGET_FILE:camdyn> ${CMAKE_SOURCE_DIR})
 endif()
+
+# The documented shard commands (GNU parallel, Slurm, CAMDYN_SHARD, the merge), run as written.
+add_test(NAME docs_shards COMMAND ${PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/docs/test_shards.py
+         $<TARGET_FILE:camdyn> ${CMAKE_SOURCE_DIR})
+
+# `luarocks make` builds and installs the module (docs/manual.md); a separate release build.
+add_test(NAME luarocks_make COMMAND ${PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/docs/test_rockspec.py ${CMAKE_SOURCE_DIR})
