@@ -78,6 +78,9 @@ set_target_properties(camdyn_module PROPERTIES OUTPUT_NAME camdyn PREFIX "")
 # --- benchmarks (run on demand: make bench) --------------------------------------
 add_executable(bench_handc EXCLUDE_FROM_ALL bench/handc.c)
 target_link_libraries(bench_handc PRIVATE PkgConfig::GSL m)
+# the run engine against the per-sample loop it replaced (kept here as the baseline)
+add_executable(bench_engine EXCLUDE_FROM_ALL bench/bench_engine.c)
+target_link_libraries(bench_engine PRIVATE cdkernel)
 
 # --- install ---------------------------------------------------------------------
 include(GNUInstallDirs)

@@ -44,7 +44,8 @@ asan: deps
 	  ctest --test-dir $(ASAN_BUILD) -j$(JOBS) --output-on-failure
 
 bench: build
-	$(CMAKE) --build $(BUILD) --target bench_handc
+	$(CMAKE) --build $(BUILD) --target bench_handc bench_engine
+	./$(BUILD)/bench_engine
 	./$(BUILD)/camdyn bench/bench_dynamic.lua ./$(BUILD)/bench_handc
 	./$(BUILD)/camdyn bench/bench_sweep.lua
 

@@ -1,6 +1,7 @@
 -- bench_dynamic.lua: camdyn's dynamic run against a pure-Lua RK4 of the same
 -- equation and hand-written C (GSL's rk8pd called directly, and a plain RK4
--- loop), at equal accuracy. Run on demand: make bench
+-- loop), at equal accuracy: a free run, then the time to reach 1e-6 rad on
+-- the paper's motor-driven model. Run on demand: make bench
 --   camdyn bench/bench_dynamic.lua path/to/bench_handc
 local handc = arg[1] or "build/bench_handc"
 local U = camdyn.units
@@ -104,3 +105,66 @@ end
 local best_c = math.min(tg, t4)
 print(string.format("\ncamdyn / best hand-written C = %.2f   (goal <= 1.5)", tc / best_c))
 print(string.format("pure Lua / camdyn            = %.1f", tl / tc))
+
+---------------------------------------------------------------- time to accuracy
+-- The paper's driven model (the motor: stall 10 N m, no-load 3200 rpm, from
+-- 3000 rpm) over 2 s with the default samples (every 0.5 degrees: 72,001),
+-- history recording included on both sides. Each side's loosest tolerance
+-- (rtol = atol) whose phi(2 s) is within 1e-6 rad of the reference, and its
+-- time there (issue 10: camdyn at most 1.0x GSL's rk8pd from hand-written C,
+-- which needs a driver call a sample to record them). For scale, hand C with
+-- no samples at all: one driver call to 2 s.
+local rpm = U.rpm
+local STALL, NL, WD, TD = 10, 3200 * rpm, 3000 * rpm, 2.0
+local DTD = 0.5 * U.deg / WD
+local motor = {stall = STALL, no_load_speed = NL}
+local function c_motor(mode, tol)
+  local p = io.popen(string.format("%s %s %.17g %.17g %.17g %.17g %.17g %.17g", handc, mode, tol, TD, WD, DTD, STALL, NL))
+  local line = p:read("l")
+  p:close()
+  local t, phi = (line or ""):match("^(%S+) (%S+) (%S+)$")
+  return tonumber(t), tonumber(phi)
+end
+local function cd_motor(tol)
+  local h = train:run{torque = motor, omega0 = WD, t_end = TD, rtol = tol, atol = tol}
+  return h:at(TD).phi, h
+end
+-- the reference: both at 1e-14, which agree far below the 1e-6 asked for
+local _, refd = c_motor("gsl", 1e-14)
+local ref_cd = cd_motor(1e-14)
+-- the tolerances tried, from tight to loose: 10^(-k/4), 1e-13 ... 1e-3
+local tols = {}
+for k = 52, 12, -1 do tols[#tols + 1] = 10 ^ (-k / 4) end
+-- the loosest tolerance up to which every tighter one meets the goal
+local function loosest(phi_of)
+  local best
+  for _, tol in ipairs(tols) do
+    local ok, phi = pcall(phi_of, tol)
+    if not ok or not phi or math.abs(phi - refd) > 1e-6 then break end
+    best = tol
+  end
+  return best
+end
+local rows2 = {}
+local function side(name, mode)
+  local tol = loosest(function(t) local _, phi = c_motor(mode, t) return phi end)
+  local time, phi = c_motor(mode, tol)
+  rows2[#rows2 + 1] = {name, tol, math.abs(phi - refd), time, "-"}
+  return time
+end
+local time_c = side("hand C, GSL rk8pd, a driver call a sample", "gsl")
+local time_free = side("hand C, GSL rk8pd, no samples", "free")
+local tol_cd = loosest(function(t) return (cd_motor(t)) end)
+local time_cd, hd = best_of(5, function() return train:run{torque = motor, omega0 = WD, t_end = TD, rtol = tol_cd, atol = tol_cd} end)
+table.insert(rows2, 1, {"camdyn rk8pd (the engine)", tol_cd, math.abs(hd:at(TD).phi - refd), time_cd, hd:info().steps})
+print(string.format("\nthe paper's driven model: motor stall %g N m, no-load %.0f rpm, from %.0f rpm, %g s, %d samples",
+  STALL, NL / rpm, WD / rpm, TD, #hd))
+print(string.format("reference phi(%g s) = %.12f rad (hand C at 1e-14; camdyn at 1e-14 differs by %.1e)", TD, refd,
+  math.abs(ref_cd - refd)))
+print(string.format("each side at its loosest tolerance with |phi(2 s) - ref| <= 1e-6 rad; best of 5\n"))
+print(string.format("%-44s %9s %9s %9s %6s", "", "tolerance", "error", "time ms", "steps"))
+for _, r in ipairs(rows2) do
+  print(string.format("%-44s %9.2e %9.2e %9.3f %6s", r[1], r[2], r[3], r[4] * 1e3, tostring(r[5])))
+end
+print(string.format("\ncamdyn / hand C (samples recorded) = %.2f   (goal <= 1.0)", time_cd / time_c))
+print(string.format("camdyn / hand C without samples    = %.2f", time_cd / time_free))

@@ -39,3 +39,26 @@ for _, kin in ipairs{false, true} do
   end
   print(string.format("  speedup on %d threads: %.2f (ideal %d)", cores, times[1] / times[cores], cores))
 end
+
+-- Issue 10's study: 100,000 dynamic runs (motor drive from the point's speed,
+-- 2 revolutions each, the default 0.5-degree samples: 1441 a run) with two
+-- measures, on every core. Goal: <= 10 s on 2 cores.
+local N = tonumber(os.getenv("CAMDYN_BENCH_RUNS") or "") or 100000
+local ns = 100
+local big = {
+  model = function(p) return train:with{spring = {stiffness = p.stiffness}} end,
+  vary = {stiffness = camdyn.range(15e3, 40e3, ns), speed = camdyn.range(1000 * rpm, 7000 * rpm, N // ns)},
+  run = function(p)
+    return {torque = {stall = 20, no_load_speed = p.speed * 1.05}, omega0 = p.speed, t_end = 2 * 2 * math.pi / p.speed}
+  end,
+  measure = {"min:contact.force", "max:valve.z"},
+  threads = cores,
+}
+local t0 = camdyn._now()
+local res = camdyn.sweep(big)
+local el = camdyn._now() - t0
+local bad = 0
+for _, r in ipairs(res) do if r.error then bad = bad + 1 end end
+print(string.format("\n%d dynamic runs (2 rev, 1441 samples, 2 measures) on %d threads: %.2f s, %.0f runs/s, "
+  .. "%.0f runs/s/core, %d failed", #res, cores, el, #res / el, #res / el / cores, bad))
+print(string.format("  time for 100,000 runs on %d cores: %.2f s   (goal <= 10 s on 2 cores)", cores, el * 100000 / #res))

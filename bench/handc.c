@@ -3,8 +3,12 @@
  * equation of motion with the eccentric cam in closed form, integrated
  *   gsl  TOL  T : by GSL's rk8pd driver directly (no camdyn layers), or
  *   rk4  H    T : by a plain fixed-step RK4 loop,
- * storing phi and omega at every 0.5 degrees of the initial speed like a
- * camdyn history does. Prints: best time of 5 repeats (s), phi(T), omega(T).
+ *   free TOL  T : by GSL's rk8pd driver in one call to T (no samples: what
+ *                 the integration alone costs),
+ * storing phi and omega at every output sample (DT_OUT) like a camdyn
+ * history does. The drive is free (no torque), or with STALL and NO_LOAD the
+ * paper's motor, M = STALL (1 - omega / NO_LOAD). Prints: best time of 5
+ * repeats (s), phi(T), omega(T).
  */
 #include <gsl/gsl_errno.h>
 #include <gsl/gsl_odeiv2.h>
@@ -14,12 +18,13 @@
 #include <string.h>
 #include <time.h>
 
-typedef struct { double A, B, k, G3, G5, c, b, F, e, M; } params;
+typedef struct { double A, B, k, G3, G5, c, b, F, e, M, stall, no_load; } params;
 
 static void deriv(const params *q, double phi, double w, double *dphi, double *dw) {
   double s = sin(phi), co = cos(phi);
   double y = q->e * (1 - co), y1 = q->e * s, y2 = q->e * co;
-  double Q = q->M + y1 * (-q->G3 + q->k * (q->G5 - q->c * (q->k * y + q->b) - q->F));
+  double M = q->no_load > 0 ? q->stall * (1.0 - w / q->no_load) : q->M;
+  double Q = M + y1 * (-q->G3 + q->k * (q->G5 - q->c * (q->k * y + q->b) - q->F));
   *dphi = w;
   *dw = (Q - q->B * y1 * y2 * w * w) / (q->A + q->B * y1 * y1);
 }
@@ -37,13 +42,18 @@ static double now(void) {
 }
 
 int main(int argc, char **argv) {
-  if (argc != 6) {
-    fprintf(stderr, "usage: bench_handc gsl|rk4 TOL|STEP T_END OMEGA0 DT_OUT\n");
+  if (argc != 6 && argc != 8) {
+    fprintf(stderr, "usage: bench_handc gsl|rk4|free TOL|STEP T_END OMEGA0 DT_OUT [STALL NO_LOAD]\n");
     return 2;
   }
+  gsl_set_error_handler_off();
   const char *mode = argv[1];
   double arg = atof(argv[2]), T = atof(argv[3]), w0 = atof(argv[4]), dt = atof(argv[5]);
-  params q = {1e-3, 0.08 + 4e-5 / 9e-4 + 0.1 * 2.25, 1.5, 0.08 * 9.81, 0.1 * 9.81, 30e3, 8e-3, 0, 5e-3, 0};
+  params q = {1e-3, 0.08 + 4e-5 / 9e-4 + 0.1 * 2.25, 1.5, 0.08 * 9.81, 0.1 * 9.81, 30e3, 8e-3, 0, 5e-3, 0, 0, 0};
+  if (argc == 8) {
+    q.stall = atof(argv[6]);
+    q.no_load = atof(argv[7]);
+  }
   /* samples at 0, dt, 2 dt, ... and T itself, as camdyn's histories */
   size_t m = (size_t)floor(T / dt * (1 + 1e-12));
   size_t n = (T - m * dt > 1e-9 * dt) ? m + 2 : m + 1;
@@ -54,11 +64,23 @@ int main(int argc, char **argv) {
     double t0 = now();
     double y[2] = {0, w0}, t = 0;
     sp[0] = 0; sw[0] = w0;
-    if (strcmp(mode, "gsl") == 0) {
+    if (strcmp(mode, "free") == 0) {
+      gsl_odeiv2_system sys = {rhs, NULL, 2, &q};
+      gsl_odeiv2_driver *d = gsl_odeiv2_driver_alloc_y_new(&sys, gsl_odeiv2_step_rk8pd, dt * 0.1, arg, arg);
+      if (gsl_odeiv2_driver_apply(d, &t, T, y) != GSL_SUCCESS) {
+        printf("failed at t = %g\n", t);
+        return 1;
+      }
+      sp[n - 1] = y[0]; sw[n - 1] = y[1];
+      gsl_odeiv2_driver_free(d);
+    } else if (strcmp(mode, "gsl") == 0) {
       gsl_odeiv2_system sys = {rhs, NULL, 2, &q};
       gsl_odeiv2_driver *d = gsl_odeiv2_driver_alloc_y_new(&sys, gsl_odeiv2_step_rk8pd, dt * 0.1, arg, arg);
       for (size_t i = 1; i < n; i++) {
-        gsl_odeiv2_driver_apply(d, &t, TIME_OF(i), y);
+        if (gsl_odeiv2_driver_apply(d, &t, TIME_OF(i), y) != GSL_SUCCESS) {
+          printf("failed at t = %g\n", t);
+          return 1;
+        }
         sp[i] = y[0]; sw[i] = y[1];
       }
       gsl_odeiv2_driver_free(d);
