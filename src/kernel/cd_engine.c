@@ -170,18 +170,42 @@ static double event_at(double t, void *p) {
 }
 
 /* Does event k change sign from ga to gb, in its direction? Returns +1 for a
- * rise, -1 for a fall, 0 for none. A value of exactly 0 at the start counts
- * as the side the event left it on (skip_sign), so a restart at an event does
- * not find it again. */
-static int crossing(const engine *E, int k, double ga, double gb, int first) {
-  double a = ga;
-  if (first && k == E->skip_event && a == 0.0) a = E->skip_sign;
+ * rise, -1 for a fall, 0 for none. */
+static int crossing(const engine *E, int k, double ga, double gb) {
   int dir = 0;
-  if (a < 0.0 && gb >= 0.0) dir = +1;
-  else if (a > 0.0 && gb <= 0.0) dir = -1;
+  if (ga < 0.0 && gb >= 0.0) dir = +1;
+  else if (ga > 0.0 && gb <= 0.0) dir = -1;
   if (!dir) return 0;
   int want = E->ode->direction ? E->ode->direction[k] : 0;
   return (want == 0 || want == dir) ? dir : 0;
+}
+
+/* Event k is exactly 0 at tprev, the instant of the event that restarted the
+ * run (or was just recorded), and has the sign of gj at tj: which side does
+ * it leave for? Not always the side it crossed into: a bounce turns the
+ * motion round, so a ball's height is positive just after the impact it fell
+ * through, and a short hop lands again before tj. Probes ever closer to
+ * tprev on the interpolant (a millionth of the piece, then 1e-9, 1e-12) look
+ * for the other sign; where one has it, it becomes the start of the bracket
+ * (*lo), so the root finder cannot return the event just handled. When none
+ * has it, the piece holds no crossing; when they are all exactly 0, the
+ * crossing's own direction decides. */
+static double side_after_event(engine *E, int k, double tprev, double tj, double gj, double *lo) {
+  event_probe q = {E, k};
+  int nonzero = 0;
+  *lo = tprev;
+  for (double r = 1e-6; r > 1e-13; r *= 1e-3) {
+    double tl = tprev + r * (tj - tprev);
+    if (!(tl > tprev)) break;
+    double gl = event_at(tl, &q);
+    if (gl != gl) break;
+    if (gl != 0.0) nonzero = 1;
+    if ((gl > 0.0 && gj <= 0.0) || (gl < 0.0 && gj >= 0.0)) {
+      *lo = tl;
+      return gl;
+    }
+  }
+  return nonzero ? gj : E->skip_sign;
 }
 
 /* The instant event k crosses zero in [a, b] (g(a), g(b) of opposite signs):
@@ -221,10 +245,11 @@ static int model_failure(engine *E, cd_error *err, double t) {
  * chattering contact, Zeno's ever shorter bounces). */
 static int burst_check(engine *E, double t, int k, cd_error *err) {
   const cd_engine_def *d = E->def;
+  const char *name = E->ode->event_name ? E->ode->event_name(k, E->ode->ctx) : "an event";
   E->nevents++;
   if (E->nevents > d->max_events)
-    return cd_fail(err, CD_ELIMIT, "more than %zu events by t = %.9g s: the run chatters; shorten t_end",
-                   d->max_events, t);
+    return cd_fail(err, CD_ELIMIT, "more than %zu events by t = %.9g s (the last: %s): the run chatters; shorten t_end",
+                   d->max_events, t, name);
   if (d->burst_count <= 0) return CD_OK;
   double oldest = E->burst[E->burst_i];
   int full = E->burst_n >= d->burst_count;
@@ -232,7 +257,6 @@ static int burst_check(engine *E, double t, int k, cd_error *err) {
   E->burst_i = (E->burst_i + 1) % d->burst_count;
   if (E->burst_n < d->burst_count) E->burst_n++;
   if (full && t - oldest < d->burst_window) {
-    const char *name = E->ode->event_name ? E->ode->event_name(k, E->ode->ctx) : "an event";
     return cd_fail(err, CD_ELIMIT,
                    "events pile up: %d events within %.3g s up to t = %.9g s (%s chatters: a Zeno sequence "
                    "of ever shorter bounces)",
@@ -466,9 +490,11 @@ int cd_engine_run(const cd_ode *ode, const cd_engine_def *d, const double *y0, c
         int kbest = -1, dbest = 0;
         double tbest = HUGE_VAL;
         for (int k = 0; k < ne; k++) {
-          int dir = crossing(&E, k, gp[k], gs[k], from_event);
+          double ga = gp[k], lo = tprev;
+          if (from_event && k == E.skip_event && ga == 0.0) ga = side_after_event(&E, k, tprev, tj, gs[k], &lo);
+          int dir = crossing(&E, k, ga, gs[k]);
           if (!dir) continue;
-          double tk = locate_event(&E, k, tprev, tj);
+          double tk = locate_event(&E, k, lo, tj);
           if (tk < tbest) { tbest = tk; kbest = k; dbest = dir; }
         }
         if (kbest < 0) {
