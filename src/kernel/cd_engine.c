@@ -344,6 +344,8 @@ int cd_engine_run(const cd_ode *ode, const cd_engine_def *d, const double *y0, c
   size_t next = 0;               /* the next grid sample to emit */
   int status = CD_OK, restarted = 0;
   int fresh = 1;                 /* (re)start: f, f' and g at ya need computing */
+  double t_window = d->t0;       /* the work limit's last look, and how often */
+  int pace_over = 0;             /* in a row the recent pace foresaw too many steps */
   while (status == CD_OK) {
     if (fresh) {
       if (eval_rhs(&E, t, E.ya, E.fa)) { status = model_failure(&E, err, t); break; }
@@ -362,13 +364,24 @@ int cd_engine_run(const cd_ode *ode, const cd_engine_def *d, const double *y0, c
       status = cd_fail(err, CD_EINTERRUPTED, "interrupted at t = %g s", t);
       break;
     }
-    if (st->steps >= d->max_steps ||
-        (st->steps > 1000 && st->steps % 1000 == 0 &&
-         (double)st->steps * (1.0 + (d->t_end - t) / (t - d->t0)) > (double)d->max_steps)) {
+    /* The work limit, foreseen: every 1000 steps the steps still to come are
+       estimated from the pace so far and from the pace of the last 1000
+       (a run that speeds up needs ever more steps a second: the pace so far
+       underestimates it); the second must say so twice in a row, so that
+       one slow patch does not stop a run that would finish. */
+    int over = st->steps >= d->max_steps;
+    if (!over && st->steps >= 1000 && st->steps % 1000 == 0 && t > d->t0) {
+      double left = d->t_end - t, total = (double)st->steps * (1.0 + left / (t - d->t0));
+      double recent = t > t_window ? (double)st->steps + 1000.0 * left / (t - t_window) : HUGE_VAL;
+      pace_over = recent > (double)d->max_steps ? pace_over + 1 : 0;
+      over = total > (double)d->max_steps || pace_over >= 2;
+      t_window = t;
+    }
+    if (over) {
       status = cd_fail(err, CD_ELIMIT,
-                       "the run would need more than %zu integrator steps (at t = %.9g s the step is %.3g s): "
-                       "loosen rtol/atol, shorten t_end, or check the drive (an exploding speed?)",
-                       d->max_steps, t, E.hstep);
+                       "the run would need more than %zu integrator steps (max_steps; at t = %.9g s the step is "
+                       "%.3g s): loosen rtol/atol, shorten t_end, check the drive (an exploding speed?), or raise "
+                       "max_steps", d->max_steps, t, E.hstep);
       break;
     }
     /* one step from (t, ya) into yb */
