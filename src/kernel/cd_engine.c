@@ -309,6 +309,14 @@ int cd_engine_run(const cd_ode *ode, const cd_engine_def *d, const double *y0, c
   double span = d->t_end - d->t0;
   double h = fixed ? (d->fixed_h > 0 ? d->fixed_h : d->dt) : fmin(0.1 * d->dt, 0.01 * span);
   if (!fixed && d->hmax > 0 && h > d->hmax) h = d->hmax;
+  /* times so short that the first step (or the floor below which steps may
+     not shrink) is no normal double: GSL cannot start, nothing could be said */
+  if (!(h >= DBL_MIN * 1e20 && isfinite(h) && span <= DBL_MAX / 4)) {
+    free(mem);
+    return cd_fail(err, CD_EINVAL,
+                   "the run's times are out of range for the integrator (t_end = %g s, output step = %g s: a first "
+                   "step of %g s): give t_end and step between 1e-280 and 1e300 s", d->t_end, d->dt, h);
+  }
   if (fixed && (double)d->max_steps < span / h) {
     free(mem);
     return cd_fail(err, CD_ELIMIT, "rk4 with h = %g s needs %.0f steps, more than the limit of %zu: use a larger h",
