@@ -3,6 +3,11 @@ add_executable(test_kernel c/test_kernel.c)
 target_link_libraries(test_kernel PRIVATE cdkernel)
 target_include_directories(test_kernel PRIVATE c)
 add_test(NAME kernel COMMAND test_kernel)
+# The run engine on toy equations with closed-form solutions.
+add_executable(test_engine c/test_engine.c)
+target_link_libraries(test_engine PRIVATE cdkernel)
+target_include_directories(test_engine PRIVATE c)
+add_test(NAME engine COMMAND test_engine)
 
 # Lua test scripts, run by the built program.
 file(GLOB LUA_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/lua/test_*.lua)

@@ -1,0 +1,262 @@
+-- The run engine through train:run: dense output, fixed-step rk4, the
+-- multistep methods' accuracy, contact loss as an event, output spacing as an
+-- angle, exact kinematic extremes, history sequences and slices, and the
+-- limits that keep bad runs from hanging or overflowing.
+local T = dofile((arg[0]:match("^(.*)/") or ".") .. "/check.lua")
+local U = camdyn.units
+local mm, deg, rpm, pi = U.mm, U.deg, U.rpm, math.pi
+
+local cam = camdyn.cam.eccentric{radius = 20 * mm, eccentricity = 5 * mm}
+local train = camdyn.valvetrain{cam = cam, cam_inertia = 1e-3, tappet_mass = 0.08,
+  rocker = {inertia = 4e-5, l1 = 30 * mm, l2 = 45 * mm}, valve_mass = 0.1,
+  spring = {stiffness = 30e3, preload = 8 * mm}}
+local k = train:terms()
+-- the paper's motor-driven run: 2 revolutions from 3000 rpm
+local motor = {stall = 10, no_load_speed = 3200 * rpm}
+local function paper(extra)
+  local r = {torque = motor, omega0 = 3000 * rpm, t_end = 4 * pi / (3000 * rpm)}
+  for key, v in pairs(extra or {}) do r[key] = v end
+  return r
+end
+
+---------------------------------------------------------------- dense output
+-- h:at(t) between samples agrees with a run at 100x tighter tolerance as well
+-- as the samples themselves do, and within a small multiple of rtol |y|: at
+-- the default samples (filled from the engine's steps) and at coarse ones
+-- (the history's own interpolation across 14 degrees).
+for _, case in ipairs{{tol = 1e-9}, {tol = 1e-9, step = 0.04 / 50}, {tol = 1e-6}} do
+  local opts = {rtol = case.tol, atol = case.tol, step = case.step}
+  local h = train:run(paper(opts))
+  opts.rtol, opts.atol = case.tol / 100, case.tol / 100
+  local ref = train:run(paper(opts))
+  local at_samples, between = {phi = 0, omega = 0}, {phi = 0, omega = 0}
+  local scale = {phi = 0, omega = 0}
+  for i = 1, #h - 1 do
+    local a, b = h[i], h[i + 1]
+    local ra = ref:at(a.t)
+    for c in pairs(at_samples) do
+      at_samples[c] = math.max(at_samples[c], math.abs(a[c] - ra[c]))
+      scale[c] = math.max(scale[c], math.abs(a[c]))
+    end
+    for _, u in ipairs{0.13, 0.5, 0.81} do
+      local t = a.t + u * (b.t - a.t)
+      local x, rx = h:at(t), ref:at(t)
+      for c in pairs(between) do between[c] = math.max(between[c], math.abs(x[c] - rx[c])) end
+    end
+  end
+  local what = string.format("tol %g, %d samples", case.tol, #h)
+  for c in pairs(between) do
+    T.ok(between[c] <= 1.5 * at_samples[c] + 1e-3 * case.tol * scale[c],
+      string.format("%s: %s between samples (%.3g) as accurate as at them (%.3g)", what, c, between[c], at_samples[c]))
+    T.ok(between[c] <= 5 * case.tol * (1 + scale[c]),
+      string.format("%s: %s between samples within 5 rtol |y| (%.3g)", what, c, between[c]))
+  end
+end
+-- the samples do not set the steps
+local h1, h2 = train:run(paper()), train:run(paper{step_angle = 0.05 * deg})
+T.eq(#h1, 1441, "the default samples: 0.5 degrees over 2 revolutions")
+T.ok(h1:info().steps < 100, "a few dozen steps for 1441 samples (" .. h1:info().steps .. ")")
+T.ok(math.abs(h2:info().steps - h1:info().steps) <= 2, "ten times the samples, the same steps")
+T.near(h2:at(0.04).phi, h1:at(0.04).phi, 1e-9, "and the same end")
+
+---------------------------------------------------------------- rk4
+-- rk4 is fixed-step: exactly t_end / h steps with h = ..., or one a sample;
+-- each of GSL's rk4 steps is two classical RK4 half steps, so a classical RK4
+-- at h / 2 written out here gives the same numbers (a free run: M = 0)
+local hr = train:run{torque = 0, omega0 = 300, t_end = 0.01, method = "rk4", h = 1e-4}
+T.eq(hr:info().steps, 100, "rk4: t_end / h steps")
+T.eq(hr:info().rejected, 0, "rk4: none rejected")
+local hs = train:run{torque = 0, omega0 = 300, t_end = 0.01, method = "rk4", step = 2e-4}
+T.eq(hs:info().steps, 50, "rk4 without h: one step a sample")
+do
+  local A, B, kk = k.A, k.B, k.ratio
+  local G3, G5, c, b, e = k.G3, k.G5, 30e3, 8 * mm, 5 * mm
+  local function f(phi, w)
+    local s, co = math.sin(phi), math.cos(phi)
+    local y, y1, y2 = e * (1 - co), e * s, e * co
+    local Q = y1 * (-G3 + kk * (G5 - c * (kk * y + b)))
+    return w, (Q - B * y1 * y2 * w * w) / (A + B * y1 * y1)
+  end
+  local phi, w, h = 0.0, 300.0, 0.5e-4
+  for _ = 1, 200 do
+    local k1p, k1w = f(phi, w)
+    local k2p, k2w = f(phi + 0.5 * h * k1p, w + 0.5 * h * k1w)
+    local k3p, k3w = f(phi + 0.5 * h * k2p, w + 0.5 * h * k2w)
+    local k4p, k4w = f(phi + h * k3p, w + h * k3w)
+    phi = phi + h / 6 * (k1p + 2 * k2p + 2 * k3p + k4p)
+    w = w + h / 6 * (k1w + 2 * k2w + 2 * k3w + k4w)
+  end
+  local s = hr[#hr]
+  T.near(s.phi, phi, 1e-12, "rk4 = two classical half steps (phi)")
+  T.near(s.omega, w, 1e-9, "rk4 = two classical half steps (omega)")
+end
+T.raises(function() train:run{torque = 0, omega0 = 1, t_end = 1, step = 0.1, method = "rk4", h = 1e-9} end,
+  "rk4 with h = 1e-09 s needs", "use a larger h")
+T.raises(function() train:run{torque = 0, omega0 = 300, t_end = 1, h = 1e-4} end, "h is rk4's fixed step")
+
+---------------------------------------------------------------- multistep methods
+-- msadams and msbdf reach their tolerance on the paper's run: the global error
+-- over the samples within 100 (atol + rtol |y|), at the default 1e-9 and at 1e-6
+local ref = train:run(paper{rtol = 1e-13, atol = 1e-13})
+for _, method in ipairs{"msadams", "msbdf"} do
+  for _, tol in ipairs{1e-9, 1e-6} do
+    local h = train:run(paper{method = method, rtol = tol, atol = tol})
+    local worst = 0
+    for i = 1, #h do
+      local s = h[i]
+      local x = ref:at(s.t)
+      worst = math.max(worst, math.abs(s.phi - x.phi) / (tol * (1 + math.abs(x.phi))),
+        math.abs(s.omega - x.omega) / (tol * (1 + math.abs(x.omega))))
+    end
+    T.ok(worst <= 100, string.format("%s at %g: global error %.1f x the tolerance (at most 100)", method, tol, worst))
+  end
+end
+
+---------------------------------------------------------------- contact loss as an event
+-- The soft spring above its jump speed: contact lost where the per-sample loop
+-- of commit 0dae89c found it (those numbers were printed by a build of that
+-- commit, `git worktree add /tmp/old 0dae89c`, with this train and these runs).
+local soft = train:with{spring = {stiffness = 15e3}}
+local kin = soft:run{speed = 6000 * rpm, revolutions = 2}
+T.near(kin.contact_lost.t, 0.00366432144088307, 1e-9, "kinematic contact loss: t as in 0dae89c")
+T.near(kin.contact_lost.phi, 2.30236106381396, 1e-9 * 6000 * rpm, "kinematic contact loss: phi as in 0dae89c")
+local dyn = soft:run{torque = {stall = 20, no_load_speed = 6500 * rpm}, omega0 = 6000 * rpm, t_end = 0.02}
+T.near(dyn.contact_lost.t, 0.00367484044402111, 1e-9, "motor-driven contact loss: t as in 0dae89c")
+local ev = dyn:events()
+T.eq(ev[1].kind, "contact_lost", "the first event: contact lost")
+T.eq(ev[2].kind, "contact_regained", "then regained")
+for i = 1, #ev do
+  -- N = 0 there, from the model at the event's state (independent of the engine)
+  local s = dyn:at(ev[i].t)
+  T.near(soft:state(s.phi, s.omega, s.alpha)["contact.force"], 0, 1e-6, "N = 0 at event " .. i)
+end
+
+---------------------------------------------------------------- output spacing
+local ka = train:run{speed = 3000 * rpm, revolutions = 1, step_angle = 0.5 * deg}
+T.eq(#ka, 721, "step_angle = 0.5 deg, kinematic: 721 samples a revolution")
+T.near(ka[2].phi - ka[1].phi, 0.5 * deg, 1e-12, "0.5 degrees apart")
+local da = train:run{torque = 0, omega0 = 3000 * rpm, t_end = 0.02, step_angle = 0.5 * deg}
+T.eq(#da, 721, "step_angle = 0.5 deg, dynamic: spaced at omega0")
+T.near(da[2].t - da[1].t, 0.5 * deg / (3000 * rpm), 1e-15, "every 0.5 degrees of the start speed")
+-- issue 9.4's example: a step given as an angle, and one longer than the run
+T.raises(function() train:run{speed = 7400 * rpm, revolutions = 1, step = 1 * deg} end,
+  "train:run", "must be smaller than the run", "step_angle")
+T.raises(function() train:run{torque = 0, omega0 = 300, t_end = 0.01, step = 0.01} end, "must be smaller than the run")
+-- coarser than the cam's features: the eccentric cam allows 22.5 deg, a
+-- segment cam a quarter of its shortest segment (here 60 deg: 15 deg)
+T.raises(function() train:run{speed = 3000 * rpm, revolutions = 1, step_angle = 23 * deg} end,
+  "coarser than the cam allows", "22.5 deg")
+T.raises(function() train:run{torque = 0, omega0 = 300, t_end = 0.2, step_angle = 30 * deg} end,
+  "coarser than the cam allows")
+local seg = train:with{cam = camdyn.cam.segments{base_radius = 15 * mm, {"rise", 100 * deg, lift = 10 * mm, law = "cycloidal"},
+  {"dwell", 60 * deg}, {"return", 100 * deg, law = "cycloidal"}, {"dwell", 100 * deg}}}
+T.raises(function() seg:run{speed = 3000 * rpm, revolutions = 1, step_angle = 16 * deg} end, "(15 deg")
+T.ok(seg:run{speed = 3000 * rpm, revolutions = 1, step_angle = 14 * deg} ~= nil, "14 deg is allowed there")
+
+---------------------------------------------------------------- exact kinematic extremes
+-- Whatever the sampling, the extremes and the contact check of a kinematic run
+-- come from the cam itself: a coarse (allowed) step gives the closed forms.
+-- Eccentric cam, flat follower: y = e (1 - cos phi), so z peaks at 2 k e at
+-- phi = pi, and N = cos(phi) (B e w^2 - k^2 c e) + G3 - k G5 + k c (k e + b)
+-- is least at phi = pi when B e w^2 > k^2 c e.
+local wj = train:jump_speed()
+local w = 1.02 * wj
+local e, kk, c, b = 5 * mm, k.ratio, 30e3, 8 * mm
+local C0 = k.G3 - kk * k.G5 + kk * c * (kk * e + b)
+local D = k.B * e * w * w - kk * kk * c * e
+local phi_loss = math.acos(-C0 / D)
+for _, sa in ipairs{0.5, 7.3, 22.4} do
+  local h = train:run{speed = w, revolutions = 2, phi0 = 0.1, step_angle = sa * deg}
+  local what = string.format("step_angle %.1f deg", sa)
+  local zmax, tz = h:max("valve.z")
+  T.near(zmax, 2 * kk * e, 1e-15, what .. ": max valve.z = 2 k e")
+  T.near(tz, (pi - 0.1) / w, 1e-10, what .. ": at phi = pi")
+  local nmin, tn = h:min("contact.force")
+  T.near(nmin, C0 - D, 1e-9, what .. ": min contact.force at phi = pi")
+  T.near(tn, (pi - 0.1) / w, 1e-8, what .. ": at phi = pi")
+  T.near(h.contact_lost.phi, phi_loss, 1e-10, what .. ": contact lost where N = 0")
+  T.near(h.contact_lost.t, (phi_loss - 0.1) / w, 1e-12, what .. ": and then")
+  T.eq(#h:events(), 4, what .. ": lost and regained in each revolution")
+end
+
+---------------------------------------------------------------- sequences and slices
+local hk = train:run{speed = 3000 * rpm, revolutions = 2}
+T.eq(hk[1].t, 0.0, "h[1] is the first sample")
+T.near(hk[#hk].t, 0.04, 1e-15, "h[#h] the last")
+T.eq(hk[0], nil, "h[0] is nil")
+T.eq(hk[#hk + 1], nil, "h[#h + 1] is nil")
+local z = hk:get("valve.z")
+local n = 0
+for i, s in ipairs(hk) do
+  n = i
+  if s["valve.z"] ~= z[i] then T.ok(false, "ipairs(h) gives sample " .. i) break end
+end
+T.eq(n, #hk, "ipairs(h) walks every sample")
+T.eq(type(h1[100]), "table", "a sample is a table of channels")
+T.near(h1[100].omega, h1:get("omega")[100], 0, "h[i] of a dynamic history")
+-- h:slice(a, b): no sample closer to an end than a trillionth of the slice,
+-- whether the ends fall on samples (to the last bit or not) or between them
+local dt = hk[2].t - hk[1].t
+for _, ends in ipairs{{0.01, 0.02}, {100 * dt, 200 * dt}, {100 * dt + 1e-18, 200 * dt - 1.7e-18},
+    {100.5 * dt, 200.5 * dt}, {0, 0.04}, {0.04 - dt, 0.04}} do
+  for _, src in ipairs{hk, h1} do
+    local s = src:slice(ends[1], ends[2])
+    local ts = s:get("t")
+    T.eq(ts[1], ends[1], "a slice starts at its t0")
+    T.eq(ts[#ts], ends[2], "and ends at its t1")
+    local gap = math.huge
+    for i = 2, #ts do gap = math.min(gap, ts[i] - ts[i - 1]) end
+    T.ok(gap > 1e-3 * dt, string.format("slice(%.17g, %.17g): no near-duplicate sample (closest %.3g s)",
+      ends[1], ends[2], gap))
+  end
+end
+
+---------------------------------------------------------------- limits
+-- a run that would need more steps than max_steps fails early (well before
+-- its end, so at once), saying what to change
+local ok, err = pcall(train.run, train, {torque = 3e19, t_end = 1e-7})
+T.ok(not ok and err:find("max_steps", 1, true) and err:find("t_end", 1, true), "3e19 N m: " .. tostring(err))
+local tfail = tonumber(tostring(err):match("at t = (%S+) s"))
+T.ok(tfail and tfail < 0.05 * 1e-7, "it fails in the first twentieth of the run (t = " .. tostring(tfail) .. ")")
+T.raises(function() train:run{torque = 0, omega0 = 300, t_end = 1, max_steps = 100} end,
+  "more than 100 integrator steps", "raise max_steps")
+-- limits that do not fit a size_t, and runs too long for any memory
+T.raises(function() train:run{speed = 1, t_end = 2 ^ 61, step = 1, max_samples = 3e18} end,
+  "max_samples must be a whole number from 2 to 1e12")
+T.raises(function() train:run{speed = 1, t_end = 1, step = 0.1, max_samples = 1e300} end, "max_samples must be")
+T.raises(function() train:run{speed = 1, t_end = 2 ^ 61, step = 1} end, "samples, more than the limit")
+T.raises(function() train:run{torque = 1, t_end = 2 ^ 61, step = 1} end, "samples, more than the limit")
+T.raises(function() train:run{torque = 1, t_end = 1e-320, step = 1e-323} end, "out of range for the integrator")
+T.raises(function() train:run{torque = 0, t_end = 0.01, omega0 = 100, rtol = 1e-300, atol = 1e-300} end,
+  "below the engine's floor", "state", "at t = ")
+-- a sweep batch too large for its values is refused before anything is allocated
+local jobs, ms = {}, {}
+for i = 1, 65536 do jobs[i] = true end
+for i = 1, 32769 do ms[i] = "max:t" end
+T.raises(function() camdyn._run_batch(jobs, ms, {}) end, "camdyn.sweep", "too large")
+T.raises(function() camdyn._run_batch({}, ms, {}) end, "4096 measures")
+
+---------------------------------------------------------------- the serial sweep path
+-- A run with a Lua torque function runs on this thread; its options are read
+-- twice (once to sort the batch, once to run). When the second read raises,
+-- the row carries the error and nothing leaks (LeakSanitizer in make asan).
+local function tricky()
+  local reads = 0
+  return setmetatable({}, {__index = function(_, key)
+    if key == "torque" then return function() return 0.5 end end
+    if key == "omega0" then return 300 end
+    if key == "t_end" then
+      reads = reads + 1
+      if reads == 2 then error("t_end read twice") end
+      return 0.01
+    end
+  end})
+end
+local res = camdyn.sweep{model = train, points = {{x = 1}, {x = 2}}, run = function() return tricky() end,
+  measure = {"max:omega", lua = function(h) return #h end}}
+T.eq(#res, 2, "both rows")
+for i = 1, 2 do T.ok(res[i].error and res[i].error:find("t_end read twice", 1, true), "row " .. i .. ": the error") end
+local good = camdyn.sweep{model = train, points = {{x = 1}}, run = {torque = function() return 0.5 end, omega0 = 300,
+  t_end = 0.01}, measure = {"max:omega", lua = function(h) return #h end}}
+T.ok(good[1].lua == #train:run{torque = 0.5, omega0 = 300, t_end = 0.01}, "and the serial path still runs")
+T.done()
