@@ -44,6 +44,7 @@ typedef struct engine {
   int skip_event;        /* the event that just restarted the run, or -1 */
   int skip_sign;         /* its sign right after the restart */
   double *jf0, *jf1, *jy; /* finite-difference Jacobian scratch */
+  double *cf;            /* the step's interpolant: 6 coefficients a component */
 } engine;
 
 static int eval_rhs(engine *E, double t, const double *y, double *f) {
@@ -116,26 +117,42 @@ static int rate_of_rates(engine *E, double t, const double *y, const double *f, 
   return CD_OK;
 }
 
-/* The quintic Hermite interpolant of the current step at t: y (and y' if yd). */
+/* The quintic Hermite interpolant of the current step, through y, h f and
+ * h^2 f' at both ends, in powers of u = (t - ta) / h: worked out once a step
+ * (interp_setup), it costs five multiply-adds a component wherever it is
+ * read (samples, event probes, the root finder).
+ *   p(u) = ya + v0 u + a0/2 u^2 + c3 u^3 + c4 u^4 + c5 u^5,  d = yb - ya,
+ *   c3 = 10 d - 6 v0 - 4 v1 - 3/2 a0 + 1/2 a1
+ *   c4 = -15 d + 8 v0 + 7 v1 + 3/2 a0 - a1
+ *   c5 = 6 d - 3 v0 - 3 v1 - 1/2 a0 + 1/2 a1
+ * with v = h f and a = h^2 f' (the Hermite basis functions multiplied out). */
+static void interp_setup(engine *E) {
+  double h = E->hstep, h2 = h * h;
+  for (int k = 0; k < E->n; k++) {
+    double d = E->yb[k] - E->ya[k], v0 = h * E->fa[k], v1 = h * E->fb[k];
+    double a0 = h2 * E->pa[k], a1 = h2 * E->pb[k];
+    double *c = E->cf + 6 * k;
+    c[0] = E->ya[k];
+    c[1] = v0;
+    c[2] = 0.5 * a0;
+    c[3] = 10.0 * d - 6.0 * v0 - 4.0 * v1 - 1.5 * a0 + 0.5 * a1;
+    c[4] = -15.0 * d + 8.0 * v0 + 7.0 * v1 + 1.5 * a0 - a1;
+    c[5] = 6.0 * d - 3.0 * v0 - 3.0 * v1 - 0.5 * a0 + 0.5 * a1;
+  }
+}
+
+/* The interpolant at t: y (and y' if yd). */
 static void interp(const engine *E, double t, double *y, double *yd) {
   double h = E->hstep, u = (t - E->ta) / h;
   if (u < 0.0) u = 0.0;
   if (u > 1.0) u = 1.0;
-  double u2 = u * u, u3 = u2 * u, u4 = u3 * u, u5 = u4 * u;
-  double H0 = 1 - 10 * u3 + 15 * u4 - 6 * u5, H1 = u - 6 * u3 + 8 * u4 - 3 * u5;
-  double H2 = 0.5 * (u2 - 3 * u3 + 3 * u4 - u5), H3 = 0.5 * (u3 - 2 * u4 + u5);
-  double H4 = -4 * u3 + 7 * u4 - 3 * u5, H5 = 10 * u3 - 15 * u4 + 6 * u5;
-  double h2 = h * h;
-  for (int k = 0; k < E->n; k++)
-    y[k] = H0 * E->ya[k] + H1 * h * E->fa[k] + H2 * h2 * E->pa[k] + H3 * h2 * E->pb[k] + H4 * h * E->fb[k] +
-           H5 * E->yb[k];
+  const double *c = E->cf;
+  for (int k = 0; k < E->n; k++, c += 6)
+    y[k] = c[0] + u * (c[1] + u * (c[2] + u * (c[3] + u * (c[4] + u * c[5]))));
   if (!yd) return;
-  double D0 = -30 * u2 + 60 * u3 - 30 * u4, D1 = 1 - 18 * u2 + 32 * u3 - 15 * u4;
-  double D2 = 0.5 * (2 * u - 9 * u2 + 12 * u3 - 5 * u4), D3 = 0.5 * (3 * u2 - 8 * u3 + 5 * u4);
-  double D4 = -12 * u2 + 28 * u3 - 15 * u4, D5 = 30 * u2 - 60 * u3 + 30 * u4;
-  for (int k = 0; k < E->n; k++)
-    yd[k] = (D0 * E->ya[k] + D1 * h * E->fa[k] + D2 * h2 * E->pa[k] + D3 * h2 * E->pb[k] + D4 * h * E->fb[k] +
-             D5 * E->yb[k]) / h;
+  c = E->cf;
+  for (int k = 0; k < E->n; k++, c += 6)
+    yd[k] = (c[1] + u * (2.0 * c[2] + u * (3.0 * c[3] + u * (4.0 * c[4] + u * 5.0 * c[5])))) / h;
 }
 
 /* The interpolant's error, relative to the tolerance, estimated from the
@@ -285,7 +302,7 @@ int cd_engine_run(const cd_ode *ode, const cd_engine_def *d, const double *y0, c
   E.ne = ne;
   E.skip_event = -1;
   size_t ng = (size_t)(ne > 0 ? ne : 1);
-  size_t nd = (size_t)n * 16 + ng * 5 + (size_t)(d->burst_count > 0 ? d->burst_count : 1);
+  size_t nd = (size_t)n * 22 + ng * 5 + (size_t)(d->burst_count > 0 ? d->burst_count : 1);
   double *mem = calloc(nd, sizeof(double));
   if (!mem) return cd_fail(err, CD_ENOMEM, "out of memory for the integrator");
   double *m = mem;
@@ -294,6 +311,7 @@ int cd_engine_run(const cd_ode *ode, const cd_engine_def *d, const double *y0, c
   E.yt = m; m += n; E.ft = m; m += n; E.ft2 = m; m += n;
   E.ys = m; m += n; E.fs = m; m += n;
   E.jf0 = m; m += n; E.jf1 = m; m += n; E.jy = m; m += n;
+  E.cf = m; m += 6 * (size_t)n;
   double *yl = m; m += n;       /* an event's left limit */
   double *fl = m; m += n;
   E.ga = m; m += ng;            /* at the step's start */
@@ -447,6 +465,7 @@ int cd_engine_run(const cd_ode *ode, const cd_engine_def *d, const double *y0, c
       break;
     }
     if (rate_of_rates(&E, t, E.yb, E.fb, E.hstep, E.pb)) { status = model_failure(&E, err, t); break; }
+    interp_setup(&E);
     if (!fixed) {
       /* is the step's interpolant as good as the step? */
       double ratio;
