@@ -3,6 +3,7 @@
 #include "cd_base.h"
 
 #include <gsl/gsl_errno.h>
+#include <gsl/gsl_math.h>
 #include <gsl/gsl_min.h>
 #include <gsl/gsl_roots.h>
 #include <math.h>
@@ -20,8 +21,12 @@ double cd_refine_min(cd_fn1 f, void *ctx, double a, double m, double b, double *
       if (gsl_min_fminimizer_iterate(s) != GSL_SUCCESS) break;
       double lo = gsl_min_fminimizer_x_lower(s), hi = gsl_min_fminimizer_x_upper(s);
       /* the value near a minimum errs by the square of the abscissa's error: a
-         ten-millionth of the bracket is ample */
-      if (gsl_min_test_interval(lo, hi, 1e-7 * (b - a) + 1e-15 * (fabs(lo) + fabs(hi)), 0.0) == GSL_SUCCESS) break;
+         ten-millionth of the bracket is ample. GSL's Brent takes no step
+         shorter than sqrt(eps) |x|, so its bracket shrinks to about twice
+         that and no further: asking for less would spend every one of the
+         iterations (it did: 100 evaluations an extreme) */
+      double tol = 1e-7 * (b - a) + 4.0 * GSL_SQRT_DBL_EPSILON * fmax(fabs(lo), fabs(hi));
+      if (gsl_min_test_interval(lo, hi, tol, 0.0) == GSL_SUCCESS) break;
     }
     x = gsl_min_fminimizer_x_minimum(s);
     *fmin = gsl_min_fminimizer_f_minimum(s);
