@@ -367,31 +367,83 @@ static void rigid_channels(const cd_history *h, double t, const double *y, const
   else fill_channels(tr, c, t, y[0], y[1], alpha, adot, M, out);
 }
 
-/* Several channels from one evaluation of the cam. */
+/* Several channels from one evaluation of the cam: what a sweep's measures
+ * ask at every sample of every run, so the terms the channels share (the
+ * drive's torque, alpha, the reduced mass, the static load) are computed once
+ * and only when one of them needs it. The tappet's jerk (a second evaluation
+ * along the motion) and the energies take the general path. */
 static void rigid_channel_set(const cd_history *h, double t, const double *y, const double *aux, const int *ch, int n,
                               double *values) {
   const cd_train *tr = train_of(h);
   const cd_run_def *r = cd_history_run_def(h);
-  for (int k = 0; k < n; k++)
-    if (ch[k] == CD_CH_TAPPET_J || (r->drive == CD_DRIVE_SPEED && ch[k] == CD_CH_TORQUE)) {
-      double out[CD_NCHANNEL];
-      rigid_channels(h, t, y, aux, -1, out);
-      for (int j = 0; j < n; j++) values[j] = out[ch[j]];
-      return;
+  int dynamic = r->drive != CD_DRIVE_SPEED;
+  int need_alpha = 0, need_torque = 0, need_load = 0;
+  for (int k = 0; k < n; k++) {
+    switch (ch[k]) {
+      case CD_CH_ALPHA: case CD_CH_TAPPET_A: case CD_CH_VALVE_A: need_alpha = 1; break;
+      case CD_CH_CONTACT: need_alpha = need_load = 1; break;
+      case CD_CH_TORQUE: need_torque = 1; break;
+      case CD_CH_T: case CD_CH_PHI: case CD_CH_OMEGA: case CD_CH_TAPPET_Y: case CD_CH_TAPPET_V:
+      case CD_CH_ROCKER_PSI: case CD_CH_VALVE_Z: case CD_CH_VALVE_V:
+      case CD_CH_SPRING_FORCE: case CD_CH_SPRING_DEF: case CD_CH_SPRING_VEL: break;
+      default: {
+        double out[CD_NCHANNEL];
+        rigid_channels(h, t, y, aux, -1, out);
+        for (int j = 0; j < n; j++) values[j] = out[ch[j]];
+        return;
+      }
     }
-  double c[4];
-  cd_cam_eval(tr->def.cam, y[0], c);
-  double M = 0.0, alpha = 0.0;
-  if (r->drive != CD_DRIVE_SPEED) {
-    M = state_torque(h, t, y, aux);
-    double B, dB;
-    cd_train_reduced_mass(tr, c[0], &B, &dB);
-    double L = static_load(tr, y[0], c[0]);
-    double J = tr->terms.A + B * c[1] * c[1];
-    double Jp2 = c[1] * (B * c[2] + 0.5 * dB * c[1] * c[1]);
-    alpha = (M - c[1] * L - Jp2 * y[1] * y[1]) / J;
   }
-  for (int k = 0; k < n; k++) values[k] = one_channel(tr, c, t, y[0], y[1], alpha, 0.0, M, ch[k]);
+  if (!dynamic && need_torque) {   /* kinematic: M2 = y' N from the contact force */
+    double out[CD_NCHANNEL];
+    rigid_channels(h, t, y, aux, -1, out);
+    for (int j = 0; j < n; j++) values[j] = out[ch[j]];
+    return;
+  }
+  const cd_train_terms *T = &tr->terms;
+  const cd_train_def *d = &tr->def;
+  double c[4];
+  cd_cam_eval(d->cam, y[0], c);
+  double phi = y[0], omega = y[1], w2 = omega * omega;
+  double M = 0.0, alpha = 0.0, B = T->B, dB = 0.0, L = 0.0;
+  if (need_load || (dynamic && need_alpha)) {
+    cd_train_reduced_mass(tr, c[0], &B, &dB);
+    L = static_load(tr, phi, c[0]);
+  }
+  if (dynamic && (need_alpha || need_torque)) M = state_torque(h, t, y, aux);
+  if (dynamic && need_alpha) {
+    double J = T->A + B * c[1] * c[1];
+    double Jp2 = c[1] * (B * c[2] + 0.5 * dB * c[1] * c[1]);
+    alpha = (M - c[1] * L - Jp2 * w2) / J;
+  }
+  double k = T->ratio;
+  for (int j = 0; j < n; j++) {
+    double v;
+    switch (ch[j]) {
+      case CD_CH_T: v = t; break;
+      case CD_CH_PHI: v = phi; break;
+      case CD_CH_OMEGA: v = omega; break;
+      case CD_CH_ALPHA: v = alpha; break;
+      case CD_CH_TAPPET_Y: v = c[0]; break;
+      case CD_CH_TAPPET_V: v = c[1] * omega; break;
+      case CD_CH_TAPPET_A: v = c[2] * w2 + c[1] * alpha; break;
+      case CD_CH_ROCKER_PSI: v = asin(c[0] / d->l1); break;
+      case CD_CH_VALVE_Z: v = k * c[0]; break;
+      case CD_CH_VALVE_V: v = k * c[1] * omega; break;
+      case CD_CH_VALVE_A: v = k * (c[2] * w2 + c[1] * alpha); break;
+      case CD_CH_SPRING_DEF: v = k * c[0] + d->preload; break;
+      case CD_CH_SPRING_FORCE: v = d->stiffness * (k * c[0] + d->preload); break;
+      case CD_CH_SPRING_VEL: v = k * c[1] * omega; break;
+      case CD_CH_TORQUE: v = M; break;
+      case CD_CH_CONTACT: {
+        double tv = c[1] * omega, a = c[2] * w2 + c[1] * alpha;
+        v = B * a + 0.5 * dB * tv * tv + L;
+        break;
+      }
+      default: v = NAN;
+    }
+    values[j] = v;
+  }
 }
 
 /* Fine enough for every feature: a quarter degree, or a sixteenth of the

@@ -236,6 +236,27 @@ for i = 1, 32769 do ms[i] = "max:t" end
 T.raises(function() camdyn._run_batch(jobs, ms, {}) end, "camdyn.sweep", "too large")
 T.raises(function() camdyn._run_batch({}, ms, {}) end, "4096 measures")
 
+---------------------------------------------------------------- measures
+-- A sweep computes its measures of a run together in one pass (channels
+-- sharing the model's work); each must equal the same measure taken alone on
+-- the same history (h:measure), for every kind of channel and drive
+local mnames = {"min:contact.force", "max:valve.z", "max:alpha", "min:tappet.a", "max:valve.a", "max:cam.torque",
+  "min:spring.force", "max:rocker.psi", "mean:omega", "rms:valve.v", "range:spring.velocity", "final:phi",
+  "absmax:tappet.v", "max:spring.deformation", "min:phi", "max:t", "max:tappet.j", "max:energy.total"}
+for _, run in ipairs{paper(), {torque = function(t, phi, w) return 2 - 0.01 * w end, omega0 = 300, t_end = 0.03},
+    {speed = 3000 * rpm, revolutions = 1}, paper{step_angle = 3 * deg}} do
+  local sw = camdyn.sweep{model = train, points = {{x = 1}}, run = run, measure = mnames}
+  local h = train:run(run)
+  for _, m in ipairs(mnames) do
+    local alone = h:measure(m)
+    T.near(sw[1][m], alone, 1e-12 * math.max(1, math.abs(alone)), m .. " in a sweep = h:measure")
+  end
+  -- and the two-channel pass of the big study
+  local two = camdyn.sweep{model = train, points = {{x = 1}}, run = run, measure = {"min:contact.force", "max:valve.z"}}
+  T.near(two[1]["min:contact.force"], h:min("contact.force"), 1e-9, "min:contact.force = h:min")
+  T.near(two[1]["max:valve.z"], h:max("valve.z"), 1e-15, "max:valve.z = h:max")
+end
+
 ---------------------------------------------------------------- the serial sweep path
 -- A run with a Lua torque function runs on this thread; its options are read
 -- twice (once to sort the batch, once to run). When the second read raises,
