@@ -227,6 +227,33 @@ void cd_history_sample_set(const cd_history *h, size_t i, const int *ch, int n, 
   for (int k = 0; k < n; k++) values[k] = out[ch[k]];
 }
 
+void cd_history_sample_block(const cd_history *h, size_t i0, size_t n, const int *ch, int nch, double *values) {
+  if (h->type->channel_block) {
+    h->type->channel_block(h, i0, n, ch, nch, values);
+    return;
+  }
+  double v[MAXCH];
+  for (size_t j = 0; j < n; j++) {
+    cd_history_sample_set(h, i0 + j, ch, nch, v);
+    for (int k = 0; k < nch; k++) values[(size_t)k * n + j] = v[k];
+  }
+}
+
+void cd_history_points(const cd_history *h, size_t i0, size_t n, double *t, double *y, double *aux) {
+  int dim = h->dim, naux = h->naux, rec = h->rec;
+  const double *p = h->data + i0 * (size_t)rec;
+  for (size_t j = 0; j < n; j++, p += rec) {
+    t[j] = p[0];
+    if (h->exact) {
+      h->type->exact(h, p[0], y + j * (size_t)dim, aux ? aux + j * (size_t)naux : NULL);
+      continue;
+    }
+    for (int k = 0; k < dim; k++) y[j * (size_t)dim + (size_t)k] = p[1 + k];
+    if (aux)
+      for (int k = 0; k < naux; k++) aux[j * (size_t)naux + (size_t)k] = p[1 + dim + k];
+  }
+}
+
 int cd_history_is_exact(const cd_history *h) { return h->exact && h->type->scan_step; }
 
 static void channels_at(const cd_history *h, double t, int want, double *out) {

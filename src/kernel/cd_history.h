@@ -68,6 +68,13 @@ void cd_history_sample(const cd_history *h, size_t i, double *out);
 double cd_history_sample_channel(const cd_history *h, size_t i, int ch);
 /* Channels ch[0..n-1] at point i. */
 void cd_history_sample_set(const cd_history *h, size_t i, const int *ch, int n, double *values);
+/* Channels ch[0..nch-1] at points i0 .. i0 + n - 1: values[k * n + j] is
+ * channel ch[k] at point i0 + j (the model's channel_block, or point by
+ * point). */
+void cd_history_sample_block(const cd_history *h, size_t i0, size_t n, const int *ch, int nch, double *values);
+/* Points i0 .. i0 + n - 1 as appended: times t[j], states y[j * dim + ...],
+ * aux values aux[j * naux + ...] (aux may be NULL). */
+void cd_history_points(const cd_history *h, size_t i0, size_t n, double *t, double *y, double *aux);
 /* Polishes an extreme found at point i (the best of the points) by Brent's
  * method between its neighbours. */
 void cd_history_polish(const cd_history *h, int ch, int sign, size_t i, double *value, double *t);

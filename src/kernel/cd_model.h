@@ -113,6 +113,11 @@ typedef struct cd_model_type {
    * every feature of the motion (extremes are searched on it, whatever the
    * output spacing). */
   double (*scan_step)(const cd_history *h);
+  /* Optional: channels ch[0..nch-1] at the stored points i0 .. i0 + n - 1
+   * into values[k * n + j] (channel ch[k] at point i0 + j). A sweep's
+   * measures read every point of every run: a block lets the model share
+   * its work and skip the per-point dispatch. */
+  void (*channel_block)(const cd_history *h, size_t i0, size_t n, const int *ch, int nch, double *values);
 } cd_model_type;
 
 struct cd_model {

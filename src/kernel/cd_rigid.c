@@ -367,82 +367,149 @@ static void rigid_channels(const cd_history *h, double t, const double *y, const
   else fill_channels(tr, c, t, y[0], y[1], alpha, adot, M, out);
 }
 
-/* Several channels from one evaluation of the cam: what a sweep's measures
- * ask at every sample of every run, so the terms the channels share (the
- * drive's torque, alpha, the reduced mass, the static load) are computed once
- * and only when one of them needs it. The tappet's jerk (a second evaluation
- * along the motion) and the energies take the general path. */
-static void rigid_channel_set(const cd_history *h, double t, const double *y, const double *aux, const int *ch, int n,
-                              double *values) {
+/* Channels ch[0..nch-1] at n <= RIGID_CHUNK states (t[j], phi = y[2j],
+ * omega = y[2j + 1], aux[j]) into values[k * n + j]: what a sweep's measures
+ * ask at every sample of every run. One evaluation of the cam a state; the
+ * terms the channels share (the drive's torque, alpha, the reduced mass, the
+ * static load) computed once and only when a channel needs them; each
+ * channel then one loop over the states. The tappet's jerk (a second
+ * evaluation along the motion), the energies and a kinematic run's torque
+ * take the general path (rigid_channels), state by state. */
+enum { RIGID_CHUNK = 128 };
+
+static void rigid_states(const cd_history *h, size_t n, const double *t, const double *y, const double *aux,
+                         const int *ch, int nch, double *values) {
   const cd_train *tr = train_of(h);
   const cd_run_def *r = cd_history_run_def(h);
-  int dynamic = r->drive != CD_DRIVE_SPEED;
+  int dynamic = r->drive != CD_DRIVE_SPEED, general = 0;
   int need_alpha = 0, need_torque = 0, need_load = 0;
-  for (int k = 0; k < n; k++) {
+  for (int k = 0; k < nch; k++) {
     switch (ch[k]) {
       case CD_CH_ALPHA: case CD_CH_TAPPET_A: case CD_CH_VALVE_A: need_alpha = 1; break;
       case CD_CH_CONTACT: need_alpha = need_load = 1; break;
-      case CD_CH_TORQUE: need_torque = 1; break;
+      case CD_CH_TORQUE: need_torque = 1; general |= !dynamic; break;
       case CD_CH_T: case CD_CH_PHI: case CD_CH_OMEGA: case CD_CH_TAPPET_Y: case CD_CH_TAPPET_V:
       case CD_CH_ROCKER_PSI: case CD_CH_VALVE_Z: case CD_CH_VALVE_V:
       case CD_CH_SPRING_FORCE: case CD_CH_SPRING_DEF: case CD_CH_SPRING_VEL: break;
-      default: {
-        double out[CD_NCHANNEL];
-        rigid_channels(h, t, y, aux, -1, out);
-        for (int j = 0; j < n; j++) values[j] = out[ch[j]];
-        return;
-      }
+      default: general = 1;
     }
   }
-  if (!dynamic && need_torque) {   /* kinematic: M2 = y' N from the contact force */
+  if (general) {
     double out[CD_NCHANNEL];
-    rigid_channels(h, t, y, aux, -1, out);
-    for (int j = 0; j < n; j++) values[j] = out[ch[j]];
+    for (size_t j = 0; j < n; j++) {
+      rigid_channels(h, t[j], y + 2 * j, aux ? aux + j : NULL, -1, out);
+      for (int k = 0; k < nch; k++) values[(size_t)k * n + j] = out[ch[k]];
+    }
     return;
   }
   const cd_train_terms *T = &tr->terms;
   const cd_train_def *d = &tr->def;
-  double c[4];
-  cd_cam_eval(d->cam, y[0], c);
-  double phi = y[0], omega = y[1], w2 = omega * omega;
-  double M = 0.0, alpha = 0.0, B = T->B, dB = 0.0, L = 0.0;
-  if (need_load || (dynamic && need_alpha)) {
-    cd_train_reduced_mass(tr, c[0], &B, &dB);
-    L = static_load(tr, phi, c[0]);
+  double c0[RIGID_CHUNK], c1[RIGID_CHUNK], c2[RIGID_CHUNK];
+  double M[RIGID_CHUNK], alpha[RIGID_CHUNK], B[RIGID_CHUNK], dB[RIGID_CHUNK], L[RIGID_CHUNK];
+  for (size_t j = 0; j < n; j++) {
+    double c[4];
+    cd_cam_eval(d->cam, y[2 * j], c);
+    c0[j] = c[0];
+    c1[j] = c[1];
+    c2[j] = c[2];
   }
-  if (dynamic && (need_alpha || need_torque)) M = state_torque(h, t, y, aux);
-  if (dynamic && need_alpha) {
-    double J = T->A + B * c[1] * c[1];
-    double Jp2 = c[1] * (B * c[2] + 0.5 * dB * c[1] * c[1]);
-    alpha = (M - c[1] * L - Jp2 * w2) / J;
+  need_load |= dynamic && need_alpha;
+  need_alpha &= dynamic;
+  need_torque = dynamic && (need_alpha || need_torque);
+  for (size_t j = 0; j < n; j++) {
+    B[j] = T->B;
+    dB[j] = 0.0;
+    L[j] = 0.0;
+    M[j] = 0.0;
+    alpha[j] = 0.0;
   }
-  double k = T->ratio;
-  for (int j = 0; j < n; j++) {
-    double v;
-    switch (ch[j]) {
-      case CD_CH_T: v = t; break;
-      case CD_CH_PHI: v = phi; break;
-      case CD_CH_OMEGA: v = omega; break;
-      case CD_CH_ALPHA: v = alpha; break;
-      case CD_CH_TAPPET_Y: v = c[0]; break;
-      case CD_CH_TAPPET_V: v = c[1] * omega; break;
-      case CD_CH_TAPPET_A: v = c[2] * w2 + c[1] * alpha; break;
-      case CD_CH_ROCKER_PSI: v = asin(c[0] / d->l1); break;
-      case CD_CH_VALVE_Z: v = k * c[0]; break;
-      case CD_CH_VALVE_V: v = k * c[1] * omega; break;
-      case CD_CH_VALVE_A: v = k * (c[2] * w2 + c[1] * alpha); break;
-      case CD_CH_SPRING_DEF: v = k * c[0] + d->preload; break;
-      case CD_CH_SPRING_FORCE: v = d->stiffness * (k * c[0] + d->preload); break;
-      case CD_CH_SPRING_VEL: v = k * c[1] * omega; break;
-      case CD_CH_TORQUE: v = M; break;
-      case CD_CH_CONTACT: {
-        double tv = c[1] * omega, a = c[2] * w2 + c[1] * alpha;
-        v = B * a + 0.5 * dB * tv * tv + L;
+  if (need_load) {
+    if (d->rocker_exact)
+      for (size_t j = 0; j < n; j++) cd_train_reduced_mass(tr, c0[j], &B[j], &dB[j]);
+    for (size_t j = 0; j < n; j++) L[j] = static_load(tr, y[2 * j], c0[j]);
+  }
+  if (need_torque) {
+    switch (r->drive) {
+      case CD_DRIVE_TORQUE: for (size_t j = 0; j < n; j++) M[j] = r->torque; break;
+      case CD_DRIVE_MOTOR:
+        for (size_t j = 0; j < n; j++) M[j] = r->stall * (1.0 - y[2 * j + 1] / r->no_load_speed);
         break;
-      }
-      default: v = NAN;
+      default: for (size_t j = 0; j < n; j++) M[j] = state_torque(h, t[j], y + 2 * j, aux ? aux + j : NULL);
     }
-    values[j] = v;
+  }
+  if (need_alpha)
+    for (size_t j = 0; j < n; j++) {
+      double w = y[2 * j + 1];
+      double J = T->A + B[j] * c1[j] * c1[j];
+      double Jp2 = c1[j] * (B[j] * c2[j] + 0.5 * dB[j] * c1[j] * c1[j]);
+      alpha[j] = (M[j] - c1[j] * L[j] - Jp2 * w * w) / J;
+    }
+  double kr = T->ratio;
+  for (int k = 0; k < nch; k++) {
+    double *v = values + (size_t)k * n;
+    switch (ch[k]) {
+      case CD_CH_T: for (size_t j = 0; j < n; j++) v[j] = t[j]; break;
+      case CD_CH_PHI: for (size_t j = 0; j < n; j++) v[j] = y[2 * j]; break;
+      case CD_CH_OMEGA: for (size_t j = 0; j < n; j++) v[j] = y[2 * j + 1]; break;
+      case CD_CH_ALPHA: for (size_t j = 0; j < n; j++) v[j] = alpha[j]; break;
+      case CD_CH_TAPPET_Y: for (size_t j = 0; j < n; j++) v[j] = c0[j]; break;
+      case CD_CH_TAPPET_V: for (size_t j = 0; j < n; j++) v[j] = c1[j] * y[2 * j + 1]; break;
+      case CD_CH_TAPPET_A:
+        for (size_t j = 0; j < n; j++) {
+          double w = y[2 * j + 1];
+          v[j] = c2[j] * w * w + c1[j] * alpha[j];
+        }
+        break;
+      case CD_CH_ROCKER_PSI: for (size_t j = 0; j < n; j++) v[j] = asin(c0[j] / d->l1); break;
+      case CD_CH_VALVE_Z: for (size_t j = 0; j < n; j++) v[j] = kr * c0[j]; break;
+      case CD_CH_VALVE_V: for (size_t j = 0; j < n; j++) v[j] = kr * c1[j] * y[2 * j + 1]; break;
+      case CD_CH_VALVE_A:
+        for (size_t j = 0; j < n; j++) {
+          double w = y[2 * j + 1];
+          v[j] = kr * (c2[j] * w * w + c1[j] * alpha[j]);
+        }
+        break;
+      case CD_CH_SPRING_DEF: for (size_t j = 0; j < n; j++) v[j] = kr * c0[j] + d->preload; break;
+      case CD_CH_SPRING_FORCE: for (size_t j = 0; j < n; j++) v[j] = d->stiffness * (kr * c0[j] + d->preload); break;
+      case CD_CH_SPRING_VEL: for (size_t j = 0; j < n; j++) v[j] = kr * c1[j] * y[2 * j + 1]; break;
+      case CD_CH_TORQUE: for (size_t j = 0; j < n; j++) v[j] = M[j]; break;
+      case CD_CH_CONTACT:
+        for (size_t j = 0; j < n; j++) {
+          double w = y[2 * j + 1], tv = c1[j] * w, a = c2[j] * w * w + c1[j] * alpha[j];
+          v[j] = B[j] * a + 0.5 * dB[j] * tv * tv + L[j];
+        }
+        break;
+      default: for (size_t j = 0; j < n; j++) v[j] = NAN;
+    }
+  }
+}
+
+/* Several channels at one state (cd_history_sample_set). */
+static void rigid_channel_set(const cd_history *h, double t, const double *y, const double *aux, const int *ch, int n,
+                              double *values) {
+  rigid_states(h, 1, &t, y, aux, ch, n, values);
+}
+
+/* Several channels at a run of stored points, RIGID_CHUNK at a time. */
+static void rigid_channel_block(const cd_history *h, size_t i0, size_t n, const int *ch, int nch, double *values) {
+  double t[RIGID_CHUNK], y[2 * RIGID_CHUNK], aux[RIGID_CHUNK], v[64 * RIGID_CHUNK];
+  int has_aux = cd_history_run_def(h)->drive == CD_DRIVE_FUNCTION;
+  if (nch > 64) {
+    double out[64];
+    for (size_t j = 0; j < n; j++)
+      for (int k0 = 0; k0 < nch; k0 += 64) {
+        int m = nch - k0 < 64 ? nch - k0 : 64;
+        cd_history_sample_set(h, i0 + j, ch + k0, m, out);
+        for (int k = 0; k < m; k++) values[(size_t)(k0 + k) * n + j] = out[k];
+      }
+    return;
+  }
+  for (size_t a = 0; a < n; a += RIGID_CHUNK) {
+    size_t m = n - a < RIGID_CHUNK ? n - a : RIGID_CHUNK;
+    cd_history_points(h, i0 + a, m, t, y, has_aux ? aux : NULL);
+    rigid_states(h, m, t, y, has_aux ? aux : NULL, ch, nch, v);
+    for (int k = 0; k < nch; k++)
+      for (size_t j = 0; j < m; j++) values[(size_t)k * n + a + j] = v[(size_t)k * m + j];
   }
 }
 
@@ -482,6 +549,7 @@ static const cd_model_type rigid_type = {
   .nmeasure = 3, .measure = rigid_measures,
   .layout = rigid_layout, .run = rigid_run, .rates = rigid_rates, .channels = rigid_channels,
   .channel_set = rigid_channel_set, .exact = rigid_exact, .scan_step = rigid_scan_step,
+  .channel_block = rigid_channel_block,
 };
 
 double cd_cam_feature_angle(const cd_cam *cam) {

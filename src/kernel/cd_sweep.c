@@ -116,30 +116,60 @@ void cd_measure_eval_all(const cd_measure *m, int nm, const cd_history *h, doubl
     for (int k = 0; k < nm; k++) values[k] = cd_measure_eval(&m[k], h);
     return;
   }
-  double v[MAXSET], hi[MAXSET], lo[MAXSET], sum[MAXSET], sq[MAXSET], prev[MAXSET];
+  double hi[MAXSET], lo[MAXSET], sum[MAXSET], sq[MAXSET], prev[MAXSET];
   size_t ihi[MAXSET], ilo[MAXSET];
-  int nan[MAXSET];
+  int nan[MAXSET], integral = 0;
   for (int j = 0; j < nch; j++) {
-    hi[j] = -HUGE_VAL; lo[j] = HUGE_VAL; sum[j] = sq[j] = 0; ihi[j] = ilo[j] = 0; nan[j] = 0;
+    hi[j] = -HUGE_VAL; lo[j] = HUGE_VAL; sum[j] = sq[j] = 0; ihi[j] = ilo[j] = 0; nan[j] = 0; prev[j] = 0;
+  }
+  for (int k = 0; k < nm; k++) integral |= m[k].kind == CD_MEASURE_MEAN || m[k].kind == CD_MEASURE_RMS;
+  /* the points a block at a time (the model evaluates a block together);
+     the time integrals only when a mean or rms asks for them */
+  enum { BLOCK = 256 };
+  double tb[BLOCK];
+  double *v = malloc(sizeof(double) * BLOCK * (size_t)nch);
+  if (!v) {
+    for (int k = 0; k < nm; k++) values[k] = cd_measure_eval(&m[k], h);
+    return;
   }
   size_t n = cd_history_size(h);
   double tprev = 0;
-  for (size_t i = 0; i < n; i++) {
-    cd_history_sample_set(h, i, ch, nch, v);
-    double t = cd_history_time(h, i);
+  for (size_t i0 = 0; i0 < n; i0 += BLOCK) {
+    size_t nb = n - i0 < BLOCK ? n - i0 : BLOCK;
+    cd_history_sample_block(h, i0, nb, ch, nch, v);
     for (int j = 0; j < nch; j++) {
-      double x = v[j];
-      if (x != x) nan[j] = 1;
-      if (x > hi[j]) { hi[j] = x; ihi[j] = i; }
-      if (x < lo[j]) { lo[j] = x; ilo[j] = i; }
-      if (i > 0) {
-        sum[j] += 0.5 * (x + prev[j]) * (t - tprev);
-        sq[j] += 0.5 * (x * x + prev[j] * prev[j]) * (t - tprev);
+      const double *x = v + (size_t)j * nb;
+      double h_ = hi[j], l_ = lo[j];
+      size_t ih = ihi[j], il = ilo[j];
+      int bad = 0;
+      for (size_t q = 0; q < nb; q++) {
+        double xq = x[q];
+        bad |= xq != xq;
+        if (xq > h_) { h_ = xq; ih = i0 + q; }
+        if (xq < l_) { l_ = xq; il = i0 + q; }
       }
-      prev[j] = x;
+      hi[j] = h_; lo[j] = l_; ihi[j] = ih; ilo[j] = il;
+      if (bad) nan[j] = 1;
     }
-    tprev = t;
+    if (integral) {
+      for (size_t q = 0; q < nb; q++) tb[q] = cd_history_time(h, i0 + q);
+      for (int j = 0; j < nch; j++) {
+        const double *x = v + (size_t)j * nb;
+        double tp = tprev, pv = prev[j], s1 = sum[j], s2 = sq[j];
+        for (size_t q = 0; q < nb; q++) {
+          if (i0 + q > 0) {
+            s1 += 0.5 * (x[q] + pv) * (tb[q] - tp);
+            s2 += 0.5 * (x[q] * x[q] + pv * pv) * (tb[q] - tp);
+          }
+          pv = x[q];
+          tp = tb[q];
+        }
+        sum[j] = s1; sq[j] = s2; prev[j] = pv;
+      }
+      tprev = tb[nb - 1];
+    }
   }
+  free(v);
   double span = cd_history_t1(h) - cd_history_t0(h);
   for (int k = 0; k < nm; k++) {
     if (m[k].kind == CD_MEASURE_NAMED || m[k].kind == CD_MEASURE_FINAL) {
