@@ -78,8 +78,16 @@ int cd_history_append(cd_history *h, double t, const double *y, const double *au
   double *p = h->data + h->n * (size_t)h->rec;
   p[0] = t;
   if (!h->exact) {
-    memcpy(p + 1, y, sizeof(double) * h->dim);
-    if (h->naux) memcpy(p + 1 + h->dim, aux, sizeof(double) * h->naux);
+    /* a few values a point (the rigid model: 2): copies of a constant size
+       compile to plain moves, not a call to memcpy */
+    int dim = h->dim, naux = h->naux;
+    switch (dim) {
+      case 2: memcpy(p + 1, y, 2 * sizeof(double)); break;
+      case 4: memcpy(p + 1, y, 4 * sizeof(double)); break;
+      default: memcpy(p + 1, y, sizeof(double) * (size_t)dim);
+    }
+    if (naux == 1) p[1 + dim] = aux[0];
+    else if (naux) memcpy(p + 1 + dim, aux, sizeof(double) * (size_t)naux);
   }
   h->n++;
   return CD_OK;
