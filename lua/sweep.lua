@@ -499,40 +499,48 @@ function M.sweep(def)
     if type(def.run) == "function" then return def.run(p) end
     return def.run
   end
-  local ok, err = pcall(function()
-    local i = first
-    while i <= last do
-      local jobs, rows, jrow = {}, {}, {}
-      for j = i, math.min(last, i + batch - 1) do
-        local p = points[j]
-        local row = {index = j}
-        for _, n in ipairs(names) do row[n] = p[n] end
-        rows[#rows + 1] = row
-        local okm, train = pcall(model_of, p)
-        if okm and getmetatable(train) ~= camdyn._types.Train then
-          okm, train = false, "model returned " .. type(train) .. ", not a camdyn.valvetrain"
-        end
-        local okr, opts
-        if okm then
-          okr, opts = pcall(run_of, p)
-          if okr and type(opts) ~= "table" then okr, opts = false, "run returned " .. type(opts) .. ", not an options table" end
-        end
-        if not okm or not okr then
-          local msg = tostring(okm and opts or train)
-          if msg:find("interrupted") then error("interrupted", 0) end
-          row.error = (okm and "run: " or "model: ") .. msg
-        else
-          jobs[#jobs + 1] = {train = train, run = opts}
-          jrow[#jobs] = row
-        end
+  -- the jobs of the batch from point i (its rows, and each job's row)
+  local function build(i)
+    local b = {jobs = {}, rows = {}, jrow = {}, after = math.min(last, i + batch - 1) + 1}
+    local jobs, rows, jrow = b.jobs, b.rows, b.jrow
+    for j = i, b.after - 1 do
+      local p = points[j]
+      local row = {index = j}
+      for _, n in ipairs(names) do row[n] = p[n] end
+      rows[#rows + 1] = row
+      local okm, train = pcall(model_of, p)
+      if okm and getmetatable(train) ~= camdyn._types.Train then
+        okm, train = false, "model returned " .. type(train) .. ", not a camdyn.valvetrain"
       end
-      local results, stopped, serial = camdyn._run_batch(jobs, cnames,
-        {threads = threads, keep = #lua_ms > 0, base = done, total = res.planned, t0 = t0})
+      local okr, opts
+      if okm then
+        okr, opts = pcall(run_of, p)
+        if okr and type(opts) ~= "table" then okr, opts = false, "run returned " .. type(opts) .. ", not an options table" end
+      end
+      if not okm or not okr then
+        local msg = tostring(okm and opts or train)
+        if msg:find("interrupted") then error("interrupted", 0) end
+        row.error = (okm and "run: " or "model: ") .. msg
+      else
+        jobs[#jobs + 1] = {train = train, run = opts}
+        jrow[#jobs] = row
+      end
+    end
+    return b
+  end
+  local ok, err = pcall(function()
+    local cur = first <= last and build(first) or nil
+    while cur do
+      -- the next batch is built (in Lua, on this thread) while the workers run this one
+      local nxt
+      local prepare = cur.after <= last and function() nxt = build(cur.after) end or nil
+      local results, stopped, serial, perr = camdyn._run_batch(cur.jobs, cnames,
+        {threads = threads, keep = #lua_ms > 0, base = done, total = res.planned, t0 = t0}, prepare)
       if serial then
         res.note = "runs with a Lua torque function ran one by one on the main thread (worker threads never call Lua)"
       end
       for k, r in ipairs(results) do
-        local row = jrow[k]
+        local row = cur.jrow[k]
         if r.values then
           for c, name in ipairs(cnames) do
             local v = r.values[c]
@@ -553,15 +561,17 @@ function M.sweep(def)
           row.error = r.error
         end
       end
-      for _, row in ipairs(rows) do
-        if row.interrupted then stopped = true else
-          res.rows[#res.rows + 1] = row
-          if row.error then res.failed = res.failed + 1 end
-        end
+      -- the rows up to the first one an interrupt stopped: the result is
+      -- always the study's first rows, in order
+      for _, row in ipairs(cur.rows) do
+        if row.interrupted then stopped = true break end
+        res.rows[#res.rows + 1] = row
+        if row.error then res.failed = res.failed + 1 end
       end
-      done = done + #rows
+      done = done + #cur.rows
       if stopped then error("interrupted", 0) end
-      i = i + batch
+      if perr ~= nil then error(perr, 0) end
+      cur = nxt
     end
   end)
   camdyn._progress_done()

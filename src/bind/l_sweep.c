@@ -141,15 +141,36 @@ static int serial_job(lua_State *L) {
   return 1;
 }
 
-/* camdyn._run_batch(jobs, measures, opts) -> results, interrupted, serial
+/* The caller's Lua work while the workers run (camdyn.sweep builds its next
+ * batch): called once, protected, on this thread; an error is kept at slot
+ * errslot of the stack and given back as the batch's fourth result. Worker
+ * threads never touch the Lua state, and the batch's models are held, so
+ * Lua code here cannot free what they run on. */
+typedef struct idle_ctx {
+  lua_State *L;
+  int fidx, errslot;
+} idle_ctx;
+
+static void lua_idle(void *ud) {
+  idle_ctx *c = ud;
+  if (!c->fidx) return;
+  lua_State *L = c->L;
+  lua_pushvalue(L, c->fidx);
+  if (lua_pcall(L, 0, 0, 0) != LUA_OK) lua_replace(L, c->errslot);
+}
+
+/* camdyn._run_batch(jobs, measures, opts [, prepare]) -> results, interrupted, serial, prepare_error
  *   jobs     {{train = <model>, run = {...}}, ...}   (one model type)
  *   measures {"max:valve.z", ...}  (C measures)
  *   opts     {threads = n, keep = bool, base = done so far, total = n, t0 = start}
  * results[i] = {values = {...}, error = "..." | nil, history = <history> | nil};
- * the third result is true when the batch ran serially.
+ * the third result is true when the batch ran serially. prepare (a function)
+ * is called while the batch runs (after it, when it runs serially); its error,
+ * if any, is the fourth result.
  * A run with a Lua torque function makes the batch run serially here (worker
  * threads never touch the Lua state). */
 static int l_run_batch(lua_State *L) {
+  lua_settop(L, 4);
   luaL_checktype(L, 1, LUA_TTABLE);
   luaL_checktype(L, 2, LUA_TTABLE);
   luaL_checktype(L, 3, LUA_TTABLE);
@@ -174,7 +195,10 @@ static int l_run_batch(lua_State *L) {
   pg.total = total > 0 ? (size_t)total : n;
   lua_getfield(L, 3, "t0");
   pg.t0 = luaL_optnumber(L, -1, pg.t0);
-  lua_settop(L, 3);
+  lua_settop(L, 4);
+  if (!lua_isnil(L, 4)) luaL_checktype(L, 4, LUA_TFUNCTION);
+  lua_pushnil(L);   /* 5: prepare's error */
+  idle_ctx idle = {L, lua_isnil(L, 4) ? 0 : 4, 5};
 
   size_t nalloc = n > 0 ? n : 1;
   cd_job *jobs = lua_newuserdatauv(L, sizeof(cd_job) * nalloc, 0);
@@ -268,6 +292,7 @@ static int l_run_batch(lua_State *L) {
       lua_settop(L, kept);
       show_progress(&pg, i + 1, n);
     }
+    lua_idle(&idle);
   } else {
     /* jobs whose options failed are not given to the pool */
     size_t good = 0;
@@ -275,7 +300,8 @@ static int l_run_batch(lua_State *L) {
     cd_job *pool = lua_newuserdatauv(L, sizeof(cd_job) * (good > 0 ? good : 1), 0);
     size_t g = 0;
     for (size_t i = 0; i < n; i++) if (!bad[i]) pool[g++] = jobs[i];
-    interrupted = cd_sweep_run(pool, good, m, nm, threads, keep, show_progress, &pg) == CD_EINTERRUPTED;
+    interrupted =
+      cd_sweep_run_idle(pool, good, m, nm, threads, keep, show_progress, &pg, lua_idle, &idle) == CD_EINTERRUPTED;
     g = 0;
     for (size_t i = 0; i < n; i++) if (!bad[i]) jobs[i] = pool[g++];
     lua_settop(L, kept);
@@ -320,7 +346,8 @@ static int l_run_batch(lua_State *L) {
   }
   lua_pushboolean(L, interrupted);
   lua_pushboolean(L, serial);
-  return 3;
+  lua_pushvalue(L, 5);
+  return 4;
 }
 
 void cdL_open_sweep(lua_State *L, int camdyn) {

@@ -206,6 +206,9 @@ typedef struct pool {
   int keep;
   atomic_size_t next;
   atomic_size_t done;
+  pthread_mutex_t mu;    /* guards running; cv is signalled as each worker ends */
+  pthread_cond_t cv;
+  int running;
 } pool;
 
 static void run_job(pool *p, cd_job *j) {
@@ -220,8 +223,7 @@ static void run_job(pool *p, cd_job *j) {
   else cd_history_destroy(h);
 }
 
-static void *worker(void *arg) {
-  pool *p = arg;
+static void work(pool *p) {
   for (;;) {
     if (cd_interrupt_pending()) break;
     size_t i = atomic_fetch_add(&p->next, 1);
@@ -230,6 +232,15 @@ static void *worker(void *arg) {
     if (p->jobs[i].status == CD_EINTERRUPTED) break;   /* stopped mid-run */
     atomic_fetch_add(&p->done, 1);
   }
+}
+
+static void *worker(void *arg) {
+  pool *p = arg;
+  work(p);
+  pthread_mutex_lock(&p->mu);
+  p->running--;
+  pthread_cond_signal(&p->cv);
+  pthread_mutex_unlock(&p->mu);
   return NULL;
 }
 
@@ -240,8 +251,27 @@ int cd_cpu_count(void) {
 
 int cd_sweep_run(cd_job *jobs, size_t njob, const cd_measure *m, int nmeasure, int threads, int keep,
                  cd_progress_fn progress, void *ud) {
+  return cd_sweep_run_idle(jobs, njob, m, nmeasure, threads, keep, progress, ud, NULL, NULL);
+}
+
+int cd_sweep_run_idle(cd_job *jobs, size_t njob, const cd_measure *m, int nmeasure, int threads, int keep,
+                      cd_progress_fn progress, void *ud, void (*idle)(void *), void *idle_ud) {
   cd_init();
-  pool p = {jobs, njob, m, nmeasure, keep, 0, 0};
+  pool p;
+  memset(&p, 0, sizeof p);
+  p.jobs = jobs;
+  p.njob = njob;
+  p.m = m;
+  p.nm = nmeasure;
+  p.keep = keep;
+  atomic_init(&p.next, 0);
+  atomic_init(&p.done, 0);
+  pthread_condattr_t ca;
+  pthread_condattr_init(&ca);
+  pthread_condattr_setclock(&ca, CLOCK_MONOTONIC);
+  pthread_mutex_init(&p.mu, NULL);
+  pthread_cond_init(&p.cv, &ca);
+  pthread_condattr_destroy(&ca);
   for (size_t i = 0; i < njob; i++) {
     jobs[i].status = CD_EINTERRUPTED;
     jobs[i].history = NULL;
@@ -252,22 +282,46 @@ int cd_sweep_run(cd_job *jobs, size_t njob, const cd_measure *m, int nmeasure, i
   pthread_t *tid = malloc(sizeof(pthread_t) * threads);
   int started = 0;
   if (tid)
-    for (; started < threads; started++)
-      if (pthread_create(&tid[started], NULL, worker, &p) != 0) break;
-  if (started == 0) {
-    worker(&p);   /* no threads to be had: run here */
-  } else {
-    /* poll briefly (a batch of short runs takes milliseconds), report ten
-       times a second */
-    int ticks = 0;
-    while (atomic_load(&p.done) < njob && !cd_interrupt_pending()) {
-      struct timespec ts = {0, 1000000L};
-      nanosleep(&ts, NULL);
-      if (progress && ++ticks % 100 == 0) progress(ud, atomic_load(&p.done), njob);
+    for (; started < threads; started++) {
+      pthread_mutex_lock(&p.mu);
+      p.running++;
+      pthread_mutex_unlock(&p.mu);
+      if (pthread_create(&tid[started], NULL, worker, &p) != 0) {
+        pthread_mutex_lock(&p.mu);
+        p.running--;
+        pthread_mutex_unlock(&p.mu);
+        break;
+      }
     }
+  if (started == 0) {
+    work(&p);   /* no threads to be had: run here */
+    if (idle) idle(idle_ud);
+  } else {
+    /* the caller's own work goes on beside the workers' */
+    if (idle) idle(idle_ud);
+    /* woken as each worker ends; ten times a second for the progress report */
+    pthread_mutex_lock(&p.mu);
+    while (p.running > 0) {
+      struct timespec dl;
+      clock_gettime(CLOCK_MONOTONIC, &dl);
+      dl.tv_nsec += 100000000L;
+      if (dl.tv_nsec >= 1000000000L) {
+        dl.tv_sec++;
+        dl.tv_nsec -= 1000000000L;
+      }
+      pthread_cond_timedwait(&p.cv, &p.mu, &dl);
+      if (p.running > 0 && progress) {
+        pthread_mutex_unlock(&p.mu);
+        progress(ud, atomic_load(&p.done), njob);
+        pthread_mutex_lock(&p.mu);
+      }
+    }
+    pthread_mutex_unlock(&p.mu);
     for (int k = 0; k < started; k++) pthread_join(tid[k], NULL);
   }
   free(tid);
+  pthread_cond_destroy(&p.cv);
+  pthread_mutex_destroy(&p.mu);
   if (progress) progress(ud, atomic_load(&p.done), njob);
   return cd_interrupt_pending() ? CD_EINTERRUPTED : CD_OK;
 }

@@ -61,6 +61,12 @@ typedef void (*cd_progress_fn)(void *ud, size_t done, size_t total);
 int cd_sweep_run(cd_job *jobs, size_t njob, const cd_measure *m, int nmeasure, int threads, int keep,
                  cd_progress_fn progress, void *ud);
 
+/* As cd_sweep_run; idle (if not NULL) is called once on the calling thread
+ * while the workers run, so the caller's own work (camdyn.sweep building its
+ * next batch in Lua) overlaps theirs. */
+int cd_sweep_run_idle(cd_job *jobs, size_t njob, const cd_measure *m, int nmeasure, int threads, int keep,
+                      cd_progress_fn progress, void *ud, void (*idle)(void *), void *idle_ud);
+
 /* The number of processors online (at least 1). */
 int cd_cpu_count(void);
 

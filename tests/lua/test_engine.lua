@@ -257,6 +257,34 @@ for _, run in ipairs{paper(), {torque = function(t, phi, w) return 2 - 0.01 * w 
   T.near(two[1]["max:valve.z"], h:max("valve.z"), 1e-15, "max:valve.z = h:max")
 end
 
+---------------------------------------------------------------- a sweep's batches overlap its Lua
+-- camdyn.sweep builds its next batch (model and run functions, in Lua) while
+-- the workers run the current one: _run_batch calls it, protected, and gives
+-- its error back; Lua code there may even run (and sweep) itself
+local bjobs = {{train = train, run = {speed = 3000 * rpm, revolutions = 1}},
+  {train = train, run = {torque = motor, omega0 = 3000 * rpm, t_end = 0.02}}}
+local called, inner
+local br, bstop, bserial, berr = camdyn._run_batch(bjobs, {"max:valve.z"}, {threads = 2}, function()
+  called = true
+  inner = camdyn.sweep{model = train, points = {{x = 1}, {x = 2}}, run = {speed = 1000 * rpm, revolutions = 1},
+    measure = {"max:valve.z"}, threads = 2}
+end)
+T.ok(called and berr == nil and not bstop and not bserial, "the batch's prepare ran, without error")
+T.near(br[1].values[1], 15 * mm, 1e-12, "the batch's runs are right")
+T.near(inner[2]["max:valve.z"], 15 * mm, 1e-12, "and so is a sweep run inside its prepare")
+local _, _, _, perr = camdyn._run_batch(bjobs, {"max:valve.z"}, {threads = 2}, function() error("prepare failed") end)
+T.ok(perr and tostring(perr):find("prepare failed", 1, true), "prepare's error is the fourth result")
+T.raises(function() camdyn._run_batch(bjobs, {"max:valve.z"}, {}, 42) end, "function expected")
+-- an error the next batch's points raise ends the study, after the rows before it
+local bad_points = {}
+for i = 1, 6 do bad_points[i] = {x = i, y = i} end
+bad_points[5].y = nil
+setmetatable(bad_points[5], {__index = function() error("point 5 is broken") end})
+T.raises(function()
+  camdyn.sweep{model = train, points = bad_points, run = {speed = 1000 * rpm, revolutions = 1}, measure = {"max:valve.z"},
+    batch = 2, units = {}}
+end, "point 5 is broken")
+
 ---------------------------------------------------------------- the serial sweep path
 -- A run with a Lua torque function runs on this thread; its options are read
 -- twice (once to sort the batch, once to run). When the second read raises,
