@@ -66,20 +66,13 @@ void cd_history_destroy(cd_history *h) {
   free(h);
 }
 
-int cd_history_append(cd_history *h, double t, const double *y, const double *aux) {
-  if (h->n == h->cap) {
-    size_t cap = h->cap ? 2 * h->cap : 64;
-    if (cap < h->cap || cap > SIZE_MAX / sizeof(double) / (size_t)h->rec) return CD_ELIMIT;
-    double *d = realloc(h->data, sizeof(double) * (size_t)h->rec * cap);
-    if (!d) return CD_ENOMEM;
-    h->data = d;
-    h->cap = cap;
-  }
+/* The point's values into the next slot (there is room). A few values a
+ * point (the rigid model: 2): copies of a constant size compile to plain
+ * moves, not a call to memcpy. */
+static void store(cd_history *h, double t, const double *y, const double *aux) {
   double *p = h->data + h->n * (size_t)h->rec;
   p[0] = t;
   if (!h->exact) {
-    /* a few values a point (the rigid model: 2): copies of a constant size
-       compile to plain moves, not a call to memcpy */
     int dim = h->dim, naux = h->naux;
     switch (dim) {
       case 2: memcpy(p + 1, y, 2 * sizeof(double)); break;
@@ -90,6 +83,27 @@ int cd_history_append(cd_history *h, double t, const double *y, const double *au
     else if (naux) memcpy(p + 1 + dim, aux, sizeof(double) * (size_t)naux);
   }
   h->n++;
+}
+
+/* Room for more points, then the point: apart from the common case, so that
+ * appending (once a sample) stays a short leaf function. */
+#if defined(__GNUC__)
+__attribute__((noinline))
+#endif
+static int grow_and_store(cd_history *h, double t, const double *y, const double *aux) {
+  size_t cap = h->cap ? 2 * h->cap : 64;
+  if (cap < h->cap || cap > SIZE_MAX / sizeof(double) / (size_t)h->rec) return CD_ELIMIT;
+  double *d = realloc(h->data, sizeof(double) * (size_t)h->rec * cap);
+  if (!d) return CD_ENOMEM;
+  h->data = d;
+  h->cap = cap;
+  store(h, t, y, aux);
+  return CD_OK;
+}
+
+int cd_history_append(cd_history *h, double t, const double *y, const double *aux) {
+  if (h->n == h->cap) return grow_and_store(h, t, y, aux);
+  store(h, t, y, aux);
   return CD_OK;
 }
 

@@ -368,17 +368,17 @@ static void rigid_channels(const cd_history *h, double t, const double *y, const
 }
 
 /* Channels ch[0..nch-1] at n <= RIGID_CHUNK states (t[j], phi = y[2j],
- * omega = y[2j + 1], aux[j]) into values[k * n + j]: what a sweep's measures
+ * omega = y[2j + 1], aux[j]) into values[k * stride + j]: what a sweep's measures
  * ask at every sample of every run. One evaluation of the cam a state; the
  * terms the channels share (the drive's torque, alpha, the reduced mass, the
  * static load) computed once and only when a channel needs them; each
  * channel then one loop over the states. The tappet's jerk (a second
  * evaluation along the motion), the energies and a kinematic run's torque
  * take the general path (rigid_channels), state by state. */
-enum { RIGID_CHUNK = 128 };
+enum { RIGID_CHUNK = 256 };
 
 static void rigid_states(const cd_history *h, size_t n, const double *t, const double *y, const double *aux,
-                         const int *ch, int nch, double *values) {
+                         const int *ch, int nch, double *values, size_t stride) {
   const cd_train *tr = train_of(h);
   const cd_run_def *r = cd_history_run_def(h);
   int dynamic = r->drive != CD_DRIVE_SPEED, general = 0;
@@ -398,7 +398,7 @@ static void rigid_states(const cd_history *h, size_t n, const double *t, const d
     double out[CD_NCHANNEL];
     for (size_t j = 0; j < n; j++) {
       rigid_channels(h, t[j], y + 2 * j, aux ? aux + j : NULL, -1, out);
-      for (int k = 0; k < nch; k++) values[(size_t)k * n + j] = out[ch[k]];
+      for (int k = 0; k < nch; k++) values[(size_t)k * stride + j] = out[ch[k]];
     }
     return;
   }
@@ -446,7 +446,7 @@ static void rigid_states(const cd_history *h, size_t n, const double *t, const d
     }
   double kr = T->ratio;
   for (int k = 0; k < nch; k++) {
-    double *v = values + (size_t)k * n;
+    double *v = values + (size_t)k * stride;
     switch (ch[k]) {
       case CD_CH_T: for (size_t j = 0; j < n; j++) v[j] = t[j]; break;
       case CD_CH_PHI: for (size_t j = 0; j < n; j++) v[j] = y[2 * j]; break;
@@ -487,29 +487,17 @@ static void rigid_states(const cd_history *h, size_t n, const double *t, const d
 /* Several channels at one state (cd_history_sample_set). */
 static void rigid_channel_set(const cd_history *h, double t, const double *y, const double *aux, const int *ch, int n,
                               double *values) {
-  rigid_states(h, 1, &t, y, aux, ch, n, values);
+  rigid_states(h, 1, &t, y, aux, ch, n, values, 1);
 }
 
 /* Several channels at a run of stored points, RIGID_CHUNK at a time. */
 static void rigid_channel_block(const cd_history *h, size_t i0, size_t n, const int *ch, int nch, double *values) {
-  double t[RIGID_CHUNK], y[2 * RIGID_CHUNK], aux[RIGID_CHUNK], v[64 * RIGID_CHUNK];
+  double t[RIGID_CHUNK], y[2 * RIGID_CHUNK], aux[RIGID_CHUNK];
   int has_aux = cd_history_run_def(h)->drive == CD_DRIVE_FUNCTION;
-  if (nch > 64) {
-    double out[64];
-    for (size_t j = 0; j < n; j++)
-      for (int k0 = 0; k0 < nch; k0 += 64) {
-        int m = nch - k0 < 64 ? nch - k0 : 64;
-        cd_history_sample_set(h, i0 + j, ch + k0, m, out);
-        for (int k = 0; k < m; k++) values[(size_t)(k0 + k) * n + j] = out[k];
-      }
-    return;
-  }
   for (size_t a = 0; a < n; a += RIGID_CHUNK) {
     size_t m = n - a < RIGID_CHUNK ? n - a : RIGID_CHUNK;
     cd_history_points(h, i0 + a, m, t, y, has_aux ? aux : NULL);
-    rigid_states(h, m, t, y, has_aux ? aux : NULL, ch, nch, v);
-    for (int k = 0; k < nch; k++)
-      for (size_t j = 0; j < m; j++) values[(size_t)k * n + a + j] = v[(size_t)k * m + j];
+    rigid_states(h, m, t, y, has_aux ? aux : NULL, ch, nch, values + a, n);
   }
 }
 
