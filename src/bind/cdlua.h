@@ -15,6 +15,7 @@
 #define CD_CAM_MT "camdyn.Cam"
 #define CD_TRAIN_MT "camdyn.Train"
 #define CD_HISTORY_MT "camdyn.History"
+#define CD_COMPLIANT_MT "camdyn.Compliant"
 
 /* Raises "fname: message". fmt is a lua_pushfstring format: %s %d %f %p %c
  * %% only, no width or precision (tests/lint/check_fstring.py checks). */
@@ -83,6 +84,7 @@ void cdL_open_law(lua_State *L, int camdyn);
 void cdL_open_cam(lua_State *L, int camdyn);
 void cdL_open_train(lua_State *L, int camdyn);
 void cdL_open_history(lua_State *L, int camdyn);
+void cdL_open_compliant(lua_State *L, int camdyn);
 void cdL_open_sweep(lua_State *L, int camdyn);
 
 
@@ -98,6 +100,8 @@ const struct cd_train *cdL_checktrain(lua_State *L, int idx);
 /* Any model userdata (a train, a compliant train), or NULL. */
 struct cd_model;
 const struct cd_model *cdL_tomodel(lua_State *L, int idx);
+/* The model of an open compliant train at idx, or NULL. */
+const struct cd_model *cdL_tocompliant(lua_State *L, int idx);
 /* Pushes an empty history userdata that keeps the model at model_idx alive;
  * cdL_set_history gives it the kernel history it then owns. */
 void cdL_new_history(lua_State *L, int model_idx);

@@ -189,7 +189,7 @@ static int view_newindex(lua_State *L) {
 static void protect_types(lua_State *L, int cd) {
   static const char *const types[][3] = {
     {"Law", CD_LAW_MT, "law"}, {"Cam", CD_CAM_MT, "cam"}, {"Train", CD_TRAIN_MT, "valvetrain"},
-    {"History", CD_HISTORY_MT, "history"}
+    {"History", CD_HISTORY_MT, "history"}, {"Compliant", CD_COMPLIANT_MT, "compliant valvetrain"}
   };
   lua_getfield(L, cd, "_types");
   int t = lua_gettop(L);
@@ -231,6 +231,7 @@ int cd_luaopen_camdyn(lua_State *L) {
   cdL_open_cam(L, cd);
   cdL_open_train(L, cd);
   cdL_open_history(L, cd);
+  cdL_open_compliant(L, cd);
   cdL_open_sweep(L, cd);
   static const luaL_Reg private_fns[] = {
     {"_interrupt", l_interrupt}, {"_clear_interrupt", l_clear_interrupt}, {"_minimize", l_minimize},
@@ -242,7 +243,8 @@ int cd_luaopen_camdyn(lua_State *L) {
   /* the metatables, for the Lua side to add summaries and methods */
   lua_newtable(L);
   static const char *const types[][2] = {
-    {"Law", CD_LAW_MT}, {"Cam", CD_CAM_MT}, {"Train", CD_TRAIN_MT}, {"History", CD_HISTORY_MT}
+    {"Law", CD_LAW_MT}, {"Cam", CD_CAM_MT}, {"Train", CD_TRAIN_MT}, {"History", CD_HISTORY_MT},
+    {"Compliant", CD_COMPLIANT_MT}
   };
   for (size_t i = 0; i < sizeof types / sizeof types[0]; i++) {
     luaL_getmetatable(L, types[i][1]);

@@ -6,6 +6,7 @@
 #include <time.h>
 #include <unistd.h>
 
+#include "cd_compliant.h"
 #include "cd_rigid.h"
 #include "cd_sweep.h"
 #include "cdlua.h"
@@ -337,9 +338,14 @@ void cdL_open_sweep(lua_State *L, int camdyn) {
     lua_pushstring(L, forms[i]);
     lua_rawseti(L, -2, ++nf);
   }
-  const cd_model_type *types[] = {cd_rigid_type()};
+  const cd_model_type *types[] = {cd_rigid_type(), cd_compliant_type()};
   for (size_t t = 0; t < sizeof types / sizeof types[0]; t++)
     for (int i = 0; i < types[t]->nmeasure; i++) {
+      int seen = 0;
+      for (size_t u = 0; u < t; u++)
+        for (int j = 0; j < types[u]->nmeasure; j++)
+          if (strcmp(types[u]->measure[j].name, types[t]->measure[i].name) == 0) seen = 1;
+      if (seen) continue;
       lua_pushstring(L, types[t]->measure[i].name);
       lua_rawseti(L, -2, ++nf);
     }

@@ -18,7 +18,7 @@ const struct cd_train *cdL_checktrain(lua_State *L, int idx) {
 /* An open model userdata's kernel model; NULL otherwise (closed ones too). */
 const struct cd_model *cdL_tomodel(lua_State *L, int idx) {
   cdL_handle *t = cdL_handle_test(L, idx, CD_TRAIN_MT);
-  return t ? cd_train_model(t->obj) : NULL;
+  return t ? cd_train_model(t->obj) : cdL_tocompliant(L, idx);
 }
 
 static double sub_number(lua_State *L, int tbl, const char *fn, const char *sub, const char *field,

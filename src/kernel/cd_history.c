@@ -399,6 +399,27 @@ void cd_history_polish(const cd_history *h, int ch, int sign, size_t i, double *
   free(p);
 }
 
+void cd_history_extreme_in(const cd_history *h, int ch, int sign, double ta, double tb, double *value, double *t) {
+  double out[MAXCH];
+  channels_at(h, ta, ch, out);
+  double best = sign * out[ch], tbest = ta;
+  size_t ibest = (size_t)-1;
+  channels_at(h, tb, ch, out);
+  if (sign * out[ch] > best) { best = sign * out[ch]; tbest = tb; }
+  for (size_t i = locate(h, ta); i < h->n && tpt(h, i) <= tb; i++) {
+    if (tpt(h, i) < ta) continue;
+    double v = sign * cd_history_sample_channel(h, i, ch);
+    if (v > best) { best = v; tbest = tpt(h, i); ibest = i; }
+  }
+  *value = sign * best;
+  *t = tbest;
+  if (ibest != (size_t)-1) {
+    double v, tt;
+    cd_history_polish(h, ch, sign, ibest, &v, &tt);
+    if (sign * v >= best && tt >= ta && tt <= tb) { *value = v; *t = tt; }
+  }
+}
+
 cd_history *cd_history_slice(const cd_history *h, double t0, double t1, cd_error *err) {
   double a = cd_history_t0(h), b = cd_history_t1(h);
   if (!(t0 >= a && t1 <= b && t0 < t1)) {

@@ -82,6 +82,8 @@ int cd_history_at_angle(const cd_history *h, double phi, double *out, cd_error *
 /* The true extreme of a channel (sign = +1 max, -1 min), between samples; NaN
  * if the channel is NaN anywhere. */
 void cd_history_extreme(const cd_history *h, int ch, int sign, double *value, double *t);
+/* The extreme of a channel over [ta, tb] only (within the history). */
+void cd_history_extreme_in(const cd_history *h, int ch, int sign, double ta, double tb, double *value, double *t);
 /* The part between t0 and t1 as a new history (endpoints interpolated). */
 cd_history *cd_history_slice(const cd_history *h, double t0, double t1, cd_error *err);
 

@@ -1,0 +1,338 @@
+/* l_compliant.c — train:compliant{...}: the valve train that floats, its
+ * runs, float speed and natural modes. */
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
+#include "cd_compliant.h"
+#include "cdlua.h"
+
+/* A compliant train is a cdL_handle (cdlua.h) on a cd_compliant, which
+ * borrows its train. User values: 1 = the options it was built from, 2 = the
+ * train. */
+
+static void compliant_free(void *ct) { cd_compliant_destroy(ct); }
+
+static const cd_compliant *checkct(lua_State *L, int idx) {
+  return cdL_handle_check(L, idx, CD_COMPLIANT_MT, "compliant train");
+}
+
+const struct cd_model *cdL_tocompliant(lua_State *L, int idx) {
+  cdL_handle *h = cdL_handle_test(L, idx, CD_COMPLIANT_MT);
+  return h ? cd_compliant_model(h->obj) : NULL;
+}
+
+/* A number in a sub-table, absent -> def; present -> finite. */
+static double field(lua_State *L, int tbl, const char *fn, const char *sub, const char *name, double def) {
+  lua_getfield(L, tbl, name);
+  if (lua_isnil(L, -1)) {
+    lua_pop(L, 1);
+    return def;
+  }
+  if (lua_type(L, -1) != LUA_TNUMBER)
+    cdL_error(L, fn, "%s.%s must be a number (got %s)", sub, name, luaL_typename(L, -1));
+  double v = lua_tonumber(L, -1);
+  lua_pop(L, 1);
+  if (!isfinite(v)) cdL_error(L, fn, "%s.%s must be finite (got %f)", sub, name, v);
+  return v;
+}
+
+/* An optional sub-table of the options; 0 when absent. */
+static int sub(lua_State *L, int opts, const char *fn, const char *name, const char *const keys[]) {
+  lua_getfield(L, opts, name);
+  if (lua_isnil(L, -1)) {
+    lua_pop(L, 1);
+    return 0;
+  }
+  if (!lua_istable(L, -1)) cdL_error(L, fn, "%s must be a table (got %s)", name, luaL_typename(L, -1));
+  char prefix[32];
+  snprintf(prefix, sizeof prefix, "%s.", name);
+  cdL_check_keys(L, -1, fn, prefix, keys);
+  return lua_gettop(L);
+}
+
+/* contact = {stiffness, exponent, damping | damping_ratio | restitution} */
+static void read_law(lua_State *L, int opts, const char *fn, const char *name, cd_contact_def *c, int lash,
+                     double *lash_out) {
+  static const char *const keys[] = {"stiffness", "exponent", "damping", "damping_ratio", "restitution", NULL};
+  static const char *const lkeys[] = {"stiffness", "exponent", "damping", "damping_ratio", "restitution", "lash",
+                                      NULL};
+  int t = sub(L, opts, fn, name, lash ? lkeys : keys);
+  if (!t) return;
+  c->stiffness = field(L, t, fn, name, "stiffness", c->stiffness);
+  c->exponent = field(L, t, fn, name, "exponent", c->exponent);
+  lua_getfield(L, t, "damping");
+  int has_d = !lua_isnil(L, -1);
+  lua_getfield(L, t, "damping_ratio");
+  int has_z = !lua_isnil(L, -1);
+  lua_getfield(L, t, "restitution");
+  int has_r = !lua_isnil(L, -1);
+  lua_pop(L, 3);
+  if (has_d + has_z + has_r > 1)
+    cdL_error(L, fn, "%s: give one of damping (N s/m), damping_ratio or restitution", name);
+  if (has_d || has_z || has_r) {
+    c->damping = -1.0;
+    c->restitution = 0.0;
+  }
+  if (has_d) {
+    c->damping = field(L, t, fn, name, "damping", 0.0);
+    if (!(c->damping >= 0)) cdL_error(L, fn, "%s.damping must be >= 0 N s/m (got %g)", name, c->damping);
+  }
+  if (has_z) c->damping_ratio = field(L, t, fn, name, "damping_ratio", 0.0);
+  if (has_r) {
+    c->restitution = field(L, t, fn, name, "restitution", 0.0);
+    if (!(c->restitution > 0.0 && c->restitution <= 1.0))
+      cdL_error(L, fn, "%s.restitution must be in (0, 1] (got %g)", name, c->restitution);
+  }
+  if (lash) *lash_out = field(L, t, fn, name, "lash", *lash_out);
+  lua_pop(L, 1);
+}
+
+/* train:compliant{contact = {...}, link = {...}, seat = {...}, spring = {...}}
+ * camdyn.compliant(train, {...}) is the same function. */
+static int l_compliant(lua_State *L) {
+  static const char *const keys[] = {"contact", "link", "seat", "spring", NULL};
+  static const char *const spring_keys[] = {"mass", "elements", "damping_ratio", "coil_bind", NULL};
+  const char *fn = "train:compliant";
+  cdL_checktrain(L, 1);
+  if (lua_isnoneornil(L, 2)) {
+    lua_settop(L, 1);
+    lua_newtable(L);
+  }
+  luaL_checktype(L, 2, LUA_TTABLE);
+  lua_settop(L, 2);
+  cdL_check_keys(L, 2, fn, "", keys);
+  cd_compliant_def d = cd_compliant_def_default();
+  read_law(L, 2, fn, "contact", &d.cam, 0, NULL);
+  read_law(L, 2, fn, "link", &d.link, 1, &d.lash);
+  read_law(L, 2, fn, "seat", &d.seat, 0, NULL);
+  int s = sub(L, 2, fn, "spring", spring_keys);
+  if (s) {
+    d.spring_mass = field(L, s, fn, "spring", "mass", 0.0);
+    double e = field(L, s, fn, "spring", "elements", 0.0);
+    if (!(e >= 0 && e <= 100 && e == floor(e)))
+      cdL_error(L, fn, "spring.elements must be a whole number from 0 to 100 (got %g)", e);
+    d.elements = (int)e;
+    d.spring_damping_ratio = field(L, s, fn, "spring", "damping_ratio", d.spring_damping_ratio);
+    d.coil_bind = field(L, s, fn, "spring", "coil_bind", 0.0);
+    lua_pop(L, 1);
+  }
+  cdL_handle *h = cdL_handle_new(L, CD_COMPLIANT_MT, 2, compliant_free);
+  lua_pushvalue(L, 2);
+  lua_setiuservalue(L, -2, 1);
+  lua_pushvalue(L, 1);
+  lua_setiuservalue(L, -2, 2);
+  /* the options' metamethods ran Lua code: the train may be closed now */
+  cdL_handle *th = cdL_handle_test(L, 1, CD_TRAIN_MT);
+  if (!th) return cdL_error(L, fn, "the train is closed (its __close or __gc has run)");
+  d.train = th->obj;
+  cd_error err;
+  cd_compliant *ct = cd_compliant_create(&d, &err);
+  if (!ct) return cdL_error(L, fn, "%s", err.msg);
+  cdL_handle_set(h, ct, th);
+  return 1;
+}
+
+/* ct:run{...}: train:run's options. */
+static int ct_run(lua_State *L) {
+  const char *fn = "ct:run";
+  checkct(L, 1);
+  luaL_checktype(L, 2, LUA_TTABLE);
+  lua_settop(L, 2);
+  cd_run_def r;
+  cdL_torque_cb cb;
+  cdL_read_run(L, 2, fn, &r, &cb);
+  cdL_new_history(L, 1);
+  int hidx = lua_gettop(L);
+  cdL_guard_hold(L, cdL_guard_new(L), 1);
+  const cd_compliant *ct = checkct(L, 1);
+  cd_error err;
+  cd_history *h = cd_compliant_run(ct, &r, &err);
+  if (!h) {
+    if (err.status == CD_ECALLBACK && cb.errref != LUA_NOREF) {
+      lua_rawgeti(L, LUA_REGISTRYINDEX, cb.errref);
+      luaL_unref(L, LUA_REGISTRYINDEX, cb.errref);
+      return cdL_error(L, fn, "%s: %s", err.msg, lua_tostring(L, -1));
+    }
+    if (cb.errref != LUA_NOREF) luaL_unref(L, LUA_REGISTRYINDEX, cb.errref);
+    return cdL_error(L, fn, "%s", err.msg);
+  }
+  if (cb.errref != LUA_NOREF) luaL_unref(L, LUA_REGISTRYINDEX, cb.errref);
+  cdL_set_history(L, hidx, h);
+  lua_pushvalue(L, hidx);
+  return 1;
+}
+
+/* ct:float_speed{from = w0, to = w1, scan = 12, tolerance = 1*rpm,
+ * revolutions = 2, rtol, atol, method} -> speed (rad/s), phi */
+static int ct_float_speed(lua_State *L) {
+  static const char *const keys[] = {"from", "to", "scan", "tolerance", "revolutions", "rtol", "atol", "method",
+                                     NULL};
+  const char *fn = "ct:float_speed";
+  const cd_compliant *ct = checkct(L, 1);
+  if (lua_isnoneornil(L, 2)) {
+    lua_settop(L, 1);
+    lua_newtable(L);
+  }
+  luaL_checktype(L, 2, LUA_TTABLE);
+  cdL_check_keys(L, 2, fn, "", keys);
+  double at, wj = cd_train_jump_speed(cd_compliant_get_def(ct)->train, &at);
+  if (!isfinite(wj) || !(wj > 0)) wj = 1000.0;
+  double lo = cdL_opt_number(L, 2, fn, "from", 0.5 * wj, 0);
+  double hi = cdL_opt_number(L, 2, fn, "to", 1.5 * wj, 0);
+  double scan = cdL_opt_number(L, 2, fn, "scan", 12, 0);
+  double tol = cdL_opt_number(L, 2, fn, "tolerance", 2.0 * CD_PI / 60.0, 0);
+  double revs = cdL_opt_number(L, 2, fn, "revolutions", 2, 0);
+  if (!(lo > 0 && hi > lo)) return cdL_error(L, fn, "needs 0 < from < to (got %g, %g rad/s)", lo, hi);
+  if (!(scan >= 2 && scan <= 1000 && scan == floor(scan)))
+    return cdL_error(L, fn, "scan must be a whole number from 2 to 1000 (got %g)", scan);
+  if (!(tol > 0)) return cdL_error(L, fn, "tolerance must be > 0 rad/s (got %g)", tol);
+  if (!(revs > 0 && revs <= 100)) return cdL_error(L, fn, "revolutions must be in (0, 100] (got %g)", revs);
+  cd_run_def r = cd_run_def_default();
+  r.rtol = cdL_opt_number(L, 2, fn, "rtol", r.rtol, 0);
+  r.atol = cdL_opt_number(L, 2, fn, "atol", r.atol, 0);
+  lua_getfield(L, 2, "method");
+  if (!lua_isnil(L, -1)) {
+    int m = lua_type(L, -1) == LUA_TSTRING ? cd_method_find(lua_tostring(L, -1)) : -1;
+    if (m < 0) return cdL_error(L, fn, "unknown method (allowed: rk8pd, rkf45, rkck, rk4, msadams, msbdf)");
+    r.method = (cd_method)m;
+  }
+  lua_pop(L, 1);
+  ct = checkct(L, 1);
+  cd_error err;
+  double phi;
+  double w = cd_compliant_float_speed(ct, lo, hi, (int)scan, tol, revs, &r, &phi, &err);
+  if (w != w) return cdL_error(L, fn, "%s", err.msg);
+  lua_pushnumber(L, w);
+  lua_pushnumber(L, phi);
+  return 2;
+}
+
+/* ct:modes() -> {{f = Hz, shape = {tappet = .., valve = .., spring = {...}}}, ...} */
+static int ct_modes(lua_State *L) {
+  const cd_compliant *ct = checkct(L, 1);
+  int n = cd_compliant_get_def(ct)->elements, m = 2 + n;
+  double *freq = lua_newuserdatauv(L, sizeof(double) * (size_t)m, 0);
+  double *shape = lua_newuserdatauv(L, sizeof(double) * (size_t)m * (size_t)m, 0);
+  cd_error err;
+  int got = cd_compliant_modes(ct, freq, shape, m, &err);
+  if (got < 0) return cdL_error(L, "ct:modes", "%s", err.msg);
+  lua_createtable(L, m, 0);
+  for (int k = 0; k < m; k++) {
+    lua_createtable(L, 0, 2);
+    lua_pushnumber(L, freq[k]);
+    lua_setfield(L, -2, "f");
+    lua_createtable(L, 0, 3);
+    lua_pushnumber(L, shape[k * m + 0]);
+    lua_setfield(L, -2, "tappet");
+    lua_pushnumber(L, shape[k * m + 1]);
+    lua_setfield(L, -2, "valve");
+    lua_createtable(L, n, 0);
+    for (int j = 0; j < n; j++) {
+      lua_pushnumber(L, shape[k * m + 2 + j]);
+      lua_rawseti(L, -2, j + 1);
+    }
+    lua_setfield(L, -2, "spring");
+    lua_setfield(L, -2, "shape");
+    lua_rawseti(L, -2, k + 1);
+  }
+  return 1;
+}
+
+static void setnum(lua_State *L, const char *k, double v) {
+  lua_pushnumber(L, v);
+  lua_setfield(L, -2, k);
+}
+
+/* ct:terms(): the model's constants (masses, stiffnesses, dampings). */
+static int ct_terms(lua_State *L) {
+  const cd_compliant *ct = checkct(L, 1);
+  cd_compliant_terms T = cd_compliant_get_terms(ct);
+  const cd_compliant_def *d = cd_compliant_get_def(ct);
+  lua_newtable(L);
+  setnum(L, "m1", T.m1);
+  setnum(L, "m2", T.m2);
+  setnum(L, "me", T.me);
+  setnum(L, "ratio", T.ratio);
+  setnum(L, "kseg", T.kseg);
+  setnum(L, "cseg", T.cseg);
+  const struct { const char *name; const cd_contact_def *c; double alpha; } laws[] = {
+    {"contact", &d->cam, T.alpha_cam}, {"link", &d->link, T.alpha_link}, {"seat", &d->seat, T.alpha_seat}};
+  for (int i = 0; i < 3; i++) {
+    lua_createtable(L, 0, 5);
+    setnum(L, "stiffness", laws[i].c->stiffness);
+    setnum(L, "exponent", laws[i].c->exponent);
+    if (laws[i].c->restitution > 0) {
+      setnum(L, "restitution", laws[i].c->restitution);
+      setnum(L, "alpha", laws[i].alpha);
+    } else {
+      setnum(L, "damping", laws[i].c->damping);
+    }
+    lua_setfield(L, -2, laws[i].name);
+  }
+  setnum(L, "lash", d->lash);
+  lua_createtable(L, 0, 4);
+  setnum(L, "mass", d->spring_mass);
+  setnum(L, "elements", d->elements);
+  setnum(L, "damping_ratio", d->spring_damping_ratio);
+  setnum(L, "coil_bind", d->coil_bind);
+  lua_setfield(L, -2, "spring");
+  return 1;
+}
+
+/* ct:params(): the options it was built from. */
+static int ct_params(lua_State *L) {
+  checkct(L, 1);
+  lua_getiuservalue(L, 1, 1);
+  return 1;
+}
+
+static int ct_train(lua_State *L) {
+  checkct(L, 1);
+  lua_getiuservalue(L, 1, 2);
+  return 1;
+}
+
+static int ct_gc(lua_State *L) {
+  cdL_handle_close(luaL_checkudata(L, 1, CD_COMPLIANT_MT));
+  return 0;
+}
+
+static int ct_tostring(lua_State *L) {
+  cdL_handle *h = luaL_checkudata(L, 1, CD_COMPLIANT_MT);
+  lua_pushstring(L, h->obj && !h->closed ? "compliant valvetrain" : "compliant valvetrain (closed)");
+  return 1;
+}
+
+static int l_hc_alpha(lua_State *L) {
+  double r = luaL_checknumber(L, 1);
+  if (!(r > 0 && r <= 1)) return cdL_error(L, "camdyn._hunt_crossley", "r must be in (0, 1] (got %g)", r);
+  lua_pushnumber(L, cd_hunt_crossley_alpha(r));
+  return 1;
+}
+
+void cdL_open_compliant(lua_State *L, int camdyn) {
+  static const luaL_Reg methods[] = {
+    {"run", ct_run}, {"float_speed", ct_float_speed}, {"modes", ct_modes}, {"terms", ct_terms},
+    {"params", ct_params}, {"train", ct_train}, {NULL, NULL}
+  };
+  static const luaL_Reg meta[] = {
+    {"__gc", ct_gc}, {"__close", ct_gc}, {"__tostring", ct_tostring}, {NULL, NULL}
+  };
+  cdL_new_type(L, CD_COMPLIANT_MT, methods, meta);
+  cdL_handle_type(L, CD_COMPLIANT_MT);
+  lua_pushcfunction(L, l_compliant);
+  lua_setfield(L, camdyn, "compliant");
+  /* train:compliant is the same function */
+  luaL_getmetatable(L, CD_TRAIN_MT);
+  lua_getfield(L, -1, "__index");
+  if (!lua_istable(L, -1)) {
+    lua_pop(L, 1);
+    lua_getfield(L, -1, "methods");
+  }
+  lua_pushcfunction(L, l_compliant);
+  lua_setfield(L, -2, "compliant");
+  lua_pop(L, 2);
+  lua_pushcfunction(L, l_hc_alpha);
+  lua_setfield(L, camdyn, "_hunt_crossley");
+}

@@ -1,0 +1,989 @@
+/* cd_compliant.c — the compliant valve train: unilateral contacts, lash,
+ * seat impact and a discretized spring, on the run engine. */
+#include "cd_compliant.h"
+#include "cd_engine.h"
+#include "cd_util.h"
+
+#include <gsl/gsl_eigen.h>
+#include <gsl/gsl_errno.h>
+#include <gsl/gsl_matrix.h>
+#include <gsl/gsl_multiroots.h>
+#include <gsl/gsl_roots.h>
+#include <gsl/gsl_vector.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+enum { MAXEL = 100, NX = 6 };   /* spring elements; extra states */
+enum { X_VI_CAM, X_VI_LINK, X_VI_SEAT, X_VI_COIL, X_DISS, X_INPUT };
+
+/* The Hunt-Crossley damping of a contact at rest, or after an impact slower
+ * than this, is that of an impact at this speed (lambda = alpha / v_i would
+ * grow without bound), m/s. */
+#define V_FLOOR 1e-3
+
+typedef struct law {
+  double k, e, c;       /* stiffness, exponent, dashpot coefficient */
+  double alpha;         /* Hunt-Crossley lambda v_i (0: the dashpot) */
+} law;
+
+struct cd_compliant {
+  cd_model base;        /* first: a compliant train is a model */
+  cd_compliant_def def;
+  cd_compliant_terms terms;
+  const cd_train_def *td;
+  cd_train_terms tt;
+  law cam, link, seat;
+  int n;
+};
+
+static const cd_model_type compliant_type;
+
+const cd_model *cd_compliant_model(const cd_compliant *ct) { return &ct->base; }
+const cd_model_type *cd_compliant_type(void) { return &compliant_type; }
+const cd_compliant_def *cd_compliant_get_def(const cd_compliant *ct) { return &ct->def; }
+cd_compliant_terms cd_compliant_get_terms(const cd_compliant *ct) { return ct->terms; }
+
+cd_compliant_def cd_compliant_def_default(void) {
+  cd_compliant_def d;
+  memset(&d, 0, sizeof d);
+  d.cam.stiffness = 1e8;
+  d.cam.exponent = 1.0;
+  d.cam.damping = -1.0;          /* from a damping ratio (see docs) */
+  d.cam.damping_ratio = 0.05;
+  d.link.stiffness = 2e7;
+  d.link.exponent = 1.0;
+  d.link.damping = -1.0;
+  d.link.damping_ratio = 0.05;
+  d.seat.damping = -1.0;
+  d.seat.damping_ratio = 0.05;
+  d.seat.stiffness = 5e7;
+  d.seat.exponent = 1.0;
+  d.seat.restitution = 0.3;
+  d.spring_damping_ratio = 0.02;
+  return d;
+}
+
+/* ------------------------------------------------------------ laws */
+
+static double hc_residual(double a, void *p) {
+  double r = *(const double *)p;
+  return a - log1p(a) + a * r + log1p(-a * r);
+}
+
+double cd_hunt_crossley_alpha(double r) {
+  if (!(r < 1.0)) return 0.0;
+  /* the residual is positive for small a (a^2 (1 - r^2) / 2) and falls to
+     -inf as a r -> 1: one root in between */
+  double hi = (1.0 - 1e-15) / r, lo = 1e-6;
+  if (hc_residual(lo, &r) <= 0.0) lo = 1e-9;
+  return cd_find_root(hc_residual, &r, lo, hi);
+}
+
+/* The force of a contact of penetration d and rate dd (> 0 closing), never
+ * pulling; *P the power it dissipates (the work the bodies lose beyond what
+ * the contact stores). */
+static double contact_force(const law *L, double d, double dd, double vi, double *P) {
+  if (!(d > 0.0)) {
+    *P = 0.0;
+    return 0.0;
+  }
+  double ke = L->e == 1.0 ? L->k * d : L->k * pow(d, L->e);
+  double F = L->alpha > 0.0 ? ke * (1.0 + L->alpha / vi * dd) : ke + L->c * dd;
+  if (F < 0.0) F = 0.0;
+  *P = (F - ke) * dd;
+  return F;
+}
+
+/* Positive while the contact presses (the force over k), negative while open
+ * (the gap): an event function whose zeros are contact and separation. */
+static double contact_indicator(const law *L, double d, double dd, double vi) {
+  if (!(d > 0.0)) return d;
+  double de = L->e == 1.0 ? d : pow(d, L->e);
+  return L->alpha > 0.0 ? de * (1.0 + L->alpha / vi * dd) : de + L->c / L->k * dd;
+}
+
+static double contact_energy(const law *L, double d) {
+  if (!(d > 0.0)) return 0.0;
+  return L->k * pow(d, L->e + 1.0) / (L->e + 1.0);
+}
+
+/* ------------------------------------------------------------ building */
+
+static int check_law(const cd_contact_def *c, const char *name, int hc_ok, cd_error *err) {
+  if (!(c->stiffness > 0.0 && isfinite(c->stiffness)))
+    return cd_fail(err, CD_EINVAL, "%s.stiffness must be > 0 (got %g)", name, c->stiffness);
+  if (!(c->exponent >= 1.0 && c->exponent <= 3.0))
+    return cd_fail(err, CD_EINVAL, "%s.exponent must be from 1 (linear) to 3; 1.5 is Hertz's point contact (got %g)",
+                   name, c->exponent);
+  if (!((c->damping >= 0.0 || c->damping == -1.0) && isfinite(c->damping)))
+    return cd_fail(err, CD_EINVAL, "%s.damping must be >= 0 N s/m (got %g)", name, c->damping);
+  if (c->damping < 0.0 && c->restitution == 0.0 && !(c->damping_ratio >= 0.0 && c->damping_ratio < 10.0))
+    return cd_fail(err, CD_EINVAL, "%s.damping_ratio must be from 0 to 10 (got %g)", name, c->damping_ratio);
+  if (!(c->restitution >= 0.0 && c->restitution <= 1.0))
+    return cd_fail(err, CD_EINVAL, "%s.restitution must be in (0, 1] (got %g)", name, c->restitution);
+  if (c->restitution > 0.0 && !hc_ok)
+    return cd_fail(err, CD_EINVAL, "%s takes damping, not restitution", name);
+  if (c->restitution > 0.0 && c->damping > 0.0)
+    return cd_fail(err, CD_EINVAL, "%s: give damping (a dashpot) or restitution (Hunt-Crossley), not both", name);
+  return CD_OK;
+}
+
+static law make_law(const cd_contact_def *c) {
+  law L = {c->stiffness, c->exponent, c->damping, 0.0};
+  if (c->restitution > 0.0) {
+    L.alpha = cd_hunt_crossley_alpha(c->restitution);
+    L.c = 0.0;
+  }
+  return L;
+}
+
+cd_compliant *cd_compliant_create(const cd_compliant_def *def, cd_error *err) {
+  if (!def->train) {
+    cd_fail(err, CD_EINVAL, "a train is required");
+    return NULL;
+  }
+  if (check_law(&def->cam, "contact", 1, err) || check_law(&def->link, "link", 1, err) ||
+      check_law(&def->seat, "seat", 1, err))
+    return NULL;
+  if (!(def->lash >= 0.0 && isfinite(def->lash))) {
+    cd_fail(err, CD_EINVAL, "link.lash must be >= 0 m (got %g)", def->lash);
+    return NULL;
+  }
+  if (!(def->spring_mass >= 0.0 && isfinite(def->spring_mass))) {
+    cd_fail(err, CD_EINVAL, "spring.mass must be >= 0 kg (got %g)", def->spring_mass);
+    return NULL;
+  }
+  if (def->elements < 0 || def->elements > MAXEL) {
+    cd_fail(err, CD_EINVAL, "spring.elements must be a whole number from 0 to %d (got %d)", MAXEL, def->elements);
+    return NULL;
+  }
+  if (def->elements > 0 && !(def->spring_mass > 0.0)) {
+    cd_fail(err, CD_EINVAL, "spring.elements = %d needs spring.mass > 0 (the coils' mass)", def->elements);
+    return NULL;
+  }
+  if (!(def->spring_damping_ratio >= 0.0 && def->spring_damping_ratio < 1.0)) {
+    cd_fail(err, CD_EINVAL, "spring.damping_ratio must be in [0, 1) (got %g)", def->spring_damping_ratio);
+    return NULL;
+  }
+  const cd_train_def *td = cd_train_get_def(def->train);
+  if (!(def->coil_bind >= 0.0 && isfinite(def->coil_bind)) ||
+      (def->coil_bind > 0.0 && !(def->coil_bind > td->preload))) {
+    cd_fail(err, CD_EINVAL, "spring.coil_bind must be a compression larger than the preload %g m (got %g)",
+            td->preload, def->coil_bind);
+    return NULL;
+  }
+  cd_compliant *ct = calloc(1, sizeof *ct);
+  if (!ct) {
+    cd_fail(err, CD_ENOMEM, "out of memory");
+    return NULL;
+  }
+  ct->base.type = &compliant_type;
+  ct->def = *def;
+  ct->td = td;
+  ct->tt = cd_train_get_terms(def->train);
+  ct->n = def->elements;
+  cd_compliant_terms *T = &ct->terms;
+  T->ratio = ct->tt.ratio;
+  T->m1 = ct->tt.B_tappet + ct->tt.B_rocker;
+  T->m2 = td->valve_mass + (ct->n == 0 ? def->spring_mass / 3.0 : 0.0);
+  if (!(T->m1 > 0.0) || !(T->m2 > 0.0)) {
+    free(ct);
+    cd_fail(err, CD_EINVAL, "the compliant model needs mass on both sides of the link: tappet_mass or rocker.inertia "
+                            "(got %g kg), and valve_mass (got %g kg)", T->m1, T->m2);
+    return NULL;
+  }
+  if (ct->n > 0) {
+    int n = ct->n;
+    T->me = def->spring_mass / n;
+    T->kseg = (n + 1) * td->stiffness;
+    /* stiffness-proportional damping: modal ratio zeta_r = beta w_r / 2, the
+       first mode's (fixed-fixed chain) set to spring.damping_ratio */
+    double w1 = 2.0 * sqrt(T->kseg / T->me) * sin(CD_PI / (2.0 * (n + 1)));
+    T->cseg = 2.0 * def->spring_damping_ratio / w1 * T->kseg;
+  }
+  /* dashpots given as a fraction of critical damping on the mass each acts
+     on: the tappet side for the cam, the valve side for the link and seat */
+  cd_contact_def cam = def->cam, link = def->link, seat = def->seat;
+  if (cam.damping < 0)
+    cam.damping = cam.restitution > 0 ? 0.0 : 2.0 * cam.damping_ratio * sqrt(cam.stiffness * T->m1);
+  if (link.damping < 0)
+    link.damping = link.restitution > 0 ? 0.0 : 2.0 * link.damping_ratio * sqrt(link.stiffness * T->m2);
+  if (seat.damping < 0)
+    seat.damping = seat.restitution > 0 ? 0.0 : 2.0 * seat.damping_ratio * sqrt(seat.stiffness * T->m2);
+  ct->def.cam = cam;
+  ct->def.link = link;
+  ct->def.seat = seat;
+  ct->cam = make_law(&cam);
+  ct->link = make_law(&link);
+  ct->seat = make_law(&seat);
+  T->alpha_cam = ct->cam.alpha;
+  T->alpha_link = ct->link.alpha;
+  T->alpha_seat = ct->seat.alpha;
+  return ct;
+}
+
+void cd_compliant_destroy(cd_compliant *ct) { free(ct); }
+
+/* ------------------------------------------------------------ the state */
+
+/* Positions x1, x2, s_1..s_n (and phi when driven), their velocities, then
+ * the impact speeds of the four contacts, the dissipated energy and the
+ * work put in. */
+typedef struct layout {
+  int n, dyn, nq, dim, X;
+} layout;
+
+static layout layout_of(const cd_compliant *ct, const cd_run_def *r) {
+  layout L;
+  L.n = ct->n;
+  L.dyn = r->drive != CD_DRIVE_SPEED;
+  L.nq = 2 + L.n + L.dyn;
+  L.X = 2 * L.nq;
+  L.dim = L.X + NX;
+  return L;
+}
+
+/* Everything the right-hand side works out at a state, for channels too. */
+typedef struct forces {
+  double phi, omega, alpha;
+  double c[4];              /* the cam's lift and its derivatives at phi */
+  double dc, Fc, dl, Fl, ds, Fs, dcb, Fcb;
+  double Fsp, Fbase;        /* the spring on the retainer, at its base */
+  double gas, M;            /* gas force, drive torque */
+  double a1, a2;
+  double Pd, Pin;           /* dissipated power, input power */
+} forces;
+
+static void evaluate(const cd_compliant *ct, const cd_run_def *r, const layout *L, double t, const double *Y,
+                     double torque, forces *f, double *acc_chain) {
+  const cd_compliant_terms *T = &ct->terms;
+  const cd_train_def *td = ct->td;
+  int n = L->n, nq = L->nq;
+  double kr = T->ratio;
+  if (L->dyn) {
+    f->phi = Y[2 + n];
+    f->omega = Y[nq + 2 + n];
+  } else {
+    f->phi = r->phi0 + r->speed * t;
+    f->omega = r->speed;
+  }
+  cd_cam_eval(td->cam, f->phi, f->c);
+  double x1 = Y[0], x2 = Y[1], v1 = Y[nq], v2 = Y[nq + 1];
+  const double *X = Y + L->X;
+  double P, Pd = 0.0;
+  f->dc = f->c[0] - x1;
+  f->Fc = contact_force(&ct->cam, f->dc, f->c[1] * f->omega - v1, X[X_VI_CAM], &P);
+  Pd += P;
+  f->dl = kr * x1 - x2 - ct->def.lash;
+  f->Fl = contact_force(&ct->link, f->dl, kr * v1 - v2, X[X_VI_LINK], &P);
+  Pd += P;
+  f->ds = -x2;
+  f->Fs = contact_force(&ct->seat, f->ds, -v2, X[X_VI_SEAT], &P);
+  Pd += P;
+  f->dcb = ct->def.coil_bind > 0.0 ? x2 + td->preload - ct->def.coil_bind : -1.0;
+  f->Fcb = contact_force(&ct->seat, f->dcb, v2, X[X_VI_COIL], &P);
+  Pd += P;
+  double g = td->gravity, b = td->preload;
+  if (n == 0) {
+    f->Fsp = f->Fbase = td->stiffness * (x2 + b);
+  } else {
+    double ks = T->kseg, cs = T->cseg, me = T->me, b1 = b / (n + 1);
+    const double *s = Y + 2, *u = Y + nq + 2;
+    f->Fsp = ks * (b1 + x2 - s[0]) + cs * (v2 - u[0]);
+    Pd += cs * (v2 - u[0]) * (v2 - u[0]);
+    for (int i = 0; i < n; i++) {
+      double sp = i == 0 ? x2 : s[i - 1], up = i == 0 ? v2 : u[i - 1];
+      double sn = i + 1 < n ? s[i + 1] : 0.0, un = i + 1 < n ? u[i + 1] : 0.0;
+      if (acc_chain) acc_chain[i] = (ks * (sp - 2.0 * s[i] + sn) + cs * (up - 2.0 * u[i] + un)) / me + g;
+      Pd += cs * (u[i] - un) * (u[i] - un);
+    }
+    f->Fbase = ks * (b1 + s[n - 1]) + cs * u[n - 1];
+  }
+  f->gas = cd_train_gas_force(ct->def.train, f->phi);
+  f->a1 = (f->Fc - kr * f->Fl - ct->tt.G3) / T->m1;
+  f->a2 = (f->Fl + f->Fs - f->Fsp - f->Fcb - f->gas + ct->tt.G5) / T->m2;
+  if (L->dyn) {
+    f->M = torque;
+    f->alpha = (torque - f->c[1] * f->Fc) / ct->tt.A;
+    f->Pin = torque * f->omega - f->gas * v2;
+  } else {
+    f->M = f->c[1] * f->Fc;   /* what the drive must give: M2 = y' N at constant speed */
+    f->alpha = 0.0;
+    f->Pin = f->Fc * f->c[1] * f->omega - f->gas * v2;
+  }
+  f->Pd = Pd;
+}
+
+static void rates_of(const cd_compliant *ct, const cd_run_def *r, const layout *L, double t, const double *Y,
+                     double torque, double *F, forces *fo) {
+  int nq = L->nq, n = L->n;
+  for (int k = 0; k < nq; k++) F[k] = Y[nq + k];
+  evaluate(ct, r, L, t, Y, torque, fo, F + nq + 2);
+  F[nq] = fo->a1;
+  F[nq + 1] = fo->a2;
+  if (L->dyn) F[nq + 2 + n] = fo->alpha;
+  for (int k = 0; k < NX; k++) F[L->X + k] = 0.0;
+  F[L->X + X_DISS] = fo->Pd;
+  F[L->X + X_INPUT] = fo->Pin;
+}
+
+/* ------------------------------------------------------------ rest */
+
+typedef struct rest_ctx {
+  const cd_compliant *ct;
+  const cd_run_def *r;
+  layout L;
+  double *Y;
+} rest_ctx;
+
+/* The force balance of the positions x1, x2, s_i at rest. */
+static int rest_f(const gsl_vector *x, void *p, gsl_vector *res) {
+  rest_ctx *c = p;
+  const layout *L = &c->L;
+  int m = 2 + L->n;
+  for (int k = 0; k < m; k++) c->Y[k] = gsl_vector_get(x, k);
+  double F[2 * (2 + MAXEL + 1) + NX];
+  forces fo;
+  rates_of(c->ct, c->r, L, 0.0, c->Y, c->r->torque, F, &fo);
+  /* accelerations times masses: forces in N, comparable */
+  const cd_compliant_terms *T = &c->ct->terms;
+  gsl_vector_set(res, 0, F[L->nq] * T->m1);
+  gsl_vector_set(res, 1, F[L->nq + 1] * T->m2);
+  for (int i = 0; i < L->n; i++) gsl_vector_set(res, 2 + i, F[L->nq + 2 + i] * T->me);
+  return GSL_SUCCESS;
+}
+
+int cd_compliant_rest(const cd_compliant *ct, const cd_run_def *r, double *Y, cd_error *err) {
+  cd_init();
+  layout L = layout_of(ct, r);
+  const cd_train_def *td = ct->td;
+  const cd_compliant_terms *T = &ct->terms;
+  memset(Y, 0, sizeof(double) * L.dim);
+  for (int k = 0; k < 4; k++) Y[L.X + k] = V_FLOOR;
+  double phi = r->phi0, c[4];
+  cd_cam_eval(td->cam, phi, c);
+  if (L.dyn) Y[2 + L.n] = phi;
+  /* a first guess: the tappet on the cam under its weight, the valve on its
+     seat under the spring's preload, or riding the cam when it is open */
+  double kr = T->ratio;
+  double load_seat = td->stiffness * td->preload + cd_train_gas_force(ct->def.train, phi) - ct->tt.G5;
+  double open = kr * c[0] - ct->def.lash;
+  double x2 = open > 0.0 ? open : -pow(fmax(load_seat, 0.0) / ct->seat.k, 1.0 / ct->seat.e);
+  double x1 = c[0] - pow(fmax(ct->tt.G3, 0.0) / ct->cam.k, 1.0 / ct->cam.e);
+  Y[0] = x1;
+  Y[1] = x2;
+  for (int i = 0; i < L.n; i++) Y[2 + i] = x2 * (1.0 - (double)(i + 1) / (L.n + 1));
+  int m = 2 + L.n;
+  rest_ctx rc = {ct, r, L, Y};
+  gsl_multiroot_function F = {rest_f, (size_t)m, &rc};
+  gsl_multiroot_fsolver *s = gsl_multiroot_fsolver_alloc(gsl_multiroot_fsolver_hybrids, (size_t)m);
+  gsl_vector *x = gsl_vector_alloc((size_t)m);
+  if (!s || !x) {
+    if (s) gsl_multiroot_fsolver_free(s);
+    if (x) gsl_vector_free(x);
+    return cd_fail(err, CD_ENOMEM, "out of memory");
+  }
+  double guess[2 + MAXEL];
+  for (int k = 0; k < m; k++) {
+    guess[k] = Y[k];
+    gsl_vector_set(x, k, Y[k]);
+  }
+  double scale = fabs(load_seat) + fabs(ct->tt.G3) + td->stiffness * 1e-3 + 1.0;
+  int status = gsl_multiroot_fsolver_set(s, &F, x);
+  int it = 0, ok = 0;
+  while (status == GSL_SUCCESS && it++ < 400) {
+    status = gsl_multiroot_fsolver_iterate(s);
+    if (gsl_multiroot_test_residual(s->f, 1e-10 * scale) == GSL_SUCCESS) { ok = 1; break; }
+    if (status) break;
+  }
+  if (ok)
+    for (int k = 0; k < m; k++) Y[k] = gsl_vector_get(s->x, k);
+  gsl_multiroot_fsolver_free(s);
+  gsl_vector_free(x);
+  if (!ok) {
+    for (int k = 0; k < m; k++) Y[k] = guess[k];
+    return cd_fail(err, CD_EINTEGRATION, "the compliant train has no state of rest at phi0 = %g rad "
+                   "(the forces could not be balanced); check the spring's preload and the masses", phi);
+  }
+  /* moving with the cam where it is on a flank; at rest on the base circle */
+  double w = L.dyn ? r->omega0 : r->speed;
+  if (L.dyn) Y[L.nq + 2 + L.n] = w;
+  Y[L.nq] = c[1] * w;
+  if (Y[1] > 0.0) Y[L.nq + 1] = kr * c[1] * w;
+  return CD_OK;
+}
+
+/* ------------------------------------------------------------ the model */
+
+static const cd_compliant *model_of(const cd_history *h) { return (const cd_compliant *)cd_history_model(h); }
+
+static int c_layout(const cd_model *m, const cd_run_def *r, int *dim, int *nq, int *naux) {
+  layout L = layout_of((const cd_compliant *)m, r);
+  *dim = L.dim;
+  *nq = L.nq;
+  *naux = r->drive == CD_DRIVE_FUNCTION ? 1 : 0;
+  return 0;
+}
+
+static double stored_torque(const cd_history *h, double t, const double *Y, const double *aux, const layout *L) {
+  const cd_run_def *r = cd_history_run_def(h);
+  if (!L->dyn) return 0.0;
+  if (r->drive == CD_DRIVE_FUNCTION) return aux[0];
+  int failed = 0;
+  return cd_run_torque(r, t, Y[2 + L->n], Y[L->nq + 2 + L->n], &failed);
+}
+
+static void c_rates(const cd_history *h, double t, const double *Y, const double *aux, double *F) {
+  const cd_compliant *ct = model_of(h);
+  const cd_run_def *r = cd_history_run_def(h);
+  layout L = layout_of(ct, r);
+  forces fo;
+  rates_of(ct, r, &L, t, Y, stored_torque(h, t, Y, aux, &L), F, &fo);
+}
+
+enum {
+  C_T, C_PHI, C_OMEGA, C_ALPHA, C_TAPPET_Y, C_TAPPET_V, C_TAPPET_A, C_VALVE_Z, C_VALVE_V, C_VALVE_A,
+  C_VALVE_ZR, C_VALVE_DEV, C_CAM_LIFT, C_CAM_FORCE, C_CAM_GAP, C_LINK_FORCE, C_LASH_GAP, C_SEAT_FORCE,
+  C_SPRING_FORCE, C_SPRING_BASE, C_SPRING_DEF, C_SPRING_SURGE, C_COIL_FORCE, C_TORQUE, C_CONTACT,
+  C_EKIN, C_EPOT, C_EDISS, C_EINPUT, C_ETOT, C_N
+};
+static const char *const c_names[C_N] = {
+  "t", "phi", "omega", "alpha", "tappet.y", "tappet.v", "tappet.a", "valve.z", "valve.v", "valve.a",
+  "valve.z_rigid", "valve.deviation", "cam.lift", "cam.force", "cam.gap", "link.force", "lash.gap", "seat.force",
+  "spring.force", "spring.base_force", "spring.deformation", "spring.surge", "coil_bind.force", "cam.torque",
+  "contact.force",
+  "energy.kinetic", "energy.potential", "energy.dissipated", "energy.input", "energy.total"
+};
+static const char *const c_units[C_N] = {
+  "s", "rad", "rad/s", "rad/s^2", "m", "m/s", "m/s^2", "m", "m/s", "m/s^2",
+  "m", "m", "m", "N", "m", "N", "m", "N",
+  "N", "N", "m", "m", "N", "N m", "N",
+  "J", "J", "J", "J", "J"
+};
+
+static void c_channels(const cd_history *h, double t, const double *Y, const double *aux, int want, double *out) {
+  (void)want;
+  const cd_compliant *ct = model_of(h);
+  const cd_run_def *r = cd_history_run_def(h);
+  const cd_compliant_terms *T = &ct->terms;
+  const cd_train_def *td = ct->td;
+  layout L = layout_of(ct, r);
+  int n = L.n, nq = L.nq;
+  double F[2 * (2 + MAXEL + 1) + NX];
+  forces fo;
+  rates_of(ct, r, &L, t, Y, stored_torque(h, t, Y, aux, &L), F, &fo);
+  double kr = T->ratio;
+  double x1 = Y[0], x2 = Y[1], v1 = Y[nq], v2 = Y[nq + 1];
+  out[C_T] = t;
+  out[C_PHI] = fo.phi;
+  out[C_OMEGA] = fo.omega;
+  out[C_ALPHA] = fo.alpha;
+  out[C_TAPPET_Y] = x1;
+  out[C_TAPPET_V] = v1;
+  out[C_TAPPET_A] = fo.a1;
+  out[C_VALVE_Z] = x2;
+  out[C_VALVE_V] = v2;
+  out[C_VALVE_A] = fo.a2;
+  out[C_VALVE_ZR] = kr * fo.c[0];
+  out[C_VALVE_DEV] = x2 - kr * fo.c[0];
+  out[C_CAM_LIFT] = fo.c[0];
+  out[C_CAM_FORCE] = fo.Fc;
+  out[C_CAM_GAP] = fo.dc < 0.0 ? -fo.dc : 0.0;
+  out[C_LINK_FORCE] = fo.Fl;
+  out[C_LASH_GAP] = fo.dl < 0.0 ? -fo.dl : 0.0;
+  out[C_SEAT_FORCE] = fo.Fs;
+  out[C_SPRING_FORCE] = fo.Fsp;
+  out[C_SPRING_BASE] = fo.Fbase;
+  out[C_SPRING_DEF] = x2 + td->preload;
+  /* surge: the middle coil's departure from the straight line a massless
+     spring would give */
+  double surge = 0.0;
+  if (n > 0) {
+    int i = (n - 1) / 2;
+    surge = Y[2 + i] - x2 * (1.0 - (double)(i + 1) / (n + 1));
+  }
+  out[C_SPRING_SURGE] = surge;
+  out[C_COIL_FORCE] = fo.Fcb;
+  out[C_TORQUE] = fo.M;
+  out[C_CONTACT] = fo.Fc;
+  /* energies */
+  double ek = 0.5 * T->m1 * v1 * v1 + 0.5 * T->m2 * v2 * v2;
+  double ep = ct->tt.G3 * x1 - ct->tt.G5 * x2;
+  if (n == 0) {
+    ep += 0.5 * td->stiffness * (x2 + td->preload) * (x2 + td->preload);
+  } else {
+    double b1 = td->preload / (n + 1);
+    for (int i = 0; i < n; i++) {
+      double u = Y[nq + 2 + i];
+      ek += 0.5 * T->me * u * u;
+      ep -= T->me * td->gravity * Y[2 + i];
+    }
+    for (int j = 0; j <= n; j++) {
+      double sp = j == 0 ? x2 : Y[2 + j - 1], sn = j < n ? Y[2 + j] : 0.0;
+      double d = b1 + sp - sn;
+      ep += 0.5 * T->kseg * d * d;
+    }
+  }
+  if (L.dyn) ek += 0.5 * ct->tt.A * fo.omega * fo.omega;
+  ep += contact_energy(&ct->cam, fo.dc) + contact_energy(&ct->link, fo.dl) + contact_energy(&ct->seat, fo.ds) +
+        contact_energy(&ct->seat, fo.dcb);
+  out[C_EKIN] = ek;
+  out[C_EPOT] = ep;
+  out[C_EDISS] = Y[L.X + X_DISS];
+  out[C_EINPUT] = Y[L.X + X_INPUT];
+  out[C_ETOT] = ek + ep + Y[L.X + X_DISS];
+}
+
+/* ------------------------------------------------------------ measures */
+
+static const char *const c_events[CD_NCEV] = {"cam.separation", "cam.contact", "lash.open", "lash.close",
+                                              "seat.lift", "seat.impact", "coil_bind", "coil_release"};
+
+/* Is the cam holding the valve open at this event's angle (rather than the
+ * valve bouncing on its own)? */
+static int cam_lifts(const cd_history *h, double phi) {
+  const cd_compliant *ct = model_of(h);
+  double c[4];
+  cd_cam_eval(ct->td->cam, phi, c);
+  return ct->terms.ratio * c[0] - ct->def.lash > 1e-9;
+}
+
+static double m_seating_velocity(const cd_history *h) {
+  double best = NAN;
+  for (size_t i = 0; i < cd_history_event_count(h); i++) {
+    const cd_event_record *e = cd_history_event(h, i);
+    if (e->kind == CD_CEV_SEAT_IMPACT && !(e->speed <= best)) best = e->speed;
+  }
+  return best;
+}
+
+/* Bounces: seat impacts that follow a lift-off the cam did not cause. */
+static double m_bounces(const cd_history *h) {
+  int count = 0, flying = 0;
+  for (size_t i = 0; i < cd_history_event_count(h); i++) {
+    const cd_event_record *e = cd_history_event(h, i);
+    if (e->kind == CD_CEV_SEAT_LIFT) flying = !cam_lifts(h, e->phi);
+    else if (e->kind == CD_CEV_SEAT_IMPACT) {
+      if (flying) count++;
+      flying = 0;
+    }
+  }
+  return count;
+}
+
+static double m_bounce_height(const cd_history *h) {
+  double best = 0.0;
+  double t_lift = -1.0;
+  int ch = cd_model_channel(&compliant_type, "valve.z");
+  for (size_t i = 0; i < cd_history_event_count(h); i++) {
+    const cd_event_record *e = cd_history_event(h, i);
+    if (e->kind == CD_CEV_SEAT_LIFT) t_lift = cam_lifts(h, e->phi) ? -1.0 : e->t;
+    else if (e->kind == CD_CEV_SEAT_IMPACT && t_lift >= 0.0) {
+      double v, t;
+      cd_history_extreme_in(h, ch, +1, t_lift, e->t, &v, &t);
+      if (v > best) best = v;
+      t_lift = -1.0;
+    }
+  }
+  return best;
+}
+
+static const cd_event_record *first_float(const cd_history *h) {
+  for (size_t i = 0; i < cd_history_event_count(h); i++) {
+    const cd_event_record *e = cd_history_event(h, i);
+    if (e->kind == CD_CEV_CAM_SEPARATION && cam_lifts(h, e->phi)) return e;
+  }
+  return NULL;
+}
+
+static double m_float(const cd_history *h) { return first_float(h) ? 1.0 : 0.0; }
+static double m_sep_phi(const cd_history *h) {
+  const cd_event_record *e = first_float(h);
+  return e ? e->phi : NAN;
+}
+static double m_sep_t(const cd_history *h) {
+  const cd_event_record *e = first_float(h);
+  return e ? e->t : NAN;
+}
+static double m_lost(const cd_history *h) { return cd_history_find_event(h, CD_CEV_CAM_SEPARATION, -HUGE_VAL) ? 1 : 0; }
+
+static const cd_named_measure c_measures[] = {
+  {"seating_velocity", "m/s", m_seating_velocity}, {"bounces", "", m_bounces},
+  {"bounce_height", "m", m_bounce_height}, {"float", "", m_float}, {"separation.phi", "rad", m_sep_phi},
+  {"separation.t", "s", m_sep_t}, {"contact_lost", "", m_lost},
+};
+
+/* ------------------------------------------------------------ runs */
+
+typedef struct run_ctx {
+  const cd_compliant *ct;
+  const cd_run_def *run;
+  layout L;
+  cd_history *h;
+  int failed;   /* 1 torque callback failed, 2 non-finite torque, 3 non-finite motion, 4 memory */
+  double fail_t;
+  double last_t, last_M, last_y0;
+} run_ctx;
+
+static double run_torque(run_ctx *c, double t, const double *Y, int *failed) {
+  if (!c->L.dyn) return 0.0;
+  return cd_run_torque(c->run, t, Y[2 + c->L.n], Y[c->L.nq + 2 + c->L.n], failed);
+}
+
+static int c_rhs(double t, const double *Y, double *F, void *p) {
+  run_ctx *c = p;
+  int failed = 0;
+  double M = run_torque(c, t, Y, &failed);
+  if (failed || !isfinite(M)) {
+    c->failed = failed ? 1 : 2;
+    c->fail_t = t;
+    return CD_ECALLBACK;
+  }
+  c->last_t = t;
+  c->last_M = M;
+  c->last_y0 = Y[0];
+  forces fo;
+  rates_of(c->ct, c->run, &c->L, t, Y, M, F, &fo);
+  for (int k = 0; k < c->L.dim; k++)
+    if (!isfinite(F[k])) {
+      c->failed = 3;
+      c->fail_t = t;
+      return CD_EINTEGRATION;
+    }
+  return CD_OK;
+}
+
+static int c_fail(void *p, cd_error *err) {
+  run_ctx *c = p;
+  switch (c->failed) {
+    case 1: cd_fail(err, CD_ECALLBACK, "the torque function failed at t = %.9g s", c->fail_t); return 1;
+    case 2: cd_fail(err, CD_ECALLBACK, "the torque function returned a non-finite value at t = %.9g s", c->fail_t); return 1;
+    case 3:
+      cd_fail(err, CD_EINTEGRATION, "integration failed at t = %.9g s: the motion diverged (a non-finite state); "
+                                    "check the stiffnesses, masses and the drive", c->fail_t);
+      return 1;
+    case 4: cd_fail(err, CD_ENOMEM, "out of memory for the history"); return 1;
+    default: return 0;
+  }
+}
+
+/* The four contacts' indicators: cam, link, seat, coil bind. */
+static void c_events_fn(double t, const double *Y, const double *F, double *g, void *p) {
+  run_ctx *c = p;
+  const cd_compliant *ct = c->ct;
+  const layout *L = &c->L;
+  (void)F;
+  int nq = L->nq;
+  double phi, w, cc[4];
+  if (L->dyn) {
+    phi = Y[2 + L->n];
+    w = Y[nq + 2 + L->n];
+  } else {
+    phi = c->run->phi0 + c->run->speed * t;
+    w = c->run->speed;
+  }
+  cd_cam_eval(ct->td->cam, phi, cc);
+  const double *X = Y + L->X;
+  double kr = ct->terms.ratio;
+  g[0] = contact_indicator(&ct->cam, cc[0] - Y[0], cc[1] * w - Y[nq], X[X_VI_CAM]);
+  g[1] = contact_indicator(&ct->link, kr * Y[0] - Y[1] - ct->def.lash, kr * Y[nq] - Y[nq + 1], X[X_VI_LINK]);
+  g[2] = contact_indicator(&ct->seat, -Y[1], -Y[nq + 1], X[X_VI_SEAT]);
+  g[3] = ct->def.coil_bind > 0.0
+           ? contact_indicator(&ct->seat, Y[1] + ct->td->preload - ct->def.coil_bind, Y[nq + 1], X[X_VI_COIL])
+           : -1.0;
+}
+
+static const char *c_event_name(int k, void *p) {
+  (void)p;
+  static const char *const names[] = {"the cam contact", "the link (lash)", "the valve seat", "coil bind"};
+  return k >= 0 && k < 4 ? names[k] : "an event";
+}
+
+/* A contact opens or closes: record it, and at a closing set the impact
+ * speed Hunt-Crossley's damping is taken from; the engine restarts there. */
+static int c_on_event(int k, int dir, double t, double *Y, const double *F, void *p) {
+  run_ctx *c = p;
+  const layout *L = &c->L;
+  int nq = L->nq;
+  double phi = L->dyn ? Y[2 + L->n] : c->run->phi0 + c->run->speed * t;
+  double w = L->dyn ? Y[nq + 2 + L->n] : c->run->speed;
+  (void)F;
+  double cc[4];
+  cd_cam_eval(c->ct->td->cam, phi, cc);
+  double kr = c->ct->terms.ratio;
+  double rate;   /* the closing speed of the contact */
+  switch (k) {
+    case 0: rate = cc[1] * w - Y[nq]; break;
+    case 1: rate = kr * Y[nq] - Y[nq + 1]; break;
+    case 2: rate = -Y[nq + 1]; break;
+    default: rate = Y[nq + 1]; break;
+  }
+  static const int kinds[4][2] = {{CD_CEV_CAM_SEPARATION, CD_CEV_CAM_CONTACT}, {CD_CEV_LASH_OPEN, CD_CEV_LASH_CLOSE},
+                                  {CD_CEV_SEAT_LIFT, CD_CEV_SEAT_IMPACT}, {CD_CEV_COIL_RELEASE, CD_CEV_COIL_BIND}};
+  cd_event_record e = {kinds[k][dir > 0], t, phi, fabs(rate), 0.0};
+  if (cd_history_add_event(c->h, &e)) {
+    c->failed = 4;
+    return CD_ENOMEM;
+  }
+  if (dir > 0) Y[L->X + X_VI_CAM + k] = fmax(fabs(rate), V_FLOOR);
+  return CD_EVENT_RESTART;
+}
+
+static int c_point(double t, const double *Y, const double *F, void *p) {
+  run_ctx *c = p;
+  (void)F;
+  double M = c->last_M;
+  if (c->run->drive == CD_DRIVE_FUNCTION && !(c->last_t == t && c->last_y0 == Y[0])) {
+    int failed = 0;
+    M = run_torque(c, t, Y, &failed);
+  }
+  if (cd_history_append(c->h, t, Y, &M)) {
+    c->failed = 4;
+    return CD_ENOMEM;
+  }
+  return CD_OK;
+}
+
+cd_history *cd_compliant_run(const cd_compliant *ct, const cd_run_def *r, cd_error *err) {
+  size_t n;
+  if (cd_run_check(r, &n, err)) return NULL;
+  if (r->drive != CD_DRIVE_SPEED && !(ct->tt.A > 0.0)) {
+    cd_fail(err, CD_EINVAL, "a torque-driven run of the compliant train needs the cam's inertia: cam_inertia > 0");
+    return NULL;
+  }
+  if (r->drive == CD_DRIVE_SPEED) {
+    double feat = cd_cam_feature_angle(ct->td->cam);
+    double lim = fmin(feat / 4.0, 30.0 * CD_PI / 180.0);
+    if (r->speed * r->step > lim * (1.0 + 1e-9)) {
+      cd_fail(err, CD_EINVAL, "step (%g s) spaces the samples %.4g deg apart, coarser than the cam allows (%.4g deg): "
+              "use a smaller step, or step_angle = 0.5*deg", r->step, r->speed * r->step * 180.0 / CD_PI,
+              lim * 180.0 / CD_PI);
+      return NULL;
+    }
+  }
+  cd_init();
+  cd_history *h = cd_history_new(&ct->base, r, n + 64, err);
+  if (!h) return NULL;
+  run_ctx c;
+  memset(&c, 0, sizeof c);
+  c.ct = ct;
+  c.run = cd_history_run_def(h);
+  c.L = layout_of(ct, r);
+  c.h = h;
+  c.last_t = NAN;
+  double Y0[2 * (2 + MAXEL + 1) + NX];
+  if (cd_compliant_rest(ct, r, Y0, err)) {
+    cd_history_destroy(h);
+    return NULL;
+  }
+  static const int dir[4] = {0, 0, 0, 0};
+  cd_ode ode = {.dim = c.L.dim, .rhs = c_rhs, .nevent = 4, .direction = dir, .events = c_events_fn,
+                .on_event = c_on_event, .point = c_point, .point_rates = r->drive == CD_DRIVE_FUNCTION ? 2 : 0,
+                .fail = c_fail, .event_name = c_event_name, .ctx = &c};
+  cd_engine_def d = cd_engine_def_default();
+  d.method = r->method;
+  d.rtol = r->rtol;
+  d.atol = r->atol;
+  d.t0 = 0.0;
+  d.t_end = r->t_end;
+  d.dt = r->step;
+  d.fixed_h = r->h;
+  d.max_steps = r->max_steps;
+  /* chattering: 200 events within a thousandth of the run's duration */
+  d.burst_count = 200;
+  d.burst_window = 1e-3 * r->t_end;
+  cd_engine_stats st;
+  int status = cd_engine_run(&ode, &d, Y0, &st, err);
+  if (status) {
+    cd_history_destroy(h);
+    return NULL;
+  }
+  cd_history_stats hs = {st.steps, st.rejected, st.rhs_evals, st.events};
+  cd_history_set_stats(h, &hs);
+  return h;
+}
+
+static cd_history *c_run(const cd_model *m, const cd_run_def *r, cd_error *err) {
+  return cd_compliant_run((const cd_compliant *)m, r, err);
+}
+
+static const cd_model_type compliant_type = {
+  .name = "compliant", .nchannel = C_N, .channel_name = c_names, .channel_unit = c_units,
+  .nevent_kind = CD_NCEV, .event_kind_name = c_events,
+  .nmeasure = (int)(sizeof c_measures / sizeof c_measures[0]), .measure = c_measures,
+  .layout = c_layout, .run = c_run, .rates = c_rates, .channels = c_channels,
+};
+
+/* ------------------------------------------------------------ modes */
+
+int cd_compliant_modes(const cd_compliant *ct, double *freq, double *shape, int max, cd_error *err) {
+  cd_init();
+  int n = ct->n, m = 2 + n;
+  cd_run_def r = cd_run_def_default();
+  r.speed = 1.0;
+  r.t_end = 1.0;
+  r.step = 0.1;
+  layout L = layout_of(ct, &r);
+  double Y[2 * (2 + MAXEL + 1) + NX];
+  if (cd_compliant_rest(ct, &r, Y, err)) return err ? err->status : CD_EINTEGRATION;
+  const cd_compliant_terms *T = &ct->terms;
+  double kr = T->ratio;
+  /* every contact closed, linearized at its penetration at rest */
+  double c[4];
+  cd_cam_eval(ct->td->cam, r.phi0, c);
+  double dcam = c[0] - Y[0], dlink = kr * Y[0] - Y[1] - ct->def.lash, dseat = -Y[1];
+  const law *laws[3] = {&ct->cam, &ct->link, &ct->seat};
+  double dpen[3] = {dcam, dlink, dseat}, klin[3];
+  for (int j = 0; j < 3; j++) {
+    const law *Lw = laws[j];
+    if (Lw->e == 1.0) klin[j] = Lw->k;
+    else if (dpen[j] > 0.0) klin[j] = Lw->e * Lw->k * pow(dpen[j], Lw->e - 1.0);
+    else return cd_fail(err, CD_EINVAL, "modes: a Hertzian contact (exponent > 1) open at rest has no stiffness to "
+                                        "linearize (the link's lash?)");
+  }
+  (void)L;
+  gsl_matrix *K = gsl_matrix_calloc((size_t)m, (size_t)m), *M = gsl_matrix_calloc((size_t)m, (size_t)m);
+  gsl_matrix *V = gsl_matrix_alloc((size_t)m, (size_t)m);
+  gsl_vector *ev = gsl_vector_alloc((size_t)m);
+  gsl_eigen_gensymmv_workspace *w = gsl_eigen_gensymmv_alloc((size_t)m);
+  if (!K || !M || !V || !ev || !w) {
+    if (K) gsl_matrix_free(K);
+    if (M) gsl_matrix_free(M);
+    if (V) gsl_matrix_free(V);
+    if (ev) gsl_vector_free(ev);
+    if (w) gsl_eigen_gensymmv_free(w);
+    return cd_fail(err, CD_ENOMEM, "out of memory");
+  }
+#define ADD(i, j, v) gsl_matrix_set(K, (i), (j), gsl_matrix_get(K, (i), (j)) + (v))
+  ADD(0, 0, klin[0] + klin[1] * kr * kr);
+  ADD(0, 1, -klin[1] * kr);
+  ADD(1, 0, -klin[1] * kr);
+  ADD(1, 1, klin[1] + klin[2]);
+  gsl_matrix_set(M, 0, 0, T->m1);
+  gsl_matrix_set(M, 1, 1, T->m2);
+  if (n == 0) {
+    ADD(1, 1, ct->td->stiffness);
+  } else {
+    double ks = T->kseg;
+    /* segments: (x2, s1), (s_i, s_i+1), (s_n, ground) */
+    for (int j = 0; j <= n; j++) {
+      int a = j == 0 ? 1 : 2 + j - 1, b = j < n ? 2 + j : -1;
+      ADD(a, a, ks);
+      if (b >= 0) {
+        ADD(b, b, ks);
+        ADD(a, b, -ks);
+        ADD(b, a, -ks);
+      }
+    }
+    for (int i = 0; i < n; i++) gsl_matrix_set(M, 2 + i, 2 + i, T->me);
+  }
+#undef ADD
+  int st = gsl_eigen_gensymmv(K, M, ev, V, w);
+  if (st == GSL_SUCCESS) gsl_eigen_gensymmv_sort(ev, V, GSL_EIGEN_SORT_VAL_ASC);
+  int count = st == GSL_SUCCESS ? (m < max ? m : max) : 0;
+  for (int k = 0; k < count; k++) {
+    double lam = gsl_vector_get(ev, k);
+    freq[k] = lam > 0 ? sqrt(lam) / CD_TWO_PI : 0.0;
+    double big = 0.0;
+    for (int j = 0; j < m; j++) big = fmax(big, fabs(gsl_matrix_get(V, j, k)));
+    /* the largest component positive, so shapes compare */
+    double sign = 1.0;
+    for (int j = 0; j < m; j++)
+      if (fabs(gsl_matrix_get(V, j, k)) == big) { sign = gsl_matrix_get(V, j, k) < 0 ? -1.0 : 1.0; break; }
+    for (int j = 0; j < m; j++) shape[k * m + j] = big > 0 ? sign * gsl_matrix_get(V, j, k) / big : 0.0;
+  }
+  gsl_matrix_free(K);
+  gsl_matrix_free(M);
+  gsl_matrix_free(V);
+  gsl_vector_free(ev);
+  gsl_eigen_gensymmv_free(w);
+  if (st != GSL_SUCCESS) return cd_fail(err, CD_EINTEGRATION, "modes: the eigensolver failed (%s)", gsl_strerror(st));
+  return m;
+}
+
+/* ------------------------------------------------------------ float speed */
+
+typedef struct float_ctx {
+  const cd_compliant *ct;
+  cd_run_def run;
+  double revs;
+  int status;
+  cd_error *err;
+  double phi;
+} float_ctx;
+
+/* Does the valve float at speed w? 1 or 0; -1 and ctx->status on failure. */
+static int floats_at(float_ctx *c, double w) {
+  if (c->status) return -1;
+  cd_run_def r = c->run;
+  r.drive = CD_DRIVE_SPEED;
+  r.speed = w;
+  r.t_end = c->revs * CD_TWO_PI / w;
+  r.step = 0.5 * CD_PI / 180.0 / w;
+  cd_history *h = cd_compliant_run(c->ct, &r, c->err);
+  if (!h) {
+    c->status = c->err ? c->err->status : CD_EINTEGRATION;
+    return -1;
+  }
+  const cd_event_record *e = first_float(h);
+  int f = e != NULL;
+  if (e) c->phi = cd_wrap_angle(e->phi);
+  cd_history_destroy(h);
+  return f;
+}
+
+static double float_fn(double w, void *p) {
+  int f = floats_at(p, w);
+  return f < 0 ? 0.0 : f - 0.5;
+}
+
+double cd_compliant_float_speed(const cd_compliant *ct, double lo, double hi, int scan, double tol, double revs,
+                                const cd_run_def *run, double *phi, cd_error *err) {
+  cd_init();
+  if (!(lo > 0 && hi > lo && isfinite(hi))) {
+    cd_fail(err, CD_EINVAL, "the speed range must have 0 < from < to (got %g, %g rad/s)", lo, hi);
+    return NAN;
+  }
+  if (scan < 2) scan = 2;
+  float_ctx c = {ct, *run, revs, 0, err, NAN};
+  double prev = lo;
+  int f = floats_at(&c, lo);
+  if (f < 0) return NAN;
+  if (f) {
+    if (phi) *phi = c.phi;
+    return lo;
+  }
+  for (int i = 1; i < scan; i++) {
+    if (cd_interrupt_pending()) {
+      cd_fail(err, CD_EINTERRUPTED, "interrupted");
+      return NAN;
+    }
+    double w = lo + (hi - lo) * i / (scan - 1);
+    f = floats_at(&c, w);
+    if (f < 0) return NAN;
+    if (f) {
+      /* bisection between the last speed that held and the first that floats */
+      gsl_function F = {float_fn, &c};
+      gsl_root_fsolver *s = gsl_root_fsolver_alloc(gsl_root_fsolver_bisection);
+      double a = prev, b = w;
+      if (s && gsl_root_fsolver_set(s, &F, a, b) == GSL_SUCCESS) {
+        for (int it = 0; it < 60 && !c.status; it++) {
+          if (gsl_root_fsolver_iterate(s) != GSL_SUCCESS) break;
+          a = gsl_root_fsolver_x_lower(s);
+          b = gsl_root_fsolver_x_upper(s);
+          if (b - a <= tol || cd_interrupt_pending()) break;
+        }
+      }
+      if (s) gsl_root_fsolver_free(s);
+      if (c.status) return NAN;
+      /* the upper end floats: report where */
+      if (floats_at(&c, b) < 0) return NAN;
+      if (phi) *phi = c.phi;
+      return b;
+    }
+    prev = w;
+  }
+  if (phi) *phi = NAN;
+  return HUGE_VAL;
+}
