@@ -58,7 +58,7 @@ local function name_of(fn)
       end
     end
   end
-  local prefixes = {Law = "law", Cam = "cam", Train = "train", History = "h", Series = "series", SweepResult = "res"}
+  local prefixes = {Law = "law", Cam = "cam", Train = "train", History = "h", Series = "series", SweepResult = "res", Compliant = "ct"}
   for tname, mt in pairs(camdyn._types) do
     local methods = type(mt.__index) == "table" and mt.__index or mt.methods
     for k, v in pairs(methods or {}) do
@@ -70,7 +70,7 @@ end
 
 local function type_key(x)
   local mt = getmetatable(x)
-  local prefixes = {Law = "law", Cam = "cam", Train = "train", History = "h", Series = "series", SweepResult = "res"}
+  local prefixes = {Law = "law", Cam = "cam", Train = "train", History = "h", Series = "series", SweepResult = "res", Compliant = "ct"}
   for tname, m in pairs(camdyn._types) do
     if m == mt then return prefixes[tname] end
   end

@@ -76,13 +76,13 @@ static void read_law(lua_State *L, int opts, const char *fn, const char *name, c
   }
   if (has_d) {
     c->damping = field(L, t, fn, name, "damping", 0.0);
-    if (!(c->damping >= 0)) cdL_error(L, fn, "%s.damping must be >= 0 N s/m (got %g)", name, c->damping);
+    if (!(c->damping >= 0)) cdL_error(L, fn, "%s.damping must be >= 0 N s/m (got %f)", name, c->damping);
   }
   if (has_z) c->damping_ratio = field(L, t, fn, name, "damping_ratio", 0.0);
   if (has_r) {
     c->restitution = field(L, t, fn, name, "restitution", 0.0);
     if (!(c->restitution > 0.0 && c->restitution <= 1.0))
-      cdL_error(L, fn, "%s.restitution must be in (0, 1] (got %g)", name, c->restitution);
+      cdL_error(L, fn, "%s.restitution must be in (0, 1] (got %f)", name, c->restitution);
   }
   if (lash) *lash_out = field(L, t, fn, name, "lash", *lash_out);
   lua_pop(L, 1);
@@ -111,7 +111,7 @@ static int l_compliant(lua_State *L) {
     d.spring_mass = field(L, s, fn, "spring", "mass", 0.0);
     double e = field(L, s, fn, "spring", "elements", 0.0);
     if (!(e >= 0 && e <= 100 && e == floor(e)))
-      cdL_error(L, fn, "spring.elements must be a whole number from 0 to 100 (got %g)", e);
+      cdL_error(L, fn, "spring.elements must be a whole number from 0 to 100 (got %f)", e);
     d.elements = (int)e;
     d.spring_damping_ratio = field(L, s, fn, "spring", "damping_ratio", d.spring_damping_ratio);
     d.coil_bind = field(L, s, fn, "spring", "coil_bind", 0.0);
@@ -183,11 +183,11 @@ static int ct_float_speed(lua_State *L) {
   double scan = cdL_opt_number(L, 2, fn, "scan", 12, 0);
   double tol = cdL_opt_number(L, 2, fn, "tolerance", 2.0 * CD_PI / 60.0, 0);
   double revs = cdL_opt_number(L, 2, fn, "revolutions", 2, 0);
-  if (!(lo > 0 && hi > lo)) return cdL_error(L, fn, "needs 0 < from < to (got %g, %g rad/s)", lo, hi);
+  if (!(lo > 0 && hi > lo)) return cdL_error(L, fn, "needs 0 < from < to (got %f, %f rad/s)", lo, hi);
   if (!(scan >= 2 && scan <= 1000 && scan == floor(scan)))
-    return cdL_error(L, fn, "scan must be a whole number from 2 to 1000 (got %g)", scan);
-  if (!(tol > 0)) return cdL_error(L, fn, "tolerance must be > 0 rad/s (got %g)", tol);
-  if (!(revs > 0 && revs <= 100)) return cdL_error(L, fn, "revolutions must be in (0, 100] (got %g)", revs);
+    return cdL_error(L, fn, "scan must be a whole number from 2 to 1000 (got %f)", scan);
+  if (!(tol > 0)) return cdL_error(L, fn, "tolerance must be > 0 rad/s (got %f)", tol);
+  if (!(revs > 0 && revs <= 100)) return cdL_error(L, fn, "revolutions must be in (0, 100] (got %f)", revs);
   cd_run_def r = cd_run_def_default();
   r.rtol = cdL_opt_number(L, 2, fn, "rtol", r.rtol, 0);
   r.atol = cdL_opt_number(L, 2, fn, "atol", r.atol, 0);
@@ -306,7 +306,7 @@ static int ct_tostring(lua_State *L) {
 
 static int l_hc_alpha(lua_State *L) {
   double r = luaL_checknumber(L, 1);
-  if (!(r > 0 && r <= 1)) return cdL_error(L, "camdyn._hunt_crossley", "r must be in (0, 1] (got %g)", r);
+  if (!(r > 0 && r <= 1)) return cdL_error(L, "camdyn._hunt_crossley", "r must be in (0, 1] (got %f)", r);
   lua_pushnumber(L, cd_hunt_crossley_alpha(r));
   return 1;
 }
