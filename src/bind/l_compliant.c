@@ -208,6 +208,39 @@ static int ct_float_speed(lua_State *L) {
   return 2;
 }
 
+/* ct:drop{height = h, t_end = T, step = dt, rtol, atol, method}: the valve
+ * let go above its seat, the cam standing still. */
+static int ct_drop(lua_State *L) {
+  static const char *const keys[] = {"height", "t_end", "step", "rtol", "atol", "method", NULL};
+  const char *fn = "ct:drop";
+  checkct(L, 1);
+  luaL_checktype(L, 2, LUA_TTABLE);
+  cdL_check_keys(L, 2, fn, "", keys);
+  double height = cdL_opt_number(L, 2, fn, "height", 0, 1);
+  double t_end = cdL_opt_number(L, 2, fn, "t_end", 0.02, 0);
+  double step = cdL_opt_number(L, 2, fn, "step", t_end / 2000.0, 0);
+  if (!(t_end > 0 && t_end <= 100)) return cdL_error(L, fn, "t_end must be in (0, 100] s (got %f)", t_end);
+  cd_run_def r = cd_run_def_default();
+  r.rtol = cdL_opt_number(L, 2, fn, "rtol", r.rtol, 0);
+  r.atol = cdL_opt_number(L, 2, fn, "atol", r.atol, 0);
+  lua_getfield(L, 2, "method");
+  if (!lua_isnil(L, -1)) {
+    int m = lua_type(L, -1) == LUA_TSTRING ? cd_method_find(lua_tostring(L, -1)) : -1;
+    if (m < 0) return cdL_error(L, fn, "unknown method (allowed: rk8pd, rkf45, rkck, rk4, msadams, msbdf)");
+    r.method = (cd_method)m;
+  }
+  lua_pop(L, 1);
+  cdL_new_history(L, 1);
+  int hidx = lua_gettop(L);
+  const cd_compliant *ct = checkct(L, 1);
+  cd_error err;
+  cd_history *h = cd_compliant_drop(ct, height, t_end, step, &r, &err);
+  if (!h) return cdL_error(L, fn, "%s", err.msg);
+  cdL_set_history(L, hidx, h);
+  lua_pushvalue(L, hidx);
+  return 1;
+}
+
 /* ct:modes() -> {{f = Hz, shape = {tappet = .., valve = .., spring = {...}}}, ...} */
 static int ct_modes(lua_State *L) {
   const cd_compliant *ct = checkct(L, 1);
@@ -313,7 +346,7 @@ static int l_hc_alpha(lua_State *L) {
 
 void cdL_open_compliant(lua_State *L, int camdyn) {
   static const luaL_Reg methods[] = {
-    {"run", ct_run}, {"float_speed", ct_float_speed}, {"modes", ct_modes}, {"terms", ct_terms},
+    {"run", ct_run}, {"drop", ct_drop}, {"float_speed", ct_float_speed}, {"modes", ct_modes}, {"terms", ct_terms},
     {"params", ct_params}, {"train", ct_train}, {NULL, NULL}
   };
   static const luaL_Reg meta[] = {

@@ -390,15 +390,25 @@ int cd_compliant_rest(const cd_compliant *ct, const cd_run_def *r, double *Y, cd
     gsl_vector_set(x, k, Y[k]);
   }
   double scale = fabs(load_seat) + fabs(ct->tt.G3) + td->stiffness * 1e-3 + 1.0;
-  int status = gsl_multiroot_fsolver_set(s, &F, x);
-  int it = 0, ok = 0;
-  while (status == GSL_SUCCESS && it++ < 400) {
+  int it = 0, ok = 0, status = GSL_SUCCESS;
+  /* a guess already in balance (no weights, no preload) is the answer: the
+     solver would find the balance degenerate there */
+  {
+    gsl_vector *r0 = gsl_vector_alloc((size_t)m);
+    if (r0 && rest_f(x, &rc, r0) == GSL_SUCCESS && gsl_multiroot_test_residual(r0, 1e-10 * scale) == GSL_SUCCESS)
+      ok = 1;
+    if (r0) gsl_vector_free(r0);
+  }
+  if (!ok) status = gsl_multiroot_fsolver_set(s, &F, x);
+  while (!ok && status == GSL_SUCCESS && it++ < 400) {
     status = gsl_multiroot_fsolver_iterate(s);
     if (gsl_multiroot_test_residual(s->f, 1e-10 * scale) == GSL_SUCCESS) { ok = 1; break; }
     if (status) break;
   }
-  if (ok)
+  if (ok && it > 0)
     for (int k = 0; k < m; k++) Y[k] = gsl_vector_get(s->x, k);
+  else if (ok)
+    for (int k = 0; k < m; k++) Y[k] = guess[k];
   gsl_multiroot_fsolver_free(s);
   gsl_vector_free(x);
   if (!ok) {
@@ -540,13 +550,16 @@ static void c_channels(const cd_history *h, double t, const double *Y, const dou
 static const char *const c_events[CD_NCEV] = {"cam.separation", "cam.contact", "lash.open", "lash.close",
                                               "seat.lift", "seat.impact", "coil_bind", "coil_release"};
 
-/* Is the cam holding the valve open at this event's angle (rather than the
- * valve bouncing on its own)? */
-static int cam_lifts(const cd_history *h, double phi) {
-  const cd_compliant *ct = model_of(h);
-  double c[4];
-  cd_cam_eval(ct->td->cam, phi, c);
-  return ct->terms.ratio * c[0] - ct->def.lash > 1e-9;
+/* A channel just after an event. */
+static double after(const cd_history *h, const cd_event_record *e, int ch) {
+  double out[C_N];
+  if (cd_history_at(h, e->t, out, NULL)) return NAN;
+  return out[ch];
+}
+
+/* A lift-off of the valve the link did not push: a bounce. */
+static int bounce_lift(const cd_history *h, const cd_event_record *e) {
+  return e->kind == CD_CEV_SEAT_LIFT && !(after(h, e, C_LINK_FORCE) > 0.0);
 }
 
 static double m_seating_velocity(const cd_history *h) {
@@ -558,12 +571,12 @@ static double m_seating_velocity(const cd_history *h) {
   return best;
 }
 
-/* Bounces: seat impacts that follow a lift-off the cam did not cause. */
+/* Bounces: seat impacts that follow a lift-off the link did not push. */
 static double m_bounces(const cd_history *h) {
   int count = 0, flying = 0;
   for (size_t i = 0; i < cd_history_event_count(h); i++) {
     const cd_event_record *e = cd_history_event(h, i);
-    if (e->kind == CD_CEV_SEAT_LIFT) flying = !cam_lifts(h, e->phi);
+    if (e->kind == CD_CEV_SEAT_LIFT) flying = bounce_lift(h, e);
     else if (e->kind == CD_CEV_SEAT_IMPACT) {
       if (flying) count++;
       flying = 0;
@@ -578,7 +591,7 @@ static double m_bounce_height(const cd_history *h) {
   int ch = cd_model_channel(&compliant_type, "valve.z");
   for (size_t i = 0; i < cd_history_event_count(h); i++) {
     const cd_event_record *e = cd_history_event(h, i);
-    if (e->kind == CD_CEV_SEAT_LIFT) t_lift = cam_lifts(h, e->phi) ? -1.0 : e->t;
+    if (e->kind == CD_CEV_SEAT_LIFT) t_lift = bounce_lift(h, e) ? e->t : -1.0;
     else if (e->kind == CD_CEV_SEAT_IMPACT && t_lift >= 0.0) {
       double v, t;
       cd_history_extreme_in(h, ch, +1, t_lift, e->t, &v, &t);
@@ -592,7 +605,7 @@ static double m_bounce_height(const cd_history *h) {
 static const cd_event_record *first_float(const cd_history *h) {
   for (size_t i = 0; i < cd_history_event_count(h); i++) {
     const cd_event_record *e = cd_history_event(h, i);
-    if (e->kind == CD_CEV_CAM_SEPARATION && cam_lifts(h, e->phi)) return e;
+    if (e->kind == CD_CEV_CAM_SEPARATION && after(h, e, C_VALVE_Z) > 0.0) return e;
   }
   return NULL;
 }
@@ -745,14 +758,34 @@ static int c_point(double t, const double *Y, const double *F, void *p) {
   return CD_OK;
 }
 
+static cd_history *run_from(const cd_compliant *ct, const cd_run_def *r, double drop, cd_error *err);
+
 cd_history *cd_compliant_run(const cd_compliant *ct, const cd_run_def *r, cd_error *err) {
+  return run_from(ct, r, 0.0, err);
+}
+
+cd_history *cd_compliant_drop(const cd_compliant *ct, double height, double t_end, double step, const cd_run_def *opt,
+                              cd_error *err) {
+  if (!(height > 0.0 && height < 1.0)) {
+    cd_fail(err, CD_EINVAL, "height must be in (0, 1) m (got %g)", height);
+    return NULL;
+  }
+  cd_run_def r = *opt;
+  r.drive = CD_DRIVE_SPEED;
+  r.speed = 1e-9 / t_end;   /* the cam stands still: a billionth of a radian over the run */
+  r.t_end = t_end;
+  r.step = step;
+  return run_from(ct, &r, height, err);
+}
+
+static cd_history *run_from(const cd_compliant *ct, const cd_run_def *r, double drop, cd_error *err) {
   size_t n;
   if (cd_run_check(r, &n, err)) return NULL;
   if (r->drive != CD_DRIVE_SPEED && !(ct->tt.A > 0.0)) {
     cd_fail(err, CD_EINVAL, "a torque-driven run of the compliant train needs the cam's inertia: cam_inertia > 0");
     return NULL;
   }
-  if (r->drive == CD_DRIVE_SPEED) {
+  if (r->drive == CD_DRIVE_SPEED && drop == 0.0) {
     double feat = cd_cam_feature_angle(ct->td->cam);
     double lim = fmin(feat / 4.0, 30.0 * CD_PI / 180.0);
     if (r->speed * r->step > lim * (1.0 + 1e-9)) {
@@ -776,6 +809,15 @@ cd_history *cd_compliant_run(const cd_compliant *ct, const cd_run_def *r, cd_err
   if (cd_compliant_rest(ct, r, Y0, err)) {
     cd_history_destroy(h);
     return NULL;
+  }
+  if (drop > 0.0) {
+    /* the valve held at this height and let go, the spring's coils in line */
+    Y0[1] = drop;
+    Y0[c.L.nq + 1] = 0.0;
+    for (int i = 0; i < c.L.n; i++) {
+      Y0[2 + i] = drop * (1.0 - (double)(i + 1) / (c.L.n + 1));
+      Y0[c.L.nq + 2 + i] = 0.0;
+    }
   }
   static const int dir[4] = {0, 0, 0, 0};
   cd_ode ode = {.dim = c.L.dim, .rhs = c_rhs, .nevent = 4, .direction = dir, .events = c_events_fn,

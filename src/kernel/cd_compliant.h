@@ -97,6 +97,12 @@ enum {
 
 cd_history *cd_compliant_run(const cd_compliant *ct, const cd_run_def *r, cd_error *err);
 
+/* The valve let go at rest `height` above its seat (the cam standing still on
+ * its base circle) and followed for t_end: its fall and bounces. opt gives
+ * the tolerances and method. */
+cd_history *cd_compliant_drop(const cd_compliant *ct, double height, double t_end, double step, const cd_run_def *opt,
+                              cd_error *err);
+
 /* The lowest cam speed at which the valve floats (the follower leaves the cam
  * while the cam holds the valve open), rad/s, searched between lo and hi:
  * `scan` kinematic runs at evenly spaced speeds find the first that floats,

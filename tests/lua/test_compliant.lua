@@ -1,0 +1,227 @@
+-- test_compliant.lua: the compliant valve train against independent truth:
+-- the rigid limit, closed-form natural frequencies, Hunt-Crossley and
+-- dashpot restitution, the base-excited oscillator's residual vibration,
+-- energy balance, float near the rigid jump speed, and bad input.
+package.path = arg[0]:gsub("[^/]*$", "") .. "?.lua;" .. package.path
+local T = require("check")
+local U = camdyn.units
+local mm, rpm, deg = U.mm, U.rpm, U.deg
+local pi, sqrt = math.pi, math.sqrt
+
+local cam = camdyn.cam.eccentric{radius = 20*mm, eccentricity = 5*mm}
+local function paper(over)
+  local p = {cam = cam, cam_inertia = 1e-3, tappet_mass = 0.08, rocker = {inertia = 4e-5, l1 = 30*mm, l2 = 45*mm},
+    valve_mass = 0.1, spring = {stiffness = 30e3, preload = 8*mm}}
+  for k, v in pairs(over or {}) do p[k] = v end
+  return camdyn.valvetrain(p)
+end
+local train = paper()
+
+---------------------------------------------------------------- the rigid limit
+-- Stiff contacts and link, no lash, a massless spring: the valve's lift
+-- converges to the rigid kinematic run's at first order in 1/k (the parts'
+-- static deflection), and the cam's force to the rigid contact force while
+-- the valve is open (on the base circle the seat, not the cam, carries the
+-- spring's preload: there the rigid model's permanent contact is the idealization).
+do
+  local w = 3000*rpm
+  local r = train:run{speed = w, revolutions = 1}
+  local ez, eN = {}, {}
+  for i, k in ipairs{1e8, 1e9, 1e10} do
+    local ct = train:compliant{contact = {stiffness = k}, link = {stiffness = k}, seat = {stiffness = k}}
+    local h = ct:run{speed = w, revolutions = 1}
+    local z, N = 0, 0
+    for j = 1, #h, 3 do
+      local s = h[j]
+      local q = r:at(s.t)
+      z = math.max(z, math.abs(s["valve.z"] - q["valve.z"]))
+      if q["valve.z"] > 0.5*mm then N = math.max(N, math.abs(s["cam.force"] - q["contact.force"])) end
+    end
+    ez[i], eN[i] = z, N
+  end
+  T.near(ez[1] / ez[2], 10, 1, "rigid limit: valve.z error falls tenfold per decade of stiffness (1e8 -> 1e9)")
+  T.near(ez[2] / ez[3], 10, 1, "rigid limit: valve.z error falls tenfold per decade of stiffness (1e9 -> 1e10)")
+  T.ok(ez[3] < 1e-6, "rigid limit: valve.z within a micrometre at 1e10 N/m: " .. ez[3])
+  T.ok(eN[2] < eN[1] / 3 and eN[3] < eN[2] / 3, "rigid limit: the open valve's cam force converges: " ..
+    table.concat(eN, ", "))
+  T.ok(eN[3] < 0.01 * 862, "rigid limit: cam force within 1 % of the peak at 1e10 N/m: " .. eN[3])
+end
+
+-- Float begins at the rigid jump speed as the contacts stiffen.
+do
+  local wj = train:jump_speed()
+  local stiff = train:compliant{contact = {stiffness = 1e9}, link = {stiffness = 1e9}, seat = {stiffness = 1e9}}
+  local w, phi = stiff:float_speed{revolutions = 1}
+  T.near(w / wj, 1, 0.01, "float speed of a stiff train within 1 % of the rigid jump speed")
+  T.near(phi, pi, 10*deg, "it floats where the rigid contact force vanishes first (180 deg)")
+  local soft = train:compliant{}
+  local ws = soft:float_speed{revolutions = 1}
+  T.ok(ws < w, "a compliant train floats earlier than a stiff one")
+  local hf = soft:run{speed = ws * 1.05, revolutions = 1}
+  local hh = soft:run{speed = ws * 0.9, revolutions = 1}
+  T.eq(hf:measure("float"), 1, "5 % above its float speed it floats")
+  T.eq(hh:measure("float"), 0, "10 % below it does not")
+  T.ok(hf:measure("separation.phi") > 0, "separation.phi of a floating run")
+end
+
+---------------------------------------------------------------- natural frequencies
+-- The two-mass model (massless spring) against the closed-form 2x2
+-- generalized eigenproblem det(K - w^2 M) = 0.
+do
+  local ct = train:compliant{}
+  local k = ct:terms()
+  local kc, kl, ks, c, kr = k.contact.stiffness, k.link.stiffness, k.seat.stiffness, 30e3, k.ratio
+  local a, b, off = (kc + kl * kr * kr) / k.m1, (kl + ks + c) / k.m2, (kl * kr)^2 / (k.m1 * k.m2)
+  local l1 = ((a + b) - sqrt((a - b)^2 + 4 * off)) / 2
+  local l2 = ((a + b) + sqrt((a - b)^2 + 4 * off)) / 2
+  local modes = ct:modes()
+  T.eq(#modes, 2, "two masses, two modes")
+  T.near(modes[1].f, sqrt(l1) / (2 * pi), 1e-9 * modes[1].f, "first frequency of the two-mass model")
+  T.near(modes[2].f, sqrt(l2) / (2 * pi), 1e-9 * modes[2].f, "second frequency of the two-mass model")
+  -- its shape: (K11 - w^2 m1) v1 + K12 v2 = 0
+  local v = modes[1].shape
+  T.near((kc + kl * kr * kr - l1 * k.m1) * v.tappet - kl * kr * v.valve, 0, 1e-6 * kc, "first mode shape")
+end
+
+-- The spring chain between (nearly) fixed ends: a uniform chain of n masses
+-- and n + 1 springs, w_r = 2 sqrt(k_seg / m_e) sin(r pi / (2 (n + 1))).
+do
+  local heavy = paper{valve_mass = 1e3, tappet_mass = 1e3}
+  local n, ms, c = 8, 0.05, 30e3
+  local ct = heavy:compliant{spring = {mass = ms, elements = n}}
+  local modes = ct:modes()
+  local kseg, me = (n + 1) * c, ms / n
+  local chain = {}
+  for _, m in ipairs(modes) do if math.abs(m.shape.valve) < 1e-3 and math.abs(m.shape.tappet) < 1e-3 then chain[#chain + 1] = m.f end end
+  T.eq(#chain, n, "the chain's own modes")
+  for r = 1, n do
+    local w = 2 * sqrt(kseg / me) * math.sin(r * pi / (2 * (n + 1)))
+    T.near(chain[r], w / (2 * pi), 1e-4 * chain[r], "chain mode " .. r .. " against the uniform chain's closed form")
+  end
+  -- and its first mode tends to the distributed spring's, f1 = 1/2 sqrt(c/m_s),
+  -- at first order in 1/n: the n interior masses leave a chain's end masses
+  -- out, f1(n) = f1 sqrt(n / (n + 1)) (1 + O(1/n^2)) ~ f1 (1 - 1/(2n))
+  local f_cont = 0.5 * sqrt(c / ms)
+  local err = {}
+  for i, ne in ipairs{4, 8, 16} do
+    local m = heavy:compliant{spring = {mass = ms, elements = ne}}:modes()
+    local f1
+    for _, x in ipairs(m) do if math.abs(x.shape.valve) < 1e-3 and math.abs(x.shape.tappet) < 1e-3 then f1 = x.f break end end
+    err[i] = math.abs(f1 - f_cont)
+  end
+  T.near(err[1] / err[2], 2, 0.15, "first surge mode converges at first order (4 -> 8 elements)")
+  T.near(err[2] / err[3], 2, 0.1, "first surge mode converges at first order (8 -> 16 elements)")
+  T.near(err[3] / f_cont, 1 / 32, 0.004, "16 elements: about 1/(2n) below the distributed spring")
+end
+
+---------------------------------------------------------------- restitution
+-- A valve dropped on its seat. No preload and no gravity: it falls by the
+-- spring alone, v_in = h sqrt(c / m2), and during the short impact the
+-- spring's force (c times a micrometre) is negligible, so the rebound is the
+-- contact law's free restitution.
+do
+  local free = paper{gravity = 0, spring = {stiffness = 30e3, preload = 0}}
+  local h = 1*mm
+  for _, r in ipairs{0.3, 0.6, 0.9} do
+    local ct = free:compliant{seat = {stiffness = 5e9, restitution = r}, link = {lash = 2*mm}}
+    local hist = ct:drop{height = h, t_end = 0.03}
+    local ev = hist:events()
+    T.eq(ev[1].kind, "seat.impact", "the drop ends on the seat")
+    T.near(ev[1].speed, h * sqrt(30e3 / 0.1), 1e-7, "seating velocity of the drop: h sqrt(c/m)")
+    T.eq(ev[2].kind, "seat.lift", "and rebounds")
+    T.near(ev[2].speed / ev[1].speed, r, 2e-5, "Hunt-Crossley rebound = restitution " .. r)
+    T.near(ev[3].speed, ev[2].speed, 1e-6, "the next impact at the rebound's speed (no loss in flight)")
+  end
+  -- a linear dashpot clamped at zero force: it lets go where k d + c d' = 0,
+  -- e = exp(-z w t*) |cos(wd t*) - z/sqrt(1-z^2) sin(wd t*)|, wd t* = pi - atan(2 z sqrt(1-z^2) / (1 - 2 z^2))
+  local ks, m2 = 5e9, 0.1
+  for _, z in ipairs{0.05, 0.2} do
+    local c = 2 * z * sqrt(ks * m2)
+    local ct = free:compliant{seat = {stiffness = ks, damping = c}, link = {lash = 2*mm}}
+    local ev = ct:drop{height = h, t_end = 0.03}:events()
+    local q = sqrt(1 - z * z)
+    local th = pi - math.atan(2 * z * q / (1 - 2 * z * z))
+    local w = sqrt(ks / m2)
+    local e = math.exp(-z * th / q) * math.abs(math.cos(th) - z / q * math.sin(th))
+    T.near(ev[2].speed / ev[1].speed, e, 2e-5, "clamped dashpot rebound, damping ratio " .. z)
+    T.ok(w > 0, "")
+  end
+  -- bounces counted, and their height
+  local ct = free:compliant{seat = {stiffness = 5e9, restitution = 0.5}, link = {lash = 2*mm}}
+  -- a harmonic flight lasts half the spring's period, whatever its height:
+  -- impacts at 1/4, 3/4, 5/4, ... periods
+  local period = 2 * pi / sqrt(30e3 / 0.1)
+  local hist = ct:drop{height = h, t_end = 2.4 * period}
+  T.eq(hist:measure("bounces"), 4, "a drop bounces: impacts at 1/4, 3/4, 5/4, 7/4 and 9/4 periods, four after the first")
+  -- after an impact at v the valve rises to (v e)^2 / (2 ...) of the spring: h e for a harmonic fall
+  T.near(hist:measure("bounce_height"), 0.5 * h, 1e-3 * h, "the first bounce rises to e times the drop")
+  T.near(hist:measure("seating_velocity"), h * sqrt(30e3 / 0.1), 1e-7, "seating_velocity measure")
+end
+
+---------------------------------------------------------------- residual vibration
+-- After a cycloidal rise of duration T the valve on its link (stiffness kl,
+-- with the valve spring c) rings like a base-excited oscillator, amplitude
+-- A = h_u a^2 2|sin(w T / 2)| / (w T |a^2 - w^2|), a = 2 pi / T, w^2 = (kl + c) / m2,
+-- about u = kl (l2/l1) h / (kl + c).
+do
+  local seg = camdyn.cam.segments{base_radius = 20*mm, {"rise", 100*deg, lift = 10*mm, law = "cycloidal"},
+    {"dwell", 80*deg}, {"return", 100*deg, law = "cycloidal"}, {"dwell", 80*deg}}
+  local tr = camdyn.valvetrain{cam = seg, cam_inertia = 1e-3, tappet_mass = 0.08, gravity = 0,
+    rocker = {inertia = 4e-5, l1 = 30*mm, l2 = 45*mm}, valve_mass = 0.1, spring = {stiffness = 30e3, preload = 0}}
+  local kl, c, m2, kr, lift = 1e7, 30e3, 0.1, 1.5, 10*mm
+  local ct = tr:compliant{contact = {stiffness = 1e11, damping = 0}, link = {stiffness = kl, damping = 0}}
+  local w = 1000*rpm
+  local h = ct:run{speed = w, revolutions = 1, step_angle = 0.05*deg}
+  local Tr = 100*deg / w
+  local d = h:slice(Tr + 0.1*deg / w, Tr + 79.9*deg / w)
+  local zmax, zmin = d:max("valve.z"), d:min("valve.z")
+  local hu = kl * kr * lift / (kl + c)
+  local om = sqrt((kl + c) / m2)
+  local a = 2 * pi / Tr
+  local A = hu * a^2 * 2 * math.abs(math.sin(om * Tr / 2)) / (om * Tr * math.abs(a^2 - om^2))
+  T.near((zmax - zmin) / 2, A, 0.01 * A, "residual vibration after a cycloidal rise: the closed form's amplitude")
+  T.near((zmax + zmin) / 2, hu, 1e-3 * A + 1e-8, "about the static lift of the link and spring")
+end
+
+---------------------------------------------------------------- energy
+-- kinetic + potential + dissipated changes only by the input (the drive's
+-- work): with lash, bounces, a damped spring chain and float.
+do
+  local ct = train:compliant{link = {lash = 0.2*mm}, spring = {mass = 0.04, elements = 6}}
+  local h = ct:run{speed = 5000*rpm, revolutions = 2}
+  local e0 = h[1]["energy.total"] - h[1]["energy.input"]
+  local worst, scale = 0, 0
+  for i = 1, #h do
+    local s = h[i]
+    worst = math.max(worst, math.abs(s["energy.total"] - s["energy.input"] - e0))
+    scale = math.max(scale, math.abs(s["energy.input"]))
+  end
+  T.ok(#h:events() > 4, "a run with events")
+  T.ok(h[#h]["energy.dissipated"] > 0, "the dampers dissipated energy")
+  T.ok(worst < 1e-6 * (scale + math.abs(e0)), "energy balance holds to 1e-6: " .. worst)
+  -- the spring surges
+  T.ok(h:max("spring.surge") > 1e-6, "a massive spring surges")
+  T.ok(#h:channels() > 25, "the compliant channels")
+  T.ok(h:max("valve.z_rigid") == h:max("valve.z_rigid"), "valve.z_rigid is a channel")
+end
+
+---------------------------------------------------------------- bad input
+T.raises(function() train:compliant{contact = {stiffness = -1}} end, "train:compliant", "contact.stiffness must be > 0")
+T.raises(function() train:compliant{contact = {stiffness = 0 / 0}} end, "train:compliant", "contact.stiffness")
+T.raises(function() train:compliant{link = {lash = -1e-3}} end, "link.lash must be >= 0")
+T.raises(function() train:compliant{spring = {elements = 2.5, mass = 0.01}} end, "spring.elements must be a whole number")
+T.raises(function() train:compliant{spring = {elements = 101, mass = 0.01}} end, "spring.elements")
+T.raises(function() train:compliant{spring = {elements = 4}} end, "needs spring.mass > 0")
+T.raises(function() train:compliant{spring = {mass = -1}} end, "spring.mass must be >= 0")
+T.raises(function() train:compliant{seat = {restitution = 0}} end, "seat.restitution must be in (0, 1]")
+T.raises(function() train:compliant{seat = {restitution = 1.5}} end, "seat.restitution must be in (0, 1]")
+T.raises(function() train:compliant{seat = {restitution = 0.5, damping = 3}} end, "give one of damping")
+T.raises(function() train:compliant{contact = {damping = -2}} end, "contact.damping must be >= 0")
+T.raises(function() train:compliant{contact = {exponent = 0.5}} end, "contact.exponent must be from 1")
+T.raises(function() train:compliant{spring = {coil_bind = 1*mm}} end, "coil_bind must be a compression larger than the preload")
+T.raises(function() train:compliant{springs = {}} end, "unknown option 'springs'")
+T.raises(function() paper{cam_inertia = 0}:compliant{}:run{torque = 1, t_end = 0.01, omega0 = 100} end, "cam_inertia > 0")
+T.raises(function() train:compliant{}:float_speed{from = 100, to = 50} end, "from < to")
+T.ok(camdyn.compliant == train.compliant, "camdyn.compliant(train, ...) is train:compliant")
+
+T.done()
