@@ -276,6 +276,10 @@ hist_mt.__tostring = function(h)
       lines[#lines + 1] = string.format("  %-18s %10s … %-10s %s", name, a, b, d[2])
     end
   end
+  if i.model == "compliant" then
+    for _, l in ipairs(camdyn._compliant_story(h)) do lines[#lines + 1] = l end
+    return table.concat(lines, "\n")
+  end
   local lost = h.contact_lost
   if lost then
     lines[#lines + 1] = string.format(
@@ -286,6 +290,102 @@ hist_mt.__tostring = function(h)
   end
   return table.concat(lines, "\n")
 end
+
+---------------------------------------------------------------- compliant trains
+local ct_mt = T.Compliant
+
+-- Is x a model a run or a study can use (a train or a compliant train)?
+function camdyn._is_model(x)
+  local mt = getmetatable(x)
+  return mt ~= nil and (mt == camdyn._types.Train or mt == camdyn._types.Compliant)
+end
+
+local function law_text(c)
+  local k = c.exponent == 1 and (fmt.sci(c.stiffness, 2) .. " N/m")
+    or string.format("%s N/m^%s", fmt.sci(c.stiffness, 2), fmt.num(c.exponent, 3))
+  if c.restitution then return k .. ", Hunt–Crossley e = " .. fmt.num(c.restitution, 3) end
+  return k .. ", dashpot " .. fmt.num(c.damping, 3) .. " N s/m"
+end
+
+ct_mt.__tostring = function(ct)
+  local k, tr = ct:terms(), ct:train()
+  local p = tr:params()
+  local s = k.spring
+  local spring
+  if s.elements > 0 then
+    spring = string.format("spring %s kN/m, %s g in %d elements, %s %% damping", fmt.num(p.spring.stiffness / 1e3, 4),
+      fmt.num(s.mass * 1e3, 3), s.elements, fmt.num(s.damping_ratio * 100, 3))
+  elseif s.mass > 0 then
+    spring = string.format("spring %s kN/m, massless (a third of its %s g on the valve)",
+      fmt.num(p.spring.stiffness / 1e3, 4), fmt.num(s.mass * 1e3, 3))
+  else
+    spring = string.format("spring %s kN/m, massless", fmt.num(p.spring.stiffness / 1e3, 4))
+  end
+  local lines = {
+    fmt.wrap("compliant valvetrain  " .. tostring(tr:cam()):gsub("^cam%s+", ""):gsub("\n", " ")),
+    string.format("  tappet side %s g  on the cam: %s", fmt.num(k.m1 * 1e3, 3), law_text(k.contact)),
+    string.format("  valve side  %s g  link: %s%s", fmt.num(k.m2 * 1e3, 3), law_text(k.link),
+      k.lash > 0 and (", lash " .. mm(k.lash)) or ""),
+    string.format("  seat: %s", law_text(k.seat)),
+    string.format("  %s, preload %s%s", spring, mm(p.spring.preload or 0),
+      s.coil_bind > 0 and (", coil bind at " .. mm(s.coil_bind)) or ""),
+  }
+  local ok, modes = pcall(ct.modes, ct)
+  if ok then
+    local f = {}
+    for i = 1, math.min(#modes, 4) do f[i] = fmt.num(modes[i].f, 4) end
+    lines[#lines + 1] = "  natural frequencies " .. table.concat(f, ", ") .. " Hz" .. (#modes > 4 and ", ..." or "")
+  end
+  return table.concat(lines, "\n")
+end
+
+for name, d in pairs{
+  ["valve.z_rigid"] = {1e-3, "mm"}, ["valve.deviation"] = {1e-3, "mm"}, ["cam.lift"] = {1e-3, "mm"},
+  ["cam.gap"] = {1e-3, "mm"}, ["lash.gap"] = {1e-3, "mm"}, ["spring.surge"] = {1e-3, "mm"},
+  ["cam.force"] = {1, "N"}, ["link.force"] = {1, "N"}, ["seat.force"] = {1, "N"}, ["spring.base_force"] = {1, "N"},
+  ["coil_bind.force"] = {1, "N"}, ["energy.dissipated"] = {1, "J"}, ["energy.input"] = {1, "J"},
+} do display[name] = d end
+
+-- What a compliant run's events say, in words: where the follower left the
+-- cam and landed again, how the valve seated, how often and how high it
+-- bounced, the lash's knocks, coil bind.
+local function compliant_story(h)
+  local ev = h:events()
+  local lines = {}
+  local by = {}
+  for _, e in ipairs(ev) do
+    by[e.kind] = by[e.kind] or {}
+    table.insert(by[e.kind], e)
+  end
+  if h:measure("float") == 1 then
+    local s = by["cam.separation"]
+    lines[#lines + 1] = string.format("  ! the valve floats: the follower left the cam at t = %s ms, φ = %s (%d separations)",
+      fmt.num(h:measure("separation.t") * 1e3, 4), deg(h:measure("separation.phi")), #s)
+  elseif by["cam.separation"] then
+    lines[#lines + 1] = string.format("  the follower left the cam %d times, only while the valve was shut (φ = %s first)",
+      #by["cam.separation"], deg(by["cam.separation"][1].phi))
+  else
+    lines[#lines + 1] = "  the follower stayed on the cam (cam force > 0 throughout)"
+  end
+  local imp = by["seat.impact"]
+  if imp then
+    local b = h:measure("bounces")
+    lines[#lines + 1] = string.format("  the valve seated %d times, at up to %s m/s (first at φ = %s)%s", #imp,
+      fmt.num(h:measure("seating_velocity"), 3), deg(imp[1].phi),
+      b > 0 and string.format("; %d bounces, up to %s", b, mm(h:measure("bounce_height"))) or ", no bounce")
+  end
+  local lc = by["lash.close"]
+  if lc then
+    local v = 0
+    for _, e in ipairs(lc) do v = math.max(v, e.speed) end
+    lines[#lines + 1] = string.format("  the lash closed %d times, knocking at up to %s m/s", #lc, fmt.num(v, 3))
+  end
+  if by["coil_bind"] then
+    lines[#lines + 1] = string.format("  ! coil bind %d times (first at φ = %s)", #by["coil_bind"], deg(by["coil_bind"][1].phi))
+  end
+  return lines
+end
+camdyn._compliant_story = compliant_story
 
 ---------------------------------------------------------------- plots
 local plot = require("camdyn.plot")
@@ -364,7 +464,7 @@ function camdyn.plot(spec)
       opts[k] = v
     elseif k ~= "run" then
       local mt = getmetatable(v)   -- the types' protected views, as getmetatable gives them
-      if mt ~= camdyn._types.History and mt ~= series.Series and mt ~= camdyn._types.Train then
+      if mt ~= camdyn._types.History and mt ~= series.Series and not camdyn._is_model(v) then
         camdyn._raise(string.format("camdyn.plot: '%s' must be a history, a series or a train (got %s); "
           .. "the options are %s", tostring(k), type(v), "title, width, height, unit, ascii, x, file, window, text, colour, run"))
       end
@@ -375,7 +475,7 @@ function camdyn.plot(spec)
   table.sort(names)   -- the legend's order: alphabetical
   for _, k in ipairs(names) do
     local v = spec[k]
-    if getmetatable(v) == camdyn._types.Train then
+    if camdyn._is_model(v) then
       if type(spec.run) ~= "table" then
         camdyn._raise(string.format("camdyn.plot: '%s' is a train: give run = {speed = ...} to run it", k))
       end

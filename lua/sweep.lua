@@ -163,13 +163,15 @@ local function points_of(def)
   return pts, names
 end
 
-local function measures_of(def)
+-- probe: a model of the study (its type decides which measures exist: a
+-- compliant train has seating_velocity, bounces, ...), or nil.
+local function measures_of(def, probe)
   local ms = def.measure
   if type(ms) ~= "table" then fail("measure must be a list such as {\"max:valve.z\", \"min:contact.force\"}") end
   local out = {}
   for i, m in ipairs(ms) do
     if type(m) == "string" then
-      out[#out + 1] = {name = m, unit = camdyn._check_measure(m)}
+      out[#out + 1] = {name = m, unit = camdyn._check_measure(m, probe)}
     elseif type(m) == "function" then
       out[#out + 1] = {name = "f" .. i, fn = m, unit = ""}
     else
@@ -441,8 +443,8 @@ function M.sweep(def)
       fail("unknown option '%s' (allowed: model, vary, points, run, measure, threads, shard, batch, units)", tostring(k))
     end
   end
-  if type(def.model) ~= "function" and not (getmetatable(def.model) == camdyn._types.Train) then
-    fail("model must be a function(p) returning a camdyn.valvetrain, or a train")
+  if type(def.model) ~= "function" and not camdyn._is_model(def.model) then
+    fail("model must be a function(p) returning a camdyn.valvetrain (or a compliant train), or a train")
   end
   if type(def.run) ~= "function" and type(def.run) ~= "table" then
     fail("run must be a function(p) returning train:run's options, or an options table")
@@ -456,7 +458,13 @@ function M.sweep(def)
     fail("batch must be a whole number >= 1 (got %s)", tostring(def.batch))
   end
   local points, names = points_of(def)
-  local measures = measures_of(def)
+  -- the first point's model says what kind of model the study runs
+  local probe = def.model
+  if type(probe) == "function" then
+    local okp, mp = pcall(probe, points[1])
+    probe = okp and camdyn._is_model(mp) and mp or nil
+  end
+  local measures = measures_of(def, probe)
   local shard = M.shard_of(def)
   local first, last = 1, #points
   if shard then
@@ -509,8 +517,8 @@ function M.sweep(def)
         for _, n in ipairs(names) do row[n] = p[n] end
         rows[#rows + 1] = row
         local okm, train = pcall(model_of, p)
-        if okm and getmetatable(train) ~= camdyn._types.Train then
-          okm, train = false, "model returned " .. type(train) .. ", not a camdyn.valvetrain"
+        if okm and not camdyn._is_model(train) then
+          okm, train = false, "model returned " .. type(train) .. ", not a camdyn.valvetrain or compliant train"
         end
         local okr, opts
         if okm then
