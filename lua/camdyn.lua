@@ -344,6 +344,7 @@ for name, d in pairs{
   ["cam.gap"] = {1e-3, "mm"}, ["lash.gap"] = {1e-3, "mm"}, ["spring.surge"] = {1e-3, "mm"},
   ["cam.force"] = {1, "N"}, ["link.force"] = {1, "N"}, ["seat.force"] = {1, "N"}, ["spring.base_force"] = {1, "N"},
   ["coil_bind.force"] = {1, "N"}, ["energy.dissipated"] = {1, "J"}, ["energy.input"] = {1, "J"},
+  ["contact.normal_force"] = {1, "N"}, ["contact.side_force"] = {1, "N"}, ["contact.stress"] = {1e6, "MPa"},
 } do display[name] = d end
 
 -- What a compliant run's events say, in words: where the follower left the

@@ -42,9 +42,11 @@ static cd_follower_kind follower_kind(lua_State *L, int i, const char *fname) {
 /* "flat", "knife", "roller" (needs a radius, so only as a table) or
  * {kind = ..., radius = ..., offset = ...}; absent -> flat. */
 static void read_follower(lua_State *L, int idx, const char *fname, cd_follower *f) {
-  static const char *const keys[] = {"kind", "radius", "offset", "pivot", "arm", NULL};
+  static const char *const keys[] = {"kind", "radius", "offset", "pivot", "arm", "width", "E", "nu", NULL};
   memset(f, 0, sizeof *f);
   f->kind = CD_FOLLOWER_FLAT;
+  f->youngs = 210e9;
+  f->poisson = 0.3;
   lua_getfield(L, idx, "follower");
   int fi = lua_gettop(L);
   if (lua_isnil(L, fi)) {
@@ -68,6 +70,9 @@ static void read_follower(lua_State *L, int idx, const char *fname, cd_follower 
     lua_pop(L, 1);
     f->radius = cdL_opt_number(L, fi, fname, "radius", 0.0, 0);
     f->offset = cdL_opt_number(L, fi, fname, "offset", 0.0, 0);
+    f->width = cdL_opt_number(L, fi, fname, "width", 0.0, 0);
+    f->youngs = cdL_opt_number(L, fi, fname, "E", f->youngs, 0);
+    f->poisson = cdL_opt_number(L, fi, fname, "nu", f->poisson, 0);
     if (f->kind == CD_FOLLOWER_OSCILLATING) {
       f->arm = cdL_opt_number(L, fi, fname, "arm", 0.0, 1);
       lua_getfield(L, fi, "pivot");

@@ -24,6 +24,12 @@ struct cd_cam {
 /* ------------------------------------------------------------ construction */
 
 static int check_follower(const cd_follower *f, double rb, cd_error *err) {
+  if (!(f->width >= 0.0 && isfinite(f->width)))
+    return cd_fail(err, CD_EINVAL, "follower.width must be >= 0 m (got %g)", f->width);
+  if (!(f->youngs >= 0.0 && isfinite(f->youngs)) || (f->youngs == 0.0 && f->poisson != 0.0))
+    return cd_fail(err, CD_EINVAL, "follower.E must be > 0 Pa (got %g)", f->youngs);
+  if (!(f->poisson >= 0.0 && f->poisson < 0.5))
+    return cd_fail(err, CD_EINVAL, "follower.nu must be in [0, 0.5) (got %g)", f->poisson);
   if (f->kind == CD_FOLLOWER_ROLLER && !(f->radius > 0.0 && isfinite(f->radius)))
     return cd_fail(err, CD_EINVAL, "follower.radius must be > 0 (got %g)", f->radius);
   if (f->kind == CD_FOLLOWER_OSCILLATING) {
@@ -56,6 +62,10 @@ static cd_cam *cam_new(cd_cam_kind kind, double rb, const cd_follower *f) {
   if (!cam) return NULL;
   cam->kind = kind;
   cam->follower = *f;
+  if (!(f->youngs > 0.0)) {   /* not given: steel */
+    cam->follower.youngs = 210e9;
+    cam->follower.poisson = 0.3;
+  }
   if (f->kind != CD_FOLLOWER_ROLLER && f->kind != CD_FOLLOWER_OSCILLATING) cam->follower.radius = 0.0;
   if (f->kind == CD_FOLLOWER_FLAT) cam->follower.offset = 0.0;
   cam->base_radius = rb;
@@ -449,6 +459,20 @@ double cd_cam_curvature_radius(const cd_cam *cam, double phi) {
 }
 
 double cd_cam_arm_angle0(const cd_cam *cam) { return cam->theta0; }
+
+/* p_max = sqrt(N' E* / (pi R)), N' the force a unit of width, 1/R = 1/rho_cam
+ * + 1/r_roller, E* = E / (2 (1 - nu^2)) for two bodies of one material. */
+double cd_cam_contact_stress(const cd_cam *cam, double phi, double N) {
+  const cd_follower *f = &cam->follower;
+  if (!(f->width > 0.0) || f->kind == CD_FOLLOWER_KNIFE) return NAN;
+  if (f->kind == CD_FOLLOWER_OSCILLATING && !(f->radius > 0.0)) return NAN;
+  double rho = cd_cam_curvature_radius(cam, phi);
+  double inv = (isfinite(rho) ? 1.0 / rho : 0.0) + (f->kind == CD_FOLLOWER_FLAT ? 0.0 : 1.0 / f->radius);
+  if (!(inv > 0.0)) return NAN;
+  double Es = f->youngs / (2.0 * (1.0 - f->poisson * f->poisson));
+  double load = N > 0.0 ? N : 0.0;
+  return sqrt(load / f->width * Es * inv / CD_PI);
+}
 
 void cd_cam_surface_point(const cd_cam *cam, double phi, double xy[2]) {
   double y[4], gx, gy;

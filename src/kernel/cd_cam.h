@@ -30,6 +30,8 @@ typedef struct cd_follower {
   double offset;   /* offset of the line of motion from the cam centre, m */
   double pivot_x, pivot_y;  /* oscillating: the arm's pivot in the ground frame, m */
   double arm;               /* oscillating: pivot to roller centre, m */
+  double width;             /* the contact's face width (roller, flat), m; 0: no contact stress */
+  double youngs, poisson;   /* E (Pa) and nu of the follower and the cam (steel: 210e9, 0.3) */
 } cd_follower;
 
 typedef enum cd_segment_kind { CD_SEG_RISE, CD_SEG_DWELL, CD_SEG_RETURN } cd_segment_kind;
@@ -83,6 +85,13 @@ double cd_cam_pressure_angle(const cd_cam *cam, double phi);
 /* Radius of curvature of the cam's working surface at the contact point for
  * cam angle phi, m; negative where the surface is concave, infinite where flat. */
 double cd_cam_curvature_radius(const cd_cam *cam, double phi);
+
+/* Hertz's largest contact pressure, Pa, for a contact force (along the
+ * normal) N at cam angle phi: a line contact of the follower's width between
+ * the cam's surface (its radius of curvature there) and the roller (or the
+ * flat face), both of the follower's material. NaN without a width, for a
+ * knife edge, or where the surface is a cusp. */
+double cd_cam_contact_stress(const cd_cam *cam, double phi, double normal_force);
 
 /* The arm's angle at zero swing (oscillating followers), rad from +x. */
 double cd_cam_arm_angle0(const cd_cam *cam);

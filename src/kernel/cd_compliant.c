@@ -354,6 +354,43 @@ static int rest_f(const gsl_vector *x, void *p, gsl_vector *res) {
   return GSL_SUCCESS;
 }
 
+/* GSL's hybrid solver from the state in c->Y; the balance found stays there.
+ * CD_OK, CD_ENOMEM or CD_EINTEGRATION. */
+static int solve_rest(rest_ctx *c, int m, double scale) {
+  gsl_multiroot_function F = {rest_f, (size_t)m, c};
+  gsl_vector *x = gsl_vector_alloc((size_t)m), *r0 = gsl_vector_alloc((size_t)m);
+  gsl_multiroot_fsolver *s = gsl_multiroot_fsolver_alloc(gsl_multiroot_fsolver_hybrids, (size_t)m);
+  if (!s || !x || !r0) {
+    if (s) gsl_multiroot_fsolver_free(s);
+    if (x) gsl_vector_free(x);
+    if (r0) gsl_vector_free(r0);
+    return CD_ENOMEM;
+  }
+  double guess[2 + MAXEL];
+  for (int k = 0; k < m; k++) {
+    guess[k] = c->Y[k];
+    gsl_vector_set(x, k, c->Y[k]);
+  }
+  int ok = 0;
+  /* a guess already in balance (no weights, no preload) is the answer: the
+     solver would find the balance degenerate there */
+  if (rest_f(x, c, r0) == GSL_SUCCESS && gsl_multiroot_test_residual(r0, 1e-10 * scale) == GSL_SUCCESS) {
+    for (int k = 0; k < m; k++) c->Y[k] = guess[k];
+    ok = 1;
+  } else if (gsl_multiroot_fsolver_set(s, &F, x) == GSL_SUCCESS) {
+    for (int it = 0; it < 400; it++) {
+      int status = gsl_multiroot_fsolver_iterate(s);
+      if (gsl_multiroot_test_residual(s->f, 1e-10 * scale) == GSL_SUCCESS) { ok = 1; break; }
+      if (status) break;
+    }
+    for (int k = 0; k < m; k++) c->Y[k] = ok ? gsl_vector_get(s->x, k) : guess[k];
+  }
+  gsl_multiroot_fsolver_free(s);
+  gsl_vector_free(x);
+  gsl_vector_free(r0);
+  return ok ? CD_OK : CD_EINTEGRATION;
+}
+
 int cd_compliant_rest(const cd_compliant *ct, const cd_run_def *r, double *Y, cd_error *err) {
   cd_init();
   layout L = layout_of(ct, r);
@@ -369,53 +406,27 @@ int cd_compliant_rest(const cd_compliant *ct, const cd_run_def *r, double *Y, cd
   double kr = T->ratio;
   double load_seat = td->stiffness * td->preload + cd_train_gas_force(ct->def.train, phi) - ct->tt.G5;
   double open = kr * c[0] - ct->def.lash;
-  double x2 = open > 0.0 ? open : -pow(fmax(load_seat, 0.0) / ct->seat.k, 1.0 / ct->seat.e);
+  double x2_closed = -pow(fmax(load_seat, 0.0) / ct->seat.k, 1.0 / ct->seat.e);
   double x1 = c[0] - pow(fmax(ct->tt.G3, 0.0) / ct->cam.k, 1.0 / ct->cam.e);
-  Y[0] = x1;
-  Y[1] = x2;
-  for (int i = 0; i < L.n; i++) Y[2 + i] = x2 * (1.0 - (double)(i + 1) / (L.n + 1));
   int m = 2 + L.n;
   rest_ctx rc = {ct, r, L, Y};
-  gsl_multiroot_function F = {rest_f, (size_t)m, &rc};
-  gsl_multiroot_fsolver *s = gsl_multiroot_fsolver_alloc(gsl_multiroot_fsolver_hybrids, (size_t)m);
-  gsl_vector *x = gsl_vector_alloc((size_t)m);
-  if (!s || !x) {
-    if (s) gsl_multiroot_fsolver_free(s);
-    if (x) gsl_vector_free(x);
-    return cd_fail(err, CD_ENOMEM, "out of memory");
-  }
-  double guess[2 + MAXEL];
-  for (int k = 0; k < m; k++) {
-    guess[k] = Y[k];
-    gsl_vector_set(x, k, Y[k]);
-  }
   double scale = fabs(load_seat) + fabs(ct->tt.G3) + td->stiffness * 1e-3 + 1.0;
-  int it = 0, ok = 0, status = GSL_SUCCESS;
-  /* a guess already in balance (no weights, no preload) is the answer: the
-     solver would find the balance degenerate there */
-  {
-    gsl_vector *r0 = gsl_vector_alloc((size_t)m);
-    if (r0 && rest_f(x, &rc, r0) == GSL_SUCCESS && gsl_multiroot_test_residual(r0, 1e-10 * scale) == GSL_SUCCESS)
-      ok = 1;
-    if (r0) gsl_vector_free(r0);
+  /* two guesses, the likelier first: the valve on its seat, or riding the
+     cam (the balance has kinks where contacts open, and a guess right at
+     one can stall the solver) */
+  double guesses[2] = {open > 1e-7 ? open : x2_closed, open > 1e-7 ? x2_closed : fmax(open, 0.0)};
+  int ok = 0;
+  for (int g = 0; g < 2 && !ok; g++) {
+    Y[0] = x1;
+    Y[1] = guesses[g];
+    for (int i = 0; i < L.n; i++) Y[2 + i] = Y[1] * (1.0 - (double)(i + 1) / (L.n + 1));
+    int st = solve_rest(&rc, m, scale);
+    if (st == CD_ENOMEM) return cd_fail(err, CD_ENOMEM, "out of memory");
+    ok = st == CD_OK;
   }
-  if (!ok) status = gsl_multiroot_fsolver_set(s, &F, x);
-  while (!ok && status == GSL_SUCCESS && it++ < 400) {
-    status = gsl_multiroot_fsolver_iterate(s);
-    if (gsl_multiroot_test_residual(s->f, 1e-10 * scale) == GSL_SUCCESS) { ok = 1; break; }
-    if (status) break;
-  }
-  if (ok && it > 0)
-    for (int k = 0; k < m; k++) Y[k] = gsl_vector_get(s->x, k);
-  else if (ok)
-    for (int k = 0; k < m; k++) Y[k] = guess[k];
-  gsl_multiroot_fsolver_free(s);
-  gsl_vector_free(x);
-  if (!ok) {
-    for (int k = 0; k < m; k++) Y[k] = guess[k];
+  if (!ok)
     return cd_fail(err, CD_EINTEGRATION, "the compliant train has no state of rest at phi0 = %g rad "
                    "(the forces could not be balanced); check the spring's preload and the masses", phi);
-  }
   /* moving with the cam where it is on a flank; at rest on the base circle */
   double w = L.dyn ? r->omega0 : r->speed;
   if (L.dyn) Y[L.nq + 2 + L.n] = w;
@@ -456,24 +467,23 @@ enum {
   C_T, C_PHI, C_OMEGA, C_ALPHA, C_TAPPET_Y, C_TAPPET_V, C_TAPPET_A, C_VALVE_Z, C_VALVE_V, C_VALVE_A,
   C_VALVE_ZR, C_VALVE_DEV, C_CAM_LIFT, C_CAM_FORCE, C_CAM_GAP, C_LINK_FORCE, C_LASH_GAP, C_SEAT_FORCE,
   C_SPRING_FORCE, C_SPRING_BASE, C_SPRING_DEF, C_SPRING_SURGE, C_COIL_FORCE, C_TORQUE, C_CONTACT,
-  C_EKIN, C_EPOT, C_EDISS, C_EINPUT, C_ETOT, C_N
+  C_NORMAL, C_SIDE, C_STRESS, C_EKIN, C_EPOT, C_EDISS, C_EINPUT, C_ETOT, C_N
 };
 static const char *const c_names[C_N] = {
   "t", "phi", "omega", "alpha", "tappet.y", "tappet.v", "tappet.a", "valve.z", "valve.v", "valve.a",
   "valve.z_rigid", "valve.deviation", "cam.lift", "cam.force", "cam.gap", "link.force", "lash.gap", "seat.force",
   "spring.force", "spring.base_force", "spring.deformation", "spring.surge", "coil_bind.force", "cam.torque",
-  "contact.force",
+  "contact.force", "contact.normal_force", "contact.side_force", "contact.stress",
   "energy.kinetic", "energy.potential", "energy.dissipated", "energy.input", "energy.total"
 };
 static const char *const c_units[C_N] = {
   "s", "rad", "rad/s", "rad/s^2", "m", "m/s", "m/s^2", "m", "m/s", "m/s^2",
   "m", "m", "m", "N", "m", "N", "m", "N",
-  "N", "N", "m", "m", "N", "N m", "N",
+  "N", "N", "m", "m", "N", "N m", "N", "N", "N", "Pa",
   "J", "J", "J", "J", "J"
 };
 
 static void c_channels(const cd_history *h, double t, const double *Y, const double *aux, int want, double *out) {
-  (void)want;
   const cd_compliant *ct = model_of(h);
   const cd_run_def *r = cd_history_run_def(h);
   const cd_compliant_terms *T = &ct->terms;
@@ -517,6 +527,10 @@ static void c_channels(const cd_history *h, double t, const double *Y, const dou
   out[C_COIL_FORCE] = fo.Fcb;
   out[C_TORQUE] = fo.M;
   out[C_CONTACT] = fo.Fc;
+  if (want < 0 || want == C_NORMAL || want == C_SIDE || want == C_STRESS)
+    cd_contact_forces(td->cam, fo.phi, fo.Fc, &out[C_NORMAL], &out[C_SIDE], &out[C_STRESS]);
+  else
+    out[C_NORMAL] = out[C_SIDE] = out[C_STRESS] = NAN;
   /* energies */
   double ek = 0.5 * T->m1 * v1 * v1 + 0.5 * T->m2 * v2 * v2;
   double ep = ct->tt.G3 * x1 - ct->tt.G5 * x2;

@@ -33,6 +33,7 @@ static const char *const channel_names[CD_NCHANNEL] = {
   "valve.z", "valve.v", "valve.a",
   "spring.force", "spring.deformation", "spring.velocity",
   "contact.force", "cam.torque",
+  "contact.normal_force", "contact.side_force", "contact.stress",
   "energy.kinetic", "energy.potential", "energy.total"
 };
 static const char *const channel_units[CD_NCHANNEL] = {
@@ -42,6 +43,7 @@ static const char *const channel_units[CD_NCHANNEL] = {
   "m", "m/s", "m/s^2",
   "N", "m", "m/s",
   "N", "N m",
+  "N", "N", "Pa",
   "J", "J", "J"
 };
 
@@ -246,6 +248,7 @@ static void fill_channels(const cd_train *tr, const double c[4], double t, doubl
   cd_train_reduced_mass(tr, c[0], &B, &dB);
   out[CD_CH_CONTACT] = B * a + 0.5 * dB * v * v + T->G3 - k * (T->G5 - d->stiffness * (z + d->preload) - F);
   out[CD_CH_TORQUE] = torque;
+  cd_contact_forces(d->cam, phi, out[CD_CH_CONTACT], &out[CD_CH_NORMAL], &out[CD_CH_SIDE], &out[CD_CH_STRESS]);
   double ek = 0.5 * w2 * (T->A + B * c[1] * c[1]);
   double ep = T->G3 * c[0] - T->G5 * z + 0.5 * d->stiffness * (z + d->preload) * (z + d->preload) + F * z;
   out[CD_CH_EKIN] = ek;
@@ -431,6 +434,13 @@ static const cd_model_type rigid_type = {
   .layout = rigid_layout, .run = rigid_run, .rates = rigid_rates, .channels = rigid_channels,
   .channel_set = rigid_channel_set, .exact = rigid_exact, .scan_step = rigid_scan_step,
 };
+
+void cd_contact_forces(const cd_cam *cam, double phi, double axial, double *normal, double *side, double *stress) {
+  double a = cd_cam_pressure_angle(cam, phi);
+  *normal = axial / cos(a);
+  *side = axial * tan(a);
+  *stress = cd_cam_contact_stress(cam, phi, *normal);
+}
 
 double cd_cam_feature_angle(const cd_cam *cam) {
   switch (cd_cam_kind_of(cam)) {

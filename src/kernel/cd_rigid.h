@@ -77,6 +77,12 @@ double cd_train_torque(const cd_train *tr, double phi, double omega, double alph
 double cd_train_alpha(const cd_train *tr, double phi, double omega, double torque); /* rad/s^2 */
 double cd_train_contact_force(const cd_train *tr, double phi, double omega, double alpha); /* N */
 
+/* Contact mechanics from the force along the follower's axis: the force
+ * along the contact's normal (axial / cos of the pressure angle), across the
+ * follower's guide (axial tan alpha), and Hertz's contact pressure (Pa; NaN
+ * without a follower width). */
+void cd_contact_forces(const cd_cam *cam, double phi, double axial, double *normal, double *side, double *stress);
+
 /* The smallest cam angle that resolves the cam's features (its shortest
  * segment, its knot spacing), rad: output samples must be finer. */
 double cd_cam_feature_angle(const cd_cam *cam);
@@ -90,6 +96,7 @@ typedef enum cd_channel {
   CD_CH_VALVE_Z, CD_CH_VALVE_V, CD_CH_VALVE_A,
   CD_CH_SPRING_FORCE, CD_CH_SPRING_DEF, CD_CH_SPRING_VEL,
   CD_CH_CONTACT, CD_CH_TORQUE,
+  CD_CH_NORMAL, CD_CH_SIDE, CD_CH_STRESS,   /* the contact along its normal, across the guide, Hertz */
   CD_CH_EKIN, CD_CH_EPOT, CD_CH_ETOT,
   CD_NCHANNEL
 } cd_channel;

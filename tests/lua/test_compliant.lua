@@ -205,6 +205,39 @@ do
   T.ok(h:max("valve.z_rigid") == h:max("valve.z_rigid"), "valve.z_rigid is a channel")
 end
 
+---------------------------------------------------------------- contact mechanics
+-- Along the normal N / cos(alpha), across the guide N tan(alpha), and Hertz's
+-- line-contact pressure sqrt(N/w E* (1/R_cam + 1/r) / pi), E* = E / (2 (1 - nu^2)):
+-- an eccentric disc's surface is a circle of its radius R everywhere.
+do
+  local R, r, w, E, nu = 20*mm, 8*mm, 10*mm, 210e9, 0.3
+  local rc = camdyn.cam.eccentric{radius = R, eccentricity = 5*mm,
+    follower = {kind = "roller", radius = r, offset = 3*mm, width = w}}
+  local tr = paper{cam = rc}
+  local Es = E / (2 * (1 - nu * nu))
+  for _, h in ipairs{tr:run{speed = 3000*rpm, revolutions = 1}, tr:compliant{}:run{speed = 3000*rpm, revolutions = 1}} do
+    local worst_n, worst_s, worst_p = 0, 0, 0
+    for i = 1, #h, 17 do
+      local s = h[i]
+      local a = rc:pressure_angle(s.phi)
+      local N = s["contact.force"]
+      worst_n = math.max(worst_n, math.abs(s["contact.normal_force"] - N / math.cos(a)))
+      worst_s = math.max(worst_s, math.abs(s["contact.side_force"] - N * math.tan(a)))
+      local p = math.sqrt(math.max(N / math.cos(a), 0) / w * Es * (1 / R + 1 / r) / pi)
+      worst_p = math.max(worst_p, math.abs(s["contact.stress"] - p) / 1e6)
+    end
+    T.ok(worst_n < 1e-9 and worst_s < 1e-9, "normal and side forces from the pressure angle (" .. h:info().model .. ")")
+    T.ok(worst_p < 1e-6, "Hertz contact pressure against the hand formula, MPa (" .. h:info().model .. "): " .. worst_p)
+  end
+  -- without a width there is no stress to give
+  local h0 = train:run{speed = 3000*rpm, revolutions = 1}
+  T.ok(h0[10]["contact.stress"] ~= h0[10]["contact.stress"], "no width: contact.stress is NaN")
+  T.raises(function() camdyn.cam.eccentric{radius = R, eccentricity = 5*mm, follower = {kind = "roller", radius = r, width = -1}} end,
+    "follower.width must be >= 0")
+  T.raises(function() camdyn.cam.eccentric{radius = R, eccentricity = 5*mm, follower = {kind = "roller", radius = r, nu = 0.7}} end,
+    "follower.nu must be in [0, 0.5)")
+end
+
 ---------------------------------------------------------------- bad input
 T.raises(function() train:compliant{contact = {stiffness = -1}} end, "train:compliant", "contact.stiffness must be > 0")
 T.raises(function() train:compliant{contact = {stiffness = 0 / 0}} end, "train:compliant", "contact.stiffness")

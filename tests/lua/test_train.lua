@@ -27,7 +27,7 @@ T.near(soft:jump_speed() / rpm, 5193.5, 0.5, "soft spring's jump speed (SESSIONS
 -- the paper's measures at 3000 rpm
 local h = train:run{speed = 3000 * rpm, revolutions = 2}
 T.eq(#h, 1441, "0.5 degree samples over two revolutions")
-T.eq(#h:channels(), 20, "20 channels")
+T.eq(#h:channels(), 23, "23 channels")
 local zmax, tz = h:max("valve.z")
 T.near(zmax, 15 * mm, 1e-12, "valve lift 15 mm")
 T.near(tz, pi / (3000 * rpm), 1e-9, "at phi = pi")
