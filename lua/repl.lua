@@ -143,7 +143,13 @@ end
 
 local function names_of(obj)
   local mt = getmetatable(obj)   -- camdyn's types answer with their protected views
-  if mt == T.History then return channels end
+  if mt == T.History then
+    -- its own model's channels (a compliant run has more); h:channels is
+    -- camdyn's C code, never the user's
+    local methods = T.History.methods
+    local ok, list = pcall(methods and methods.channels, obj)
+    return ok and list or channels
+  end
   if mt == T.Series then return rawget(obj, "_order") end
   if mt == T.SweepResult then
     local out = {}
