@@ -425,6 +425,29 @@ end
 
 -- h:plot("valve.z"), h:plot("valve.z", "valve.v"), h:plot{"valve.z", {"tappet.y", "valve.z"}, x = "phi",
 -- unit = "mm", file = "f.svg"}; h:plot() with no channels shows the valve's lift, velocity and acceleration.
+-- h:events(): the C list, printed in the REPL as a table with units (the
+-- entries stay plain tables of SI numbers for scripts).
+local Events = {__name = "camdyn.Events"}
+Events.__tostring = function(list)
+  if #list == 0 then return "no events" end
+  local lines = {string.format("  %-15s %10s %10s %12s", "event", "t [ms]", "φ [deg]", "speed [m/s]")}
+  local shown = 0
+  for i, e in ipairs(list) do
+    if i <= 30 or i > #list - 5 then
+      lines[#lines + 1] = string.format("  %-15s %10s %10s %12s", e.kind, fmt.num(e.t * 1e3, 5),
+        fmt.num(e.phi * 180 / math.pi, 5), fmt.num(e.speed, 4))
+      shown = shown + 1
+    elseif i == 31 then
+      lines[#lines + 1] = string.format("  ... (%d more)", #list - 35)
+    end
+  end
+  return table.concat(lines, "\n")
+end
+local c_events = hist_mt.methods.events
+function hist_mt.methods.events(h)
+  return setmetatable(c_events(h), Events)
+end
+
 function hist_mt.methods.plot(h, ...)
   local spec = plot_spec("h:plot", ...)
   if spec == nil or (type(spec) == "table" and spec[1] == nil) then
