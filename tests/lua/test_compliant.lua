@@ -205,6 +205,24 @@ do
   T.ok(h:max("valve.z_rigid") == h:max("valve.z_rigid"), "valve.z_rigid is a channel")
 end
 
+-- A motor drives the cam, loaded by the contact force's reaction: the speed
+-- breathes as the rigid train's does, the energy balance holds with the
+-- motor's work as input, and a Lua torque function gives the same run.
+do
+  local ct = train:compliant{}
+  local motor = {stall = 10, no_load_speed = 3200*rpm}
+  local h = ct:run{torque = motor, omega0 = 3000*rpm, t_end = 0.05}
+  local hr = train:run{torque = motor, omega0 = 3000*rpm, t_end = 0.05}
+  T.near(h:min("omega") / hr:min("omega"), 1, 1e-3, "driven: the slowest speed as the rigid train's")
+  T.near(h:max("omega") / hr:max("omega"), 1, 1e-3, "driven: the fastest speed as the rigid train's")
+  local e0, worst = h[1]["energy.total"] - h[1]["energy.input"], 0
+  for i = 1, #h do worst = math.max(worst, math.abs(h[i]["energy.total"] - h[i]["energy.input"] - e0)) end
+  T.ok(worst < 1e-7 * h[#h]["energy.input"], "driven: energy balance with the motor's work: " .. worst)
+  local hf = ct:run{torque = function(t, phi, omega) return 10 * (1 - omega / (3200*rpm)) end, omega0 = 3000*rpm,
+    t_end = 0.01}
+  T.near(hf:at(0.01).omega, h:at(0.01).omega, 1e-9 * h:at(0.01).omega, "a Lua torque function gives the motor's run")
+end
+
 ---------------------------------------------------------------- contact mechanics
 -- Along the normal N / cos(alpha), across the guide N tan(alpha), and Hertz's
 -- line-contact pressure sqrt(N/w E* (1/R_cam + 1/r) / pi), E* = E / (2 (1 - nu^2)):
