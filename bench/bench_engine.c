@@ -38,6 +38,7 @@ static double now(void) {
 typedef struct old_ctx {
   const cd_train *tr;
   const cd_run_def *run;
+  size_t evals;
 } old_ctx;
 
 static double motor(const cd_run_def *r, double omega) { return r->stall * (1.0 - omega / r->no_load_speed); }
@@ -46,7 +47,8 @@ static double motor(const cd_run_def *r, double omega) { return r->stall * (1.0 
  * (one evaluation of the cam). */
 static int old_rhs(double t, const double y[], double f[], void *p) {
   (void)t;
-  const old_ctx *c = p;
+  old_ctx *c = p;
+  c->evals++;
   f[0] = y[1];
   f[1] = cd_train_alpha(c->tr, y[0], y[1], motor(c->run, y[1]));
   return GSL_SUCCESS;
@@ -71,6 +73,7 @@ typedef struct old_history {
   size_t n;
   double *t, *phi, *omega, *alpha, *torque;
   size_t steps;
+  size_t evals;
   size_t first_loss;
 } old_history;
 
@@ -89,7 +92,7 @@ static int old_run(const cd_train *tr, const cd_run_def *r, old_history *h) {
   h->steps = 0;
   h->first_loss = n;
   if (!h->t || !h->phi || !h->omega || !h->alpha || !h->torque) return -1;
-  old_ctx ctx = {tr, r};
+  old_ctx ctx = {tr, r, 0};
   gsl_odeiv2_system sys = {old_rhs, NULL, 2, &ctx};
   gsl_odeiv2_driver *drv =
     gsl_odeiv2_driver_alloc_y_new(&sys, gsl_odeiv2_step_rk8pd, fmin(r->step, r->t_end) * 0.1, r->atol, r->rtol);
@@ -115,6 +118,7 @@ static int old_run(const cd_train *tr, const cd_run_def *r, old_history *h) {
     if (N < 0.0 && h->first_loss == n) h->first_loss = i;
   }
   gsl_odeiv2_driver_free(drv);
+  h->evals = ctx.evals;
   return status;
 }
 
@@ -198,7 +202,7 @@ int main(int argc, char **argv) {
     cd_history_sample(h, i, out);
     dphi = fmax(dphi, fabs(out[CD_CH_PHI] - oh.phi[i]));
   }
-  size_t old_steps = oh.steps, new_steps = cd_history_stats_of(h)->steps;
+  size_t old_steps = oh.steps, old_evals = oh.evals, new_steps = cd_history_stats_of(h)->steps;
   size_t samples = cd_history_size(h), evals = cd_history_stats_of(h)->rhs_evals;
   old_free(&oh);
   cd_history_destroy(h);
@@ -224,7 +228,8 @@ int main(int argc, char **argv) {
   printf("the paper's motor-driven run: 2 revolutions from 3000 rpm, %zu samples, rk8pd rtol = atol = 1e-9\n",
          samples);
   printf("  %-44s %8s %10s\n", "", "steps", "ms a run");
-  printf("  %-44s %8zu %10.4f\n", "old loop (one driver_apply per sample)", old_steps, best_old * 1e3);
+  printf("  %-44s %8zu %10.4f   (%zu right-hand sides)\n", "old loop (one driver_apply per sample)", old_steps,
+         best_old * 1e3, old_evals);
   printf("  %-44s %8zu %10.4f   (%zu right-hand sides)\n", "engine (free steps, dense output, events)",
          new_steps, best_new * 1e3, evals);
   printf("  largest |phi_engine - phi_old| over the samples: %.2e rad\n", dphi);
