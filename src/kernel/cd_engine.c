@@ -45,6 +45,7 @@ typedef struct engine {
   int skip_sign;         /* its sign right after the restart */
   double *jf0, *jf1, *jy; /* finite-difference Jacobian scratch */
   double *cf;            /* the step's interpolant: 6 coefficients a component */
+  double *tbuf, *ybuf;   /* grid samples gathered for ode->points */
 } engine;
 
 static int eval_rhs(engine *E, double t, const double *y, double *f) {
@@ -302,7 +303,8 @@ int cd_engine_run(const cd_ode *ode, const cd_engine_def *d, const double *y0, c
   E.ne = ne;
   E.skip_event = -1;
   size_t ng = (size_t)(ne > 0 ? ne : 1);
-  size_t nd = (size_t)n * 22 + ng * 5 + (size_t)(d->burst_count > 0 ? d->burst_count : 1);
+  enum { NBUF = 64 };   /* samples handed to ode->points at a time */
+  size_t nd = (size_t)n * (22 + NBUF) + NBUF + ng * 5 + (size_t)(d->burst_count > 0 ? d->burst_count : 1);
   double *mem = calloc(nd, sizeof(double));
   if (!mem) return cd_fail(err, CD_ENOMEM, "out of memory for the integrator");
   double *m = mem;
@@ -312,6 +314,8 @@ int cd_engine_run(const cd_ode *ode, const cd_engine_def *d, const double *y0, c
   E.ys = m; m += n; E.fs = m; m += n;
   E.jf0 = m; m += n; E.jf1 = m; m += n; E.jy = m; m += n;
   E.cf = m; m += 6 * (size_t)n;
+  E.tbuf = m; m += NBUF;
+  E.ybuf = m; m += NBUF * (size_t)n;
   double *yl = m; m += n;       /* an event's left limit */
   double *fl = m; m += n;
   E.ga = m; m += ng;            /* at the step's start */
@@ -568,6 +572,37 @@ int cd_engine_run(const cd_ode *ode, const cd_engine_def *d, const double *y0, c
     }
     if (status) break;
     /* the grid samples of this step, up to the event if one stops it */
+    if (ode->points && ode->point_rates == 0) {
+      /* gathered and handed over together: the interpolant read in place */
+      size_t nb = 0;
+      double h = E.hstep;
+      while (next < last) {
+        double ts = sample_t(d, next, nsamp);
+        if (ts >= te) break;
+        double *yy = E.ybuf + nb * (size_t)n;
+        if (ts == t) {
+          memcpy(yy, E.yb, sizeof(double) * n);
+        } else {
+          double u = (ts - E.ta) / h;
+          if (u < 0.0) u = 0.0;
+          if (u > 1.0) u = 1.0;
+          const double *c = E.cf;
+          for (int k = 0; k < n; k++, c += 6)
+            yy[k] = c[0] + u * (c[1] + u * (c[2] + u * (c[3] + u * (c[4] + u * c[5]))));
+        }
+        E.tbuf[nb++] = ts;
+        next++;
+        if (nb == NBUF) {
+          st->points += nb;
+          if ((status = ode->points(nb, E.tbuf, E.ybuf, ode->ctx)) != CD_OK) break;
+          nb = 0;
+        }
+      }
+      if (status == CD_OK && nb > 0) {
+        st->points += nb;
+        status = ode->points(nb, E.tbuf, E.ybuf, ode->ctx);
+      }
+    }
     while (next < last && status == CD_OK) {
       double ts = sample_t(d, next, nsamp);
       if (ts >= te) break;

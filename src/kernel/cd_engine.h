@@ -55,6 +55,10 @@ typedef struct cd_ode {
      model's right-hand side there (one more evaluation a sample) */
   int (*point)(double t, const double *y, const double *f, void *ctx);
   int point_rates;
+  /* optional, when point_rates is 0: the grid samples of a step handed over
+     together (n of them: times t[j], states y[j * dim + i]), rather than one
+     point() call each; event limits still come through point() */
+  int (*points)(size_t n, const double *t, const double *y, void *ctx);
   /* why rhs or on_event failed, as a sentence in err (optional; returns
      non-zero when it filled err) */
   int (*fail)(void *ctx, cd_error *err);
