@@ -107,6 +107,27 @@ int cd_history_append(cd_history *h, double t, const double *y, const double *au
   return CD_OK;
 }
 
+int cd_history_append_points(cd_history *h, size_t n, const double *t, const double *y, const double *aux) {
+  int dim = h->dim, naux = h->naux;
+  if (h->exact || naux > 0 || h->cap - h->n < n) {
+    for (size_t j = 0; j < n; j++) {
+      const double *yj = y + j * (size_t)dim, *aj = aux ? aux + j * (size_t)naux : NULL;
+      int st = h->n == h->cap ? grow_and_store(h, t[j], yj, aj) : (store(h, t[j], yj, aj), CD_OK);
+      if (st) return st;
+    }
+    return CD_OK;
+  }
+  /* the common case, room for all and the state alone: one pass of stores */
+  double *p = h->data + h->n * (size_t)h->rec;
+  size_t rec = (size_t)h->rec;
+  for (size_t j = 0; j < n; j++, p += rec, y += dim) {
+    p[0] = t[j];
+    for (int k = 0; k < dim; k++) p[1 + k] = y[k];
+  }
+  h->n += n;
+  return CD_OK;
+}
+
 int cd_history_add_event(cd_history *h, const cd_event_record *e) {
   if (h->nevent == h->evcap) {
     size_t cap = h->evcap ? 2 * h->evcap : 16;

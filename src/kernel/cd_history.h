@@ -35,6 +35,9 @@ cd_history *cd_history_new(const cd_model *m, const cd_run_def *r, size_t hint, 
 /* Appends a point: t, the state y and aux (nothing but t for an exact
  * history). Points come in time order. CD_ENOMEM or CD_ELIMIT on failure. */
 int cd_history_append(cd_history *h, double t, const double *y, const double *aux);
+/* Appends n points at once: times t[j], states y[j * dim + i], aux values
+ * aux[j * naux + i] (NULL when the model keeps none). */
+int cd_history_append_points(cd_history *h, size_t n, const double *t, const double *y, const double *aux);
 int cd_history_add_event(cd_history *h, const cd_event_record *e);
 void cd_history_set_stats(cd_history *h, const cd_history_stats *s);
 /* The state at t (interpolated; exact histories ask the model). */

@@ -731,6 +731,17 @@ static int rigid_point(double t, const double *y, const double *f, void *p) {
   return CD_OK;
 }
 
+/* The grid samples of a step at once (drives whose torque the history can
+ * recompute: nothing kept beside the state). */
+static int rigid_points(size_t n, const double *t, const double *y, void *p) {
+  rigid_ctx *c = p;
+  if (cd_history_append_points(c->h, n, t, y, NULL)) {
+    c->failed = 4;
+    return CD_ENOMEM;
+  }
+  return CD_OK;
+}
+
 static const char *rigid_event_name(int k, void *p) {
   (void)k;
   (void)p;
@@ -771,6 +782,7 @@ cd_history *cd_train_run(const cd_train *tr, const cd_run_def *r, cd_error *err)
   static const int dir[1] = {0};
   cd_ode ode = {.dim = 2, .rhs = rigid_rhs, .nevent = 1, .direction = dir, .events = rigid_events_fn,
                 .on_event = rigid_on_event, .point = rigid_point, .point_rates = r->drive == CD_DRIVE_FUNCTION ? 2 : 0,
+                .points = r->drive == CD_DRIVE_FUNCTION ? NULL : rigid_points,
                 .fail = rigid_fail, .event_name = rigid_event_name, .ctx = &c};
   cd_engine_def d = cd_engine_def_default();
   d.method = r->method;
