@@ -642,9 +642,9 @@ typedef struct rigid_ctx {
 
 /* alpha and the contact force N from one evaluation of the cam. */
 static double alpha_and_contact(const cd_train *tr, double phi, double omega, double torque, double *N) {
-  double y[4], B, dB;
+  double y[4], B = tr->terms.B, dB = 0.0;
   cd_cam_eval(tr->def.cam, phi, y);
-  cd_train_reduced_mass(tr, y[0], &B, &dB);
+  if (tr->def.rocker_exact) cd_train_reduced_mass(tr, y[0], &B, &dB);
   double L = static_load(tr, phi, y[0]);
   double J = tr->terms.A + B * y[1] * y[1];
   double Jp2 = y[1] * (B * y[2] + 0.5 * dB * y[1] * y[1]);
@@ -656,8 +656,12 @@ static double alpha_and_contact(const cd_train *tr, double phi, double omega, do
 
 static int rigid_rhs(double t, const double *y, double *f, void *p) {
   rigid_ctx *c = p;
+  const cd_run_def *r = c->run;
   int failed = 0;
-  double M = cd_run_torque(c->run, t, y[0], y[1], &failed);
+  /* the drive's torque (its law written out for the common drives: this
+     runs some twenty times a step) */
+  double M = r->drive == CD_DRIVE_MOTOR ? r->stall * (1.0 - y[1] / r->no_load_speed)
+             : r->drive == CD_DRIVE_TORQUE ? r->torque : cd_run_torque(r, t, y[0], y[1], &failed);
   if (failed || !isfinite(M)) {
     c->failed = failed ? 1 : 2;
     c->fail_t = t;
