@@ -54,11 +54,17 @@ local big = {
   measure = {"min:contact.force", "max:valve.z"},
   threads = cores,
 }
-local t0 = camdyn._now()
+collectgarbage()
+local t0, c0 = camdyn._now(), os.clock()
 local res = camdyn.sweep(big)
-local el = camdyn._now() - t0
+local el, cpu = camdyn._now() - t0, os.clock() - c0
 local bad = 0
 for _, r in ipairs(res) do if r.error then bad = bad + 1 end end
 print(string.format("\n%d dynamic runs (2 rev, 1441 samples, 2 measures) on %d threads: %.2f s, %.0f runs/s, "
   .. "%.0f runs/s/core, %d failed", #res, cores, el, #res / el, #res / el / cores, bad))
 print(string.format("  time for 100,000 runs on %d cores: %.2f s   (goal <= 10 s on 2 cores)", cores, el * 100000 / #res))
+-- the machine may be shared: the processor time the study took (all threads)
+-- says what it costs whatever else runs; on idle cores the wall time is about
+-- this over the cores
+print(string.format("  processor time: %.2f s, %.1f us a run (%.2f s over %d idle cores)", cpu, cpu / #res * 1e6,
+  cpu / cores, cores))
