@@ -9,14 +9,15 @@
  * Dense output. Each accepted step [t0, t1] is interpolated by the quintic
  * Hermite polynomial through y, y' = f and y'' = df/dt at both ends (df/dt by
  * a directional difference of f along the step). Its accuracy is checked
- * where its error's slope is largest (a fifth into the step): the defect
+ * a fifth into the step, where its error's slope is 86% of its largest (at
+ * u = 0.28) and far from the middle, where it vanishes: the defect
  * p' - f(t, p) there estimates the interpolation error, and a step whose
  * interpolant misses the tolerance is taken again, shorter. So samples are as
  * accurate as the integration, wherever they fall, and their number does not
  * set the number of steps.
  *
- * Events. After each step the event functions are evaluated at the samples
- * inside it and at its end; the first sign change (in the event's direction)
+ * Events. After each step the event functions are evaluated at its quarters
+ * (on the interpolant) and at its end; the first sign change (in the event's direction)
  * is located by Brent's method on the interpolant. The model then continues
  * (it only records the event), restarts (its mode or state changed: the
  * engine stops the step there, records the left and right limits as output
