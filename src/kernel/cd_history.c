@@ -270,15 +270,26 @@ void cd_history_sample_set(const cd_history *h, size_t i, const int *ch, int n, 
   for (int k = 0; k < n; k++) values[k] = out[ch[k]];
 }
 
+/* States a block of at most this many values at a time (dim values each). */
+enum { STATE_VALUES = 4096 };
+
 void cd_history_sample_block(const cd_history *h, size_t i0, size_t n, const int *ch, int nch, double *values) {
-  if (h->type->channel_block) {
-    h->type->channel_block(h, i0, n, ch, nch, values);
+  size_t chunk = CD_STATE_BLOCK;
+  if ((size_t)h->dim * chunk > STATE_VALUES) chunk = STATE_VALUES / (size_t)h->dim;
+  if ((size_t)h->naux * chunk > STATE_VALUES) chunk = STATE_VALUES / (size_t)h->naux;
+  if (!h->type->channel_states || chunk < 1) {
+    double v[MAXCH];
+    for (size_t j = 0; j < n; j++) {
+      cd_history_sample_set(h, i0 + j, ch, nch, v);
+      for (int k = 0; k < nch; k++) values[(size_t)k * n + j] = v[k];
+    }
     return;
   }
-  double v[MAXCH];
-  for (size_t j = 0; j < n; j++) {
-    cd_history_sample_set(h, i0 + j, ch, nch, v);
-    for (int k = 0; k < nch; k++) values[(size_t)k * n + j] = v[k];
+  double t[CD_STATE_BLOCK], y[STATE_VALUES], aux[STATE_VALUES];
+  for (size_t a = 0; a < n; a += chunk) {
+    size_t m = n - a < chunk ? n - a : chunk;
+    cd_history_points(h, i0 + a, m, t, y, h->naux ? aux : NULL);
+    h->type->channel_states(h, m, t, y, h->naux ? aux : NULL, ch, nch, values + a, n);
   }
 }
 
@@ -355,33 +366,56 @@ int cd_history_at_angle(const cd_history *h, double phi, double *out, cd_error *
                  hi);
 }
 
-/* The extreme over a grid (the points, or for exact histories a grid fine
- * enough for every feature of the motion), then Brent's method between the
- * best grid point's neighbours. */
-void cd_history_extreme(const cd_history *h, int ch, int sign, double *value, double *t) {
-  double out[MAXCH], best = -HUGE_VAL;
-  (void)out;
-  double tb = cd_history_t0(h), ta = tb, tc = tb;
-  size_t ngrid = h->n;
+/* The grid extremes are searched on: the points, or for exact histories a
+ * grid fine enough for every feature of the motion (*fine > 0: t0 + i fine,
+ * the last one t1). Returns its size. */
+static size_t search_grid(const cd_history *h, double *fine) {
   double t0 = cd_history_t0(h), t1 = cd_history_t1(h);
-  double fine = 0.0;
+  *fine = 0.0;
   if (h->exact && h->type->scan_step) {
     double s = h->type->scan_step(h);
     if (s > 0 && (t1 - t0) / s > (double)h->n && (t1 - t0) / s < 1e8) {
-      fine = s;
-      ngrid = (size_t)ceil((t1 - t0) / s) + 1;
+      *fine = s;
+      return (size_t)ceil((t1 - t0) / s) + 1;
     }
   }
-  double prev_t = t0;
+  return h->n;
+}
+
+static double grid_t(const cd_history *h, double fine, size_t i, size_t ngrid) {
+  if (fine <= 0) return tpt(h, i);
+  return i + 1 == ngrid ? cd_history_t1(h) : cd_history_t0(h) + (double)i * fine;
+}
+
+/* The best grid point (value best = sign * channel at tb, its neighbours ta
+ * and tc) polished by Brent's method between the neighbours. */
+static void extreme_finish(const cd_history *h, int ch, int sign, double best, double ta, double tb, double tc,
+                           double *value, double *t) {
+  *value = sign * best;
+  *t = tb;
+  if (ch == 0 || !(ta < tb && tb < tc)) return;
+  hctx c = {h, 0.0, ch, sign};
+  double f;
+  double x = cd_refine_min(channel_fn, &c, ta, tb, tc, &f);
+  if (-f >= best) {
+    *value = -sign * f;
+    *t = x;
+  }
+}
+
+/* The extreme over the search grid, then Brent's method between the best
+ * grid point's neighbours. */
+void cd_history_extreme(const cd_history *h, int ch, int sign, double *value, double *t) {
+  double out[MAXCH], best = -HUGE_VAL, fine;
+  double tb = cd_history_t0(h), ta = tb, tc = tb;
+  size_t ngrid = search_grid(h, &fine);
+  double prev_t = tb;
   for (size_t i = 0; i < ngrid; i++) {
-    double ti;
-    double v;
+    double ti = grid_t(h, fine, i, ngrid), v;
     if (fine > 0) {
-      ti = i + 1 == ngrid ? t1 : t0 + (double)i * fine;
       channels_at(h, ti, ch, out);
       v = sign * out[ch];
     } else {
-      ti = tpt(h, i);
       v = sign * cd_history_sample_channel(h, i, ch);
     }
     if (v != v) {
@@ -393,20 +427,75 @@ void cd_history_extreme(const cd_history *h, int ch, int sign, double *value, do
       best = v;
       tb = ti;
       ta = prev_t;
-      tc = ti;
-      if (i + 1 < ngrid) tc = fine > 0 ? (i + 2 == ngrid ? t1 : t0 + (double)(i + 1) * fine) : tpt(h, i + 1);
+      tc = i + 1 < ngrid ? grid_t(h, fine, i + 1, ngrid) : ti;
     }
     prev_t = ti;
   }
-  *value = sign * best;
-  *t = tb;
-  if (ch == 0 || !(ta < tb && tb < tc)) return;
-  hctx c = {h, 0.0, ch, sign};
-  double f;
-  double x = cd_refine_min(channel_fn, &c, ta, tb, tc, &f);
-  if (-f >= best) {
-    *value = -sign * f;
-    *t = x;
+  extreme_finish(h, ch, sign, best, ta, tb, tc, value, t);
+}
+
+void cd_history_extremes(const cd_history *h, const int *ch, int nch, double *vmax, double *tmax, double *vmin,
+                         double *tmin) {
+  double fine;
+  size_t ngrid = search_grid(h, &fine);
+  if (fine <= 0 || !h->type->channel_states || nch > 64 || (size_t)h->dim * CD_STATE_BLOCK > STATE_VALUES ||
+      (size_t)h->naux * CD_STATE_BLOCK > STATE_VALUES) {
+    for (int k = 0; k < nch; k++) {
+      cd_history_extreme(h, ch[k], +1, &vmax[k], &tmax[k]);
+      cd_history_extreme(h, ch[k], -1, &vmin[k], &tmin[k]);
+    }
+    return;
+  }
+  /* the fine grid of an exact history, a block of states at a time */
+  double hi[64], lo[64], tah[64], tbh[64], tch[64], tal[64], tbl[64], tcl[64];
+  int nan[64];
+  double t0 = cd_history_t0(h);
+  for (int k = 0; k < nch; k++) {
+    hi[k] = lo[k] = -HUGE_VAL;
+    tah[k] = tbh[k] = tch[k] = tal[k] = tbl[k] = tcl[k] = t0;
+    nan[k] = 0;
+  }
+  double tg[CD_STATE_BLOCK + 1], y[STATE_VALUES], aux[STATE_VALUES];
+  double *v = malloc(sizeof(double) * CD_STATE_BLOCK * (size_t)nch);
+  if (!v) {
+    for (int k = 0; k < nch; k++) {
+      cd_history_extreme(h, ch[k], +1, &vmax[k], &tmax[k]);
+      cd_history_extreme(h, ch[k], -1, &vmin[k], &tmin[k]);
+    }
+    return;
+  }
+  double prev_t = t0;
+  for (size_t i0 = 0; i0 < ngrid; i0 += CD_STATE_BLOCK) {
+    size_t m = ngrid - i0 < CD_STATE_BLOCK ? ngrid - i0 : CD_STATE_BLOCK;
+    for (size_t j = 0; j < m; j++) {
+      tg[j] = grid_t(h, fine, i0 + j, ngrid);
+      h->type->exact(h, tg[j], y + j * (size_t)h->dim, h->naux ? aux + j * (size_t)h->naux : NULL);
+    }
+    tg[m] = i0 + m < ngrid ? grid_t(h, fine, i0 + m, ngrid) : tg[m - 1];
+    h->type->channel_states(h, m, tg, y, h->naux ? aux : NULL, ch, nch, v, m);
+    for (int k = 0; k < nch; k++) {
+      const double *x = v + (size_t)k * m;
+      double pt = prev_t;
+      for (size_t j = 0; j < m; j++) {
+        double xv = x[j];
+        if (xv != xv) nan[k] = 1;
+        if (xv > hi[k]) { hi[k] = xv; tbh[k] = tg[j]; tah[k] = pt; tch[k] = tg[j + 1]; }
+        if (-xv > lo[k]) { lo[k] = -xv; tbl[k] = tg[j]; tal[k] = pt; tcl[k] = tg[j + 1]; }
+        pt = tg[j];
+      }
+    }
+    prev_t = tg[m - 1];
+  }
+  free(v);
+  for (int k = 0; k < nch; k++) {
+    if (nan[k]) {
+      /* as cd_history_extreme says it: NaN, where the first NaN is */
+      cd_history_extreme(h, ch[k], +1, &vmax[k], &tmax[k]);
+      cd_history_extreme(h, ch[k], -1, &vmin[k], &tmin[k]);
+      continue;
+    }
+    extreme_finish(h, ch[k], +1, hi[k], tah[k], tbh[k], tch[k], &vmax[k], &tmax[k]);
+    extreme_finish(h, ch[k], -1, lo[k], tal[k], tbl[k], tcl[k], &vmin[k], &tmin[k]);
   }
 }
 

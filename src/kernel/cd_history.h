@@ -72,9 +72,14 @@ double cd_history_sample_channel(const cd_history *h, size_t i, int ch);
 /* Channels ch[0..n-1] at point i. */
 void cd_history_sample_set(const cd_history *h, size_t i, const int *ch, int n, double *values);
 /* Channels ch[0..nch-1] at points i0 .. i0 + n - 1: values[k * n + j] is
- * channel ch[k] at point i0 + j (the model's channel_block, or point by
+ * channel ch[k] at point i0 + j (the model's channel_states, or point by
  * point). */
 void cd_history_sample_block(const cd_history *h, size_t i0, size_t n, const int *ch, int nch, double *values);
+/* The true maximum and minimum of channels ch[0..nch-1] together: what
+ * cd_history_extreme gives each (the same grid, the same polish), with the
+ * grid's channels evaluated once for all of them. */
+void cd_history_extremes(const cd_history *h, const int *ch, int nch, double *vmax, double *tmax, double *vmin,
+                         double *tmin);
 /* Points i0 .. i0 + n - 1 as appended: times t[j], states y[j * dim + ...],
  * aux values aux[j * naux + ...] (aux may be NULL). */
 void cd_history_points(const cd_history *h, size_t i0, size_t n, double *t, double *y, double *aux);

@@ -79,6 +79,9 @@ typedef struct cd_named_measure {
   double (*eval)(const cd_history *h);
 } cd_named_measure;
 
+/* The most states a model's channel_states is given at once. */
+enum { CD_STATE_BLOCK = 256 };
+
 typedef struct cd_model_type {
   const char *name;                     /* "valvetrain", "compliant" */
   int nchannel;
@@ -113,11 +116,13 @@ typedef struct cd_model_type {
    * every feature of the motion (extremes are searched on it, whatever the
    * output spacing). */
   double (*scan_step)(const cd_history *h);
-  /* Optional: channels ch[0..nch-1] at the stored points i0 .. i0 + n - 1
-   * into values[k * n + j] (channel ch[k] at point i0 + j). A sweep's
-   * measures read every point of every run: a block lets the model share
-   * its work and skip the per-point dispatch. */
-  void (*channel_block)(const cd_history *h, size_t i0, size_t n, const int *ch, int nch, double *values);
+  /* Optional: channels ch[0..nch-1] at n states (t[j], y[j * dim ...],
+   * aux[j * naux ...]; aux NULL when naux is 0) into values[k * stride + j].
+   * A sweep's measures read every point of every run (or, for an exact
+   * history, every point of a fine grid): a block lets the model share its
+   * work and skip the per-state dispatch. n is at most CD_STATE_BLOCK. */
+  void (*channel_states)(const cd_history *h, size_t n, const double *t, const double *y, const double *aux,
+                         const int *ch, int nch, double *values, size_t stride);
 } cd_model_type;
 
 struct cd_model {

@@ -370,16 +370,14 @@ static void rigid_channels(const cd_history *h, double t, const double *y, const
   else fill_channels(tr, c, t, y[0], y[1], alpha, adot, M, out);
 }
 
-/* Channels ch[0..nch-1] at n <= RIGID_CHUNK states (t[j], phi = y[2j],
+/* Channels ch[0..nch-1] at n <= CD_STATE_BLOCK states (t[j], phi = y[2j],
  * omega = y[2j + 1], aux[j]) into values[k * stride + j]: what a sweep's measures
  * ask at every sample of every run. One evaluation of the cam a state; the
  * terms the channels share (the drive's torque, alpha, the reduced mass, the
  * static load) computed once and only when a channel needs them; each
  * channel then one loop over the states. The tappet's jerk (a second
- * evaluation along the motion), the energies and a kinematic run's torque
- * take the general path (rigid_channels), state by state. */
-enum { RIGID_CHUNK = 256 };
-
+ * evaluation along the motion), the energies and the contact's normal, side
+ * and stress take the general path (rigid_channels), state by state. */
 static void rigid_states(const cd_history *h, size_t n, const double *t, const double *y, const double *aux,
                          const int *ch, int nch, double *values, size_t stride) {
   const cd_train *tr = train_of(h);
@@ -390,7 +388,7 @@ static void rigid_states(const cd_history *h, size_t n, const double *t, const d
     switch (ch[k]) {
       case CD_CH_ALPHA: case CD_CH_TAPPET_A: case CD_CH_VALVE_A: need_alpha = 1; break;
       case CD_CH_CONTACT: need_alpha = need_load = 1; break;
-      case CD_CH_TORQUE: need_torque = 1; general |= !dynamic; break;
+      case CD_CH_TORQUE: need_torque = 1; need_load |= !dynamic; break;
       case CD_CH_T: case CD_CH_PHI: case CD_CH_OMEGA: case CD_CH_TAPPET_Y: case CD_CH_TAPPET_V:
       case CD_CH_ROCKER_PSI: case CD_CH_VALVE_Z: case CD_CH_VALVE_V:
       case CD_CH_SPRING_FORCE: case CD_CH_SPRING_DEF: case CD_CH_SPRING_VEL: break;
@@ -407,8 +405,8 @@ static void rigid_states(const cd_history *h, size_t n, const double *t, const d
   }
   const cd_train_terms *T = &tr->terms;
   const cd_train_def *d = &tr->def;
-  double c0[RIGID_CHUNK], c1[RIGID_CHUNK], c2[RIGID_CHUNK];
-  double M[RIGID_CHUNK], alpha[RIGID_CHUNK], B[RIGID_CHUNK], dB[RIGID_CHUNK], L[RIGID_CHUNK];
+  double c0[CD_STATE_BLOCK], c1[CD_STATE_BLOCK], c2[CD_STATE_BLOCK];
+  double M[CD_STATE_BLOCK], alpha[CD_STATE_BLOCK], B[CD_STATE_BLOCK], dB[CD_STATE_BLOCK], L[CD_STATE_BLOCK];
   for (size_t j = 0; j < n; j++) {
     double c[4];
     cd_cam_eval(d->cam, y[2 * j], c);
@@ -475,7 +473,17 @@ static void rigid_states(const cd_history *h, size_t n, const double *t, const d
       case CD_CH_SPRING_DEF: for (size_t j = 0; j < n; j++) v[j] = kr * c0[j] + d->preload; break;
       case CD_CH_SPRING_FORCE: for (size_t j = 0; j < n; j++) v[j] = d->stiffness * (kr * c0[j] + d->preload); break;
       case CD_CH_SPRING_VEL: for (size_t j = 0; j < n; j++) v[j] = kr * c1[j] * y[2 * j + 1]; break;
-      case CD_CH_TORQUE: for (size_t j = 0; j < n; j++) v[j] = M[j]; break;
+      case CD_CH_TORQUE:
+        if (dynamic) {
+          for (size_t j = 0; j < n; j++) v[j] = M[j];
+        } else {
+          /* M2 = A alpha + y' N with alpha = 0 (as rigid_channels has it) */
+          for (size_t j = 0; j < n; j++) {
+            double w = y[2 * j + 1], tv = c1[j] * w, a = c2[j] * w * w;
+            v[j] = c1[j] * (B[j] * a + 0.5 * dB[j] * tv * tv + L[j]);
+          }
+        }
+        break;
       case CD_CH_CONTACT:
         for (size_t j = 0; j < n; j++) {
           double w = y[2 * j + 1], tv = c1[j] * w, a = c2[j] * w * w + c1[j] * alpha[j];
@@ -491,17 +499,6 @@ static void rigid_states(const cd_history *h, size_t n, const double *t, const d
 static void rigid_channel_set(const cd_history *h, double t, const double *y, const double *aux, const int *ch, int n,
                               double *values) {
   rigid_states(h, 1, &t, y, aux, ch, n, values, 1);
-}
-
-/* Several channels at a run of stored points, RIGID_CHUNK at a time. */
-static void rigid_channel_block(const cd_history *h, size_t i0, size_t n, const int *ch, int nch, double *values) {
-  double t[RIGID_CHUNK], y[2 * RIGID_CHUNK], aux[RIGID_CHUNK];
-  int has_aux = cd_history_run_def(h)->drive == CD_DRIVE_FUNCTION;
-  for (size_t a = 0; a < n; a += RIGID_CHUNK) {
-    size_t m = n - a < RIGID_CHUNK ? n - a : RIGID_CHUNK;
-    cd_history_points(h, i0 + a, m, t, y, has_aux ? aux : NULL);
-    rigid_states(h, m, t, y, has_aux ? aux : NULL, ch, nch, values + a, n);
-  }
 }
 
 /* Fine enough for every feature: a quarter degree, or a sixteenth of the
@@ -540,7 +537,7 @@ static const cd_model_type rigid_type = {
   .nmeasure = 3, .measure = rigid_measures,
   .layout = rigid_layout, .run = rigid_run, .rates = rigid_rates, .channels = rigid_channels,
   .channel_set = rigid_channel_set, .exact = rigid_exact, .scan_step = rigid_scan_step,
-  .channel_block = rigid_channel_block,
+  .channel_states = rigid_states,
 };
 
 void cd_contact_forces(const cd_cam *cam, double phi, double axial, double *normal, double *side, double *stress) {

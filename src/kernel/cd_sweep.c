@@ -96,6 +96,37 @@ double cd_measure_eval(const cd_measure *m, const cd_history *h) {
   return NAN;
 }
 
+/* An exact history (a kinematic run): its extremes are searched on a fine
+ * grid from the model, all of them in one pass over it; the rest as alone. */
+static void exact_measures(const cd_measure *m, int nm, const cd_history *h, double *values) {
+  enum { MAXSET = 64 };
+  int ch[MAXSET], nch = 0;
+  for (int k = 0; k < nm; k++) {
+    cd_measure_kind q = m[k].kind;
+    if (q != CD_MEASURE_MAX && q != CD_MEASURE_MIN && q != CD_MEASURE_ABSMAX && q != CD_MEASURE_RANGE) continue;
+    int seen = 0;
+    for (int j = 0; j < nch; j++) seen |= ch[j] == m[k].channel;
+    if (!seen && nch < MAXSET) ch[nch++] = m[k].channel;
+  }
+  double vmax[MAXSET], tmax[MAXSET], vmin[MAXSET], tmin[MAXSET];
+  if (nch > 0) cd_history_extremes(h, ch, nch, vmax, tmax, vmin, tmin);
+  for (int k = 0; k < nm; k++) {
+    int j = 0;
+    while (j < nch && ch[j] != m[k].channel) j++;
+    if (j == nch) {
+      values[k] = cd_measure_eval(&m[k], h);
+      continue;
+    }
+    switch (m[k].kind) {
+      case CD_MEASURE_MAX: values[k] = vmax[j]; break;
+      case CD_MEASURE_MIN: values[k] = vmin[j]; break;
+      case CD_MEASURE_ABSMAX: values[k] = fmax(fabs(vmax[j]), fabs(vmin[j])); break;
+      case CD_MEASURE_RANGE: values[k] = vmax[j] - vmin[j]; break;
+      default: values[k] = cd_measure_eval(&m[k], h);
+    }
+  }
+}
+
 /* One pass over the points serves every extreme, mean and rms of a list:
  * each point's channels are evaluated together (a model shares the work
  * they have in common), then each extreme is polished between points. */
@@ -111,6 +142,10 @@ void cd_measure_eval_all(const cd_measure *m, int nm, const cd_history *h, doubl
       if (nch == MAXSET) shared = 0;
       else ch[nch++] = c;
     }
+  }
+  if (!shared && cd_history_is_exact(h)) {
+    exact_measures(m, nm, h, values);
+    return;
   }
   if (!shared || nch == 0) {
     for (int k = 0; k < nm; k++) values[k] = cd_measure_eval(&m[k], h);
