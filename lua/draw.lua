@@ -123,14 +123,22 @@ end
 ---------------------------------------------------------------- the mechanism
 
 -- The mechanism at cam angle phi, to scale: cam, tappet (or roller or knife),
--- rocker with its pivot, valve, spring.
-function D.train_shapes(train, phi)
+-- rocker with its pivot, valve, spring. `pose` says where the moving parts are
+-- drawn when they are not where the rigid train puts them (a compliant run,
+-- see D.compliant_pose): {y = the tappet's lift, psi = the rocker's angle,
+-- z = the valve's opening, top = the depth of the valve's top below the
+-- rocker's pivot (z, unless a lash gap opens above it), surge = the middle
+-- coil's departure (along the valve's opening)}, in metres and radians.
+function D.train_shapes(train, phi, pose)
   local p = train:params()
   local cam = train:cam()
   local info = cam:info()
   local f = info.follower
-  local st = train:state(phi)
-  local y = st["tappet.y"]
+  if not pose then
+    local st = train:state(phi)
+    pose = {y = st["tappet.y"], psi = st["rocker.psi"], z = st["valve.z"]}
+  end
+  local y = pose.y
   local rb = info.base_radius
   local l1, l2 = p.rocker.l1, p.rocker.l2
   local shapes = D.cam_shapes(cam, phi)
@@ -160,7 +168,7 @@ function D.train_shapes(train, phi)
   shapes[#shapes + 1] = {pts = {{eps - tw / 2, face}, {eps + tw / 2, face}, {eps + tw / 2, face + th},
     {eps - tw / 2, face + th}}, closed = true, colour = 2, name = "tappet"}
   -- rocker: l1 sin(psi) = y; the pivot sits l1 beside the tappet's top at zero lift
-  local psi = st["rocker.psi"]
+  local psi = pose.psi
   local px, py = eps + l1, top0 + th
   local a = {px - l1 * math.cos(psi), py + l1 * math.sin(psi)}
   local v = {px + l2 * math.cos(psi), py - l2 * math.sin(psi)}
@@ -168,12 +176,12 @@ function D.train_shapes(train, phi)
   shapes[#shapes + 1] = {pts = circle(px, py, 0.06 * l1, 24), closed = true, colour = 3, name = "pivot O4"}
   -- valve: stem straight down from the rocker's tip, head at the bottom
   local vx = px + l2
-  local z = st["valve.z"]
+  local z = pose.z
   local ls = 1.6 * l2
   local tip = py - z
   local foot = tip - ls
   local hw = 0.35 * l2
-  shapes[#shapes + 1] = {pts = {{vx, tip}, {vx, foot}}, colour = 4, name = "valve stem"}
+  shapes[#shapes + 1] = {pts = {{vx, py - (pose.top or z)}, {vx, foot}}, colour = 4, name = "valve stem"}
   shapes[#shapes + 1] = {pts = {{vx - 0.1 * hw, foot}, {vx - hw, foot - 0.12 * l2}, {vx + hw, foot - 0.12 * l2},
     {vx + 0.1 * hw, foot}}, closed = true, colour = 4, name = "valve head"}
   -- the seat: where the head rests when closed
@@ -188,13 +196,58 @@ function D.train_shapes(train, phi)
   shapes[#shapes + 1] = {pts = {{vx - 1.3 * sw, base}, {vx + 1.3 * sw, base}}, colour = 7, name = "spring seat"}
   local coil = {}
   local nz = 12
+  -- a surging spring: the coils along a half sine through the middle coil's
+  -- departure (the first surge mode's shape), never past a third of its length
+  local surge = math.max(-1, math.min(1, (pose.surge or 0) / (0.33 * (ret - base))))
   for i = 0, nz do
-    local yy = ret + (base - ret) * i / nz
+    local yy = ret + (base - ret) * i / nz - surge * 0.33 * (ret - base) * math.sin(math.pi * i / nz)
     local xx = (i == 0 or i == nz) and vx or (i % 2 == 1 and vx - sw or vx + sw)
     coil[#coil + 1] = {xx, yy}
   end
   shapes[#shapes + 1] = {pts = coil, colour = 5, name = "spring"}
   return shapes
+end
+
+---------------------------------------------------------------- a compliant run
+
+-- Gaps of a compliant run are hundredths of a millimetre, a braille dot of
+-- the drawing one or two millimetres: drawn to scale they cannot be seen. The
+-- factor that draws the largest gap `largest` (m) at most a fifth of the
+-- rocker's valve arm l2 (a few dots), rounded down to 1, 2 or 5 times a power
+-- of ten; never below 1 (true scale) nor above 1e4.
+function D.gap_scale(largest, l2)
+  if not (largest > 0) then return 1 end
+  local raw = 0.2 * l2 / largest
+  if raw <= 1 then return 1 end
+  local p = 10 ^ math.floor(math.log(raw, 10) + 1e-9)
+  local s = p
+  for _, m in ipairs{2, 5, 10} do
+    if m * p <= raw * (1 + 1e-9) then s = m * p end
+  end
+  return math.min(s, 1e4)
+end
+
+-- Where the parts of a compliant run's state `st` (its channels) are drawn,
+-- every open gap `s` times its size and the elastic deflections (micrometres)
+-- left out:
+-- - the tappet rides s × cam.gap above the cam, and the rocker follows it;
+-- - the valve stands where the rocker would hold it through its real lash,
+--   max(0, (l2/l1) y_drawn − lash), plus s times how far it is off that:
+--   a valve flying ahead of the rocker or bouncing off its seat is drawn s
+--   times as far;
+-- - the valve's stem ends s × lash.gap below the rocker's tip: the stem's
+--   drawn length, not the valve's lift, gives up the room for the magnified
+--   lash, so the lift stays true.
+-- `k` is ct:terms() (ratio, lash); `l1` the rocker's tappet arm. Returns the
+-- pose for D.train_shapes.
+function D.compliant_pose(st, k, l1, s)
+  local r, lash = k.ratio, k.lash
+  local y = st["cam.lift"] + s * st["cam.gap"]
+  local held = math.max(0, r * st["tappet.y"] - lash)        -- where the real rocker holds the valve
+  local off = math.max(0, st["valve.z"] - held)               -- flying ahead of it, or off the seat
+  local z = math.max(0, r * y - lash) + s * off
+  return {y = y, psi = math.asin(math.max(-1, math.min(1, y / l1))), z = z, top = r * y + s * st["lash.gap"],
+    surge = s * st["spring.surge"]}
 end
 
 return D
