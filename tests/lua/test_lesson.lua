@@ -121,6 +121,11 @@ for _, name in ipairs(names) do
       end
     end
     if st.try then T.ok(utf8.len(st.try) <= 72, string.format("%s step %d: try fits a line", name, i)) end
+    for _, h in ipairs(list_of(st.hint)) do   -- shown as "  hint: ..."
+      for line in (lesson.dedent(h) .. "\n"):gmatch("(.-)\n") do
+        T.ok(utf8.len(line) <= 72, string.format("%s step %d hint fits 80 columns: %s", name, i, line))
+      end
+    end
   end
   local state = tmp .. "/state-" .. name
   local lines, meta = script(def)
