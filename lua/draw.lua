@@ -212,19 +212,21 @@ end
 
 -- Gaps of a compliant run are hundredths of a millimetre, a braille dot of
 -- the drawing one or two millimetres: drawn to scale they cannot be seen. The
--- factor that draws the largest gap `largest` (m) at most a fifth of the
--- rocker's valve arm l2 (a few dots), rounded down to 1, 2 or 5 times a power
--- of ten; never below 1 (true scale) nor above 1e4.
+-- factor that draws the largest gap `largest` (m) about a fifth of the
+-- rocker's valve arm l2 long (several dots): the 1, 2 or 5 times a power of
+-- ten nearest (in ratio) to 0.2 l2 / largest; never below 1 (true scale) nor
+-- above 1e4.
 function D.gap_scale(largest, l2)
   if not (largest > 0) then return 1 end
   local raw = 0.2 * l2 / largest
   if raw <= 1 then return 1 end
-  local p = 10 ^ math.floor(math.log(raw, 10) + 1e-9)
-  local s = p
-  for _, m in ipairs{2, 5, 10} do
-    if m * p <= raw * (1 + 1e-9) then s = m * p end
+  local best, dist = 1, math.huge
+  local p = 10 ^ math.floor(math.log(raw, 10))
+  for _, m in ipairs{1, 2, 5, 10} do
+    local d = math.abs(math.log(m * p / raw))
+    if d < dist then best, dist = m * p, d end
   end
-  return math.min(s, 1e4)
+  return math.min(best, 1e4)
 end
 
 -- Where the parts of a compliant run's state `st` (its channels) are drawn,

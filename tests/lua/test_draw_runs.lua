@@ -52,11 +52,13 @@ do
 end
 
 ---------------------------------------------------------------- the automatic gap scale
--- the largest gap drawn at most l2/5, the factor 1, 2 or 5 times a power of ten
-T.eq(draw.gap_scale(0.2*mm, l2), 20, "0.2 mm of lash: 9 mm / 0.2 mm = 45, drawn ×20")
-T.eq(draw.gap_scale(4.9e-6, l2), 1000, "a 5 µm float: ×1000 (1837 rounded down)")
+-- the largest gap drawn about l2/5 = 9 mm long: the nearest 1, 2 or 5 times a power of ten
+T.eq(draw.gap_scale(0.2*mm, l2), 50, "0.2 mm of lash: 9 mm / 0.2 mm = 45, nearest 50")
+T.eq(draw.gap_scale(0.3*mm, l2), 20, "0.3 mm: 30, nearer 20 than 50 (in ratio)")
+T.eq(draw.gap_scale(4.9e-6, l2), 2000, "a 5 µm float: 1837, nearest 2000")
 T.eq(draw.gap_scale(1.8*mm, l2), 5, "9 / 1.8 = 5 exactly: ×5")
-T.eq(draw.gap_scale(5*mm, l2), 1, "a gap of 5 mm is visible as it is")
+T.eq(draw.gap_scale(5*mm, l2), 2, "a gap of 5 mm: 1.8, nearest 2")
+T.eq(draw.gap_scale(10*mm, l2), 1, "a gap longer than l2/5 is drawn as it is")
 T.eq(draw.gap_scale(0, l2), 1, "no gap: true scale")
 T.eq(draw.gap_scale(1e-12, l2), 1e4, "never more than ×10000")
 
@@ -132,11 +134,11 @@ do -- lash 0.2 mm and a bounce on the seat
   local h = ct:run{speed = 3000*rpm, revolutions = 1}
   local text = h:draw{t = 0, width = 70, height = 18, text = true, colour = false}
   local st = h:at(0)
-  T.ok(text:find("gaps drawn ×20:  cam 0   lash " .. camdyn._fmt.num(st["lash.gap"] / mm, 3) .. " mm", 1, true),
-    "the lash drawn ×20: " .. text:sub(1, 200))
+  T.ok(text:find("gaps drawn ×50:  cam 0   lash " .. camdyn._fmt.num(st["lash.gap"] / mm, 3) .. " mm", 1, true),
+    "the lash drawn ×50: " .. text:sub(1, 200))
   T.near(st["lash.gap"], 0.2*mm - 240 / 5e7, 1e-7, "at rest the lash less the seat's squeeze by the preload")
-  local g = gaps_drawn(draw.train_shapes(train, st.phi, draw.compliant_pose(st, ct:terms(), l1, 20)), st.phi)
-  T.near(g.lash, 20 * st["lash.gap"], 1e-12, "the stem's top 20 × lash.gap below the rocker's tip")
+  local g = gaps_drawn(draw.train_shapes(train, st.phi, draw.compliant_pose(st, ct:terms(), l1, 50)), st.phi)
+  T.near(g.lash, 50 * st["lash.gap"], 1e-12, "the stem's top 50 × lash.gap below the rocker's tip")
   T.near(g.seat, 0, 1e-12, "the valve on its seat")
   -- the valve's drop on its seat: each instant off the seat drawn ×s
   local d = ct:drop{height = 0.5*mm, t_end = 0.01}
@@ -153,7 +155,7 @@ end
 do -- ct:draw: the compliant train at rest, its lash drawn
   local ct = train:compliant{link = {lash = 0.2*mm}}
   local r = ct:draw{phi = 0, width = 60, height = 16, text = true, colour = false}
-  T.ok(r:find("lash 0.200 mm, drawn ×20", 1, true), "at rest on the base circle the lash is open: " .. r:match("^[^\n]*"))
+  T.ok(r:find("lash 0.200 mm, drawn ×50", 1, true), "at rest on the base circle the lash is open: " .. r:match("^[^\n]*"))
   local full = ct:draw{phi = 180*deg, width = 60, height = 16, text = true, colour = false}
   T.ok(full:find("valve 14.8 mm   lash 0 (taken up)", 1, true), "at full lift the valve opens 15 mm less the lash: "
     .. full:match("^[^\n]*"))
@@ -165,7 +167,7 @@ do -- ct:draw: the compliant train at rest, its lash drawn
   local f = io.open(svg)
   local x = f and f:read("a") or ""
   if f then f:close() end
-  T.ok(x:find("<title>valve stem</title>", 1, true) and x:find("drawn ×20", 1, true), "with its parts and title")
+  T.ok(x:find("<title>valve stem</title>", 1, true) and x:find("drawn ×50", 1, true), "with its parts and title")
   os.remove(svg)
 end
 
