@@ -117,6 +117,8 @@ double cdL_lua_torque(void *ud, double t, double phi, double omega, int *failed)
 
 struct cd_run_def;
 void cdL_read_run(lua_State *L, int idx, const char *fname, struct cd_run_def *r, cdL_torque_cb *cb);
+void cdL_read_run_model(lua_State *L, int idx, const char *fname, struct cd_run_def *r, cdL_torque_cb *cb,
+                        int speed_integrates);
 
 int cd_luaopen_camdyn(lua_State *L);
 

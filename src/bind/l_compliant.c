@@ -141,7 +141,7 @@ static int ct_run(lua_State *L) {
   lua_settop(L, 2);
   cd_run_def r;
   cdL_torque_cb cb;
-  cdL_read_run(L, 2, fn, &r, &cb);
+  cdL_read_run_model(L, 2, fn, &r, &cb, 1);
   cdL_new_history(L, 1);
   int hidx = lua_gettop(L);
   cdL_guard_hold(L, cdL_guard_new(L), 1);

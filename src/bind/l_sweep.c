@@ -90,7 +90,7 @@ static int l_progress_done(lua_State *L) {
 static int read_job(lua_State *L) {
   cd_job *j = lua_touserdata(L, 2);
   cdL_torque_cb cb;
-  cdL_read_run(L, 1, "camdyn.sweep: run", &j->run, &cb);
+  cdL_read_run_model(L, 1, "camdyn.sweep: run", &j->run, &cb, j->model->type == cd_compliant_type());
   return 0;
 }
 
@@ -115,7 +115,7 @@ static int serial_job(lua_State *L) {
   int model_idx = 6;
   lua_getfield(L, 1, "run");
   cdL_torque_cb cb;
-  cdL_read_run(L, -1, "camdyn.sweep: run", &j->run, &cb);
+  cdL_read_run_model(L, -1, "camdyn.sweep: run", &j->run, &cb, j->model->type == cd_compliant_type());
   if (keep) cdL_new_history(L, model_idx);
   else lua_pushnil(L);
   int hidx = lua_gettop(L);

@@ -164,10 +164,43 @@ static int opt_present(lua_State *L, int idx, const char *k) {
   return p;
 }
 
+/* The integrator's options rtol, atol and method. */
+static void read_integrator(lua_State *L, int idx, const char *fn, cd_run_def *r) {
+  r->rtol = cdL_opt_number(L, idx, fn, "rtol", r->rtol, 0);
+  r->atol = cdL_opt_number(L, idx, fn, "atol", r->atol, 0);
+  lua_getfield(L, idx, "method");
+  if (!lua_isnil(L, -1)) {
+    const char *m = lua_tostring(L, -1);
+    int mi = lua_type(L, -1) == LUA_TSTRING ? cd_method_find(m) : -1;
+    if (mi < 0)
+      cdL_error(L, fn, "unknown method '%s' (allowed: rk8pd, rkf45, rkck, rk4, msadams, msbdf)",
+                       lua_type(L, -1) == LUA_TSTRING ? m : luaL_typename(L, -1));
+    r->method = (cd_method)mi;
+  }
+  lua_pop(L, 1);
+}
+
+/* rk4's fixed step h (needs method = "rk4"). */
+static void read_fixed_step(lua_State *L, int idx, const char *fn, cd_run_def *r) {
+  if (!opt_present(L, idx, "h")) return;
+  if (r->method != CD_METHOD_RK4)
+    cdL_error(L, fn, "h is rk4's fixed step: it needs method = \"rk4\" (the adaptive methods choose their own steps)");
+  r->h = cdL_opt_number(L, idx, fn, "h", 0, 1);
+  if (!(r->h > 0)) cdL_error(L, fn, "h must be > 0 s (got %f)", r->h);
+}
+
 /* Reads train:run's options from the table at idx into out. A Lua torque
  * function is left on the stack and named in cb (its index); the caller pops
  * what this pushed with lua_settop. Shared with camdyn.sweep. */
 void cdL_read_run(lua_State *L, int idx, const char *fn, cd_run_def *out, cdL_torque_cb *cb) {
+  cdL_read_run_model(L, idx, fn, out, cb, 0);
+}
+
+/* As cdL_read_run, for a model that integrates its motion under a prescribed
+ * speed too (speed_integrates: the compliant train), so rtol, atol, method
+ * and h apply to speed = ... runs. */
+void cdL_read_run_model(lua_State *L, int idx, const char *fn, cd_run_def *out, cdL_torque_cb *cb,
+                        int speed_integrates) {
   static const char *const keys[] = {"speed", "revolutions", "t_end", "step", "step_angle", "torque", "omega0",
                                      "phi0", "rtol", "atol", "method", "h", "max_samples", "max_steps", NULL};
   idx = lua_absindex(L, idx);
@@ -199,9 +232,15 @@ void cdL_read_run(lua_State *L, int idx, const char *fn, cd_run_def *out, cdL_to
     r.speed = cdL_opt_number(L, idx, fn, "speed", 0, 1);
     if (!(r.speed > 0)) cdL_error(L, fn, "speed must be > 0 rad/s (got %f)", r.speed);
     static const char *const dyn_only[] = {"omega0", "rtol", "atol", "method", "h", "max_steps", NULL};
-    for (int i = 0; dyn_only[i]; i++)
+    /* the rigid model's motion under a prescribed speed is exact from the cam;
+       a model that integrates it takes the integrator's options (not omega0) */
+    for (int i = 0; dyn_only[i] && !(speed_integrates && i > 0); i++)
       if (opt_present(L, idx, dyn_only[i]))
         cdL_error(L, fn, "%s applies to dynamic runs (torque = ...), not to speed = ...", dyn_only[i]);
+    if (speed_integrates) {
+      read_integrator(L, idx, fn, &r);
+      read_fixed_step(L, idx, fn, &r);
+    }
     int has_rev = opt_present(L, idx, "revolutions"), has_t = opt_present(L, idx, "t_end");
     if (has_rev && has_t) cdL_error(L, fn, "give revolutions or t_end, not both");
     if (has_t) {
@@ -222,18 +261,7 @@ void cdL_read_run(lua_State *L, int idx, const char *fn, cd_run_def *out, cdL_to
       cdL_error(L, fn, "revolutions needs speed = ...; a dynamic run takes t_end");
     r.t_end = cdL_opt_number(L, idx, fn, "t_end", 0, 1);
     r.omega0 = cdL_opt_number(L, idx, fn, "omega0", 0.0, 0);
-    r.rtol = cdL_opt_number(L, idx, fn, "rtol", r.rtol, 0);
-    r.atol = cdL_opt_number(L, idx, fn, "atol", r.atol, 0);
-    lua_getfield(L, idx, "method");
-    if (!lua_isnil(L, -1)) {
-      const char *m = lua_tostring(L, -1);
-      int mi = lua_type(L, -1) == LUA_TSTRING ? cd_method_find(m) : -1;
-      if (mi < 0)
-        cdL_error(L, fn, "unknown method '%s' (allowed: rk8pd, rkf45, rkck, rk4, msadams, msbdf)",
-                         lua_type(L, -1) == LUA_TSTRING ? m : luaL_typename(L, -1));
-      r.method = (cd_method)mi;
-    }
-    lua_pop(L, 1);
+    read_integrator(L, idx, fn, &r);
     double w = fabs(r.omega0);
     double def_step = w > 0 ? fmin(0.5 * CD_PI / 180.0 / w, r.t_end / 100.0) : r.t_end / 2000.0;
     r.step = cdL_opt_number(L, idx, fn, "step", def_step, 0);
@@ -245,12 +273,7 @@ void cdL_read_run(lua_State *L, int idx, const char *fn, cd_run_def *out, cdL_to
                          "omega0 * step); give step in s instead");
       r.step = a / w;
     }
-    if (opt_present(L, idx, "h")) {
-      if (r.method != CD_METHOD_RK4)
-        cdL_error(L, fn, "h is rk4's fixed step: it needs method = \"rk4\" (the adaptive methods choose their own steps)");
-      r.h = cdL_opt_number(L, idx, fn, "h", 0, 1);
-      if (!(r.h > 0)) cdL_error(L, fn, "h must be > 0 s (got %f)", r.h);
-    }
+    read_fixed_step(L, idx, fn, &r);
     lua_getfield(L, idx, "torque");
     int ti = lua_gettop(L);
     if (lua_type(L, ti) == LUA_TNUMBER) {

@@ -58,7 +58,9 @@ int cd_run_check(const cd_run_def *r, size_t *n, cd_error *err) {
                    "seconds; for an angle use step_angle", r->step, r->t_end);
   if (!isfinite(r->phi0)) return cd_fail(err, CD_EINVAL, "phi0 must be finite (got %g)", r->phi0);
   if (!isfinite(r->omega0)) return cd_fail(err, CD_EINVAL, "omega0 must be finite (got %g)", r->omega0);
-  if (r->drive != CD_DRIVE_SPEED) {
+  /* a kinematic run of a rigid train never reads them; every other run (a
+     compliant train's at a prescribed speed too) integrates with them */
+  {
     if (!(r->rtol > 0.0 && r->rtol < 1.0))
       return cd_fail(err, CD_EINVAL, "rtol must be in (0, 1) (got %g)", r->rtol);
     if (!(r->atol > 0.0 && isfinite(r->atol)))
