@@ -98,9 +98,30 @@ static const gsl_odeiv2_step_type *step_type(cd_method m) {
  * (1, f): two more right-hand sides. The spacing is a thousandth of the
  * step: its truncation error is far below what the quintic needs, and its
  * rounding error, which grows as the spacing shrinks, enters the interpolant
- * times h^2, so it vanishes with the step. */
-static int rate_of_rates(engine *E, double t, const double *y, const double *f, double h, double *fp) {
+ * times h^2, so it vanishes with the step. At the start of the run and at a
+ * restart (ahead) the difference is one-sided, second order, from f, f(t + e)
+ * and f(t + 2e): behind an event the right-hand side may be another (a
+ * contact's force jumps where it closes), and a central difference across
+ * that jump would spoil every interpolant of the next step, which then
+ * shrinks without end at a tight tolerance. */
+static int rate_of_rates(engine *E, double t, const double *y, const double *f, double h, double *fp, int ahead) {
   double e = 1e-3 * fabs(h);
+  if (ahead) {
+    double t1 = t + e, t2 = t + 2.0 * e;
+    double e1 = t1 - t, e2 = t2 - t;   /* the increments t really took */
+    if (!(e1 > 0.0 && e2 > e1)) {
+      memset(fp, 0, sizeof(double) * E->n);
+      return CD_OK;
+    }
+    for (int k = 0; k < E->n; k++) E->yt[k] = y[k] + e1 * f[k];
+    if (eval_rhs(E, t1, E->yt, E->ft2)) return CD_ECALLBACK;
+    for (int k = 0; k < E->n; k++) E->yt[k] = y[k] + e2 * f[k];
+    if (eval_rhs(E, t2, E->yt, E->ft)) return CD_ECALLBACK;
+    /* g(s) = f(t + s, y + s f): g'(0) from g(0), g(e1), g(e2) (the parabola's slope) */
+    double w1 = e2 / (e1 * (e2 - e1)), w2 = -e1 / (e2 * (e2 - e1)), w0 = -(w1 + w2);
+    for (int k = 0; k < E->n; k++) fp[k] = w0 * f[k] + w1 * E->ft2[k] + w2 * E->ft[k];
+    return CD_OK;
+  }
   double tp = t + e, tm = t - e;
   double dt = tp - tm;    /* the increment t really took */
   if (!(dt > 0.0)) {
@@ -323,7 +344,7 @@ int cd_engine_run(const cd_ode *ode, const cd_engine_def *d, const double *y0, c
   while (status == CD_OK) {
     if (fresh) {
       if (eval_rhs(&E, t, E.ya, E.fa)) { status = model_failure(&E, err, t); break; }
-      if (rate_of_rates(&E, t, E.ya, E.fa, h, E.pa)) { status = model_failure(&E, err, t); break; }
+      if (rate_of_rates(&E, t, E.ya, E.fa, h, E.pa, 1)) { status = model_failure(&E, err, t); break; }
       if (ne > 0) ode->events(t, E.ya, E.fa, E.ga, ode->ctx);
       if (next == 0) {
         if ((status = emit(&E, t, E.ya, E.fa, st)) != CD_OK) break;
@@ -401,7 +422,7 @@ int cd_engine_run(const cd_ode *ode, const cd_engine_def *d, const double *y0, c
                        "drive and the masses", t);
       break;
     }
-    if (rate_of_rates(&E, t, E.yb, E.fb, E.hstep, E.pb)) { status = model_failure(&E, err, t); break; }
+    if (rate_of_rates(&E, t, E.yb, E.fb, E.hstep, E.pb, 0)) { status = model_failure(&E, err, t); break; }
     if (!fixed) {
       /* is the step's interpolant as good as the step? */
       double ratio;

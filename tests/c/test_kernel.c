@@ -11,6 +11,7 @@
 #include <string.h>
 
 #include "cd_cam.h"
+#include "cd_engine.h"
 #include "cd_law.h"
 #include "cd_rigid.h"
 #include "check.h"
@@ -705,6 +706,57 @@ static void runs_refuse_bad_input(void) {
   cd_cam_destroy(cam);
 }
 
+/* ------------------------------------------------------------ engine */
+
+/* A mass flying onto a linear contact with a dashpot clamped never to pull:
+ * the force jumps from 0 to c v where it closes, and the model restarts the
+ * engine at each switch. The restitution of the clamped dashpot is in closed
+ * form: it lets go where k d + c d' = 0, e = exp(-z th / q) |cos th - z/q sin th|,
+ * q = sqrt(1 - z^2), th = pi - atan(2 z q / (1 - 2 z^2)). */
+typedef struct { double m, k, c; int n; double v[4]; } drop_mass;
+
+static double drop_force(const drop_mass *b, double x, double v) {
+  if (!(x < 0.0)) return 0.0;
+  double F = -b->k * x - b->c * v;
+  return F > 0.0 ? F : 0.0;
+}
+static int drop_rhs(double t, const double *y, double *f, void *p) {
+  f[0] = y[1];
+  f[1] = drop_force(p, y[0], y[1]) / ((drop_mass *)p)->m;
+  return 0;
+}
+static void drop_events(double t, const double *y, const double *f, double *g, void *p) {
+  const drop_mass *b = p;
+  g[0] = y[0] < 0.0 ? -y[0] - b->c / b->k * y[1] : -y[0];   /* > 0 pressing, < 0 apart */
+}
+static int drop_on_event(int k, int dir, double t, double *y, const double *f, void *p) {
+  drop_mass *b = p;
+  if (b->n < 4) b->v[b->n] = y[1];
+  b->n++;
+  return CD_EVENT_RESTART;
+}
+static int drop_point(double t, const double *y, const double *f, void *p) { return 0; }
+
+static void restart_at_a_force_jump_keeps_tight_tolerances(void) {
+  double z = 0.2;
+  drop_mass b = {0.1, 1e8, 2.0 * z * sqrt(1e8 * 0.1), 0, {0}};
+  double y0[2] = {1e-3, -0.1};
+  cd_ode ode = {.dim = 2, .rhs = drop_rhs, .nevent = 1, .events = drop_events, .on_event = drop_on_event,
+                .point = drop_point, .ctx = &b};
+  cd_engine_def d = cd_engine_def_default();
+  d.rtol = d.atol = 1e-12;   /* the rates' rate across the jump once made this step shrink to nothing */
+  d.t_end = 0.03;
+  d.dt = 1e-4;
+  cd_engine_stats st;
+  cd_error err;
+  CHECK(cd_engine_run(&ode, &d, y0, &st, &err) == CD_OK);
+  CHECK(b.n == 2);
+  double q = sqrt(1 - z * z), th = PI - atan(2 * z * q / (1 - 2 * z * z));
+  double e = exp(-z * th / q) * fabs(cos(th) - z / q * sin(th));
+  CHECK_NEAR(b.v[0], -0.1, 1e-10);   /* no force in flight */
+  CHECK_NEAR(-b.v[1] / b.v[0], e, 1e-9);
+}
+
 /* ------------------------------------------------------------ runner */
 
 static const test_case tests[] = {
@@ -729,6 +781,7 @@ static const test_case tests[] = {
   T(jump_speed_matches_closed_form),
   T(history_extremes_lie_between_samples),
   T(runs_refuse_bad_input),
+  T(restart_at_a_force_jump_keeps_tight_tolerances),
 #undef T
 };
 
