@@ -4,6 +4,7 @@
 #include "cd_engine.h"
 #include "cd_util.h"
 
+#include <float.h>
 #include <gsl/gsl_eigen.h>
 #include <gsl/gsl_errno.h>
 #include <gsl/gsl_matrix.h>
@@ -15,6 +16,8 @@
 #include <string.h>
 
 enum { MAXEL = 100, NX = 6 };   /* spring elements; extra states */
+/* X_VI_*: a contact's impact speed (for Hunt-Crossley), its sign how the run
+ * holds the contact (> 0 closed, < 0 open; see contact_force_held) */
 enum { X_VI_CAM, X_VI_LINK, X_VI_SEAT, X_VI_COIL, X_DISS, X_INPUT };
 
 /* The Hunt-Crossley damping of a contact at rest, or after an impact slower
@@ -80,6 +83,14 @@ double cd_hunt_crossley_alpha(double r) {
   return cd_find_root(hc_residual, &r, lo, hi);
 }
 
+/* d^e for d > 0: the linear law and Hertz's point contact without pow (the
+ * right-hand side's costliest call). */
+static inline double law_pow(const law *L, double d) {
+  if (L->e == 1.0) return d;
+  if (L->e == 1.5) return d * sqrt(d);
+  return pow(d, L->e);
+}
+
 /* The force of a contact of penetration d and rate dd (> 0 closing), never
  * pulling; *P the power it dissipates (the work the bodies lose beyond what
  * the contact stores). */
@@ -88,10 +99,41 @@ static double contact_force(const law *L, double d, double dd, double vi, double
     *P = 0.0;
     return 0.0;
   }
-  double ke = L->e == 1.0 ? L->k * d : L->k * pow(d, L->e);
+  double ke = L->k * law_pow(L, d);
   double F = L->alpha > 0.0 ? ke * (1.0 + L->alpha / vi * dd) : ke + L->c * dd;
   if (F < 0.0) F = 0.0;
   *P = (F - ke) * dd;
+  return F;
+}
+
+/* The same law as a run integrates it: each contact held closed or open
+ * from one of its events to the next (the sign of its impact-speed state vi).
+ * Open, no force; closed, the law's smooth continuation (k sign(d) |d|^e,
+ * the damping unclamped), which may pull beyond the instant the contact lets
+ * go. That instant is an event of the run (the indicator below changes
+ * sign), where the engine cuts the step and restarts with the contact open,
+ * so on the motion kept the force is contact_force's; but no step ever
+ * straddles a kink of the force, which error control would meet with a
+ * cascade of rejected, ever shorter steps at every switch. The elastic
+ * energy a contact still holds when its damping lets go (d > 0) is counted
+ * as dissipated at that event (c_on_event), so an open contact stores none. */
+static double contact_force_held(const law *L, double d, double dd, double vi, double *P) {
+  if (!(vi > 0.0)) {
+    *P = 0.0;
+    return 0.0;
+  }
+  /* a trial step far too long for a closed contact (the first after an
+     impact is as long as the flight's steps) may take the continuation
+     anywhere: bounded by forces no contact reaches, its rates stay finite and
+     error control rejects the step, instead of an overflow ending the run */
+  const double big = 1e30;   /* N; and the penetration's scale, m, far below */
+  if (d > 1e6) d = 1e6;
+  if (d < -1e6) d = -1e6;
+  double ke = L->k * (d > 0.0 ? law_pow(L, d) : -law_pow(L, -d));
+  double F = L->alpha > 0.0 ? ke * (1.0 + L->alpha / vi * dd) : ke + L->c * dd;
+  if (!(fabs(F) <= big)) F = F > 0.0 ? big : -big;
+  if (!(fabs(ke) <= big)) ke = ke > 0.0 ? big : -big;
+  *P = (F - ke) * fmax(fmin(dd, big), -big);
   return F;
 }
 
@@ -99,7 +141,7 @@ static double contact_force(const law *L, double d, double dd, double vi, double
  * (the gap): an event function whose zeros are contact and separation. */
 static double contact_indicator(const law *L, double d, double dd, double vi) {
   if (!(d > 0.0)) return d;
-  double de = L->e == 1.0 ? d : pow(d, L->e);
+  double de = law_pow(L, d);
   return L->alpha > 0.0 ? de * (1.0 + L->alpha / vi * dd) : de + L->c / L->k * dd;
 }
 
@@ -255,8 +297,11 @@ typedef struct forces {
   double Pd, Pin;           /* dissipated power, input power */
 } forces;
 
+/* The forces at a state: with each contact held closed or open as the run
+ * holds it (held: a run's state, contact_force_held), or by the contacts'
+ * laws alone (the state of rest). */
 static void evaluate(const cd_compliant *ct, const cd_run_def *r, const layout *L, double t, const double *Y,
-                     double torque, forces *f, double *acc_chain) {
+                     double torque, forces *f, double *acc_chain, int held) {
   const cd_compliant_terms *T = &ct->terms;
   const cd_train_def *td = ct->td;
   int n = L->n, nq = L->nq;
@@ -273,17 +318,28 @@ static void evaluate(const cd_compliant *ct, const cd_run_def *r, const layout *
   const double *X = Y + L->X;
   double P, Pd = 0.0;
   f->dc = f->c[0] - x1;
-  f->Fc = contact_force(&ct->cam, f->dc, f->c[1] * f->omega - v1, X[X_VI_CAM], &P);
-  Pd += P;
   f->dl = kr * x1 - x2 - ct->def.lash;
-  f->Fl = contact_force(&ct->link, f->dl, kr * v1 - v2, X[X_VI_LINK], &P);
-  Pd += P;
   f->ds = -x2;
-  f->Fs = contact_force(&ct->seat, f->ds, -v2, X[X_VI_SEAT], &P);
-  Pd += P;
   f->dcb = ct->def.coil_bind > 0.0 ? x2 + td->preload - ct->def.coil_bind : -1.0;
-  f->Fcb = contact_force(&ct->seat, f->dcb, v2, X[X_VI_COIL], &P);
-  Pd += P;
+  if (held) {
+    f->Fc = contact_force_held(&ct->cam, f->dc, f->c[1] * f->omega - v1, X[X_VI_CAM], &P);
+    Pd += P;
+    f->Fl = contact_force_held(&ct->link, f->dl, kr * v1 - v2, X[X_VI_LINK], &P);
+    Pd += P;
+    f->Fs = contact_force_held(&ct->seat, f->ds, -v2, X[X_VI_SEAT], &P);
+    Pd += P;
+    f->Fcb = contact_force_held(&ct->seat, f->dcb, v2, X[X_VI_COIL], &P);
+    Pd += P;
+  } else {
+    f->Fc = contact_force(&ct->cam, f->dc, f->c[1] * f->omega - v1, X[X_VI_CAM], &P);
+    Pd += P;
+    f->Fl = contact_force(&ct->link, f->dl, kr * v1 - v2, X[X_VI_LINK], &P);
+    Pd += P;
+    f->Fs = contact_force(&ct->seat, f->ds, -v2, X[X_VI_SEAT], &P);
+    Pd += P;
+    f->Fcb = contact_force(&ct->seat, f->dcb, v2, X[X_VI_COIL], &P);
+    Pd += P;
+  }
   double g = td->gravity, b = td->preload;
   if (n == 0) {
     f->Fsp = f->Fbase = td->stiffness * (x2 + b);
@@ -316,10 +372,10 @@ static void evaluate(const cd_compliant *ct, const cd_run_def *r, const layout *
 }
 
 static void rates_of(const cd_compliant *ct, const cd_run_def *r, const layout *L, double t, const double *Y,
-                     double torque, double *F, forces *fo) {
+                     double torque, double *F, forces *fo, int held) {
   int nq = L->nq, n = L->n;
   for (int k = 0; k < nq; k++) F[k] = Y[nq + k];
-  evaluate(ct, r, L, t, Y, torque, fo, F + nq + 2);
+  evaluate(ct, r, L, t, Y, torque, fo, F + nq + 2, held);
   F[nq] = fo->a1;
   F[nq + 1] = fo->a2;
   if (L->dyn) F[nq + 2 + n] = fo->alpha;
@@ -345,7 +401,7 @@ static int rest_f(const gsl_vector *x, void *p, gsl_vector *res) {
   for (int k = 0; k < m; k++) c->Y[k] = gsl_vector_get(x, k);
   double F[2 * (2 + MAXEL + 1) + NX];
   forces fo;
-  rates_of(c->ct, c->r, L, 0.0, c->Y, c->r->torque, F, &fo);
+  rates_of(c->ct, c->r, L, 0.0, c->Y, c->r->torque, F, &fo, 0);
   /* accelerations times masses: forces in N, comparable */
   const cd_compliant_terms *T = &c->ct->terms;
   gsl_vector_set(res, 0, F[L->nq] * T->m1);
@@ -460,7 +516,7 @@ static void c_rates(const cd_history *h, double t, const double *Y, const double
   const cd_run_def *r = cd_history_run_def(h);
   layout L = layout_of(ct, r);
   forces fo;
-  rates_of(ct, r, &L, t, Y, stored_torque(h, t, Y, aux, &L), F, &fo);
+  rates_of(ct, r, &L, t, Y, stored_torque(h, t, Y, aux, &L), F, &fo, 1);
 }
 
 enum {
@@ -492,7 +548,7 @@ static void c_channels(const cd_history *h, double t, const double *Y, const dou
   int n = L.n, nq = L.nq;
   double F[2 * (2 + MAXEL + 1) + NX];
   forces fo;
-  rates_of(ct, r, &L, t, Y, stored_torque(h, t, Y, aux, &L), F, &fo);
+  rates_of(ct, r, &L, t, Y, stored_torque(h, t, Y, aux, &L), F, &fo, 1);
   double kr = T->ratio;
   double x1 = Y[0], x2 = Y[1], v1 = Y[nq], v2 = Y[nq + 1];
   out[C_T] = t;
@@ -508,6 +564,13 @@ static void c_channels(const cd_history *h, double t, const double *Y, const dou
   out[C_VALVE_ZR] = kr * fo.c[0];
   out[C_VALVE_DEV] = x2 - kr * fo.c[0];
   out[C_CAM_LIFT] = fo.c[0];
+  /* a contact held closed up to its opening, located within the root
+     finder's tolerance, may pull by a rounding error (1e-10 N) at the
+     opening's left limit: what the channels report never pulls */
+  fo.Fc = fo.Fc < 0.0 ? 0.0 : fo.Fc;
+  fo.Fl = fo.Fl < 0.0 ? 0.0 : fo.Fl;
+  fo.Fs = fo.Fs < 0.0 ? 0.0 : fo.Fs;
+  fo.Fcb = fo.Fcb < 0.0 ? 0.0 : fo.Fcb;
   out[C_CAM_FORCE] = fo.Fc;
   out[C_CAM_GAP] = fo.dc < 0.0 ? -fo.dc : 0.0;
   out[C_LINK_FORCE] = fo.Fl;
@@ -550,8 +613,13 @@ static void c_channels(const cd_history *h, double t, const double *Y, const dou
     }
   }
   if (L.dyn) ek += 0.5 * ct->tt.A * fo.omega * fo.omega;
-  ep += contact_energy(&ct->cam, fo.dc) + contact_energy(&ct->link, fo.dl) + contact_energy(&ct->seat, fo.ds) +
-        contact_energy(&ct->seat, fo.dcb);
+  /* the contacts held closed store their elastic energy (an open one's went
+     to energy.dissipated when it opened) */
+  const double *X = Y + L.X;
+  if (X[X_VI_CAM] > 0.0) ep += contact_energy(&ct->cam, fo.dc);
+  if (X[X_VI_LINK] > 0.0) ep += contact_energy(&ct->link, fo.dl);
+  if (X[X_VI_SEAT] > 0.0) ep += contact_energy(&ct->seat, fo.ds);
+  if (X[X_VI_COIL] > 0.0) ep += contact_energy(&ct->seat, fo.dcb);
   out[C_EKIN] = ek;
   out[C_EPOT] = ep;
   out[C_EDISS] = Y[L.X + X_DISS];
@@ -671,7 +739,7 @@ static int c_rhs(double t, const double *Y, double *F, void *p) {
   c->last_M = M;
   c->last_y0 = Y[0];
   forces fo;
-  rates_of(c->ct, c->run, &c->L, t, Y, M, F, &fo);
+  rates_of(c->ct, c->run, &c->L, t, Y, M, F, &fo, 1);
   for (int k = 0; k < c->L.dim; k++)
     if (!isfinite(F[k])) {
       c->failed = 3;
@@ -695,12 +763,11 @@ static int c_fail(void *p, cd_error *err) {
   }
 }
 
-/* The four contacts' indicators: cam, link, seat, coil bind. */
-static void c_events_fn(double t, const double *Y, const double *F, double *g, void *p) {
-  run_ctx *c = p;
+/* The four contacts' indicators (cam, link, seat, coil bind), and in rate[]
+ * (if given) their closing speeds. */
+static void indicators(const run_ctx *c, double t, const double *Y, double *g, double *rate) {
   const cd_compliant *ct = c->ct;
   const layout *L = &c->L;
-  (void)F;
   int nq = L->nq;
   double phi, w, cc[4];
   if (L->dyn) {
@@ -713,12 +780,41 @@ static void c_events_fn(double t, const double *Y, const double *F, double *g, v
   cd_cam_eval(ct->td->cam, phi, cc);
   const double *X = Y + L->X;
   double kr = ct->terms.ratio;
-  g[0] = contact_indicator(&ct->cam, cc[0] - Y[0], cc[1] * w - Y[nq], X[X_VI_CAM]);
-  g[1] = contact_indicator(&ct->link, kr * Y[0] - Y[1] - ct->def.lash, kr * Y[nq] - Y[nq + 1], X[X_VI_LINK]);
-  g[2] = contact_indicator(&ct->seat, -Y[1], -Y[nq + 1], X[X_VI_SEAT]);
+  g[0] = contact_indicator(&ct->cam, cc[0] - Y[0], cc[1] * w - Y[nq], fabs(X[X_VI_CAM]));
+  g[1] = contact_indicator(&ct->link, kr * Y[0] - Y[1] - ct->def.lash, kr * Y[nq] - Y[nq + 1], fabs(X[X_VI_LINK]));
+  g[2] = contact_indicator(&ct->seat, -Y[1], -Y[nq + 1], fabs(X[X_VI_SEAT]));
   g[3] = ct->def.coil_bind > 0.0
-           ? contact_indicator(&ct->seat, Y[1] + ct->td->preload - ct->def.coil_bind, Y[nq + 1], X[X_VI_COIL])
+           ? contact_indicator(&ct->seat, Y[1] + ct->td->preload - ct->def.coil_bind, Y[nq + 1], fabs(X[X_VI_COIL]))
            : -1.0;
+  if (rate) {
+    rate[0] = cc[1] * w - Y[nq];
+    rate[1] = kr * Y[nq] - Y[nq + 1];
+    rate[2] = -Y[nq + 1];
+    rate[3] = Y[nq + 1];
+  }
+}
+
+/* The four contacts' penetrations. */
+static void penetrations(const run_ctx *c, double t, const double *Y, double *d) {
+  const cd_compliant *ct = c->ct;
+  const layout *L = &c->L;
+  double phi = L->dyn ? Y[2 + L->n] : c->run->phi0 + c->run->speed * t, cc[4];
+  cd_cam_eval(ct->td->cam, phi, cc);
+  d[0] = cc[0] - Y[0];
+  d[1] = ct->terms.ratio * Y[0] - Y[1] - ct->def.lash;
+  d[2] = -Y[1];
+  d[3] = ct->def.coil_bind > 0.0 ? Y[1] + ct->td->preload - ct->def.coil_bind : -1.0;
+}
+
+/* The event functions: the indicators, except that an indicator of exactly 0
+ * (a contact just touching, or just let go) reads as the side its contact is
+ * held on, so that leaving it either way is a change of sign. */
+static void c_events_fn(double t, const double *Y, const double *F, double *g, void *p) {
+  run_ctx *c = p;
+  (void)F;
+  indicators(c, t, Y, g, NULL);
+  for (int k = 0; k < 4; k++)
+    if (g[k] == 0.0) g[k] = Y[c->L.X + X_VI_CAM + k] > 0.0 ? DBL_MIN : -DBL_MIN;
 }
 
 static const char *c_event_name(int k, void *p) {
@@ -727,33 +823,40 @@ static const char *c_event_name(int k, void *p) {
   return k >= 0 && k < 4 ? names[k] : "an event";
 }
 
-/* A contact opens or closes: record it, and at a closing set the impact
- * speed Hunt-Crossley's damping is taken from; the engine restarts there. */
+/* Contact k opens (dir < 0) or closes: record it, hold it so, and at a
+ * closing set the impact speed Hunt-Crossley's damping is taken from; at an
+ * opening the elastic energy it still holds is dissipated. Another contact
+ * that switched at the same instant (within the root finder's tolerance)
+ * switches here too. The engine restarts there. */
 static int c_on_event(int k, int dir, double t, double *Y, const double *F, void *p) {
   run_ctx *c = p;
   const layout *L = &c->L;
-  int nq = L->nq;
-  double phi = L->dyn ? Y[2 + L->n] : c->run->phi0 + c->run->speed * t;
-  double w = L->dyn ? Y[nq + 2 + L->n] : c->run->speed;
   (void)F;
-  double cc[4];
-  cd_cam_eval(c->ct->td->cam, phi, cc);
-  double kr = c->ct->terms.ratio;
-  double rate;   /* the closing speed of the contact */
-  switch (k) {
-    case 0: rate = cc[1] * w - Y[nq]; break;
-    case 1: rate = kr * Y[nq] - Y[nq + 1]; break;
-    case 2: rate = -Y[nq + 1]; break;
-    default: rate = Y[nq + 1]; break;
-  }
+  double phi = L->dyn ? Y[2 + L->n] : c->run->phi0 + c->run->speed * t;
   static const int kinds[4][2] = {{CD_CEV_CAM_SEPARATION, CD_CEV_CAM_CONTACT}, {CD_CEV_LASH_OPEN, CD_CEV_LASH_CLOSE},
                                   {CD_CEV_SEAT_LIFT, CD_CEV_SEAT_IMPACT}, {CD_CEV_COIL_RELEASE, CD_CEV_COIL_BIND}};
-  cd_event_record e = {kinds[k][dir > 0], t, phi, fabs(rate), 0.0};
-  if (cd_history_add_event(c->h, &e)) {
-    c->failed = 4;
-    return CD_ENOMEM;
+  double g[4], rate[4];
+  indicators(c, t, Y, g, rate);
+  const cd_compliant *ct = c->ct;
+  const law *laws[4] = {&ct->cam, &ct->link, &ct->seat, &ct->seat};
+  double pen[4];
+  penetrations(c, t, Y, pen);
+  for (int j = 0; j < 4; j++) {
+    double *vi = &Y[L->X + X_VI_CAM + j];
+    int closes = j == k ? dir > 0 : g[j] > 0.0;
+    if (j != k && (g[j] == 0.0 || closes == (*vi > 0.0))) continue;
+    cd_event_record e = {kinds[j][closes], t, phi, fabs(rate[j]), 0.0};
+    if (cd_history_add_event(c->h, &e)) {
+      c->failed = 4;
+      return CD_ENOMEM;
+    }
+    if (closes) {
+      *vi = fmax(fabs(rate[j]), V_FLOOR);
+    } else {
+      if (*vi > 0.0) Y[L->X + X_DISS] += contact_energy(laws[j], pen[j]);
+      *vi = -fabs(*vi);
+    }
   }
-  if (dir > 0) Y[L->X + X_VI_CAM + k] = fmax(fabs(rate), V_FLOOR);
   return CD_EVENT_RESTART;
 }
 
@@ -833,6 +936,12 @@ static cd_history *run_from(const cd_compliant *ct, const cd_run_def *r, double 
       Y0[c.L.nq + 2 + i] = 0.0;
     }
   }
+  /* each contact held as it is at the start: closed where it presses, or
+     touching (exactly 0) and closing */
+  double g0[4], rate0[4];
+  indicators(&c, 0.0, Y0, g0, rate0);
+  for (int k = 0; k < 4; k++)
+    Y0[c.L.X + X_VI_CAM + k] = (g0[k] > 0.0 || (g0[k] == 0.0 && rate0[k] > 0.0)) ? V_FLOOR : -V_FLOOR;
   static const int dir[4] = {0, 0, 0, 0};
   cd_ode ode = {.dim = c.L.dim, .rhs = c_rhs, .nevent = 4, .direction = dir, .events = c_events_fn,
                 .on_event = c_on_event, .point = c_point, .point_rates = r->drive == CD_DRIVE_FUNCTION ? 2 : 0,
