@@ -38,6 +38,7 @@ struct cd_compliant {
   cd_train_terms tt;
   law cam, link, seat;
   int n;
+  double inv_m1, inv_m2, inv_me;   /* 1/kg, for the right-hand side */
 };
 
 static const cd_model_type compliant_type;
@@ -117,23 +118,23 @@ static double contact_force(const law *L, double d, double dd, double vi, double
  * cascade of rejected, ever shorter steps at every switch. The elastic
  * energy a contact still holds when its damping lets go (d > 0) is counted
  * as dissipated at that event (c_on_event), so an open contact stores none. */
-static double contact_force_held(const law *L, double d, double dd, double vi, double *P) {
+static inline double contact_force_held(const law *L, double d, double dd, double vi, double *P) {
   if (!(vi > 0.0)) {
     *P = 0.0;
     return 0.0;
   }
   /* a trial step far too long for a closed contact (the first after an
      impact is as long as the flight's steps) may take the continuation
-     anywhere: bounded by forces no contact reaches, its rates stay finite and
-     error control rejects the step, instead of an overflow ending the run */
-  const double big = 1e30;   /* N; and the penetration's scale, m, far below */
-  if (d > 1e6) d = 1e6;
-  if (d < -1e6) d = -1e6;
+     anywhere: bounded by forces and powers no contact reaches, its rates
+     stay finite and error control rejects the step, instead of an overflow
+     ending the run */
+  const double big = 1e30;    /* N, W */
+  if (!(fabs(d) <= 1e3)) d = d > 0.0 ? 1e3 : -1e3;   /* m */
   double ke = L->k * (d > 0.0 ? law_pow(L, d) : -law_pow(L, -d));
-  double F = L->alpha > 0.0 ? ke * (1.0 + L->alpha / vi * dd) : ke + L->c * dd;
+  double damp = L->alpha > 0.0 ? ke * L->alpha / vi : L->c;   /* N s/m */
+  double F = ke + damp * dd, Pw = damp * dd * dd;
   if (!(fabs(F) <= big)) F = F > 0.0 ? big : -big;
-  if (!(fabs(ke) <= big)) ke = ke > 0.0 ? big : -big;
-  *P = (F - ke) * fmax(fmin(dd, big), -big);
+  *P = fabs(Pw) <= big ? Pw : big;
   return F;
 }
 
@@ -256,6 +257,9 @@ cd_compliant *cd_compliant_create(const cd_compliant_def *def, cd_error *err) {
   ct->def.cam = cam;
   ct->def.link = link;
   ct->def.seat = seat;
+  ct->inv_m1 = 1.0 / T->m1;
+  ct->inv_m2 = 1.0 / T->m2;
+  ct->inv_me = ct->n > 0 ? 1.0 / T->me : 0.0;
   ct->cam = make_law(&cam);
   ct->link = make_law(&link);
   ct->seat = make_law(&seat);
@@ -344,21 +348,28 @@ static void evaluate(const cd_compliant *ct, const cd_run_def *r, const layout *
   if (n == 0) {
     f->Fsp = f->Fbase = td->stiffness * (x2 + b);
   } else {
-    double ks = T->kseg, cs = T->cseg, me = T->me, b1 = b / (n + 1);
+    double ks = T->kseg, cs = T->cseg, ime = ct->inv_me, b1 = b / (n + 1);
     const double *s = Y + 2, *u = Y + nq + 2;
-    f->Fsp = ks * (b1 + x2 - s[0]) + cs * (v2 - u[0]);
-    Pd += cs * (v2 - u[0]) * (v2 - u[0]);
+    double du = v2 - u[0], sq = du * du;
+    f->Fsp = ks * (b1 + x2 - s[0]) + cs * du;
+    /* element i between its neighbours (x2 before the first, the fixed
+       base after the last) */
+    double sp = x2, up = v2;
     for (int i = 0; i < n; i++) {
-      double sp = i == 0 ? x2 : s[i - 1], up = i == 0 ? v2 : u[i - 1];
+      double si = s[i], ui = u[i];
       double sn = i + 1 < n ? s[i + 1] : 0.0, un = i + 1 < n ? u[i + 1] : 0.0;
-      if (acc_chain) acc_chain[i] = (ks * (sp - 2.0 * s[i] + sn) + cs * (up - 2.0 * u[i] + un)) / me + g;
-      Pd += cs * (u[i] - un) * (u[i] - un);
+      if (acc_chain) acc_chain[i] = (ks * (sp - 2.0 * si + sn) + cs * (up - 2.0 * ui + un)) * ime + g;
+      du = ui - un;
+      sq += du * du;
+      sp = si;
+      up = ui;
     }
+    Pd += cs * sq;
     f->Fbase = ks * (b1 + s[n - 1]) + cs * u[n - 1];
   }
   f->gas = cd_train_gas_force(ct->def.train, f->phi);
-  f->a1 = (f->Fc - kr * f->Fl - ct->tt.G3) / T->m1;
-  f->a2 = (f->Fl + f->Fs - f->Fsp - f->Fcb - f->gas + ct->tt.G5) / T->m2;
+  f->a1 = (f->Fc - kr * f->Fl - ct->tt.G3) * ct->inv_m1;
+  f->a2 = (f->Fl + f->Fs - f->Fsp - f->Fcb - f->gas + ct->tt.G5) * ct->inv_m2;
   if (L->dyn) {
     f->M = torque;
     f->alpha = (torque - f->c[1] * f->Fc) / ct->tt.A;
@@ -374,7 +385,7 @@ static void evaluate(const cd_compliant *ct, const cd_run_def *r, const layout *
 static void rates_of(const cd_compliant *ct, const cd_run_def *r, const layout *L, double t, const double *Y,
                      double torque, double *F, forces *fo, int held) {
   int nq = L->nq, n = L->n;
-  for (int k = 0; k < nq; k++) F[k] = Y[nq + k];
+  memcpy(F, Y + nq, sizeof(double) * (size_t)nq);
   evaluate(ct, r, L, t, Y, torque, fo, F + nq + 2, held);
   F[nq] = fo->a1;
   F[nq + 1] = fo->a2;
@@ -740,12 +751,14 @@ static int c_rhs(double t, const double *Y, double *F, void *p) {
   c->last_y0 = Y[0];
   forces fo;
   rates_of(c->ct, c->run, &c->L, t, Y, M, F, &fo, 1);
-  for (int k = 0; k < c->L.dim; k++)
-    if (!isfinite(F[k])) {
-      c->failed = 3;
-      c->fail_t = t;
-      return CD_EINTEGRATION;
-    }
+  /* any non-finite rate makes the sum non-finite */
+  double sum = 0.0;
+  for (int k = 0; k < c->L.dim; k++) sum += F[k];
+  if (!isfinite(sum)) {
+    c->failed = 3;
+    c->fail_t = t;
+    return CD_EINTEGRATION;
+  }
   return CD_OK;
 }
 
