@@ -957,6 +957,7 @@ static cd_history *run_from(const cd_compliant *ct, const cd_run_def *r, double 
     Y0[c.L.X + X_VI_CAM + k] = (g0[k] > 0.0 || (g0[k] == 0.0 && rate0[k] > 0.0)) ? V_FLOOR : -V_FLOOR;
   static const int dir[4] = {0, 0, 0, 0};
   cd_ode ode = {.dim = c.L.dim, .rhs = c_rhs, .nevent = 4, .direction = dir, .events = c_events_fn,
+                .events_without_rates = 1,
                 .on_event = c_on_event, .point = c_point, .point_rates = r->drive == CD_DRIVE_FUNCTION ? 2 : 0,
                 .fail = c_fail, .event_name = c_event_name, .ctx = &c};
   cd_engine_def d = cd_engine_def_default();

@@ -185,6 +185,10 @@ static double event_at(double t, void *p) {
   event_probe *q = p;
   engine *E = q->E;
   interp(E, t, E->yt, NULL);
+  if (E->ode->events_without_rates) {
+    E->ode->events(t, E->yt, NULL, E->gt, E->ode->ctx);
+    return E->gt[q->k];
+  }
   if (eval_rhs(E, t, E->yt, E->ft)) return NAN;
   E->ode->events(t, E->yt, E->ft, E->gt, E->ode->ctx);
   return E->gt[q->k];
@@ -479,8 +483,12 @@ int cd_engine_run(const cd_ode *ode, const cd_engine_def *d, const double *y0, c
         double tj = j < 4 ? t0 + 0.25 * j * E.hstep : t;
         if (j < 4) {
           interp(&E, tj, E.ys, NULL);
-          if (eval_rhs(&E, tj, E.ys, E.fs)) { status = model_failure(&E, err, tj); break; }
-          ode->events(tj, E.ys, E.fs, gs, ode->ctx);
+          if (ode->events_without_rates) {
+            ode->events(tj, E.ys, NULL, gs, ode->ctx);
+          } else {
+            if (eval_rhs(&E, tj, E.ys, E.fs)) { status = model_failure(&E, err, tj); break; }
+            ode->events(tj, E.ys, E.fs, gs, ode->ctx);
+          }
         } else {
           memcpy(gs, E.gb, sizeof(double) * ne);
         }

@@ -46,6 +46,9 @@ typedef struct cd_ode {
   int nevent;
   const int *direction;    /* per event: +1 rising through 0, -1 falling, 0 either */
   void (*events)(double t, const double *y, const double *f, double *g, void *ctx);
+  /* 1: events() never reads f, so the engine probes a step's interpolant for
+     them without a right-hand side (f is NULL there) */
+  int events_without_rates;
   /* at event k (dir = +1 rising, -1 falling) located at t: may change y and
      the model's mode; returns a cd_event_action or a negative cd_status */
   int (*on_event)(int k, int dir, double t, double *y, const double *f, void *ctx);

@@ -713,7 +713,7 @@ static void runs_refuse_bad_input(void) {
  * engine at each switch. The restitution of the clamped dashpot is in closed
  * form: it lets go where k d + c d' = 0, e = exp(-z th / q) |cos th - z/q sin th|,
  * q = sqrt(1 - z^2), th = pi - atan(2 z q / (1 - 2 z^2)). */
-typedef struct { double m, k, c; int n; double v[4]; } drop_mass;
+typedef struct { double m, k, c; int n; double v[4]; int with_f, without_f; } drop_mass;
 
 static double drop_force(const drop_mass *b, double x, double v) {
   if (!(x < 0.0)) return 0.0;
@@ -726,7 +726,9 @@ static int drop_rhs(double t, const double *y, double *f, void *p) {
   return 0;
 }
 static void drop_events(double t, const double *y, const double *f, double *g, void *p) {
-  const drop_mass *b = p;
+  drop_mass *b = p;
+  if (f) b->with_f++;
+  else b->without_f++;
   g[0] = y[0] < 0.0 ? -y[0] - b->c / b->k * y[1] : -y[0];   /* > 0 pressing, < 0 apart */
 }
 static int drop_on_event(int k, int dir, double t, double *y, const double *f, void *p) {
@@ -737,9 +739,9 @@ static int drop_on_event(int k, int dir, double t, double *y, const double *f, v
 }
 static int drop_point(double t, const double *y, const double *f, void *p) { return 0; }
 
-static void restart_at_a_force_jump_keeps_tight_tolerances(void) {
+static void restarts_at_a_force_jump_and_probes_events_without_rates(void) {
   double z = 0.2;
-  drop_mass b = {0.1, 1e8, 2.0 * z * sqrt(1e8 * 0.1), 0, {0}};
+  drop_mass b = {0.1, 1e8, 2.0 * z * sqrt(1e8 * 0.1), 0, {0}, 0, 0};
   double y0[2] = {1e-3, -0.1};
   cd_ode ode = {.dim = 2, .rhs = drop_rhs, .nevent = 1, .events = drop_events, .on_event = drop_on_event,
                 .point = drop_point, .ctx = &b};
@@ -755,6 +757,19 @@ static void restart_at_a_force_jump_keeps_tight_tolerances(void) {
   double e = exp(-z * th / q) * fabs(cos(th) - z / q * sin(th));
   CHECK_NEAR(b.v[0], -0.1, 1e-10);   /* no force in flight */
   CHECK_NEAR(-b.v[1] / b.v[0], e, 1e-9);
+  CHECK(b.without_f == 0);
+
+  /* events that read no rates: probed on the interpolant without a
+     right-hand side, found at the same instants */
+  drop_mass b2 = {b.m, b.k, b.c, 0, {0}, 0, 0};
+  ode.ctx = &b2;
+  ode.events_without_rates = 1;
+  cd_engine_stats st2;
+  CHECK(cd_engine_run(&ode, &d, y0, &st2, &err) == CD_OK);
+  CHECK(b2.n == 2 && b2.v[0] == b.v[0] && b2.v[1] == b.v[1]);
+  CHECK(st2.steps == st.steps);
+  CHECK(b2.without_f > 3 * (int)st.steps);   /* three probes a step, and the root finder's */
+  CHECK(st2.rhs_evals + (size_t)b2.without_f == st.rhs_evals);
 }
 
 /* ------------------------------------------------------------ runner */
@@ -781,7 +796,7 @@ static const test_case tests[] = {
   T(jump_speed_matches_closed_form),
   T(history_extremes_lie_between_samples),
   T(runs_refuse_bad_input),
-  T(restart_at_a_force_jump_keeps_tight_tolerances),
+  T(restarts_at_a_force_jump_and_probes_events_without_rates),
 #undef T
 };
 
