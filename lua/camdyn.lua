@@ -247,7 +247,11 @@ hist_mt.__tostring = function(h)
   local head
   local nch = #h:channels()
   local ranges = h:ranges()
-  if i.drive == "speed" then
+  if i.drive == "speed" and dur * i.speed < 1e-6 then
+    -- ct:drop: the cam stood still
+    head = string.format("history  the valve let go above its seat, the cam at rest, %s s, %d samples, %d channels",
+      fmt.num(dur, 3), i.samples, nch)
+  elseif i.drive == "speed" then
     local rev = dur * i.speed / (2 * math.pi)
     head = string.format("history  %s rev at %s rpm, %s s, %d samples, %d channels, %s",
       fmt.num(rev, 3), fmt.num(i.speed / units.rpm, 4), fmt.num(dur, 3), i.samples, nch,
@@ -350,6 +354,10 @@ for name, d in pairs{
 -- What a compliant run's events say, in words: where the follower left the
 -- cam and landed again, how the valve seated, how often and how high it
 -- bounced, the lash's knocks, coil bind.
+local function times(n, one, many)
+  return string.format("%d %s", n, n == 1 and one or (many or one .. "s"))
+end
+
 local function compliant_story(h)
   local ev = h:events()
   local lines = {}
@@ -358,35 +366,57 @@ local function compliant_story(h)
     by[e.kind] = by[e.kind] or {}
     table.insert(by[e.kind], e)
   end
+  local function add(s) lines[#lines + 1] = fmt.wrap(s, 80, "    ") end
   if h:measure("float") == 1 then
-    local s = by["cam.separation"]
-    lines[#lines + 1] = string.format("  ! the valve floats: the follower left the cam at t = %s ms, φ = %s (%d separations)",
-      fmt.num(h:measure("separation.t") * 1e3, 4), deg(h:measure("separation.phi")), #s)
+    add(string.format("  ! the valve floats: the follower left the cam at t = %s ms, φ = %s, %s in all",
+      fmt.num(h:measure("separation.t") * 1e3, 4), deg(h:measure("separation.phi")),
+      times(#by["cam.separation"], "separation")))
   elseif by["cam.separation"] then
-    lines[#lines + 1] = string.format("  the follower left the cam %d times, only while the valve was shut (φ = %s first)",
-      #by["cam.separation"], deg(by["cam.separation"][1].phi))
+    add(string.format("  the follower left the cam %s, only while the valve was shut, first at φ = %s",
+      times(#by["cam.separation"], "time"), deg(by["cam.separation"][1].phi)))
   else
-    lines[#lines + 1] = "  the follower stayed on the cam (cam force > 0 throughout)"
+    add("  the follower stayed on the cam (cam force > 0 throughout)")
   end
   local imp = by["seat.impact"]
   if imp then
     local b = h:measure("bounces")
-    lines[#lines + 1] = string.format("  the valve seated %d times, at up to %s m/s (first at φ = %s)%s", #imp,
+    add(string.format("  the valve seated %s, at up to %s m/s, first at φ = %s%s", times(#imp, "time"),
       fmt.num(h:measure("seating_velocity"), 3), deg(imp[1].phi),
-      b > 0 and string.format("; %d bounces, up to %s", b, mm(h:measure("bounce_height"))) or ", no bounce")
+      b > 0 and string.format(", %s, up to %s", times(b, "bounce"), mm(h:measure("bounce_height"))) or ", no bounce"))
   end
   local lc = by["lash.close"]
   if lc then
     local v = 0
     for _, e in ipairs(lc) do v = math.max(v, e.speed) end
-    lines[#lines + 1] = string.format("  the lash closed %d times, knocking at up to %s m/s", #lc, fmt.num(v, 3))
+    local lash = h:model():terms().lash
+    add(string.format(lash > 0 and "  the lash closed %s, knocking at up to %s m/s"
+      or "  the rocker parted from the valve and closed on it again %s, at up to %s m/s",
+      times(#lc, "time"), fmt.num(v, 3)))
   end
   if by["coil_bind"] then
-    lines[#lines + 1] = string.format("  ! coil bind %d times (first at φ = %s)", #by["coil_bind"], deg(by["coil_bind"][1].phi))
+    add(string.format("  ! coil bind %s (first at φ = %s)", times(#by["coil_bind"], "time"), deg(by["coil_bind"][1].phi)))
   end
   return lines
 end
 camdyn._compliant_story = compliant_story
+
+-- ct:modes(): a list of {f, shape}; printed in the REPL as a table.
+local Modes = {__name = "camdyn.Modes"}
+Modes.__tostring = function(list)
+  local lines = {"  mode      f [Hz]   tappet    valve   spring (coils from the retainer)"}
+  for i, m in ipairs(list) do
+    local sp = {}
+    for j = 1, math.min(#m.shape.spring, 6) do sp[j] = string.format("%5.2f", m.shape.spring[j]) end
+    if #m.shape.spring > 6 then sp[#sp + 1] = "…" end
+    lines[#lines + 1] = string.format("  %4d  %10s  %7.3f  %7.3f   %s", i, fmt.num(m.f, 5), m.shape.tappet,
+      m.shape.valve, table.concat(sp, " "))
+  end
+  return table.concat(lines, "\n")
+end
+local c_modes = ct_mt.__index.modes
+function ct_mt.__index.modes(ct)
+  return setmetatable(c_modes(ct), Modes)
+end
 
 ---------------------------------------------------------------- plots
 local plot = require("camdyn.plot")

@@ -210,6 +210,12 @@ cd_compliant *cd_compliant_create(const cd_compliant_def *def, cd_error *err) {
     return NULL;
   }
   const cd_train_def *td = cd_train_get_def(def->train);
+  double zmax = cd_train_get_terms(def->train).ratio * cd_cam_max_lift(td->cam);
+  if (!(def->lash < zmax)) {
+    cd_fail(err, CD_EINVAL, "link.lash (%g m) is not smaller than the valve's whole lift (%g m): the cam could never "
+            "open it (lash is in m: 0.2*mm)", def->lash, zmax);
+    return NULL;
+  }
   if (!(def->coil_bind >= 0.0 && isfinite(def->coil_bind)) ||
       (def->coil_bind > 0.0 && !(def->coil_bind > td->preload))) {
     cd_fail(err, CD_EINVAL, "spring.coil_bind must be a compression larger than the preload %g m (got %g)",
@@ -1126,13 +1132,22 @@ double cd_compliant_float_speed(const cd_compliant *ct, double lo, double hi, in
   }
   if (scan < 2) scan = 2;
   float_ctx c = {ct, *run, revs, 0, err, NAN};
-  double prev = lo;
   int f = floats_at(&c, lo);
   if (f < 0) return NAN;
-  if (f) {
-    if (phi) *phi = c.phi;
-    return lo;
+  /* floating already at the bottom of the range: look lower, halving, so
+     the answer is never just the range's end */
+  for (int k = 0; f && k < 6; k++) {
+    hi = lo;
+    lo *= 0.5;
+    f = floats_at(&c, lo);
+    if (f < 0) return NAN;
   }
+  if (f) {
+    cd_fail(err, CD_EINVAL, "the valve floats at every speed down to %.4g rad/s (%.4g rpm): check the preload and "
+            "the lash", lo, lo * 30.0 / CD_PI);
+    return NAN;
+  }
+  double prev = lo;
   for (int i = 1; i < scan; i++) {
     if (cd_interrupt_pending()) {
       cd_fail(err, CD_EINTERRUPTED, "interrupted");

@@ -271,6 +271,17 @@ T.raises(function() train:compliant{contact = {damping = -2}} end, "contact.damp
 T.raises(function() train:compliant{contact = {exponent = 0.5}} end, "contact.exponent must be from 1")
 T.raises(function() train:compliant{spring = {coil_bind = 1*mm}} end, "coil_bind must be a compression larger than the preload")
 T.raises(function() train:compliant{springs = {}} end, "unknown option 'springs'")
+T.raises(function() train:compliant{link = {lash = 0.2}} end, "link.lash (0.2 m) is not smaller than the valve's whole lift")
+-- lash makes the valve float far below the rigid jump speed: the search
+-- looks below its default range rather than answer with the range's end
+do
+  local ctl = train:compliant{link = {lash = 0.2*mm}}
+  local w = ctl:float_speed{revolutions = 1}
+  T.ok(w < 0.5 * train:jump_speed(), "with lash it floats below half the jump speed: " .. w / rpm .. " rpm")
+  T.eq(ctl:run{speed = 0.95 * w, revolutions = 1}:measure("float"), 0, "just below it the lashed train holds")
+  T.eq(ctl:run{speed = 1.05 * w, revolutions = 1}:measure("float"), 1, "just above it floats")
+  T.ok(tostring(ctl:modes()):find("f %[Hz%]"), "modes print as a table")
+end
 T.raises(function() paper{cam_inertia = 0}:compliant{}:run{torque = 1, t_end = 0.01, omega0 = 100} end, "cam_inertia > 0")
 T.raises(function() train:compliant{}:float_speed{from = 100, to = 50} end, "from < to")
 T.ok(camdyn.compliant == train.compliant, "camdyn.compliant(train, ...) is train:compliant")

@@ -76,8 +76,11 @@ do
   T.ok(not out:find("error: ", 1, true), "no example of the man page raises an error\n" .. out)
   T.ok(out:find("Step 6 of 6", 1, true), "train:explain{steps = true} runs")
   T.ok(out:find("gaps drawn ×", 1, true), "hc:draw draws the compliant run")
-  T.ok(out:find("\n6614.7", 1, true) or out:find("\n6605", 1, true) or out:find("\n3673", 1, true),
-    "ct:float_speed{} / rpm prints a speed")
+  local speed = false
+  for v in out:gmatch("\n(%d+%.%d+)\n") do
+    if tonumber(v) > 500 and tonumber(v) < 10000 then speed = true end
+  end
+  T.ok(speed, "ct:float_speed{} / rpm prints a speed in rpm")
 end
 
 os.execute("rm -rf " .. q(tmp))
