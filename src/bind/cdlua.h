@@ -105,6 +105,9 @@ const struct cd_model *cdL_tocompliant(lua_State *L, int idx);
 /* Pushes an empty history userdata that keeps the model at model_idx alive;
  * cdL_set_history gives it the kernel history it then owns. */
 void cdL_new_history(lua_State *L, int model_idx);
+/* model:run{...} for the model at index 1 (any type), options at 2; with
+ * kinematic_options, a speed-driven run takes rtol, atol and method too. */
+int cdL_run_model(lua_State *L, const char *fn, int kinematic_options);
 void cdL_set_history(lua_State *L, int idx, struct cd_history *h);
 
 /* A Lua torque function called by the kernel (train:run{torque = f}). */

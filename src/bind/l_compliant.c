@@ -135,32 +135,21 @@ static int l_compliant(lua_State *L) {
 
 /* ct:run{...}: train:run's options. */
 static int ct_run(lua_State *L) {
-  const char *fn = "ct:run";
   checkct(L, 1);
-  luaL_checktype(L, 2, LUA_TTABLE);
-  lua_settop(L, 2);
-  cd_run_def r;
-  cdL_torque_cb cb;
-  cdL_read_run_model(L, 2, fn, &r, &cb, 1);
-  cdL_new_history(L, 1);
-  int hidx = lua_gettop(L);
-  cdL_guard_hold(L, cdL_guard_new(L), 1);
-  const cd_compliant *ct = checkct(L, 1);
-  cd_error err;
-  cd_history *h = cd_compliant_run(ct, &r, &err);
-  if (!h) {
-    if (err.status == CD_ECALLBACK && cb.errref != LUA_NOREF) {
-      lua_rawgeti(L, LUA_REGISTRYINDEX, cb.errref);
-      luaL_unref(L, LUA_REGISTRYINDEX, cb.errref);
-      return cdL_error(L, fn, "%s: %s", err.msg, lua_tostring(L, -1));
-    }
-    if (cb.errref != LUA_NOREF) luaL_unref(L, LUA_REGISTRYINDEX, cb.errref);
-    return cdL_error(L, fn, "%s", err.msg);
+  return cdL_run_model(L, "ct:run", 1);
+}
+
+/* rtol, atol and method of the options at idx into r. */
+static void read_solver(lua_State *L, int idx, const char *fn, cd_run_def *r) {
+  r->rtol = cdL_opt_number(L, idx, fn, "rtol", r->rtol, 0);
+  r->atol = cdL_opt_number(L, idx, fn, "atol", r->atol, 0);
+  lua_getfield(L, idx, "method");
+  if (!lua_isnil(L, -1)) {
+    int m = lua_type(L, -1) == LUA_TSTRING ? cd_method_find(lua_tostring(L, -1)) : -1;
+    if (m < 0) cdL_error(L, fn, "unknown method (allowed: rk8pd, rkf45, rkck, rk4, msadams, msbdf)");
+    r->method = (cd_method)m;
   }
-  if (cb.errref != LUA_NOREF) luaL_unref(L, LUA_REGISTRYINDEX, cb.errref);
-  cdL_set_history(L, hidx, h);
-  lua_pushvalue(L, hidx);
-  return 1;
+  lua_pop(L, 1);
 }
 
 /* ct:float_speed{from = w0, to = w1, scan = 12, tolerance = 1*rpm,
@@ -189,15 +178,7 @@ static int ct_float_speed(lua_State *L) {
   if (!(tol > 0)) return cdL_error(L, fn, "tolerance must be > 0 rad/s (got %f)", tol);
   if (!(revs > 0 && revs <= 100)) return cdL_error(L, fn, "revolutions must be in (0, 100] (got %f)", revs);
   cd_run_def r = cd_run_def_default();
-  r.rtol = cdL_opt_number(L, 2, fn, "rtol", r.rtol, 0);
-  r.atol = cdL_opt_number(L, 2, fn, "atol", r.atol, 0);
-  lua_getfield(L, 2, "method");
-  if (!lua_isnil(L, -1)) {
-    int m = lua_type(L, -1) == LUA_TSTRING ? cd_method_find(lua_tostring(L, -1)) : -1;
-    if (m < 0) return cdL_error(L, fn, "unknown method (allowed: rk8pd, rkf45, rkck, rk4, msadams, msbdf)");
-    r.method = (cd_method)m;
-  }
-  lua_pop(L, 1);
+  read_solver(L, 2, fn, &r);
   ct = checkct(L, 1);
   cd_error err;
   double phi;
@@ -221,15 +202,7 @@ static int ct_drop(lua_State *L) {
   double step = cdL_opt_number(L, 2, fn, "step", t_end / 2000.0, 0);
   if (!(t_end > 0 && t_end <= 100)) return cdL_error(L, fn, "t_end must be in (0, 100] s (got %f)", t_end);
   cd_run_def r = cd_run_def_default();
-  r.rtol = cdL_opt_number(L, 2, fn, "rtol", r.rtol, 0);
-  r.atol = cdL_opt_number(L, 2, fn, "atol", r.atol, 0);
-  lua_getfield(L, 2, "method");
-  if (!lua_isnil(L, -1)) {
-    int m = lua_type(L, -1) == LUA_TSTRING ? cd_method_find(lua_tostring(L, -1)) : -1;
-    if (m < 0) return cdL_error(L, fn, "unknown method (allowed: rk8pd, rkf45, rkck, rk4, msadams, msbdf)");
-    r.method = (cd_method)m;
-  }
-  lua_pop(L, 1);
+  read_solver(L, 2, fn, &r);
   cdL_new_history(L, 1);
   int hidx = lua_gettop(L);
   const cd_compliant *ct = checkct(L, 1);

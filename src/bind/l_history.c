@@ -39,6 +39,39 @@ void cdL_set_history(lua_State *L, int idx, cd_history *h) {
   cdL_handle_set(x, h, model);
 }
 
+/* model:run{...} for any model at index 1 (its type's run): the options
+ * read (a Lua torque function held on the stack while it runs), a history
+ * userdata made first so nothing leaks, the model held open while Lua code
+ * may run, and a Lua torque's error appended to the run's. */
+int cdL_run_model(lua_State *L, const char *fn, int kinematic_options) {
+  luaL_checktype(L, 2, LUA_TTABLE);
+  lua_settop(L, 2);
+  cd_run_def r;
+  cdL_torque_cb cb;
+  cdL_read_run_model(L, 2, fn, &r, &cb, kinematic_options);
+  cdL_new_history(L, 1);
+  int hidx = lua_gettop(L);
+  /* held while a Lua torque may run (and close it), fetched after the last allocation */
+  cdL_guard_hold(L, cdL_guard_new(L), 1);
+  const cd_model *m = cdL_tomodel(L, 1);
+  if (!m) return luaL_argerror(L, 1, "model is closed");
+  cd_error err;
+  cd_history *h = m->type->run(m, &r, &err);
+  if (!h) {
+    if (err.status == CD_ECALLBACK && cb.errref != LUA_NOREF) {
+      lua_rawgeti(L, LUA_REGISTRYINDEX, cb.errref);
+      luaL_unref(L, LUA_REGISTRYINDEX, cb.errref);
+      return cdL_error(L, fn, "%s: %s", err.msg, lua_tostring(L, -1));
+    }
+    if (cb.errref != LUA_NOREF) luaL_unref(L, LUA_REGISTRYINDEX, cb.errref);
+    return cdL_error(L, fn, "%s", err.msg);
+  }
+  if (cb.errref != LUA_NOREF) luaL_unref(L, LUA_REGISTRYINDEX, cb.errref);
+  cdL_set_history(L, hidx, h);
+  lua_pushvalue(L, hidx);   /* returning closes the guard above hidx */
+  return 1;
+}
+
 /* The channel of a history named at arg, or an error listing its channels. */
 static int check_channel(lua_State *L, const cd_history *h, int arg, const char *fname) {
   const char *name = luaL_checkstring(L, arg);

@@ -302,33 +302,8 @@ void cdL_read_run_model(lua_State *L, int idx, const char *fn, cd_run_def *out, 
  * train:run{torque = M | {stall, no_load_speed} | f, t_end = T, omega0, phi0,
  *           rtol, atol, method, step}                                       dynamic */
 static int train_run(lua_State *L) {
-  const char *fn = "train:run";
   cdL_checktrain(L, 1);
-  luaL_checktype(L, 2, LUA_TTABLE);
-  lua_settop(L, 2);
-  cd_run_def r;
-  cdL_torque_cb cb;
-  cdL_read_run(L, 2, fn, &r, &cb);
-  cdL_new_history(L, 1);
-  int hidx = lua_gettop(L);
-  /* held while a Lua torque may run (and close it), fetched after the last allocation */
-  cdL_guard_hold(L, cdL_guard_new(L), 1);
-  const cd_train *tr = cdL_checktrain(L, 1);
-  cd_error err;
-  cd_history *h = cd_train_run(tr, &r, &err);
-  if (!h) {
-    if (err.status == CD_ECALLBACK && cb.errref != LUA_NOREF) {
-      lua_rawgeti(L, LUA_REGISTRYINDEX, cb.errref);
-      luaL_unref(L, LUA_REGISTRYINDEX, cb.errref);
-      return cdL_error(L, fn, "%s: %s", err.msg, lua_tostring(L, -1));
-    }
-    if (cb.errref != LUA_NOREF) luaL_unref(L, LUA_REGISTRYINDEX, cb.errref);
-    return cdL_error(L, fn, "%s", err.msg);
-  }
-  if (cb.errref != LUA_NOREF) luaL_unref(L, LUA_REGISTRYINDEX, cb.errref);
-  cdL_set_history(L, hidx, h);
-  lua_pushvalue(L, hidx);   /* returning closes the guard above hidx */
-  return 1;
+  return cdL_run_model(L, "train:run", 0);
 }
 
 static int train_jump_speed(lua_State *L) {

@@ -966,15 +966,7 @@ static cd_history *run_from(const cd_compliant *ct, const cd_run_def *r, double 
                 .events_without_rates = 1,
                 .on_event = c_on_event, .point = c_point, .point_rates = r->drive == CD_DRIVE_FUNCTION ? 2 : 0,
                 .fail = c_fail, .event_name = c_event_name, .ctx = &c};
-  cd_engine_def d = cd_engine_def_default();
-  d.method = r->method;
-  d.rtol = r->rtol;
-  d.atol = r->atol;
-  d.t0 = 0.0;
-  d.t_end = r->t_end;
-  d.dt = r->step;
-  d.fixed_h = r->h;
-  d.max_steps = r->max_steps;
+  cd_engine_def d = cd_engine_def_of_run(r);
   /* chattering: 200 events within a thousandth of the run's duration */
   d.burst_count = 200;
   d.burst_window = 1e-3 * r->t_end;

@@ -20,6 +20,19 @@ cd_engine_def cd_engine_def_default(void) {
   return d;
 }
 
+cd_engine_def cd_engine_def_of_run(const cd_run_def *r) {
+  cd_engine_def d = cd_engine_def_default();
+  d.method = r->method;
+  d.rtol = r->rtol;
+  d.atol = r->atol;
+  d.t0 = 0.0;
+  d.t_end = r->t_end;
+  d.dt = r->step;
+  d.fixed_h = r->h;
+  d.max_steps = r->max_steps;
+  return d;
+}
+
 /* ------------------------------------------------------------- workspace */
 
 typedef struct engine {

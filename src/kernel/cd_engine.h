@@ -84,6 +84,8 @@ typedef struct cd_engine_def {
 } cd_engine_def;
 
 cd_engine_def cd_engine_def_default(void);
+/* The engine's settings for a model's run r over [0, t_end]. */
+cd_engine_def cd_engine_def_of_run(const cd_run_def *r);
 
 typedef struct cd_engine_stats {
   size_t steps;           /* accepted steps */

@@ -788,15 +788,7 @@ cd_history *cd_train_run(const cd_train *tr, const cd_run_def *r, cd_error *err)
                 .on_event = rigid_on_event, .point = rigid_point, .point_rates = r->drive == CD_DRIVE_FUNCTION ? 2 : 0,
                 .points = r->drive == CD_DRIVE_FUNCTION ? NULL : rigid_points,
                 .fail = rigid_fail, .event_name = rigid_event_name, .ctx = &c};
-  cd_engine_def d = cd_engine_def_default();
-  d.method = r->method;
-  d.rtol = r->rtol;
-  d.atol = r->atol;
-  d.t0 = 0.0;
-  d.t_end = r->t_end;
-  d.dt = r->step;
-  d.fixed_h = r->h;
-  d.max_steps = r->max_steps;
+  cd_engine_def d = cd_engine_def_of_run(r);
   double y0[2] = {r->phi0, r->omega0};
   {
     /* lost from the start: the engine only sees changes of sign */
