@@ -105,6 +105,9 @@ const struct cd_model *cdL_tocompliant(lua_State *L, int idx);
 /* Pushes an empty history userdata that keeps the model at model_idx alive;
  * cdL_set_history gives it the kernel history it then owns. */
 void cdL_new_history(lua_State *L, int model_idx);
+/* model:run{...} for the model at index 1 (any type), options at 2; with
+ * kinematic_options, a speed-driven run takes rtol, atol and method too. */
+int cdL_run_model(lua_State *L, const char *fn, int kinematic_options);
 void cdL_set_history(lua_State *L, int idx, struct cd_history *h);
 
 /* A Lua torque function called by the kernel (train:run{torque = f}). */
@@ -117,6 +120,8 @@ double cdL_lua_torque(void *ud, double t, double phi, double omega, int *failed)
 
 struct cd_run_def;
 void cdL_read_run(lua_State *L, int idx, const char *fname, struct cd_run_def *r, cdL_torque_cb *cb);
+void cdL_read_run_model(lua_State *L, int idx, const char *fname, struct cd_run_def *r, cdL_torque_cb *cb,
+                        int speed_integrates);
 
 int cd_luaopen_camdyn(lua_State *L);
 
