@@ -967,9 +967,7 @@ static cd_history *run_from(const cd_compliant *ct, const cd_run_def *r, double 
                 .on_event = c_on_event, .point = c_point, .point_rates = r->drive == CD_DRIVE_FUNCTION ? 2 : 0,
                 .fail = c_fail, .event_name = c_event_name, .ctx = &c};
   cd_engine_def d = cd_engine_def_of_run(r);
-  /* chattering: 200 events within a thousandth of the run's duration */
-  d.burst_count = 200;
-  d.burst_window = 1e-3 * r->t_end;
+  /* chattering: the engine's guard, 200 events within a thousandth of the run */
   cd_engine_stats st;
   int status = cd_engine_run(&ode, &d, Y0, &st, err);
   if (status) {

@@ -17,6 +17,9 @@ cd_engine_def cd_engine_def_default(void) {
   d.atol = 1e-9;
   d.max_steps = 10000000;
   d.max_events = 1000000;
+  /* on by default: without it a chattering contact could end a run "ok" at a
+     wrong state once the root finder can no longer tell its events apart */
+  d.burst_count = 200;
   return d;
 }
 
@@ -297,22 +300,32 @@ static int model_failure(engine *E, cd_error *err, double t) {
   return cd_fail(err, CD_EINTEGRATION, "integration failed at t = %.9g s: the model could not be evaluated", t);
 }
 
-/* A bounded number of events, and no pile-up of them in a short time (a
- * chattering contact, Zeno's ever shorter bounces). */
-static int burst_check(engine *E, double t, int k, cd_error *err) {
+/* A bounded number of events, and no pile-up in a short time of those that
+ * restart the integration (a chattering contact, Zeno's ever shorter
+ * bounces): events a model only records cost nothing but memory. */
+static int event_count_check(engine *E, double t, int k, cd_error *err) {
   const cd_engine_def *d = E->def;
-  const char *name = E->ode->event_name ? E->ode->event_name(k, E->ode->ctx) : "an event";
   E->nevents++;
-  if (E->nevents > d->max_events)
+  if (E->nevents > d->max_events) {
+    const char *name = E->ode->event_name ? E->ode->event_name(k, E->ode->ctx) : "an event";
     return cd_fail(err, CD_ELIMIT, "more than %zu events by t = %.9g s (the last: %s): the run chatters; shorten t_end",
                    d->max_events, t, name);
-  if (d->burst_count <= 0) return CD_OK;
+  }
+  return CD_OK;
+}
+
+static int burst_check(engine *E, double t, int k, int restarts, cd_error *err) {
+  const cd_engine_def *d = E->def;
+  const char *name = E->ode->event_name ? E->ode->event_name(k, E->ode->ctx) : "an event";
+  if (d->burst_count <= 0 || !restarts) return CD_OK;
   double oldest = E->burst[E->burst_i];
   int full = E->burst_n >= d->burst_count;
   E->burst[E->burst_i] = t;
   E->burst_i = (E->burst_i + 1) % d->burst_count;
   if (E->burst_n < d->burst_count) E->burst_n++;
-  if (full && t - oldest < d->burst_window) {
+  /* a window of 0 is a thousandth of the run */
+  double window = d->burst_window > 0.0 ? d->burst_window : 1e-3 * (d->t_end - d->t0);
+  if (full && t - oldest < window) {
     return cd_fail(err, CD_ELIMIT,
                    "events pile up: %d events within %.3g s up to t = %.9g s (%s chatters: a Zeno sequence "
                    "of ever shorter bounces)",
@@ -590,7 +603,7 @@ int cd_engine_run(const cd_ode *ode, const cd_engine_def *d, const double *y0, c
           j++;
           continue;
         }
-        if ((status = burst_check(&E, tbest, kbest, err)) != CD_OK) break;
+        if ((status = event_count_check(&E, tbest, kbest, err)) != CD_OK) break;
         st->events++;
         if (tbest == t) memcpy(yl, E.yb, sizeof(double) * n);
         else interp(&E, tbest, yl, NULL);
@@ -598,6 +611,7 @@ int cd_engine_run(const cd_ode *ode, const cd_engine_def *d, const double *y0, c
         memcpy(E.ys, yl, sizeof(double) * n);
         action = ode->on_event(kbest, dbest, tbest, E.ys, fl, ode->ctx);
         if (action < 0) { status = model_failure(&E, err, tbest); break; }
+        if ((status = burst_check(&E, tbest, kbest, action != CD_EVENT_CONTINUE, err)) != CD_OK) break;
         if (action != CD_EVENT_CONTINUE) {
           te = tbest;
           kstop = kbest;

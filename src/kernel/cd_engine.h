@@ -81,7 +81,8 @@ typedef struct cd_engine_def {
   size_t max_steps;       /* work limit: a run needing more steps fails early */
   size_t max_events;      /* at most this many events in a run */
   double burst_window;    /* chattering guard: more than burst_count events ... */
-  int burst_count;        /* ... within burst_window s is an error (0: off) */
+  int burst_count;        /* ... within burst_window s is an error (count 0: off;
+                             default 200 within a thousandth of the run, window 0) */
 } cd_engine_def;
 
 cd_engine_def cd_engine_def_default(void);
