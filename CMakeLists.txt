@@ -76,6 +76,9 @@ target_link_libraries(camdyn_module PRIVATE cdbind)
 set_target_properties(camdyn_module PROPERTIES OUTPUT_NAME camdyn PREFIX "")
 
 # --- benchmarks (run on demand: make bench) --------------------------------------
+# the compliant valve train written out by hand against GSL (bench_compliant.lua)
+add_executable(bench_compliant EXCLUDE_FROM_ALL bench/bench_compliant.c)
+target_link_libraries(bench_compliant PRIVATE PkgConfig::GSL m)
 add_executable(bench_handc EXCLUDE_FROM_ALL bench/handc.c)
 target_link_libraries(bench_handc PRIVATE PkgConfig::GSL m)
 

@@ -47,6 +47,9 @@ bench: build
 	$(CMAKE) --build $(BUILD) --target bench_handc
 	./$(BUILD)/camdyn bench/bench_dynamic.lua ./$(BUILD)/bench_handc
 	./$(BUILD)/camdyn bench/bench_sweep.lua
+	$(CMAKE) --build $(BUILD) --target bench_compliant
+	./$(BUILD)/camdyn bench/bench_compliant.lua ./$(BUILD)/bench_compliant
+	./$(BUILD)/camdyn bench/bench_float_map.lua
 
 install: build
 	$(CMAKE) --install $(BUILD)
