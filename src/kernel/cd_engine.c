@@ -44,6 +44,8 @@ typedef struct engine {
   int skip_event;        /* the event that just restarted the run, or -1 */
   int skip_sign;         /* its sign right after the restart */
   double *jf0, *jf1, *jy; /* finite-difference Jacobian scratch */
+  double *cf;            /* the step's interpolant: 6 coefficients a component */
+  double *tbuf, *ybuf;   /* grid samples gathered for ode->points */
 } engine;
 
 static int eval_rhs(engine *E, double t, const double *y, double *f) {
@@ -137,26 +139,42 @@ static int rate_of_rates(engine *E, double t, const double *y, const double *f, 
   return CD_OK;
 }
 
-/* The quintic Hermite interpolant of the current step at t: y (and y' if yd). */
+/* The quintic Hermite interpolant of the current step, through y, h f and
+ * h^2 f' at both ends, in powers of u = (t - ta) / h: worked out once a step
+ * (interp_setup), it costs five multiply-adds a component wherever it is
+ * read (samples, event probes, the root finder).
+ *   p(u) = ya + v0 u + a0/2 u^2 + c3 u^3 + c4 u^4 + c5 u^5,  d = yb - ya,
+ *   c3 = 10 d - 6 v0 - 4 v1 - 3/2 a0 + 1/2 a1
+ *   c4 = -15 d + 8 v0 + 7 v1 + 3/2 a0 - a1
+ *   c5 = 6 d - 3 v0 - 3 v1 - 1/2 a0 + 1/2 a1
+ * with v = h f and a = h^2 f' (the Hermite basis functions multiplied out). */
+static void interp_setup(engine *E) {
+  double h = E->hstep, h2 = h * h;
+  for (int k = 0; k < E->n; k++) {
+    double d = E->yb[k] - E->ya[k], v0 = h * E->fa[k], v1 = h * E->fb[k];
+    double a0 = h2 * E->pa[k], a1 = h2 * E->pb[k];
+    double *c = E->cf + 6 * k;
+    c[0] = E->ya[k];
+    c[1] = v0;
+    c[2] = 0.5 * a0;
+    c[3] = 10.0 * d - 6.0 * v0 - 4.0 * v1 - 1.5 * a0 + 0.5 * a1;
+    c[4] = -15.0 * d + 8.0 * v0 + 7.0 * v1 + 1.5 * a0 - a1;
+    c[5] = 6.0 * d - 3.0 * v0 - 3.0 * v1 - 0.5 * a0 + 0.5 * a1;
+  }
+}
+
+/* The interpolant at t: y (and y' if yd). */
 static void interp(const engine *E, double t, double *y, double *yd) {
   double h = E->hstep, u = (t - E->ta) / h;
   if (u < 0.0) u = 0.0;
   if (u > 1.0) u = 1.0;
-  double u2 = u * u, u3 = u2 * u, u4 = u3 * u, u5 = u4 * u;
-  double H0 = 1 - 10 * u3 + 15 * u4 - 6 * u5, H1 = u - 6 * u3 + 8 * u4 - 3 * u5;
-  double H2 = 0.5 * (u2 - 3 * u3 + 3 * u4 - u5), H3 = 0.5 * (u3 - 2 * u4 + u5);
-  double H4 = -4 * u3 + 7 * u4 - 3 * u5, H5 = 10 * u3 - 15 * u4 + 6 * u5;
-  double h2 = h * h;
-  for (int k = 0; k < E->n; k++)
-    y[k] = H0 * E->ya[k] + H1 * h * E->fa[k] + H2 * h2 * E->pa[k] + H3 * h2 * E->pb[k] + H4 * h * E->fb[k] +
-           H5 * E->yb[k];
+  const double *c = E->cf;
+  for (int k = 0; k < E->n; k++, c += 6)
+    y[k] = c[0] + u * (c[1] + u * (c[2] + u * (c[3] + u * (c[4] + u * c[5]))));
   if (!yd) return;
-  double D0 = -30 * u2 + 60 * u3 - 30 * u4, D1 = 1 - 18 * u2 + 32 * u3 - 15 * u4;
-  double D2 = 0.5 * (2 * u - 9 * u2 + 12 * u3 - 5 * u4), D3 = 0.5 * (3 * u2 - 8 * u3 + 5 * u4);
-  double D4 = -12 * u2 + 28 * u3 - 15 * u4, D5 = 30 * u2 - 60 * u3 + 30 * u4;
-  for (int k = 0; k < E->n; k++)
-    yd[k] = (D0 * E->ya[k] + D1 * h * E->fa[k] + D2 * h2 * E->pa[k] + D3 * h2 * E->pb[k] + D4 * h * E->fb[k] +
-             D5 * E->yb[k]) / h;
+  c = E->cf;
+  for (int k = 0; k < E->n; k++, c += 6)
+    yd[k] = (c[1] + u * (2.0 * c[2] + u * (3.0 * c[3] + u * (4.0 * c[4] + u * 5.0 * c[5])))) / h;
 }
 
 /* The interpolant's error, relative to the tolerance, estimated from the
@@ -195,18 +213,42 @@ static double event_at(double t, void *p) {
 }
 
 /* Does event k change sign from ga to gb, in its direction? Returns +1 for a
- * rise, -1 for a fall, 0 for none. A value of exactly 0 at the start counts
- * as the side the event left it on (skip_sign), so a restart at an event does
- * not find it again. */
-static int crossing(const engine *E, int k, double ga, double gb, int first) {
-  double a = ga;
-  if (first && k == E->skip_event && a == 0.0) a = E->skip_sign;
+ * rise, -1 for a fall, 0 for none. */
+static int crossing(const engine *E, int k, double ga, double gb) {
   int dir = 0;
-  if (a < 0.0 && gb >= 0.0) dir = +1;
-  else if (a > 0.0 && gb <= 0.0) dir = -1;
+  if (ga < 0.0 && gb >= 0.0) dir = +1;
+  else if (ga > 0.0 && gb <= 0.0) dir = -1;
   if (!dir) return 0;
   int want = E->ode->direction ? E->ode->direction[k] : 0;
   return (want == 0 || want == dir) ? dir : 0;
+}
+
+/* Event k is exactly 0 at tprev, the instant of the event that restarted the
+ * run (or was just recorded), and has the sign of gj at tj: which side does
+ * it leave for? Not always the side it crossed into: a bounce turns the
+ * motion round, so a ball's height is positive just after the impact it fell
+ * through, and a short hop lands again before tj. Probes ever closer to
+ * tprev on the interpolant (a millionth of the piece, then 1e-9, 1e-12) look
+ * for the other sign; where one has it, it becomes the start of the bracket
+ * (*lo), so the root finder cannot return the event just handled. When none
+ * has it, the piece holds no crossing; when they are all exactly 0, the
+ * crossing's own direction decides. */
+static double side_after_event(engine *E, int k, double tprev, double tj, double gj, double *lo) {
+  event_probe q = {E, k};
+  int nonzero = 0;
+  *lo = tprev;
+  for (double r = 1e-6; r > 1e-13; r *= 1e-3) {
+    double tl = tprev + r * (tj - tprev);
+    if (!(tl > tprev)) break;
+    double gl = event_at(tl, &q);
+    if (gl != gl) break;
+    if (gl != 0.0) nonzero = 1;
+    if ((gl > 0.0 && gj <= 0.0) || (gl < 0.0 && gj >= 0.0)) {
+      *lo = tl;
+      return gl;
+    }
+  }
+  return nonzero ? gj : E->skip_sign;
 }
 
 /* The instant event k crosses zero in [a, b] (g(a), g(b) of opposite signs):
@@ -246,10 +288,11 @@ static int model_failure(engine *E, cd_error *err, double t) {
  * chattering contact, Zeno's ever shorter bounces). */
 static int burst_check(engine *E, double t, int k, cd_error *err) {
   const cd_engine_def *d = E->def;
+  const char *name = E->ode->event_name ? E->ode->event_name(k, E->ode->ctx) : "an event";
   E->nevents++;
   if (E->nevents > d->max_events)
-    return cd_fail(err, CD_ELIMIT, "more than %zu events by t = %.9g s: the run chatters; shorten t_end",
-                   d->max_events, t);
+    return cd_fail(err, CD_ELIMIT, "more than %zu events by t = %.9g s (the last: %s): the run chatters; shorten t_end",
+                   d->max_events, t, name);
   if (d->burst_count <= 0) return CD_OK;
   double oldest = E->burst[E->burst_i];
   int full = E->burst_n >= d->burst_count;
@@ -257,7 +300,6 @@ static int burst_check(engine *E, double t, int k, cd_error *err) {
   E->burst_i = (E->burst_i + 1) % d->burst_count;
   if (E->burst_n < d->burst_count) E->burst_n++;
   if (full && t - oldest < d->burst_window) {
-    const char *name = E->ode->event_name ? E->ode->event_name(k, E->ode->ctx) : "an event";
     return cd_fail(err, CD_ELIMIT,
                    "events pile up: %d events within %.3g s up to t = %.9g s (%s chatters: a Zeno sequence "
                    "of ever shorter bounces)",
@@ -286,7 +328,8 @@ int cd_engine_run(const cd_ode *ode, const cd_engine_def *d, const double *y0, c
   E.ne = ne;
   E.skip_event = -1;
   size_t ng = (size_t)(ne > 0 ? ne : 1);
-  size_t nd = (size_t)n * 16 + ng * 5 + (size_t)(d->burst_count > 0 ? d->burst_count : 1);
+  enum { NBUF = 64 };   /* samples handed to ode->points at a time */
+  size_t nd = (size_t)n * (22 + NBUF) + NBUF + ng * 5 + (size_t)(d->burst_count > 0 ? d->burst_count : 1);
   double *mem = calloc(nd, sizeof(double));
   if (!mem) return cd_fail(err, CD_ENOMEM, "out of memory for the integrator");
   double *m = mem;
@@ -295,6 +338,9 @@ int cd_engine_run(const cd_ode *ode, const cd_engine_def *d, const double *y0, c
   E.yt = m; m += n; E.ft = m; m += n; E.ft2 = m; m += n;
   E.ys = m; m += n; E.fs = m; m += n;
   E.jf0 = m; m += n; E.jf1 = m; m += n; E.jy = m; m += n;
+  E.cf = m; m += 6 * (size_t)n;
+  E.tbuf = m; m += NBUF;
+  E.ybuf = m; m += NBUF * (size_t)n;
   double *yl = m; m += n;       /* an event's left limit */
   double *fl = m; m += n;
   E.ga = m; m += ng;            /* at the step's start */
@@ -310,6 +356,14 @@ int cd_engine_run(const cd_ode *ode, const cd_engine_def *d, const double *y0, c
   double span = d->t_end - d->t0;
   double h = fixed ? (d->fixed_h > 0 ? d->fixed_h : d->dt) : fmin(0.1 * d->dt, 0.01 * span);
   if (!fixed && d->hmax > 0 && h > d->hmax) h = d->hmax;
+  /* times so short that the first step (or the floor below which steps may
+     not shrink) is no normal double: GSL cannot start, nothing could be said */
+  if (!(h >= DBL_MIN * 1e20 && isfinite(h) && span <= DBL_MAX / 4)) {
+    free(mem);
+    return cd_fail(err, CD_EINVAL,
+                   "the run's times are out of range for the integrator (t_end = %g s, output step = %g s: a first "
+                   "step of %g s): give t_end and step between 1e-280 and 1e300 s", d->t_end, d->dt, h);
+  }
   if (fixed && (double)d->max_steps < span / h) {
     free(mem);
     return cd_fail(err, CD_ELIMIT, "rk4 with h = %g s needs %.0f steps, more than the limit of %zu: use a larger h",
@@ -345,6 +399,8 @@ int cd_engine_run(const cd_ode *ode, const cd_engine_def *d, const double *y0, c
   size_t next = 0;               /* the next grid sample to emit */
   int status = CD_OK, restarted = 0;
   int fresh = 1;                 /* (re)start: f, f' and g at ya need computing */
+  double t_window = d->t0;       /* the work limit's last look, and how often */
+  int pace_over = 0;             /* in a row the recent pace foresaw too many steps */
   while (status == CD_OK) {
     if (fresh) {
       if (eval_rhs(&E, t, E.ya, E.fa)) { status = model_failure(&E, err, t); break; }
@@ -363,13 +419,24 @@ int cd_engine_run(const cd_ode *ode, const cd_engine_def *d, const double *y0, c
       status = cd_fail(err, CD_EINTERRUPTED, "interrupted at t = %g s", t);
       break;
     }
-    if (st->steps >= d->max_steps ||
-        (st->steps > 1000 && st->steps % 1000 == 0 &&
-         (double)st->steps * (1.0 + (d->t_end - t) / (t - d->t0)) > (double)d->max_steps)) {
+    /* The work limit, foreseen: every 1000 steps the steps still to come are
+       estimated from the pace so far and from the pace of the last 1000
+       (a run that speeds up needs ever more steps a second: the pace so far
+       underestimates it); the second must say so twice in a row, so that
+       one slow patch does not stop a run that would finish. */
+    int over = st->steps >= d->max_steps;
+    if (!over && st->steps >= 1000 && st->steps % 1000 == 0 && t > d->t0) {
+      double left = d->t_end - t, total = (double)st->steps * (1.0 + left / (t - d->t0));
+      double recent = t > t_window ? (double)st->steps + 1000.0 * left / (t - t_window) : HUGE_VAL;
+      pace_over = recent > (double)d->max_steps ? pace_over + 1 : 0;
+      over = total > (double)d->max_steps || pace_over >= 2;
+      t_window = t;
+    }
+    if (over) {
       status = cd_fail(err, CD_ELIMIT,
-                       "the run would need more than %zu integrator steps (at t = %.9g s the step is %.3g s): "
-                       "loosen rtol/atol, shorten t_end, or check the drive (an exploding speed?)",
-                       d->max_steps, t, E.hstep);
+                       "the run would need more than %zu integrator steps (max_steps; at t = %.9g s the step is "
+                       "%.3g s): loosen rtol/atol, shorten t_end, check the drive (an exploding speed?), or raise "
+                       "max_steps", d->max_steps, t, E.hstep);
       break;
     }
     /* one step from (t, ya) into yb */
@@ -427,6 +494,7 @@ int cd_engine_run(const cd_ode *ode, const cd_engine_def *d, const double *y0, c
       break;
     }
     if (rate_of_rates(&E, t, E.yb, E.fb, E.hstep, E.pb, 0)) { status = model_failure(&E, err, t); break; }
+    interp_setup(&E);
     if (!fixed) {
       /* is the step's interpolant as good as the step? */
       double ratio;
@@ -495,9 +563,11 @@ int cd_engine_run(const cd_ode *ode, const cd_engine_def *d, const double *y0, c
         int kbest = -1, dbest = 0;
         double tbest = HUGE_VAL;
         for (int k = 0; k < ne; k++) {
-          int dir = crossing(&E, k, gp[k], gs[k], from_event);
+          double ga = gp[k], lo = tprev;
+          if (from_event && k == E.skip_event && ga == 0.0) ga = side_after_event(&E, k, tprev, tj, gs[k], &lo);
+          int dir = crossing(&E, k, ga, gs[k]);
           if (!dir) continue;
-          double tk = locate_event(&E, k, tprev, tj);
+          double tk = locate_event(&E, k, lo, tj);
           if (tk < tbest) { tbest = tk; kbest = k; dbest = dir; }
         }
         if (kbest < 0) {
@@ -531,6 +601,37 @@ int cd_engine_run(const cd_ode *ode, const cd_engine_def *d, const double *y0, c
     }
     if (status) break;
     /* the grid samples of this step, up to the event if one stops it */
+    if (ode->points && ode->point_rates == 0) {
+      /* gathered and handed over together: the interpolant read in place */
+      size_t nb = 0;
+      double h = E.hstep;
+      while (next < last) {
+        double ts = sample_t(d, next, nsamp);
+        if (ts >= te) break;
+        double *yy = E.ybuf + nb * (size_t)n;
+        if (ts == t) {
+          memcpy(yy, E.yb, sizeof(double) * n);
+        } else {
+          double u = (ts - E.ta) / h;
+          if (u < 0.0) u = 0.0;
+          if (u > 1.0) u = 1.0;
+          const double *c = E.cf;
+          for (int k = 0; k < n; k++, c += 6)
+            yy[k] = c[0] + u * (c[1] + u * (c[2] + u * (c[3] + u * (c[4] + u * c[5]))));
+        }
+        E.tbuf[nb++] = ts;
+        next++;
+        if (nb == NBUF) {
+          st->points += nb;
+          if ((status = ode->points(nb, E.tbuf, E.ybuf, ode->ctx)) != CD_OK) break;
+          nb = 0;
+        }
+      }
+      if (status == CD_OK && nb > 0) {
+        st->points += nb;
+        status = ode->points(nb, E.tbuf, E.ybuf, ode->ctx);
+      }
+    }
     while (next < last && status == CD_OK) {
       double ts = sample_t(d, next, nsamp);
       if (ts >= te) break;

@@ -66,22 +66,65 @@ void cd_history_destroy(cd_history *h) {
   free(h);
 }
 
-int cd_history_append(cd_history *h, double t, const double *y, const double *aux) {
-  if (h->n == h->cap) {
-    size_t cap = h->cap ? 2 * h->cap : 64;
-    if (cap < h->cap || cap > SIZE_MAX / sizeof(double) / (size_t)h->rec) return CD_ELIMIT;
-    double *d = realloc(h->data, sizeof(double) * (size_t)h->rec * cap);
-    if (!d) return CD_ENOMEM;
-    h->data = d;
-    h->cap = cap;
-  }
+/* The point's values into the next slot (there is room). A few values a
+ * point (the rigid model: 2): copies of a constant size compile to plain
+ * moves, not a call to memcpy. */
+static void store(cd_history *h, double t, const double *y, const double *aux) {
   double *p = h->data + h->n * (size_t)h->rec;
   p[0] = t;
   if (!h->exact) {
-    memcpy(p + 1, y, sizeof(double) * h->dim);
-    if (h->naux) memcpy(p + 1 + h->dim, aux, sizeof(double) * h->naux);
+    int dim = h->dim, naux = h->naux;
+    switch (dim) {
+      case 2: memcpy(p + 1, y, 2 * sizeof(double)); break;
+      case 4: memcpy(p + 1, y, 4 * sizeof(double)); break;
+      default: memcpy(p + 1, y, sizeof(double) * (size_t)dim);
+    }
+    if (naux == 1) p[1 + dim] = aux[0];
+    else if (naux) memcpy(p + 1 + dim, aux, sizeof(double) * (size_t)naux);
   }
   h->n++;
+}
+
+/* Room for more points, then the point: apart from the common case, so that
+ * appending (once a sample) stays a short leaf function. */
+#if defined(__GNUC__)
+__attribute__((noinline))
+#endif
+static int grow_and_store(cd_history *h, double t, const double *y, const double *aux) {
+  size_t cap = h->cap ? 2 * h->cap : 64;
+  if (cap < h->cap || cap > SIZE_MAX / sizeof(double) / (size_t)h->rec) return CD_ELIMIT;
+  double *d = realloc(h->data, sizeof(double) * (size_t)h->rec * cap);
+  if (!d) return CD_ENOMEM;
+  h->data = d;
+  h->cap = cap;
+  store(h, t, y, aux);
+  return CD_OK;
+}
+
+int cd_history_append(cd_history *h, double t, const double *y, const double *aux) {
+  if (h->n == h->cap) return grow_and_store(h, t, y, aux);
+  store(h, t, y, aux);
+  return CD_OK;
+}
+
+int cd_history_append_points(cd_history *h, size_t n, const double *t, const double *y, const double *aux) {
+  int dim = h->dim, naux = h->naux;
+  if (h->exact || naux > 0 || h->cap - h->n < n) {
+    for (size_t j = 0; j < n; j++) {
+      const double *yj = y + j * (size_t)dim, *aj = aux ? aux + j * (size_t)naux : NULL;
+      int st = h->n == h->cap ? grow_and_store(h, t[j], yj, aj) : (store(h, t[j], yj, aj), CD_OK);
+      if (st) return st;
+    }
+    return CD_OK;
+  }
+  /* the common case, room for all and the state alone: one pass of stores */
+  double *p = h->data + h->n * (size_t)h->rec;
+  size_t rec = (size_t)h->rec;
+  for (size_t j = 0; j < n; j++, p += rec, y += dim) {
+    p[0] = t[j];
+    for (int k = 0; k < dim; k++) p[1 + k] = y[k];
+  }
+  h->n += n;
   return CD_OK;
 }
 
@@ -225,6 +268,33 @@ void cd_history_sample_set(const cd_history *h, size_t i, const int *ch, int n, 
   double out[MAXCH];
   h->type->channels(h, t, y, aux, -1, out);
   for (int k = 0; k < n; k++) values[k] = out[ch[k]];
+}
+
+void cd_history_sample_block(const cd_history *h, size_t i0, size_t n, const int *ch, int nch, double *values) {
+  if (h->type->channel_block) {
+    h->type->channel_block(h, i0, n, ch, nch, values);
+    return;
+  }
+  double v[MAXCH];
+  for (size_t j = 0; j < n; j++) {
+    cd_history_sample_set(h, i0 + j, ch, nch, v);
+    for (int k = 0; k < nch; k++) values[(size_t)k * n + j] = v[k];
+  }
+}
+
+void cd_history_points(const cd_history *h, size_t i0, size_t n, double *t, double *y, double *aux) {
+  int dim = h->dim, naux = h->naux, rec = h->rec;
+  const double *p = h->data + i0 * (size_t)rec;
+  for (size_t j = 0; j < n; j++, p += rec) {
+    t[j] = p[0];
+    if (h->exact) {
+      h->type->exact(h, p[0], y + j * (size_t)dim, aux ? aux + j * (size_t)naux : NULL);
+      continue;
+    }
+    for (int k = 0; k < dim; k++) y[j * (size_t)dim + (size_t)k] = p[1 + k];
+    if (aux)
+      for (int k = 0; k < naux; k++) aux[j * (size_t)naux + (size_t)k] = p[1 + dim + k];
+  }
 }
 
 int cd_history_is_exact(const cd_history *h) { return h->exact && h->type->scan_step; }

@@ -370,31 +370,138 @@ static void rigid_channels(const cd_history *h, double t, const double *y, const
   else fill_channels(tr, c, t, y[0], y[1], alpha, adot, M, out);
 }
 
-/* Several channels from one evaluation of the cam. */
-static void rigid_channel_set(const cd_history *h, double t, const double *y, const double *aux, const int *ch, int n,
-                              double *values) {
+/* Channels ch[0..nch-1] at n <= RIGID_CHUNK states (t[j], phi = y[2j],
+ * omega = y[2j + 1], aux[j]) into values[k * stride + j]: what a sweep's measures
+ * ask at every sample of every run. One evaluation of the cam a state; the
+ * terms the channels share (the drive's torque, alpha, the reduced mass, the
+ * static load) computed once and only when a channel needs them; each
+ * channel then one loop over the states. The tappet's jerk (a second
+ * evaluation along the motion), the energies and a kinematic run's torque
+ * take the general path (rigid_channels), state by state. */
+enum { RIGID_CHUNK = 256 };
+
+static void rigid_states(const cd_history *h, size_t n, const double *t, const double *y, const double *aux,
+                         const int *ch, int nch, double *values, size_t stride) {
   const cd_train *tr = train_of(h);
   const cd_run_def *r = cd_history_run_def(h);
-  for (int k = 0; k < n; k++)
-    if (ch[k] == CD_CH_TAPPET_J || (r->drive == CD_DRIVE_SPEED && ch[k] == CD_CH_TORQUE)) {
-      double out[CD_NCHANNEL];
-      rigid_channels(h, t, y, aux, -1, out);
-      for (int j = 0; j < n; j++) values[j] = out[ch[j]];
-      return;
+  int dynamic = r->drive != CD_DRIVE_SPEED, general = 0;
+  int need_alpha = 0, need_torque = 0, need_load = 0;
+  for (int k = 0; k < nch; k++) {
+    switch (ch[k]) {
+      case CD_CH_ALPHA: case CD_CH_TAPPET_A: case CD_CH_VALVE_A: need_alpha = 1; break;
+      case CD_CH_CONTACT: need_alpha = need_load = 1; break;
+      case CD_CH_TORQUE: need_torque = 1; general |= !dynamic; break;
+      case CD_CH_T: case CD_CH_PHI: case CD_CH_OMEGA: case CD_CH_TAPPET_Y: case CD_CH_TAPPET_V:
+      case CD_CH_ROCKER_PSI: case CD_CH_VALVE_Z: case CD_CH_VALVE_V:
+      case CD_CH_SPRING_FORCE: case CD_CH_SPRING_DEF: case CD_CH_SPRING_VEL: break;
+      default: general = 1;
     }
-  double c[4];
-  cd_cam_eval(tr->def.cam, y[0], c);
-  double M = 0.0, alpha = 0.0;
-  if (r->drive != CD_DRIVE_SPEED) {
-    M = state_torque(h, t, y, aux);
-    double B, dB;
-    cd_train_reduced_mass(tr, c[0], &B, &dB);
-    double L = static_load(tr, y[0], c[0]);
-    double J = tr->terms.A + B * c[1] * c[1];
-    double Jp2 = c[1] * (B * c[2] + 0.5 * dB * c[1] * c[1]);
-    alpha = (M - c[1] * L - Jp2 * y[1] * y[1]) / J;
   }
-  for (int k = 0; k < n; k++) values[k] = one_channel(tr, c, t, y[0], y[1], alpha, 0.0, M, ch[k]);
+  if (general) {
+    double out[CD_NCHANNEL];
+    for (size_t j = 0; j < n; j++) {
+      rigid_channels(h, t[j], y + 2 * j, aux ? aux + j : NULL, -1, out);
+      for (int k = 0; k < nch; k++) values[(size_t)k * stride + j] = out[ch[k]];
+    }
+    return;
+  }
+  const cd_train_terms *T = &tr->terms;
+  const cd_train_def *d = &tr->def;
+  double c0[RIGID_CHUNK], c1[RIGID_CHUNK], c2[RIGID_CHUNK];
+  double M[RIGID_CHUNK], alpha[RIGID_CHUNK], B[RIGID_CHUNK], dB[RIGID_CHUNK], L[RIGID_CHUNK];
+  for (size_t j = 0; j < n; j++) {
+    double c[4];
+    cd_cam_eval(d->cam, y[2 * j], c);
+    c0[j] = c[0];
+    c1[j] = c[1];
+    c2[j] = c[2];
+  }
+  need_load |= dynamic && need_alpha;
+  need_alpha &= dynamic;
+  need_torque = dynamic && (need_alpha || need_torque);
+  for (size_t j = 0; j < n; j++) {
+    B[j] = T->B;
+    dB[j] = 0.0;
+    L[j] = 0.0;
+    M[j] = 0.0;
+    alpha[j] = 0.0;
+  }
+  if (need_load) {
+    if (d->rocker_exact)
+      for (size_t j = 0; j < n; j++) cd_train_reduced_mass(tr, c0[j], &B[j], &dB[j]);
+    for (size_t j = 0; j < n; j++) L[j] = static_load(tr, y[2 * j], c0[j]);
+  }
+  if (need_torque) {
+    switch (r->drive) {
+      case CD_DRIVE_TORQUE: for (size_t j = 0; j < n; j++) M[j] = r->torque; break;
+      case CD_DRIVE_MOTOR:
+        for (size_t j = 0; j < n; j++) M[j] = r->stall * (1.0 - y[2 * j + 1] / r->no_load_speed);
+        break;
+      default: for (size_t j = 0; j < n; j++) M[j] = state_torque(h, t[j], y + 2 * j, aux ? aux + j : NULL);
+    }
+  }
+  if (need_alpha)
+    for (size_t j = 0; j < n; j++) {
+      double w = y[2 * j + 1];
+      double J = T->A + B[j] * c1[j] * c1[j];
+      double Jp2 = c1[j] * (B[j] * c2[j] + 0.5 * dB[j] * c1[j] * c1[j]);
+      alpha[j] = (M[j] - c1[j] * L[j] - Jp2 * w * w) / J;
+    }
+  double kr = T->ratio;
+  for (int k = 0; k < nch; k++) {
+    double *v = values + (size_t)k * stride;
+    switch (ch[k]) {
+      case CD_CH_T: for (size_t j = 0; j < n; j++) v[j] = t[j]; break;
+      case CD_CH_PHI: for (size_t j = 0; j < n; j++) v[j] = y[2 * j]; break;
+      case CD_CH_OMEGA: for (size_t j = 0; j < n; j++) v[j] = y[2 * j + 1]; break;
+      case CD_CH_ALPHA: for (size_t j = 0; j < n; j++) v[j] = alpha[j]; break;
+      case CD_CH_TAPPET_Y: for (size_t j = 0; j < n; j++) v[j] = c0[j]; break;
+      case CD_CH_TAPPET_V: for (size_t j = 0; j < n; j++) v[j] = c1[j] * y[2 * j + 1]; break;
+      case CD_CH_TAPPET_A:
+        for (size_t j = 0; j < n; j++) {
+          double w = y[2 * j + 1];
+          v[j] = c2[j] * w * w + c1[j] * alpha[j];
+        }
+        break;
+      case CD_CH_ROCKER_PSI: for (size_t j = 0; j < n; j++) v[j] = asin(c0[j] / d->l1); break;
+      case CD_CH_VALVE_Z: for (size_t j = 0; j < n; j++) v[j] = kr * c0[j]; break;
+      case CD_CH_VALVE_V: for (size_t j = 0; j < n; j++) v[j] = kr * c1[j] * y[2 * j + 1]; break;
+      case CD_CH_VALVE_A:
+        for (size_t j = 0; j < n; j++) {
+          double w = y[2 * j + 1];
+          v[j] = kr * (c2[j] * w * w + c1[j] * alpha[j]);
+        }
+        break;
+      case CD_CH_SPRING_DEF: for (size_t j = 0; j < n; j++) v[j] = kr * c0[j] + d->preload; break;
+      case CD_CH_SPRING_FORCE: for (size_t j = 0; j < n; j++) v[j] = d->stiffness * (kr * c0[j] + d->preload); break;
+      case CD_CH_SPRING_VEL: for (size_t j = 0; j < n; j++) v[j] = kr * c1[j] * y[2 * j + 1]; break;
+      case CD_CH_TORQUE: for (size_t j = 0; j < n; j++) v[j] = M[j]; break;
+      case CD_CH_CONTACT:
+        for (size_t j = 0; j < n; j++) {
+          double w = y[2 * j + 1], tv = c1[j] * w, a = c2[j] * w * w + c1[j] * alpha[j];
+          v[j] = B[j] * a + 0.5 * dB[j] * tv * tv + L[j];
+        }
+        break;
+      default: for (size_t j = 0; j < n; j++) v[j] = NAN;
+    }
+  }
+}
+
+/* Several channels at one state (cd_history_sample_set). */
+static void rigid_channel_set(const cd_history *h, double t, const double *y, const double *aux, const int *ch, int n,
+                              double *values) {
+  rigid_states(h, 1, &t, y, aux, ch, n, values, 1);
+}
+
+/* Several channels at a run of stored points, RIGID_CHUNK at a time. */
+static void rigid_channel_block(const cd_history *h, size_t i0, size_t n, const int *ch, int nch, double *values) {
+  double t[RIGID_CHUNK], y[2 * RIGID_CHUNK], aux[RIGID_CHUNK];
+  int has_aux = cd_history_run_def(h)->drive == CD_DRIVE_FUNCTION;
+  for (size_t a = 0; a < n; a += RIGID_CHUNK) {
+    size_t m = n - a < RIGID_CHUNK ? n - a : RIGID_CHUNK;
+    cd_history_points(h, i0 + a, m, t, y, has_aux ? aux : NULL);
+    rigid_states(h, m, t, y, has_aux ? aux : NULL, ch, nch, values + a, n);
+  }
 }
 
 /* Fine enough for every feature: a quarter degree, or a sixteenth of the
@@ -433,6 +540,7 @@ static const cd_model_type rigid_type = {
   .nmeasure = 3, .measure = rigid_measures,
   .layout = rigid_layout, .run = rigid_run, .rates = rigid_rates, .channels = rigid_channels,
   .channel_set = rigid_channel_set, .exact = rigid_exact, .scan_step = rigid_scan_step,
+  .channel_block = rigid_channel_block,
 };
 
 void cd_contact_forces(const cd_cam *cam, double phi, double axial, double *normal, double *side, double *stress) {
@@ -534,9 +642,9 @@ typedef struct rigid_ctx {
 
 /* alpha and the contact force N from one evaluation of the cam. */
 static double alpha_and_contact(const cd_train *tr, double phi, double omega, double torque, double *N) {
-  double y[4], B, dB;
+  double y[4], B = tr->terms.B, dB = 0.0;
   cd_cam_eval(tr->def.cam, phi, y);
-  cd_train_reduced_mass(tr, y[0], &B, &dB);
+  if (tr->def.rocker_exact) cd_train_reduced_mass(tr, y[0], &B, &dB);
   double L = static_load(tr, phi, y[0]);
   double J = tr->terms.A + B * y[1] * y[1];
   double Jp2 = y[1] * (B * y[2] + 0.5 * dB * y[1] * y[1]);
@@ -548,8 +656,12 @@ static double alpha_and_contact(const cd_train *tr, double phi, double omega, do
 
 static int rigid_rhs(double t, const double *y, double *f, void *p) {
   rigid_ctx *c = p;
+  const cd_run_def *r = c->run;
   int failed = 0;
-  double M = cd_run_torque(c->run, t, y[0], y[1], &failed);
+  /* the drive's torque (its law written out for the common drives: this
+     runs some twenty times a step) */
+  double M = r->drive == CD_DRIVE_MOTOR ? r->stall * (1.0 - y[1] / r->no_load_speed)
+             : r->drive == CD_DRIVE_TORQUE ? r->torque : cd_run_torque(r, t, y[0], y[1], &failed);
   if (failed || !isfinite(M)) {
     c->failed = failed ? 1 : 2;
     c->fail_t = t;
@@ -623,6 +735,17 @@ static int rigid_point(double t, const double *y, const double *f, void *p) {
   return CD_OK;
 }
 
+/* The grid samples of a step at once (drives whose torque the history can
+ * recompute: nothing kept beside the state). */
+static int rigid_points(size_t n, const double *t, const double *y, void *p) {
+  rigid_ctx *c = p;
+  if (cd_history_append_points(c->h, n, t, y, NULL)) {
+    c->failed = 4;
+    return CD_ENOMEM;
+  }
+  return CD_OK;
+}
+
 static const char *rigid_event_name(int k, void *p) {
   (void)k;
   (void)p;
@@ -663,6 +786,7 @@ cd_history *cd_train_run(const cd_train *tr, const cd_run_def *r, cd_error *err)
   static const int dir[1] = {0};
   cd_ode ode = {.dim = 2, .rhs = rigid_rhs, .nevent = 1, .direction = dir, .events = rigid_events_fn,
                 .on_event = rigid_on_event, .point = rigid_point, .point_rates = r->drive == CD_DRIVE_FUNCTION ? 2 : 0,
+                .points = r->drive == CD_DRIVE_FUNCTION ? NULL : rigid_points,
                 .fail = rigid_fail, .event_name = rigid_event_name, .ctx = &c};
   cd_engine_def d = cd_engine_def_default();
   d.method = r->method;

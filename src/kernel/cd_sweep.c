@@ -116,30 +116,60 @@ void cd_measure_eval_all(const cd_measure *m, int nm, const cd_history *h, doubl
     for (int k = 0; k < nm; k++) values[k] = cd_measure_eval(&m[k], h);
     return;
   }
-  double v[MAXSET], hi[MAXSET], lo[MAXSET], sum[MAXSET], sq[MAXSET], prev[MAXSET];
+  double hi[MAXSET], lo[MAXSET], sum[MAXSET], sq[MAXSET], prev[MAXSET];
   size_t ihi[MAXSET], ilo[MAXSET];
-  int nan[MAXSET];
+  int nan[MAXSET], integral = 0;
   for (int j = 0; j < nch; j++) {
-    hi[j] = -HUGE_VAL; lo[j] = HUGE_VAL; sum[j] = sq[j] = 0; ihi[j] = ilo[j] = 0; nan[j] = 0;
+    hi[j] = -HUGE_VAL; lo[j] = HUGE_VAL; sum[j] = sq[j] = 0; ihi[j] = ilo[j] = 0; nan[j] = 0; prev[j] = 0;
+  }
+  for (int k = 0; k < nm; k++) integral |= m[k].kind == CD_MEASURE_MEAN || m[k].kind == CD_MEASURE_RMS;
+  /* the points a block at a time (the model evaluates a block together);
+     the time integrals only when a mean or rms asks for them */
+  enum { BLOCK = 256 };
+  double tb[BLOCK];
+  double *v = malloc(sizeof(double) * BLOCK * (size_t)nch);
+  if (!v) {
+    for (int k = 0; k < nm; k++) values[k] = cd_measure_eval(&m[k], h);
+    return;
   }
   size_t n = cd_history_size(h);
   double tprev = 0;
-  for (size_t i = 0; i < n; i++) {
-    cd_history_sample_set(h, i, ch, nch, v);
-    double t = cd_history_time(h, i);
+  for (size_t i0 = 0; i0 < n; i0 += BLOCK) {
+    size_t nb = n - i0 < BLOCK ? n - i0 : BLOCK;
+    cd_history_sample_block(h, i0, nb, ch, nch, v);
     for (int j = 0; j < nch; j++) {
-      double x = v[j];
-      if (x != x) nan[j] = 1;
-      if (x > hi[j]) { hi[j] = x; ihi[j] = i; }
-      if (x < lo[j]) { lo[j] = x; ilo[j] = i; }
-      if (i > 0) {
-        sum[j] += 0.5 * (x + prev[j]) * (t - tprev);
-        sq[j] += 0.5 * (x * x + prev[j] * prev[j]) * (t - tprev);
+      const double *x = v + (size_t)j * nb;
+      double h_ = hi[j], l_ = lo[j];
+      size_t ih = ihi[j], il = ilo[j];
+      int bad = 0;
+      for (size_t q = 0; q < nb; q++) {
+        double xq = x[q];
+        bad |= xq != xq;
+        if (xq > h_) { h_ = xq; ih = i0 + q; }
+        if (xq < l_) { l_ = xq; il = i0 + q; }
       }
-      prev[j] = x;
+      hi[j] = h_; lo[j] = l_; ihi[j] = ih; ilo[j] = il;
+      if (bad) nan[j] = 1;
     }
-    tprev = t;
+    if (integral) {
+      for (size_t q = 0; q < nb; q++) tb[q] = cd_history_time(h, i0 + q);
+      for (int j = 0; j < nch; j++) {
+        const double *x = v + (size_t)j * nb;
+        double tp = tprev, pv = prev[j], s1 = sum[j], s2 = sq[j];
+        for (size_t q = 0; q < nb; q++) {
+          if (i0 + q > 0) {
+            s1 += 0.5 * (x[q] + pv) * (tb[q] - tp);
+            s2 += 0.5 * (x[q] * x[q] + pv * pv) * (tb[q] - tp);
+          }
+          pv = x[q];
+          tp = tb[q];
+        }
+        sum[j] = s1; sq[j] = s2; prev[j] = pv;
+      }
+      tprev = tb[nb - 1];
+    }
   }
+  free(v);
   double span = cd_history_t1(h) - cd_history_t0(h);
   for (int k = 0; k < nm; k++) {
     if (m[k].kind == CD_MEASURE_NAMED || m[k].kind == CD_MEASURE_FINAL) {
@@ -176,6 +206,9 @@ typedef struct pool {
   int keep;
   atomic_size_t next;
   atomic_size_t done;
+  pthread_mutex_t mu;    /* guards running; cv is signalled as each worker ends */
+  pthread_cond_t cv;
+  int running;
 } pool;
 
 static void run_job(pool *p, cd_job *j) {
@@ -190,8 +223,7 @@ static void run_job(pool *p, cd_job *j) {
   else cd_history_destroy(h);
 }
 
-static void *worker(void *arg) {
-  pool *p = arg;
+static void work(pool *p) {
   for (;;) {
     if (cd_interrupt_pending()) break;
     size_t i = atomic_fetch_add(&p->next, 1);
@@ -200,6 +232,15 @@ static void *worker(void *arg) {
     if (p->jobs[i].status == CD_EINTERRUPTED) break;   /* stopped mid-run */
     atomic_fetch_add(&p->done, 1);
   }
+}
+
+static void *worker(void *arg) {
+  pool *p = arg;
+  work(p);
+  pthread_mutex_lock(&p->mu);
+  p->running--;
+  pthread_cond_signal(&p->cv);
+  pthread_mutex_unlock(&p->mu);
   return NULL;
 }
 
@@ -210,8 +251,27 @@ int cd_cpu_count(void) {
 
 int cd_sweep_run(cd_job *jobs, size_t njob, const cd_measure *m, int nmeasure, int threads, int keep,
                  cd_progress_fn progress, void *ud) {
+  return cd_sweep_run_idle(jobs, njob, m, nmeasure, threads, keep, progress, ud, NULL, NULL);
+}
+
+int cd_sweep_run_idle(cd_job *jobs, size_t njob, const cd_measure *m, int nmeasure, int threads, int keep,
+                      cd_progress_fn progress, void *ud, void (*idle)(void *), void *idle_ud) {
   cd_init();
-  pool p = {jobs, njob, m, nmeasure, keep, 0, 0};
+  pool p;
+  memset(&p, 0, sizeof p);
+  p.jobs = jobs;
+  p.njob = njob;
+  p.m = m;
+  p.nm = nmeasure;
+  p.keep = keep;
+  atomic_init(&p.next, 0);
+  atomic_init(&p.done, 0);
+  pthread_condattr_t ca;
+  pthread_condattr_init(&ca);
+  pthread_condattr_setclock(&ca, CLOCK_MONOTONIC);
+  pthread_mutex_init(&p.mu, NULL);
+  pthread_cond_init(&p.cv, &ca);
+  pthread_condattr_destroy(&ca);
   for (size_t i = 0; i < njob; i++) {
     jobs[i].status = CD_EINTERRUPTED;
     jobs[i].history = NULL;
@@ -222,22 +282,46 @@ int cd_sweep_run(cd_job *jobs, size_t njob, const cd_measure *m, int nmeasure, i
   pthread_t *tid = malloc(sizeof(pthread_t) * threads);
   int started = 0;
   if (tid)
-    for (; started < threads; started++)
-      if (pthread_create(&tid[started], NULL, worker, &p) != 0) break;
-  if (started == 0) {
-    worker(&p);   /* no threads to be had: run here */
-  } else {
-    /* poll briefly (a batch of short runs takes milliseconds), report ten
-       times a second */
-    int ticks = 0;
-    while (atomic_load(&p.done) < njob && !cd_interrupt_pending()) {
-      struct timespec ts = {0, 1000000L};
-      nanosleep(&ts, NULL);
-      if (progress && ++ticks % 100 == 0) progress(ud, atomic_load(&p.done), njob);
+    for (; started < threads; started++) {
+      pthread_mutex_lock(&p.mu);
+      p.running++;
+      pthread_mutex_unlock(&p.mu);
+      if (pthread_create(&tid[started], NULL, worker, &p) != 0) {
+        pthread_mutex_lock(&p.mu);
+        p.running--;
+        pthread_mutex_unlock(&p.mu);
+        break;
+      }
     }
+  if (started == 0) {
+    work(&p);   /* no threads to be had: run here */
+    if (idle) idle(idle_ud);
+  } else {
+    /* the caller's own work goes on beside the workers' */
+    if (idle) idle(idle_ud);
+    /* woken as each worker ends; ten times a second for the progress report */
+    pthread_mutex_lock(&p.mu);
+    while (p.running > 0) {
+      struct timespec dl;
+      clock_gettime(CLOCK_MONOTONIC, &dl);
+      dl.tv_nsec += 100000000L;
+      if (dl.tv_nsec >= 1000000000L) {
+        dl.tv_sec++;
+        dl.tv_nsec -= 1000000000L;
+      }
+      pthread_cond_timedwait(&p.cv, &p.mu, &dl);
+      if (p.running > 0 && progress) {
+        pthread_mutex_unlock(&p.mu);
+        progress(ud, atomic_load(&p.done), njob);
+        pthread_mutex_lock(&p.mu);
+      }
+    }
+    pthread_mutex_unlock(&p.mu);
     for (int k = 0; k < started; k++) pthread_join(tid[k], NULL);
   }
   free(tid);
+  pthread_cond_destroy(&p.cv);
+  pthread_mutex_destroy(&p.mu);
   if (progress) progress(ud, atomic_load(&p.done), njob);
   return cd_interrupt_pending() ? CD_EINTERRUPTED : CD_OK;
 }
