@@ -299,6 +299,7 @@ typedef struct forces {
   double gas, M;            /* gas force, drive torque */
   double a1, a2;
   double Pd, Pin;           /* dissipated power, input power */
+  double sum;               /* of the rates worked out (non-finite if any is) */
 } forces;
 
 /* The forces at a state: with each contact held closed or open as the run
@@ -345,6 +346,7 @@ static void evaluate(const cd_compliant *ct, const cd_run_def *r, const layout *
     Pd += P;
   }
   double g = td->gravity, b = td->preload;
+  f->sum = 0.0;
   if (n == 0) {
     f->Fsp = f->Fbase = td->stiffness * (x2 + b);
   } else {
@@ -354,17 +356,20 @@ static void evaluate(const cd_compliant *ct, const cd_run_def *r, const layout *
     f->Fsp = ks * (b1 + x2 - s[0]) + cs * du;
     /* element i between its neighbours (x2 before the first, the fixed
        base after the last) */
-    double sp = x2, up = v2;
+    double sp = x2, up = v2, asum = 0.0;
     for (int i = 0; i < n; i++) {
       double si = s[i], ui = u[i];
       double sn = i + 1 < n ? s[i + 1] : 0.0, un = i + 1 < n ? u[i + 1] : 0.0;
-      if (acc_chain) acc_chain[i] = (ks * (sp - 2.0 * si + sn) + cs * (up - 2.0 * ui + un)) * ime + g;
+      double a = (ks * (sp - 2.0 * si + sn) + cs * (up - 2.0 * ui + un)) * ime + g;
+      if (acc_chain) acc_chain[i] = a;
+      asum += a;
       du = ui - un;
       sq += du * du;
       sp = si;
       up = ui;
     }
     Pd += cs * sq;
+    f->sum = asum;
     f->Fbase = ks * (b1 + s[n - 1]) + cs * u[n - 1];
   }
   f->gas = cd_train_gas_force(ct->def.train, f->phi);
@@ -380,6 +385,7 @@ static void evaluate(const cd_compliant *ct, const cd_run_def *r, const layout *
     f->Pin = f->Fc * f->c[1] * f->omega - f->gas * v2;
   }
   f->Pd = Pd;
+  f->sum += f->a1 + f->a2 + f->alpha + Pd + f->Pin;
 }
 
 static void rates_of(const cd_compliant *ct, const cd_run_def *r, const layout *L, double t, const double *Y,
@@ -751,10 +757,9 @@ static int c_rhs(double t, const double *Y, double *F, void *p) {
   c->last_y0 = Y[0];
   forces fo;
   rates_of(c->ct, c->run, &c->L, t, Y, M, F, &fo, 1);
-  /* any non-finite rate makes the sum non-finite */
-  double sum = 0.0;
-  for (int k = 0; k < c->L.dim; k++) sum += F[k];
-  if (!isfinite(sum)) {
+  /* a non-finite rate makes their sum non-finite (the velocities, the
+     position's rates, are the state's: the engine checks it at each step) */
+  if (!isfinite(fo.sum)) {
     c->failed = 3;
     c->fail_t = t;
     return CD_EINTEGRATION;
