@@ -401,6 +401,7 @@ int cd_engine_run(const cd_ode *ode, const cd_engine_def *d, const double *y0, c
   int fresh = 1;                 /* (re)start: f, f' and g at ya need computing */
   double t_window = d->t0;       /* the work limit's last look, and how often */
   int pace_over = 0;             /* in a row the recent pace foresaw too many steps */
+  size_t paced = 0;              /* the step count it last looked at */
   while (status == CD_OK) {
     if (fresh) {
       if (eval_rhs(&E, t, E.ya, E.fa)) { status = model_failure(&E, err, t); break; }
@@ -425,7 +426,11 @@ int cd_engine_run(const cd_ode *ode, const cd_engine_def *d, const double *y0, c
        underestimates it); the second must say so twice in a row, so that
        one slow patch does not stop a run that would finish. */
     int over = st->steps >= d->max_steps;
-    if (!over && st->steps >= 1000 && st->steps % 1000 == 0 && t > d->t0) {
+    /* (once a thousand steps: the loop comes round again at the same count
+       after a step taken again or a restart, and a second look at the same
+       instant would see an infinite pace) */
+    if (!over && st->steps >= 1000 && st->steps % 1000 == 0 && st->steps != paced && t > d->t0) {
+      paced = st->steps;
       double left = d->t_end - t, total = (double)st->steps * (1.0 + left / (t - d->t0));
       double recent = t > t_window ? (double)st->steps + 1000.0 * left / (t - t_window) : HUGE_VAL;
       pace_over = recent > (double)d->max_steps ? pace_over + 1 : 0;

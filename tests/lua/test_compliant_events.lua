@@ -79,4 +79,27 @@ for i = 1, #h, 7 do
 end
 T.ok(dz < 1e-8, "valve.z within 1e-8 m of the tight run: " .. dz)
 
+-- The work limit looks at the pace once every 1000 steps; the loop comes
+-- round again at the same count after a step taken again (its interpolant too
+-- coarse) or a restart, and a second look at the same instant saw an
+-- infinite pace: these two runs of a float map stopped with "would need more
+-- than 20000000 integrator steps" after a few thousand.
+do
+  local tt = train:terms()
+  local m1, m2 = tt.B_tappet + tt.B_rocker, 0.1
+  local function hertz(klin, F) return (klin / (1.5 * F^(1/3)))^1.5 end
+  local options = {
+    contact = {stiffness = hertz(1e8, 500), exponent = 1.5, damping = 2 * 0.05 * math.sqrt(1e8 * m1)},
+    seat = {stiffness = hertz(1e8, 240), exponent = 1.5, damping = 2 * 0.05 * math.sqrt(1e8 * m2)},
+    spring = {mass = 0.04, elements = 8}}
+  local speeds = camdyn.range(4000*rpm, 10000*rpm, 40)
+  local stiffs = camdyn.range(15e3, 45e3, 50)
+  for _, ij in ipairs{{13, 7}, {28, 33}} do
+    local ctk = train:with{spring = {stiffness = stiffs[ij[2]]}}:compliant(options)
+    local ok, hk = pcall(ctk.run, ctk, {speed = speeds[ij[1]], revolutions = 2})
+    T.ok(ok, string.format("%.0f rpm, %.0f N/m runs to the end: %s", speeds[ij[1]] / rpm, stiffs[ij[2]], tostring(hk)))
+    if ok then T.ok(hk:info().steps < 20000, "in " .. hk:info().steps .. " steps") end
+  end
+end
+
 T.done()
