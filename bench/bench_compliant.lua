@@ -17,6 +17,12 @@
 -- that accurate. Times: best CPU time of repeated runs (both sides measure
 -- process CPU time, so a busy machine slows them alike), camdyn's including
 -- the rest state, the history and the call from Lua.
+--
+-- With BENCH_CALLGRIND=1 (and valgrind installed) the headline pair is
+-- counted in instructions too (callgrind, each side's run alone: ct:run,
+-- the hand C's run_once), which a busy machine cannot blur.
+-- (camdyn bench/bench_compliant.lua --one TOL: one ct:run, for that count.)
+local one = arg[1] == "--one" and tonumber(arg[2])
 local exe = arg[1] or "build/bench_compliant"
 local reps = tonumber(arg[2]) or 9
 local U = camdyn.units
@@ -35,6 +41,10 @@ local ct = train:compliant{
   spring = {mass = 0.04, elements = 8}}
 local W = 6000*rpm
 local function run(tol) return ct:run{speed = W, revolutions = 2, rtol = tol, atol = tol} end
+if one then
+  run(one)
+  return
+end
 
 -- the parameters, as camdyn holds them, for the hand C
 local h0 = run(1e-9)
@@ -170,6 +180,24 @@ if duel then
     duel.err, duel.c.tol, duel.c.steps, duel.c.evals, duel.mode, duel.h.tol, duel.h.steps, duel.h.evals))
   print(string.format("camdyn / best hand-written C = %.2f (median of 9; %.2f .. %.2f)   (goal <= 1.5)",
     ratios[5], ratios[1], ratios[9]))
+  if os.getenv("BENCH_CALLGRIND") == "1" then
+    -- instructions of each side's run alone
+    local function count(cmd, fn)
+      local out = os.tmpname()
+      local p = io.popen(string.format("valgrind --tool=callgrind --callgrind-out-file=%s --toggle-collect='%s' %s 2>&1",
+        out, fn, cmd))
+      local text = p:read("a")
+      p:close()
+      os.remove(out)
+      local n = text:match("Collected : (%d+)")
+      if not n then error("bench: callgrind failed: " .. text) end
+      return tonumber(n)
+    end
+    local self = arg[-1] or "camdyn"
+    local ic = count(string.format("%s %s --one %.17g", self, arg[0], duel.c.tol), "ct_run*")
+    local ih = count(string.format("%s %s %s %.17g 1", exe, params, duel.mode, duel.h.tol), "run_once*")
+    print(string.format("instructions (callgrind): camdyn %.2fM, hand C %.2fM: %.2f", ic / 1e6, ih / 1e6, ic / ih))
+  end
 end
 os.remove(params)
 os.remove(reffile)
