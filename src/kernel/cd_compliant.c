@@ -15,10 +15,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-enum { MAXEL = 100, NX = 6 };   /* spring elements; extra states */
-/* X_VI_*: a contact's impact speed (for Hunt-Crossley), its sign how the run
- * holds the contact (> 0 closed, < 0 open; see contact_force_held) */
-enum { X_VI_CAM, X_VI_LINK, X_VI_SEAT, X_VI_COIL, X_DISS, X_INPUT };
+enum { MAXEL = 100, NX = 7 };   /* spring elements; extra states, at most */
 
 /* The Hunt-Crossley damping of a contact at rest, or after an impact slower
  * than this, is that of an impact at this speed (lambda = alpha / v_i would
@@ -274,10 +271,16 @@ void cd_compliant_destroy(cd_compliant *ct) { free(ct); }
 /* ------------------------------------------------------------ the state */
 
 /* Positions x1, x2, s_1..s_n (and phi when driven), their velocities, then
- * the impact speeds of the four contacts, the dissipated energy and the
- * work put in. */
+ * from X: how the run holds the four contacts (cam, link, seat, coil bind:
+ * bit k set while contact k is held closed, see contact_force_held), the
+ * impact speeds of those with Hunt-Crossley damping (the others need none),
+ * the dissipated energy and the work put in. None of the first changes
+ * between events, so each costs the integrator the work of a component for
+ * nothing: the bits share one. */
 typedef struct layout {
   int n, dyn, nq, dim, X;
+  int vi[4];         /* contact k's impact speed at Y[vi[k]], or -1 */
+  int diss, input;   /* the energies' places */
 } layout;
 
 static layout layout_of(const cd_compliant *ct, const cd_run_def *r) {
@@ -286,8 +289,32 @@ static layout layout_of(const cd_compliant *ct, const cd_run_def *r) {
   L.dyn = r->drive != CD_DRIVE_SPEED;
   L.nq = 2 + L.n + L.dyn;
   L.X = 2 * L.nq;
-  L.dim = L.X + NX;
+  int next = L.X + 1;
+  const law *laws[4] = {&ct->cam, &ct->link, &ct->seat, &ct->seat};
+  for (int k = 0; k < 4; k++)
+    L.vi[k] = laws[k]->alpha > 0.0 && (k < 3 || ct->def.coil_bind > 0.0) ? next++ : -1;
+  L.diss = next++;
+  L.input = next++;
+  L.dim = next;
   return L;
+}
+
+/* Contact k as the run holds it: its impact speed (V_FLOOR where the law
+ * needs none), > 0 closed, < 0 open. */
+static inline int held_bits(const layout *L, const double *Y) {
+  double b = Y[L->X];
+  return b >= 0.0 && b < 16.0 ? (int)b : 0;
+}
+static inline double held_vi(const layout *L, const double *Y, int k) {
+  double v = L->vi[k] >= 0 ? Y[L->vi[k]] : V_FLOOR;
+  return (held_bits(L, Y) >> k) & 1 ? v : -v;
+}
+
+/* Holds contact k closed (with this impact speed) or open. */
+static void set_held(const layout *L, double *Y, int k, int closed, double vi) {
+  int bits = held_bits(L, Y);
+  Y[L->X] = closed ? (bits | 1 << k) : (bits & ~(1 << k));
+  if (closed && L->vi[k] >= 0) Y[L->vi[k]] = vi;
 }
 
 /* Everything the right-hand side works out at a state, for channels too. */
@@ -320,29 +347,28 @@ static void evaluate(const cd_compliant *ct, const cd_run_def *r, const layout *
   }
   cd_cam_eval(td->cam, f->phi, f->c);
   double x1 = Y[0], x2 = Y[1], v1 = Y[nq], v2 = Y[nq + 1];
-  const double *X = Y + L->X;
   double P, Pd = 0.0;
   f->dc = f->c[0] - x1;
   f->dl = kr * x1 - x2 - ct->def.lash;
   f->ds = -x2;
   f->dcb = ct->def.coil_bind > 0.0 ? x2 + td->preload - ct->def.coil_bind : -1.0;
   if (held) {
-    f->Fc = contact_force_held(&ct->cam, f->dc, f->c[1] * f->omega - v1, X[X_VI_CAM], &P);
+    f->Fc = contact_force_held(&ct->cam, f->dc, f->c[1] * f->omega - v1, held_vi(L, Y, 0), &P);
     Pd += P;
-    f->Fl = contact_force_held(&ct->link, f->dl, kr * v1 - v2, X[X_VI_LINK], &P);
+    f->Fl = contact_force_held(&ct->link, f->dl, kr * v1 - v2, held_vi(L, Y, 1), &P);
     Pd += P;
-    f->Fs = contact_force_held(&ct->seat, f->ds, -v2, X[X_VI_SEAT], &P);
+    f->Fs = contact_force_held(&ct->seat, f->ds, -v2, held_vi(L, Y, 2), &P);
     Pd += P;
-    f->Fcb = contact_force_held(&ct->seat, f->dcb, v2, X[X_VI_COIL], &P);
+    f->Fcb = contact_force_held(&ct->seat, f->dcb, v2, held_vi(L, Y, 3), &P);
     Pd += P;
   } else {
-    f->Fc = contact_force(&ct->cam, f->dc, f->c[1] * f->omega - v1, X[X_VI_CAM], &P);
+    f->Fc = contact_force(&ct->cam, f->dc, f->c[1] * f->omega - v1, V_FLOOR, &P);
     Pd += P;
-    f->Fl = contact_force(&ct->link, f->dl, kr * v1 - v2, X[X_VI_LINK], &P);
+    f->Fl = contact_force(&ct->link, f->dl, kr * v1 - v2, V_FLOOR, &P);
     Pd += P;
-    f->Fs = contact_force(&ct->seat, f->ds, -v2, X[X_VI_SEAT], &P);
+    f->Fs = contact_force(&ct->seat, f->ds, -v2, V_FLOOR, &P);
     Pd += P;
-    f->Fcb = contact_force(&ct->seat, f->dcb, v2, X[X_VI_COIL], &P);
+    f->Fcb = contact_force(&ct->seat, f->dcb, v2, V_FLOOR, &P);
     Pd += P;
   }
   double g = td->gravity, b = td->preload;
@@ -396,9 +422,9 @@ static void rates_of(const cd_compliant *ct, const cd_run_def *r, const layout *
   F[nq] = fo->a1;
   F[nq + 1] = fo->a2;
   if (L->dyn) F[nq + 2 + n] = fo->alpha;
-  for (int k = 0; k < NX; k++) F[L->X + k] = 0.0;
-  F[L->X + X_DISS] = fo->Pd;
-  F[L->X + X_INPUT] = fo->Pin;
+  for (int k = L->X; k < L->diss; k++) F[k] = 0.0;
+  F[L->diss] = fo->Pd;
+  F[L->input] = fo->Pin;
 }
 
 /* ------------------------------------------------------------ rest */
@@ -470,7 +496,7 @@ int cd_compliant_rest(const cd_compliant *ct, const cd_run_def *r, double *Y, cd
   const cd_train_def *td = ct->td;
   const cd_compliant_terms *T = &ct->terms;
   memset(Y, 0, sizeof(double) * L.dim);
-  for (int k = 0; k < 4; k++) Y[L.X + k] = V_FLOOR;
+  for (int k = 0; k < 4; k++) set_held(&L, Y, k, 1, V_FLOOR);
   double phi = r->phi0, c[4];
   cd_cam_eval(td->cam, phi, c);
   if (L.dyn) Y[2 + L.n] = phi;
@@ -632,16 +658,15 @@ static void c_channels(const cd_history *h, double t, const double *Y, const dou
   if (L.dyn) ek += 0.5 * ct->tt.A * fo.omega * fo.omega;
   /* the contacts held closed store their elastic energy (an open one's went
      to energy.dissipated when it opened) */
-  const double *X = Y + L.X;
-  if (X[X_VI_CAM] > 0.0) ep += contact_energy(&ct->cam, fo.dc);
-  if (X[X_VI_LINK] > 0.0) ep += contact_energy(&ct->link, fo.dl);
-  if (X[X_VI_SEAT] > 0.0) ep += contact_energy(&ct->seat, fo.ds);
-  if (X[X_VI_COIL] > 0.0) ep += contact_energy(&ct->seat, fo.dcb);
+  if (held_vi(&L, Y, 0) > 0.0) ep += contact_energy(&ct->cam, fo.dc);
+  if (held_vi(&L, Y, 1) > 0.0) ep += contact_energy(&ct->link, fo.dl);
+  if (held_vi(&L, Y, 2) > 0.0) ep += contact_energy(&ct->seat, fo.ds);
+  if (held_vi(&L, Y, 3) > 0.0) ep += contact_energy(&ct->seat, fo.dcb);
   out[C_EKIN] = ek;
   out[C_EPOT] = ep;
-  out[C_EDISS] = Y[L.X + X_DISS];
-  out[C_EINPUT] = Y[L.X + X_INPUT];
-  out[C_ETOT] = ek + ep + Y[L.X + X_DISS];
+  out[C_EDISS] = Y[L.diss];
+  out[C_EINPUT] = Y[L.input];
+  out[C_ETOT] = ek + ep + Y[L.diss];
 }
 
 /* ------------------------------------------------------------ measures */
@@ -796,13 +821,12 @@ static void indicators(const run_ctx *c, double t, const double *Y, double *g, d
     w = c->run->speed;
   }
   cd_cam_eval(ct->td->cam, phi, cc);
-  const double *X = Y + L->X;
   double kr = ct->terms.ratio;
-  g[0] = contact_indicator(&ct->cam, cc[0] - Y[0], cc[1] * w - Y[nq], fabs(X[X_VI_CAM]));
-  g[1] = contact_indicator(&ct->link, kr * Y[0] - Y[1] - ct->def.lash, kr * Y[nq] - Y[nq + 1], fabs(X[X_VI_LINK]));
-  g[2] = contact_indicator(&ct->seat, -Y[1], -Y[nq + 1], fabs(X[X_VI_SEAT]));
+  g[0] = contact_indicator(&ct->cam, cc[0] - Y[0], cc[1] * w - Y[nq], fabs(held_vi(L, Y, 0)));
+  g[1] = contact_indicator(&ct->link, kr * Y[0] - Y[1] - ct->def.lash, kr * Y[nq] - Y[nq + 1], fabs(held_vi(L, Y, 1)));
+  g[2] = contact_indicator(&ct->seat, -Y[1], -Y[nq + 1], fabs(held_vi(L, Y, 2)));
   g[3] = ct->def.coil_bind > 0.0
-           ? contact_indicator(&ct->seat, Y[1] + ct->td->preload - ct->def.coil_bind, Y[nq + 1], fabs(X[X_VI_COIL]))
+           ? contact_indicator(&ct->seat, Y[1] + ct->td->preload - ct->def.coil_bind, Y[nq + 1], fabs(held_vi(L, Y, 3)))
            : -1.0;
   if (rate) {
     rate[0] = cc[1] * w - Y[nq];
@@ -832,7 +856,7 @@ static void c_events_fn(double t, const double *Y, const double *F, double *g, v
   (void)F;
   indicators(c, t, Y, g, NULL);
   for (int k = 0; k < 4; k++)
-    if (g[k] == 0.0) g[k] = Y[c->L.X + X_VI_CAM + k] > 0.0 ? DBL_MIN : -DBL_MIN;
+    if (g[k] == 0.0) g[k] = held_vi(&c->L, Y, k) > 0.0 ? DBL_MIN : -DBL_MIN;
 }
 
 static const char *c_event_name(int k, void *p) {
@@ -860,20 +884,16 @@ static int c_on_event(int k, int dir, double t, double *Y, const double *F, void
   double pen[4];
   penetrations(c, t, Y, pen);
   for (int j = 0; j < 4; j++) {
-    double *vi = &Y[L->X + X_VI_CAM + j];
+    int closed = held_vi(L, Y, j) > 0.0;
     int closes = j == k ? dir > 0 : g[j] > 0.0;
-    if (j != k && (g[j] == 0.0 || closes == (*vi > 0.0))) continue;
+    if (j != k && (g[j] == 0.0 || closes == closed)) continue;
     cd_event_record e = {kinds[j][closes], t, phi, fabs(rate[j]), 0.0};
     if (cd_history_add_event(c->h, &e)) {
       c->failed = 4;
       return CD_ENOMEM;
     }
-    if (closes) {
-      *vi = fmax(fabs(rate[j]), V_FLOOR);
-    } else {
-      if (*vi > 0.0) Y[L->X + X_DISS] += contact_energy(laws[j], pen[j]);
-      *vi = -fabs(*vi);
-    }
+    if (!closes && closed) Y[L->diss] += contact_energy(laws[j], pen[j]);
+    set_held(L, Y, j, closes, fmax(fabs(rate[j]), V_FLOOR));
   }
   return CD_EVENT_RESTART;
 }
@@ -958,8 +978,7 @@ static cd_history *run_from(const cd_compliant *ct, const cd_run_def *r, double 
      touching (exactly 0) and closing */
   double g0[4], rate0[4];
   indicators(&c, 0.0, Y0, g0, rate0);
-  for (int k = 0; k < 4; k++)
-    Y0[c.L.X + X_VI_CAM + k] = (g0[k] > 0.0 || (g0[k] == 0.0 && rate0[k] > 0.0)) ? V_FLOOR : -V_FLOOR;
+  for (int k = 0; k < 4; k++) set_held(&c.L, Y0, k, g0[k] > 0.0 || (g0[k] == 0.0 && rate0[k] > 0.0), V_FLOOR);
   static const int dir[4] = {0, 0, 0, 0};
   cd_ode ode = {.dim = c.L.dim, .rhs = c_rhs, .nevent = 4, .direction = dir, .events = c_events_fn,
                 .events_without_rates = 1,
