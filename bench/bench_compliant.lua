@@ -13,10 +13,10 @@
 -- Accuracy: the largest error of tappet.y and valve.z over the samples against
 -- the hand C's event mode at rtol = atol = 1e-12 (camdyn at 1e-12 agrees with it
 -- to the digits printed: the same equations). Each side runs a ladder of
--- tolerances; at a given error each side's time is its fastest run at least
--- that accurate. Times: best CPU time of repeated runs (both sides measure
--- process CPU time, so a busy machine slows them alike), camdyn's including
--- the rest state, the history and the call from Lua.
+-- tolerances; at a given error each side's run is its cheapest (fewest
+-- right-hand sides) at least that accurate. Times: best CPU time of repeated
+-- runs (both sides measure process CPU time), camdyn's including the rest
+-- state, the history and the call from Lua; the headline pair again in turns.
 --
 -- With BENCH_CALLGRIND=1 (and valgrind installed) the headline pair is
 -- counted in instructions too (callgrind, each side's run alone: ct:run,
@@ -108,8 +108,8 @@ local function camdyn_side(tol)
 end
 
 local tight = run(1e-12)
-print(string.format("compliant valve train at %.0f rpm, 2 revolutions, %d samples; dim %d (camdyn) / %d (hand C)",
-  W / rpm, #ref, 26, 20))
+print(string.format("compliant valve train at %.0f rpm, 2 revolutions, %d samples; states: camdyn %d (positions, "
+  .. "velocities, contact modes, energies), hand C %d", W / rpm, #ref, 2 * (2 + 8) + 3, 2 * (2 + 8)))
 print(string.format("reference: hand C events at 1e-12 (%d steps, %d events); camdyn at 1e-12 is within %.2g m of it",
   R.steps, R.events, camdyn_error(tight)))
 print(string.format("error = max |tappet.y - ref|, |valve.z - ref| over the samples, m; best CPU time of %d runs\n",
@@ -134,16 +134,18 @@ for _, tol in ipairs(tols) do
   print(string.format("%9.2e | %s | %s | %s", tol, cols(c), cols(d), cols(e)))
 end
 
--- each side's fastest run at least as accurate as `err`
-local function fastest(list, err)
+-- each side's cheapest run at least as accurate as `err`: the fewest
+-- right-hand sides (each side's cost grows with them, and they do not
+-- depend on how busy the machine is)
+local function cheapest(list, err)
   local best
   for _, x in ipairs(list) do
-    if x.err <= err and (not best or x.time < best.time) then best = x end
+    if x.err <= err and (not best or x.evals < best.evals) then best = x end
   end
   return best
 end
 
-print(string.format("\n%10s | %-22s | %-22s | %-22s | %s", "error <=", "camdyn", "hand driver", "hand events",
+print(string.format("\n%10s | %-26s | %-26s | %-26s | %s", "error <=", "camdyn", "hand driver", "hand events",
   "camdyn / best hand C"))
 local default_err = nil
 for _, c in ipairs(sides.camdyn) do if math.abs(c.tol - 1e-9) < 1e-15 then default_err = c.err end end
@@ -151,35 +153,48 @@ local targets = {1e-7, 1e-8, 1e-9, 1e-10, 1e-11}
 if default_err then table.insert(targets, 1, default_err) end
 local duel
 for i, err in ipairs(targets) do
-  local c, d, e = fastest(sides.camdyn, err), fastest(sides.driver, err), fastest(sides.events, err)
-  local function col(x) return x and string.format("%7.3f ms (tol %.1e)", x.time * 1e3, x.tol) or string.format("%22s", "-") end
+  local c, d, e = cheapest(sides.camdyn, err), cheapest(sides.driver, err), cheapest(sides.events, err)
+  local function col(x)
+    return x and string.format("%7.3f ms %5d ev (%.1e)", x.time * 1e3, x.evals, x.tol) or string.format("%26s", "-")
+  end
   local hb = (d and e) and (d.time <= e.time and d or e) or d or e
   local ratio = (c and hb) and c.time / hb.time
   print(string.format("%10.2e | %s | %s | %s | %s%s", err, col(c), col(d), col(e),
     ratio and string.format("%.2f", ratio) or "-", i == 1 and default_err and "   (camdyn's default tolerance)" or ""))
-  if i == 1 and c and hb then duel = {c = c, h = hb, mode = hb == d and "driver" or "events", err = err} end
+  if i == 1 and c and d and e then duel = {c = c, driver = d, events = e, err = err} end
 end
 
--- the headline pair timed again in turns (camdyn, hand C, camdyn, ...), so a
--- machine whose speed drifts slows both alike: the median of the ratios
+-- the headline: at the accuracy camdyn's defaults give, its cheapest run and
+-- each hand mode's, timed again in turns (camdyn, hand C, camdyn, ...) so
+-- that a machine whose speed drifts slows both alike; the median of the
+-- ratios, against the better hand mode
 if duel then
-  local ratios = {}
-  for _ = 1, 9 do
+  local function camdyn_time()
     local c = math.huge
     for _ = 1, 3 do
       local t0 = os.clock()
       run(duel.c.tol)
       c = math.min(c, os.clock() - t0)
     end
-    local h = hand(duel.mode, duel.h.tol, 3, reffile)
-    ratios[#ratios + 1] = c / h.time
+    return c
   end
-  table.sort(ratios)
+  local med = {}
+  for _, mode in ipairs{"driver", "events"} do
+    local ratios = {}
+    for _ = 1, 9 do
+      local c = camdyn_time()
+      ratios[#ratios + 1] = c / hand(mode, duel[mode].tol, 3, reffile).time
+    end
+    table.sort(ratios)
+    med[mode] = ratios
+  end
+  local mode = med.driver[5] >= med.events[5] and "driver" or "events"
+  local ratios, h = med[mode], duel[mode]
   print(string.format("\nat the accuracy of camdyn's defaults (error <= %.2g m): camdyn at tol %.2g (%d steps, %d "
     .. "evaluations) against the hand C's %s mode at tol %.2g (%d steps, %d evaluations), in turns:",
-    duel.err, duel.c.tol, duel.c.steps, duel.c.evals, duel.mode, duel.h.tol, duel.h.steps, duel.h.evals))
-  print(string.format("camdyn / best hand-written C = %.2f (median of 9; %.2f .. %.2f)   (goal <= 1.5)",
-    ratios[5], ratios[1], ratios[9]))
+    duel.err, duel.c.tol, duel.c.steps, duel.c.evals, mode, h.tol, h.steps, h.evals))
+  print(string.format("camdyn / best hand-written C = %.2f (median of 9; %.2f .. %.2f; against the other mode %.2f)"
+    .. "   (goal <= 1.5)", ratios[5], ratios[1], ratios[9], med[mode == "driver" and "events" or "driver"][5]))
   if os.getenv("BENCH_CALLGRIND") == "1" then
     -- instructions of each side's run alone
     local function count(cmd, fn)
@@ -195,8 +210,11 @@ if duel then
     end
     local self = arg[-1] or "camdyn"
     local ic = count(string.format("%s %s --one %.17g", self, arg[0], duel.c.tol), "ct_run*")
-    local ih = count(string.format("%s %s %s %.17g 1", exe, params, duel.mode, duel.h.tol), "run_once*")
-    print(string.format("instructions (callgrind): camdyn %.2fM, hand C %.2fM: %.2f", ic / 1e6, ih / 1e6, ic / ih))
+    for _, m in ipairs{"driver", "events"} do
+      local ih = count(string.format("%s %s %s %.17g 1", exe, params, m, duel[m].tol), "run_once*")
+      print(string.format("instructions (callgrind): camdyn %.2fM, hand C %s %.2fM: %.2f", ic / 1e6, m, ih / 1e6,
+        ic / ih))
+    end
   end
 end
 os.remove(params)
