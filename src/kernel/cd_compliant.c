@@ -207,6 +207,12 @@ cd_compliant *cd_compliant_create(const cd_compliant_def *def, cd_error *err) {
     return NULL;
   }
   const cd_train_def *td = cd_train_get_def(def->train);
+  double zmax = cd_train_get_terms(def->train).ratio * cd_cam_max_lift(td->cam);
+  if (!(def->lash < zmax)) {
+    cd_fail(err, CD_EINVAL, "link.lash (%g m) is not smaller than the valve's whole lift (%g m): the cam could never "
+            "open it (lash is in m: 0.2*mm)", def->lash, zmax);
+    return NULL;
+  }
   if (!(def->coil_bind >= 0.0 && isfinite(def->coil_bind)) ||
       (def->coil_bind > 0.0 && !(def->coil_bind > td->preload))) {
     cd_fail(err, CD_EINVAL, "spring.coil_bind must be a compression larger than the preload %g m (got %g)",
@@ -984,15 +990,7 @@ static cd_history *run_from(const cd_compliant *ct, const cd_run_def *r, double 
                 .events_without_rates = 1,
                 .on_event = c_on_event, .point = c_point, .point_rates = r->drive == CD_DRIVE_FUNCTION ? 2 : 0,
                 .fail = c_fail, .event_name = c_event_name, .ctx = &c};
-  cd_engine_def d = cd_engine_def_default();
-  d.method = r->method;
-  d.rtol = r->rtol;
-  d.atol = r->atol;
-  d.t0 = 0.0;
-  d.t_end = r->t_end;
-  d.dt = r->step;
-  d.fixed_h = r->h;
-  d.max_steps = r->max_steps;
+  cd_engine_def d = cd_engine_def_of_run(r);
   /* chattering: 200 events within a thousandth of the run's duration */
   d.burst_count = 200;
   d.burst_window = 1e-3 * r->t_end;
@@ -1150,13 +1148,22 @@ double cd_compliant_float_speed(const cd_compliant *ct, double lo, double hi, in
   }
   if (scan < 2) scan = 2;
   float_ctx c = {ct, *run, revs, 0, err, NAN};
-  double prev = lo;
   int f = floats_at(&c, lo);
   if (f < 0) return NAN;
-  if (f) {
-    if (phi) *phi = c.phi;
-    return lo;
+  /* floating already at the bottom of the range: look lower, halving, so
+     the answer is never just the range's end */
+  for (int k = 0; f && k < 6; k++) {
+    hi = lo;
+    lo *= 0.5;
+    f = floats_at(&c, lo);
+    if (f < 0) return NAN;
   }
+  if (f) {
+    cd_fail(err, CD_EINVAL, "the valve floats at every speed down to %.4g rad/s (%.4g rpm): check the preload and "
+            "the lash", lo, lo * 30.0 / CD_PI);
+    return NAN;
+  }
+  double prev = lo;
   for (int i = 1; i < scan; i++) {
     if (cd_interrupt_pending()) {
       cd_fail(err, CD_EINTERRUPTED, "interrupted");
