@@ -251,12 +251,19 @@ cd_compliant *cd_compliant_create(const cd_compliant_def *def, cd_error *err) {
   /* dashpots given as a fraction of critical damping on the mass each acts
      on: the tappet side for the cam, the valve side for the link and seat */
   cd_contact_def cam = def->cam, link = def->link, seat = def->seat;
+  /* a Hertzian contact's stiffness at its working load (the spring's
+     preload, through the rocker for the cam): d(k d^e)/dd = e k^(1/e) F^(1-1/e) */
+  double Fp = td->stiffness * td->preload + 1.0;
+  double Fcam = Fp * T->ratio;
+#define KLIN(c, F) ((c).exponent == 1.0 ? (c).stiffness \
+                    : (c).exponent * pow((c).stiffness, 1.0 / (c).exponent) * pow((F), 1.0 - 1.0 / (c).exponent))
   if (cam.damping < 0)
-    cam.damping = cam.restitution > 0 ? 0.0 : 2.0 * cam.damping_ratio * sqrt(cam.stiffness * T->m1);
+    cam.damping = cam.restitution > 0 ? 0.0 : 2.0 * cam.damping_ratio * sqrt(KLIN(cam, Fcam) * T->m1);
   if (link.damping < 0)
-    link.damping = link.restitution > 0 ? 0.0 : 2.0 * link.damping_ratio * sqrt(link.stiffness * T->m2);
+    link.damping = link.restitution > 0 ? 0.0 : 2.0 * link.damping_ratio * sqrt(KLIN(link, Fp) * T->m2);
   if (seat.damping < 0)
-    seat.damping = seat.restitution > 0 ? 0.0 : 2.0 * seat.damping_ratio * sqrt(seat.stiffness * T->m2);
+    seat.damping = seat.restitution > 0 ? 0.0 : 2.0 * seat.damping_ratio * sqrt(KLIN(seat, Fp) * T->m2);
+#undef KLIN
   ct->def.cam = cam;
   ct->def.link = link;
   ct->def.seat = seat;
@@ -732,10 +739,17 @@ static double m_bounce_height(const cd_history *h) {
   return best;
 }
 
+/* Float: the follower leaves the cam while the cam is lifting the valve,
+ * between the link lifting it off its seat and its landing. The jolt of a
+ * landing can throw the follower off the cam too: not float. */
 static const cd_event_record *first_float(const cd_history *h) {
+  double out[C_N];
+  int lifted = cd_history_at(h, cd_history_t0(h), out, NULL) == CD_OK && out[C_VALVE_Z] > 0.0;
   for (size_t i = 0; i < cd_history_event_count(h); i++) {
     const cd_event_record *e = cd_history_event(h, i);
-    if (e->kind == CD_CEV_CAM_SEPARATION && after(h, e, C_VALVE_Z) > 0.0) return e;
+    if (e->kind == CD_CEV_SEAT_LIFT) lifted = lifted || !bounce_lift(h, e);
+    else if (e->kind == CD_CEV_SEAT_IMPACT) lifted = 0;
+    else if (e->kind == CD_CEV_CAM_SEPARATION && lifted && after(h, e, C_VALVE_Z) > 0.0) return e;
   }
   return NULL;
 }
