@@ -553,6 +553,14 @@ local function check_opts(opts, fname, allowed)
       camdyn._raise(string.format("%s: unknown option '%s' (allowed: %s)", fname, tostring(k), table.concat(names, ", ")))
     end
   end
+  -- a drawing's size in characters (or an SVG's in pixels): bounded, so a
+  -- huge width cannot grow a string of gigabytes
+  for k, hi in pairs{width = 4000, height = 2000} do
+    local v = opts[k]
+    if v ~= nil and (type(v) ~= "number" or v ~= math.floor(v) or v < 4 or v > hi) then
+      camdyn._raise(string.format("%s: %s must be a whole number from 4 to %d (got %s)", fname, k, hi, tostring(v)))
+    end
+  end
   return opts
 end
 

@@ -22,7 +22,8 @@ function M.range(a, b, n)
   if n > 10000000 then camdyn._raise(string.format("camdyn.range: n must be at most 10000000 (got %d)", n)) end
   local out = {}
   if n == 1 then return {a} end
-  for i = 0, n - 1 do out[i + 1] = a + (b - a) * i / (n - 1) end
+  -- a (1 - u) + b u: never b - a, which overflows for ends near the largest double
+  for i = 0, n - 1 do local u = i / (n - 1); out[i + 1] = a * (1 - u) + b * u end
   out[n] = b
   return out
 end

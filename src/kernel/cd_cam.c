@@ -85,13 +85,26 @@ static cd_cam *cam_new(cd_cam_kind kind, double rb, const cd_follower *f) {
   return cam;
 }
 
-static void find_max_lift(cd_cam *cam) {
+/* The largest lift, and whether the profile is finite everywhere (huge but
+ * finite inputs can overflow the geometry: a 1e300 m disc). */
+static int find_max_lift(cd_cam *cam) {
   double y[4], best = -HUGE_VAL;
+  int finite = 1;
   for (int i = 0; i < 3600; i++) {
     cd_cam_eval(cam, CD_TWO_PI * i / 3600, y);
     if (y[0] > best) best = y[0];
+    for (int k = 0; k < 4; k++) finite &= isfinite(y[k]) != 0;
   }
   cam->max_lift = best;
+  return finite && isfinite(best);
+}
+
+static cd_cam *checked(cd_cam *cam, cd_error *err) {
+  if (find_max_lift(cam)) return cam;
+  cd_cam_destroy(cam);
+  cd_fail(err, CD_EINVAL, "the cam's lift is not a finite number everywhere: its dimensions are too large or "
+                          "too far apart for double precision (camdyn works in m: 20*mm)");
+  return NULL;
 }
 
 cd_cam *cd_cam_eccentric_create(double radius, double ecc, const cd_follower *f, cd_error *err) {
@@ -131,8 +144,7 @@ cd_cam *cd_cam_eccentric_create(double radius, double ecc, const cd_follower *f,
     cam->c0x = -ecc * cam->follower.offset / rp;
     cam->c0y = -ecc * cam->pitch_d / rp;
   }
-  find_max_lift(cam);
-  return cam;
+  return checked(cam, err);
 }
 
 static const char *const seg_kind_name[] = {"rise", "dwell", "return"};
@@ -245,8 +257,7 @@ cd_cam *cd_cam_segments_create(double rb, const cd_follower *f, const cd_segment
   }
   /* absorb the rounding of the sum so the last segment ends at exactly 2 pi */
   cam->seg[nseg - 1].beta = CD_TWO_PI - cam->seg[nseg - 1].start;
-  find_max_lift(cam);
-  return cam;
+  return checked(cam, err);
 }
 
 cd_cam *cd_cam_spline_create(double rb, const cd_follower *f, const double *angle,
@@ -265,8 +276,7 @@ cd_cam *cd_cam_spline_create(double rb, const cd_follower *f, const double *angl
     return NULL;
   }
   cam->sp = sp;
-  find_max_lift(cam);
-  return cam;
+  return checked(cam, err);
 }
 
 void cd_cam_destroy(cd_cam *cam) {

@@ -66,6 +66,17 @@ int cd_law_poly(cd_law *law, const double *at0, int n0, const double *at1, int n
   gsl_linalg_LU_solve(&Av.matrix, perm, &bv.vector, &xv.vector);
   gsl_permutation_free(perm);
   for (int c = 0; c < m; c++) law->coef[n0 + c] = x[c];
+  /* finite conditions can still overflow the polynomial (1e308 at one end) */
+  double s4[4];
+  int bad = 0;
+  for (int k = 0; k < n; k++) bad |= !isfinite(law->coef[k]);
+  for (int i = 0; i <= 16 && !bad; i++) {
+    cd_law_eval(law, i / 16.0, s4);
+    for (int k = 0; k < 4; k++) bad |= !isfinite(s4[k]);
+  }
+  if (bad)
+    return cd_fail(err, CD_EINVAL, "these conditions give a polynomial that is not finite on [0, 1] (a condition "
+                                   "too large: normalized conditions are of order 1 to 100)");
   return CD_OK;
 }
 
