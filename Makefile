@@ -1,12 +1,15 @@
 # A thin wrapper over CMake (as Neovim's): `make run`, `make test`, `make asan`.
 BUILD      ?= build
 ASAN_BUILD ?= build-asan
+TSAN_BUILD ?= build-tsan
+COV_BUILD  ?= build-cov
+SECONDS    ?= 600
 CMAKE      ?= cmake
 JOBS       ?= $(shell nproc 2>/dev/null || echo 2)
 # Debian 12 packages the build, the tests and the plots need.
-DEB_PKGS   := cmake gcc make pkg-config liblua5.4-dev lua5.4 libreadline-dev libgsl-dev gnuplot-nox python3 groff-base parallel luarocks
+DEB_PKGS   := cmake gcc make pkg-config liblua5.4-dev lua5.4 libreadline-dev libgsl-dev gnuplot-nox python3 groff-base parallel luarocks lcov valgrind
 
-.PHONY: all deps build run test asan install clean bench
+.PHONY: all deps build run test asan fuzz tsan valgrind coverage install clean bench
 
 all: build
 
@@ -43,6 +46,41 @@ asan: deps
 	ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
 	  ctest --test-dir $(ASAN_BUILD) -j$(JOBS) --output-on-failure
 
+# The Lua-API fuzzer for SECONDS (default 600) under ASan + UBSan, a seed a
+# minute (SEED=n starts there): every finding and crash with its replay line.
+fuzz: deps
+	$(CMAKE) -S . -B $(ASAN_BUILD) -DCMAKE_BUILD_TYPE=Debug -DCAMDYN_SANITIZE=ON
+	$(CMAKE) --build $(ASAN_BUILD) -j$(JOBS)
+	tests/fuzz/campaign.sh ./$(ASAN_BUILD)/camdyn $(SECONDS) $(SEED)
+
+# ThreadSanitizer: the sweep tests (threads, Ctrl-C in the middle, failing points).
+tsan: deps
+	$(CMAKE) -S . -B $(TSAN_BUILD) -DCMAKE_BUILD_TYPE=Debug -DCAMDYN_TSAN=ON
+	$(CMAKE) --build $(TSAN_BUILD) -j$(JOBS)
+	TSAN_OPTIONS="halt_on_error=1 exitcode=66 suppressions=$(CURDIR)/tests/tsan.supp" \
+	  ctest --test-dir $(TSAN_BUILD) -j$(JOBS) --output-on-failure -R '$(TSAN_TESTS)'
+TSAN_TESTS := sweep|threads|shards|float_map|engine
+
+# valgrind's memcheck on the examples (optional; the plain build).
+valgrind: build
+	@for e in examples/*.lua; do \
+	  echo "valgrind $$e"; \
+	  (cd $(BUILD) && valgrind -q --error-exitcode=1 --leak-check=full --errors-for-leak-kinds=definite \
+	    --suppressions=$(CURDIR)/tests/valgrind.supp ./camdyn ../$$e >/dev/null) || exit 1; \
+	done
+
+# Line and branch coverage of the suite (gcov + lcov), in its own build.
+coverage: deps
+	$(CMAKE) -S . -B $(COV_BUILD) -DCMAKE_BUILD_TYPE=Debug -DCAMDYN_COVERAGE=ON
+	$(CMAKE) --build $(COV_BUILD) -j$(JOBS)
+	lcov -q --zerocounters --directory $(COV_BUILD)
+	-ctest --test-dir $(COV_BUILD) -j$(JOBS) -E 'luarocks_make'
+	lcov -q --capture --rc lcov_branch_coverage=1 --directory $(COV_BUILD) --output-file $(COV_BUILD)/all.info
+	lcov -q --rc lcov_branch_coverage=1 --extract $(COV_BUILD)/all.info '$(CURDIR)/src/*' --output-file $(COV_BUILD)/camdyn.info
+	genhtml -q --branch-coverage $(COV_BUILD)/camdyn.info --output-directory $(COV_BUILD)/html
+	lcov --rc lcov_branch_coverage=1 --list $(COV_BUILD)/camdyn.info
+	@echo "report: $(COV_BUILD)/html/index.html"
+
 bench: build
 	$(CMAKE) --build $(BUILD) --target bench_handc bench_engine
 	./$(BUILD)/bench_engine
@@ -56,4 +94,4 @@ install: build
 	$(CMAKE) --install $(BUILD)
 
 clean:
-	rm -rf $(BUILD) $(ASAN_BUILD)
+	rm -rf $(BUILD) $(ASAN_BUILD) $(TSAN_BUILD) $(COV_BUILD)

@@ -493,9 +493,8 @@ function series.Series.plot(s, ...)
   local spec = plot_spec("series:plot", ...)
   if spec == nil or (type(spec) == "table" and spec[1] == nil) then
     local t = type(spec) == "table" and spec or {}
-    local full = {"s", "v", "a", "j", x = "phi"}
-    for k, v in pairs(t) do full[k] = v end
-    if not s._c.s then full = {s._order[2], x = s._order[1]} end
+    local full = s._c.s and {"s", "v", "a", "j", x = "phi"} or {s._order[2], x = s._order[1]}
+    for k, v in pairs(t) do full[k] = v end   -- the options (text = true...) kept either way
     spec = full
   end
   return plot.plot_source(s, spec, "series:plot", "t")
@@ -1041,5 +1040,67 @@ camdyn._help = help
 ---------------------------------------------------------------- lessons
 -- lesson(), lesson.list(): guided lessons in the REPL (lua/lesson.lua, lessons/).
 camdyn.lesson = require("camdyn.lesson")
+
+---------------------------------------------------------------- guarded entry points
+-- What the fuzzer (tests/fuzz/fuzz.lua) taught: a method written in Lua, given
+-- another type as self, a closed object, or an object whose parent was
+-- closed, failed inside camdyn's own files ("lua/plot.lua:505: calling
+-- 'channels' on bad self"). So every Lua-written method checks its self, and
+-- an error raised in lua/ (or by a C function called from there, which
+-- reports the caller's line) is re-raised at the user's call under the
+-- method's name. Errors already naming the user's line, and the values a
+-- user's callback raised, pass unchanged.
+local function relay(fname, ok, ...)
+  if ok then return ... end
+  local e = ...
+  local rest = type(e) == "string" and e:match("^lua/[%w_]+%.lua:%d+: (.*)$")
+  if rest then
+    rest = rest:gsub("^bad argument (#%d+) to '[^']*'", "bad argument %1")
+      :gsub("^calling '[^']*' on bad self %((.*)%)$", "%1")
+    if rest:sub(1, #fname + 1) ~= fname .. ":" then rest = fname .. ": " .. rest end
+    camdyn._raise(rest)
+  end
+  error(e, 0)
+end
+camdyn._relay = relay
+
+local prefix_of = {Cam = "cam", Train = "train", History = "h", Compliant = "ct", Series = "series",
+  SweepResult = "res", Law = "law"}
+local what_of = {Cam = "cam", Train = "valvetrain", History = "history", Compliant = "compliant valvetrain",
+  Series = "series", SweepResult = "study's results", Law = "law"}
+local function is_lua(f) return type(f) == "function" and debug.getinfo(f, "S").what == "Lua" end
+for tn, prefix in pairs(prefix_of) do
+  local view = T[tn]
+  local methods = type(view.__index) == "table" and view.__index or view.methods
+  local wrapped = {}
+  for k, f in pairs(methods) do
+    if type(k) == "string" and is_lua(f) then
+      local fname = prefix .. ":" .. k
+      wrapped[k] = function(self, ...)
+        if getmetatable(self) ~= camdyn._types[tn] then   -- (the C types' protected views, once made)
+          camdyn._raise(string.format("%s: call it on a %s, as x:%s(...) (got %s)", fname, what_of[tn], k,
+            type(self) == "userdata" and tostring(getmetatable(self) and getmetatable(self).__name or "userdata")
+            or type(self)))
+        end
+        return relay(fname, pcall(f, self, ...))
+      end
+    end
+  end
+  for k, f in pairs(wrapped) do methods[k] = f end
+  -- print(x) never fails: a summary that cannot be made says why
+  local ts = view.__tostring
+  if is_lua(ts) then
+    view.__tostring = function(x)
+      local ok, text = pcall(ts, x)
+      if ok and type(text) == "string" then return text end
+      local why = type(text) == "string" and text:gsub("^lua/[%w_]+%.lua:%d+: ", "") or type(text)
+      return string.format("%s (cannot be described: %s)", what_of[tn], why)
+    end
+  end
+end
+for _, k in ipairs{"series", "plot", "sweep", "range"} do
+  local f = camdyn[k]
+  camdyn[k] = function(...) return relay("camdyn." .. k, pcall(f, ...)) end
+end
 
 return camdyn

@@ -200,13 +200,22 @@ function P.parse(spec, fname, default_x)
     panels[#panels + 1] = p
   end
   if #panels == 0 then camdyn._raise(fname .. ": name at least one channel to plot") end
+  P.check_sizes(spec, fname)
+  return panels, spec.x or default_x, spec
+end
+
+-- The options every plot bounds: width and height (a plot of 1e9 columns is
+-- a string of gigabytes), and a title that is text.
+function P.check_sizes(spec, fname)
   for _, k in ipairs{"width", "height"} do
     local v = spec[k]
     if v ~= nil and (type(v) ~= "number" or v ~= math.floor(v) or v < 4 or v > 2000) then
       camdyn._raise(string.format("%s: %s must be a whole number from 4 to 2000 (got %s)", fname, k, tostring(v)))
     end
   end
-  return panels, spec.x or default_x, spec
+  if spec.title ~= nil and type(spec.title) ~= "string" then
+    camdyn._raise(string.format("%s: title must be a string (got %s)", fname, type(spec.title)))
+  end
 end
 
 ---------------------------------------------------------------- terminal plot

@@ -24,13 +24,44 @@ end
 
 -- M.new{columns = {t = {...}, ...}, order = {"t", ...}, units = {t = "s", ...},
 --       eval = function(t) -> {name = value, ...} (optional), title = "..."}
+-- camdyn.series checks what it is given (the fuzzer found it took anything):
+-- columns of numbers, all as long, an order naming each once, "t" among them.
 function M.new(def)
-  local n = #def.columns[def.order[1]]
-  for _, name in ipairs(def.order) do
-    assert(#def.columns[name] == n, "series: columns differ in length")
+  local function fail(fmt, ...) camdyn._raise("camdyn.series: " .. string.format(fmt, ...)) end
+  if type(def) ~= "table" then fail("give a table {columns = {t = {...}, ...}, order = {\"t\", ...}} (got %s)", type(def)) end
+  for k in pairs(def) do
+    if k ~= "columns" and k ~= "order" and k ~= "units" and k ~= "eval" and k ~= "title" then
+      fail("unknown option '%s' (allowed: columns, order, units, eval, title)", tostring(k))
+    end
   end
-  return setmetatable({_c = def.columns, _order = def.order, _units = def.units or {},
-    _eval = def.eval, _n = n, title = def.title}, Series)
+  local cols, order, units = def.columns, def.order, def.units
+  if type(cols) ~= "table" then fail("columns must be a table of arrays {t = {...}, ...} (got %s)", type(cols)) end
+  if type(order) ~= "table" or rawlen(order) < 1 then fail("order must list the channels, e.g. {\"t\", \"x\"}") end
+  if units ~= nil and type(units) ~= "table" then fail("units must be a table {t = \"s\", ...} (got %s)", type(units)) end
+  if def.eval ~= nil and type(def.eval) ~= "function" then fail("eval must be a function of t (got %s)", type(def.eval)) end
+  if def.title ~= nil and type(def.title) ~= "string" then fail("title must be a string (got %s)", type(def.title)) end
+  local c, u, o, seen, n = {}, {}, {}, {}, nil
+  for i = 1, rawlen(order) do
+    local name = rawget(order, i)
+    if type(name) ~= "string" or seen[name] then fail("order[%d] must be a channel name, once (got %s)", i, tostring(name)) end
+    seen[name] = true
+    local col = rawget(cols, name)
+    if type(col) ~= "table" then fail("columns.%s must be an array of numbers (got %s)", name, type(col)) end
+    local m = rawlen(col)
+    if n and m ~= n then fail("columns differ in length (%s has %d, %s %d)", o[1], n, name, m) end
+    n = m
+    local copy = {}
+    for j = 1, m do
+      local v = rawget(col, j)
+      if type(v) ~= "number" then fail("columns.%s[%d] must be a number (got %s)", name, j, type(v)) end
+      copy[j] = v
+    end
+    o[i], c[name] = name, copy
+    local un = units and rawget(units, name)
+    u[name] = type(un) == "string" and un or ""
+  end
+  if not c.t then fail("the channels need t, the time in s") end
+  return setmetatable({_c = c, _order = o, _units = u, _eval = def.eval, _n = n, title = def.title}, Series)
 end
 
 local function check_channel(self, name, fname)

@@ -18,8 +18,8 @@ function M.range(a, b, n)
   if type(n) ~= "number" or n ~= math.floor(n) then
     camdyn._raise(string.format("camdyn.range: n must be a whole number >= 1 (got %s)", tostring(n)))
   end
-  if n < 1 then camdyn._raise(string.format("camdyn.range: the range is empty: n must be >= 1 (got %d)", n)) end
-  if n > 10000000 then camdyn._raise(string.format("camdyn.range: n must be at most 10000000 (got %d)", n)) end
+  if n < 1 then camdyn._raise(string.format("camdyn.range: the range is empty: n must be >= 1 (got %s)", tostring(n))) end
+  if n > 10000000 then camdyn._raise(string.format("camdyn.range: n must be at most 10000000 (got %s)", tostring(n))) end
   local out = {}
   if n == 1 then return {a} end
   -- a (1 - u) + b u: never b - a, which overflows for ends near the largest double
@@ -317,6 +317,8 @@ function Results:plot(x, y, opts)
   if type(x) ~= "string" or type(y) ~= "string" then
     camdyn._raise("res:plot: give the x column and the y column, e.g. res:plot(\"speed\", \"min:contact.force\")")
   end
+  if type(opts) ~= "table" then camdyn._raise("res:plot: options must be a table such as {text = true} (got " .. type(opts) .. ")") end
+  P.check_sizes(opts, "res:plot")
   self:get(x); self:get(y)
   local others = {}
   for _, p in ipairs(self.params) do if p ~= x then others[#others + 1] = p end end
@@ -343,7 +345,7 @@ function Results:plot(x, y, opts)
   for gi, k in ipairs(order) do
     if gi > 8 then break end   -- the panel's legend says how many are not drawn
     local byx = {}
-    for _, r in ipairs(groups[k]) do byx[r[x]] = r[y] end
+    for _, r in ipairs(groups[k]) do if type(r[x]) == "number" and r[x] == r[x] then byx[r[x]] = r[y] end end
     local ys = {}
     for i, xv in ipairs(xs) do
       local v = byx[xv]

@@ -69,3 +69,26 @@ add_test(NAME docs_shards COMMAND ${PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/docs/te
 
 # `luarocks make` builds and installs the module (docs/manual.md); a separate release build.
 add_test(NAME luarocks_make COMMAND ${PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/docs/test_rockspec.py ${CMAKE_SOURCE_DIR})
+
+# The Lua-API fuzzer (tests/fuzz/fuzz.lua): a short seeded run (20 s in the
+# sanitized build, 5 s plain); `make fuzz SECONDS=600` runs a long campaign.
+if(CAMDYN_SANITIZE OR CAMDYN_TSAN)
+  set(FUZZ_SECONDS 20)
+else()
+  set(FUZZ_SECONDS 5)
+endif()
+add_test(NAME fuzz_api COMMAND camdyn ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/fuzz.lua --seed 1 --seconds ${FUZZ_SECONDS}
+         --log ${CMAKE_CURRENT_BINARY_DIR}/fuzz-1.log --quiet WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+set_tests_properties(fuzz_api PROPERTIES ENVIRONMENT
+  "CAMDYN_FUZZ_DIR=${CMAKE_CURRENT_BINARY_DIR};XDG_STATE_HOME=${CMAKE_CURRENT_BINARY_DIR}/fuzz-state" TIMEOUT 300)
+if(LUA54)
+  # the same in a stock lua5.4 with the module, briefly
+  add_test(NAME fuzz_module COMMAND ${LUA54} -e "package.cpath = '$<TARGET_FILE_DIR:camdyn_module>/?.so;' .. package.cpath"
+           ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/fuzz.lua --seed 2 --seconds 3 --log ${CMAKE_CURRENT_BINARY_DIR}/fuzz-2.log --quiet
+           WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+  set(fuzz_module_env "CAMDYN_FUZZ_DIR=${CMAKE_CURRENT_BINARY_DIR}")
+  if(CAMDYN_SANITIZE)
+    list(APPEND fuzz_module_env "LD_PRELOAD=${ASAN_LIB}:${UBSAN_LIB}")
+  endif()
+  set_tests_properties(fuzz_module PROPERTIES ENVIRONMENT "${fuzz_module_env}" TIMEOUT 120)
+endif()

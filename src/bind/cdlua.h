@@ -25,6 +25,15 @@ int cdL_error(lua_State *L, const char *fname, const char *fmt, ...)
 #endif
     ;
 
+/* The text of an error value a user's callback raised (at idx): the string
+ * (or number) itself, else "an error value of type table" pushed on the
+ * stack: never NULL, which "%s" would print as "(null)". */
+static inline const char *cdL_errtext(lua_State *L, int idx) {
+  int t = lua_type(L, idx);
+  if (t == LUA_TSTRING || t == LUA_TNUMBER) return lua_tostring(L, idx);
+  return lua_pushfstring(L, "an error value of type %s", lua_typename(L, t));
+}
+
 /* Refuses string keys of the table at idx that are not in allowed (NULL-
  * terminated); integer keys are left to the caller. */
 void cdL_check_keys(lua_State *L, int idx, const char *fname, const char *prefix,

@@ -267,7 +267,7 @@ static int l_fn(lua_State *L) {
     lua_pushvalue(L, fi);
     lua_pushnumber(L, a[i]);
     if (lua_pcall(L, 1, 1, 0) != LUA_OK)
-      return cdL_error(L, fn, "the lift function failed at phi = %f rad: %s", a[i], lua_tostring(L, -1));
+      return cdL_error(L, fn, "the lift function failed at phi = %f rad: %s", a[i], cdL_errtext(L, -1));
     if (lua_type(L, -1) != LUA_TNUMBER)
       return cdL_error(L, fn, "the lift function returned %s at phi = %f rad (needs a number, m)",
                        luaL_typename(L, -1), a[i]);

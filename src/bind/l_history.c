@@ -61,7 +61,7 @@ int cdL_run_model(lua_State *L, const char *fn, int kinematic_options) {
     if (err.status == CD_ECALLBACK && cb.errref != LUA_NOREF) {
       lua_rawgeti(L, LUA_REGISTRYINDEX, cb.errref);
       luaL_unref(L, LUA_REGISTRYINDEX, cb.errref);
-      return cdL_error(L, fn, "%s: %s", err.msg, lua_tostring(L, -1));
+      return cdL_error(L, fn, "%s: %s", err.msg, cdL_errtext(L, -1));
     }
     if (cb.errref != LUA_NOREF) luaL_unref(L, LUA_REGISTRYINDEX, cb.errref);
     return cdL_error(L, fn, "%s", err.msg);
@@ -371,7 +371,12 @@ static int h_info(lua_State *L) {
 /* h[i]: sample i as a table of channels; h.contact_lost; methods. */
 static int h_index(lua_State *L) {
   luaL_checkudata(L, 1, CD_HISTORY_MT);   /* a closed history's methods raise when called */
-  if (lua_isinteger(L, 2)) {
+  int sample = lua_isinteger(L, 2);
+  if ((sample || (lua_type(L, 2) == LUA_TSTRING && strcmp(lua_tostring(L, 2), "contact_lost") == 0)) &&
+      !cdL_handle_test(L, 1, CD_HISTORY_MT))   /* ipairs(h) names no function: say which */
+    return cdL_error(L, sample ? "h[i]" : "h.contact_lost",
+                     "the history is closed (its __close or __gc has run): make a new one");
+  if (sample) {
     const cd_history *h = checkhist(L, 1);
     lua_Integer i = lua_tointeger(L, 2);
     if (i < 1 || (lua_Unsigned)i > cd_history_size(h)) return 0;

@@ -125,7 +125,7 @@ static int serial_job(lua_State *L) {
     luaL_unref(L, LUA_REGISTRYINDEX, cb.errref);
     if (!h) {
       size_t len = strlen(j->err.msg);
-      snprintf(j->err.msg + len, sizeof j->err.msg - len, ": %s", lua_tostring(L, -1));
+      snprintf(j->err.msg + len, sizeof j->err.msg - len, ": %s", cdL_errtext(L, -1));
     }
     lua_pop(L, 1);
   }

@@ -98,7 +98,7 @@ static int l_valvetrain(lua_State *L) {
       lua_pushvalue(L, fi);
       lua_pushnumber(L, ga[i]);
       if (lua_pcall(L, 1, 1, 0) != LUA_OK)
-        return cdL_error(L, fn, "gas_force failed at phi = %f rad: %s", ga[i], lua_tostring(L, -1));
+        return cdL_error(L, fn, "gas_force failed at phi = %f rad: %s", ga[i], cdL_errtext(L, -1));
       if (lua_type(L, -1) != LUA_TNUMBER || !isfinite(lua_tonumber(L, -1)))
         return cdL_error(L, fn, "gas_force must return a finite number, N (got %s at phi = %f rad)",
                          luaL_typename(L, -1), ga[i]);

@@ -234,9 +234,9 @@ cd_compliant *cd_compliant_create(const cd_compliant_def *def, cd_error *err) {
   T->m1 = ct->tt.B_tappet + ct->tt.B_rocker;
   T->m2 = td->valve_mass + (ct->n == 0 ? def->spring_mass / 3.0 : 0.0);
   if (!(T->m1 > 0.0) || !(T->m2 > 0.0)) {
-    free(ct);
     cd_fail(err, CD_EINVAL, "the compliant model needs mass on both sides of the link: tappet_mass or rocker.inertia "
                             "(got %g kg), and valve_mass (got %g kg)", T->m1, T->m2);
+    free(ct);   /* after the message: T points into ct */
     return NULL;
   }
   if (ct->n > 0) {
