@@ -59,7 +59,7 @@ tsan: deps
 	$(CMAKE) --build $(TSAN_BUILD) -j$(JOBS)
 	TSAN_OPTIONS="halt_on_error=1 exitcode=66 suppressions=$(CURDIR)/tests/tsan.supp" \
 	  ctest --test-dir $(TSAN_BUILD) -j$(JOBS) --output-on-failure -R '$(TSAN_TESTS)'
-TSAN_TESTS := sweep|threads|shards|float_map|engine
+TSAN_TESTS := sweep|float_map|shards|fuzz_api
 
 # valgrind's memcheck on the examples (optional; the plain build).
 valgrind: build

@@ -1062,7 +1062,6 @@ local function relay(fname, ok, ...)
   end
   error(e, 0)
 end
-camdyn._relay = relay
 
 local prefix_of = {Cam = "cam", Train = "train", History = "h", Compliant = "ct", Series = "series",
   SweepResult = "res", Law = "law"}

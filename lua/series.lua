@@ -101,12 +101,31 @@ local function locate(t, x)
   return lo
 end
 
+-- The evaluator's every channel at x, checked: a user's eval may return
+-- anything (the fuzzer's returned {t = t} for a series of t and x).
+local function evaluate(self, x, fname)
+  local r = self._eval(x)
+  if type(r) ~= "table" then
+    camdyn._raise(string.format("%s: the series' eval returned %s at t = %g, not a table of channels", fname, type(r), x))
+  end
+  local out = {}
+  for _, k in ipairs(self._order) do
+    local v = r[k]
+    if type(v) ~= "number" then
+      camdyn._raise(string.format("%s: the series' eval gave %s for channel '%s' at t = %g (needs a number)",
+        fname, type(v), k, x))
+    end
+    out[k] = v
+  end
+  return out
+end
+
 function Series:at(x)
   local t = self._c.t
   if type(x) ~= "number" or not (x >= t[1] and x <= t[#t]) then
     camdyn._raise(string.format("series:at: t must be within [%g, %g] s (got %s)", t[1], t[#t], tostring(x)))
   end
-  if self._eval then return self._eval(x) end
+  if self._eval then return evaluate(self, x, "series:at") end
   local i = locate(t, x)
   local j = math.min(i + 1, #t)
   local u = (j > i) and (x - t[i]) / (t[j] - t[i]) or 0
@@ -125,7 +144,7 @@ local function extreme(self, name, sign, fname)
     if sign * col[i] > best then best, ib = sign * col[i], i end
   end
   if self._eval and ib > 1 and ib < self._n then
-    local x, f = camdyn._minimize(function(tt) return -sign * self._eval(tt)[name] end, t[ib - 1], t[ib], t[ib + 1])
+    local x, f = camdyn._minimize(function(tt) return -sign * evaluate(self, tt, fname)[name] end, t[ib - 1], t[ib], t[ib + 1])
     if -f >= best then return -sign * f, x end
   end
   return sign * best, t[ib]
@@ -166,7 +185,7 @@ function Series:at_angle(angle)
   local x = t[i] + u * (t[j] - t[i])
   if self._eval and u > 0 and u < 1 then
     -- the time at which the exact phi equals the angle, by Brent on (phi - angle)^2
-    x = camdyn._minimize(function(tt) return (self._eval(tt).phi - angle) ^ 2 end, t[i], x, t[j])
+    x = camdyn._minimize(function(tt) return (evaluate(self, tt, "series:at_angle").phi - angle) ^ 2 end, t[i], x, t[j])
   end
   return self:at(x)
 end

@@ -9,6 +9,13 @@ target_link_libraries(test_engine PRIVATE cdkernel)
 target_include_directories(test_engine PRIVATE c)
 add_test(NAME engine COMMAND test_engine)
 
+# Allocation-failure injection: the Lua allocator's and the kernel's k-th
+# allocation failing, over a build, runs, a sweep and a plot (tests/fuzz/oom.lua).
+add_executable(test_oom c/test_oom.c)
+target_link_libraries(test_oom PRIVATE cdbind)
+add_test(NAME oom COMMAND test_oom ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/oom.lua WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+set_tests_properties(oom PROPERTIES TIMEOUT 600)
+
 # Lua test scripts, run by the built program.
 file(GLOB LUA_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/lua/test_*.lua)
 foreach(t ${LUA_TESTS})

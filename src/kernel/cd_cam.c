@@ -1,5 +1,7 @@
 /* cd_cam.c — lift evaluation and follower geometry of disc cams. */
 #include "cd_cam.h"
+
+#include "cd_alloc.h"
 #include "cd_util.h"
 
 #include <math.h>
@@ -58,7 +60,7 @@ static int check_follower(const cd_follower *f, double rb, cd_error *err) {
 }
 
 static cd_cam *cam_new(cd_cam_kind kind, double rb, const cd_follower *f) {
-  cd_cam *cam = calloc(1, sizeof *cam);
+  cd_cam *cam = cd_calloc(1, sizeof *cam);
   if (!cam) return NULL;
   cam->kind = kind;
   cam->follower = *f;
@@ -243,7 +245,7 @@ cd_cam *cd_cam_segments_create(double rb, const cd_follower *f, const cd_segment
     return NULL;
   }
   cd_cam *cam = cam_new(CD_CAM_SEGMENTS, rb, f);
-  if (cam) cam->seg = malloc(sizeof(cd_segment) * nseg);
+  if (cam) cam->seg = cd_malloc(sizeof(cd_segment) * nseg);
   if (!cam || !cam->seg) {
     cd_cam_destroy(cam);
     cd_fail(err, CD_ENOMEM, "out of memory");
@@ -281,9 +283,9 @@ cd_cam *cd_cam_spline_create(double rb, const cd_follower *f, const double *angl
 
 void cd_cam_destroy(cd_cam *cam) {
   if (!cam) return;
-  free(cam->seg);
+  cd_free(cam->seg);
   cd_pspline_destroy(cam->sp);
-  free(cam);
+  cd_free(cam);
 }
 
 cd_cam_kind cd_cam_kind_of(const cd_cam *cam) { return cam->kind; }

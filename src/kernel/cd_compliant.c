@@ -1,6 +1,8 @@
 /* cd_compliant.c — the compliant valve train: unilateral contacts, lash,
  * seat impact and a discretized spring, on the run engine. */
 #include "cd_compliant.h"
+
+#include "cd_alloc.h"
 #include "cd_engine.h"
 #include "cd_util.h"
 
@@ -219,7 +221,7 @@ cd_compliant *cd_compliant_create(const cd_compliant_def *def, cd_error *err) {
             td->preload, def->coil_bind);
     return NULL;
   }
-  cd_compliant *ct = calloc(1, sizeof *ct);
+  cd_compliant *ct = cd_calloc(1, sizeof *ct);
   if (!ct) {
     cd_fail(err, CD_ENOMEM, "out of memory");
     return NULL;
@@ -236,7 +238,7 @@ cd_compliant *cd_compliant_create(const cd_compliant_def *def, cd_error *err) {
   if (!(T->m1 > 0.0) || !(T->m2 > 0.0)) {
     cd_fail(err, CD_EINVAL, "the compliant model needs mass on both sides of the link: tappet_mass or rocker.inertia "
                             "(got %g kg), and valve_mass (got %g kg)", T->m1, T->m2);
-    free(ct);   /* after the message: T points into ct */
+    cd_free(ct);   /* after the message: T points into ct */
     return NULL;
   }
   if (ct->n > 0) {
@@ -279,7 +281,7 @@ cd_compliant *cd_compliant_create(const cd_compliant_def *def, cd_error *err) {
   return ct;
 }
 
-void cd_compliant_destroy(cd_compliant *ct) { free(ct); }
+void cd_compliant_destroy(cd_compliant *ct) { cd_free(ct); }
 
 /* ------------------------------------------------------------ the state */
 

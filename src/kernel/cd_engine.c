@@ -1,6 +1,8 @@
 /* cd_engine.c — free adaptive steps, dense output and events (see cd_engine.h). */
 #include "cd_engine.h"
 
+#include "cd_alloc.h"
+
 #include <float.h>
 #include <gsl/gsl_errno.h>
 #include <gsl/gsl_odeiv2.h>
@@ -356,7 +358,7 @@ int cd_engine_run(const cd_ode *ode, const cd_engine_def *d, const double *y0, c
   size_t ng = (size_t)(ne > 0 ? ne : 1);
   enum { NBUF = 64 };   /* samples handed to ode->points at a time */
   size_t nd = (size_t)n * (22 + NBUF) + NBUF + ng * 5 + (size_t)(d->burst_count > 0 ? d->burst_count : 1);
-  double *mem = calloc(nd, sizeof(double));
+  double *mem = cd_calloc(nd, sizeof(double));
   if (!mem) return cd_fail(err, CD_ENOMEM, "out of memory for the integrator");
   double *m = mem;
   E.ya = m; m += n; E.fa = m; m += n; E.pa = m; m += n;
@@ -385,13 +387,13 @@ int cd_engine_run(const cd_ode *ode, const cd_engine_def *d, const double *y0, c
   /* times so short that the first step (or the floor below which steps may
      not shrink) is no normal double: GSL cannot start, nothing could be said */
   if (!(h >= DBL_MIN * 1e20 && isfinite(h) && span <= DBL_MAX / 4)) {
-    free(mem);
+    cd_free(mem);
     return cd_fail(err, CD_EINVAL,
                    "the run's times are out of range for the integrator (t_end = %g s, output step = %g s: a first "
                    "step of %g s): give t_end and step between 1e-280 and 1e300 s", d->t_end, d->dt, h);
   }
   if (fixed && (double)d->max_steps < span / h) {
-    free(mem);
+    cd_free(mem);
     return cd_fail(err, CD_ELIMIT, "rk4 with h = %g s needs %.0f steps, more than the limit of %zu: use a larger h",
                    h, ceil(span / h), d->max_steps);
   }
@@ -404,7 +406,7 @@ int cd_engine_run(const cd_ode *ode, const cd_engine_def *d, const double *y0, c
   gsl_odeiv2_driver *drv =
     gsl_odeiv2_driver_alloc_y_new(&sys, step_type(d->method), h, tolk * d->atol, tolk * d->rtol);
   if (!drv) {
-    free(mem);
+    cd_free(mem);
     return cd_fail(err, CD_ENOMEM, "out of memory for the integrator");
   }
   size_t nsamp;
@@ -707,6 +709,6 @@ int cd_engine_run(const cd_ode *ode, const cd_engine_def *d, const double *y0, c
   st->rejected += drv->e->failed_steps;
   st->t_stop = t;
   gsl_odeiv2_driver_free(drv);
-  free(mem);
+  cd_free(mem);
   return status;
 }

@@ -1,5 +1,7 @@
 /* cd_history.c — storage, interpolation and queries of any model's history. */
 #include "cd_history.h"
+
+#include "cd_alloc.h"
 #include "cd_util.h"
 
 #include <math.h>
@@ -26,7 +28,7 @@ struct cd_history {
 /* ------------------------------------------------------------ building */
 
 cd_history *cd_history_new(const cd_model *m, const cd_run_def *r, size_t hint, cd_error *err) {
-  cd_history *h = calloc(1, sizeof *h);
+  cd_history *h = cd_calloc(1, sizeof *h);
   if (!h) {
     cd_fail(err, CD_ENOMEM, "out of memory for a history");
     return NULL;
@@ -37,20 +39,20 @@ cd_history *cd_history_new(const cd_model *m, const cd_run_def *r, size_t hint, 
   h->exact = m->type->layout(m, r, &h->dim, &h->nq, &h->naux) == 1;
   if (h->dim < 0 || h->dim > MAXDIM || h->nq < 0 || 2 * h->nq > h->dim || h->naux < 0 || h->naux > 16 ||
       h->type->nchannel > MAXCH) {
-    free(h);
+    cd_free(h);
     cd_fail(err, CD_EINVAL, "a model with an impossible state layout");
     return NULL;
   }
   h->rec = h->exact ? 1 : 1 + h->dim + h->naux;
   if (hint > 0) {
     if (hint > SIZE_MAX / sizeof(double) / (size_t)h->rec) {
-      free(h);
+      cd_free(h);
       cd_fail(err, CD_ELIMIT, "a history of %zu samples does not fit in memory", hint);
       return NULL;
     }
-    h->data = malloc(sizeof(double) * (size_t)h->rec * hint);
+    h->data = cd_malloc(sizeof(double) * (size_t)h->rec * hint);
     if (!h->data) {
-      free(h);
+      cd_free(h);
       cd_fail(err, CD_ENOMEM, "out of memory for %zu samples", hint);
       return NULL;
     }
@@ -61,9 +63,9 @@ cd_history *cd_history_new(const cd_model *m, const cd_run_def *r, size_t hint, 
 
 void cd_history_destroy(cd_history *h) {
   if (!h) return;
-  free(h->data);
-  free(h->ev);
-  free(h);
+  cd_free(h->data);
+  cd_free(h->ev);
+  cd_free(h);
 }
 
 /* The point's values into the next slot (there is room). A few values a
@@ -93,7 +95,7 @@ __attribute__((noinline))
 static int grow_and_store(cd_history *h, double t, const double *y, const double *aux) {
   size_t cap = h->cap ? 2 * h->cap : 64;
   if (cap < h->cap || cap > SIZE_MAX / sizeof(double) / (size_t)h->rec) return CD_ELIMIT;
-  double *d = realloc(h->data, sizeof(double) * (size_t)h->rec * cap);
+  double *d = cd_realloc(h->data, sizeof(double) * (size_t)h->rec * cap);
   if (!d) return CD_ENOMEM;
   h->data = d;
   h->cap = cap;
@@ -131,7 +133,7 @@ int cd_history_append_points(cd_history *h, size_t n, const double *t, const dou
 int cd_history_add_event(cd_history *h, const cd_event_record *e) {
   if (h->nevent == h->evcap) {
     size_t cap = h->evcap ? 2 * h->evcap : 16;
-    cd_event_record *v = realloc(h->ev, sizeof *v * cap);
+    cd_event_record *v = cd_realloc(h->ev, sizeof *v * cap);
     if (!v) return CD_ENOMEM;
     h->ev = v;
     h->evcap = cap;
@@ -456,7 +458,7 @@ void cd_history_extremes(const cd_history *h, const int *ch, int nch, double *vm
     nan[k] = 0;
   }
   double tg[CD_STATE_BLOCK + 1], y[STATE_VALUES], aux[STATE_VALUES];
-  double *v = malloc(sizeof(double) * CD_STATE_BLOCK * (size_t)nch);
+  double *v = cd_malloc(sizeof(double) * CD_STATE_BLOCK * (size_t)nch);
   if (!v) {
     for (int k = 0; k < nch; k++) {
       cd_history_extreme(h, ch[k], +1, &vmax[k], &tmax[k]);
@@ -486,7 +488,7 @@ void cd_history_extremes(const cd_history *h, const int *ch, int nch, double *vm
     }
     prev_t = tg[m - 1];
   }
-  free(v);
+  cd_free(v);
   for (int k = 0; k < nch; k++) {
     if (nan[k]) {
       /* as cd_history_extreme says it: NaN, where the first NaN is */
@@ -538,7 +540,7 @@ void cd_history_polish(const cd_history *h, int ch, int sign, size_t i, double *
   *value = cd_history_sample_channel(h, i, ch);
   *t = tpt(h, i);
   if (ch == 0 || i == 0 || i + 1 >= h->n) return;
-  polish_ctx *p = malloc(sizeof *p);
+  polish_ctx *p = cd_malloc(sizeof *p);
   if (!p) return;
   p->h = h;
   p->ch = ch;
@@ -555,7 +557,7 @@ void cd_history_polish(const cd_history *h, int ch, int sign, size_t i, double *
       *t = x;
     }
   }
-  free(p);
+  cd_free(p);
 }
 
 void cd_history_extreme_in(const cd_history *h, int ch, int sign, double ta, double tb, double *value, double *t) {

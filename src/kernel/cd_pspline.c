@@ -1,6 +1,8 @@
 /* cd_pspline.c — periodic cubic spline on GSL. */
 #include "cd_pspline.h"
 
+#include "cd_alloc.h"
+
 #include <gsl/gsl_errno.h>
 #include <gsl/gsl_spline.h>
 #include <math.h>
@@ -34,17 +36,17 @@ cd_pspline *cd_pspline_create(const double *angle, const double *value, int n, c
     }
   }
   cd_init();   /* gsl_spline_alloc reports a failed allocation through GSL's handler */
-  cd_pspline *sp = calloc(1, sizeof *sp);
+  cd_pspline *sp = cd_calloc(1, sizeof *sp);
   int m = n + 1;
-  double *y = malloc(sizeof(double) * m);
+  double *y = cd_malloc(sizeof(double) * m);
   if (sp) {
     sp->n = m;
-    sp->x = malloc(sizeof(double) * m);
-    sp->d2 = malloc(sizeof(double) * m);
+    sp->x = cd_malloc(sizeof(double) * m);
+    sp->d2 = cd_malloc(sizeof(double) * m);
     sp->spline = gsl_spline_alloc(gsl_interp_cspline_periodic, m);
   }
   if (!sp || !y || !sp->x || !sp->d2 || !sp->spline) {
-    free(y);
+    cd_free(y);
     cd_pspline_destroy(sp);
     cd_fail(err, CD_ENOMEM, "out of memory for a %d-point spline", n);
     return NULL;
@@ -56,7 +58,7 @@ cd_pspline *cd_pspline_create(const double *angle, const double *value, int n, c
   sp->x[n] = angle[0] + CD_TWO_PI;
   y[n] = value[0];
   int st = gsl_spline_init(sp->spline, sp->x, y, m);
-  free(y);
+  cd_free(y);
   if (st) {
     cd_pspline_destroy(sp);
     cd_fail(err, CD_EINVAL, "the spline could not be built (%s)", gsl_strerror(st));
@@ -69,9 +71,9 @@ cd_pspline *cd_pspline_create(const double *angle, const double *value, int n, c
 void cd_pspline_destroy(cd_pspline *sp) {
   if (!sp) return;
   if (sp->spline) gsl_spline_free(sp->spline);
-  free(sp->x);
-  free(sp->d2);
-  free(sp);
+  cd_free(sp->x);
+  cd_free(sp->d2);
+  cd_free(sp);
 }
 
 void cd_pspline_eval(const cd_pspline *sp, double phi, double f[4]) {

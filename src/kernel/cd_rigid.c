@@ -1,6 +1,8 @@
 /* cd_rigid.c — the one-degree-of-freedom valve train: model, runs on the
  * engine, contact checks, jump speed. */
 #include "cd_rigid.h"
+
+#include "cd_alloc.h"
 #include "cd_engine.h"
 #include "cd_util.h"
 
@@ -98,7 +100,7 @@ cd_train *cd_train_create(const cd_train_def *def, cd_error *err) {
             ymax, def->l1);
     return NULL;
   }
-  cd_train *tr = calloc(1, sizeof *tr);
+  cd_train *tr = cd_calloc(1, sizeof *tr);
   if (!tr) {
     cd_fail(err, CD_ENOMEM, "out of memory");
     return NULL;
@@ -110,7 +112,7 @@ cd_train *cd_train_create(const cd_train_def *def, cd_error *err) {
     tr->gas = cd_pspline_create(def->gas_angle, def->gas_value, def->gas_n, &e2);
     if (!tr->gas) {
       cd_fail(err, e2.status, "gas_force table: %s", e2.msg);
-      free(tr);
+      cd_free(tr);
       return NULL;
     }
   }
@@ -147,7 +149,7 @@ cd_train *cd_train_create(const cd_train_def *def, cd_error *err) {
 void cd_train_destroy(cd_train *tr) {
   if (!tr) return;
   cd_pspline_destroy(tr->gas);
-  free(tr);
+  cd_free(tr);
 }
 
 const cd_train_def *cd_train_get_def(const cd_train *tr) { return &tr->def; }

@@ -1,6 +1,8 @@
 /* cd_sweep.c — a thread pool for parameter studies. */
 #include "cd_sweep.h"
 
+#include "cd_alloc.h"
+
 #include <math.h>
 #include <pthread.h>
 #include <stdatomic.h>
@@ -162,7 +164,7 @@ void cd_measure_eval_all(const cd_measure *m, int nm, const cd_history *h, doubl
      the time integrals only when a mean or rms asks for them */
   enum { BLOCK = 256 };
   double tb[BLOCK];
-  double *v = malloc(sizeof(double) * BLOCK * (size_t)nch);
+  double *v = cd_malloc(sizeof(double) * BLOCK * (size_t)nch);
   if (!v) {
     for (int k = 0; k < nm; k++) values[k] = cd_measure_eval(&m[k], h);
     return;
@@ -204,7 +206,7 @@ void cd_measure_eval_all(const cd_measure *m, int nm, const cd_history *h, doubl
       tprev = tb[nb - 1];
     }
   }
-  free(v);
+  cd_free(v);
   double span = cd_history_t1(h) - cd_history_t0(h);
   for (int k = 0; k < nm; k++) {
     if (m[k].kind == CD_MEASURE_NAMED || m[k].kind == CD_MEASURE_FINAL) {
@@ -314,7 +316,7 @@ int cd_sweep_run_idle(cd_job *jobs, size_t njob, const cd_measure *m, int nmeasu
   }
   if (threads < 1) threads = 1;
   if ((size_t)threads > njob) threads = njob > 0 ? (int)njob : 1;
-  pthread_t *tid = malloc(sizeof(pthread_t) * threads);
+  pthread_t *tid = cd_malloc(sizeof(pthread_t) * threads);
   int started = 0;
   if (tid)
     for (; started < threads; started++) {
@@ -354,7 +356,7 @@ int cd_sweep_run_idle(cd_job *jobs, size_t njob, const cd_measure *m, int nmeasu
     pthread_mutex_unlock(&p.mu);
     for (int k = 0; k < started; k++) pthread_join(tid[k], NULL);
   }
-  free(tid);
+  cd_free(tid);
   pthread_cond_destroy(&p.cv);
   pthread_mutex_destroy(&p.mu);
   if (progress) progress(ud, atomic_load(&p.done), njob);

@@ -108,4 +108,16 @@ do
   clean(function() return res:plot("speed", "max:valve.z", 5) end, "res:plot")
 end
 
+-- a series whose eval leaves a channel out: its slice held nils, and at()
+-- then failed "attempt to compare nil with number" (campaign seed 100)
+do
+  local s = camdyn.series{columns = {t = {0, 1, 2}, x = {1, 2, 3}}, order = {"t", "x"},
+    eval = function(t) return {t = t} end}
+  clean(function() return s:at(0.5) end, "series:at")
+  clean(function() return s:slice(0.5, 1.5) end, "series:at")
+  local good = camdyn.series{columns = {t = {0, 1, 2}, x = {1, 2, 3}}, order = {"t", "x"},
+    eval = function(t) return {t = t, x = 1 + t} end}
+  T.near(good:slice(0.5, 1.5):at(1).x, 2, 1e-12, "a good evaluator still slices")
+end
+
 T.done()
