@@ -216,10 +216,10 @@ static int ct_drop(lua_State *L) {
 
 /* ct:modes() -> {{f = Hz, shape = {tappet = .., valve = .., spring = {...}}}, ...} */
 static int ct_modes(lua_State *L) {
-  const cd_compliant *ct = checkct(L, 1);
-  int n = cd_compliant_get_def(ct)->elements, m = 2 + n;
+  int n = cd_compliant_get_def(checkct(L, 1))->elements, m = 2 + n;
   double *freq = lua_newuserdatauv(L, sizeof(double) * (size_t)m, 0);
   double *shape = lua_newuserdatauv(L, sizeof(double) * (size_t)m * (size_t)m, 0);
+  const cd_compliant *ct = checkct(L, 1);   /* after allocating: a finalizer may have closed it */
   cd_error err;
   int got = cd_compliant_modes(ct, freq, shape, m, &err);
   if (got < 0) return cdL_error(L, "ct:modes", "%s", err.msg);
@@ -254,7 +254,7 @@ static void setnum(lua_State *L, const char *k, double v) {
 static int ct_terms(lua_State *L) {
   const cd_compliant *ct = checkct(L, 1);
   cd_compliant_terms T = cd_compliant_get_terms(ct);
-  const cd_compliant_def *d = cd_compliant_get_def(ct);
+  const cd_compliant_def dc = *cd_compliant_get_def(ct), *d = &dc;   /* copied: allocating may free ct */
   lua_newtable(L);
   setnum(L, "m1", T.m1);
   setnum(L, "m2", T.m2);

@@ -77,11 +77,12 @@ static int check_channel(lua_State *L, const cd_history *h, int arg, const char 
   const char *name = luaL_checkstring(L, arg);
   int ch = cd_history_channel(h, name);
   if (ch < 0) {
+    const cd_model_type *ty = cd_history_type(h);   /* static: the buffer may allocate and free h */
     luaL_Buffer b;
     luaL_buffinit(L, &b);
-    for (int i = 0; i < cd_history_nchannel(h); i++) {
+    for (int i = 0; i < ty->nchannel; i++) {
       if (i) luaL_addstring(&b, ", ");
-      luaL_addstring(&b, cd_history_channel_name(h, i));
+      luaL_addstring(&b, ty->channel_name[i]);
     }
     luaL_pushresult(&b);
     cdL_error(L, fname, "unknown channel '%s' (channels: %s)", name, lua_tostring(L, -1));

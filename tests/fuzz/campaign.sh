@@ -23,7 +23,7 @@ while :; do
   err="$dir/fuzz-$seed.err"
   # a hang is a finding too: the watchdog gives each slice 4 times its length
   timeout -s KILL $(( slice * 4 + 60 )) "$bin" "$here/fuzz.lua" --seed "$seed" --seconds "$slice" \
-    --log "$dir/fuzz-$seed.log" --quiet >/dev/null 2>"$err"
+    --log "$dir/fuzz-$seed.log" --slow "${FUZZ_SLOW:-60}" --quiet >/dev/null 2>"$err"
   rc=$?
   seeds=$((seeds + 1))
   line=$(grep '^fuzz: seed' "$err" | tail -1)

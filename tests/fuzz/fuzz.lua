@@ -14,8 +14,8 @@
 --
 -- Every step is a line of Lua, written (and flushed) to the log before it
 -- runs, so the log of a crashing run ends at the step that crashed, and
---   camdyn tests/fuzz/fuzz.lua --replay LOG [--calls N]
--- runs the same steps again. The same seed gives the same steps.
+--   camdyn tests/fuzz/fuzz.lua --replay LOG [--calls N] [--then triage.lua]
+-- runs the same steps again (and then triage.lua, with the pool P in scope). The same seed gives the same steps.
 --
 --   camdyn tests/fuzz/fuzz.lua [--seed N] [--seconds S] [--calls N] [--log FILE] [--slow S]
 --   lua5.4 tests/fuzz/fuzz.lua ...   (with the camdyn module on package.cpath)
@@ -38,6 +38,7 @@ do
     elseif k == "--replay" then opt.replay = v; i = i + 2
     elseif k == "--slow" then opt.slow = tonumber(v); i = i + 2
     elseif k == "--quiet" then opt.quiet = true; i = i + 1
+    elseif k == "--then" then opt.after = v; i = i + 2
     else io.stderr:write("fuzz.lua: unknown argument '", tostring(k), "'\n"); os.exit(2) end
   end
   opt.seed = opt.seed or (os.time() % 1000000)
@@ -359,9 +360,13 @@ local function train_fields()
     {"gas_force", function() return weighted{{3, function() return num("mass") end}, {1, function() return cb("phi", "10*math.sin(phi)") end}} end},
     {"gravity", function() return num("mass") end}}
 end
-local function run_opts(dynamic)
+local function run_opts(dynamic, integrates)
   local f = {{"max_samples", function() return num("count", 0.05) == "4" and "4" or "2e5" end}}
   if dynamic == nil then dynamic = chance(0.4) end
+  -- bounded work, mostly: a stiff compliant model may otherwise take its 2e7 steps (40 s)
+  if dynamic or integrates or chance(0.05) then
+    f[#f + 1] = {"max_steps", function() return chance(0.05) and pick{"1", "100", "1e12", "0", "2e7"} or "1e6" end}
+  end
   if dynamic then
     f[#f + 1] = {"torque", function() return weighted{{4, function() return num("ratio") end},
       {2, function() return tbl{{"stall", function() return num("ratio") end, true}, {"no_load_speed", function() return num("speed") end, true}} end},
@@ -377,7 +382,6 @@ local function run_opts(dynamic)
   if chance(0.3) then f[#f + 1] = {"step_angle", function() return pick{"0.01", "0.05", "0.1"} end} end
   if chance(0.1) then f[#f + 1] = {"phi0", function() return num("angle") end} end
   if chance(0.05) then f[#f + 1] = {"step", function() return num("time") end} end
-  if chance(0.05) then f[#f + 1] = {"max_steps", function() return pick{"1", "100", "1e12", "0"} end} end
   return tbl(f)
 end
 local CHANNELS = {"t", "phi", "omega", "valve.z", "valve.v", "spring.force", "contact.force", "cam.torque",
@@ -526,7 +530,7 @@ T("train:gas_force", "Train", "gas_force", args(NUM("angle")), checks.nums(1))
 T("train:cam", "Train", "cam", args(), checks.obj("Cam"))
 
 -- ct:*
-T("ct:run", "Compliant", "run", function() return {run_opts()} end, checks.obj("History"), 2)
+T("ct:run", "Compliant", "run", function() return {run_opts(nil, true)} end, checks.obj("History"), 2)
 T("ct:drop", "Compliant", "drop", function() return {tbl{{"height", NUM("small"), true}, {"t_end", NUM("time")}, {"step", NUM("time")}}} end, checks.obj("History"))
 T("ct:draw", "Compliant", "draw", function() return {tbl{{"text", "true", "pin"}, {"phi", NUM("angle")}, {"gaps", function() return pick{"1", "10", "0", "1e7"} end}}} end)
 T("ct:float_speed", "Compliant", "float_speed", function() return {tbl{{"from", NUM("speed")}, {"to", function() return pick{"1000", "2000", "5"} end},
@@ -805,6 +809,8 @@ if opt.replay then
     end
   end
   fh:close()
+  -- triage: a file of Lua run in the steps' environment (P, M, H) after the replay
+  if opt.after then assert(loadfile(opt.after, "t", env))() end
 else
   opt.log = opt.log or (tmpdir .. "/camdyn-fuzz-" .. SEED .. ".log")
   logf = assert(io.open(opt.log, "w"))

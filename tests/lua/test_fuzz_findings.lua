@@ -120,4 +120,25 @@ do
   T.near(good:slice(0.5, 1.5):at(1).x, 2, 1e-12, "a good evaluator still slices")
 end
 
+-- ct:modes and ct:terms read the compliant train after allocating: a
+-- finalizer run by that allocation could close (and free) it first
+-- (heap-use-after-free under ASan in cd_compliant_modes and ct_terms)
+do
+  local tr = train_on(ecc())
+  local armed, target = false, nil
+  collectgarbage("incremental", 0, 1000)   -- a collection at every allocation
+  for round = 1, 400 do
+    local ct = tr:compliant{spring = {mass = 0.03, elements = 3}}
+    target = ct
+    armed = false
+    for _ = 1, 3 do setmetatable({}, {__gc = function() if armed and target then close(target) end end}) end
+    armed = true
+    local ok, err = pcall(round % 2 == 0 and ct.modes or ct.terms, ct)
+    armed = false
+    if not ok then T.ok(tostring(err):find("is closed", 1, true), "closed under ct:modes/terms: " .. tostring(err)) end
+  end
+  collectgarbage("incremental", 200, 100)
+  collectgarbage()
+end
+
 T.done()
