@@ -79,13 +79,17 @@ add_test(NAME luarocks_make COMMAND ${PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/docs/
 
 # The Lua-API fuzzer (tests/fuzz/fuzz.lua): a short seeded run (20 s in the
 # sanitized build, 5 s plain); `make fuzz SECONDS=600` runs a long campaign.
+# (a call is a finding when it takes over FUZZ_SLOW s: sanitizers slow camdyn
+# and the fuzzer's aggressive collector, a collection at every allocation, more)
 if(CAMDYN_SANITIZE OR CAMDYN_TSAN)
   set(FUZZ_SECONDS 20)
+  set(FUZZ_SLOW 60)
 else()
   set(FUZZ_SECONDS 5)
+  set(FUZZ_SLOW 20)
 endif()
 add_test(NAME fuzz_api COMMAND camdyn ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/fuzz.lua --seed 1 --seconds ${FUZZ_SECONDS}
-         --log ${CMAKE_CURRENT_BINARY_DIR}/fuzz-1.log --quiet WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+         --log ${CMAKE_CURRENT_BINARY_DIR}/fuzz-1.log --slow ${FUZZ_SLOW} --quiet WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 set_tests_properties(fuzz_api PROPERTIES ENVIRONMENT
   "CAMDYN_FUZZ_DIR=${CMAKE_CURRENT_BINARY_DIR};XDG_STATE_HOME=${CMAKE_CURRENT_BINARY_DIR}/fuzz-state" TIMEOUT 300)
 if(LUA54)

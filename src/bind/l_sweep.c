@@ -267,6 +267,18 @@ static int l_run_batch(lua_State *L) {
   }
   lua_newtable(L);   /* kept histories by job index */
   int kept = lua_gettop(L);
+  if (keep && !serial) {
+    /* the workers' histories get their userdata now, empty: owning them after
+       the batch then allocates nothing, so no error can leak one (the
+       allocation-failure test found 16 lost when this came after) */
+    for (size_t i = 0; i < n; i++) {
+      if (bad[i]) continue;
+      lua_rawgeti(L, models, (lua_Integer)i + 1);
+      cdL_new_history(L, -1);
+      lua_rawseti(L, kept, (lua_Integer)i + 1);
+      lua_pop(L, 1);
+    }
+  }
 
   int interrupted = 0;
   if (serial) {
@@ -306,14 +318,13 @@ static int l_run_batch(lua_State *L) {
     g = 0;
     for (size_t i = 0; i < n; i++) if (!bad[i]) jobs[i] = pool[g++];
     lua_settop(L, kept);
-    /* own every history at once, before anything can raise */
+    /* own every history at once, before anything can raise (no allocation:
+       their userdata were made before the batch ran) */
     for (size_t i = 0; i < n; i++) {
       if (!jobs[i].history) continue;
-      lua_rawgeti(L, models, (lua_Integer)i + 1);   /* the model this history ran on */
-      cdL_new_history(L, -1);
+      lua_rawgeti(L, kept, (lua_Integer)i + 1);
       cdL_set_history(L, -1, jobs[i].history);
       jobs[i].history = NULL;
-      lua_rawseti(L, kept, (lua_Integer)i + 1);
       lua_settop(L, kept);
     }
   }

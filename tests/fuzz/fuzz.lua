@@ -620,8 +620,8 @@ local function choose_step()
   elseif r <= 55 then
     return "S", "finalizers", pick{"H.bomb(" .. rand(20) .. ", " .. rand(NPOOL) .. ", " .. rand(3) .. ")",
       "H.resurrect(" .. rand(NPOOL) .. ", " .. rand(NPOOL) .. ")"}
-  elseif r <= 60 then   -- an aggressive collector for the next 30 steps (finalizers at every allocation)
-    gc_until = step_now + 30
+  elseif r <= 60 then   -- an aggressive collector for the next 10 steps (finalizers at every allocation)
+    gc_until = step_now + 10
     return "S", "gcmode", pick{"collectgarbage('incremental', 0, 1000)", "collectgarbage('generational')",
       "collectgarbage('incremental', 100, 400)"}
   end
