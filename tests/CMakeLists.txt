@@ -13,7 +13,7 @@ add_test(NAME engine COMMAND test_engine)
 # allocation failing, over a build, runs, a sweep and a plot (tests/fuzz/oom.lua).
 add_executable(test_oom c/test_oom.c)
 target_link_libraries(test_oom PRIVATE cdbind)
-add_test(NAME oom COMMAND test_oom ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/oom.lua WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+add_test(NAME oom COMMAND test_oom ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/oom.lua --full WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 set_tests_properties(oom PROPERTIES TIMEOUT 600)
 
 # Lua test scripts, run by the built program.

@@ -4,7 +4,7 @@
 -- allocation (cd_alloc.h) -- until it succeeds. Every failure must be a clean
 -- "out of memory" / "not enough memory" error and camdyn must work after it;
 -- ASan and LSan (make asan) see any crash or leak.
---   test_oom tests/fuzz/oom.lua [--full]   (without --full: at most ~60 k a scenario)
+--   test_oom tests/fuzz/oom.lua [--full]   (every k; without --full about 60 a scenario)
 local full = arg[1] == "--full"
 local camdyn = require("camdyn")
 local mm = camdyn.units.mm
@@ -17,6 +17,7 @@ local CAM = camdyn.cam.eccentric{radius = 20 * mm, eccentricity = 4 * mm}
 local TR = train(CAM)
 local CT = TR:compliant{}
 local H = TR:run{speed = 300, revolutions = 1}
+local JUMP = TR:jump_speed()   -- above it the contact is lost: events to record
 
 local scenarios = {
   {"build a cam and a train", function()
@@ -27,9 +28,14 @@ local scenarios = {
   {"a table cam", function()
     return camdyn.cam.fn{base_radius = 20 * mm, samples = 64, lift = function(phi) return 4 * mm * (1 - math.cos(phi)) end}
   end, "Cam"},
+  {"an eccentric cam", function() return camdyn.cam.eccentric{radius = 20 * mm, eccentricity = 4 * mm, follower = "knife"} end, "Cam"},
   {"a rigid run", function() return TR:run{speed = 300, revolutions = 1} end, "History"},
+  {"a run losing contact", function() return TR:run{speed = 1.5 * JUMP, revolutions = 2} end, "History"},
+  {"a slice", function() return H:slice(0.002, 0.01) end, "History"},
   {"a dynamic run", function() return TR:run{torque = 0.2, t_end = 0.01, omega0 = 100} end, "History"},
   {"a compliant run", function() return CT:run{speed = 300, revolutions = 0.25} end, "History"},
+  {"a floating compliant run", function() return CT:run{speed = 1.5 * JUMP, revolutions = 1} end, "History"},
+  {"a dynamic compliant run", function() return CT:run{torque = 0.5, t_end = 0.005, omega0 = 300} end, "History"},
   {"a sweep", function()
     return camdyn.sweep{model = function(p) return TR:with{spring = {stiffness = p.k}} end,
       vary = {k = {2e4, 3e4}, speed = {100, 300}}, run = function(p) return {speed = p.speed, revolutions = 0.5} end,
