@@ -365,7 +365,7 @@ local function run_opts(dynamic, integrates)
   if dynamic == nil then dynamic = chance(0.4) end
   -- bounded work, mostly: a stiff compliant model may otherwise take its 2e7 steps (40 s)
   if dynamic or integrates or chance(0.05) then
-    f[#f + 1] = {"max_steps", function() return chance(0.05) and pick{"1", "100", "1e12", "0", "2e7"} or "1e6" end}
+    f[#f + 1] = {"max_steps", function() return chance(0.05) and pick{"1", "100", "1e12", "0", "2e7"} or "1e6" end, true}
   end
   if dynamic then
     f[#f + 1] = {"torque", function() return weighted{{4, function() return num("ratio") end},
