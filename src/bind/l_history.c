@@ -90,6 +90,14 @@ static int check_channel(lua_State *L, const cd_history *h, int arg, const char 
   return ch;
 }
 
+/* The channel named at arg of the history at index 1: the name is converted
+ * first (a number becomes a string: an allocation, which may run a finalizer
+ * that closes the history), the history fetched after it. */
+static int channel_of(lua_State *L, int arg, const char *fname) {
+  luaL_checkstring(L, arg);
+  return check_channel(L, checkhist(L, 1), arg, fname);
+}
+
 static int h_len(lua_State *L) {
   lua_pushinteger(L, (lua_Integer)cd_history_size(checkhist(L, 1)));
   return 1;
@@ -107,15 +115,15 @@ static int h_channels(lua_State *L) {
 }
 
 static int h_unit(lua_State *L) {
-  int ch = check_channel(L, checkhist(L, 1), 2, "h:unit");
+  int ch = channel_of(L, 2, "h:unit");
   lua_pushstring(L, cd_history_channel_unit(checkhist(L, 1), ch));
   return 1;
 }
 
 /* Bindings re-fetch h after allocating (a finalizer may close it: cdlua.h). */
 static int h_get(lua_State *L) {
-  const cd_history *h = checkhist(L, 1);
-  int ch = check_channel(L, h, 2, "h:get");
+  int ch = channel_of(L, 2, "h:get");
+  const cd_history *h;
   size_t n = cd_history_size(h = checkhist(L, 1));
   double out[MAXCH];
   lua_createtable(L, n < 0x7fffffff ? (int)n : 0, 0);
@@ -166,9 +174,8 @@ static int h_at_angle(lua_State *L) {
 }
 
 static int extreme(lua_State *L, int sign, const char *fname) {
+  int ch = channel_of(L, 2, fname);
   const cd_history *h = checkhist(L, 1);
-  int ch = check_channel(L, h, 2, fname);
-  h = checkhist(L, 1);
   double v, t;
   cd_history_extreme(h, ch, sign, &v, &t);
   lua_pushnumber(L, v);
@@ -180,9 +187,8 @@ static int h_min(lua_State *L) { return extreme(L, -1, "h:min"); }
 
 /* min and max over the samples only: cheap, for summaries; NaN wins */
 static int h_range(lua_State *L) {
+  int ch = channel_of(L, 2, "h:range");
   const cd_history *h = checkhist(L, 1);
-  int ch = check_channel(L, h, 2, "h:range");
-  h = checkhist(L, 1);
   double lo = HUGE_VAL, hi = -HUGE_VAL, out[MAXCH];
   for (size_t i = 0; i < cd_history_size(h); i++) {
     cd_history_sample(h, i, out);

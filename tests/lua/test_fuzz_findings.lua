@@ -141,4 +141,30 @@ do
   collectgarbage()
 end
 
+-- h:max/min/range/get/unit took the history, then converted a number channel
+-- name to a string (an allocation, which may run a finalizer closing the
+-- history) and read the freed history (the same path in h:csv was caught by
+-- ASan: heap-use-after-free in cd_history_channel)
+do
+  local tr = train_on(ecc())
+  local armed, target = false, nil
+  collectgarbage("incremental", 0, 1000)
+  for round = 1, 300 do
+    local h = tr:run{speed = 100, revolutions = 0.05}
+    target = h
+    armed = false
+    for _ = 1, 3 do setmetatable({}, {__gc = function() if armed and target then close(target) end end}) end
+    armed = true
+    local f = ({h.max, h.min, h.range, h.get, h.unit})[round % 5 + 1]
+    for q = 1, 6 do
+      local ok, err = pcall(f, h, round * 13.1 + q / 7)
+      T.ok(not ok and (tostring(err):find("unknown channel", 1, true) or tostring(err):find("is closed", 1, true)),
+        "a number channel name with the history closing: " .. tostring(err))
+    end
+    armed = false
+  end
+  collectgarbage("incremental", 200, 100)
+  collectgarbage()
+end
+
 T.done()
