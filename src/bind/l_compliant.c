@@ -139,10 +139,14 @@ static int ct_run(lua_State *L) {
   return cdL_run_model(L, "ct:run", 1);
 }
 
-/* rtol, atol and method of the options at idx into r. */
+/* rtol, atol, method and max_steps of the options at idx into r. */
 static void read_solver(lua_State *L, int idx, const char *fn, cd_run_def *r) {
   r->rtol = cdL_opt_number(L, idx, fn, "rtol", r->rtol, 0);
   r->atol = cdL_opt_number(L, idx, fn, "atol", r->atol, 0);
+  double ms = cdL_opt_number(L, idx, fn, "max_steps", (double)r->max_steps, 0);
+  if (!(ms >= 1 && ms <= 1e12 && ms == floor(ms)))
+    cdL_error(L, fn, "max_steps must be a whole number from 1 to 1e12 (got %f)", ms);
+  r->max_steps = (size_t)ms;
   lua_getfield(L, idx, "method");
   if (!lua_isnil(L, -1)) {
     int m = lua_type(L, -1) == LUA_TSTRING ? cd_method_find(lua_tostring(L, -1)) : -1;
@@ -156,7 +160,7 @@ static void read_solver(lua_State *L, int idx, const char *fn, cd_run_def *r) {
  * revolutions = 2, rtol, atol, method} -> speed (rad/s), phi */
 static int ct_float_speed(lua_State *L) {
   static const char *const keys[] = {"from", "to", "scan", "tolerance", "revolutions", "rtol", "atol", "method",
-                                     NULL};
+                                     "max_steps", NULL};
   const char *fn = "ct:float_speed";
   const cd_compliant *ct = checkct(L, 1);
   if (lua_isnoneornil(L, 2)) {
@@ -192,7 +196,7 @@ static int ct_float_speed(lua_State *L) {
 /* ct:drop{height = h, t_end = T, step = dt, rtol, atol, method}: the valve
  * let go above its seat, the cam standing still. */
 static int ct_drop(lua_State *L) {
-  static const char *const keys[] = {"height", "t_end", "step", "rtol", "atol", "method", NULL};
+  static const char *const keys[] = {"height", "t_end", "step", "rtol", "atol", "method", "max_steps", NULL};
   const char *fn = "ct:drop";
   checkct(L, 1);
   luaL_checktype(L, 2, LUA_TTABLE);

@@ -28,7 +28,7 @@ cd_run_def cd_run_def_default(void) {
   r.atol = 1e-9;
   r.method = CD_METHOD_RK8PD;
   r.max_samples = 10000000;
-  r.max_steps = 20000000;
+  r.max_steps = 1000000;   /* about a second of the rigid train, more for big models */
   return r;
 }
 

@@ -28,7 +28,7 @@ def ctrl_c_in_a_lesson_keeps_the_lesson():
     s.send("\x03"); out = s.expect(P, timeout=20)
     assert "interrupted" in out and "Not yet: that gave an error" in out, out
     # a long simulation, stopped the same way
-    s.send("hh = train:run{torque = 0, omega0 = 300, t_end = 2000, step = 1e-3, rtol = 1e-12, atol = 1e-12}\n")
+    s.send("hh = train:run{torque = 0, omega0 = 300, t_end = 2000, step = 1e-3, rtol = 1e-12, atol = 1e-12, max_steps = 1e9}\n")
     s.drain(0.8)
     s.send("\x03"); out = s.expect(P, timeout=20)
     assert "interrupted" in out, out

@@ -88,7 +88,7 @@ def ctrl_c_stops_a_simulation():
     s.send("train = camdyn.valvetrain{cam = cam, cam_inertia = 1e-3, tappet_mass = 0.08, "
            "rocker = {l1 = 30*mm, l2 = 45*mm}, valve_mass = 0.1, spring = {stiffness = 3e4, preload = 8*mm}}\n")
     s.expect(P)
-    s.send("h = train:run{torque = 0, omega0 = 300, t_end = 2000, step = 1e-3, rtol = 1e-12, atol = 1e-12}\n")
+    s.send("h = train:run{torque = 0, omega0 = 300, t_end = 2000, step = 1e-3, rtol = 1e-12, atol = 1e-12, max_steps = 1e9}\n")
     s.drain(0.8)
     s.send("\x03"); out = s.expect(P, timeout=20)
     assert "interrupted" in out, out
