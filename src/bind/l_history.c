@@ -256,7 +256,10 @@ static int h_csv(lua_State *L) {
       return cdL_error(L, "h:csv", "names must list 1 to %d channels (got %d)", MAXCH * 4, (int)m);
     for (int i = 0; i < (int)m; i++) {
       lua_rawgeti(L, 3, i + 1);
-      chans[n++] = check_channel(L, h, -1, "h:csv");
+      /* the name converted first, the history fetched after: a conversion
+         allocates, and a finalizer may close the history meanwhile */
+      luaL_checkstring(L, -1);
+      chans[n++] = check_channel(L, checkhist(L, 1), -1, "h:csv");
       lua_pop(L, 1);
     }
   }

@@ -541,6 +541,20 @@ int cd_compliant_rest(const cd_compliant *ct, const cd_run_def *r, double *Y, cd
   if (!ok)
     return cd_fail(err, CD_EINTEGRATION, "the compliant train has no state of rest at phi0 = %g rad "
                    "(the forces could not be balanced); check the spring's preload and the masses", phi);
+  /* the model is one of small deflections: a train whose contacts sit deeper
+     at rest than half the cam's lift (a spring far too stiff for its
+     contacts) is not what it describes */
+  {
+    double cl[4], lift = cd_cam_max_lift(td->cam);
+    cd_cam_eval(td->cam, phi, cl);
+    double pen[3] = {cl[0] - Y[0], kr * Y[0] - Y[1] - ct->def.lash, -Y[1]};
+    static const char *const what[3] = {"cam contact", "link", "seat"};
+    for (int j = 0; j < 3; j++)
+      if (pen[j] > 0.5 * lift)
+        return cd_fail(err, CD_EINVAL, "at rest the %s is pressed %g m deep, more than half the cam's lift (%g m): "
+                       "its stiffness is far too low for the spring's preload (%g N)", what[j], pen[j], lift,
+                       td->stiffness * td->preload);
+  }
   /* moving with the cam where it is on a flank; at rest on the base circle */
   double w = L.dyn ? r->omega0 : r->speed;
   if (L.dyn) Y[L.nq + 2 + L.n] = w;

@@ -18,7 +18,7 @@ cd_engine_def cd_engine_def_default(void) {
   d.rtol = 1e-9;
   d.atol = 1e-9;
   d.max_steps = 10000000;
-  d.max_events = 1000000;
+  d.max_events = 100000;
   /* on by default: without it a chattering contact could end a run "ok" at a
      wrong state once the root finder can no longer tell its events apart */
   d.burst_count = 200;
