@@ -542,7 +542,7 @@ int cd_compliant_rest(const cd_compliant *ct, const cd_run_def *r, double *Y, cd
     return cd_fail(err, CD_EINTEGRATION, "the compliant train has no state of rest at phi0 = %g rad "
                    "(the forces could not be balanced); check the spring's preload and the masses", phi);
   /* the model is one of small deflections: a train whose contacts sit deeper
-     at rest than half the cam's lift (a spring far too stiff for its
+     at rest than a twentieth of the cam's lift (a spring far too stiff for its
      contacts) is not what it describes */
   {
     double cl[4], lift = cd_cam_max_lift(td->cam);
@@ -550,8 +550,8 @@ int cd_compliant_rest(const cd_compliant *ct, const cd_run_def *r, double *Y, cd
     double pen[3] = {cl[0] - Y[0], kr * Y[0] - Y[1] - ct->def.lash, -Y[1]};
     static const char *const what[3] = {"cam contact", "link", "seat"};
     for (int j = 0; j < 3; j++)
-      if (pen[j] > 0.5 * lift)
-        return cd_fail(err, CD_EINVAL, "at rest the %s is pressed %g m deep, more than half the cam's lift (%g m): "
+      if (pen[j] > 0.05 * lift)
+        return cd_fail(err, CD_EINVAL, "at rest the %s is pressed %g m deep, more than a twentieth of the cam's lift (%g m): "
                        "its stiffness is far too low for the spring's preload (%g N)", what[j], pen[j], lift,
                        td->stiffness * td->preload);
   }

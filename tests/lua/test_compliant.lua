@@ -274,7 +274,7 @@ T.raises(function() train:compliant{springs = {}} end, "unknown option 'springs'
 T.raises(function() train:compliant{link = {lash = 0.2}} end, "link.lash (0.2 m) is not smaller than the valve's whole lift")
 -- a spring far too stiff for its contacts: not a train of small deflections (the fuzzer's 48 s run)
 T.raises(function() paper{spring = {stiffness = 5e7, preload = 8*mm}}:compliant{contact = {stiffness = 3e4}}:run{speed = 100, revolutions = 0.5} end,
-  "ct:run", "pressed", "deep, more than half the cam's lift")
+  "ct:run", "pressed", "deep, more than a twentieth of the cam's lift")
 -- lash makes the valve float far below the rigid jump speed: the search
 -- looks below its default range rather than answer with the range's end
 do
