@@ -495,14 +495,14 @@ if os.getenv("XDG_STATE_HOME") then
 end
 
 -- law:*
-T("law:eval", "Law", "eval", args(NUM("u")), checks.nums(4))
+T("law:eval", "Law", "eval", args(NUM("u")), checks.nums(4, true))
 T("law:peaks", "Law", "peaks", args(), checks.nums(3, true))
 T("law:name", "Law", "name", args(), checks.type("string"))
 T("law:coefficients", "Law", "coefficients", args())
 
 -- cam:*
-T("cam:eval", "Cam", "eval", args(NUM("angle")), checks.nums(4), 2)
-T("cam:pressure_angle", "Cam", "pressure_angle", args(NUM("angle")), checks.nums(1))
+T("cam:eval", "Cam", "eval", args(NUM("angle")), checks.nums(4, true), 2)
+T("cam:pressure_angle", "Cam", "pressure_angle", args(NUM("angle")), checks.nums(1, true))
 T("cam:curvature_radius", "Cam", "curvature_radius", args(NUM("angle")), checks.nums(1))
 T("cam:surface", "Cam", "surface", args(NUM("count")), checks.list)
 T("cam:write_profile", "Cam", "write_profile", function() return {"H.path(" .. rand(7) .. ")", num("count")} end, checks.strornil, 0.5)
