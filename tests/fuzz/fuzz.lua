@@ -534,7 +534,7 @@ T("ct:run", "Compliant", "run", function() return {run_opts(nil, true)} end, che
 T("ct:drop", "Compliant", "drop", function() return {tbl{{"height", NUM("small"), true}, {"t_end", NUM("time")}, {"step", NUM("time")}}} end, checks.obj("History"))
 T("ct:draw", "Compliant", "draw", function() return {tbl{{"text", "true", "pin"}, {"phi", NUM("angle")}, {"gaps", function() return pick{"1", "10", "0", "1e7"} end}}} end)
 T("ct:float_speed", "Compliant", "float_speed", function() return {tbl{{"from", NUM("speed")}, {"to", function() return pick{"1000", "2000", "5"} end},
-  {"scan", function() return pick{"2", "3", "1001"} end}, {"tolerance", function() return pick{"10", "100", "0"} end}, {"revolutions", "0.5", "pin"}}} end, nil, 0.3)
+  {"scan", function() return pick{"2", "3", "1001"} end}, {"tolerance", function() return pick{"10", "100", "0"} end}, {"revolutions", "0.5", "pin"}}} end, nil, 0.1)
 T("ct:modes", "Compliant", "modes", args(), checks.list)
 T("ct:terms", "Compliant", "terms", args(), checks.type("table"))
 T("ct:params", "Compliant", "params", args())
