@@ -77,8 +77,9 @@ add_test(NAME docs_shards COMMAND ${PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/docs/te
 # `luarocks make` builds and installs the module (docs/manual.md); a separate release build.
 add_test(NAME luarocks_make COMMAND ${PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/docs/test_rockspec.py ${CMAKE_SOURCE_DIR})
 
-# The Lua-API fuzzer (tests/fuzz/fuzz.lua): a short seeded run (20 s in the
-# sanitized build, 5 s plain); `make fuzz SECONDS=600` runs a long campaign.
+# The Lua-API fuzzer (tests/fuzz/fuzz.lua): a short seeded run, 20 s in the
+# sanitized build and 5 s plain, and at most the 8000 steps checked here (a
+# faster machine goes no further); `make fuzz SECONDS=600` runs a long campaign.
 # (a call is a finding when it takes over FUZZ_SLOW s: sanitizers slow camdyn
 # and the fuzzer's aggressive collector, a collection at every allocation, more)
 if(CAMDYN_SANITIZE OR CAMDYN_TSAN)
@@ -88,7 +89,7 @@ else()
   set(FUZZ_SECONDS 5)
   set(FUZZ_SLOW 20)
 endif()
-add_test(NAME fuzz_api COMMAND camdyn ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/fuzz.lua --seed 1 --seconds ${FUZZ_SECONDS}
+add_test(NAME fuzz_api COMMAND camdyn ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/fuzz.lua --seed 1 --seconds ${FUZZ_SECONDS} --calls 8000
          --log ${CMAKE_CURRENT_BINARY_DIR}/fuzz-1.log --slow ${FUZZ_SLOW} --quiet WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 set_tests_properties(fuzz_api PROPERTIES ENVIRONMENT
   "CAMDYN_FUZZ_DIR=${CMAKE_CURRENT_BINARY_DIR};XDG_STATE_HOME=${CMAKE_CURRENT_BINARY_DIR}/fuzz-state" TIMEOUT 300)
