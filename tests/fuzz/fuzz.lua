@@ -203,7 +203,7 @@ function H.path(kind)
   if kind == 2 then return H.tmp .. "-missing/dir/x.csv" end
   if kind == 3 then return "/" end
   if kind == 4 then return H.tmp .. ".svg" end
-  if kind == 5 then return "a\0b" end
+  if kind == 5 then return H.tmp .. "-nul\0b" end   -- in the scratch directory: a writer may cut it at the NUL
   if kind == 6 then return ("x"):rep(5000) end
   return H.tmp .. ".csv"
 end
