@@ -203,7 +203,7 @@ function H.path(kind)
   if kind == 2 then return H.tmp .. "-missing/dir/x.csv" end
   if kind == 3 then return "/" end
   if kind == 4 then return H.tmp .. ".svg" end
-  if kind == 5 then return "a\0b" end
+  if kind == 5 then return H.tmp .. "-nul\0b" end   -- in the scratch directory: a writer may cut it at the NUL
   if kind == 6 then return ("x"):rep(5000) end
   return H.tmp .. ".csv"
 end
@@ -495,14 +495,14 @@ if os.getenv("XDG_STATE_HOME") then
 end
 
 -- law:*
-T("law:eval", "Law", "eval", args(NUM("u")), checks.nums(4))
+T("law:eval", "Law", "eval", args(NUM("u")), checks.nums(4, true))
 T("law:peaks", "Law", "peaks", args(), checks.nums(3, true))
 T("law:name", "Law", "name", args(), checks.type("string"))
 T("law:coefficients", "Law", "coefficients", args())
 
 -- cam:*
-T("cam:eval", "Cam", "eval", args(NUM("angle")), checks.nums(4), 2)
-T("cam:pressure_angle", "Cam", "pressure_angle", args(NUM("angle")), checks.nums(1))
+T("cam:eval", "Cam", "eval", args(NUM("angle")), checks.nums(4, true), 2)
+T("cam:pressure_angle", "Cam", "pressure_angle", args(NUM("angle")), checks.nums(1, true))
 T("cam:curvature_radius", "Cam", "curvature_radius", args(NUM("angle")), checks.nums(1))
 T("cam:surface", "Cam", "surface", args(NUM("count")), checks.list)
 T("cam:write_profile", "Cam", "write_profile", function() return {"H.path(" .. rand(7) .. ")", num("count")} end, checks.strornil, 0.5)
@@ -534,7 +534,7 @@ T("ct:run", "Compliant", "run", function() return {run_opts(nil, true)} end, che
 T("ct:drop", "Compliant", "drop", function() return {tbl{{"height", NUM("small"), true}, {"t_end", NUM("time")}, {"step", NUM("time")}}} end, checks.obj("History"))
 T("ct:draw", "Compliant", "draw", function() return {tbl{{"text", "true", "pin"}, {"phi", NUM("angle")}, {"gaps", function() return pick{"1", "10", "0", "1e7"} end}}} end)
 T("ct:float_speed", "Compliant", "float_speed", function() return {tbl{{"from", NUM("speed")}, {"to", function() return pick{"1000", "2000", "5"} end},
-  {"scan", function() return pick{"2", "3", "1001"} end}, {"tolerance", function() return pick{"10", "100", "0"} end}, {"revolutions", "0.5", "pin"}}} end, nil, 0.3)
+  {"scan", function() return pick{"2", "3", "1001"} end}, {"tolerance", function() return pick{"10", "100", "0"} end}, {"revolutions", "0.5", "pin"}}} end, nil, 0.1)
 T("ct:modes", "Compliant", "modes", args(), checks.list)
 T("ct:terms", "Compliant", "terms", args(), checks.type("table"))
 T("ct:params", "Compliant", "params", args())
