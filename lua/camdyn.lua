@@ -105,6 +105,11 @@ local display = {
 }
 camdyn._display = display
 
+-- Why a channel can be NaN throughout a run: the summary says so instead of "nan … nan".
+local undefined_why = {
+  ["contact.stress"] = "needs the follower's width: help(\"width\")",
+}
+
 local function mm(v) return fmt.num(v / 1e-3, 3) .. " mm" end
 local deg = fmt.deg
 
@@ -272,12 +277,18 @@ hist_mt.__tostring = function(h)
       drive, i.method, i.steps, fmt.num(dur, 3), i.samples, nch, fmt.num(i.bytes / 1024, 3) .. " KiB")
   end
   local lines = {fmt.wrap(head)}
+  local wide = 18
+  for _, name in ipairs(h:channels()) do wide = math.max(wide, #name) end
   for _, name in ipairs(h:channels()) do
     local lo, hi = ranges[name][1], ranges[name][2]
     local d = display[name] or {1, h:unit(name)}
-    if name ~= "t" then
+    if name ~= "t" and lo ~= lo and hi ~= hi then
+      -- a channel that does not apply to this train says why, not "nan … nan"
+      lines[#lines + 1] = string.format("  %-" .. wide .. "s %10s   %s", name, "—",
+        undefined_why[name] or "not defined for this train")
+    elseif name ~= "t" then
       local a, b = fmt.pair(lo / d[1], hi / d[1], 4)
-      lines[#lines + 1] = string.format("  %-18s %10s … %-10s %s", name, a, b, d[2])
+      lines[#lines + 1] = string.format("  %-" .. wide .. "s %10s … %-10s %s", name, a, b, d[2])
     end
   end
   if i.model == "compliant" then

@@ -133,6 +133,20 @@ function M.text(x)
     end
     if #hits == 1 then return plain(s[hits[1]]) end
     if #hits > 1 then return "help: several entries match '" .. x .. "': " .. table.concat(hits, ", ") end
+    -- no heading names it: the sections whose text mentions it
+    local lx = x:lower()
+    for _, k in ipairs(order) do
+      local body = s[k]:match("^(.-)\n###") or s[k]   -- a chapter: its introduction only
+      if body:lower():find(lx, 1, true) then hits[#hits + 1] = k end
+    end
+    if #hits == 1 then return plain(s[hits[1]]) end
+    if #hits > 1 then
+      local shown = {}
+      for j = 1, math.min(#hits, 12) do shown[j] = hits[j] end
+      return "help: '" .. x .. "' is mentioned in " .. table.concat(shown, ", ") ..
+        (#hits > 12 and string.format(" (and %d more)", #hits - 12) or "") ..
+        "\nhelp(\"" .. hits[1] .. "\") shows one."
+    end
   end
   return "help: nothing documented for " .. (key or tostring(x)) .. ". Try help() for the guide or help(\"keyword\")."
 end

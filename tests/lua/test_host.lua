@@ -39,6 +39,20 @@ T.ok(help.text(camdyn.cam.eccentric):find("eccentricity"), "help(camdyn.cam.ecce
 cam = camdyn.cam.eccentric{radius = 20 * mm, eccentricity = 5 * mm}
 T.ok(help.text(cam):find("cam:eval"), "help(cam) lists the cam's methods")
 T.ok(help.text(cam.eval):find("y'''"), "help(cam.eval) is the method's entry")
+-- a word no heading names: the entries whose text mentions it
+local w = help.text("stress")
+T.ok(w:find("^help: 'stress' is mentioned in cam, ") and w:find("ct:run"), "help(\"stress\") lists where it is documented: " .. w)
+T.ok(help.text("coil_release"):find("^### ct:run"), "a word in one entry only shows that entry")
+T.ok(help.text("qwertyuiop"):find("^help: nothing documented"), "an unknown word still says so")
+-- a channel that does not apply says why in a history's summary, not "nan … nan"
+local tr = camdyn.valvetrain{cam = cam, tappet_mass = 0.08, rocker = {inertia = 4e-5, l1 = 30 * mm, l2 = 45 * mm},
+  valve_mass = 0.1, spring = {stiffness = 30e3, preload = 8 * mm}}
+local sum = tostring(tr:run{speed = 3000 * rpm, revolutions = 1})
+T.ok(sum:find("contact%.stress%s+— +needs the follower's width") and not sum:find("nan"), "stress without a width: " .. sum)
+local wide_cam = camdyn.cam.eccentric{radius = 20 * mm, eccentricity = 5 * mm, follower = {kind = "flat", width = 12 * mm}}
+sum = tostring(tr:with{cam = wide_cam}:run{speed = 3000 * rpm, revolutions = 1})
+T.ok(sum:find("contact%.stress%s+[%d.]+ … [%d.]+%s+MPa"), "stress with a width has its range in MPa")
+for line in sum:gmatch("[^\n]+") do T.ok(utf8.len(line) <= 80, "summary lines fit 80 columns: " .. line) end
 
 -- pretty printing: nested, cycle-safe, width-aware
 local pretty = require("camdyn.pretty")
