@@ -137,7 +137,7 @@ function M.text(x)
     local lx = x:lower()
     for _, k in ipairs(order) do
       local body = s[k]:match("^(.-)\n###") or s[k]   -- a chapter: its introduction only
-      if body:lower():find(lx, 1, true) then hits[#hits + 1] = k end
+      if k ~= "camdyn.help" and body:lower():find(lx, 1, true) then hits[#hits + 1] = k end
     end
     if #hits == 1 then return plain(s[hits[1]]) end
     if #hits > 1 then
