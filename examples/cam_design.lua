@@ -11,16 +11,17 @@ local function program(law)
     {"return", 110 * deg, law = law}, {"dwell", 100 * deg}}
 end
 
-print(string.format("%-10s %8s %8s %8s %14s %14s %10s %s", "law", "Cv", "Ca", "Cj",
-  "max a (m/s²)", "max |p.a.| °", "min ρ mm", "jumps"))
+-- one line a law, within 80 columns
+print("law            Cv      Ca     Cj      a max p.a. max   ρ min  acceleration jumps")
+print("                                       m/s²        °      mm")
 for _, name in ipairs{"harmonic", "cycloidal", "modtrap", "poly345", "poly4567", "modsine"} do
   local cam = program(name)
   local cv, ca, cj = camdyn.law(name):peaks()
   local chk = cam:check()
   local amax = cam:svaj{speed = 3000 * rpm}:max("a")
-  local jumps = #chk.jumps == 0 and "none" or string.format("%d %s jumps%s", #chk.jumps, chk.jumps[1].what,
+  local jumps = #chk.jumps == 0 and "none" or string.format("%d%s", #chk.jumps,
     chk.infinite_jerk and " (infinite jerk!)" or "")
-  print(string.format("%-10s %8.4f %8.4f %8.2f %14.1f %14.2f %10.2f %s", name, cv, ca, cj, amax,
+  print(string.format("%-9s %7.4f %7.4f %6.2f %10.1f %8.2f %7.2f  %s", name, cv, ca, cj, amax,
     chk.max_pressure_angle / deg, chk.min_curvature_radius / mm, jumps))
 end
 

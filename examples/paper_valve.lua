@@ -57,5 +57,5 @@ hd = train:run{torque = {stall = 10, no_load_speed = 3200*rpm}, omega0 = 3000*rp
 local wlo, whi = hd:range("omega")
 local last = hd:slice(0.15, 0.2)
 local llo, lhi = last:range("omega")
-print(string.format("dynamic run: speed %.1f ... %.1f rpm over 0.2 s; in the last 50 ms %.1f ... %.1f rpm",
+print(string.format("dynamic run: speed %.1f ... %.1f rpm over 0.2 s,\n  %.1f ... %.1f rpm in the last 50 ms",
   wlo / rpm, whi / rpm, llo / rpm, lhi / rpm))

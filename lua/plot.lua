@@ -333,6 +333,8 @@ function P.render(data, opts)
       axis[c] = braille and "┬" or "+"
       local lab = P.tick_label(t, xstep)
       local start = margin + c - (#lab // 2)
+      -- the last label ends at the axis's end, so the plot keeps its width
+      if start + #lab - 1 > margin + cols then start = margin + cols - #lab + 1 end
       local free = true
       for k = start - 1, start + #lab do if under[k] ~= " " and under[k] ~= nil then free = false end end
       if free and start >= 1 then

@@ -258,4 +258,18 @@ do
     os.execute("rm -rf " .. d)
   end
 end
+-- a last tick label wider than the space after the axis's end ends at the axis
+-- (the float map's 10000 rpm stuck out one column past an 80-column plot)
+do
+  local s = camdyn.series{columns = {t = {0, 1}, x = {2000, 10000}, y = {0, 1}}, order = {"t", "x", "y"}}
+  for _, w in ipairs{40, 61, 80, 97} do
+    local out = s:plot{"y", x = "x", width = w, height = 6, text = true, ascii = true, colour = false}
+    local widest = 0
+    for l in out:gmatch("[^\n]+") do widest = math.max(widest, #l) end
+    T.ok(widest <= w, "width " .. w .. ": no line wider (got " .. widest .. ")")
+    T.ok(out:find("10000", 1, true), "width " .. w .. ": the last label is shown")
+  end
+end
+
 T.done()
+
