@@ -327,7 +327,9 @@ function Results:plot(x, y, opts)
     local key = {}
     for _, o in ipairs(others) do
       local u = self.display[o]
-      key[#key + 1] = o .. "=" .. string.format("%.4g", self:_shown(o, r[o])) .. (u and (" " .. u[2]) or "")
+      local v = camdyn._fmt.num(self:_shown(o, r[o]), 4)
+      if v:find("%.") and not v:find("[eE]") then v = v:gsub("0+$", ""):gsub("%.$", "") end   -- 0.2000 -> 0.2
+      key[#key + 1] = o .. "=" .. v .. (u and (" " .. u[2]) or "")
     end
     local k = table.concat(key, " ")
     if not groups[k] then groups[k] = {}; order[#order + 1] = k end

@@ -256,7 +256,7 @@ do
   T.ok(csv:find("\n1,1000,10,", 1, true), "CSV values in them")
   local pl = u:plot("speed", "max:valve.z", {text = true, ascii = true, width = 80})
   T.ok(pl:find("speed [rpm]", 1, true) and pl:find("max:valve.z [mm]", 1, true), "plot axes in the display units")
-  T.ok(pl:find("stiffness=10.00 kN/m", 1, true), "the legend too")
+  T.ok(pl:find("stiffness=10 kN/m ", 1, true), "the legend too, without trailing zeros")
   -- every value of a column has the same number of decimals
   local decimals = {}
   for line in text:gmatch("[^\n]+") do
