@@ -379,8 +379,22 @@ local function compliant_story(h)
   end
   local function add(s) lines[#lines + 1] = fmt.wrap(s, 80, "    ") end
   if h:measure("float") == 1 then
-    add(string.format("  ! the valve floats: the follower left the cam at t = %s ms, φ = %s, %s in all",
-      fmt.num(h:measure("separation.t") * 1e3, 4), deg(h:measure("separation.phi")),
+    -- a separation within a few periods of the stiffest mode after the lash
+    -- closed is the knock's rebound, not the inertia of the nose: say which
+    local ts, cause = h:measure("separation.t"), ""
+    local knock
+    for _, e in ipairs(by["lash.close"] or {}) do if e.t <= ts then knock = e end end
+    if knock then
+      local modes = h:model():modes()
+      local fmax = modes[#modes] and modes[#modes].f or 0
+      if fmax > 0 and ts - knock.t < 3 / fmax then
+        cause = string.format(" (%s ms after %s: its knock threw the follower off)",
+          fmt.num((ts - knock.t) * 1e3, 2),
+          h:model():terms().lash > 0 and "the lash closed" or "the rocker closed on the valve")
+      end
+    end
+    add(string.format("  ! the valve floats: the follower left the cam at t = %s ms, φ = %s%s, %s in all",
+      fmt.num(ts * 1e3, 4), deg(h:measure("separation.phi")), cause,
       times(#by["cam.separation"], "separation")))
   elseif by["cam.separation"] then
     add(string.format("  the follower left the cam %s, only while the valve was shut, first at φ = %s",

@@ -284,6 +284,13 @@ do
   T.eq(ctl:run{speed = 0.95 * w, revolutions = 1}:measure("float"), 0, "just below it the lashed train holds")
   T.eq(ctl:run{speed = 1.05 * w, revolutions = 1}:measure("float"), 1, "just above it floats")
   T.ok(tostring(ctl:modes()):find("f %[Hz%]"), "modes print as a table")
+  -- and the summary says why: the separation follows the knock at take-up
+  local s = tostring(ctl:run{speed = 1.05 * w, revolutions = 1})
+  T.ok(s:find("after the lash closed: its knock threw the follower off", 1, true), "the summary names the knock:\n" .. s)
+  -- a lash-free train floating at its nose does not blame a knock
+  local ct0 = train:compliant{}
+  local s0 = tostring(ct0:run{speed = 1.1 * ct0:float_speed{revolutions = 1}, revolutions = 1})
+  T.ok(s0:find("the valve floats", 1, true) and not s0:find("knock", 1, true), "no knock blamed at the nose:\n" .. s0)
 end
 T.raises(function() paper{cam_inertia = 0}:compliant{}:run{torque = 1, t_end = 0.01, omega0 = 100} end, "cam_inertia > 0")
 T.raises(function() train:compliant{}:float_speed{from = 100, to = 50} end, "from < to")
