@@ -4,8 +4,8 @@
 #include <gsl/gsl_errno.h>
 #include <math.h>
 #include <pthread.h>
-#include <signal.h>
 #include <stdarg.h>
+#include <stdatomic.h>
 #include <stdio.h>
 
 const char *cd_status_name(int status) {
@@ -37,13 +37,16 @@ static pthread_once_t init_once = PTHREAD_ONCE_INIT;
 static void init_gsl(void) { gsl_set_error_handler_off(); }
 void cd_init(void) { pthread_once(&init_once, init_gsl); }
 
-/* sig_atomic_t is what a signal handler may write; worker threads only read
- * it, and a stale read merely delays the stop by one step. */
-static volatile sig_atomic_t interrupt_flag = 0;
+/* Written by a signal handler, read by sweep worker threads: a lock-free C11
+ * atomic is the one type both may touch (a volatile sig_atomic_t is a data
+ * race between threads). Relaxed order is enough: the flag carries no other
+ * data, and a reader that sees it a step late only stops a step late. */
+_Static_assert(ATOMIC_INT_LOCK_FREE == 2, "the interrupt flag must be lock-free to be set from a signal handler");
+static atomic_int interrupt_flag = 0;
 
-void cd_interrupt_request(void) { interrupt_flag = 1; }
-void cd_interrupt_clear(void) { interrupt_flag = 0; }
-int cd_interrupt_pending(void) { return interrupt_flag != 0; }
+void cd_interrupt_request(void) { atomic_store_explicit(&interrupt_flag, 1, memory_order_relaxed); }
+void cd_interrupt_clear(void) { atomic_store_explicit(&interrupt_flag, 0, memory_order_relaxed); }
+int cd_interrupt_pending(void) { return atomic_load_explicit(&interrupt_flag, memory_order_relaxed) != 0; }
 
 double cd_wrap_angle(double phi) {
   double w = fmod(phi, CD_TWO_PI);
