@@ -9,6 +9,13 @@
  * hook and the kernel through its flag. Returns a Lua status. */
 int cd_app_docall(lua_State *L, int nargs, int nres);
 
+/* The SIGINT handler while code runs: raises the kernel's interrupt flag and
+ * sets a hook that stops Lua code at a safe point (async-signal-safe). */
+void cd_app_sigint(int sig);
+
+/* Lowers the interrupt flag and removes cd_app_sigint's hook if it is set. */
+void cd_app_interrupt_done(lua_State *L);
+
 /* Prints an error message left on the stack by cd_app_docall. */
 void cd_app_report(lua_State *L, const char *progname);
 

@@ -23,18 +23,61 @@ static lua_State *globalL = NULL;
 /* ------------------------------------------------------------ Ctrl-C */
 
 /* As lua.c: the signal handler only sets a hook; the hook raises the error at
- * a safe point. The kernel polls its own flag. */
+ * a safe point. The kernel polls its own flag. A hook belongs to one Lua
+ * thread and the handler can reach only the main one, so every coroutine
+ * carries a hook of its own that watches the flag (wrap_coroutines). Both
+ * raise only while the flag is up: a sweep that stops cleanly lowers it. */
 static void lstop(lua_State *L, lua_Debug *ar) {
   (void)ar;
   lua_sethook(L, NULL, 0, 0);
-  luaL_error(L, "interrupted!");
+  if (cd_interrupt_pending()) luaL_error(L, "interrupted!");
 }
 
-static void laction(int sig) {
+void cd_app_sigint(int sig) {
   (void)sig;
   int flag = LUA_MASKCALL | LUA_MASKRET | LUA_MASKLINE | LUA_MASKCOUNT;
   cd_interrupt_request();
   if (globalL) lua_sethook(globalL, lstop, flag, 1);
+}
+
+void cd_app_interrupt_done(lua_State *L) {
+  cd_interrupt_clear();
+  if (lua_gethook(L) == lstop) lua_sethook(L, NULL, 0, 0);
+}
+
+static void costop(lua_State *L, lua_Debug *ar) {
+  (void)ar;
+  if (cd_interrupt_pending()) luaL_error(L, "interrupted!");
+}
+
+/* coroutine.create / coroutine.wrap, then the hook on the new coroutine (for
+ * wrap, the coroutine is the returned function's upvalue). Upvalue: the
+ * original function. */
+static int hooked_coroutine(lua_State *L) {
+  luaL_checktype(L, 1, LUA_TFUNCTION);
+  lua_pushvalue(L, lua_upvalueindex(1));
+  lua_insert(L, 1);
+  lua_call(L, lua_gettop(L) - 1, 1);
+  lua_State *co = lua_tothread(L, -1);
+  if (!co && lua_tocfunction(L, -1) && lua_getupvalue(L, -1, 1)) {
+    co = lua_tothread(L, -1);
+    lua_pop(L, 1);
+  }
+  if (co) lua_sethook(co, costop, LUA_MASKCOUNT, 1000);
+  return 1;
+}
+
+static void wrap_coroutines(lua_State *L) {
+  lua_getglobal(L, "coroutine");
+  if (lua_istable(L, -1)) {
+    static const char *const fns[] = {"create", "wrap"};
+    for (int i = 0; i < 2; i++) {
+      lua_getfield(L, -1, fns[i]);
+      lua_pushcclosure(L, hooked_coroutine, 1);
+      lua_setfield(L, -2, fns[i]);
+    }
+  }
+  lua_pop(L, 1);
 }
 
 static int msghandler(lua_State *L) {
@@ -55,11 +98,11 @@ int cd_app_docall(lua_State *L, int nargs, int nres) {
   cd_interrupt_clear();
   struct sigaction sa, old;
   memset(&sa, 0, sizeof sa);
-  sa.sa_handler = laction;
+  sa.sa_handler = cd_app_sigint;
   sigemptyset(&sa.sa_mask);
   sigaction(SIGINT, &sa, &old);
   int status = lua_pcall(L, nargs, nres, base);
-  sigaction(SIGINT, &old, NULL);
+  sigaction(SIGINT, &old, NULL);   /* the REPL's own handler, or the default for a script */
   lua_sethook(L, NULL, 0, 0);
   cd_interrupt_clear();
   lua_remove(L, base);
@@ -238,6 +281,7 @@ static int pmain(lua_State *L) {
   }
   luaL_checkversion(L);
   luaL_openlibs(L);
+  wrap_coroutines(L);
   open_camdyn(L);
   create_arg_table(L, argv, argc, script < argc ? script : 0);
   if ((flags & HAS_V) && !(flags & HAS_I)) print_version();
