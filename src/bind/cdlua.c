@@ -1,9 +1,13 @@
 /* cdlua.c — helpers shared by the binding files. */
 #include "cdlua.h"
 
+#include <errno.h>
 #include <math.h>
 #include <stdarg.h>
+#include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 int cdL_error(lua_State *L, const char *fname, const char *fmt, ...) {
   va_list ap;
@@ -196,4 +200,66 @@ void cdL_guard_hold(lua_State *L, int gidx, int idx) {
   lua_pop(L, 1);
   g->n++;
   h->borrows++;
+}
+
+/* ------------------------------------------------------------- files */
+
+int cdL_write_atomic(const char *path, cdL_writer write, void *ud, char *msg, size_t msglen) {
+  const char *slash = strrchr(path, '/');
+  const char *base = slash ? slash + 1 : path;
+  int dirlen = slash ? (int)(slash - path + 1) : 0;
+  int e = 0;
+  char *tmp = NULL;
+  if (!*base) {
+    e = EISDIR;
+    goto fail;
+  }
+  size_t n = strlen(path) + 16;
+  tmp = malloc(n);
+  if (!tmp) {
+    e = ENOMEM;
+    goto fail;
+  }
+  snprintf(tmp, n, "%.*s.%s.XXXXXX", dirlen, path, base);   /* hidden, beside path */
+  int fd = mkstemp(tmp);
+  if (fd < 0) {
+    e = errno;
+    free(tmp);
+    tmp = NULL;
+    goto fail;
+  }
+  /* mkstemp makes it 0600: keep the mode of the file it replaces, or give
+     the one fopen would */
+  struct stat st;
+  if (stat(path, &st) == 0 && S_ISREG(st.st_mode)) {
+    fchmod(fd, st.st_mode & 07777);
+  } else {
+    mode_t mask = umask(0);
+    umask(mask);
+    fchmod(fd, 0666 & ~mask);
+  }
+  FILE *fp = fdopen(fd, "w");
+  if (!fp) {
+    e = errno;
+    close(fd);
+    goto fail;
+  }
+  errno = 0;
+  if (write(fp, ud) != 0) e = errno ? errno : EIO;
+  if (!e && fflush(fp) != 0) e = errno;
+  if (!e && fsync(fileno(fp)) != 0 && errno != EINVAL) e = errno;
+  if (fclose(fp) != 0 && !e) e = errno;
+  if (!e && rename(tmp, path) != 0) e = errno;
+  if (!e) {
+    free(tmp);
+    return 0;
+  }
+fail:
+  if (tmp) {
+    unlink(tmp);
+    free(tmp);
+  }
+  if (msg && msglen) snprintf(msg, msglen, "cannot write '%s': %s", path, strerror(e));
+  errno = e;
+  return -1;
 }

@@ -6,6 +6,8 @@
 #ifndef CD_LUA_H
 #define CD_LUA_H
 
+#include <stdio.h>
+
 #include <lauxlib.h>
 #include <lua.h>
 
@@ -77,6 +79,20 @@ void cdL_handle_close(cdL_handle *h);
 int cdL_guard_new(lua_State *L);
 /* Holds the handle userdata at idx (open or not) until the guard closes. */
 void cdL_guard_hold(lua_State *L, int guard, int idx);
+
+/* ------------------------------------------------------------- files */
+
+/* Writes a file's contents to fp; returns 0, or non-zero with errno set. */
+typedef int (*cdL_writer)(FILE *fp, void *ud);
+
+/* Writes path atomically: into a temporary file created exclusively (mkstemp:
+ * O_CREAT | O_EXCL, which never follows a planted link) in path's directory,
+ * flushed and synced, then renamed over path. Readers see the old file or all
+ * of the new one; on any failure the temporary file is removed, path is left
+ * as it was, errno says why and msg (if not NULL) receives "cannot write
+ * 'path': <the system's reason>". Returns 0 or -1. Shared by every writer
+ * (cam:write_profile, h:csv, the Lua side's files, the REPL's history). */
+int cdL_write_atomic(const char *path, cdL_writer write, void *ud, char *msg, size_t msglen);
 
 /* Type openers (each leaves nothing on the stack) and the camdyn table. */
 void cdL_open_law(lua_State *L, int camdyn);
