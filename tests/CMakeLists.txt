@@ -43,4 +43,8 @@ if(LUA54)
 endif()
 if(CAMDYN_READLINE)
   add_test(NAME repl_pty COMMAND ${PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/repl/test_repl.py $<TARGET_FILE:camdyn>)
+  add_test(NAME repl_safety COMMAND ${PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/repl/test_repl_safety.py $<TARGET_FILE:camdyn>)
+  # a short, seeded run of the REPL input fuzzer (make fuzz runs it long, with fresh seeds)
+  add_test(NAME repl_fuzz COMMAND ${PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/repl/test_repl_fuzz.py $<TARGET_FILE:camdyn>
+           --seconds 8 --seed 1)
 endif()

@@ -19,6 +19,7 @@
 #include <lua.h>
 
 #include "app.h"
+#include "cdlua.h"
 
 #ifdef CAMDYN_USE_READLINE
 #include <readline/history.h>
@@ -31,7 +32,23 @@
 
 static lua_State *replL = NULL;
 static volatile sig_atomic_t prompt_interrupted = 0;
+static volatile sig_atomic_t at_prompt = 0;      /* 1 while a line is being typed */
+static volatile sig_atomic_t winch = 0;          /* the terminal was resized */
 static char history_path[4096] = "";
+
+/* SIGINT for the REPL's whole life: at the prompt it cancels the line being
+ * typed; anywhere else it interrupts what runs (cd_app_sigint), so a Ctrl-C
+ * while results print, an error is reported or the history is saved -- or a
+ * storm of them after an interrupted run -- never ends the session. */
+static void repl_sigint(int sig) {
+  if (at_prompt) prompt_interrupted = 1;
+  else cd_app_sigint(sig);
+}
+
+static void repl_sigwinch(int sig) {
+  (void)sig;
+  winch = 1;
+}
 
 /* ------------------------------------------------------------ history */
 
@@ -46,6 +63,101 @@ static int mkdirs(char *path) {
   return 0;
 }
 
+/* The history file holds one entry a line: "\\" "\n" and "\r" escaped, and a
+ * leading "#" too, so a line of the file that starts with "#" is never an
+ * entry (the first one names the format). readline's own format marks
+ * multi-line entries with "#<digits>" timestamp lines, which an entry's own
+ * line "#123" was taken for (issue 14.9); a file in that format is read once
+ * and rewritten in this one. */
+#define HISTORY_HEADER "#camdyn history 2"
+#define HISTORY_KEEP 2000            /* entries kept */
+#define HISTORY_ENTRY_MAX 65536      /* longer entries (a pasted megabyte) are not kept */
+
+#ifdef CAMDYN_USE_READLINE
+static int history_file_entries = 0;   /* entries in the file; -1: rewrite it */
+
+static void unescape(char *s) {
+  char *w = s;
+  if (s[0] == '\\' && s[1] == '#') s++;
+  for (char *r = s; *r; r++) {
+    if (*r == '\\' && r[1]) {
+      r++;
+      *w++ = *r == 'n' ? '\n' : *r == 'r' ? '\r' : *r;
+    } else {
+      *w++ = *r;
+    }
+  }
+  *w = '\0';
+}
+
+/* The escaped entry and its newline, in a malloc'ed buffer (*len bytes). */
+static char *escape(const char *s, size_t *len) {
+  size_t n = strlen(s);
+  char *out = malloc(2 * n + 3), *w = out;
+  if (!out) return NULL;
+  if (s[0] == '#') *w++ = '\\';
+  for (; *s; s++) {
+    if (*s == '\\' || *s == '\n' || *s == '\r') {
+      *w++ = '\\';
+      *w++ = *s == '\n' ? 'n' : *s == '\r' ? 'r' : '\\';
+    } else {
+      *w++ = *s;
+    }
+  }
+  *w++ = '\n';
+  *len = (size_t)(w - out);
+  return out;
+}
+
+static int write_history_file(FILE *fp, void *ud) {
+  (void)ud;
+  if (fputs(HISTORY_HEADER "\n", fp) == EOF) return -1;
+  HIST_ENTRY **list = history_list();
+  int n = 0;
+  for (int i = 0; list && list[i]; i++) {
+    size_t len;
+    char *e = escape(list[i]->line, &len);
+    if (!e || fwrite(e, 1, len, fp) != len) {
+      free(e);
+      return -1;
+    }
+    free(e);
+    n++;
+  }
+  history_file_entries = n;
+  return 0;
+}
+
+static void history_load(void) {
+  FILE *f = fopen(history_path, "r");
+  if (!f) return;
+  char *line = NULL;
+  size_t cap = 0;
+  ssize_t n = getline(&line, &cap, f);
+  if (n < 0 || strncmp(line, HISTORY_HEADER, strlen(HISTORY_HEADER)) != 0) {
+    /* readline's format (or nothing): read by readline, rewritten at the next entry */
+    free(line);
+    fclose(f);
+    history_write_timestamps = 1;
+    history_multiline_entries = 1;
+    read_history(history_path);
+    history_write_timestamps = 0;
+    history_multiline_entries = 0;
+    history_file_entries = -1;
+    return;
+  }
+  while ((n = getline(&line, &cap, f)) >= 0) {
+    if (n > 0 && line[n - 1] == '\n') line[--n] = '\0';
+    if (line[0] == '#' || line[0] == '\0') continue;
+    unescape(line);
+    add_history(line);
+    history_file_entries++;
+  }
+  free(line);
+  fclose(f);
+}
+#endif
+
 static void history_setup(void) {
   const char *state = getenv("XDG_STATE_HOME");
   const char *home = getenv("HOME");
@@ -57,28 +169,37 @@ static void history_setup(void) {
     return;
   if (mkdirs(history_path) != 0) history_path[0] = '\0';
 #ifdef CAMDYN_USE_READLINE
-  history_write_timestamps = 1;    /* timestamps delimit multi-line entries */
-  history_multiline_entries = 1;
-  if (history_path[0]) read_history(history_path);
+  stifle_history(HISTORY_KEEP);
+  if (history_path[0]) history_load();
 #endif
 }
 
-/* Every entry goes to disk at once, so a crash or a kill loses nothing. */
+/* Every entry goes to disk at once (one append), so a crash or a kill loses
+ * nothing; the file is rewritten, atomically, when it has grown well past
+ * what is kept. */
 static void history_save(const char *entry) {
 #ifdef CAMDYN_USE_READLINE
   HIST_ENTRY *last = history_length > 0 ? history_get(history_base + history_length - 1) : NULL;
   if (last && strcmp(last->line, entry) == 0) return;   /* repeating a line adds nothing */
-  char stamp[32];
-  snprintf(stamp, sizeof stamp, "#%lld", (long long)time(NULL));
+  if (strlen(entry) > HISTORY_ENTRY_MAX) return;
   add_history(entry);
-  add_history_time(stamp);   /* a timestamp line keeps a multi-line entry whole on disk */
   if (!history_path[0]) return;
-  if (access(history_path, F_OK) != 0) {
-    FILE *f = fopen(history_path, "w");
-    if (f) fclose(f);
+  if (history_file_entries < 0 || history_file_entries >= HISTORY_KEEP + HISTORY_KEEP / 4) {
+    cdL_write_atomic(history_path, write_history_file, NULL, NULL, 0);
+    return;
   }
-  append_history(1, history_path);
-  history_truncate_file(history_path, 2000);
+  size_t len;
+  char *e = escape(entry, &len);
+  int fd = open(history_path, O_WRONLY | O_APPEND | O_CREAT | O_NOFOLLOW | O_CLOEXEC, 0600);
+  if (e && fd >= 0) {
+    struct stat st;
+    if (fstat(fd, &st) == 0 && st.st_size == 0 && write(fd, HISTORY_HEADER "\n", strlen(HISTORY_HEADER) + 1) < 0) {
+      /* a full disk: the entry stays in memory */
+    }
+    if (write(fd, e, len) == (ssize_t)len) history_file_entries++;
+  }
+  if (fd >= 0) close(fd);
+  free(e);
 #else
   (void)entry;
 #endif
@@ -141,8 +262,14 @@ static char **attempt_completion(const char *text, int start, int end) {
 
 /* readline's input. SIGINT stays blocked while readline works and is let in
  * only inside pselect(), so a Ctrl-C can never slip between the flag check
- * and a blocking read: it empties the line and ends it with a newline, and
- * readline returns "" (the loop then drops any pending chunk). */
+ * and a blocking wait. A Ctrl-C never changes readline's state from here:
+ * repl_getc hands readline keys that end the line through its own commands
+ * (replacing the line from this callback, as camdyn once did, left the undo
+ * list pointing into the old line: the double free in rl_do_undo under
+ * rl_revert_line of issue 14.7). readline() itself, not its callback
+ * interface: that one leaves _rl_top_level pointing into a returned frame
+ * after a nested rl_callback_read_char (a numeric argument or a search that
+ * ends with a key to run), and the next C-g jumps there. */
 static sigset_t wait_mask;   /* the mask to wait with: SIGINT unblocked */
 /* The terminal opened a second time, non-blocking: a Ctrl-C flushes the
  * input queue between pselect() saying "readable" and read(), and a blocking
@@ -150,12 +277,70 @@ static sigset_t wait_mask;   /* the mask to wait with: SIGINT unblocked */
  * O_NONBLOCK away from the shell's. */
 static int input_fd = -1;
 
+static int input_fileno(void) { return input_fd >= 0 ? input_fd : fileno(rl_instream ? rl_instream : stdin); }
+
+/* The keys a Ctrl-C at the prompt becomes. Inside a read that wants more,
+ * readline's bracketed paste among them, the paste's end marker comes first
+ * (readline 8.2 leaves a paste that ends in EOF unterminated and
+ * rl_insert_text reads past it: ASan heap-buffer-overflow under
+ * rl_bracketed_paste_begin). Then C-g twice (aborts a history search, a key
+ * sequence, a numeric argument, a pager) and CANCEL_KEY, bound to
+ * cancel_command, which accepts the line as it stands (read_line drops it);
+ * in the end EOF, which makes readline return. */
+#define CANCEL_KEY 0x1e   /* C-^: does nothing when typed without a Ctrl-C */
+static int paste_end_sent = 0, cancel_sent = 0;   /* since the line began */
+
+static int interrupt_key(void) {
+  static const char marker[] = "\033[201~";
+  static const int keys[] = {7, 7, CANCEL_KEY};
+  if (RL_ISSTATE(RL_STATE_MOREINPUT) && paste_end_sent < (int)sizeof marker - 1)
+    return (unsigned char)marker[paste_end_sent++];
+  if (cancel_sent < 9) return keys[cancel_sent++ % 3];
+  return EOF;
+}
+
+/* The terminal gone: the end marker too, then EOF. */
+static int end_of_input(void) {
+  static const char marker[] = "\033[201~";
+  if (RL_ISSTATE(RL_STATE_MOREINPUT) && paste_end_sent < (int)sizeof marker - 1)
+    return (unsigned char)marker[paste_end_sent++];
+  return EOF;
+}
+
+static int cancel_command(int count, int key) {
+  (void)count;
+  if (!prompt_interrupted) return rl_ding();
+  rl_point = rl_end;
+  return rl_newline(1, key);
+}
+
+/* rl_startup_hook: after readline has read ~/.inputrc, before each line. */
+static int bind_cancel(void) {
+  Keymap maps[] = {emacs_standard_keymap, vi_insertion_keymap, vi_movement_keymap};
+  for (size_t i = 0; i < sizeof maps / sizeof maps[0]; i++) rl_bind_key_in_map(CANCEL_KEY, cancel_command, maps[i]);
+  return 0;
+}
+
+/* A Ctrl-C typed before keys that are already readable: pselect() returns
+ * "readable" and leaves the signal pending (blocked again), so it would be
+ * taken after those keys. Taken here instead, before reading them. */
+static void take_pending_sigint(void) {
+  sigset_t pending, only;
+  if (sigpending(&pending) != 0 || !sigismember(&pending, SIGINT)) return;
+  sigemptyset(&only);
+  sigaddset(&only, SIGINT);
+  struct timespec zero = {0, 0};
+  if (sigtimedwait(&only, NULL, &zero) == SIGINT) prompt_interrupted = 1;
+}
+
 static int repl_getc(FILE *stream) {
-  int fd = input_fd >= 0 ? input_fd : fileno(stream);
+  (void)stream;
+  int fd = input_fileno();
   for (;;) {
-    if (prompt_interrupted) {
-      rl_replace_line("", 0);
-      return '\n';
+    if (prompt_interrupted) return interrupt_key();
+    if (winch) {
+      winch = 0;
+      rl_resize_terminal();
     }
     fd_set fds;
     FD_ZERO(&fds);
@@ -163,31 +348,35 @@ static int repl_getc(FILE *stream) {
     int r = pselect(fd + 1, &fds, NULL, NULL, NULL, &wait_mask);
     if (r < 0) {
       if (errno == EINTR) continue;
-      return EOF;
+      return end_of_input();
     }
+    take_pending_sigint();
+    if (prompt_interrupted) continue;
     unsigned char c;
     ssize_t n = read(fd, &c, 1);
     if (n == 1) return c;
-    if (n == 0) return EOF;
-    if (errno != EINTR && errno != EAGAIN && errno != EWOULDBLOCK) return EOF;
+    if (n == 0) return end_of_input();
+    if (errno != EINTR && errno != EAGAIN && errno != EWOULDBLOCK) return end_of_input();
   }
+}
+
+static char *readline_line(const char *prompt) {
+  paste_end_sent = cancel_sent = 0;
+  char *line = readline(prompt);
+  if (prompt_interrupted) {
+    free(line);
+    return NULL;
+  }
+  return line;
 }
 #endif
 
-static void prompt_action(int sig) {
-  (void)sig;
-  prompt_interrupted = 1;
-}
-
 /* Reads one line; NULL at end of input. Sets *cancelled on Ctrl-C. */
 static char *read_line(const char *prompt, int *cancelled) {
-  struct sigaction sa, old;
-  memset(&sa, 0, sizeof sa);
-  sa.sa_handler = prompt_action;   /* no SA_RESTART: read() must return EINTR */
-  sigemptyset(&sa.sa_mask);
-  sigaction(SIGINT, &sa, &old);
-  prompt_interrupted = 0;
   *cancelled = 0;
+  prompt_interrupted = 0;
+  at_prompt = 1;
+  cd_app_interrupt_done(replL);   /* a Ctrl-C that came after the last call is spent */
   char *line;
 #ifdef CAMDYN_USE_READLINE
   sigset_t block, saved;
@@ -196,7 +385,7 @@ static char *read_line(const char *prompt, int *cancelled) {
   sigprocmask(SIG_BLOCK, &block, &saved);
   wait_mask = saved;
   sigdelset(&wait_mask, SIGINT);
-  line = readline(prompt);
+  line = readline_line(prompt);
   sigprocmask(SIG_SETMASK, &saved, NULL);
 #else
   static char buf[8192];
@@ -208,12 +397,13 @@ static char *read_line(const char *prompt, int *cancelled) {
     if (n && line[n - 1] == '\n') line[n - 1] = '\0';
   } else if (errno == EINTR) {
     clearerr(stdin);
-    line = strdup("");
   }
 #endif
-  sigaction(SIGINT, &old, NULL);
+  at_prompt = 0;
   if (prompt_interrupted) {
     *cancelled = 1;
+    free(line);
+    line = strdup("");
 #ifndef CAMDYN_USE_READLINE
     fputs("\n", stdout);
     fflush(stdout);
@@ -251,9 +441,18 @@ static int ends_with_semicolon(const char *s) {
   return n > 0 && s[n - 1] == ';';
 }
 
+static void report_error(lua_State *L);
+
+/* Printing runs user code (__tostring, __len, __index): it is a call like
+ * the chunk's, which Ctrl-C interrupts. */
 static void print_results(lua_State *L, int base) {
   int n = lua_gettop(L) - base;
   if (n <= 0) return;
+  if (!lua_checkstack(L, LUA_MINSTACK)) {   /* a chunk may return as many values as the stack holds */
+    fprintf(stderr, "camdyn: %d results: too many to print\n", n);
+    lua_settop(L, base);
+    return;
+  }
   lua_getglobal(L, "require");
   lua_pushliteral(L, "camdyn.repl");
   if (lua_pcall(L, 1, 1, 0) != LUA_OK) {
@@ -264,7 +463,7 @@ static void print_results(lua_State *L, int base) {
   lua_getfield(L, -1, "print");
   lua_remove(L, -2);
   lua_insert(L, base + 1);
-  if (lua_pcall(L, n, 0, 0) != LUA_OK) cd_app_report(L, "camdyn");
+  if (cd_app_docall(L, n, 0) != LUA_OK) report_error(L);
   lua_settop(L, base);
 }
 
@@ -288,11 +487,21 @@ static void report_error(lua_State *L) {
 
 void cd_repl(lua_State *L) {
   replL = L;
+  struct sigaction sa, old_int, old_winch;
+  memset(&sa, 0, sizeof sa);
+  sigemptyset(&sa.sa_mask);
+  sa.sa_handler = repl_sigint;   /* no SA_RESTART: a read waiting for input must return */
+  sigaction(SIGINT, &sa, &old_int);
+  sa.sa_handler = repl_sigwinch;
+  sa.sa_flags = SA_RESTART;
+  sigaction(SIGWINCH, &sa, &old_winch);
   history_setup();
 #ifdef CAMDYN_USE_READLINE
   rl_readline_name = "camdyn";
   rl_catch_signals = 0;
+  rl_catch_sigwinch = 0;
   rl_getc_function = repl_getc;
+  rl_startup_hook = bind_cancel;
   const char *tty = isatty(0) ? ttyname(0) : NULL;
   if (tty) input_fd = open(tty, O_RDONLY | O_NONBLOCK | O_NOCTTY | O_CLOEXEC);
   rl_attempted_completion_function = attempt_completion;
@@ -316,6 +525,10 @@ void cd_repl(lua_State *L) {
     int status;
     if (quiet) {   /* "x;" : evaluate x, print nothing */
       char *bare = strdup(chunk);
+      if (!bare) {
+        free(chunk);
+        continue;
+      }
       char *e = bare + strlen(bare);
       while (e > bare && e[-1] != ';') e--;
       if (e > bare) e[-1] = '\0';
@@ -336,6 +549,11 @@ void cd_repl(lua_State *L) {
         }
         size_t n = strlen(chunk) + strlen(more) + 2;
         char *joined = malloc(n);
+        if (!joined) {
+          free(more);
+          status = -1;
+          break;
+        }
         snprintf(joined, n, "%s\n%s", chunk, more);
         free(chunk);
         free(more);
@@ -362,4 +580,8 @@ void cd_repl(lua_State *L) {
   if (input_fd >= 0) close(input_fd);
   input_fd = -1;
 #endif
+  /* SIGINT keeps the REPL's handler: a Ctrl-C while the program closes its
+     state after Ctrl-D must not kill it either */
+  (void)old_int;
+  sigaction(SIGWINCH, &old_winch, NULL);
 }

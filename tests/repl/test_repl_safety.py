@@ -1,0 +1,122 @@
+"""The REPL survives (issue 14.6-14.9): Ctrl-C outside a running chunk (while
+results print, while an error is reported, in a __len of auto-print, in a
+storm after an interrupted run), Ctrl-C typed ahead of more keys and inside a
+bracketed paste, Ctrl-C in coroutines, history entries with "#<digits>"
+lines. Each of these killed, hung or cut the session before its fix."""
+import os, signal, sys, tempfile, time
+sys.path.insert(0, os.path.dirname(__file__))
+from ptydrive import Session, Tests
+
+EXE = sys.argv[1]
+STATE = tempfile.mkdtemp(prefix="camdyn-replsafety-")
+ENV = {"XDG_STATE_HOME": STATE, "HOME": STATE, "NO_COLOR": "1"}
+P = r"\n> $"
+
+
+def session():
+    s = Session(EXE, env=ENV)
+    s.expect(r"> $")
+    return s
+
+
+def still_alive(s, what):
+    pid, status = os.waitpid(s.pid, os.WNOHANG)
+    assert pid == 0, "%s: the REPL ended (status %d)" % (what, status)
+    s.send("\x15print('ok' .. 6 * 7)\n")
+    s.expect(r"ok42\n> $", timeout=20)
+
+
+def ctrl_c_while_results_print():
+    s = session()
+    s.send("t = setmetatable({}, {__tostring = function() while true do end end})\n"); s.expect(P)
+    s.send("t\n")
+    s.drain(0.5)
+    s.send("\x03"); s.expect(P, timeout=20)   # pretty-printing catches the error: it prints {}
+    still_alive(s, "Ctrl-C in __tostring while printing")
+    s.send("u = setmetatable({}, {__len = function() while true do end end, __index = function() end})\n"); s.expect(P)
+    s.send("u\n")
+    s.drain(0.5)
+    s.send("\x03"); s.expect(P, timeout=20)
+    still_alive(s, "Ctrl-C in __len while printing")
+    s.close()
+
+
+def ctrl_c_while_an_error_is_reported():
+    s = session()
+    s.send("error(setmetatable({}, {__tostring = function() while true do end end}))\n")
+    s.drain(0.5)
+    s.send("\x03"); s.expect(P, timeout=20)
+    still_alive(s, "Ctrl-C while the error is formatted")
+    s.close()
+
+
+def a_ctrl_c_storm_after_an_interrupted_run():
+    s = session()
+    s.send("while true do end\n")
+    s.drain(0.3)
+    for _ in range(40):   # as signals, so they land anywhere, not only at the prompt
+        os.kill(s.pid, signal.SIGINT)
+        time.sleep(0.005)
+    s.drain(0.5)
+    still_alive(s, "a storm of Ctrl-C")
+    s.close()
+
+
+def ctrl_c_typed_before_more_keys_is_taken_first():
+    s = session()
+    s.send("abc")
+    time.sleep(0.2)
+    s.send("\x03print(43)\n")   # one write: the Ctrl-C and the keys after it are all readable at once
+    out = s.expect(r"43\n> $")
+    assert "error" not in out, out
+    s.close()
+
+
+def ctrl_c_ends_a_bracketed_paste():
+    s = session()
+    s.send("\x1b[200~abc")      # a paste whose end never comes: readline reads on for it
+    time.sleep(0.3)
+    s.send("\x03")
+    time.sleep(0.3)
+    still_alive(s, "Ctrl-C inside a bracketed paste")   # hung before: the paste swallowed every key
+    s.close()
+
+
+def ctrl_c_stops_a_loop_in_a_coroutine():
+    s = session()
+    for code in ("coroutine.wrap(function() while true do end end)()",
+                 "coroutine.resume(coroutine.create(function() while true do end end))"):
+        s.send(code + "\n")
+        s.drain(0.5)
+        s.send("\x03"); out = s.expect(P, timeout=10)
+        assert "interrupted" in out, out
+    s.send("co = coroutine.wrap(function() coroutine.yield(1) return 2 end)\n"); s.expect(P)
+    s.send("co(), co()\n"); out = s.expect(P)
+    assert "1\t2" in out, out
+    s.close()
+
+
+def history_keeps_lines_that_look_like_timestamps():
+    s = session()
+    s.send("s = [[\n"); s.expect(r">> $")
+    s.send("#123\n"); s.expect(r">> $")
+    s.send("#45]]\n"); s.expect(P)
+    s.close()
+    s = session()
+    s.send("\x1b[A"); s.expect(r"#45\]\]")
+    s.send("\n"); s.expect(P)
+    s.send("s\n"); out = s.expect(P)
+    assert "#123\n#45" in out, out
+    s.close()
+    with open(os.path.join(STATE, "camdyn", "history")) as f:
+        lines = f.read().split("\n")
+    assert lines[0].startswith("#camdyn history"), lines[:3]
+    assert any(l.startswith("s = [[\\n#123\\n#45]]") for l in lines), lines
+
+
+t = Tests()
+for fn in (ctrl_c_while_results_print, ctrl_c_while_an_error_is_reported, a_ctrl_c_storm_after_an_interrupted_run,
+           ctrl_c_typed_before_more_keys_is_taken_first, ctrl_c_ends_a_bracketed_paste,
+           ctrl_c_stops_a_loop_in_a_coroutine, history_keeps_lines_that_look_like_timestamps):
+    t.run(fn)
+t.done()
