@@ -290,9 +290,16 @@ static int input_fileno(void) { return input_fd >= 0 ? input_fd : fileno(rl_inst
 #define CANCEL_KEY 0x1e   /* C-^: does nothing when typed without a Ctrl-C */
 static int paste_end_sent = 0, cancel_sent = 0;   /* since the line began */
 
+static char bell_style[16] = "";   /* the user's, while the C-g's ring no bell */
+
 static int interrupt_key(void) {
   static const char marker[] = "\033[201~";
   static const int keys[] = {7, 7, CANCEL_KEY};
+  if (!bell_style[0]) {
+    const char *v = rl_variable_value("bell-style");
+    snprintf(bell_style, sizeof bell_style, "%s", v ? v : "audible");
+    rl_variable_bind("bell-style", "none");
+  }
   if (RL_ISSTATE(RL_STATE_MOREINPUT) && paste_end_sent < (int)sizeof marker - 1)
     return (unsigned char)marker[paste_end_sent++];
   if (cancel_sent < 9) return keys[cancel_sent++ % 3];
@@ -363,6 +370,10 @@ static int repl_getc(FILE *stream) {
 static char *readline_line(const char *prompt) {
   paste_end_sent = cancel_sent = 0;
   char *line = readline(prompt);
+  if (bell_style[0]) {
+    rl_variable_bind("bell-style", bell_style);
+    bell_style[0] = '\0';
+  }
   if (prompt_interrupted) {
     free(line);
     return NULL;
