@@ -18,23 +18,38 @@ find_package(Threads REQUIRED)
 
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)
 add_compile_definitions(_POSIX_C_SOURCE=200809L CAMDYN_VERSION="${PROJECT_VERSION}")
+option(CAMDYN_TSAN "Build with -fsanitize=thread (make tsan)" OFF)
+option(CAMDYN_COVERAGE "Build with gcov instrumentation (make coverage)" OFF)
+if(CAMDYN_SANITIZE AND CAMDYN_TSAN)
+  message(FATAL_ERROR "CAMDYN_SANITIZE (ASan) and CAMDYN_TSAN cannot be combined: use two build directories")
+endif()
 if(CAMDYN_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
 endif()
+if(CAMDYN_TSAN)
+  add_compile_options(-fsanitize=thread -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=thread)
+endif()
+if(CAMDYN_COVERAGE)
+  add_compile_options(--coverage -O0)
+  add_link_options(--coverage)
+endif()
 
-# --- the Lua-side library and docs/, embedded so one binary runs anywhere --------
+# --- the Lua-side library, docs/ and lessons/, embedded so one binary runs anywhere
 file(GLOB CAMDYN_LUA_FILES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/lua/*.lua)
 file(GLOB CAMDYN_DOC_FILES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/docs/*.md)
+file(GLOB CAMDYN_LESSON_FILES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/lessons/*.lua)
 set(EMBED_C ${CMAKE_BINARY_DIR}/embedded.c)
 string(REPLACE ";" "|" EMBED_LUA "${CAMDYN_LUA_FILES}")
 string(REPLACE ";" "|" EMBED_DOC "${CAMDYN_DOC_FILES}")
+string(REPLACE ";" "|" EMBED_LESSON "${CAMDYN_LESSON_FILES}")
 add_custom_command(
   OUTPUT ${EMBED_C}
   COMMAND ${CMAKE_COMMAND} -DOUT=${EMBED_C} "-DLUA_FILES=${EMBED_LUA}" "-DDOC_FILES=${EMBED_DOC}"
-          -P ${CMAKE_SOURCE_DIR}/cmake/embed.cmake
-  DEPENDS ${CAMDYN_LUA_FILES} ${CAMDYN_DOC_FILES} ${CMAKE_SOURCE_DIR}/cmake/embed.cmake
-  COMMENT "Embedding lua/ and docs/" VERBATIM)
+          "-DLESSON_FILES=${EMBED_LESSON}" -P ${CMAKE_SOURCE_DIR}/cmake/embed.cmake
+  DEPENDS ${CAMDYN_LUA_FILES} ${CAMDYN_DOC_FILES} ${CAMDYN_LESSON_FILES} ${CMAKE_SOURCE_DIR}/cmake/embed.cmake
+  COMMENT "Embedding lua/, docs/ and lessons/" VERBATIM)
 
 # --- kernel: pure C11 + libm + GSL, knows nothing of Lua -------------------------
 file(GLOB KERNEL_SRC CONFIGURE_DEPENDS src/kernel/*.c)
@@ -46,7 +61,7 @@ set_target_properties(cdkernel PROPERTIES POSITION_INDEPENDENT_CODE ON)
 # optimizer inline across them in optimized builds.
 include(CheckIPOSupported)
 check_ipo_supported(RESULT CAMDYN_IPO OUTPUT ipo_msg LANGUAGES C)
-if(CAMDYN_IPO AND NOT CAMDYN_SANITIZE AND NOT CMAKE_BUILD_TYPE STREQUAL "Debug")
+if(CAMDYN_IPO AND NOT CAMDYN_SANITIZE AND NOT CAMDYN_TSAN AND NOT CAMDYN_COVERAGE AND NOT CMAKE_BUILD_TYPE STREQUAL "Debug")
   set_target_properties(cdkernel PROPERTIES INTERPROCEDURAL_OPTIMIZATION ON)
 endif()
 
@@ -74,8 +89,14 @@ target_link_libraries(camdyn_module PRIVATE cdbind)
 set_target_properties(camdyn_module PROPERTIES OUTPUT_NAME camdyn PREFIX "")
 
 # --- benchmarks (run on demand: make bench) --------------------------------------
+# the compliant valve train written out by hand against GSL (bench_compliant.lua)
+add_executable(bench_compliant EXCLUDE_FROM_ALL bench/bench_compliant.c)
+target_link_libraries(bench_compliant PRIVATE PkgConfig::GSL m)
 add_executable(bench_handc EXCLUDE_FROM_ALL bench/handc.c)
 target_link_libraries(bench_handc PRIVATE PkgConfig::GSL m)
+# the run engine against the per-sample loop it replaced (kept here as the baseline)
+add_executable(bench_engine EXCLUDE_FROM_ALL bench/bench_engine.c)
+target_link_libraries(bench_engine PRIVATE cdkernel)
 
 # --- install ---------------------------------------------------------------------
 include(GNUInstallDirs)
@@ -85,6 +106,7 @@ set(LUA_CMOD_DIR ${CAMDYN_LUA_CMOD_DIR})
 install(TARGETS camdyn RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(TARGETS camdyn_module LIBRARY DESTINATION ${LUA_CMOD_DIR})
 install(FILES ${CAMDYN_DOC_FILES} README.md LICENSE DESTINATION ${CMAKE_INSTALL_DOCDIR})
+install(FILES camdyn.1 DESTINATION ${CMAKE_INSTALL_MANDIR}/man1)
 install(DIRECTORY examples/ DESTINATION ${CMAKE_INSTALL_DOCDIR}/examples)
 
 # --- tests -----------------------------------------------------------------------

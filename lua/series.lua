@@ -5,25 +5,69 @@
 local camdyn = ...
 local M = {}
 local Series = {}
-Series.__index = Series
 Series.__name = "camdyn.Series"
+Series.methods = Series      -- where help() and completion find the methods
 M.Series = Series
+
+-- A sequence of samples: #s, s[i] (every channel at sample i, a table),
+-- ipairs(s); names are methods.
+Series.__index = function(self, k)
+  local i = math.type(k) == "float" and math.tointeger(k) or k
+  if math.type(i) == "integer" then
+    if i < 1 or i > rawget(self, "_n") then return nil end
+    local row = {}
+    for _, name in ipairs(rawget(self, "_order")) do row[name] = rawget(self, "_c")[name][i] end
+    return row
+  end
+  return Series[k]
+end
 
 -- M.new{columns = {t = {...}, ...}, order = {"t", ...}, units = {t = "s", ...},
 --       eval = function(t) -> {name = value, ...} (optional), title = "..."}
+-- camdyn.series checks what it is given (the fuzzer found it took anything):
+-- columns of numbers, all as long, an order naming each once, "t" among them.
 function M.new(def)
-  local n = #def.columns[def.order[1]]
-  for _, name in ipairs(def.order) do
-    assert(#def.columns[name] == n, "series: columns differ in length")
+  local function fail(fmt, ...) camdyn._raise("camdyn.series: " .. string.format(fmt, ...)) end
+  if type(def) ~= "table" then fail("give a table {columns = {t = {...}, ...}, order = {\"t\", ...}} (got %s)", type(def)) end
+  for k in pairs(def) do
+    if k ~= "columns" and k ~= "order" and k ~= "units" and k ~= "eval" and k ~= "title" then
+      fail("unknown option '%s' (allowed: columns, order, units, eval, title)", tostring(k))
+    end
   end
-  return setmetatable({_c = def.columns, _order = def.order, _units = def.units or {},
-    _eval = def.eval, _n = n, title = def.title}, Series)
+  local cols, order, units = def.columns, def.order, def.units
+  if type(cols) ~= "table" then fail("columns must be a table of arrays {t = {...}, ...} (got %s)", type(cols)) end
+  if type(order) ~= "table" or rawlen(order) < 1 then fail("order must list the channels, e.g. {\"t\", \"x\"}") end
+  if units ~= nil and type(units) ~= "table" then fail("units must be a table {t = \"s\", ...} (got %s)", type(units)) end
+  if def.eval ~= nil and type(def.eval) ~= "function" then fail("eval must be a function of t (got %s)", type(def.eval)) end
+  if def.title ~= nil and type(def.title) ~= "string" then fail("title must be a string (got %s)", type(def.title)) end
+  local c, u, o, seen, n = {}, {}, {}, {}, nil
+  for i = 1, rawlen(order) do
+    local name = rawget(order, i)
+    if type(name) ~= "string" or seen[name] then fail("order[%d] must be a channel name, once (got %s)", i, tostring(name)) end
+    seen[name] = true
+    local col = rawget(cols, name)
+    if type(col) ~= "table" then fail("columns.%s must be an array of numbers (got %s)", name, type(col)) end
+    local m = rawlen(col)
+    if n and m ~= n then fail("columns differ in length (%s has %d, %s %d)", o[1], n, name, m) end
+    n = m
+    local copy = {}
+    for j = 1, m do
+      local v = rawget(col, j)
+      if type(v) ~= "number" then fail("columns.%s[%d] must be a number (got %s)", name, j, type(v)) end
+      copy[j] = v
+    end
+    o[i], c[name] = name, copy
+    local un = units and rawget(units, name)
+    u[name] = type(un) == "string" and un or ""
+  end
+  if not c.t then fail("the channels need t, the time in s") end
+  return setmetatable({_c = c, _order = o, _units = u, _eval = def.eval, _n = n, title = def.title}, Series)
 end
 
 local function check_channel(self, name, fname)
   if type(name) ~= "string" or not self._c[name] then
-    error(string.format("%s: unknown channel '%s' (channels: %s)", fname, tostring(name),
-      table.concat(self._order, ", ")), 3)
+    camdyn._raise(string.format("%s: unknown channel '%s' (channels: %s)", fname, tostring(name),
+      table.concat(self._order, ", ")))
   end
 end
 
@@ -57,12 +101,31 @@ local function locate(t, x)
   return lo
 end
 
+-- The evaluator's every channel at x, checked: a user's eval may return
+-- anything (the fuzzer's returned {t = t} for a series of t and x).
+local function evaluate(self, x, fname)
+  local r = self._eval(x)
+  if type(r) ~= "table" then
+    camdyn._raise(string.format("%s: the series' eval returned %s at t = %g, not a table of channels", fname, type(r), x))
+  end
+  local out = {}
+  for _, k in ipairs(self._order) do
+    local v = r[k]
+    if type(v) ~= "number" then
+      camdyn._raise(string.format("%s: the series' eval gave %s for channel '%s' at t = %g (needs a number)",
+        fname, type(v), k, x))
+    end
+    out[k] = v
+  end
+  return out
+end
+
 function Series:at(x)
   local t = self._c.t
   if type(x) ~= "number" or not (x >= t[1] and x <= t[#t]) then
-    error(string.format("series:at: t must be within [%g, %g] s (got %s)", t[1], t[#t], tostring(x)), 2)
+    camdyn._raise(string.format("series:at: t must be within [%g, %g] s (got %s)", t[1], t[#t], tostring(x)))
   end
-  if self._eval then return self._eval(x) end
+  if self._eval then return evaluate(self, x, "series:at") end
   local i = locate(t, x)
   local j = math.min(i + 1, #t)
   local u = (j > i) and (x - t[i]) / (t[j] - t[i]) or 0
@@ -81,7 +144,7 @@ local function extreme(self, name, sign, fname)
     if sign * col[i] > best then best, ib = sign * col[i], i end
   end
   if self._eval and ib > 1 and ib < self._n then
-    local x, f = camdyn._minimize(function(tt) return -sign * self._eval(tt)[name] end, t[ib - 1], t[ib], t[ib + 1])
+    local x, f = camdyn._minimize(function(tt) return -sign * evaluate(self, tt, fname)[name] end, t[ib - 1], t[ib], t[ib + 1])
     if -f >= best then return -sign * f, x end
   end
   return sign * best, t[ib]
@@ -100,11 +163,59 @@ function Series:range(name)
   return lo, hi
 end
 
+-- Every channel's smallest and largest sample: {name = {lo, hi}, ...}.
+function Series:ranges()
+  local out = {}
+  for _, k in ipairs(self._order) do out[k] = {self:range(k)} end
+  return out
+end
+
+-- Every channel at the first time the channel phi reaches the angle (phi
+-- grows with time): exact with an evaluator, else linear between samples.
+function Series:at_angle(angle)
+  local phi, t = self._c.phi, self._c.t
+  if not phi then camdyn._raise("series:at_angle: this series has no phi channel") end
+  if type(angle) ~= "number" or not (angle >= phi[1] and angle <= phi[#phi]) then
+    camdyn._raise(string.format("series:at_angle: phi must be within [%g, %g] rad (got %s)", phi[1], phi[#phi],
+      tostring(angle)))
+  end
+  local i = locate(phi, angle)
+  local j = math.min(i + 1, #phi)
+  local u = (j > i and phi[j] > phi[i]) and (angle - phi[i]) / (phi[j] - phi[i]) or 0
+  local x = t[i] + u * (t[j] - t[i])
+  if self._eval and u > 0 and u < 1 then
+    -- the time at which the exact phi equals the angle, by Brent on (phi - angle)^2
+    x = camdyn._minimize(function(tt) return (evaluate(self, tt, "series:at_angle").phi - angle) ^ 2 end, t[i], x, t[j])
+  end
+  return self:at(x)
+end
+
+-- The samples between t0 and t1 as a new series, its ends interpolated (a
+-- sample within round-off of an end is that end, not a second sample).
+function Series:slice(t0, t1)
+  local t = self._c.t
+  if type(t0) ~= "number" or type(t1) ~= "number" or not (t0 < t1) or t0 < t[1] or t1 > t[#t] then
+    camdyn._raise(string.format("series:slice: give t0 < t1 within [%g, %g] s (got %s, %s)", t[1], t[#t],
+      tostring(t0), tostring(t1)))
+  end
+  local eps = 1e-12 * (t[#t] - t[1])
+  local cols = {}
+  for _, k in ipairs(self._order) do cols[k] = {} end
+  local function add(row) for _, k in ipairs(self._order) do local c = cols[k]; c[#c + 1] = row[k] end end
+  add(self:at(t0))
+  for i = 1, self._n do
+    if t[i] > t0 + eps and t[i] < t1 - eps then add(self[i]) end
+  end
+  add(self:at(t1))
+  return setmetatable({_c = cols, _order = self._order, _units = self._units, _eval = self._eval,
+    _n = #cols.t, title = self.title}, Series)
+end
+
 -- Written to path.tmp and renamed, so a failure leaves no half-written file.
 function Series:csv(path, names)
   names = names or self._order
   for _, k in ipairs(names) do check_channel(self, k, "series:csv") end
-  if type(path) ~= "string" or path == "" then error("series:csv: path must be a file name", 2) end
+  if type(path) ~= "string" or path == "" then camdyn._raise("series:csv: path must be a file name") end
   local lines = {}
   local head = {}
   for i, k in ipairs(names) do head[i] = string.format("%s [%s]", k, self._units[k] or "") end

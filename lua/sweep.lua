@@ -5,7 +5,7 @@ local camdyn = ...
 local P = require("camdyn.plot")
 local M = {}
 
-local function fail(fmt, ...) error("camdyn.sweep: " .. string.format(fmt, ...), 3) end
+local function fail(fmt, ...) camdyn._raise("camdyn.sweep: " .. string.format(fmt, ...)) end
 
 ---------------------------------------------------------------- ranges
 
@@ -13,18 +13,45 @@ local function fail(fmt, ...) error("camdyn.sweep: " .. string.format(fmt, ...),
 function M.range(a, b, n)
   local function finite(x) return type(x) == "number" and x == x and math.abs(x) ~= math.huge end
   if not finite(a) or not finite(b) then
-    error(string.format("camdyn.range: the ends must be finite numbers (got %s, %s)", tostring(a), tostring(b)), 2)
+    camdyn._raise(string.format("camdyn.range: the ends must be finite numbers (got %s, %s)", tostring(a), tostring(b)))
   end
   if type(n) ~= "number" or n ~= math.floor(n) then
-    error(string.format("camdyn.range: n must be a whole number >= 1 (got %s)", tostring(n)), 2)
+    camdyn._raise(string.format("camdyn.range: n must be a whole number >= 1 (got %s)", tostring(n)))
   end
-  if n < 1 then error(string.format("camdyn.range: the range is empty: n must be >= 1 (got %d)", n), 2) end
-  if n > 10000000 then error(string.format("camdyn.range: n must be at most 10000000 (got %d)", n), 2) end
+  if n < 1 then camdyn._raise(string.format("camdyn.range: the range is empty: n must be >= 1 (got %s)", tostring(n))) end
+  if n > 10000000 then camdyn._raise(string.format("camdyn.range: n must be at most 10000000 (got %s)", tostring(n))) end
   local out = {}
   if n == 1 then return {a} end
-  for i = 0, n - 1 do out[i + 1] = a + (b - a) * i / (n - 1) end
+  -- a (1 - u) + b u: never b - a, which overflows for ends near the largest double
+  for i = 0, n - 1 do local u = i / (n - 1); out[i + 1] = a * (1 - u) + b * u end
   out[n] = b
   return out
+end
+
+---------------------------------------------------------------- display units
+
+-- The SI factor of a unit written as people write them: "rpm", "kN/m",
+-- "N/mm", "m/s^2", "kg m²" (camdyn.units' names, products by space or *,
+-- one /, powers ^n or ²/³). nil if a name is unknown.
+local extra_units = {J = 1, kJ = 1e3, W = 1, kW = 1e3, Pa = 1, kPa = 1e3, MPa = 1e6, ["%"] = 0.01}
+function M.unit_factor(text)
+  if type(text) ~= "string" or text == "" then return nil end
+  local num, den = text:match("^([^/]*)/([^/]*)$")
+  if not num then num, den = text, "" end
+  local function part(str)
+    local f = 1
+    for tok in str:gsub("²", "^2"):gsub("³", "^3"):gmatch("[^%s%*·]+") do
+      local name, pow = tok:match("^(.-)%^(%-?%d+)$")
+      name, pow = name or tok, tonumber(pow) or 1
+      local u = camdyn.units[name] or extra_units[name]
+      if not u then return nil end
+      f = f * u ^ pow
+    end
+    return f
+  end
+  local a, b = part(num), part(den)
+  if not a or not b then return nil end
+  return a / b
 end
 
 ---------------------------------------------------------------- shards
@@ -34,9 +61,38 @@ function M.parse_shard(spec, fname)
   local k, n = tostring(spec):match("^%s*(%d+)%s*/%s*(%d+)%s*$")
   k, n = tonumber(k), tonumber(n)
   if not k or n < 1 or k < 1 or k > n then
-    error(string.format("%s: shard must be \"k/n\" with 1 <= k <= n, e.g. \"3/16\" (got %s)", fname, tostring(spec)), 0)
+    camdyn._raise(string.format("%s: shard must be \"k/n\" with 1 <= k <= n, e.g. \"3/16\" (got %s)", fname, tostring(spec)))
   end
   return math.tointeger(k), math.tointeger(n)
+end
+
+-- The shard this sweep runs and where it came from: the sweep's own shard
+-- option, else the program's --shard (camdyn._shard), else CAMDYN_SHARD (read
+-- here too, so `require "camdyn"` in a stock lua5.4 honours it). A "--shard"
+-- still in the script's arg means nothing took it out: running the whole study
+-- in every job would be a silent wrong result, so that is an error.
+function M.shard_of(def)
+  if def.shard ~= nil then return def.shard end
+  local a = rawget(_G, "arg")
+  if type(a) == "table" then
+    for i = 1, #a do
+      local v = a[i]
+      if v == "--" then break end
+      if type(v) == "string" and (v == "--shard" or v:match("^%-%-shard=")) then
+        local spec = v == "--shard" and tostring(a[i + 1]) or v:sub(9)
+        fail("the script's arg[%d] is '%s %s', which nothing took out, so every job would run the whole study: "
+          .. "run the script with the camdyn program (camdyn study.lua --shard %s), set CAMDYN_SHARD=%s, "
+          .. "or give shard = \"%s\" to camdyn.sweep", i, v, v == "--shard" and spec or "", spec, spec, spec)
+      end
+    end
+  end
+  if camdyn._shard then return camdyn._shard end
+  local env = os.getenv("CAMDYN_SHARD")
+  if env and env ~= "" then
+    M.parse_shard(env, "CAMDYN_SHARD")
+    return env
+  end
+  return nil
 end
 
 -- The k-th of n contiguous blocks of 1..N: concatenated in order they give 1..N.
@@ -108,13 +164,15 @@ local function points_of(def)
   return pts, names
 end
 
-local function measures_of(def)
+-- probe: a model of the study (its type decides which measures exist: a
+-- compliant train has seating_velocity, bounces, ...), or nil.
+local function measures_of(def, probe)
   local ms = def.measure
   if type(ms) ~= "table" then fail("measure must be a list such as {\"max:valve.z\", \"min:contact.force\"}") end
   local out = {}
   for i, m in ipairs(ms) do
     if type(m) == "string" then
-      out[#out + 1] = {name = m, unit = camdyn._check_measure(m)}
+      out[#out + 1] = {name = m, unit = camdyn._check_measure(m, probe)}
     elseif type(m) == "function" then
       out[#out + 1] = {name = "f" .. i, fn = m, unit = ""}
     else
@@ -134,11 +192,17 @@ end
 ---------------------------------------------------------------- results
 
 local Results = {}
-Results.__index = Results
 Results.__name = "camdyn.SweepResult"
+Results.methods = Results      -- where help() and completion find the methods
 M.Results = Results
 
+-- A sequence of rows: #res, res[i], ipairs(res); names are methods.
 Results.__len = function(r) return #r.rows end
+Results.__index = function(r, k)
+  local i = math.type(k) == "float" and math.tointeger(k) or k
+  if math.type(i) == "integer" then return rawget(r, "rows")[i] end
+  return Results[k]
+end
 
 function Results:channels()
   local out = {}
@@ -147,13 +211,25 @@ function Results:channels()
   return out
 end
 
-function Results:unit(name) return self.units[name] or "" end
+-- A column's unit as shown: the sweep's units = {...} for it, else its SI unit
+-- ("" for a parameter without one).
+function Results:unit(name)
+  local d = self.display[name]
+  return d and d[2] or self.units[name] or ""
+end
+
+-- A value as shown (in the column's display unit); booleans and text as they are.
+function Results:_shown(name, v)
+  local d = self.display[name]
+  if d and type(v) == "number" then return v / d[1] end
+  return v
+end
 
 -- A column as a Lua array (NaN where a row failed).
 function Results:get(name)
   if not self.units[name] and not self._is[name] then
-    error(string.format("res:get: unknown column '%s' (columns: %s)", tostring(name),
-      table.concat(self:channels(), ", ")), 2)
+    camdyn._raise(string.format("res:get: unknown column '%s' (columns: %s)", tostring(name),
+      table.concat(self:channels(), ", ")))
   end
   local out = {}
   for i, row in ipairs(self.rows) do
@@ -167,12 +243,12 @@ end
 -- The row with the smallest or largest value of a measure (failed rows skipped).
 function Results:best(measure, sense)
   if not self._is[measure] then
-    error(string.format("res:best: unknown measure '%s' (measures: %s)", tostring(measure),
-      table.concat(self.measures, ", ")), 2)
+    camdyn._raise(string.format("res:best: unknown measure '%s' (measures: %s)", tostring(measure),
+      table.concat(self.measures, ", ")))
   end
   sense = sense or "max"
   if sense ~= "min" and sense ~= "max" then
-    error("res:best: sense must be \"min\" or \"max\" (got " .. tostring(sense) .. ")", 2)
+    camdyn._raise("res:best: sense must be \"min\" or \"max\" (got " .. tostring(sense) .. ")")
   end
   local best, row
   for _, r in ipairs(self.rows) do
@@ -202,12 +278,11 @@ end
 function Results:_csv_text(header)
   local cols = {"index"}
   for _, n in ipairs(self.params) do cols[#cols + 1] = n end
-  local head = {}
-  for i, c in ipairs(cols) do head[i] = c end
-  for _, m in ipairs(self.measures) do
-    local u = self.units[m]
-    cols[#cols + 1] = m
-    head[#head + 1] = (u and u ~= "") and string.format("%s [%s]", m, u) or m
+  for _, m in ipairs(self.measures) do cols[#cols + 1] = m end
+  local head = {"index"}
+  for i = 2, #cols do
+    local u = self:unit(cols[i])
+    head[i] = u ~= "" and string.format("%s [%s]", cols[i], u) or cols[i]
   end
   cols[#cols + 1] = "error"
   head[#head + 1] = "error"
@@ -215,7 +290,7 @@ function Results:_csv_text(header)
   if header ~= false then lines[1] = table.concat(head, ",") end
   for _, r in ipairs(self.rows) do
     local f = {}
-    for i, c in ipairs(cols) do f[i] = csv_field(cell(r[c])) end
+    for i, c in ipairs(cols) do f[i] = csv_field(cell(self:_shown(c, r[c]))) end
     lines[#lines + 1] = table.concat(f, ",")
   end
   return table.concat(lines, "\n") .. "\n"
@@ -224,7 +299,7 @@ end
 -- res:csv(path): written atomically; a shard's part gets "-k-of-n" before the
 -- extension, so parts can run side by side in one folder.
 function Results:csv(path)
-  if type(path) ~= "string" or path == "" then error("res:csv: path must be a file name", 2) end
+  if type(path) ~= "string" or path == "" then camdyn._raise("res:csv: path must be a file name") end
   if self.shard then
     local k, n = M.parse_shard(self.shard, "res:csv")
     local stem, ext = path:match("^(.*)(%.[^./]*)$")
@@ -240,15 +315,20 @@ end
 function Results:plot(x, y, opts)
   opts = opts or {}
   if type(x) ~= "string" or type(y) ~= "string" then
-    error("res:plot: give the x column and the y column, e.g. res:plot(\"speed\", \"min:contact.force\")", 2)
+    camdyn._raise("res:plot: give the x column and the y column, e.g. res:plot(\"speed\", \"min:contact.force\")")
   end
+  if type(opts) ~= "table" then camdyn._raise("res:plot: options must be a table such as {text = true} (got " .. type(opts) .. ")") end
+  P.check_sizes(opts, "res:plot")
   self:get(x); self:get(y)
   local others = {}
   for _, p in ipairs(self.params) do if p ~= x then others[#others + 1] = p end end
   local groups, order = {}, {}
   for _, r in ipairs(self.rows) do
     local key = {}
-    for _, o in ipairs(others) do key[#key + 1] = o .. "=" .. cell(r[o]) end
+    for _, o in ipairs(others) do
+      local u = self.display[o]
+      key[#key + 1] = o .. "=" .. camdyn._fmt.num(self:_shown(o, r[o]), 4) .. (u and (" " .. u[2]) or "")
+    end
     local k = table.concat(key, " ")
     if not groups[k] then groups[k] = {}; order[#order + 1] = k end
     table.insert(groups[k], r)
@@ -259,22 +339,25 @@ function Results:plot(x, y, opts)
     if type(v) == "number" and not seen[v] then seen[v] = true; xs[#xs + 1] = v end
   end
   table.sort(xs)
+  local shown_x = {}
+  for i, v in ipairs(xs) do shown_x[i] = self:_shown(x, v) end
   local curves = {}
   for gi, k in ipairs(order) do
-    if gi > 8 then break end
+    if gi > 8 then break end   -- the panel's legend says how many are not drawn
     local byx = {}
-    for _, r in ipairs(groups[k]) do byx[r[x]] = r[y] end
+    for _, r in ipairs(groups[k]) do if type(r[x]) == "number" and r[x] == r[x] then byx[r[x]] = r[y] end end
     local ys = {}
     for i, xv in ipairs(xs) do
       local v = byx[xv]
       if type(v) == "boolean" then v = v and 1 or 0 end
-      ys[i] = type(v) == "number" and v or 0 / 0
+      ys[i] = type(v) == "number" and self:_shown(y, v) or 0 / 0
     end
     curves[#curves + 1] = {y = ys, name = (k ~= "" and k or y)}
   end
   local ux, uy = self:unit(x), self:unit(y)
-  local data = {x = xs, xlabel = ux ~= "" and string.format("%s [%s]", x, ux) or x,
-    panels = {{label = uy ~= "" and string.format("%s [%s]", y, uy) or y, curves = curves}}}
+  local data = {x = shown_x, xlabel = ux ~= "" and string.format("%s [%s]", x, ux) or x,
+    panels = {{label = uy ~= "" and string.format("%s [%s]", y, uy) or y, curves = curves,
+      hidden = math.max(0, #order - 8)}}}
   return P.emit(data, opts, "res:plot")
 end
 
@@ -288,29 +371,55 @@ Results.__tostring = function(r)
     if i <= 15 or i > n - 5 then shown[#shown + 1] = r.rows[i]
     elseif i == 16 then shown[#shown + 1] = false end
   end
-  local widths = {}
-  local function fmtv(v)
-    if math.type(v) == "integer" then return tostring(v) end
-    if type(v) == "number" then return v ~= v and "-" or camdyn._fmt.num(v, 5) end
+  -- one format a column: decimals for 5 significant digits of its largest
+  -- value (e-notation when that is huge or tiny), so the column lines up
+  local format = {}
+  for j, c in ipairs(cols) do
+    local big, ints = 0, true
+    for _, row in ipairs(shown) do
+      local v = row and r:_shown(c, row[c])
+      if type(v) == "number" and v == v and math.abs(v) ~= math.huge then
+        big = math.max(big, math.abs(v))
+        ints = ints and math.type(v) == "integer"
+      end
+    end
+    if ints then format[j] = "%d"
+    elseif big >= 1e6 or (big > 0 and big < 1e-3) then format[j] = "%.4e"
+    else format[j] = "%." .. math.max(0, math.min(6, 4 - math.floor(math.log(math.max(big, 1e-300), 10)))) .. "f" end
+  end
+  local function fmtv(j, v)
+    v = r:_shown(cols[j], v)
+    if type(v) == "number" then
+      if v ~= v then return "-" end
+      if math.abs(v) == math.huge then return v > 0 and "inf" or "-inf" end
+      if format[j] == "%d" then return string.format("%d", v) end
+      return string.format(format[j], v)
+    end
     if v == nil then return "-" end
     return tostring(v)
   end
+  local titles = {}
   for j, c in ipairs(cols) do
-    widths[j] = #c
+    local u = j > 1 and r:unit(c) or ""
+    titles[j] = u ~= "" and string.format("%s [%s]", c, u) or c
+  end
+  local widths = {}
+  for j in ipairs(cols) do
+    widths[j] = utf8.len(titles[j])
     for _, row in ipairs(shown) do
-      if row then widths[j] = math.max(widths[j], #fmtv(row[c])) end
+      if row then widths[j] = math.max(widths[j], #fmtv(j, row[cols[j]])) end
     end
   end
   local lines = {}
   local head = {}
-  for j, c in ipairs(cols) do head[j] = string.format("%" .. widths[j] .. "s", c) end
+  for j in ipairs(cols) do head[j] = string.rep(" ", widths[j] - utf8.len(titles[j])) .. titles[j] end
   lines[1] = table.concat(head, "  ")
   for _, row in ipairs(shown) do
     if not row then
       lines[#lines + 1] = string.format("%" .. widths[1] .. "s", "...")
     else
       local f = {}
-      for j, c in ipairs(cols) do f[j] = string.format("%" .. widths[j] .. "s", fmtv(row[c])) end
+      for j, c in ipairs(cols) do f[j] = string.format("%" .. widths[j] .. "s", fmtv(j, row[c])) end
       local line = table.concat(f, "  ")
       if row.error then line = line .. "  ! " .. row.error end
       lines[#lines + 1] = line
@@ -328,17 +437,17 @@ end
 ---------------------------------------------------------------- the study
 
 local allowed = {model = true, vary = true, points = true, run = true, measure = true, threads = true,
-  shard = true, batch = true}
+  shard = true, batch = true, units = true}
 
 function M.sweep(def)
   if type(def) ~= "table" then fail("give a table {model = ..., vary = ..., run = ..., measure = ...}") end
   for k in pairs(def) do
     if not allowed[k] then
-      fail("unknown option '%s' (allowed: model, vary, points, run, measure, threads, shard, batch)", tostring(k))
+      fail("unknown option '%s' (allowed: model, vary, points, run, measure, threads, shard, batch, units)", tostring(k))
     end
   end
-  if type(def.model) ~= "function" and not (getmetatable(def.model) == camdyn._types.Train) then
-    fail("model must be a function(p) returning a camdyn.valvetrain, or a train")
+  if type(def.model) ~= "function" and not camdyn._is_model(def.model) then
+    fail("model must be a function(p) returning a camdyn.valvetrain (or a compliant train), or a train")
   end
   if type(def.run) ~= "function" and type(def.run) ~= "table" then
     fail("run must be a function(p) returning train:run's options, or an options table")
@@ -352,8 +461,14 @@ function M.sweep(def)
     fail("batch must be a whole number >= 1 (got %s)", tostring(def.batch))
   end
   local points, names = points_of(def)
-  local measures = measures_of(def)
-  local shard = def.shard or camdyn._shard
+  -- the first point's model says what kind of model the study runs
+  local probe = def.model
+  if type(probe) == "function" then
+    local okp, mp = pcall(probe, points[1])
+    probe = okp and camdyn._is_model(mp) and mp or nil
+  end
+  local measures = measures_of(def, probe)
+  local shard = M.shard_of(def)
   local first, last = 1, #points
   if shard then
     local k, n = M.parse_shard(shard, "camdyn.sweep")
@@ -367,7 +482,23 @@ function M.sweep(def)
     if m.fn then lua_ms[#lua_ms + 1] = m else cnames[#cnames + 1] = m.name end
   end
   for _, n in ipairs(names) do units[n] = units[n] or "" ; is[n] = true end
-  local res = setmetatable({rows = {}, params = names, measures = mnames, units = units, _is = is,
+  -- units = {speed = "rpm", stiffness = "kN/m"}: how columns are shown (tables,
+  -- CSV, plots); the rows keep SI values
+  local display = {}
+  if def.units ~= nil then
+    if type(def.units) ~= "table" then fail("units must be a table such as {speed = \"rpm\"} (got %s)", type(def.units)) end
+    for k, u in pairs(def.units) do
+      if not is[k] then fail("units.%s: no such column (columns: %s)", tostring(k), table.concat(names, ", ")) end
+      local f = M.unit_factor(u)
+      if not f then fail("units.%s: unknown unit '%s' (use camdyn.units' names, e.g. \"rpm\", \"kN/m\", \"mm\")", k, tostring(u)) end
+      local si = units[k]
+      if si ~= "" and P.dimension_of[u] and P.dimension_of[u] ~= si then
+        fail("units.%s: '%s' does not measure %s's unit %s", k, u, k, si)
+      end
+      display[k] = {f, u}
+    end
+  end
+  local res = setmetatable({rows = {}, params = names, measures = mnames, units = units, display = display, _is = is,
     total = #points, planned = last - first + 1, shard = shard, partial = false, failed = 0}, Results)
   local t0 = camdyn._now()
   local done = 0
@@ -379,40 +510,48 @@ function M.sweep(def)
     if type(def.run) == "function" then return def.run(p) end
     return def.run
   end
-  local ok, err = pcall(function()
-    local i = first
-    while i <= last do
-      local jobs, rows, jrow = {}, {}, {}
-      for j = i, math.min(last, i + batch - 1) do
-        local p = points[j]
-        local row = {index = j}
-        for _, n in ipairs(names) do row[n] = p[n] end
-        rows[#rows + 1] = row
-        local okm, train = pcall(model_of, p)
-        if okm and getmetatable(train) ~= camdyn._types.Train then
-          okm, train = false, "model returned " .. type(train) .. ", not a camdyn.valvetrain"
-        end
-        local okr, opts
-        if okm then
-          okr, opts = pcall(run_of, p)
-          if okr and type(opts) ~= "table" then okr, opts = false, "run returned " .. type(opts) .. ", not an options table" end
-        end
-        if not okm or not okr then
-          local msg = tostring(okm and opts or train)
-          if msg:find("interrupted") then error("interrupted", 0) end
-          row.error = (okm and "run: " or "model: ") .. msg
-        else
-          jobs[#jobs + 1] = {train = train, run = opts}
-          jrow[#jobs] = row
-        end
+  -- the jobs of the batch from point i (its rows, and each job's row)
+  local function build(i)
+    local b = {jobs = {}, rows = {}, jrow = {}, after = math.min(last, i + batch - 1) + 1}
+    local jobs, rows, jrow = b.jobs, b.rows, b.jrow
+    for j = i, b.after - 1 do
+      local p = points[j]
+      local row = {index = j}
+      for _, n in ipairs(names) do row[n] = p[n] end
+      rows[#rows + 1] = row
+      local okm, train = pcall(model_of, p)
+      if okm and not camdyn._is_model(train) then
+        okm, train = false, "model returned " .. type(train) .. ", not a camdyn.valvetrain or compliant train"
       end
-      local results, stopped, serial = camdyn._run_batch(jobs, cnames,
-        {threads = threads, keep = #lua_ms > 0, base = done, total = res.planned, t0 = t0})
+      local okr, opts
+      if okm then
+        okr, opts = pcall(run_of, p)
+        if okr and type(opts) ~= "table" then okr, opts = false, "run returned " .. type(opts) .. ", not an options table" end
+      end
+      if not okm or not okr then
+        local msg = tostring(okm and opts or train)
+        if msg:find("interrupted") then error("interrupted", 0) end
+        row.error = (okm and "run: " or "model: ") .. msg
+      else
+        jobs[#jobs + 1] = {train = train, run = opts}
+        jrow[#jobs] = row
+      end
+    end
+    return b
+  end
+  local ok, err = pcall(function()
+    local cur = first <= last and build(first) or nil
+    while cur do
+      -- the next batch is built (in Lua, on this thread) while the workers run this one
+      local nxt
+      local prepare = cur.after <= last and function() nxt = build(cur.after) end or nil
+      local results, stopped, serial, perr = camdyn._run_batch(cur.jobs, cnames,
+        {threads = threads, keep = #lua_ms > 0, base = done, total = res.planned, t0 = t0}, prepare)
       if serial then
         res.note = "runs with a Lua torque function ran one by one on the main thread (worker threads never call Lua)"
       end
       for k, r in ipairs(results) do
-        local row = jrow[k]
+        local row = cur.jrow[k]
         if r.values then
           for c, name in ipairs(cnames) do
             local v = r.values[c]
@@ -433,15 +572,17 @@ function M.sweep(def)
           row.error = r.error
         end
       end
-      for _, row in ipairs(rows) do
-        if row.interrupted then stopped = true else
-          res.rows[#res.rows + 1] = row
-          if row.error then res.failed = res.failed + 1 end
-        end
+      -- the rows up to the first one an interrupt stopped: the result is
+      -- always the study's first rows, in order
+      for _, row in ipairs(cur.rows) do
+        if row.interrupted then stopped = true break end
+        res.rows[#res.rows + 1] = row
+        if row.error then res.failed = res.failed + 1 end
       end
-      done = done + #rows
+      done = done + #cur.rows
       if stopped then error("interrupted", 0) end
-      i = i + batch
+      if perr ~= nil then error(perr, 0) end
+      cur = nxt
     end
   end)
   camdyn._progress_done()

@@ -3,6 +3,18 @@ add_executable(test_kernel c/test_kernel.c)
 target_link_libraries(test_kernel PRIVATE cdkernel)
 target_include_directories(test_kernel PRIVATE c)
 add_test(NAME kernel COMMAND test_kernel)
+# The run engine on toy equations with closed-form solutions.
+add_executable(test_engine c/test_engine.c)
+target_link_libraries(test_engine PRIVATE cdkernel)
+target_include_directories(test_engine PRIVATE c)
+add_test(NAME engine COMMAND test_engine)
+
+# Allocation-failure injection: the Lua allocator's and the kernel's k-th
+# allocation failing, over a build, runs, a sweep and a plot (tests/fuzz/oom.lua).
+add_executable(test_oom c/test_oom.c)
+target_link_libraries(test_oom PRIVATE cdbind)
+add_test(NAME oom COMMAND test_oom ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/oom.lua --full WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+set_tests_properties(oom PROPERTIES TIMEOUT 600)
 
 # Lua test scripts, run by the built program.
 file(GLOB LUA_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/lua/test_*.lua)
@@ -43,8 +55,55 @@ if(LUA54)
 endif()
 if(CAMDYN_READLINE)
   add_test(NAME repl_pty COMMAND ${PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/repl/test_repl.py $<TARGET_FILE:camdyn>)
+  add_test(NAME lesson_pty COMMAND ${PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/repl/test_lesson_pty.py $<TARGET_FILE:camdyn>)
+  add_test(NAME repl_trust COMMAND ${PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/repl/test_trust.py $<TARGET_FILE:camdyn>)
   add_test(NAME repl_safety COMMAND ${PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/repl/test_repl_safety.py $<TARGET_FILE:camdyn>)
   # a short, seeded run of the REPL input fuzzer (make fuzz runs it long, with fresh seeds)
   add_test(NAME repl_fuzz COMMAND ${PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/repl/test_repl_fuzz.py $<TARGET_FILE:camdyn>
            --seconds 8 --seed 1)
+endif()
+
+# The man page renders cleanly, covers every option, and is installed.
+add_test(NAME man_page COMMAND ${PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/docs/test_man.py
+         $<TARGET_FILE:camdyn> ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR})
+
+# docs/tutorial.md typed into camdyn on an 80-column pseudo-terminal: every
+# command runs, every output shown is what camdyn prints.
+if(CAMDYN_READLINE)
+  add_test(NAME tutorial COMMAND ${PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/docs/test_tutorial.py
+           $<TARGET_FILE:camdyn> ${CMAKE_SOURCE_DIR})
+endif()
+
+# The documented shard commands (GNU parallel, Slurm, CAMDYN_SHARD, the merge), run as written.
+add_test(NAME docs_shards COMMAND ${PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/docs/test_shards.py
+         $<TARGET_FILE:camdyn> ${CMAKE_SOURCE_DIR})
+
+# `luarocks make` builds and installs the module (docs/manual.md); a separate release build.
+add_test(NAME luarocks_make COMMAND ${PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/docs/test_rockspec.py ${CMAKE_SOURCE_DIR})
+
+# The Lua-API fuzzer (tests/fuzz/fuzz.lua): a short seeded run (20 s in the
+# sanitized build, 5 s plain); `make fuzz SECONDS=600` runs a long campaign.
+# (a call is a finding when it takes over FUZZ_SLOW s: sanitizers slow camdyn
+# and the fuzzer's aggressive collector, a collection at every allocation, more)
+if(CAMDYN_SANITIZE OR CAMDYN_TSAN)
+  set(FUZZ_SECONDS 20)
+  set(FUZZ_SLOW 60)
+else()
+  set(FUZZ_SECONDS 5)
+  set(FUZZ_SLOW 20)
+endif()
+add_test(NAME fuzz_api COMMAND camdyn ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/fuzz.lua --seed 1 --seconds ${FUZZ_SECONDS}
+         --log ${CMAKE_CURRENT_BINARY_DIR}/fuzz-1.log --slow ${FUZZ_SLOW} --quiet WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+set_tests_properties(fuzz_api PROPERTIES ENVIRONMENT
+  "CAMDYN_FUZZ_DIR=${CMAKE_CURRENT_BINARY_DIR};XDG_STATE_HOME=${CMAKE_CURRENT_BINARY_DIR}/fuzz-state" TIMEOUT 300)
+if(LUA54)
+  # the same in a stock lua5.4 with the module, briefly
+  add_test(NAME fuzz_module COMMAND ${LUA54} -e "package.cpath = '$<TARGET_FILE_DIR:camdyn_module>/?.so;' .. package.cpath"
+           ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/fuzz.lua --seed 2 --seconds 3 --log ${CMAKE_CURRENT_BINARY_DIR}/fuzz-2.log --quiet
+           WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+  set(fuzz_module_env "CAMDYN_FUZZ_DIR=${CMAKE_CURRENT_BINARY_DIR}")
+  if(CAMDYN_SANITIZE)
+    list(APPEND fuzz_module_env "LD_PRELOAD=${ASAN_LIB}:${UBSAN_LIB}")
+  endif()
+  set_tests_properties(fuzz_module PROPERTIES ENVIRONMENT "${fuzz_module_env}" TIMEOUT 120)
 endif()

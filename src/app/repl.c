@@ -221,6 +221,7 @@ static void free_matches(void) {
 /* Asks camdyn.repl.complete (Lua, reads tables raw, never runs user code);
  * inside a string literal, camdyn.repl.complete_string offers channel names. */
 static int in_string = 0;
+static int word_start = 0;   /* where the completed word begins in rl_line_buffer */
 
 static void collect_matches(const char *text) {
   free_matches();
@@ -231,7 +232,8 @@ static void collect_matches(const char *text) {
   if (lua_pcall(L, 1, 1, 0) != LUA_OK) { lua_settop(L, top); return; }
   lua_getfield(L, -1, in_string ? "complete_string" : "complete");
   lua_pushstring(L, text);
-  if (lua_pcall(L, 1, 1, 0) != LUA_OK || !lua_istable(L, -1)) { lua_settop(L, top); return; }
+  lua_pushlstring(L, rl_line_buffer, (size_t)word_start);   /* what comes before: the call it is in */
+  if (lua_pcall(L, 2, 1, 0) != LUA_OK || !lua_istable(L, -1)) { lua_settop(L, top); return; }
   int n = (int)lua_rawlen(L, -1);
   matches = calloc((size_t)n + 1, sizeof *matches);
   for (int i = 0; matches && i < n; i++) {
@@ -255,6 +257,7 @@ static char *generator(const char *text, int state) {
 static char **attempt_completion(const char *text, int start, int end) {
   (void)end;
   in_string = start > 0 && (rl_line_buffer[start - 1] == '"' || rl_line_buffer[start - 1] == '\'');
+  word_start = start;
   rl_attempted_completion_over = 1;     /* never fall back to file names */
   rl_completion_append_character = '\0';
   return rl_completion_matches(text, generator);
@@ -496,6 +499,48 @@ static void report_error(lua_State *L) {
   lua_settop(L, top);
 }
 
+/* ------------------------------------------------------------ entry hook */
+
+/* Pushes camdyn.repl.on_entry if a Lua hook is set there (the lessons set
+ * it), else pushes nothing and returns 0. */
+static int push_entry_hook(lua_State *L) {
+  lua_getglobal(L, "require");
+  lua_pushliteral(L, "camdyn.repl");
+  if (lua_pcall(L, 1, 1, 0) != LUA_OK || !lua_istable(L, -1)) { lua_pop(L, 1); return 0; }
+  lua_getfield(L, -1, "on_entry");
+  lua_remove(L, -2);
+  if (lua_isfunction(L, -1)) return 1;
+  lua_pop(L, 1);
+  return 0;
+}
+
+/* After each entry the hook sees what was typed and how it ended:
+ * on_entry(chunk, true, {n = k, results...}) or on_entry(chunk, false, err).
+ * It runs like an entry (Ctrl-C stops it, an error is reported, never fatal). */
+static void run_entry_hook(lua_State *L, const char *chunk, int ok, int outcome) {
+  int top = lua_gettop(L);
+  if (!push_entry_hook(L)) return;
+  lua_pushstring(L, chunk);
+  lua_pushboolean(L, ok);
+  if (outcome) lua_pushvalue(L, outcome); else lua_createtable(L, 0, 1);
+  if (cd_app_docall(L, 3, 0) != LUA_OK) report_error(L);
+  lua_settop(L, top);
+}
+
+/* Moves the results above base into a table {n = k, ...} at base + 1,
+ * leaving the results above it (for the hook to see them after printing). */
+static void pack_results(lua_State *L, int base) {
+  int n = lua_gettop(L) - base;
+  lua_createtable(L, n, 1);
+  for (int i = 1; i <= n; i++) {
+    lua_pushvalue(L, base + i);
+    lua_rawseti(L, -2, i);
+  }
+  lua_pushinteger(L, n);
+  lua_setfield(L, -2, "n");
+  lua_insert(L, base + 1);
+}
+
 void cd_repl(lua_State *L) {
   replL = L;
   struct sigaction sa, old_int, old_winch;
@@ -519,14 +564,17 @@ void cd_repl(lua_State *L) {
   rl_basic_word_break_characters = " \t\n\"\\'><=;+-*/%^~#{}()[],&|";
   rl_completer_word_break_characters = (char *)" \t\n\"\\'><=;+-*/%^~#{}()[],&|";
 #endif
-  if (isatty(1))
-    printf("camdyn %s — cam and valve-train dynamics (%s).  help() for a guide, Ctrl-D to leave.\n",
+  int lesson = push_entry_hook(L);   /* a lesson under way has introduced itself */
+  if (lesson) lua_pop(L, 1);
+  if (isatty(1) && !lesson)
+    printf("camdyn %s — cam and valve-train dynamics (%s).  help() for a guide.\n",
            CAMDYN_VERSION, LUA_RELEASE);
   for (;;) {
     int cancelled;
     char *line = read_line(PROMPT, &cancelled);
     if (!line) break;
     if (cancelled || line[0] == '\0') {
+      if (!cancelled) run_entry_hook(L, "", 1, 0);   /* Enter: a lesson goes on */
       free(line);
       continue;
     }
@@ -579,9 +627,16 @@ void cd_repl(lua_State *L) {
     }
     if (status == LUA_OK) {
       status = cd_app_docall(L, 0, LUA_MULTRET);
-      if (status == LUA_OK && !quiet) print_results(L, base);
+      if (status == LUA_OK) {
+        pack_results(L, base);
+        if (!quiet) print_results(L, base + 1);
+        run_entry_hook(L, chunk, 1, base + 1);
+      }
     }
-    if (status != LUA_OK) report_error(L);
+    if (status != LUA_OK) {
+      report_error(L);
+      run_entry_hook(L, chunk, 0, lua_gettop(L));
+    }
     lua_settop(L, base);
     free(chunk);
   }

@@ -17,6 +17,7 @@
 #define CD_CAM_MT "camdyn.Cam"
 #define CD_TRAIN_MT "camdyn.Train"
 #define CD_HISTORY_MT "camdyn.History"
+#define CD_COMPLIANT_MT "camdyn.Compliant"
 
 /* Raises "fname: message". fmt is a lua_pushfstring format: %s %d %f %p %c
  * %% only, no width or precision (tests/lint/check_fstring.py checks). */
@@ -25,6 +26,15 @@ int cdL_error(lua_State *L, const char *fname, const char *fmt, ...)
     __attribute__((format(printf, 3, 4)))
 #endif
     ;
+
+/* The text of an error value a user's callback raised (at idx): the string
+ * (or number) itself, else "an error value of type table" pushed on the
+ * stack: never NULL, which "%s" would print as "(null)". */
+static inline const char *cdL_errtext(lua_State *L, int idx) {
+  int t = lua_type(L, idx);
+  if (t == LUA_TSTRING || t == LUA_TNUMBER) return lua_tostring(L, idx);
+  return lua_pushfstring(L, "an error value of type %s", lua_typename(L, t));
+}
 
 /* Refuses string keys of the table at idx that are not in allowed (NULL-
  * terminated); integer keys are left to the caller. */
@@ -99,6 +109,7 @@ void cdL_open_law(lua_State *L, int camdyn);
 void cdL_open_cam(lua_State *L, int camdyn);
 void cdL_open_train(lua_State *L, int camdyn);
 void cdL_open_history(lua_State *L, int camdyn);
+void cdL_open_compliant(lua_State *L, int camdyn);
 void cdL_open_sweep(lua_State *L, int camdyn);
 
 
@@ -114,9 +125,14 @@ const struct cd_train *cdL_checktrain(lua_State *L, int idx);
 /* Any model userdata (a train, a compliant train), or NULL. */
 struct cd_model;
 const struct cd_model *cdL_tomodel(lua_State *L, int idx);
+/* The model of an open compliant train at idx, or NULL. */
+const struct cd_model *cdL_tocompliant(lua_State *L, int idx);
 /* Pushes an empty history userdata that keeps the model at model_idx alive;
  * cdL_set_history gives it the kernel history it then owns. */
 void cdL_new_history(lua_State *L, int model_idx);
+/* model:run{...} for the model at index 1 (any type), options at 2; with
+ * kinematic_options, a speed-driven run takes rtol, atol and method too. */
+int cdL_run_model(lua_State *L, const char *fn, int kinematic_options);
 void cdL_set_history(lua_State *L, int idx, struct cd_history *h);
 
 /* A Lua torque function called by the kernel (train:run{torque = f}). */
@@ -129,6 +145,8 @@ double cdL_lua_torque(void *ud, double t, double phi, double omega, int *failed)
 
 struct cd_run_def;
 void cdL_read_run(lua_State *L, int idx, const char *fname, struct cd_run_def *r, cdL_torque_cb *cb);
+void cdL_read_run_model(lua_State *L, int idx, const char *fname, struct cd_run_def *r, cdL_torque_cb *cb,
+                        int speed_integrates);
 
 int cd_luaopen_camdyn(lua_State *L);
 

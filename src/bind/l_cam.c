@@ -42,9 +42,11 @@ static cd_follower_kind follower_kind(lua_State *L, int i, const char *fname) {
 /* "flat", "knife", "roller" (needs a radius, so only as a table) or
  * {kind = ..., radius = ..., offset = ...}; absent -> flat. */
 static void read_follower(lua_State *L, int idx, const char *fname, cd_follower *f) {
-  static const char *const keys[] = {"kind", "radius", "offset", "pivot", "arm", NULL};
+  static const char *const keys[] = {"kind", "radius", "offset", "pivot", "arm", "width", "E", "nu", NULL};
   memset(f, 0, sizeof *f);
   f->kind = CD_FOLLOWER_FLAT;
+  f->youngs = 210e9;
+  f->poisson = 0.3;
   lua_getfield(L, idx, "follower");
   int fi = lua_gettop(L);
   if (lua_isnil(L, fi)) {
@@ -68,6 +70,9 @@ static void read_follower(lua_State *L, int idx, const char *fname, cd_follower 
     lua_pop(L, 1);
     f->radius = cdL_opt_number(L, fi, fname, "radius", 0.0, 0);
     f->offset = cdL_opt_number(L, fi, fname, "offset", 0.0, 0);
+    f->width = cdL_opt_number(L, fi, fname, "width", 0.0, 0);
+    f->youngs = cdL_opt_number(L, fi, fname, "E", f->youngs, 0);
+    f->poisson = cdL_opt_number(L, fi, fname, "nu", f->poisson, 0);
     if (f->kind == CD_FOLLOWER_OSCILLATING) {
       f->arm = cdL_opt_number(L, fi, fname, "arm", 0.0, 1);
       lua_getfield(L, fi, "pivot");
@@ -262,7 +267,7 @@ static int l_fn(lua_State *L) {
     lua_pushvalue(L, fi);
     lua_pushnumber(L, a[i]);
     if (lua_pcall(L, 1, 1, 0) != LUA_OK)
-      return cdL_error(L, fn, "the lift function failed at phi = %f rad: %s", a[i], lua_tostring(L, -1));
+      return cdL_error(L, fn, "the lift function failed at phi = %f rad: %s", a[i], cdL_errtext(L, -1));
     if (lua_type(L, -1) != LUA_TNUMBER)
       return cdL_error(L, fn, "the lift function returned %s at phi = %f rad (needs a number, m)",
                        luaL_typename(L, -1), a[i]);
@@ -360,6 +365,22 @@ static void setnum(lua_State *L, const char *k, double v) {
   lua_setfield(L, -2, k);
 }
 
+/* {{from = rad, to = rad [, min_radius = m, min_radius_at = rad]}, ...} */
+static void push_spans(lua_State *L, const cd_span *s, int n, int radius) {
+  if (n > CD_MAX_SPANS) n = CD_MAX_SPANS;
+  lua_createtable(L, n, 0);
+  for (int i = 0; i < n; i++) {
+    lua_createtable(L, 0, 4);
+    setnum(L, "from", s[i].from);
+    setnum(L, "to", s[i].to);
+    if (radius) {
+      setnum(L, "min_radius", s[i].min_radius);
+      setnum(L, "min_radius_at", cd_wrap_angle(s[i].min_radius_at));
+    }
+    lua_rawseti(L, -2, i + 1);
+  }
+}
+
 static int cam_check(lua_State *L) {
   const cd_cam *cam = cdL_checkcam(L, 1);
   cd_cam_report r;
@@ -383,6 +404,15 @@ static int cam_check(lua_State *L) {
   if (r.undercut) {
     setnum(L, "undercut_from", r.undercut_from);
     setnum(L, "undercut_to", r.undercut_to);
+  }
+  push_spans(L, r.undercut_span, r.nundercut, 0);
+  lua_setfield(L, -2, "undercut_intervals");
+  push_spans(L, r.concave_span, r.nconcave, 1);
+  lua_setfield(L, -2, "concave_intervals");
+  if (r.nundercut > CD_MAX_SPANS || r.nconcave > CD_MAX_SPANS) {
+    lua_pushfstring(L, "only the first %d intervals of each kind are listed (%d undercut, %d concave)",
+                    CD_MAX_SPANS, r.nundercut, r.nconcave);
+    lua_setfield(L, -2, "note");
   }
   setnum(L, "max_lift", r.max_lift);
   setnum(L, "max_lift_at", r.max_lift_at);

@@ -1,9 +1,11 @@
 /* l_camdyn.c — the camdyn table: C types, units, and the embedded Lua library. */
+#include <errno.h>
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
 #include <sys/ioctl.h>
 #include <sys/select.h>
+#include <sys/stat.h>
 #include <termios.h>
 #include <unistd.h>
 
@@ -70,6 +72,16 @@ static int l_term_columns(lua_State *L) {
   return 0;
 }
 
+/* camdyn._term_rows(): the terminal's height from ioctl, else nil. */
+static int l_term_rows(lua_State *L) {
+  struct winsize ws;
+  if (isatty(1) && ioctl(1, TIOCGWINSZ, &ws) == 0 && ws.ws_row > 0) {
+    lua_pushinteger(L, ws.ws_row);
+    return 1;
+  }
+  return 0;
+}
+
 /* camdyn._wait_key(seconds): waits up to `seconds` (at most 10: it paces
  * animation frames) for a key on a terminal stdin (read without echo, the
  * terminal restored before returning); true if one was pressed. On a
@@ -102,6 +114,30 @@ static int l_wait_key(lua_State *L) {
   }
   tcsetattr(0, TCSANOW, &old);
   lua_pushboolean(L, key);
+  return 1;
+}
+
+/* camdyn._mkdirs(dir) -> true | nil, message: creates dir and its parents
+ * (mode 0700), as `mkdir -p`; for the lessons' progress in the XDG state
+ * directory, which plain Lua cannot create. */
+static int l_mkdirs(lua_State *L) {
+  size_t n;
+  const char *dir = luaL_checklstring(L, 1, &n);
+  luaL_Buffer b;
+  char *p = luaL_buffinitsize(L, &b, n + 1);
+  memcpy(p, dir, n + 1);
+  for (size_t i = 1; i <= n; i++) {
+    if (p[i] != '/' && p[i] != '\0') continue;
+    char c = p[i];
+    p[i] = '\0';
+    if (mkdir(p, 0700) != 0 && errno != EEXIST) {
+      lua_pushnil(L);
+      lua_pushfstring(L, "cannot create '%s': %s", p, strerror(errno));
+      return 2;
+    }
+    p[i] = c;
+  }
+  lua_pushboolean(L, 1);
   return 1;
 }
 
@@ -153,7 +189,7 @@ static int view_newindex(lua_State *L) {
 static void protect_types(lua_State *L, int cd) {
   static const char *const types[][3] = {
     {"Law", CD_LAW_MT, "law"}, {"Cam", CD_CAM_MT, "cam"}, {"Train", CD_TRAIN_MT, "valvetrain"},
-    {"History", CD_HISTORY_MT, "history"}
+    {"History", CD_HISTORY_MT, "history"}, {"Compliant", CD_COMPLIANT_MT, "compliant valvetrain"}
   };
   lua_getfield(L, cd, "_types");
   int t = lua_gettop(L);
@@ -195,17 +231,20 @@ int cd_luaopen_camdyn(lua_State *L) {
   cdL_open_cam(L, cd);
   cdL_open_train(L, cd);
   cdL_open_history(L, cd);
+  cdL_open_compliant(L, cd);
   cdL_open_sweep(L, cd);
   static const luaL_Reg private_fns[] = {
     {"_interrupt", l_interrupt}, {"_clear_interrupt", l_clear_interrupt}, {"_minimize", l_minimize},
-    {"_isatty", l_isatty}, {"_term_columns", l_term_columns}, {"_wait_key", l_wait_key}, {NULL, NULL}
+    {"_isatty", l_isatty}, {"_term_columns", l_term_columns}, {"_term_rows", l_term_rows},
+    {"_wait_key", l_wait_key}, {"_mkdirs", l_mkdirs}, {NULL, NULL}
   };
   luaL_setfuncs(L, private_fns, 0);
 
   /* the metatables, for the Lua side to add summaries and methods */
   lua_newtable(L);
   static const char *const types[][2] = {
-    {"Law", CD_LAW_MT}, {"Cam", CD_CAM_MT}, {"Train", CD_TRAIN_MT}, {"History", CD_HISTORY_MT}
+    {"Law", CD_LAW_MT}, {"Cam", CD_CAM_MT}, {"Train", CD_TRAIN_MT}, {"History", CD_HISTORY_MT},
+    {"Compliant", CD_COMPLIANT_MT}
   };
   for (size_t i = 0; i < sizeof types / sizeof types[0]; i++) {
     luaL_getmetatable(L, types[i][1]);
@@ -221,6 +260,15 @@ int cd_luaopen_camdyn(lua_State *L) {
     lua_setfield(L, -2, e->name);
   }
   lua_setfield(L, cd, "_docs");
+
+  /* the lessons of lessons/ as sources, for camdyn.lesson */
+  lua_newtable(L);
+  for (const cd_embedded *e = cd_embedded_files; e->name; e++) {
+    if (e->kind != 2) continue;
+    lua_pushlstring(L, e->data, e->len);
+    lua_setfield(L, -2, e->name);
+  }
+  lua_setfield(L, cd, "_lessons");
 
   /* the files of lua/ as preloadable modules camdyn.<name> */
   luaL_getsubtable(L, LUA_REGISTRYINDEX, LUA_PRELOAD_TABLE);

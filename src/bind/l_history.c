@@ -39,21 +39,63 @@ void cdL_set_history(lua_State *L, int idx, cd_history *h) {
   cdL_handle_set(x, h, model);
 }
 
+/* model:run{...} for any model at index 1 (its type's run): the options
+ * read (a Lua torque function held on the stack while it runs), a history
+ * userdata made first so nothing leaks, the model held open while Lua code
+ * may run, and a Lua torque's error appended to the run's. */
+int cdL_run_model(lua_State *L, const char *fn, int kinematic_options) {
+  luaL_checktype(L, 2, LUA_TTABLE);
+  lua_settop(L, 2);
+  cd_run_def r;
+  cdL_torque_cb cb;
+  cdL_read_run_model(L, 2, fn, &r, &cb, kinematic_options);
+  cdL_new_history(L, 1);
+  int hidx = lua_gettop(L);
+  /* held while a Lua torque may run (and close it), fetched after the last allocation */
+  cdL_guard_hold(L, cdL_guard_new(L), 1);
+  const cd_model *m = cdL_tomodel(L, 1);
+  if (!m) return luaL_argerror(L, 1, "model is closed");
+  cd_error err;
+  cd_history *h = m->type->run(m, &r, &err);
+  if (!h) {
+    if (err.status == CD_ECALLBACK && cb.errref != LUA_NOREF) {
+      lua_rawgeti(L, LUA_REGISTRYINDEX, cb.errref);
+      luaL_unref(L, LUA_REGISTRYINDEX, cb.errref);
+      return cdL_error(L, fn, "%s: %s", err.msg, cdL_errtext(L, -1));
+    }
+    if (cb.errref != LUA_NOREF) luaL_unref(L, LUA_REGISTRYINDEX, cb.errref);
+    return cdL_error(L, fn, "%s", err.msg);
+  }
+  if (cb.errref != LUA_NOREF) luaL_unref(L, LUA_REGISTRYINDEX, cb.errref);
+  cdL_set_history(L, hidx, h);
+  lua_pushvalue(L, hidx);   /* returning closes the guard above hidx */
+  return 1;
+}
+
 /* The channel of a history named at arg, or an error listing its channels. */
 static int check_channel(lua_State *L, const cd_history *h, int arg, const char *fname) {
   const char *name = luaL_checkstring(L, arg);
   int ch = cd_history_channel(h, name);
   if (ch < 0) {
+    const cd_model_type *ty = cd_history_type(h);   /* static: the buffer may allocate and free h */
     luaL_Buffer b;
     luaL_buffinit(L, &b);
-    for (int i = 0; i < cd_history_nchannel(h); i++) {
+    for (int i = 0; i < ty->nchannel; i++) {
       if (i) luaL_addstring(&b, ", ");
-      luaL_addstring(&b, cd_history_channel_name(h, i));
+      luaL_addstring(&b, ty->channel_name[i]);
     }
     luaL_pushresult(&b);
     cdL_error(L, fname, "unknown channel '%s' (channels: %s)", name, lua_tostring(L, -1));
   }
   return ch;
+}
+
+/* The channel named at arg of the history at index 1: the name is converted
+ * first (a number becomes a string: an allocation, which may run a finalizer
+ * that closes the history), the history fetched after it. */
+static int channel_of(lua_State *L, int arg, const char *fname) {
+  luaL_checkstring(L, arg);
+  return check_channel(L, checkhist(L, 1), arg, fname);
 }
 
 static int h_len(lua_State *L) {
@@ -73,15 +115,15 @@ static int h_channels(lua_State *L) {
 }
 
 static int h_unit(lua_State *L) {
-  int ch = check_channel(L, checkhist(L, 1), 2, "h:unit");
+  int ch = channel_of(L, 2, "h:unit");
   lua_pushstring(L, cd_history_channel_unit(checkhist(L, 1), ch));
   return 1;
 }
 
 /* Bindings re-fetch h after allocating (a finalizer may close it: cdlua.h). */
 static int h_get(lua_State *L) {
-  const cd_history *h = checkhist(L, 1);
-  int ch = check_channel(L, h, 2, "h:get");
+  int ch = channel_of(L, 2, "h:get");
+  const cd_history *h;
   size_t n = cd_history_size(h = checkhist(L, 1));
   double out[MAXCH];
   lua_createtable(L, n < 0x7fffffff ? (int)n : 0, 0);
@@ -132,9 +174,8 @@ static int h_at_angle(lua_State *L) {
 }
 
 static int extreme(lua_State *L, int sign, const char *fname) {
+  int ch = channel_of(L, 2, fname);
   const cd_history *h = checkhist(L, 1);
-  int ch = check_channel(L, h, 2, fname);
-  h = checkhist(L, 1);
   double v, t;
   cd_history_extreme(h, ch, sign, &v, &t);
   lua_pushnumber(L, v);
@@ -146,9 +187,8 @@ static int h_min(lua_State *L) { return extreme(L, -1, "h:min"); }
 
 /* min and max over the samples only: cheap, for summaries; NaN wins */
 static int h_range(lua_State *L) {
+  int ch = channel_of(L, 2, "h:range");
   const cd_history *h = checkhist(L, 1);
-  int ch = check_channel(L, h, 2, "h:range");
-  h = checkhist(L, 1);
   double lo = HUGE_VAL, hi = -HUGE_VAL, out[MAXCH];
   for (size_t i = 0; i < cd_history_size(h); i++) {
     cd_history_sample(h, i, out);
@@ -338,7 +378,12 @@ static int h_info(lua_State *L) {
 /* h[i]: sample i as a table of channels; h.contact_lost; methods. */
 static int h_index(lua_State *L) {
   luaL_checkudata(L, 1, CD_HISTORY_MT);   /* a closed history's methods raise when called */
-  if (lua_isinteger(L, 2)) {
+  int sample = lua_isinteger(L, 2);
+  if ((sample || (lua_type(L, 2) == LUA_TSTRING && strcmp(lua_tostring(L, 2), "contact_lost") == 0)) &&
+      !cdL_handle_test(L, 1, CD_HISTORY_MT))   /* ipairs(h) names no function: say which */
+    return cdL_error(L, sample ? "h[i]" : "h.contact_lost",
+                     "the history is closed (its __close or __gc has run): make a new one");
+  if (sample) {
     const cd_history *h = checkhist(L, 1);
     lua_Integer i = lua_tointeger(L, 2);
     if (i < 1 || (lua_Unsigned)i > cd_history_size(h)) return 0;

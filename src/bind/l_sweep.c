@@ -6,6 +6,7 @@
 #include <time.h>
 #include <unistd.h>
 
+#include "cd_compliant.h"
 #include "cd_rigid.h"
 #include "cd_sweep.h"
 #include "cdlua.h"
@@ -89,7 +90,7 @@ static int l_progress_done(lua_State *L) {
 static int read_job(lua_State *L) {
   cd_job *j = lua_touserdata(L, 2);
   cdL_torque_cb cb;
-  cdL_read_run(L, 1, "camdyn.sweep: run", &j->run, &cb);
+  cdL_read_run_model(L, 1, "camdyn.sweep: run", &j->run, &cb, j->model->type == cd_compliant_type());
   return 0;
 }
 
@@ -114,7 +115,7 @@ static int serial_job(lua_State *L) {
   int model_idx = 6;
   lua_getfield(L, 1, "run");
   cdL_torque_cb cb;
-  cdL_read_run(L, -1, "camdyn.sweep: run", &j->run, &cb);
+  cdL_read_run_model(L, -1, "camdyn.sweep: run", &j->run, &cb, j->model->type == cd_compliant_type());
   if (keep) cdL_new_history(L, model_idx);
   else lua_pushnil(L);
   int hidx = lua_gettop(L);
@@ -124,7 +125,7 @@ static int serial_job(lua_State *L) {
     luaL_unref(L, LUA_REGISTRYINDEX, cb.errref);
     if (!h) {
       size_t len = strlen(j->err.msg);
-      snprintf(j->err.msg + len, sizeof j->err.msg - len, ": %s", lua_tostring(L, -1));
+      snprintf(j->err.msg + len, sizeof j->err.msg - len, ": %s", cdL_errtext(L, -1));
     }
     lua_pop(L, 1);
   }
@@ -134,22 +135,43 @@ static int serial_job(lua_State *L) {
     return 1;
   }
   if (keep) cdL_set_history(L, hidx, h);
-  for (int k = 0; k < nm; k++) j->values[k] = cd_measure_eval(&m[k], h);
+  cd_measure_eval_all(m, nm, h, j->values);
   j->status = CD_OK;
   if (!keep) cd_history_destroy(h);
   lua_pushvalue(L, hidx);
   return 1;
 }
 
-/* camdyn._run_batch(jobs, measures, opts) -> results, interrupted, serial
+/* The caller's Lua work while the workers run (camdyn.sweep builds its next
+ * batch): called once, protected, on this thread; an error is kept at slot
+ * errslot of the stack and given back as the batch's fourth result. Worker
+ * threads never touch the Lua state, and the batch's models are held, so
+ * Lua code here cannot free what they run on. */
+typedef struct idle_ctx {
+  lua_State *L;
+  int fidx, errslot;
+} idle_ctx;
+
+static void lua_idle(void *ud) {
+  idle_ctx *c = ud;
+  if (!c->fidx) return;
+  lua_State *L = c->L;
+  lua_pushvalue(L, c->fidx);
+  if (lua_pcall(L, 0, 0, 0) != LUA_OK) lua_replace(L, c->errslot);
+}
+
+/* camdyn._run_batch(jobs, measures, opts [, prepare]) -> results, interrupted, serial, prepare_error
  *   jobs     {{train = <model>, run = {...}}, ...}   (one model type)
  *   measures {"max:valve.z", ...}  (C measures)
  *   opts     {threads = n, keep = bool, base = done so far, total = n, t0 = start}
  * results[i] = {values = {...}, error = "..." | nil, history = <history> | nil};
- * the third result is true when the batch ran serially.
+ * the third result is true when the batch ran serially. prepare (a function)
+ * is called while the batch runs (after it, when it runs serially); its error,
+ * if any, is the fourth result.
  * A run with a Lua torque function makes the batch run serially here (worker
  * threads never touch the Lua state). */
 static int l_run_batch(lua_State *L) {
+  lua_settop(L, 4);
   luaL_checktype(L, 1, LUA_TTABLE);
   luaL_checktype(L, 2, LUA_TTABLE);
   luaL_checktype(L, 3, LUA_TTABLE);
@@ -174,7 +196,10 @@ static int l_run_batch(lua_State *L) {
   pg.total = total > 0 ? (size_t)total : n;
   lua_getfield(L, 3, "t0");
   pg.t0 = luaL_optnumber(L, -1, pg.t0);
-  lua_settop(L, 3);
+  lua_settop(L, 4);
+  if (!lua_isnil(L, 4)) luaL_checktype(L, 4, LUA_TFUNCTION);
+  lua_pushnil(L);   /* 5: prepare's error */
+  idle_ctx idle = {L, lua_isnil(L, 4) ? 0 : 4, 5};
 
   size_t nalloc = n > 0 ? n : 1;
   cd_job *jobs = lua_newuserdatauv(L, sizeof(cd_job) * nalloc, 0);
@@ -242,6 +267,18 @@ static int l_run_batch(lua_State *L) {
   }
   lua_newtable(L);   /* kept histories by job index */
   int kept = lua_gettop(L);
+  if (keep && !serial) {
+    /* the workers' histories get their userdata now, empty: owning them after
+       the batch then allocates nothing, so no error can leak one (the
+       allocation-failure test found 16 lost when this came after) */
+    for (size_t i = 0; i < n; i++) {
+      if (bad[i]) continue;
+      lua_rawgeti(L, models, (lua_Integer)i + 1);
+      cdL_new_history(L, -1);
+      lua_rawseti(L, kept, (lua_Integer)i + 1);
+      lua_pop(L, 1);
+    }
+  }
 
   int interrupted = 0;
   if (serial) {
@@ -268,6 +305,7 @@ static int l_run_batch(lua_State *L) {
       lua_settop(L, kept);
       show_progress(&pg, i + 1, n);
     }
+    lua_idle(&idle);
   } else {
     /* jobs whose options failed are not given to the pool */
     size_t good = 0;
@@ -275,18 +313,18 @@ static int l_run_batch(lua_State *L) {
     cd_job *pool = lua_newuserdatauv(L, sizeof(cd_job) * (good > 0 ? good : 1), 0);
     size_t g = 0;
     for (size_t i = 0; i < n; i++) if (!bad[i]) pool[g++] = jobs[i];
-    interrupted = cd_sweep_run(pool, good, m, nm, threads, keep, show_progress, &pg) == CD_EINTERRUPTED;
+    interrupted =
+      cd_sweep_run_idle(pool, good, m, nm, threads, keep, show_progress, &pg, lua_idle, &idle) == CD_EINTERRUPTED;
     g = 0;
     for (size_t i = 0; i < n; i++) if (!bad[i]) jobs[i] = pool[g++];
     lua_settop(L, kept);
-    /* own every history at once, before anything can raise */
+    /* own every history at once, before anything can raise (no allocation:
+       their userdata were made before the batch ran) */
     for (size_t i = 0; i < n; i++) {
       if (!jobs[i].history) continue;
-      lua_rawgeti(L, models, (lua_Integer)i + 1);   /* the model this history ran on */
-      cdL_new_history(L, -1);
+      lua_rawgeti(L, kept, (lua_Integer)i + 1);
       cdL_set_history(L, -1, jobs[i].history);
       jobs[i].history = NULL;
-      lua_rawseti(L, kept, (lua_Integer)i + 1);
       lua_settop(L, kept);
     }
   }
@@ -320,7 +358,8 @@ static int l_run_batch(lua_State *L) {
   }
   lua_pushboolean(L, interrupted);
   lua_pushboolean(L, serial);
-  return 3;
+  lua_pushvalue(L, 5);
+  return 4;
 }
 
 void cdL_open_sweep(lua_State *L, int camdyn) {
@@ -337,9 +376,14 @@ void cdL_open_sweep(lua_State *L, int camdyn) {
     lua_pushstring(L, forms[i]);
     lua_rawseti(L, -2, ++nf);
   }
-  const cd_model_type *types[] = {cd_rigid_type()};
+  const cd_model_type *types[] = {cd_rigid_type(), cd_compliant_type()};
   for (size_t t = 0; t < sizeof types / sizeof types[0]; t++)
     for (int i = 0; i < types[t]->nmeasure; i++) {
+      int seen = 0;
+      for (size_t u = 0; u < t; u++)
+        for (int j = 0; j < types[u]->nmeasure; j++)
+          if (strcmp(types[u]->measure[j].name, types[t]->measure[i].name) == 0) seen = 1;
+      if (seen) continue;
       lua_pushstring(L, types[t]->measure[i].name);
       lua_rawseti(L, -2, ++nf);
     }

@@ -18,7 +18,7 @@ const struct cd_train *cdL_checktrain(lua_State *L, int idx) {
 /* An open model userdata's kernel model; NULL otherwise (closed ones too). */
 const struct cd_model *cdL_tomodel(lua_State *L, int idx) {
   cdL_handle *t = cdL_handle_test(L, idx, CD_TRAIN_MT);
-  return t ? cd_train_model(t->obj) : NULL;
+  return t ? cd_train_model(t->obj) : cdL_tocompliant(L, idx);
 }
 
 static double sub_number(lua_State *L, int tbl, const char *fn, const char *sub, const char *field,
@@ -98,7 +98,7 @@ static int l_valvetrain(lua_State *L) {
       lua_pushvalue(L, fi);
       lua_pushnumber(L, ga[i]);
       if (lua_pcall(L, 1, 1, 0) != LUA_OK)
-        return cdL_error(L, fn, "gas_force failed at phi = %f rad: %s", ga[i], lua_tostring(L, -1));
+        return cdL_error(L, fn, "gas_force failed at phi = %f rad: %s", ga[i], cdL_errtext(L, -1));
       if (lua_type(L, -1) != LUA_TNUMBER || !isfinite(lua_tonumber(L, -1)))
         return cdL_error(L, fn, "gas_force must return a finite number, N (got %s at phi = %f rad)",
                          luaL_typename(L, -1), ga[i]);
@@ -164,10 +164,43 @@ static int opt_present(lua_State *L, int idx, const char *k) {
   return p;
 }
 
+/* The integrator's options rtol, atol and method. */
+static void read_integrator(lua_State *L, int idx, const char *fn, cd_run_def *r) {
+  r->rtol = cdL_opt_number(L, idx, fn, "rtol", r->rtol, 0);
+  r->atol = cdL_opt_number(L, idx, fn, "atol", r->atol, 0);
+  lua_getfield(L, idx, "method");
+  if (!lua_isnil(L, -1)) {
+    const char *m = lua_tostring(L, -1);
+    int mi = lua_type(L, -1) == LUA_TSTRING ? cd_method_find(m) : -1;
+    if (mi < 0)
+      cdL_error(L, fn, "unknown method '%s' (allowed: rk8pd, rkf45, rkck, rk4, msadams, msbdf)",
+                       lua_type(L, -1) == LUA_TSTRING ? m : luaL_typename(L, -1));
+    r->method = (cd_method)mi;
+  }
+  lua_pop(L, 1);
+}
+
+/* rk4's fixed step h (needs method = "rk4"). */
+static void read_fixed_step(lua_State *L, int idx, const char *fn, cd_run_def *r) {
+  if (!opt_present(L, idx, "h")) return;
+  if (r->method != CD_METHOD_RK4)
+    cdL_error(L, fn, "h is rk4's fixed step: it needs method = \"rk4\" (the adaptive methods choose their own steps)");
+  r->h = cdL_opt_number(L, idx, fn, "h", 0, 1);
+  if (!(r->h > 0)) cdL_error(L, fn, "h must be > 0 s (got %f)", r->h);
+}
+
 /* Reads train:run's options from the table at idx into out. A Lua torque
  * function is left on the stack and named in cb (its index); the caller pops
  * what this pushed with lua_settop. Shared with camdyn.sweep. */
 void cdL_read_run(lua_State *L, int idx, const char *fn, cd_run_def *out, cdL_torque_cb *cb) {
+  cdL_read_run_model(L, idx, fn, out, cb, 0);
+}
+
+/* As cdL_read_run, for a model that integrates its motion under a prescribed
+ * speed too (speed_integrates: the compliant train), so rtol, atol, method
+ * and h apply to speed = ... runs. */
+void cdL_read_run_model(lua_State *L, int idx, const char *fn, cd_run_def *out, cdL_torque_cb *cb,
+                        int speed_integrates) {
   static const char *const keys[] = {"speed", "revolutions", "t_end", "step", "step_angle", "torque", "omega0",
                                      "phi0", "rtol", "atol", "method", "h", "max_samples", "max_steps", NULL};
   idx = lua_absindex(L, idx);
@@ -199,9 +232,15 @@ void cdL_read_run(lua_State *L, int idx, const char *fn, cd_run_def *out, cdL_to
     r.speed = cdL_opt_number(L, idx, fn, "speed", 0, 1);
     if (!(r.speed > 0)) cdL_error(L, fn, "speed must be > 0 rad/s (got %f)", r.speed);
     static const char *const dyn_only[] = {"omega0", "rtol", "atol", "method", "h", "max_steps", NULL};
-    for (int i = 0; dyn_only[i]; i++)
+    /* the rigid model's motion under a prescribed speed is exact from the cam;
+       a model that integrates it takes the integrator's options (not omega0) */
+    for (int i = 0; dyn_only[i] && !(speed_integrates && i > 0); i++)
       if (opt_present(L, idx, dyn_only[i]))
         cdL_error(L, fn, "%s applies to dynamic runs (torque = ...), not to speed = ...", dyn_only[i]);
+    if (speed_integrates) {
+      read_integrator(L, idx, fn, &r);
+      read_fixed_step(L, idx, fn, &r);
+    }
     int has_rev = opt_present(L, idx, "revolutions"), has_t = opt_present(L, idx, "t_end");
     if (has_rev && has_t) cdL_error(L, fn, "give revolutions or t_end, not both");
     if (has_t) {
@@ -222,18 +261,7 @@ void cdL_read_run(lua_State *L, int idx, const char *fn, cd_run_def *out, cdL_to
       cdL_error(L, fn, "revolutions needs speed = ...; a dynamic run takes t_end");
     r.t_end = cdL_opt_number(L, idx, fn, "t_end", 0, 1);
     r.omega0 = cdL_opt_number(L, idx, fn, "omega0", 0.0, 0);
-    r.rtol = cdL_opt_number(L, idx, fn, "rtol", r.rtol, 0);
-    r.atol = cdL_opt_number(L, idx, fn, "atol", r.atol, 0);
-    lua_getfield(L, idx, "method");
-    if (!lua_isnil(L, -1)) {
-      const char *m = lua_tostring(L, -1);
-      int mi = lua_type(L, -1) == LUA_TSTRING ? cd_method_find(m) : -1;
-      if (mi < 0)
-        cdL_error(L, fn, "unknown method '%s' (allowed: rk8pd, rkf45, rkck, rk4, msadams, msbdf)",
-                         lua_type(L, -1) == LUA_TSTRING ? m : luaL_typename(L, -1));
-      r.method = (cd_method)mi;
-    }
-    lua_pop(L, 1);
+    read_integrator(L, idx, fn, &r);
     double w = fabs(r.omega0);
     double def_step = w > 0 ? fmin(0.5 * CD_PI / 180.0 / w, r.t_end / 100.0) : r.t_end / 2000.0;
     r.step = cdL_opt_number(L, idx, fn, "step", def_step, 0);
@@ -245,12 +273,7 @@ void cdL_read_run(lua_State *L, int idx, const char *fn, cd_run_def *out, cdL_to
                          "omega0 * step); give step in s instead");
       r.step = a / w;
     }
-    if (opt_present(L, idx, "h")) {
-      if (r.method != CD_METHOD_RK4)
-        cdL_error(L, fn, "h is rk4's fixed step: it needs method = \"rk4\" (the adaptive methods choose their own steps)");
-      r.h = cdL_opt_number(L, idx, fn, "h", 0, 1);
-      if (!(r.h > 0)) cdL_error(L, fn, "h must be > 0 s (got %f)", r.h);
-    }
+    read_fixed_step(L, idx, fn, &r);
     lua_getfield(L, idx, "torque");
     int ti = lua_gettop(L);
     if (lua_type(L, ti) == LUA_TNUMBER) {
@@ -279,33 +302,8 @@ void cdL_read_run(lua_State *L, int idx, const char *fn, cd_run_def *out, cdL_to
  * train:run{torque = M | {stall, no_load_speed} | f, t_end = T, omega0, phi0,
  *           rtol, atol, method, step}                                       dynamic */
 static int train_run(lua_State *L) {
-  const char *fn = "train:run";
   cdL_checktrain(L, 1);
-  luaL_checktype(L, 2, LUA_TTABLE);
-  lua_settop(L, 2);
-  cd_run_def r;
-  cdL_torque_cb cb;
-  cdL_read_run(L, 2, fn, &r, &cb);
-  cdL_new_history(L, 1);
-  int hidx = lua_gettop(L);
-  /* held while a Lua torque may run (and close it), fetched after the last allocation */
-  cdL_guard_hold(L, cdL_guard_new(L), 1);
-  const cd_train *tr = cdL_checktrain(L, 1);
-  cd_error err;
-  cd_history *h = cd_train_run(tr, &r, &err);
-  if (!h) {
-    if (err.status == CD_ECALLBACK && cb.errref != LUA_NOREF) {
-      lua_rawgeti(L, LUA_REGISTRYINDEX, cb.errref);
-      luaL_unref(L, LUA_REGISTRYINDEX, cb.errref);
-      return cdL_error(L, fn, "%s: %s", err.msg, lua_tostring(L, -1));
-    }
-    if (cb.errref != LUA_NOREF) luaL_unref(L, LUA_REGISTRYINDEX, cb.errref);
-    return cdL_error(L, fn, "%s", err.msg);
-  }
-  if (cb.errref != LUA_NOREF) luaL_unref(L, LUA_REGISTRYINDEX, cb.errref);
-  cdL_set_history(L, hidx, h);
-  lua_pushvalue(L, hidx);   /* returning closes the guard above hidx */
-  return 1;
+  return cdL_run_model(L, "train:run", 0);
 }
 
 static int train_jump_speed(lua_State *L) {

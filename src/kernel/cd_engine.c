@@ -1,6 +1,8 @@
 /* cd_engine.c — free adaptive steps, dense output and events (see cd_engine.h). */
 #include "cd_engine.h"
 
+#include "cd_alloc.h"
+
 #include <float.h>
 #include <gsl/gsl_errno.h>
 #include <gsl/gsl_odeiv2.h>
@@ -17,6 +19,22 @@ cd_engine_def cd_engine_def_default(void) {
   d.atol = 1e-9;
   d.max_steps = 10000000;
   d.max_events = 1000000;
+  /* on by default: without it a chattering contact could end a run "ok" at a
+     wrong state once the root finder can no longer tell its events apart */
+  d.burst_count = 200;
+  return d;
+}
+
+cd_engine_def cd_engine_def_of_run(const cd_run_def *r) {
+  cd_engine_def d = cd_engine_def_default();
+  d.method = r->method;
+  d.rtol = r->rtol;
+  d.atol = r->atol;
+  d.t0 = 0.0;
+  d.t_end = r->t_end;
+  d.dt = r->step;
+  d.fixed_h = r->h;
+  d.max_steps = r->max_steps;
   return d;
 }
 
@@ -44,6 +62,8 @@ typedef struct engine {
   int skip_event;        /* the event that just restarted the run, or -1 */
   int skip_sign;         /* its sign right after the restart */
   double *jf0, *jf1, *jy; /* finite-difference Jacobian scratch */
+  double *cf;            /* the step's interpolant: 6 coefficients a component */
+  double *tbuf, *ybuf;   /* grid samples gathered for ode->points */
 } engine;
 
 static int eval_rhs(engine *E, double t, const double *y, double *f) {
@@ -98,9 +118,30 @@ static const gsl_odeiv2_step_type *step_type(cd_method m) {
  * (1, f): two more right-hand sides. The spacing is a thousandth of the
  * step: its truncation error is far below what the quintic needs, and its
  * rounding error, which grows as the spacing shrinks, enters the interpolant
- * times h^2, so it vanishes with the step. */
-static int rate_of_rates(engine *E, double t, const double *y, const double *f, double h, double *fp) {
+ * times h^2, so it vanishes with the step. At the start of the run and at a
+ * restart (ahead) the difference is one-sided, second order, from f, f(t + e)
+ * and f(t + 2e): behind an event the right-hand side may be another (a
+ * contact's force jumps where it closes), and a central difference across
+ * that jump would spoil every interpolant of the next step, which then
+ * shrinks without end at a tight tolerance. */
+static int rate_of_rates(engine *E, double t, const double *y, const double *f, double h, double *fp, int ahead) {
   double e = 1e-3 * fabs(h);
+  if (ahead) {
+    double t1 = t + e, t2 = t + 2.0 * e;
+    double e1 = t1 - t, e2 = t2 - t;   /* the increments t really took */
+    if (!(e1 > 0.0 && e2 > e1)) {
+      memset(fp, 0, sizeof(double) * E->n);
+      return CD_OK;
+    }
+    for (int k = 0; k < E->n; k++) E->yt[k] = y[k] + e1 * f[k];
+    if (eval_rhs(E, t1, E->yt, E->ft2)) return CD_ECALLBACK;
+    for (int k = 0; k < E->n; k++) E->yt[k] = y[k] + e2 * f[k];
+    if (eval_rhs(E, t2, E->yt, E->ft)) return CD_ECALLBACK;
+    /* g(s) = f(t + s, y + s f): g'(0) from g(0), g(e1), g(e2) (the parabola's slope) */
+    double w1 = e2 / (e1 * (e2 - e1)), w2 = -e1 / (e2 * (e2 - e1)), w0 = -(w1 + w2);
+    for (int k = 0; k < E->n; k++) fp[k] = w0 * f[k] + w1 * E->ft2[k] + w2 * E->ft[k];
+    return CD_OK;
+  }
   double tp = t + e, tm = t - e;
   double dt = tp - tm;    /* the increment t really took */
   if (!(dt > 0.0)) {
@@ -116,26 +157,42 @@ static int rate_of_rates(engine *E, double t, const double *y, const double *f, 
   return CD_OK;
 }
 
-/* The quintic Hermite interpolant of the current step at t: y (and y' if yd). */
+/* The quintic Hermite interpolant of the current step, through y, h f and
+ * h^2 f' at both ends, in powers of u = (t - ta) / h: worked out once a step
+ * (interp_setup), it costs five multiply-adds a component wherever it is
+ * read (samples, event probes, the root finder).
+ *   p(u) = ya + v0 u + a0/2 u^2 + c3 u^3 + c4 u^4 + c5 u^5,  d = yb - ya,
+ *   c3 = 10 d - 6 v0 - 4 v1 - 3/2 a0 + 1/2 a1
+ *   c4 = -15 d + 8 v0 + 7 v1 + 3/2 a0 - a1
+ *   c5 = 6 d - 3 v0 - 3 v1 - 1/2 a0 + 1/2 a1
+ * with v = h f and a = h^2 f' (the Hermite basis functions multiplied out). */
+static void interp_setup(engine *E) {
+  double h = E->hstep, h2 = h * h;
+  for (int k = 0; k < E->n; k++) {
+    double d = E->yb[k] - E->ya[k], v0 = h * E->fa[k], v1 = h * E->fb[k];
+    double a0 = h2 * E->pa[k], a1 = h2 * E->pb[k];
+    double *c = E->cf + 6 * k;
+    c[0] = E->ya[k];
+    c[1] = v0;
+    c[2] = 0.5 * a0;
+    c[3] = 10.0 * d - 6.0 * v0 - 4.0 * v1 - 1.5 * a0 + 0.5 * a1;
+    c[4] = -15.0 * d + 8.0 * v0 + 7.0 * v1 + 1.5 * a0 - a1;
+    c[5] = 6.0 * d - 3.0 * v0 - 3.0 * v1 - 0.5 * a0 + 0.5 * a1;
+  }
+}
+
+/* The interpolant at t: y (and y' if yd). */
 static void interp(const engine *E, double t, double *y, double *yd) {
   double h = E->hstep, u = (t - E->ta) / h;
   if (u < 0.0) u = 0.0;
   if (u > 1.0) u = 1.0;
-  double u2 = u * u, u3 = u2 * u, u4 = u3 * u, u5 = u4 * u;
-  double H0 = 1 - 10 * u3 + 15 * u4 - 6 * u5, H1 = u - 6 * u3 + 8 * u4 - 3 * u5;
-  double H2 = 0.5 * (u2 - 3 * u3 + 3 * u4 - u5), H3 = 0.5 * (u3 - 2 * u4 + u5);
-  double H4 = -4 * u3 + 7 * u4 - 3 * u5, H5 = 10 * u3 - 15 * u4 + 6 * u5;
-  double h2 = h * h;
-  for (int k = 0; k < E->n; k++)
-    y[k] = H0 * E->ya[k] + H1 * h * E->fa[k] + H2 * h2 * E->pa[k] + H3 * h2 * E->pb[k] + H4 * h * E->fb[k] +
-           H5 * E->yb[k];
+  const double *c = E->cf;
+  for (int k = 0; k < E->n; k++, c += 6)
+    y[k] = c[0] + u * (c[1] + u * (c[2] + u * (c[3] + u * (c[4] + u * c[5]))));
   if (!yd) return;
-  double D0 = -30 * u2 + 60 * u3 - 30 * u4, D1 = 1 - 18 * u2 + 32 * u3 - 15 * u4;
-  double D2 = 0.5 * (2 * u - 9 * u2 + 12 * u3 - 5 * u4), D3 = 0.5 * (3 * u2 - 8 * u3 + 5 * u4);
-  double D4 = -12 * u2 + 28 * u3 - 15 * u4, D5 = 30 * u2 - 60 * u3 + 30 * u4;
-  for (int k = 0; k < E->n; k++)
-    yd[k] = (D0 * E->ya[k] + D1 * h * E->fa[k] + D2 * h2 * E->pa[k] + D3 * h2 * E->pb[k] + D4 * h * E->fb[k] +
-             D5 * E->yb[k]) / h;
+  c = E->cf;
+  for (int k = 0; k < E->n; k++, c += 6)
+    yd[k] = (c[1] + u * (2.0 * c[2] + u * (3.0 * c[3] + u * (4.0 * c[4] + u * 5.0 * c[5])))) / h;
 }
 
 /* The interpolant's error, relative to the tolerance, estimated from the
@@ -164,24 +221,52 @@ static double event_at(double t, void *p) {
   event_probe *q = p;
   engine *E = q->E;
   interp(E, t, E->yt, NULL);
+  if (E->ode->events_without_rates) {
+    E->ode->events(t, E->yt, NULL, E->gt, E->ode->ctx);
+    return E->gt[q->k];
+  }
   if (eval_rhs(E, t, E->yt, E->ft)) return NAN;
   E->ode->events(t, E->yt, E->ft, E->gt, E->ode->ctx);
   return E->gt[q->k];
 }
 
 /* Does event k change sign from ga to gb, in its direction? Returns +1 for a
- * rise, -1 for a fall, 0 for none. A value of exactly 0 at the start counts
- * as the side the event left it on (skip_sign), so a restart at an event does
- * not find it again. */
-static int crossing(const engine *E, int k, double ga, double gb, int first) {
-  double a = ga;
-  if (first && k == E->skip_event && a == 0.0) a = E->skip_sign;
+ * rise, -1 for a fall, 0 for none. */
+static int crossing(const engine *E, int k, double ga, double gb) {
   int dir = 0;
-  if (a < 0.0 && gb >= 0.0) dir = +1;
-  else if (a > 0.0 && gb <= 0.0) dir = -1;
+  if (ga < 0.0 && gb >= 0.0) dir = +1;
+  else if (ga > 0.0 && gb <= 0.0) dir = -1;
   if (!dir) return 0;
   int want = E->ode->direction ? E->ode->direction[k] : 0;
   return (want == 0 || want == dir) ? dir : 0;
+}
+
+/* Event k is exactly 0 at tprev, the instant of the event that restarted the
+ * run (or was just recorded), and has the sign of gj at tj: which side does
+ * it leave for? Not always the side it crossed into: a bounce turns the
+ * motion round, so a ball's height is positive just after the impact it fell
+ * through, and a short hop lands again before tj. Probes ever closer to
+ * tprev on the interpolant (a millionth of the piece, then 1e-9, 1e-12) look
+ * for the other sign; where one has it, it becomes the start of the bracket
+ * (*lo), so the root finder cannot return the event just handled. When none
+ * has it, the piece holds no crossing; when they are all exactly 0, the
+ * crossing's own direction decides. */
+static double side_after_event(engine *E, int k, double tprev, double tj, double gj, double *lo) {
+  event_probe q = {E, k};
+  int nonzero = 0;
+  *lo = tprev;
+  for (double r = 1e-6; r > 1e-13; r *= 1e-3) {
+    double tl = tprev + r * (tj - tprev);
+    if (!(tl > tprev)) break;
+    double gl = event_at(tl, &q);
+    if (gl != gl) break;
+    if (gl != 0.0) nonzero = 1;
+    if ((gl > 0.0 && gj <= 0.0) || (gl < 0.0 && gj >= 0.0)) {
+      *lo = tl;
+      return gl;
+    }
+  }
+  return nonzero ? gj : E->skip_sign;
 }
 
 /* The instant event k crosses zero in [a, b] (g(a), g(b) of opposite signs):
@@ -217,22 +302,32 @@ static int model_failure(engine *E, cd_error *err, double t) {
   return cd_fail(err, CD_EINTEGRATION, "integration failed at t = %.9g s: the model could not be evaluated", t);
 }
 
-/* A bounded number of events, and no pile-up of them in a short time (a
- * chattering contact, Zeno's ever shorter bounces). */
-static int burst_check(engine *E, double t, int k, cd_error *err) {
+/* A bounded number of events, and no pile-up in a short time of those that
+ * restart the integration (a chattering contact, Zeno's ever shorter
+ * bounces): events a model only records cost nothing but memory. */
+static int event_count_check(engine *E, double t, int k, cd_error *err) {
   const cd_engine_def *d = E->def;
   E->nevents++;
-  if (E->nevents > d->max_events)
-    return cd_fail(err, CD_ELIMIT, "more than %zu events by t = %.9g s: the run chatters; shorten t_end",
-                   d->max_events, t);
-  if (d->burst_count <= 0) return CD_OK;
+  if (E->nevents > d->max_events) {
+    const char *name = E->ode->event_name ? E->ode->event_name(k, E->ode->ctx) : "an event";
+    return cd_fail(err, CD_ELIMIT, "more than %zu events by t = %.9g s (the last: %s): the run chatters; shorten t_end",
+                   d->max_events, t, name);
+  }
+  return CD_OK;
+}
+
+static int burst_check(engine *E, double t, int k, int restarts, cd_error *err) {
+  const cd_engine_def *d = E->def;
+  const char *name = E->ode->event_name ? E->ode->event_name(k, E->ode->ctx) : "an event";
+  if (d->burst_count <= 0 || !restarts) return CD_OK;
   double oldest = E->burst[E->burst_i];
   int full = E->burst_n >= d->burst_count;
   E->burst[E->burst_i] = t;
   E->burst_i = (E->burst_i + 1) % d->burst_count;
   if (E->burst_n < d->burst_count) E->burst_n++;
-  if (full && t - oldest < d->burst_window) {
-    const char *name = E->ode->event_name ? E->ode->event_name(k, E->ode->ctx) : "an event";
+  /* a window of 0 is a thousandth of the run */
+  double window = d->burst_window > 0.0 ? d->burst_window : 1e-3 * (d->t_end - d->t0);
+  if (full && t - oldest < window) {
     return cd_fail(err, CD_ELIMIT,
                    "events pile up: %d events within %.3g s up to t = %.9g s (%s chatters: a Zeno sequence "
                    "of ever shorter bounces)",
@@ -261,8 +356,9 @@ int cd_engine_run(const cd_ode *ode, const cd_engine_def *d, const double *y0, c
   E.ne = ne;
   E.skip_event = -1;
   size_t ng = (size_t)(ne > 0 ? ne : 1);
-  size_t nd = (size_t)n * 16 + ng * 5 + (size_t)(d->burst_count > 0 ? d->burst_count : 1);
-  double *mem = calloc(nd, sizeof(double));
+  enum { NBUF = 64 };   /* samples handed to ode->points at a time */
+  size_t nd = (size_t)n * (22 + NBUF) + NBUF + ng * 5 + (size_t)(d->burst_count > 0 ? d->burst_count : 1);
+  double *mem = cd_calloc(nd, sizeof(double));
   if (!mem) return cd_fail(err, CD_ENOMEM, "out of memory for the integrator");
   double *m = mem;
   E.ya = m; m += n; E.fa = m; m += n; E.pa = m; m += n;
@@ -270,6 +366,9 @@ int cd_engine_run(const cd_ode *ode, const cd_engine_def *d, const double *y0, c
   E.yt = m; m += n; E.ft = m; m += n; E.ft2 = m; m += n;
   E.ys = m; m += n; E.fs = m; m += n;
   E.jf0 = m; m += n; E.jf1 = m; m += n; E.jy = m; m += n;
+  E.cf = m; m += 6 * (size_t)n;
+  E.tbuf = m; m += NBUF;
+  E.ybuf = m; m += NBUF * (size_t)n;
   double *yl = m; m += n;       /* an event's left limit */
   double *fl = m; m += n;
   E.ga = m; m += ng;            /* at the step's start */
@@ -285,14 +384,29 @@ int cd_engine_run(const cd_ode *ode, const cd_engine_def *d, const double *y0, c
   double span = d->t_end - d->t0;
   double h = fixed ? (d->fixed_h > 0 ? d->fixed_h : d->dt) : fmin(0.1 * d->dt, 0.01 * span);
   if (!fixed && d->hmax > 0 && h > d->hmax) h = d->hmax;
+  /* times so short that the first step (or the floor below which steps may
+     not shrink) is no normal double: GSL cannot start, nothing could be said */
+  if (!(h >= DBL_MIN * 1e20 && isfinite(h) && span <= DBL_MAX / 4)) {
+    cd_free(mem);
+    return cd_fail(err, CD_EINVAL,
+                   "the run's times are out of range for the integrator (t_end = %g s, output step = %g s: a first "
+                   "step of %g s): give t_end and step between 1e-280 and 1e300 s", d->t_end, d->dt, h);
+  }
   if (fixed && (double)d->max_steps < span / h) {
-    free(mem);
+    cd_free(mem);
     return cd_fail(err, CD_ELIMIT, "rk4 with h = %g s needs %.0f steps, more than the limit of %zu: use a larger h",
                    h, ceil(span / h), d->max_steps);
   }
-  gsl_odeiv2_driver *drv = gsl_odeiv2_driver_alloc_y_new(&sys, step_type(d->method), h, d->atol, d->rtol);
+  /* GSL's multistep methods control the local error of each step, and over a
+     run their global error grows to a hundred or more times the tolerance
+     (the paper's train: 120 to 300x at 1e-9): they get a tenth of it, so
+     that what they deliver is within the tolerance asked for, like the
+     Runge-Kutta methods' */
+  double tolk = multistep ? 0.1 : 1.0;
+  gsl_odeiv2_driver *drv =
+    gsl_odeiv2_driver_alloc_y_new(&sys, step_type(d->method), h, tolk * d->atol, tolk * d->rtol);
   if (!drv) {
-    free(mem);
+    cd_free(mem);
     return cd_fail(err, CD_ENOMEM, "out of memory for the integrator");
   }
   size_t nsamp;
@@ -313,10 +427,13 @@ int cd_engine_run(const cd_ode *ode, const cd_engine_def *d, const double *y0, c
   size_t next = 0;               /* the next grid sample to emit */
   int status = CD_OK, restarted = 0;
   int fresh = 1;                 /* (re)start: f, f' and g at ya need computing */
+  double t_window = d->t0;       /* the work limit's last look, and how often */
+  int pace_over = 0;             /* in a row the recent pace foresaw too many steps */
+  size_t paced = 0;              /* the step count it last looked at */
   while (status == CD_OK) {
     if (fresh) {
       if (eval_rhs(&E, t, E.ya, E.fa)) { status = model_failure(&E, err, t); break; }
-      if (rate_of_rates(&E, t, E.ya, E.fa, h, E.pa)) { status = model_failure(&E, err, t); break; }
+      if (rate_of_rates(&E, t, E.ya, E.fa, h, E.pa, 1)) { status = model_failure(&E, err, t); break; }
       if (ne > 0) ode->events(t, E.ya, E.fa, E.ga, ode->ctx);
       if (next == 0) {
         if ((status = emit(&E, t, E.ya, E.fa, st)) != CD_OK) break;
@@ -331,13 +448,28 @@ int cd_engine_run(const cd_ode *ode, const cd_engine_def *d, const double *y0, c
       status = cd_fail(err, CD_EINTERRUPTED, "interrupted at t = %g s", t);
       break;
     }
-    if (st->steps >= d->max_steps ||
-        (st->steps > 1000 && st->steps % 1000 == 0 &&
-         (double)st->steps * (1.0 + (d->t_end - t) / (t - d->t0)) > (double)d->max_steps)) {
+    /* The work limit, foreseen: every 1000 steps the steps still to come are
+       estimated from the pace so far and from the pace of the last 1000
+       (a run that speeds up needs ever more steps a second: the pace so far
+       underestimates it); the second must say so twice in a row, so that
+       one slow patch does not stop a run that would finish. */
+    int over = st->steps >= d->max_steps;
+    /* (once a thousand steps: the loop comes round again at the same count
+       after a step taken again or a restart, and a second look at the same
+       instant would see an infinite pace) */
+    if (!over && st->steps >= 1000 && st->steps % 1000 == 0 && st->steps != paced && t > d->t0) {
+      paced = st->steps;
+      double left = d->t_end - t, total = (double)st->steps * (1.0 + left / (t - d->t0));
+      double recent = t > t_window ? (double)st->steps + 1000.0 * left / (t - t_window) : HUGE_VAL;
+      pace_over = recent > (double)d->max_steps ? pace_over + 1 : 0;
+      over = total > (double)d->max_steps || pace_over >= 2;
+      t_window = t;
+    }
+    if (over) {
       status = cd_fail(err, CD_ELIMIT,
-                       "the run would need more than %zu integrator steps (at t = %.9g s the step is %.3g s): "
-                       "loosen rtol/atol, shorten t_end, or check the drive (an exploding speed?)",
-                       d->max_steps, t, E.hstep);
+                       "the run would need more than %zu integrator steps (max_steps; at t = %.9g s the step is "
+                       "%.3g s): loosen rtol/atol, shorten t_end, check the drive (an exploding speed?), or raise "
+                       "max_steps", d->max_steps, t, E.hstep);
       break;
     }
     /* one step from (t, ya) into yb */
@@ -394,7 +526,8 @@ int cd_engine_run(const cd_ode *ode, const cd_engine_def *d, const double *y0, c
                        "drive and the masses", t);
       break;
     }
-    if (rate_of_rates(&E, t, E.yb, E.fb, E.hstep, E.pb)) { status = model_failure(&E, err, t); break; }
+    if (rate_of_rates(&E, t, E.yb, E.fb, E.hstep, E.pb, 0)) { status = model_failure(&E, err, t); break; }
+    interp_setup(&E);
     if (!fixed) {
       /* is the step's interpolant as good as the step? */
       double ratio;
@@ -435,86 +568,137 @@ int cd_engine_run(const cd_ode *ode, const cd_engine_def *d, const double *y0, c
     st->steps++;
     if (ne > 0) ode->events(t, E.yb, E.fb, E.gb, ode->ctx);
 
-    /* Scan the step piece by piece, [t0, s1], [s1, s2], ..., [sk, t] with
-     * s1..sk the grid samples inside it, for the first event of each piece. */
+    /* Events: the event functions at a quarter, half and three quarters of
+     * the step and at its end; the first change of sign (in an event's
+     * direction) is located on the interpolant. A model that only records the
+     * event lets the scan go on from there. */
     size_t last = next;
     while (last < nsamp && sample_t(d, last, nsamp) <= t) last++;
-    if (ne > 0) memcpy(gp, E.ga, sizeof(double) * ne);
-    double tprev = t0;
-    int from_event = restarted;   /* the piece starts at an event instant */
-    int restart = 0, stop = 0;
-    restarted = 0;
-    for (;;) {
-      int at_end = next >= last;
-      double tnext = at_end ? t : sample_t(d, next, nsamp);
-      if (at_end) {
-        memcpy(E.ys, E.yb, sizeof(double) * n);
-        memcpy(E.fs, E.fb, sizeof(double) * n);
-        if (ne > 0) memcpy(gs, E.gb, sizeof(double) * ne);
-      } else {
-        if (tnext == t) memcpy(E.ys, E.yb, sizeof(double) * n);
-        else interp(&E, tnext, E.ys, NULL);
-        if (eval_rhs(&E, tnext, E.ys, E.fs)) { status = model_failure(&E, err, tnext); break; }
-        if (ne > 0) ode->events(tnext, E.ys, E.fs, gs, ode->ctx);
-      }
-      int kbest = -1, dbest = 0;
-      double tbest = HUGE_VAL;
-      for (int k = 0; k < ne; k++) {
-        int dir = crossing(&E, k, gp[k], gs[k], from_event);
-        if (!dir) continue;
-        double te = locate_event(&E, k, tprev, tnext);
-        if (te < tbest) { tbest = te; kbest = k; dbest = dir; }
-      }
-      if (kbest < 0) {
-        if (at_end) break;
-        if ((status = emit(&E, tnext, E.ys, E.fs, st)) != CD_OK) break;
-        next++;
-        if (ne > 0) memcpy(gp, gs, sizeof(double) * ne);
-        tprev = tnext;
-        from_event = 0;
-        continue;
-      }
-      /* an event at te, inside (tprev, tnext] */
-      double te = tbest;
-      if ((status = burst_check(&E, te, kbest, err)) != CD_OK) break;
-      st->events++;
-      if (te == t) memcpy(yl, E.yb, sizeof(double) * n);
-      else interp(&E, te, yl, NULL);
-      if (eval_rhs(&E, te, yl, fl)) { status = model_failure(&E, err, te); break; }
-      memcpy(E.ys, yl, sizeof(double) * n);
-      int action = ode->on_event(kbest, dbest, te, E.ys, fl, ode->ctx);
-      if (action < 0) {
-        status = model_failure(&E, err, te);
-        break;
-      }
-      if (action == CD_EVENT_CONTINUE) {
-        /* recorded; scan on from te (its crossing is behind us) */
-        if (ne > 0) ode->events(te, yl, fl, gp, ode->ctx);
+    double te = HUGE_VAL;          /* a restarting or stopping event, if any */
+    int kstop = -1, dstop = 0, action = CD_EVENT_CONTINUE;
+    if (ne > 0) {
+      memcpy(gp, E.ga, sizeof(double) * ne);
+      double tprev = t0;
+      int from_event = restarted;  /* the piece starts at an event instant */
+      for (int j = 1; j <= 4 && status == CD_OK;) {
+        double tj = j < 4 ? t0 + 0.25 * j * E.hstep : t;
+        if (j < 4) {
+          interp(&E, tj, E.ys, NULL);
+          if (ode->events_without_rates) {
+            ode->events(tj, E.ys, NULL, gs, ode->ctx);
+          } else {
+            if (eval_rhs(&E, tj, E.ys, E.fs)) { status = model_failure(&E, err, tj); break; }
+            ode->events(tj, E.ys, E.fs, gs, ode->ctx);
+          }
+        } else {
+          memcpy(gs, E.gb, sizeof(double) * ne);
+        }
+        int kbest = -1, dbest = 0;
+        double tbest = HUGE_VAL;
+        for (int k = 0; k < ne; k++) {
+          double ga = gp[k], lo = tprev;
+          if (from_event && k == E.skip_event && ga == 0.0) ga = side_after_event(&E, k, tprev, tj, gs[k], &lo);
+          int dir = crossing(&E, k, ga, gs[k]);
+          if (!dir) continue;
+          double tk = locate_event(&E, k, lo, tj);
+          if (tk < tbest) { tbest = tk; kbest = k; dbest = dir; }
+        }
+        if (kbest < 0) {
+          memcpy(gp, gs, sizeof(double) * ne);
+          tprev = tj;
+          from_event = 0;
+          j++;
+          continue;
+        }
+        if ((status = event_count_check(&E, tbest, kbest, err)) != CD_OK) break;
+        st->events++;
+        if (tbest == t) memcpy(yl, E.yb, sizeof(double) * n);
+        else interp(&E, tbest, yl, NULL);
+        if (eval_rhs(&E, tbest, yl, fl)) { status = model_failure(&E, err, tbest); break; }
+        memcpy(E.ys, yl, sizeof(double) * n);
+        action = ode->on_event(kbest, dbest, tbest, E.ys, fl, ode->ctx);
+        if (action < 0) { status = model_failure(&E, err, tbest); break; }
+        if ((status = burst_check(&E, tbest, kbest, action != CD_EVENT_CONTINUE, err)) != CD_OK) break;
+        if (action != CD_EVENT_CONTINUE) {
+          te = tbest;
+          kstop = kbest;
+          dstop = dbest;
+          break;
+        }
+        /* recorded; scan on from it (its crossing is behind us) */
+        ode->events(tbest, yl, fl, gp, ode->ctx);
         E.skip_event = kbest;
         E.skip_sign = dbest;
         from_event = 1;
-        tprev = te;
-        continue;
+        tprev = tbest;
       }
-      /* the model switched: the left limit, then (unless it stops) the right */
+    }
+    if (status) break;
+    /* the grid samples of this step, up to the event if one stops it */
+    if (ode->points && ode->point_rates == 0) {
+      /* gathered and handed over together: the interpolant read in place */
+      size_t nb = 0;
+      double h = E.hstep;
+      while (next < last) {
+        double ts = sample_t(d, next, nsamp);
+        if (ts >= te) break;
+        double *yy = E.ybuf + nb * (size_t)n;
+        if (ts == t) {
+          memcpy(yy, E.yb, sizeof(double) * n);
+        } else {
+          double u = (ts - E.ta) / h;
+          if (u < 0.0) u = 0.0;
+          if (u > 1.0) u = 1.0;
+          const double *c = E.cf;
+          for (int k = 0; k < n; k++, c += 6)
+            yy[k] = c[0] + u * (c[1] + u * (c[2] + u * (c[3] + u * (c[4] + u * c[5]))));
+        }
+        E.tbuf[nb++] = ts;
+        next++;
+        if (nb == NBUF) {
+          st->points += nb;
+          if ((status = ode->points(nb, E.tbuf, E.ybuf, ode->ctx)) != CD_OK) break;
+          nb = 0;
+        }
+      }
+      if (status == CD_OK && nb > 0) {
+        st->points += nb;
+        status = ode->points(nb, E.tbuf, E.ybuf, ode->ctx);
+      }
+    }
+    while (next < last && status == CD_OK) {
+      double ts = sample_t(d, next, nsamp);
+      if (ts >= te) break;
+      if (ts == t) {
+        memcpy(E.yt, E.yb, sizeof(double) * n);
+        memcpy(E.ft, E.fb, sizeof(double) * n);
+      } else if (ode->point_rates == 2) {
+        interp(&E, ts, E.yt, NULL);
+        if (eval_rhs(&E, ts, E.yt, E.ft)) { status = model_failure(&E, err, ts); break; }
+      } else {
+        interp(&E, ts, E.yt, ode->point_rates ? E.ft : NULL);
+      }
+      status = emit(&E, ts, E.yt, E.ft, st);
+      next++;
+    }
+    if (status) break;
+    if (kstop >= 0) {
+      /* the model switched at te: its left limit, then (unless it stops) the
+         right one, where the integration starts afresh */
       if ((status = emit(&E, te, yl, fl, st)) != CD_OK) break;
       while (next < nsamp && sample_t(d, next, nsamp) <= te) next++;
       t = te;
-      if (action == CD_EVENT_STOP) { stop = 1; break; }
+      if (action == CD_EVENT_STOP) break;
       if (eval_rhs(&E, te, E.ys, E.fs)) { status = model_failure(&E, err, te); break; }
       if ((status = emit(&E, te, E.ys, E.fs, st)) != CD_OK) break;
       memcpy(E.ya, E.ys, sizeof(double) * n);
-      E.skip_event = kbest;
-      E.skip_sign = dbest;
-      restart = 1;
-      break;
-    }
-    if (status || stop) break;
-    if (restart) {
+      E.skip_event = kstop;
+      E.skip_sign = dstop;
       fresh = 1;
       restarted = 1;
       continue;
     }
+    restarted = 0;
     /* the end of this step starts the next */
     memcpy(E.ya, E.yb, sizeof(double) * n);
     memcpy(E.fa, E.fb, sizeof(double) * n);
@@ -525,6 +709,6 @@ int cd_engine_run(const cd_ode *ode, const cd_engine_def *d, const double *y0, c
   st->rejected += drv->e->failed_steps;
   st->t_stop = t;
   gsl_odeiv2_driver_free(drv);
-  free(mem);
+  cd_free(mem);
   return status;
 }

@@ -9,14 +9,15 @@
  * Dense output. Each accepted step [t0, t1] is interpolated by the quintic
  * Hermite polynomial through y, y' = f and y'' = df/dt at both ends (df/dt by
  * a directional difference of f along the step). Its accuracy is checked
- * where its error's slope is largest (a fifth into the step): the defect
+ * a fifth into the step, where its error's slope is 86% of its largest (at
+ * u = 0.28) and far from the middle, where it vanishes: the defect
  * p' - f(t, p) there estimates the interpolation error, and a step whose
  * interpolant misses the tolerance is taken again, shorter. So samples are as
  * accurate as the integration, wherever they fall, and their number does not
  * set the number of steps.
  *
- * Events. After each step the event functions are evaluated at the samples
- * inside it and at its end; the first sign change (in the event's direction)
+ * Events. After each step the event functions are evaluated at its quarters
+ * (on the interpolant) and at its end; the first sign change (in the event's direction)
  * is located by Brent's method on the interpolant. The model then continues
  * (it only records the event), restarts (its mode or state changed: the
  * engine stops the step there, records the left and right limits as output
@@ -46,11 +47,22 @@ typedef struct cd_ode {
   int nevent;
   const int *direction;    /* per event: +1 rising through 0, -1 falling, 0 either */
   void (*events)(double t, const double *y, const double *f, double *g, void *ctx);
+  /* 1: events() never reads f, so the engine probes a step's interpolant for
+     them without a right-hand side (f is NULL there) */
+  int events_without_rates;
   /* at event k (dir = +1 rising, -1 falling) located at t: may change y and
      the model's mode; returns a cd_event_action or a negative cd_status */
   int (*on_event)(int k, int dir, double t, double *y, const double *f, void *ctx);
-  /* an output point (a sample of the grid, or an event's left/right limit) */
+  /* an output point (a sample of the grid, or an event's left/right limit);
+     f is exact at events; at samples it is what point_rates asks for: 0
+     nothing (f is not to be read), 1 the interpolant's derivative, 2 the
+     model's right-hand side there (one more evaluation a sample) */
   int (*point)(double t, const double *y, const double *f, void *ctx);
+  int point_rates;
+  /* optional, when point_rates is 0: the grid samples of a step handed over
+     together (n of them: times t[j], states y[j * dim + i]), rather than one
+     point() call each; event limits still come through point() */
+  int (*points)(size_t n, const double *t, const double *y, void *ctx);
   /* why rhs or on_event failed, as a sentence in err (optional; returns
      non-zero when it filled err) */
   int (*fail)(void *ctx, cd_error *err);
@@ -69,10 +81,13 @@ typedef struct cd_engine_def {
   size_t max_steps;       /* work limit: a run needing more steps fails early */
   size_t max_events;      /* at most this many events in a run */
   double burst_window;    /* chattering guard: more than burst_count events ... */
-  int burst_count;        /* ... within burst_window s is an error (0: off) */
+  int burst_count;        /* ... within burst_window s is an error (count 0: off;
+                             default 200 within a thousandth of the run, window 0) */
 } cd_engine_def;
 
 cd_engine_def cd_engine_def_default(void);
+/* The engine's settings for a model's run r over [0, t_end]. */
+cd_engine_def cd_engine_def_of_run(const cd_run_def *r);
 
 typedef struct cd_engine_stats {
   size_t steps;           /* accepted steps */

@@ -1,5 +1,7 @@
 /* cd_history.c — storage, interpolation and queries of any model's history. */
 #include "cd_history.h"
+
+#include "cd_alloc.h"
 #include "cd_util.h"
 
 #include <math.h>
@@ -26,7 +28,7 @@ struct cd_history {
 /* ------------------------------------------------------------ building */
 
 cd_history *cd_history_new(const cd_model *m, const cd_run_def *r, size_t hint, cd_error *err) {
-  cd_history *h = calloc(1, sizeof *h);
+  cd_history *h = cd_calloc(1, sizeof *h);
   if (!h) {
     cd_fail(err, CD_ENOMEM, "out of memory for a history");
     return NULL;
@@ -37,20 +39,20 @@ cd_history *cd_history_new(const cd_model *m, const cd_run_def *r, size_t hint, 
   h->exact = m->type->layout(m, r, &h->dim, &h->nq, &h->naux) == 1;
   if (h->dim < 0 || h->dim > MAXDIM || h->nq < 0 || 2 * h->nq > h->dim || h->naux < 0 || h->naux > 16 ||
       h->type->nchannel > MAXCH) {
-    free(h);
+    cd_free(h);
     cd_fail(err, CD_EINVAL, "a model with an impossible state layout");
     return NULL;
   }
-  h->rec = h->exact ? 1 : 1 + h->dim + (h->dim - h->nq) + h->naux;
+  h->rec = h->exact ? 1 : 1 + h->dim + h->naux;
   if (hint > 0) {
     if (hint > SIZE_MAX / sizeof(double) / (size_t)h->rec) {
-      free(h);
+      cd_free(h);
       cd_fail(err, CD_ELIMIT, "a history of %zu samples does not fit in memory", hint);
       return NULL;
     }
-    h->data = malloc(sizeof(double) * (size_t)h->rec * hint);
+    h->data = cd_malloc(sizeof(double) * (size_t)h->rec * hint);
     if (!h->data) {
-      free(h);
+      cd_free(h);
       cd_fail(err, CD_ENOMEM, "out of memory for %zu samples", hint);
       return NULL;
     }
@@ -61,35 +63,77 @@ cd_history *cd_history_new(const cd_model *m, const cd_run_def *r, size_t hint, 
 
 void cd_history_destroy(cd_history *h) {
   if (!h) return;
-  free(h->data);
-  free(h->ev);
-  free(h);
+  cd_free(h->data);
+  cd_free(h->ev);
+  cd_free(h);
 }
 
-int cd_history_append(cd_history *h, double t, const double *y, const double *f, const double *aux) {
-  if (h->n == h->cap) {
-    size_t cap = h->cap ? 2 * h->cap : 64;
-    if (cap < h->cap || cap > SIZE_MAX / sizeof(double) / (size_t)h->rec) return CD_ELIMIT;
-    double *d = realloc(h->data, sizeof(double) * (size_t)h->rec * cap);
-    if (!d) return CD_ENOMEM;
-    h->data = d;
-    h->cap = cap;
-  }
+/* The point's values into the next slot (there is room). A few values a
+ * point (the rigid model: 2): copies of a constant size compile to plain
+ * moves, not a call to memcpy. */
+static void store(cd_history *h, double t, const double *y, const double *aux) {
   double *p = h->data + h->n * (size_t)h->rec;
   p[0] = t;
   if (!h->exact) {
-    memcpy(p + 1, y, sizeof(double) * h->dim);
-    memcpy(p + 1 + h->dim, f + h->nq, sizeof(double) * (h->dim - h->nq));
-    if (h->naux) memcpy(p + 1 + h->dim + (h->dim - h->nq), aux, sizeof(double) * h->naux);
+    int dim = h->dim, naux = h->naux;
+    switch (dim) {
+      case 2: memcpy(p + 1, y, 2 * sizeof(double)); break;
+      case 4: memcpy(p + 1, y, 4 * sizeof(double)); break;
+      default: memcpy(p + 1, y, sizeof(double) * (size_t)dim);
+    }
+    if (naux == 1) p[1 + dim] = aux[0];
+    else if (naux) memcpy(p + 1 + dim, aux, sizeof(double) * (size_t)naux);
   }
   h->n++;
+}
+
+/* Room for more points, then the point: apart from the common case, so that
+ * appending (once a sample) stays a short leaf function. */
+#if defined(__GNUC__)
+__attribute__((noinline))
+#endif
+static int grow_and_store(cd_history *h, double t, const double *y, const double *aux) {
+  size_t cap = h->cap ? 2 * h->cap : 64;
+  if (cap < h->cap || cap > SIZE_MAX / sizeof(double) / (size_t)h->rec) return CD_ELIMIT;
+  double *d = cd_realloc(h->data, sizeof(double) * (size_t)h->rec * cap);
+  if (!d) return CD_ENOMEM;
+  h->data = d;
+  h->cap = cap;
+  store(h, t, y, aux);
+  return CD_OK;
+}
+
+int cd_history_append(cd_history *h, double t, const double *y, const double *aux) {
+  if (h->n == h->cap) return grow_and_store(h, t, y, aux);
+  store(h, t, y, aux);
+  return CD_OK;
+}
+
+int cd_history_append_points(cd_history *h, size_t n, const double *t, const double *y, const double *aux) {
+  int dim = h->dim, naux = h->naux;
+  if (h->exact || naux > 0 || h->cap - h->n < n) {
+    for (size_t j = 0; j < n; j++) {
+      const double *yj = y + j * (size_t)dim, *aj = aux ? aux + j * (size_t)naux : NULL;
+      int st = h->n == h->cap ? grow_and_store(h, t[j], yj, aj) : (store(h, t[j], yj, aj), CD_OK);
+      if (st) return st;
+    }
+    return CD_OK;
+  }
+  /* the common case, room for all and the state alone: one pass of stores */
+  double *p = h->data + h->n * (size_t)h->rec;
+  size_t rec = (size_t)h->rec;
+  for (size_t j = 0; j < n; j++, p += rec, y += dim) {
+    p[0] = t[j];
+    for (int k = 0; k < dim; k++) p[1 + k] = y[k];
+  }
+  h->n += n;
   return CD_OK;
 }
 
 int cd_history_add_event(cd_history *h, const cd_event_record *e) {
   if (h->nevent == h->evcap) {
     size_t cap = h->evcap ? 2 * h->evcap : 16;
-    cd_event_record *v = realloc(h->ev, sizeof *v * cap);
+    cd_event_record *v = cd_realloc(h->ev, sizeof *v * cap);
     if (!v) return CD_ENOMEM;
     h->ev = v;
     h->evcap = cap;
@@ -130,19 +174,17 @@ const cd_event_record *cd_history_find_event(const cd_history *h, int kind, doub
 }
 
 static double tpt(const cd_history *h, size_t i) { return h->data[i * (size_t)h->rec]; }
+double cd_history_time(const cd_history *h, size_t i) { return tpt(h, i); }
 
-void cd_history_point(const cd_history *h, size_t i, double *t, double *y, double *f, double *aux) {
+void cd_history_point(const cd_history *h, size_t i, double *t, double *y, double *aux) {
   const double *p = h->data + i * (size_t)h->rec;
   *t = p[0];
   if (h->exact) {
     h->type->exact(h, p[0], y, aux);
-    h->type->rates(h, p[0], y, aux, f);
     return;
   }
   memcpy(y, p + 1, sizeof(double) * h->dim);
-  for (int k = 0; k < h->nq; k++) f[k] = y[h->nq + k];
-  memcpy(f + h->nq, p + 1 + h->dim, sizeof(double) * (h->dim - h->nq));
-  if (h->naux && aux) memcpy(aux, p + 1 + h->dim + (h->dim - h->nq), sizeof(double) * h->naux);
+  if (h->naux && aux) memcpy(aux, p + 1 + h->dim, sizeof(double) * h->naux);
 }
 
 /* The index i with t_i <= t < t_{i+1} (the later side of an event's pair of
@@ -158,27 +200,34 @@ static size_t locate(const cd_history *h, double t) {
   return lo;
 }
 
-void cd_history_state(const cd_history *h, double t, double *y, double *f, double *aux) {
+/* Hermite interpolation between the points either side of t, from the
+ * states and the model's rates there. */
+void cd_history_state(const cd_history *h, double t, double *y, double *aux) {
   if (h->exact) {
     h->type->exact(h, t, y, aux);
-    h->type->rates(h, t, y, aux, f);
     return;
   }
   size_t i = locate(h, t);
   double ta, tb;
   double ya[MAXDIM], fa[MAXDIM], yb[MAXDIM], fb[MAXDIM], xa[16], xb[16];
-  cd_history_point(h, i, &ta, ya, fa, xa);
+  cd_history_point(h, i, &ta, ya, xa);
   if (h->n < 2 || i + 1 >= h->n) {
     memcpy(y, ya, sizeof(double) * h->dim);
     if (h->naux) memcpy(aux, xa, sizeof(double) * h->naux);
-    h->type->rates(h, t, y, aux, f);
     return;
   }
-  cd_history_point(h, i + 1, &tb, yb, fb, xb);
+  cd_history_point(h, i + 1, &tb, yb, xb);
   double dt = tb - ta;
   double u = dt > 0 ? (t - ta) / dt : 1.0;
   if (u < 0) u = 0;
   if (u > 1) u = 1;
+  if (u == 0.0 || u == 1.0) {
+    memcpy(y, u == 0.0 ? ya : yb, sizeof(double) * h->dim);
+    if (h->naux) memcpy(aux, u == 0.0 ? xa : xb, sizeof(double) * h->naux);
+    return;
+  }
+  h->type->rates(h, ta, ya, xa, fa);
+  h->type->rates(h, tb, yb, xb, fb);
   double u2 = u * u, u3 = u2 * u, u4 = u3 * u, u5 = u4 * u;
   /* quintic Hermite for positions, from position, velocity, acceleration */
   double H0 = 1 - 10 * u3 + 15 * u4 - 6 * u5, H1 = u - 6 * u3 + 8 * u4 - 3 * u5;
@@ -194,28 +243,86 @@ void cd_history_state(const cd_history *h, double t, double *y, double *f, doubl
   double C0 = 2 * u3 - 3 * u2 + 1, C1 = u3 - 2 * u2 + u, C2 = -2 * u3 + 3 * u2, C3 = u3 - u2;
   for (int k = nq; k < h->dim; k++) y[k] = C0 * ya[k] + C1 * fa[k] * dt + C2 * yb[k] + C3 * fb[k] * dt;
   for (int k = 0; k < h->naux; k++) aux[k] = xa[k] + u * (xb[k] - xa[k]);
-  h->type->rates(h, t, y, aux, f);
 }
 
 /* ------------------------------------------------------------ channels */
 
 void cd_history_sample(const cd_history *h, size_t i, double *out) {
-  double t, y[MAXDIM], f[MAXDIM], aux[16];
-  cd_history_point(h, i, &t, y, f, aux);
-  h->type->channels(h, t, y, f, aux, out);
+  double t, y[MAXDIM], aux[16];
+  cd_history_point(h, i, &t, y, aux);
+  h->type->channels(h, t, y, aux, -1, out);
 }
 
-static void channels_at(const cd_history *h, double t, double *out) {
-  double y[MAXDIM], f[MAXDIM], aux[16];
-  cd_history_state(h, t, y, f, aux);
-  h->type->channels(h, t, y, f, aux, out);
+double cd_history_sample_channel(const cd_history *h, size_t i, int ch) {
+  double t, y[MAXDIM], aux[16], out[MAXCH];
+  cd_history_point(h, i, &t, y, aux);
+  h->type->channels(h, t, y, aux, ch, out);
+  return out[ch];
+}
+
+void cd_history_sample_set(const cd_history *h, size_t i, const int *ch, int n, double *values) {
+  double t, y[MAXDIM], aux[16];
+  cd_history_point(h, i, &t, y, aux);
+  if (h->type->channel_set) {
+    h->type->channel_set(h, t, y, aux, ch, n, values);
+    return;
+  }
+  double out[MAXCH];
+  h->type->channels(h, t, y, aux, -1, out);
+  for (int k = 0; k < n; k++) values[k] = out[ch[k]];
+}
+
+/* States a block of at most this many values at a time (dim values each). */
+enum { STATE_VALUES = 4096 };
+
+void cd_history_sample_block(const cd_history *h, size_t i0, size_t n, const int *ch, int nch, double *values) {
+  size_t chunk = CD_STATE_BLOCK;
+  if ((size_t)h->dim * chunk > STATE_VALUES) chunk = STATE_VALUES / (size_t)h->dim;
+  if ((size_t)h->naux * chunk > STATE_VALUES) chunk = STATE_VALUES / (size_t)h->naux;
+  if (!h->type->channel_states || chunk < 1) {
+    double v[MAXCH];
+    for (size_t j = 0; j < n; j++) {
+      cd_history_sample_set(h, i0 + j, ch, nch, v);
+      for (int k = 0; k < nch; k++) values[(size_t)k * n + j] = v[k];
+    }
+    return;
+  }
+  double t[CD_STATE_BLOCK], y[STATE_VALUES], aux[STATE_VALUES];
+  for (size_t a = 0; a < n; a += chunk) {
+    size_t m = n - a < chunk ? n - a : chunk;
+    cd_history_points(h, i0 + a, m, t, y, h->naux ? aux : NULL);
+    h->type->channel_states(h, m, t, y, h->naux ? aux : NULL, ch, nch, values + a, n);
+  }
+}
+
+void cd_history_points(const cd_history *h, size_t i0, size_t n, double *t, double *y, double *aux) {
+  int dim = h->dim, naux = h->naux, rec = h->rec;
+  const double *p = h->data + i0 * (size_t)rec;
+  for (size_t j = 0; j < n; j++, p += rec) {
+    t[j] = p[0];
+    if (h->exact) {
+      h->type->exact(h, p[0], y + j * (size_t)dim, aux ? aux + j * (size_t)naux : NULL);
+      continue;
+    }
+    for (int k = 0; k < dim; k++) y[j * (size_t)dim + (size_t)k] = p[1 + k];
+    if (aux)
+      for (int k = 0; k < naux; k++) aux[j * (size_t)naux + (size_t)k] = p[1 + dim + k];
+  }
+}
+
+int cd_history_is_exact(const cd_history *h) { return h->exact && h->type->scan_step; }
+
+static void channels_at(const cd_history *h, double t, int want, double *out) {
+  double y[MAXDIM], aux[16];
+  cd_history_state(h, t, y, aux);
+  h->type->channels(h, t, y, aux, want, out);
 }
 
 int cd_history_at(const cd_history *h, double t, double *out, cd_error *err) {
   double t0 = cd_history_t0(h), t1 = cd_history_t1(h);
   if (!(t >= t0 && t <= t1))
     return cd_fail(err, CD_EINVAL, "t must be within the history's [%g, %g] s (got %g)", t0, t1, t);
-  channels_at(h, t, out);
+  channels_at(h, t, -1, out);
   return CD_OK;
 }
 
@@ -224,14 +331,14 @@ typedef struct { const cd_history *h; double phi; int ch; int sign; } hctx;
 static double channel_fn(double t, void *c) {
   const hctx *x = c;
   double out[MAXCH];
-  channels_at(x->h, t, out);
+  channels_at(x->h, t, x->ch, out);
   return -x->sign * out[x->ch];
 }
 
 static double phi_minus(double t, void *c) {
   const hctx *x = c;
   double out[MAXCH];
-  channels_at(x->h, t, out);
+  channels_at(x->h, t, x->ch, out);
   return out[x->ch] - x->phi;
 }
 
@@ -239,20 +346,20 @@ int cd_history_at_angle(const cd_history *h, double phi, double *out, cd_error *
   if (!isfinite(phi)) return cd_fail(err, CD_EINVAL, "phi must be finite (got %g)", phi);
   int ch = cd_model_channel(h->type, "phi");
   if (ch < 0) return cd_fail(err, CD_EINVAL, "this history has no cam angle");
-  double prev = 0, cur[MAXCH], lo = HUGE_VAL, hi = -HUGE_VAL;
+  double prev = 0, lo = HUGE_VAL, hi = -HUGE_VAL;
   for (size_t i = 0; i < h->n; i++) {
-    cd_history_sample(h, i, cur);
-    double a = cur[ch] - phi;
-    if (cur[ch] < lo) lo = cur[ch];
-    if (cur[ch] > hi) hi = cur[ch];
+    double v = cd_history_sample_channel(h, i, ch);
+    double a = v - phi;
+    if (v < lo) lo = v;
+    if (v > hi) hi = v;
     if (a == 0.0) {
-      memcpy(out, cur, sizeof(double) * h->type->nchannel);
+      cd_history_sample(h, i, out);
       return CD_OK;
     }
     if (i > 0 && (prev < 0) != (a < 0)) {
       hctx c = {h, phi, ch, 0};
       double t = cd_find_root(phi_minus, &c, tpt(h, i - 1), tpt(h, i));
-      channels_at(h, t, out);
+      channels_at(h, t, -1, out);
       return CD_OK;
     }
     prev = a;
@@ -261,47 +368,31 @@ int cd_history_at_angle(const cd_history *h, double phi, double *out, cd_error *
                  hi);
 }
 
-/* The extreme over a grid (the points, or for exact histories a grid fine
- * enough for every feature of the motion), then Brent's method between the
- * best grid point's neighbours. */
-void cd_history_extreme(const cd_history *h, int ch, int sign, double *value, double *t) {
-  double out[MAXCH], best = -HUGE_VAL;
-  double tb = cd_history_t0(h), ta = tb, tc = tb;
-  size_t ngrid = h->n;
+/* The grid extremes are searched on: the points, or for exact histories a
+ * grid fine enough for every feature of the motion (*fine > 0: t0 + i fine,
+ * the last one t1). Returns its size. */
+static size_t search_grid(const cd_history *h, double *fine) {
   double t0 = cd_history_t0(h), t1 = cd_history_t1(h);
-  double fine = 0.0;
+  *fine = 0.0;
   if (h->exact && h->type->scan_step) {
     double s = h->type->scan_step(h);
     if (s > 0 && (t1 - t0) / s > (double)h->n && (t1 - t0) / s < 1e8) {
-      fine = s;
-      ngrid = (size_t)ceil((t1 - t0) / s) + 1;
+      *fine = s;
+      return (size_t)ceil((t1 - t0) / s) + 1;
     }
   }
-  double prev_t = t0;
-  for (size_t i = 0; i < ngrid; i++) {
-    double ti;
-    if (fine > 0) {
-      ti = i + 1 == ngrid ? t1 : t0 + (double)i * fine;
-      channels_at(h, ti, out);
-    } else {
-      ti = tpt(h, i);
-      cd_history_sample(h, i, out);
-    }
-    double v = sign * out[ch];
-    if (v != v) {
-      *value = NAN;
-      *t = ti;
-      return;
-    }
-    if (v > best) {
-      best = v;
-      tb = ti;
-      ta = prev_t;
-      tc = ti;
-      if (i + 1 < ngrid) tc = fine > 0 ? (i + 2 == ngrid ? t1 : t0 + (double)(i + 1) * fine) : tpt(h, i + 1);
-    }
-    prev_t = ti;
-  }
+  return h->n;
+}
+
+static double grid_t(const cd_history *h, double fine, size_t i, size_t ngrid) {
+  if (fine <= 0) return tpt(h, i);
+  return i + 1 == ngrid ? cd_history_t1(h) : cd_history_t0(h) + (double)i * fine;
+}
+
+/* The best grid point (value best = sign * channel at tb, its neighbours ta
+ * and tc) polished by Brent's method between the neighbours. */
+static void extreme_finish(const cd_history *h, int ch, int sign, double best, double ta, double tb, double tc,
+                           double *value, double *t) {
   *value = sign * best;
   *t = tb;
   if (ch == 0 || !(ta < tb && tb < tc)) return;
@@ -314,6 +405,182 @@ void cd_history_extreme(const cd_history *h, int ch, int sign, double *value, do
   }
 }
 
+/* The extreme over the search grid, then Brent's method between the best
+ * grid point's neighbours. */
+void cd_history_extreme(const cd_history *h, int ch, int sign, double *value, double *t) {
+  double out[MAXCH], best = -HUGE_VAL, fine;
+  double tb = cd_history_t0(h), ta = tb, tc = tb;
+  size_t ngrid = search_grid(h, &fine);
+  double prev_t = tb;
+  for (size_t i = 0; i < ngrid; i++) {
+    double ti = grid_t(h, fine, i, ngrid), v;
+    if (fine > 0) {
+      channels_at(h, ti, ch, out);
+      v = sign * out[ch];
+    } else {
+      v = sign * cd_history_sample_channel(h, i, ch);
+    }
+    if (v != v) {
+      *value = NAN;
+      *t = ti;
+      return;
+    }
+    if (v > best) {
+      best = v;
+      tb = ti;
+      ta = prev_t;
+      tc = i + 1 < ngrid ? grid_t(h, fine, i + 1, ngrid) : ti;
+    }
+    prev_t = ti;
+  }
+  extreme_finish(h, ch, sign, best, ta, tb, tc, value, t);
+}
+
+void cd_history_extremes(const cd_history *h, const int *ch, int nch, double *vmax, double *tmax, double *vmin,
+                         double *tmin) {
+  double fine;
+  size_t ngrid = search_grid(h, &fine);
+  if (fine <= 0 || !h->type->channel_states || nch > 64 || (size_t)h->dim * CD_STATE_BLOCK > STATE_VALUES ||
+      (size_t)h->naux * CD_STATE_BLOCK > STATE_VALUES) {
+    for (int k = 0; k < nch; k++) {
+      cd_history_extreme(h, ch[k], +1, &vmax[k], &tmax[k]);
+      cd_history_extreme(h, ch[k], -1, &vmin[k], &tmin[k]);
+    }
+    return;
+  }
+  /* the fine grid of an exact history, a block of states at a time */
+  double hi[64], lo[64], tah[64], tbh[64], tch[64], tal[64], tbl[64], tcl[64];
+  int nan[64];
+  double t0 = cd_history_t0(h);
+  for (int k = 0; k < nch; k++) {
+    hi[k] = lo[k] = -HUGE_VAL;
+    tah[k] = tbh[k] = tch[k] = tal[k] = tbl[k] = tcl[k] = t0;
+    nan[k] = 0;
+  }
+  double tg[CD_STATE_BLOCK + 1], y[STATE_VALUES], aux[STATE_VALUES];
+  double *v = cd_malloc(sizeof(double) * CD_STATE_BLOCK * (size_t)nch);
+  if (!v) {
+    for (int k = 0; k < nch; k++) {
+      cd_history_extreme(h, ch[k], +1, &vmax[k], &tmax[k]);
+      cd_history_extreme(h, ch[k], -1, &vmin[k], &tmin[k]);
+    }
+    return;
+  }
+  double prev_t = t0;
+  for (size_t i0 = 0; i0 < ngrid; i0 += CD_STATE_BLOCK) {
+    size_t m = ngrid - i0 < CD_STATE_BLOCK ? ngrid - i0 : CD_STATE_BLOCK;
+    for (size_t j = 0; j < m; j++) {
+      tg[j] = grid_t(h, fine, i0 + j, ngrid);
+      h->type->exact(h, tg[j], y + j * (size_t)h->dim, h->naux ? aux + j * (size_t)h->naux : NULL);
+    }
+    tg[m] = i0 + m < ngrid ? grid_t(h, fine, i0 + m, ngrid) : tg[m - 1];
+    h->type->channel_states(h, m, tg, y, h->naux ? aux : NULL, ch, nch, v, m);
+    for (int k = 0; k < nch; k++) {
+      const double *x = v + (size_t)k * m;
+      double pt = prev_t;
+      for (size_t j = 0; j < m; j++) {
+        double xv = x[j];
+        if (xv != xv) nan[k] = 1;
+        if (xv > hi[k]) { hi[k] = xv; tbh[k] = tg[j]; tah[k] = pt; tch[k] = tg[j + 1]; }
+        if (-xv > lo[k]) { lo[k] = -xv; tbl[k] = tg[j]; tal[k] = pt; tcl[k] = tg[j + 1]; }
+        pt = tg[j];
+      }
+    }
+    prev_t = tg[m - 1];
+  }
+  cd_free(v);
+  for (int k = 0; k < nch; k++) {
+    if (nan[k]) {
+      /* as cd_history_extreme says it: NaN, where the first NaN is */
+      cd_history_extreme(h, ch[k], +1, &vmax[k], &tmax[k]);
+      cd_history_extreme(h, ch[k], -1, &vmin[k], &tmin[k]);
+      continue;
+    }
+    extreme_finish(h, ch[k], +1, hi[k], tah[k], tbh[k], tch[k], &vmax[k], &tmax[k]);
+    extreme_finish(h, ch[k], -1, lo[k], tal[k], tbl[k], tcl[k], &vmin[k], &tmin[k]);
+  }
+}
+
+/* The extreme's polish evaluates the channel between three points many
+ * times: their states and rates are read once. */
+typedef struct polish_ctx {
+  const cd_history *h;
+  int ch, sign;
+  double t[3], y[3][MAXDIM], f[3][MAXDIM], aux[3][16];
+} polish_ctx;
+
+static void hermite(const cd_history *h, double ta, const double *ya, const double *fa, const double *xa, double tb,
+                    const double *yb, const double *fb, const double *xb, double t, double *y, double *aux) {
+  double dt = tb - ta, u = (t - ta) / dt;
+  double u2 = u * u, u3 = u2 * u, u4 = u3 * u, u5 = u4 * u;
+  double H0 = 1 - 10 * u3 + 15 * u4 - 6 * u5, H1 = u - 6 * u3 + 8 * u4 - 3 * u5;
+  double H2 = 0.5 * (u2 - 3 * u3 + 3 * u4 - u5), H3 = 0.5 * (u3 - 2 * u4 + u5);
+  double H4 = -4 * u3 + 7 * u4 - 3 * u5, H5 = 10 * u3 - 15 * u4 + 6 * u5;
+  int nq = h->nq;
+  for (int k = 0; k < nq; k++)
+    y[k] = H0 * ya[k] + H1 * ya[nq + k] * dt + H2 * fa[nq + k] * dt * dt + H3 * fb[nq + k] * dt * dt +
+           H4 * yb[nq + k] * dt + H5 * yb[k];
+  double C0 = 2 * u3 - 3 * u2 + 1, C1 = u3 - 2 * u2 + u, C2 = -2 * u3 + 3 * u2, C3 = u3 - u2;
+  for (int k = nq; k < h->dim; k++) y[k] = C0 * ya[k] + C1 * fa[k] * dt + C2 * yb[k] + C3 * fb[k] * dt;
+  for (int k = 0; k < h->naux; k++) aux[k] = xa[k] + u * (xb[k] - xa[k]);
+}
+
+static double polish_fn(double t, void *c) {
+  polish_ctx *p = c;
+  const cd_history *h = p->h;
+  double y[MAXDIM], aux[16], out[MAXCH];
+  int s = t <= p->t[1] ? 0 : 1;
+  if (h->exact) h->type->exact(h, t, y, aux);
+  else hermite(h, p->t[s], p->y[s], p->f[s], p->aux[s], p->t[s + 1], p->y[s + 1], p->f[s + 1], p->aux[s + 1], t, y, aux);
+  h->type->channels(h, t, y, aux, p->ch, out);
+  return -p->sign * out[p->ch];
+}
+
+void cd_history_polish(const cd_history *h, int ch, int sign, size_t i, double *value, double *t) {
+  *value = cd_history_sample_channel(h, i, ch);
+  *t = tpt(h, i);
+  if (ch == 0 || i == 0 || i + 1 >= h->n) return;
+  polish_ctx *p = cd_malloc(sizeof *p);
+  if (!p) return;
+  p->h = h;
+  p->ch = ch;
+  p->sign = sign;
+  for (int k = 0; k < 3; k++) {
+    cd_history_point(h, i - 1 + (size_t)k, &p->t[k], p->y[k], p->aux[k]);
+    if (!h->exact) h->type->rates(h, p->t[k], p->y[k], p->aux[k], p->f[k]);
+  }
+  if (p->t[0] < p->t[1] && p->t[1] < p->t[2]) {
+    double f;
+    double x = cd_refine_min(polish_fn, p, p->t[0], p->t[1], p->t[2], &f);
+    if (-f >= sign * *value) {
+      *value = -sign * f;
+      *t = x;
+    }
+  }
+  cd_free(p);
+}
+
+void cd_history_extreme_in(const cd_history *h, int ch, int sign, double ta, double tb, double *value, double *t) {
+  double out[MAXCH];
+  channels_at(h, ta, ch, out);
+  double best = sign * out[ch], tbest = ta;
+  size_t ibest = (size_t)-1;
+  channels_at(h, tb, ch, out);
+  if (sign * out[ch] > best) { best = sign * out[ch]; tbest = tb; }
+  for (size_t i = locate(h, ta); i < h->n && tpt(h, i) <= tb; i++) {
+    if (tpt(h, i) < ta) continue;
+    double v = sign * cd_history_sample_channel(h, i, ch);
+    if (v > best) { best = v; tbest = tpt(h, i); ibest = i; }
+  }
+  *value = sign * best;
+  *t = tbest;
+  if (ibest != (size_t)-1) {
+    double v, tt;
+    cd_history_polish(h, ch, sign, ibest, &v, &tt);
+    if (sign * v >= best && tt >= ta && tt <= tb) { *value = v; *t = tt; }
+  }
+}
+
 cd_history *cd_history_slice(const cd_history *h, double t0, double t1, cd_error *err) {
   double a = cd_history_t0(h), b = cd_history_t1(h);
   if (!(t0 >= a && t1 <= b && t0 < t1)) {
@@ -323,21 +590,21 @@ cd_history *cd_history_slice(const cd_history *h, double t0, double t1, cd_error
   cd_run_def r = h->run;
   cd_history *s = cd_history_new(h->model, &r, 64, err);
   if (!s) return NULL;
-  double y[MAXDIM], f[MAXDIM], aux[16], t;
+  double y[MAXDIM], aux[16], t;
   /* points closer to an end than this are that end: no near-duplicates */
   double span = t1 - t0, eps = 1e-9 * span;
   int st = CD_OK;
-  cd_history_state(h, t0, y, f, aux);
-  st = cd_history_append(s, t0, y, f, aux);
+  cd_history_state(h, t0, y, aux);
+  st = cd_history_append(s, t0, y, aux);
   for (size_t i = 0; i < h->n && st == CD_OK; i++) {
     t = tpt(h, i);
     if (!(t > t0 + eps && t < t1 - eps)) continue;
-    cd_history_point(h, i, &t, y, f, aux);
-    st = cd_history_append(s, t, y, f, aux);
+    cd_history_point(h, i, &t, y, aux);
+    st = cd_history_append(s, t, y, aux);
   }
   if (st == CD_OK) {
-    cd_history_state(h, t1, y, f, aux);
-    st = cd_history_append(s, t1, y, f, aux);
+    cd_history_state(h, t1, y, aux);
+    st = cd_history_append(s, t1, y, aux);
   }
   for (size_t i = 0; i < h->nevent && st == CD_OK; i++)
     if (h->ev[i].t >= t0 && h->ev[i].t <= t1) st = cd_history_add_event(s, &h->ev[i]);

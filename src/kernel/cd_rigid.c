@@ -1,6 +1,8 @@
 /* cd_rigid.c — the one-degree-of-freedom valve train: model, runs on the
  * engine, contact checks, jump speed. */
 #include "cd_rigid.h"
+
+#include "cd_alloc.h"
 #include "cd_engine.h"
 #include "cd_util.h"
 
@@ -33,6 +35,7 @@ static const char *const channel_names[CD_NCHANNEL] = {
   "valve.z", "valve.v", "valve.a",
   "spring.force", "spring.deformation", "spring.velocity",
   "contact.force", "cam.torque",
+  "contact.normal_force", "contact.side_force", "contact.stress",
   "energy.kinetic", "energy.potential", "energy.total"
 };
 static const char *const channel_units[CD_NCHANNEL] = {
@@ -42,6 +45,7 @@ static const char *const channel_units[CD_NCHANNEL] = {
   "m", "m/s", "m/s^2",
   "N", "m", "m/s",
   "N", "N m",
+  "N", "N", "Pa",
   "J", "J", "J"
 };
 
@@ -96,7 +100,7 @@ cd_train *cd_train_create(const cd_train_def *def, cd_error *err) {
             ymax, def->l1);
     return NULL;
   }
-  cd_train *tr = calloc(1, sizeof *tr);
+  cd_train *tr = cd_calloc(1, sizeof *tr);
   if (!tr) {
     cd_fail(err, CD_ENOMEM, "out of memory");
     return NULL;
@@ -108,7 +112,7 @@ cd_train *cd_train_create(const cd_train_def *def, cd_error *err) {
     tr->gas = cd_pspline_create(def->gas_angle, def->gas_value, def->gas_n, &e2);
     if (!tr->gas) {
       cd_fail(err, e2.status, "gas_force table: %s", e2.msg);
-      free(tr);
+      cd_free(tr);
       return NULL;
     }
   }
@@ -145,7 +149,7 @@ cd_train *cd_train_create(const cd_train_def *def, cd_error *err) {
 void cd_train_destroy(cd_train *tr) {
   if (!tr) return;
   cd_pspline_destroy(tr->gas);
-  free(tr);
+  cd_free(tr);
 }
 
 const cd_train_def *cd_train_get_def(const cd_train *tr) { return &tr->def; }
@@ -216,27 +220,26 @@ double cd_train_contact_force(const cd_train *tr, double phi, double omega, doub
   return contact_force(tr, phi, y, omega, alpha);
 }
 
-void cd_train_eval(const cd_train *tr, double t, double phi, double omega, double alpha,
-                   double alpha_dot, double torque, double out[CD_NCHANNEL]) {
+/* Every channel, from the cam's lift and its derivatives c[0..3] at phi. */
+static void fill_channels(const cd_train *tr, const double c[4], double t, double phi, double omega, double alpha,
+                          double alpha_dot, double torque, double *out) {
   const cd_train_terms *T = &tr->terms;
   const cd_train_def *d = &tr->def;
-  double y[4];
-  cd_cam_eval(d->cam, phi, y);
   double k = T->ratio, w2 = omega * omega;
-  double v = y[1] * omega;
-  double a = y[2] * w2 + y[1] * alpha;
-  double j = y[3] * w2 * omega + 3.0 * y[2] * omega * alpha + y[1] * alpha_dot;
-  double z = k * y[0];
+  double v = c[1] * omega;
+  double a = c[2] * w2 + c[1] * alpha;
+  double j = c[3] * w2 * omega + 3.0 * c[2] * omega * alpha + c[1] * alpha_dot;
+  double z = k * c[0];
   double F = cd_train_gas_force(tr, phi);
   out[CD_CH_T] = t;
   out[CD_CH_PHI] = phi;
   out[CD_CH_OMEGA] = omega;
   out[CD_CH_ALPHA] = alpha;
-  out[CD_CH_TAPPET_Y] = y[0];
+  out[CD_CH_TAPPET_Y] = c[0];
   out[CD_CH_TAPPET_V] = v;
   out[CD_CH_TAPPET_A] = a;
   out[CD_CH_TAPPET_J] = j;
-  out[CD_CH_ROCKER_PSI] = asin(y[0] / d->l1);
+  out[CD_CH_ROCKER_PSI] = asin(c[0] / d->l1);
   out[CD_CH_VALVE_Z] = z;
   out[CD_CH_VALVE_V] = k * v;
   out[CD_CH_VALVE_A] = k * a;
@@ -244,44 +247,86 @@ void cd_train_eval(const cd_train *tr, double t, double phi, double omega, doubl
   out[CD_CH_SPRING_FORCE] = d->stiffness * (z + d->preload);
   out[CD_CH_SPRING_VEL] = k * v;
   double B, dB;
-  cd_train_reduced_mass(tr, y[0], &B, &dB);
+  cd_train_reduced_mass(tr, c[0], &B, &dB);
   out[CD_CH_CONTACT] = B * a + 0.5 * dB * v * v + T->G3 - k * (T->G5 - d->stiffness * (z + d->preload) - F);
   out[CD_CH_TORQUE] = torque;
-  double ek = 0.5 * w2 * (T->A + B * y[1] * y[1]);
-  double ep = T->G3 * y[0] - T->G5 * z + 0.5 * d->stiffness * (z + d->preload) * (z + d->preload) + F * z;
+  cd_contact_forces(d->cam, phi, out[CD_CH_CONTACT], &out[CD_CH_NORMAL], &out[CD_CH_SIDE], &out[CD_CH_STRESS]);
+  double ek = 0.5 * w2 * (T->A + B * c[1] * c[1]);
+  double ep = T->G3 * c[0] - T->G5 * z + 0.5 * d->stiffness * (z + d->preload) * (z + d->preload) + F * z;
   out[CD_CH_EKIN] = ek;
   out[CD_CH_EPOT] = ep;
   out[CD_CH_ETOT] = ek + ep;
 }
 
+/* One channel, as fill_channels computes it (what a measure or an extreme
+ * search asks for, sample after sample). */
+static double one_channel(const cd_train *tr, const double c[4], double t, double phi, double omega, double alpha,
+                          double alpha_dot, double torque, int ch) {
+  const cd_train_terms *T = &tr->terms;
+  const cd_train_def *d = &tr->def;
+  double k = T->ratio;
+  switch (ch) {
+    case CD_CH_T: return t;
+    case CD_CH_PHI: return phi;
+    case CD_CH_OMEGA: return omega;
+    case CD_CH_ALPHA: return alpha;
+    case CD_CH_TAPPET_Y: return c[0];
+    case CD_CH_TAPPET_V: return c[1] * omega;
+    case CD_CH_TAPPET_A: return c[2] * omega * omega + c[1] * alpha;
+    case CD_CH_VALVE_Z: return k * c[0];
+    case CD_CH_VALVE_V: return k * c[1] * omega;
+    case CD_CH_VALVE_A: return k * (c[2] * omega * omega + c[1] * alpha);
+    case CD_CH_SPRING_DEF: return k * c[0] + d->preload;
+    case CD_CH_SPRING_FORCE: return d->stiffness * (k * c[0] + d->preload);
+    case CD_CH_SPRING_VEL: return k * c[1] * omega;
+    case CD_CH_TORQUE: return torque;
+    case CD_CH_CONTACT: {
+      double B, dB, v = c[1] * omega, a = c[2] * omega * omega + c[1] * alpha;
+      cd_train_reduced_mass(tr, c[0], &B, &dB);
+      return B * a + 0.5 * dB * v * v + static_load(tr, phi, c[0]);
+    }
+    default: {
+      double out[CD_NCHANNEL];
+      fill_channels(tr, c, t, phi, omega, alpha, alpha_dot, torque, out);
+      return out[ch];
+    }
+  }
+}
+
+void cd_train_eval(const cd_train *tr, double t, double phi, double omega, double alpha,
+                   double alpha_dot, double torque, double out[CD_NCHANNEL]) {
+  double c[4];
+  cd_cam_eval(tr->def.cam, phi, c);
+  fill_channels(tr, c, t, phi, omega, alpha, alpha_dot, torque, out);
+}
 
 /* ------------------------------------------------------------ the model */
 
 static const cd_train *train_of(const cd_history *h) { return (const cd_train *)cd_history_model(h); }
 
-/* State (phi, omega), positions first; the torque as aux (a Lua torque
+/* State (phi, omega), position first; a Lua torque's values as aux (the
  * function cannot be called again when the history is read). */
 static int rigid_layout(const cd_model *m, const cd_run_def *r, int *dim, int *nq, int *naux) {
   (void)m;
   *dim = 2;
   *nq = 1;
-  *naux = 1;
+  *naux = r->drive == CD_DRIVE_FUNCTION ? 1 : 0;
   return r->drive == CD_DRIVE_SPEED ? 1 : 0;
 }
 
 static int rigid_exact(const cd_history *h, double t, double *y, double *aux) {
   const cd_run_def *r = cd_history_run_def(h);
+  (void)aux;
   y[0] = r->phi0 + r->speed * t;
   y[1] = r->speed;
-  if (aux) aux[0] = cd_train_torque(train_of(h), y[0], y[1], 0.0);
   return CD_OK;
 }
 
-/* The torque at an interpolated state: the drive's law, or for a Lua
- * function the stored values, interpolated. */
+/* The drive's torque at a stored state: its law, or a Lua function's stored
+ * values (interpolated between samples). */
 static double state_torque(const cd_history *h, double t, const double *y, const double *aux) {
   const cd_run_def *r = cd_history_run_def(h);
-  if (r->drive == CD_DRIVE_FUNCTION || r->drive == CD_DRIVE_SPEED) return aux[0];
+  if (r->drive == CD_DRIVE_FUNCTION) return aux[0];
   int failed = 0;
   return cd_run_torque(r, t, y[0], y[1], &failed);
 }
@@ -292,20 +337,170 @@ static void rigid_rates(const cd_history *h, double t, const double *y, const do
   f[1] = r->drive == CD_DRIVE_SPEED ? 0.0 : cd_train_alpha(train_of(h), y[0], y[1], state_torque(h, t, y, aux));
 }
 
-/* alpha's rate for the tappet's jerk: a difference along the motion. */
-static double alpha_rate(const cd_history *h, double t, const double *y, const double *f, const double *aux) {
+/* One evaluation of the cam gives every channel; alpha's rate (for the
+ * tappet's jerk in a dynamic run) takes a second, by a difference along the
+ * motion, and only when the jerk is wanted. */
+static void rigid_channels(const cd_history *h, double t, const double *y, const double *aux, int want, double *out) {
+  const cd_train *tr = train_of(h);
   const cd_run_def *r = cd_history_run_def(h);
-  if (r->drive == CD_DRIVE_SPEED) return 0.0;
-  double e = 1e-7 * fmax(1e-6, 1.0 / fmax(fabs(y[1]), 1e-9));
-  double y2[2] = {y[0] + e * y[1], y[1] + e * f[1]};
-  double f2[2];
-  rigid_rates(h, t + e, y2, aux, f2);
-  return (f2[1] - f[1]) / e;
+  double c[4];
+  cd_cam_eval(tr->def.cam, y[0], c);
+  if (r->drive == CD_DRIVE_SPEED) {
+    if (want >= 0 && want != CD_CH_TORQUE) {
+      out[want] = one_channel(tr, c, t, y[0], y[1], 0.0, 0.0, 0.0, want);
+      return;
+    }
+    fill_channels(tr, c, t, y[0], y[1], 0.0, 0.0, 0.0, out);
+    out[CD_CH_TORQUE] = c[1] * out[CD_CH_CONTACT];   /* M2 = A alpha + y' N, alpha = 0 */
+    return;
+  }
+  double M = state_torque(h, t, y, aux);
+  double B, dB;
+  cd_train_reduced_mass(tr, c[0], &B, &dB);
+  double L = static_load(tr, y[0], c[0]);
+  double J = tr->terms.A + B * c[1] * c[1];
+  double Jp2 = c[1] * (B * c[2] + 0.5 * dB * c[1] * c[1]);
+  double alpha = (M - c[1] * L - Jp2 * y[1] * y[1]) / J;
+  double adot = 0.0;
+  if (want < 0 || want == CD_CH_TAPPET_J) {
+    double e = 1e-7 * fmax(1e-6, 1.0 / fmax(fabs(y[1]), 1e-9));
+    double y2[2] = {y[0] + e * y[1], y[1] + e * alpha}, f2[2];
+    rigid_rates(h, t + e, y2, aux, f2);
+    adot = (f2[1] - alpha) / e;
+  }
+  if (want >= 0) out[want] = one_channel(tr, c, t, y[0], y[1], alpha, adot, M, want);
+  else fill_channels(tr, c, t, y[0], y[1], alpha, adot, M, out);
 }
 
-static void rigid_channels(const cd_history *h, double t, const double *y, const double *f, const double *aux,
-                           double *out) {
-  cd_train_eval(train_of(h), t, y[0], y[1], f[1], alpha_rate(h, t, y, f, aux), state_torque(h, t, y, aux), out);
+/* Channels ch[0..nch-1] at n <= CD_STATE_BLOCK states (t[j], phi = y[2j],
+ * omega = y[2j + 1], aux[j]) into values[k * stride + j]: what a sweep's measures
+ * ask at every sample of every run. One evaluation of the cam a state; the
+ * terms the channels share (the drive's torque, alpha, the reduced mass, the
+ * static load) computed once and only when a channel needs them; each
+ * channel then one loop over the states. The tappet's jerk (a second
+ * evaluation along the motion), the energies and the contact's normal, side
+ * and stress take the general path (rigid_channels), state by state. */
+static void rigid_states(const cd_history *h, size_t n, const double *t, const double *y, const double *aux,
+                         const int *ch, int nch, double *values, size_t stride) {
+  const cd_train *tr = train_of(h);
+  const cd_run_def *r = cd_history_run_def(h);
+  int dynamic = r->drive != CD_DRIVE_SPEED, general = 0;
+  int need_alpha = 0, need_torque = 0, need_load = 0;
+  for (int k = 0; k < nch; k++) {
+    switch (ch[k]) {
+      case CD_CH_ALPHA: case CD_CH_TAPPET_A: case CD_CH_VALVE_A: need_alpha = 1; break;
+      case CD_CH_CONTACT: need_alpha = need_load = 1; break;
+      case CD_CH_TORQUE: need_torque = 1; need_load |= !dynamic; break;
+      case CD_CH_T: case CD_CH_PHI: case CD_CH_OMEGA: case CD_CH_TAPPET_Y: case CD_CH_TAPPET_V:
+      case CD_CH_ROCKER_PSI: case CD_CH_VALVE_Z: case CD_CH_VALVE_V:
+      case CD_CH_SPRING_FORCE: case CD_CH_SPRING_DEF: case CD_CH_SPRING_VEL: break;
+      default: general = 1;
+    }
+  }
+  if (general) {
+    double out[CD_NCHANNEL];
+    for (size_t j = 0; j < n; j++) {
+      rigid_channels(h, t[j], y + 2 * j, aux ? aux + j : NULL, -1, out);
+      for (int k = 0; k < nch; k++) values[(size_t)k * stride + j] = out[ch[k]];
+    }
+    return;
+  }
+  const cd_train_terms *T = &tr->terms;
+  const cd_train_def *d = &tr->def;
+  double c0[CD_STATE_BLOCK], c1[CD_STATE_BLOCK], c2[CD_STATE_BLOCK];
+  double M[CD_STATE_BLOCK], alpha[CD_STATE_BLOCK], B[CD_STATE_BLOCK], dB[CD_STATE_BLOCK], L[CD_STATE_BLOCK];
+  for (size_t j = 0; j < n; j++) {
+    double c[4];
+    cd_cam_eval(d->cam, y[2 * j], c);
+    c0[j] = c[0];
+    c1[j] = c[1];
+    c2[j] = c[2];
+  }
+  need_load |= dynamic && need_alpha;
+  need_alpha &= dynamic;
+  need_torque = dynamic && (need_alpha || need_torque);
+  for (size_t j = 0; j < n; j++) {
+    B[j] = T->B;
+    dB[j] = 0.0;
+    L[j] = 0.0;
+    M[j] = 0.0;
+    alpha[j] = 0.0;
+  }
+  if (need_load) {
+    if (d->rocker_exact)
+      for (size_t j = 0; j < n; j++) cd_train_reduced_mass(tr, c0[j], &B[j], &dB[j]);
+    for (size_t j = 0; j < n; j++) L[j] = static_load(tr, y[2 * j], c0[j]);
+  }
+  if (need_torque) {
+    switch (r->drive) {
+      case CD_DRIVE_TORQUE: for (size_t j = 0; j < n; j++) M[j] = r->torque; break;
+      case CD_DRIVE_MOTOR:
+        for (size_t j = 0; j < n; j++) M[j] = r->stall * (1.0 - y[2 * j + 1] / r->no_load_speed);
+        break;
+      default: for (size_t j = 0; j < n; j++) M[j] = state_torque(h, t[j], y + 2 * j, aux ? aux + j : NULL);
+    }
+  }
+  if (need_alpha)
+    for (size_t j = 0; j < n; j++) {
+      double w = y[2 * j + 1];
+      double J = T->A + B[j] * c1[j] * c1[j];
+      double Jp2 = c1[j] * (B[j] * c2[j] + 0.5 * dB[j] * c1[j] * c1[j]);
+      alpha[j] = (M[j] - c1[j] * L[j] - Jp2 * w * w) / J;
+    }
+  double kr = T->ratio;
+  for (int k = 0; k < nch; k++) {
+    double *v = values + (size_t)k * stride;
+    switch (ch[k]) {
+      case CD_CH_T: for (size_t j = 0; j < n; j++) v[j] = t[j]; break;
+      case CD_CH_PHI: for (size_t j = 0; j < n; j++) v[j] = y[2 * j]; break;
+      case CD_CH_OMEGA: for (size_t j = 0; j < n; j++) v[j] = y[2 * j + 1]; break;
+      case CD_CH_ALPHA: for (size_t j = 0; j < n; j++) v[j] = alpha[j]; break;
+      case CD_CH_TAPPET_Y: for (size_t j = 0; j < n; j++) v[j] = c0[j]; break;
+      case CD_CH_TAPPET_V: for (size_t j = 0; j < n; j++) v[j] = c1[j] * y[2 * j + 1]; break;
+      case CD_CH_TAPPET_A:
+        for (size_t j = 0; j < n; j++) {
+          double w = y[2 * j + 1];
+          v[j] = c2[j] * w * w + c1[j] * alpha[j];
+        }
+        break;
+      case CD_CH_ROCKER_PSI: for (size_t j = 0; j < n; j++) v[j] = asin(c0[j] / d->l1); break;
+      case CD_CH_VALVE_Z: for (size_t j = 0; j < n; j++) v[j] = kr * c0[j]; break;
+      case CD_CH_VALVE_V: for (size_t j = 0; j < n; j++) v[j] = kr * c1[j] * y[2 * j + 1]; break;
+      case CD_CH_VALVE_A:
+        for (size_t j = 0; j < n; j++) {
+          double w = y[2 * j + 1];
+          v[j] = kr * (c2[j] * w * w + c1[j] * alpha[j]);
+        }
+        break;
+      case CD_CH_SPRING_DEF: for (size_t j = 0; j < n; j++) v[j] = kr * c0[j] + d->preload; break;
+      case CD_CH_SPRING_FORCE: for (size_t j = 0; j < n; j++) v[j] = d->stiffness * (kr * c0[j] + d->preload); break;
+      case CD_CH_SPRING_VEL: for (size_t j = 0; j < n; j++) v[j] = kr * c1[j] * y[2 * j + 1]; break;
+      case CD_CH_TORQUE:
+        if (dynamic) {
+          for (size_t j = 0; j < n; j++) v[j] = M[j];
+        } else {
+          /* M2 = A alpha + y' N with alpha = 0 (as rigid_channels has it) */
+          for (size_t j = 0; j < n; j++) {
+            double w = y[2 * j + 1], tv = c1[j] * w, a = c2[j] * w * w;
+            v[j] = c1[j] * (B[j] * a + 0.5 * dB[j] * tv * tv + L[j]);
+          }
+        }
+        break;
+      case CD_CH_CONTACT:
+        for (size_t j = 0; j < n; j++) {
+          double w = y[2 * j + 1], tv = c1[j] * w, a = c2[j] * w * w + c1[j] * alpha[j];
+          v[j] = B[j] * a + 0.5 * dB[j] * tv * tv + L[j];
+        }
+        break;
+      default: for (size_t j = 0; j < n; j++) v[j] = NAN;
+    }
+  }
+}
+
+/* Several channels at one state (cd_history_sample_set). */
+static void rigid_channel_set(const cd_history *h, double t, const double *y, const double *aux, const int *ch, int n,
+                              double *values) {
+  rigid_states(h, 1, &t, y, aux, ch, n, values, 1);
 }
 
 /* Fine enough for every feature: a quarter degree, or a sixteenth of the
@@ -339,11 +534,20 @@ static cd_history *rigid_run(const cd_model *m, const cd_run_def *r, cd_error *e
 }
 
 static const cd_model_type rigid_type = {
-  "valvetrain", CD_NCHANNEL, channel_names, channel_units,
-  2, rigid_events,
-  3, rigid_measures,
-  rigid_layout, rigid_run, rigid_rates, rigid_channels, rigid_exact, rigid_scan_step,
+  .name = "valvetrain", .nchannel = CD_NCHANNEL, .channel_name = channel_names, .channel_unit = channel_units,
+  .nevent_kind = 2, .event_kind_name = rigid_events,
+  .nmeasure = 3, .measure = rigid_measures,
+  .layout = rigid_layout, .run = rigid_run, .rates = rigid_rates, .channels = rigid_channels,
+  .channel_set = rigid_channel_set, .exact = rigid_exact, .scan_step = rigid_scan_step,
+  .channel_states = rigid_states,
 };
+
+void cd_contact_forces(const cd_cam *cam, double phi, double axial, double *normal, double *side, double *stress) {
+  double a = cd_cam_pressure_angle(cam, phi);
+  *normal = axial / cos(a);
+  *side = axial * tan(a);
+  *stress = cd_cam_contact_stress(cam, phi, *normal);
+}
 
 double cd_cam_feature_angle(const cd_cam *cam) {
   switch (cd_cam_kind_of(cam)) {
@@ -430,24 +634,44 @@ typedef struct rigid_ctx {
   int failed;           /* 1: callback failed, 2: returned non-finite, 3: non-finite acceleration,
                            4: out of memory */
   double fail_t, fail_phi, fail_omega;
-  double last_t, last_phi, last_omega, last_M;   /* the torque of the last rhs call */
+  /* the last rhs call's state and what it found: the torque for the point
+     that follows, the contact force for the events at the same state */
+  double last_t, last_phi, last_omega, last_M, last_N;
 } rigid_ctx;
+
+/* alpha and the contact force N from one evaluation of the cam. */
+static double alpha_and_contact(const cd_train *tr, double phi, double omega, double torque, double *N) {
+  double y[4], B = tr->terms.B, dB = 0.0;
+  cd_cam_eval(tr->def.cam, phi, y);
+  if (tr->def.rocker_exact) cd_train_reduced_mass(tr, y[0], &B, &dB);
+  double L = static_load(tr, phi, y[0]);
+  double J = tr->terms.A + B * y[1] * y[1];
+  double Jp2 = y[1] * (B * y[2] + 0.5 * dB * y[1] * y[1]);
+  double a = (torque - y[1] * L - Jp2 * omega * omega) / J;
+  double yt = y[1] * omega;
+  *N = B * (y[2] * omega * omega + y[1] * a) + 0.5 * dB * yt * yt + L;
+  return a;
+}
 
 static int rigid_rhs(double t, const double *y, double *f, void *p) {
   rigid_ctx *c = p;
+  const cd_run_def *r = c->run;
   int failed = 0;
-  double M = cd_run_torque(c->run, t, y[0], y[1], &failed);
+  /* the drive's torque (its law written out for the common drives: this
+     runs some twenty times a step) */
+  double M = r->drive == CD_DRIVE_MOTOR ? r->stall * (1.0 - y[1] / r->no_load_speed)
+             : r->drive == CD_DRIVE_TORQUE ? r->torque : cd_run_torque(r, t, y[0], y[1], &failed);
   if (failed || !isfinite(M)) {
     c->failed = failed ? 1 : 2;
     c->fail_t = t;
     return CD_ECALLBACK;
   }
+  f[0] = y[1];
+  f[1] = alpha_and_contact(c->tr, y[0], y[1], M, &c->last_N);
   c->last_t = t;
   c->last_phi = y[0];
   c->last_omega = y[1];
   c->last_M = M;
-  f[0] = y[1];
-  f[1] = cd_train_alpha(c->tr, y[0], y[1], M);
   if (!isfinite(f[1]) || !isfinite(y[0]) || !isfinite(y[1])) {
     c->failed = 3;
     c->fail_t = t;
@@ -478,8 +702,8 @@ static int rigid_fail(void *p, cd_error *err) {
 
 static void rigid_events_fn(double t, const double *y, const double *f, double *g, void *p) {
   rigid_ctx *c = p;
-  (void)t;
-  g[0] = cd_train_contact_force(c->tr, y[0], y[1], f[1]);
+  if (c->last_t == t && c->last_phi == y[0] && c->last_omega == y[1]) g[0] = c->last_N;
+  else g[0] = cd_train_contact_force(c->tr, y[0], y[1], f[1]);
 }
 
 static int rigid_on_event(int k, int dir, double t, double *y, const double *f, void *p) {
@@ -493,14 +717,28 @@ static int rigid_on_event(int k, int dir, double t, double *y, const double *f, 
   return CD_EVENT_CONTINUE;
 }
 
+/* A point of the history; a Lua torque's value comes from the right-hand
+ * side just evaluated at this state (point_rates), so Lua is not called twice. */
 static int rigid_point(double t, const double *y, const double *f, void *p) {
   rigid_ctx *c = p;
+  (void)f;
   double M = c->last_M;
-  if (!(c->last_t == t && c->last_phi == y[0] && c->last_omega == y[1])) {
+  if (c->run->drive == CD_DRIVE_FUNCTION && !(c->last_t == t && c->last_phi == y[0] && c->last_omega == y[1])) {
     int failed = 0;
     M = cd_run_torque(c->run, t, y[0], y[1], &failed);
   }
-  if (cd_history_append(c->h, t, y, f, &M)) {
+  if (cd_history_append(c->h, t, y, &M)) {
+    c->failed = 4;
+    return CD_ENOMEM;
+  }
+  return CD_OK;
+}
+
+/* The grid samples of a step at once (drives whose torque the history can
+ * recompute: nothing kept beside the state). */
+static int rigid_points(size_t n, const double *t, const double *y, void *p) {
+  rigid_ctx *c = p;
+  if (cd_history_append_points(c->h, n, t, y, NULL)) {
     c->failed = 4;
     return CD_ENOMEM;
   }
@@ -526,7 +764,7 @@ cd_history *cd_train_run(const cd_train *tr, const cd_run_def *r, cd_error *err)
         cd_fail(err, CD_EINTERRUPTED, "interrupted");
         return NULL;
       }
-      if (cd_history_append(h, cd_run_sample_time(r, i, n), NULL, NULL, NULL)) {
+      if (cd_history_append(h, cd_run_sample_time(r, i, n), NULL, NULL)) {
         cd_history_destroy(h);
         cd_fail(err, CD_ENOMEM, "out of memory for %zu samples", n);
         return NULL;
@@ -545,17 +783,11 @@ cd_history *cd_train_run(const cd_train *tr, const cd_run_def *r, cd_error *err)
   c.h = h;
   c.last_t = NAN;
   static const int dir[1] = {0};
-  cd_ode ode = {2, rigid_rhs, NULL, 1, dir, rigid_events_fn, rigid_on_event, rigid_point, rigid_fail,
-                rigid_event_name, &c};
-  cd_engine_def d = cd_engine_def_default();
-  d.method = r->method;
-  d.rtol = r->rtol;
-  d.atol = r->atol;
-  d.t0 = 0.0;
-  d.t_end = r->t_end;
-  d.dt = r->step;
-  d.fixed_h = r->h;
-  d.max_steps = r->max_steps;
+  cd_ode ode = {.dim = 2, .rhs = rigid_rhs, .nevent = 1, .direction = dir, .events = rigid_events_fn,
+                .on_event = rigid_on_event, .point = rigid_point, .point_rates = r->drive == CD_DRIVE_FUNCTION ? 2 : 0,
+                .points = r->drive == CD_DRIVE_FUNCTION ? NULL : rigid_points,
+                .fail = rigid_fail, .event_name = rigid_event_name, .ctx = &c};
+  cd_engine_def d = cd_engine_def_of_run(r);
   double y0[2] = {r->phi0, r->omega0};
   {
     /* lost from the start: the engine only sees changes of sign */

@@ -36,6 +36,9 @@ int cd_measure_parse(const char *name, const cd_model_type *type, cd_measure *m,
 /* The SI unit of a measure's value ("" for a count or a flag). */
 const char *cd_measure_unit(const cd_measure *m);
 double cd_measure_eval(const cd_measure *m, const cd_history *h);
+/* Every measure of a list on one history, in one pass over its points where
+ * the measures allow (values[k] for m[k]). */
+void cd_measure_eval_all(const cd_measure *m, int nm, const cd_history *h, double *values);
 
 /* One run of a study. */
 typedef struct cd_job {
@@ -57,6 +60,12 @@ typedef void (*cd_progress_fn)(void *ud, size_t done, size_t total);
  * Lua torque callback must not be given here. */
 int cd_sweep_run(cd_job *jobs, size_t njob, const cd_measure *m, int nmeasure, int threads, int keep,
                  cd_progress_fn progress, void *ud);
+
+/* As cd_sweep_run; idle (if not NULL) is called once on the calling thread
+ * while the workers run, so the caller's own work (camdyn.sweep building its
+ * next batch in Lua) overlaps theirs. */
+int cd_sweep_run_idle(cd_job *jobs, size_t njob, const cd_measure *m, int nmeasure, int threads, int keep,
+                      cd_progress_fn progress, void *ud, void (*idle)(void *), void *idle_ud);
 
 /* The number of processors online (at least 1). */
 int cd_cpu_count(void);

@@ -27,7 +27,7 @@ T.near(soft:jump_speed() / rpm, 5193.5, 0.5, "soft spring's jump speed (SESSIONS
 -- the paper's measures at 3000 rpm
 local h = train:run{speed = 3000 * rpm, revolutions = 2}
 T.eq(#h, 1441, "0.5 degree samples over two revolutions")
-T.eq(#h:channels(), 20, "20 channels")
+T.eq(#h:channels(), 23, "23 channels")
 local zmax, tz = h:max("valve.z")
 T.near(zmax, 15 * mm, 1e-12, "valve lift 15 mm")
 T.near(tz, pi / (3000 * rpm), 1e-9, "at phi = pi")
@@ -86,7 +86,7 @@ T.near(fn:at(0.02).phi, const:at(0.02).phi, 1e-9, "a Lua torque function equals 
 
 -- bad input
 T.raises(function() camdyn.valvetrain{} end, "camdyn.valvetrain", "cam must be a camdyn cam")
-T.raises(function() train:with{spring = {stiffness = -3}} end, "camdyn.valvetrain: spring.stiffness must be > 0 (got -3)")
+T.raises(function() train:with{spring = {stiffness = -3}} end, "train:with: spring.stiffness must be > 0 (got -3)")
 T.raises(function() train:with{tappet_mass = -1} end, "tappet_mass must be >= 0")
 T.raises(function() train:with{rocker = {l1 = 0}} end, "rocker.l1 must be > 0")
 T.raises(function() train:with{spring = {preload = -1e-3}} end, "spring.preload must be >= 0")
