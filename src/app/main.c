@@ -3,7 +3,9 @@
  * habits of the lua5.4 program (-e, -l, -i, -v, -h, -, --, the global `arg`),
  * camdyn preloaded as a global, and the REPL when stdin is a terminal.
  */
+#include <errno.h>
 #include <signal.h>
+#include <stdatomic.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -24,20 +26,28 @@ static lua_State *globalL = NULL;
 
 /* As lua.c: the signal handler only sets a hook; the hook raises the error at
  * a safe point. The kernel polls its own flag. A hook belongs to one Lua
- * thread and the handler can reach only the main one, so every coroutine
- * carries a hook of its own that watches the flag (wrap_coroutines). Both
- * raise only while the flag is up: a sweep that stops cleanly lowers it. */
+ * thread, so the handler sets it on the main thread and on the coroutine
+ * running now (`running`, kept by coroutine.resume and the functions of
+ * coroutine.wrap: track_coroutines). The hook raises only while the flag is
+ * up: a sweep that stops cleanly lowers it. */
+static _Atomic(lua_State *) running = NULL;
+
 static void lstop(lua_State *L, lua_Debug *ar) {
   (void)ar;
   lua_sethook(L, NULL, 0, 0);
   if (cd_interrupt_pending()) luaL_error(L, "interrupted!");
 }
 
+/* Async-signal-safe: a lock-free atomic, lua_sethook (as lua.c), errno kept. */
 void cd_app_sigint(int sig) {
   (void)sig;
+  int saved = errno;
   int flag = LUA_MASKCALL | LUA_MASKRET | LUA_MASKLINE | LUA_MASKCOUNT;
   cd_interrupt_request();
+  lua_State *co = atomic_load(&running);
+  if (co) lua_sethook(co, lstop, flag, 1);
   if (globalL) lua_sethook(globalL, lstop, flag, 1);
+  errno = saved;
 }
 
 void cd_app_interrupt_done(lua_State *L) {
@@ -45,37 +55,55 @@ void cd_app_interrupt_done(lua_State *L) {
   if (lua_gethook(L) == lstop) lua_sethook(L, NULL, 0, 0);
 }
 
-static void costop(lua_State *L, lua_Debug *ar) {
-  (void)ar;
-  if (cd_interrupt_pending()) luaL_error(L, "interrupted!");
+/* Calls the function at fidx (coroutine.resume, or coroutine.wrap's function
+ * for co) with the arguments on the stack, with co as the running coroutine;
+ * errors pass through unchanged. */
+static int call_running(lua_State *L, lua_State *co, int fidx) {
+  lua_State *prev = atomic_load(&running);
+  lua_pushvalue(L, fidx);
+  lua_insert(L, 1);
+  atomic_store(&running, co);
+  int st = lua_pcall(L, lua_gettop(L) - 1, LUA_MULTRET, 0);
+  atomic_store(&running, prev);
+  if (st != LUA_OK) return lua_error(L);
+  return lua_gettop(L);
 }
 
-/* coroutine.create / coroutine.wrap, then the hook on the new coroutine (for
- * wrap, the coroutine is the returned function's upvalue). Upvalue: the
- * original function. */
-static int hooked_coroutine(lua_State *L) {
+/* coroutine.resume; upvalue: the original. */
+static int tracked_resume(lua_State *L) {
+  luaL_checktype(L, 1, LUA_TTHREAD);
+  return call_running(L, lua_tothread(L, 1), lua_upvalueindex(1));
+}
+
+/* A function of coroutine.wrap; upvalues: the original's function, its coroutine. */
+static int tracked_wrapped(lua_State *L) {
+  return call_running(L, lua_tothread(L, lua_upvalueindex(2)), lua_upvalueindex(1));
+}
+
+/* coroutine.wrap; upvalue: the original. */
+static int tracked_wrap(lua_State *L) {
   luaL_checktype(L, 1, LUA_TFUNCTION);
+  lua_settop(L, 1);
   lua_pushvalue(L, lua_upvalueindex(1));
   lua_insert(L, 1);
-  lua_call(L, lua_gettop(L) - 1, 1);
-  lua_State *co = lua_tothread(L, -1);
-  if (!co && lua_tocfunction(L, -1) && lua_getupvalue(L, -1, 1)) {
-    co = lua_tothread(L, -1);
-    lua_pop(L, 1);
+  lua_call(L, 1, 1);
+  if (!lua_getupvalue(L, 1, 1) || !lua_isthread(L, -1)) {   /* not lcorolib's: leave it */
+    lua_settop(L, 1);
+    return 1;
   }
-  if (co) lua_sethook(co, costop, LUA_MASKCOUNT, 1000);
+  lua_pushcclosure(L, tracked_wrapped, 2);
   return 1;
 }
 
-static void wrap_coroutines(lua_State *L) {
+static void track_coroutines(lua_State *L) {
   lua_getglobal(L, "coroutine");
   if (lua_istable(L, -1)) {
-    static const char *const fns[] = {"create", "wrap"};
-    for (int i = 0; i < 2; i++) {
-      lua_getfield(L, -1, fns[i]);
-      lua_pushcclosure(L, hooked_coroutine, 1);
-      lua_setfield(L, -2, fns[i]);
-    }
+    lua_getfield(L, -1, "resume");
+    lua_pushcclosure(L, tracked_resume, 1);
+    lua_setfield(L, -2, "resume");
+    lua_getfield(L, -1, "wrap");
+    lua_pushcclosure(L, tracked_wrap, 1);
+    lua_setfield(L, -2, "wrap");
   }
   lua_pop(L, 1);
 }
@@ -386,7 +414,7 @@ static int pmain(lua_State *L) {
   }
   luaL_checkversion(L);
   luaL_openlibs(L);
-  wrap_coroutines(L);
+  track_coroutines(L);
   open_camdyn(L);
   /* the script's arguments without a --shard after the script's name */
   char **sargv = lua_newuserdatauv(L, sizeof(char *) * ((size_t)argc + 1), 0);
