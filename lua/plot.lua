@@ -357,18 +357,30 @@ function P.have_gnuplot()
   return out:match("%S") ~= nil
 end
 
+-- Every file of the Lua side goes through the C writer (camdyn._write_atomic:
+-- a temporary file made exclusively beside path, renamed over it; the error
+-- says why, e.g. "No space left on device").
 local function write_atomic(path, text, fname)
-  local tmp = path .. ".tmp"
-  local f, err = io.open(tmp, "w")
-  if not f then camdyn._raise(string.format("%s: cannot write '%s': %s", fname, path, tostring(err))) end
-  local ok = f:write(text)
-  ok = f:close() and ok
-  if not ok or not os.rename(tmp, path) then
-    os.remove(tmp)
-    camdyn._raise(string.format("%s: cannot write '%s'", fname, path))
-  end
+  local ok, err = pcall(camdyn._write_atomic, path, text, fname)
+  if not ok then camdyn._raise(tostring(err)) end
 end
 P.write_atomic = write_atomic
+
+-- gnuplot exits 0 when it cannot write its output (a full disk): a figure is
+-- kept only if it is whole, by its format's trailer.
+local function figure_complete(path, ext)
+  local f = io.open(path, "rb")
+  if not f then return false, "nothing" end
+  local size = f:seek("end")
+  if size == 0 then f:close() return false, "nothing" end
+  f:seek("set", math.max(0, size - 1024))
+  local tail = f:read("a") or ""
+  f:close()
+  local whole = (ext == "svg" and tail:find("</svg>%s*$")) or (ext == "png" and tail:sub(-8) == "IEND\174\066\096\130")
+    or (ext == "pdf" and tail:find("%%%%EOF%s*$"))
+  if whole then return true end
+  return false, string.format("an incomplete file (%d bytes)", size)
+end
 
 local function gp_string(s) return "'" .. tostring(s):gsub("'", "''") .. "'" end
 
@@ -469,20 +481,29 @@ function P.gnuplot(data, opts, fname)
   write_atomic(gp, table.concat(s, "\n") .. "\n", fname)
   local dir = file and (file:match("^(.*)/[^/]*$") or ".") or "."
   if file then
-    local tmpname = file:match("[^/]*$") .. ".tmp"
+    -- gnuplot writes into a file made exclusively beside the figure (a
+    -- planted link at a fixed name would be followed), checked, then renamed
+    local okt, tmppath = pcall(camdyn._tempfile, file, fname)
+    if not okt then camdyn._raise(tostring(tmppath)) end
     local cmd = string.format("cd %s && gnuplot -e %s %s 2>&1", shell_quote(dir),
-      shell_quote("outfile=" .. gp_string(tmpname)), shell_quote(gp:match("[^/]*$")))
+      shell_quote("outfile=" .. gp_string(tmppath:match("[^/]*$"))), shell_quote(gp:match("[^/]*$")))
     local p = io.popen(cmd)
     local out = p:read("a")
     local ok = p:close()
-    local tmppath = dir .. "/" .. tmpname
     if not ok then
       os.remove(tmppath)
       camdyn._raise(fname .. ": gnuplot failed: " .. out)
     end
-    if not os.rename(tmppath, file) then
+    local whole, what = figure_complete(tmppath, ext)
+    if not whole then
       os.remove(tmppath)
-      camdyn._raise(fname .. ": cannot write '" .. file .. "'")
+      camdyn._raise(string.format("%s: gnuplot wrote %s for '%s' (is the disk full?%s); no file was kept",
+        fname, what, file, out:match("%S") and (" it said: " .. out:gsub("%s+$", "")) or ""))
+    end
+    local okr, rerr = os.rename(tmppath, file)
+    if not okr then
+      os.remove(tmppath)
+      camdyn._raise(fname .. ": cannot write '" .. file .. "': " .. tostring(rerr))
     end
     return file
   end

@@ -204,32 +204,21 @@ void cdL_guard_hold(lua_State *L, int gidx, int idx) {
 
 /* ------------------------------------------------------------- files */
 
-int cdL_write_atomic(const char *path, cdL_writer write, void *ud, char *msg, size_t msglen) {
+int cdL_tempfile(const char *path, char *tmp, size_t n) {
   const char *slash = strrchr(path, '/');
   const char *base = slash ? slash + 1 : path;
   int dirlen = slash ? (int)(slash - path + 1) : 0;
-  int e = 0;
-  char *tmp = NULL;
   if (!*base) {
-    e = EISDIR;
-    goto fail;
+    errno = EISDIR;
+    return -1;
   }
-  size_t n = strlen(path) + 16;
-  tmp = malloc(n);
-  if (!tmp) {
-    e = ENOMEM;
-    goto fail;
+  if (snprintf(tmp, n, "%.*s.%s.XXXXXX", dirlen, path, base) >= (int)n) {   /* hidden, beside path */
+    errno = ENAMETOOLONG;
+    return -1;
   }
-  snprintf(tmp, n, "%.*s.%s.XXXXXX", dirlen, path, base);   /* hidden, beside path */
   int fd = mkstemp(tmp);
-  if (fd < 0) {
-    e = errno;
-    free(tmp);
-    tmp = NULL;
-    goto fail;
-  }
-  /* mkstemp makes it 0600: keep the mode of the file it replaces, or give
-     the one fopen would */
+  if (fd < 0) return -1;
+  /* mkstemp makes it 0600: the mode of the file it replaces, or fopen's */
   struct stat st;
   if (stat(path, &st) == 0 && S_ISREG(st.st_mode)) {
     fchmod(fd, st.st_mode & 07777);
@@ -237,6 +226,24 @@ int cdL_write_atomic(const char *path, cdL_writer write, void *ud, char *msg, si
     mode_t mask = umask(0);
     umask(mask);
     fchmod(fd, 0666 & ~mask);
+  }
+  return fd;
+}
+
+int cdL_write_atomic(const char *path, cdL_writer write, void *ud, char *msg, size_t msglen) {
+  size_t n = strlen(path) + 16;
+  char *tmp = malloc(n);
+  int e = 0, fd = -1;
+  if (!tmp) {
+    e = ENOMEM;
+    goto fail;
+  }
+  fd = cdL_tempfile(path, tmp, n);
+  if (fd < 0) {
+    e = errno;
+    free(tmp);
+    tmp = NULL;
+    goto fail;
   }
   FILE *fp = fdopen(fd, "w");
   if (!fp) {
@@ -262,4 +269,14 @@ fail:
   if (msg && msglen) snprintf(msg, msglen, "cannot write '%s': %s", path, strerror(e));
   errno = e;
   return -1;
+}
+
+const char *cdL_checkpath(lua_State *L, int idx, const char *fname) {
+  size_t n;
+  if (lua_type(L, idx) != LUA_TSTRING)
+    cdL_error(L, fname, "the file name must be a string (got %s)", luaL_typename(L, idx));
+  const char *path = lua_tolstring(L, idx, &n);
+  if (n == 0) cdL_error(L, fname, "the file name is empty");
+  if (strlen(path) != n) cdL_error(L, fname, "the file name must not contain a NUL byte");
+  return path;
 }

@@ -103,6 +103,14 @@ typedef int (*cdL_writer)(FILE *fp, void *ud);
  * 'path': <the system's reason>". Returns 0 or -1. Shared by every writer
  * (cam:write_profile, h:csv, the Lua side's files, the REPL's history). */
 int cdL_write_atomic(const char *path, cdL_writer write, void *ud, char *msg, size_t msglen);
+/* The temporary file cdL_write_atomic uses: created exclusively beside path
+ * (its name in tmp, n >= strlen(path) + 16), with the mode path has or fopen
+ * would give. Returns its descriptor, or -1 with errno set. */
+int cdL_tempfile(const char *path, char *tmp, size_t n);
+
+/* A file name argument: a non-empty string without NUL bytes (fopen would
+ * stop at one and write another file), else an error naming fname. */
+const char *cdL_checkpath(lua_State *L, int idx, const char *fname);
 
 /* Type openers (each leaves nothing on the stack) and the camdyn table. */
 void cdL_open_law(lua_State *L, int camdyn);

@@ -335,28 +335,30 @@ static int cam_surface(lua_State *L) {
   return 1;
 }
 
-/* Written to a temporary name and renamed, so a failure never leaves half a file. */
+typedef struct profile_out { const cd_cam *cam; int n; } profile_out;
+
+static int write_profile(FILE *fp, void *ud) {
+  const profile_out *o = ud;
+  if (fprintf(fp, "phi [rad],x [m],y [m]\n") < 0) return -1;
+  for (int i = 0; i < o->n; i++) {
+    double phi = 2.0 * CD_PI * i / o->n, xy[2];
+    cd_cam_surface_point(o->cam, phi, xy);
+    if (fprintf(fp, "%.12g,%.12g,%.12g\n", phi, xy[0], xy[1]) < 0) return -1;
+  }
+  return 0;
+}
+
+/* cam:write_profile(path [, n]): through cdL_write_atomic, so a failure never
+ * leaves half a file and the error says why. */
 static int cam_write_profile(lua_State *L) {
   cdL_checkcam(L, 1);
-  const char *path = luaL_checkstring(L, 2);
-  int n = check_count(L, 3, "cam:write_profile");
-  const char *tmp = lua_pushfstring(L, "%s.tmp", path);
-  const cd_cam *cam = cdL_checkcam(L, 1);
-  FILE *fp = fopen(tmp, "w");
-  if (!fp) return cdL_error(L, "cam:write_profile", "cannot write '%s': %s", path, strerror(errno));
-  int ok = fprintf(fp, "phi [rad],x [m],y [m]\n") > 0;
-  for (int i = 0; i < n && ok; i++) {
-    double phi = 2.0 * CD_PI * i / n, xy[2];
-    cd_cam_surface_point(cam, phi, xy);
-    ok = fprintf(fp, "%.12g,%.12g,%.12g\n", phi, xy[0], xy[1]) > 0;
-  }
-  if (fclose(fp) != 0) ok = 0;
-  if (!ok || rename(tmp, path) != 0) {
-    int e = errno;
-    remove(tmp);
-    return cdL_error(L, "cam:write_profile", "cannot write '%s': %s", path, strerror(e));
-  }
-  lua_pushstring(L, path);
+  const char *path = cdL_checkpath(L, 2, "cam:write_profile");
+  profile_out o = {NULL, check_count(L, 3, "cam:write_profile")};
+  o.cam = cdL_checkcam(L, 1);   /* after the last allocation */
+  char msg[512];
+  if (cdL_write_atomic(path, write_profile, &o, msg, sizeof msg) != 0)
+    return cdL_error(L, "cam:write_profile", "%s", msg);
+  lua_pushvalue(L, 2);
   return 1;
 }
 

@@ -2,6 +2,7 @@
 #include <errno.h>
 #include <math.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 #include <sys/ioctl.h>
 #include <sys/select.h>
@@ -52,6 +53,44 @@ static int l_minimize(lua_State *L) {
   lua_pushnumber(L, x);
   lua_pushnumber(L, fmin);
   return 2;
+}
+
+/* ---------------------------------------------------------- files */
+
+typedef struct text_out { const char *s; size_t n; } text_out;
+
+static int write_text(FILE *fp, void *ud) {
+  const text_out *t = ud;
+  return t->n && fwrite(t->s, 1, t->n, fp) != t->n ? -1 : 0;
+}
+
+/* camdyn._write_atomic(path, text, fname) -> path: the Lua side's files
+ * through cdL_write_atomic (a temporary file made exclusively beside path,
+ * renamed over it; errors name fname and say why). */
+static int l_write_atomic(lua_State *L) {
+  const char *fname = luaL_optstring(L, 3, "camdyn");
+  const char *path = cdL_checkpath(L, 1, fname);
+  text_out t;
+  t.s = luaL_checklstring(L, 2, &t.n);
+  char msg[512];
+  if (cdL_write_atomic(path, write_text, &t, msg, sizeof msg) != 0) return cdL_error(L, fname, "%s", msg);
+  lua_pushvalue(L, 1);
+  return 1;
+}
+
+/* camdyn._tempfile(path, fname) -> name: an empty file made exclusively
+ * (mkstemp) beside path, for a program (gnuplot) to write into and the
+ * caller to rename over path. */
+static int l_tempfile(lua_State *L) {
+  const char *fname = luaL_optstring(L, 2, "camdyn");
+  const char *path = cdL_checkpath(L, 1, fname);
+  size_t n = strlen(path) + 16;
+  char *tmp = lua_newuserdatauv(L, n, 0);
+  int fd = cdL_tempfile(path, tmp, n);
+  if (fd < 0) return cdL_error(L, fname, "cannot write '%s': %s", path, strerror(errno));
+  close(fd);
+  lua_pushstring(L, tmp);
+  return 1;
 }
 
 /* ---------------------------------------------------------- terminal */
@@ -236,7 +275,8 @@ int cd_luaopen_camdyn(lua_State *L) {
   static const luaL_Reg private_fns[] = {
     {"_interrupt", l_interrupt}, {"_clear_interrupt", l_clear_interrupt}, {"_minimize", l_minimize},
     {"_isatty", l_isatty}, {"_term_columns", l_term_columns}, {"_term_rows", l_term_rows},
-    {"_wait_key", l_wait_key}, {"_mkdirs", l_mkdirs}, {NULL, NULL}
+    {"_wait_key", l_wait_key}, {"_mkdirs", l_mkdirs}, {"_write_atomic", l_write_atomic},
+    {"_tempfile", l_tempfile}, {NULL, NULL}
   };
   luaL_setfuncs(L, private_fns, 0);
 

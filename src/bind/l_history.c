@@ -241,10 +241,28 @@ static int h_slice(lua_State *L) {
   return 1;
 }
 
-/* h:csv(path [, names]): header "name [unit]", written to path.tmp then renamed. */
+typedef struct csv_out { const cd_history *h; const int *chans; int n; } csv_out;
+
+static int write_csv(FILE *fp, void *ud) {
+  const csv_out *o = ud;
+  for (int c = 0; c < o->n; c++)
+    if (fprintf(fp, "%s%s [%s]", c ? "," : "", cd_history_channel_name(o->h, o->chans[c]),
+                cd_history_channel_unit(o->h, o->chans[c])) < 0) return -1;
+  if (fputc('\n', fp) == EOF) return -1;
+  double out[MAXCH];
+  for (size_t i = 0; i < cd_history_size(o->h); i++) {
+    cd_history_sample(o->h, i, out);
+    for (int c = 0; c < o->n; c++)
+      if (fprintf(fp, "%s%.10g", c ? "," : "", out[o->chans[c]]) < 0) return -1;
+    if (fputc('\n', fp) == EOF) return -1;
+  }
+  return 0;
+}
+
+/* h:csv(path [, names]): header "name [unit]", through cdL_write_atomic. */
 static int h_csv(lua_State *L) {
   const cd_history *h = checkhist(L, 1);
-  const char *path = luaL_checkstring(L, 2);
+  const char *path = cdL_checkpath(L, 2, "h:csv");
   int nc = cd_history_nchannel(h);
   int chans[MAXCH * 4], n = 0;
   if (lua_isnoneornil(L, 3)) {
@@ -256,32 +274,15 @@ static int h_csv(lua_State *L) {
       return cdL_error(L, "h:csv", "names must list 1 to %d channels (got %d)", MAXCH * 4, (int)m);
     for (int i = 0; i < (int)m; i++) {
       lua_rawgeti(L, 3, i + 1);
-      chans[n++] = check_channel(L, h, -1, "h:csv");
+      luaL_checkstring(L, -1);   /* a number name becomes a string here: that allocates */
+      chans[n++] = check_channel(L, checkhist(L, 1), -1, "h:csv");
       lua_pop(L, 1);
     }
   }
-  const char *tmp = lua_pushfstring(L, "%s.tmp", path);
-  h = checkhist(L, 1);
-  FILE *fp = fopen(tmp, "w");
-  if (!fp) return cdL_error(L, "h:csv", "cannot write '%s': %s", path, strerror(errno));
-  int ok = 1;
-  for (int c = 0; c < n; c++)
-    ok &= fprintf(fp, "%s%s [%s]", c ? "," : "", cd_history_channel_name(h, chans[c]),
-                  cd_history_channel_unit(h, chans[c])) > 0;
-  ok &= fputc('\n', fp) != EOF;
-  double out[MAXCH];
-  for (size_t i = 0; ok && i < cd_history_size(h); i++) {
-    cd_history_sample(h, i, out);
-    for (int c = 0; c < n; c++) ok &= fprintf(fp, "%s%.10g", c ? "," : "", out[chans[c]]) > 0;
-    ok &= fputc('\n', fp) != EOF;
-  }
-  if (fclose(fp) != 0) ok = 0;
-  if (!ok || rename(tmp, path) != 0) {
-    int e = errno;
-    remove(tmp);
-    return cdL_error(L, "h:csv", "cannot write '%s': %s", path, strerror(e));
-  }
-  lua_pushstring(L, path);
+  csv_out o = {checkhist(L, 1), chans, n};   /* after the last allocation */
+  char msg[512];
+  if (cdL_write_atomic(path, write_csv, &o, msg, sizeof msg) != 0) return cdL_error(L, "h:csv", "%s", msg);
+  lua_pushvalue(L, 2);
   return 1;
 }
 

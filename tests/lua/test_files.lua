@@ -1,0 +1,136 @@
+-- The file writers (issue 14.13-14.15): every file camdyn writes goes through
+-- one atomic writer (a temporary file made exclusively beside the target,
+-- renamed over it), so a planted link is never followed, a failure leaves
+-- nothing behind and its message gives the system's reason; a gnuplot figure
+-- is kept only if gnuplot wrote it whole. Each check failed before its fix.
+local T = dofile((arg[0]:match("^(.*)/") or ".") .. "/check.lua")
+local mm = camdyn.units.mm
+
+local dir = os.tmpname()
+os.remove(dir)
+assert(os.execute("mkdir -p '" .. dir .. "'"))
+local function path(name) return dir .. "/" .. name end
+local function read(p) local f = io.open(p, "rb"); if not f then return nil end local s = f:read("a"); f:close(); return s end
+local function write(p, s) local f = assert(io.open(p, "wb")); f:write(s); f:close() end
+local function exists(p) return read(p) ~= nil end
+
+local cam = camdyn.cam.eccentric{radius = 20 * mm, eccentricity = 5 * mm}
+local tr = camdyn.valvetrain{cam = cam, cam_inertia = 1e-3, tappet_mass = 0.05, valve_mass = 0.05,
+  rocker = {l1 = 30 * mm, l2 = 45 * mm}, spring = {stiffness = 2e4}}
+local h = tr:run{speed = 100}
+local series = cam:svaj{speed = 100, samples = 16}
+local res = camdyn.sweep{model = tr, vary = {speed = {50, 100}}, run = function(p) return {speed = p.speed} end,
+  measure = {"max:valve.z"}}
+
+-- one writer of each kind: C (h:csv, cam:write_profile) and Lua (series, res)
+local writers = {
+  {"h:csv", function(p) return h:csv(p) end},
+  {"cam:write_profile", function(p) return cam:write_profile(p, 16) end},
+  {"series:csv", function(p) return series:csv(p) end},
+  {"res:csv", function(p) return res:csv(p) end},
+}
+
+---------------------------------------------------------------- 14.14
+-- The old writers wrote to the fixed name <path>.tmp and followed a link
+-- planted there, overwriting its target.
+for _, w in ipairs(writers) do
+  local target, victim = path("out.csv"), path("victim.txt")
+  write(victim, "keep me")
+  os.remove(target)
+  os.remove(target .. ".tmp")
+  assert(os.execute(string.format("ln -s '%s' '%s.tmp'", victim, target)))
+  local ok, err = pcall(w[2], target)
+  T.ok(ok, "14.14: " .. w[1] .. " writes beside a planted link: " .. tostring(err))
+  T.eq(read(victim), "keep me", "14.14: " .. w[1] .. " does not follow the link planted at <path>.tmp")
+  T.ok((read(target) or ""):find("^[%w%[]"), "14.14: " .. w[1] .. " wrote its file")
+  os.remove(target .. ".tmp")
+end
+
+---------------------------------------------------------------- 14.15
+-- A failure says why (the Lua writers said only "cannot write 'x'") and
+-- leaves no temporary file behind.
+for _, w in ipairs(writers) do
+  local ok, err = pcall(w[2], path("no/such/dir/x.csv"))
+  T.ok(not ok and tostring(err):find(w[1] .. ": cannot write '" .. path("no/such/dir/x.csv") .. "': No such file or directory", 1, true),
+    "14.15: " .. w[1] .. " gives the system's reason: " .. tostring(err))
+end
+do   -- an existing file is replaced whole, keeping its mode
+  local p = path("mode.csv")
+  write(p, "old")
+  assert(os.execute("chmod 640 '" .. p .. "'"))
+  h:csv(p)
+  local f = io.popen("stat -c %a '" .. p .. "'")
+  T.eq(f:read("l"), "640", "a replaced file keeps its mode")
+  f:close()
+  local left = io.popen("ls -A '" .. dir .. "' | grep -c '^\\.' || true"):read("l")
+  T.eq(left, "0", "no temporary file is left in the directory")
+end
+
+---------------------------------------------------------------- names with NUL
+-- fopen stopped at the NUL: h:csv("a\0b") wrote a file named "a".
+for _, w in ipairs(writers) do
+  T.raises(function() w[2](path("a\0b")) end, w[1], "NUL")
+  T.ok(not exists(path("a")), "13: " .. w[1] .. " wrote no file named after the part before the NUL")
+end
+T.raises(function() h:plot{file = path("p\0.svg")} end, "h:plot", "NUL")
+
+---------------------------------------------------------------- 14.13
+-- gnuplot exits 0 when its write fails (a full disk): the figure must be
+-- whole (its format's trailer) or not kept at all. A fake gnuplot on PATH
+-- writes half a figure; a stock one writes a whole one.
+do
+  local bin = path("bin")
+  assert(os.execute("mkdir -p '" .. bin .. "'"))
+  write(bin .. "/gnuplot", [[#!/bin/sh
+case "$2" in "set terminal") echo "svg png pdfcairo"; exit 0;; esac
+out=$(printf '%s' "$2" | sed -n "s/^outfile='\(.*\)'$/\1/p")
+printf '<svg xmlns="http://www.w3.org/2000/svg"><path d="M0 0' > "$out"
+exit 0
+]])
+  assert(os.execute("chmod +x '" .. bin .. "/gnuplot'"))
+  local script = path("plot.lua")
+  write(script, string.format([[
+local cam = camdyn.cam.eccentric{radius = 20*mm, eccentricity = 5*mm}
+local tr = camdyn.valvetrain{cam = cam, cam_inertia = 1e-3, valve_mass = 0.05, rocker = {l1 = 30*mm, l2 = 45*mm},
+  spring = {stiffness = 2e4}}
+local ok, err = pcall(function() return tr:run{speed = 100}:plot{file = %q} end)
+io.write(tostring(ok), "\n", tostring(err), "\n")
+]], path("fig.svg")))
+  local p = io.popen(string.format("PATH='%s':\"$PATH\" '%s' '%s' 2>&1", bin, arg[-1], script))
+  local out = p:read("a")
+  p:close()
+  T.ok(out:find("^false\n") and out:find("gnuplot wrote an incomplete file", 1, true) and out:find("disk full", 1, true),
+    "14.13: a figure gnuplot left unfinished is an error: " .. out)
+  T.ok(not exists(path("fig.svg")), "14.13: and no figure is kept")
+  local left = io.popen("ls -A '" .. dir .. "' | grep -c '^\\.fig' || true"):read("l")
+  T.eq(left, "0", "14.13: nor its temporary file")
+  if camdyn._plot.have_gnuplot() then
+    T.eq(h:plot{file = path("real.svg")}, path("real.svg"), "a whole figure from the real gnuplot is kept")
+    T.ok((read(path("real.svg")) or ""):find("</svg>%s*$"), "and it is whole")
+  end
+end
+
+---------------------------------------------------------------- fuzz-findings E
+-- h:csv fetched the history, then converted number names (an allocation that
+-- may run a finalizer closing it), then read it: a use after free under ASan.
+do
+  local function close(x) local c <close> = x end
+  local armed, target = false, nil
+  collectgarbage("incremental", 0, 1000)
+  for round = 1, 200 do
+    local hh = tr:run{speed = 100, revolutions = 0.05}
+    target, armed = hh, false
+    for _ = 1, 3 do setmetatable({}, {__gc = function() if armed and target then close(target) end end}) end
+    armed = true
+    local names = {}
+    for q = 1, 12 do names[q] = round * 13.1 + q / 7 end
+    local ok, err = pcall(hh.csv, hh, path("uaf.csv"), names)
+    armed = false
+    T.ok(not ok and (tostring(err):find("unknown channel", 1, true) or tostring(err):find("is closed", 1, true)),
+      "E: h:csv with number names and closing finalizers: " .. tostring(err))
+  end
+  collectgarbage("incremental", 200, 100)
+end
+
+os.execute("rm -rf '" .. dir .. "'")
+T.done()
