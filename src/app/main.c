@@ -149,7 +149,8 @@ int cd_app_docall(lua_State *L, int nargs, int nres) {
 }
 
 void cd_app_report(lua_State *L, const char *name) {
-  const char *msg = lua_tostring(L, -1);
+  /* lua_tostring would convert a number, an allocation that may raise */
+  const char *msg = lua_type(L, -1) == LUA_TSTRING ? lua_tostring(L, -1) : NULL;
   if (!msg) msg = "(error object is not a string)";
   fprintf(stderr, "%s: %s\n", name ? name : progname, msg);
   fflush(stderr);
@@ -371,8 +372,41 @@ static int run_script(lua_State *L, char **argv, int argc, int script) {
 }
 
 /* camdyn as a global, its common units as globals, help(). */
+/* ------------------------------------------------------------ memory */
+
+/* The program's allocator: Lua's own, except that
+ * camdyn._fail_allocations(skip [, n]) lets `skip` more allocations that grow
+ * memory through and fails the n (default 1) after them, so the suite can
+ * show the REPL and everything under it surviving "not enough memory" at any
+ * point (issue 13). A shrink or a free always goes through, as Lua needs. */
+static lua_Alloc base_alloc;
+static void *base_ud;
+static long fail_skip = 0, fail_left = 0;
+
+static void *app_alloc(void *ud, void *ptr, size_t osize, size_t nsize) {
+  (void)ud;
+  if (fail_left > 0 && nsize > 0 && (ptr == NULL || nsize > osize)) {
+    if (fail_skip > 0) {
+      fail_skip--;
+    } else {
+      fail_left--;
+      return NULL;
+    }
+  }
+  return base_alloc(base_ud, ptr, osize, nsize);
+}
+
+static int l_fail_allocations(lua_State *L) {
+  lua_Integer skip = luaL_checkinteger(L, 1), n = luaL_optinteger(L, 2, 1);
+  fail_skip = skip < 0 ? 0 : skip > 100000000 ? 100000000 : (long)skip;
+  fail_left = n < 0 ? 0 : n > 1000000 ? 1000000 : (long)n;
+  return 0;
+}
+
 static void open_camdyn(lua_State *L) {
   luaL_requiref(L, "camdyn", cd_luaopen_camdyn, 1);
+  lua_pushcfunction(L, l_fail_allocations);
+  lua_setfield(L, -2, "_fail_allocations");
   lua_pop(L, 1);
   static const char setup[] =
     "for _, k in ipairs(camdyn._global_units) do _G[k] = camdyn.units[k] end\n"
@@ -452,6 +486,10 @@ int main(int argc, char **argv) {
   }
   cd_init();   /* before anything can reach GSL, whose default error handler aborts */
   lua_State *L = luaL_newstate();
+  if (L) {
+    base_alloc = lua_getallocf(L, &base_ud);
+    lua_setallocf(L, app_alloc, NULL);
+  }
   if (!L) {
     fprintf(stderr, "%s: cannot create state: not enough memory\n", progname);
     return EXIT_FAILURE;

@@ -223,23 +223,37 @@ static void free_matches(void) {
 static int in_string = 0;
 static int word_start = 0;   /* where the completed word begins in rl_line_buffer */
 
+/* camdyn.repl.complete[_string](text, what comes before), in a protected
+ * call (arguments: text as a light userdata, the prefix's length): nothing
+ * here may raise through readline's frames, not even "not enough memory". */
+static int complete_lua(lua_State *L) {
+  const char *text = lua_touserdata(L, 1);
+  size_t before = (size_t)lua_tointeger(L, 2);
+  lua_getglobal(L, "require");
+  lua_pushliteral(L, "camdyn.repl");
+  lua_call(L, 1, 1);
+  lua_getfield(L, -1, in_string ? "complete_string" : "complete");
+  lua_pushstring(L, text);
+  lua_pushlstring(L, rl_line_buffer, before);   /* what comes before: the call it is in */
+  lua_call(L, 2, 1);
+  return 1;
+}
+
 static void collect_matches(const char *text) {
   free_matches();
   lua_State *L = replL;
   int top = lua_gettop(L);
-  lua_getglobal(L, "require");
-  lua_pushliteral(L, "camdyn.repl");
-  if (lua_pcall(L, 1, 1, 0) != LUA_OK) { lua_settop(L, top); return; }
-  lua_getfield(L, -1, in_string ? "complete_string" : "complete");
-  lua_pushstring(L, text);
-  lua_pushlstring(L, rl_line_buffer, (size_t)word_start);   /* what comes before: the call it is in */
+  lua_pushcfunction(L, complete_lua);
+  lua_pushlightuserdata(L, (void *)text);
+  lua_pushinteger(L, word_start);
   if (lua_pcall(L, 2, 1, 0) != LUA_OK || !lua_istable(L, -1)) { lua_settop(L, top); return; }
   int n = (int)lua_rawlen(L, -1);
   matches = calloc((size_t)n + 1, sizeof *matches);
   for (int i = 0; matches && i < n; i++) {
     lua_rawgeti(L, -1, i + 1);
-    const char *s = lua_tostring(L, -1);
-    if (s) matches[nmatches++] = strdup(s);
+    const char *s = lua_type(L, -1) == LUA_TSTRING ? lua_tostring(L, -1) : NULL;
+    char *m = s ? strdup(s) : NULL;
+    if (m) matches[nmatches++] = m;
     lua_pop(L, 1);
   }
   lua_settop(L, top);
@@ -441,10 +455,15 @@ static int incomplete(lua_State *L, int status) {
 }
 
 /* Tries "return <line>" first, so bare expressions print. */
+/* (Built with malloc: luaL_loadbuffer reports a memory error as a status, a
+ * lua_pushfstring would raise it out of the REPL.) */
 static int try_return(lua_State *L, const char *code) {
-  const char *ret = lua_pushfstring(L, "return %s;", code);
+  size_t n = strlen(code) + 9;
+  char *ret = malloc(n);
+  if (!ret) return LUA_ERRMEM;
+  snprintf(ret, n, "return %s;", code);
   int status = luaL_loadbuffer(L, ret, strlen(ret), "=stdin");
-  lua_remove(L, -2);
+  free(ret);
   if (status != LUA_OK) lua_pop(L, 1);
   return status;
 }
@@ -457,6 +476,29 @@ static int ends_with_semicolon(const char *s) {
 
 static void report_error(lua_State *L);
 
+/* camdyn.repl.<name>, in a protected call (argument: name as a light userdata). */
+static int repl_fn(lua_State *L) {
+  const char *name = lua_touserdata(L, 1);
+  lua_getglobal(L, "require");
+  lua_pushliteral(L, "camdyn.repl");
+  lua_call(L, 1, 1);
+  lua_getfield(L, -1, name);
+  return 1;
+}
+
+/* Pushes camdyn.repl.<name>, or reports why not and returns 0. Nothing the
+ * REPL does between chunks may raise (a memory error would end the session). */
+static int push_repl_fn(lua_State *L, const char *name) {
+  lua_pushcfunction(L, repl_fn);
+  lua_pushlightuserdata(L, (void *)name);
+  if (lua_pcall(L, 1, 1, 0) == LUA_OK) return 1;
+  const char *msg = lua_type(L, -1) == LUA_TSTRING ? lua_tostring(L, -1) : "(no message)";
+  fprintf(stderr, "camdyn: %s\n", msg);
+  fflush(stderr);
+  lua_pop(L, 1);
+  return 0;
+}
+
 /* Printing runs user code (__tostring, __len, __index): it is a call like
  * the chunk's, which Ctrl-C interrupts. */
 static void print_results(lua_State *L, int base) {
@@ -467,15 +509,10 @@ static void print_results(lua_State *L, int base) {
     lua_settop(L, base);
     return;
   }
-  lua_getglobal(L, "require");
-  lua_pushliteral(L, "camdyn.repl");
-  if (lua_pcall(L, 1, 1, 0) != LUA_OK) {
-    cd_app_report(L, "camdyn");
+  if (!push_repl_fn(L, "print")) {
     lua_settop(L, base);
     return;
   }
-  lua_getfield(L, -1, "print");
-  lua_remove(L, -2);
   lua_insert(L, base + 1);
   if (cd_app_docall(L, n, 0) != LUA_OK) report_error(L);
   lua_settop(L, base);
@@ -486,14 +523,11 @@ static void print_results(lua_State *L, int base) {
 static void report_error(lua_State *L) {
   int top = lua_gettop(L);
   const char *msg = NULL;
-  lua_getglobal(L, "require");
-  lua_pushliteral(L, "camdyn.repl");
-  if (lua_pcall(L, 1, 1, 0) == LUA_OK) {
-    lua_getfield(L, -1, "format_error");
+  if (push_repl_fn(L, "format_error")) {
     lua_pushvalue(L, top);
-    if (lua_pcall(L, 1, 1, 0) == LUA_OK) msg = lua_tostring(L, -1);
+    if (lua_pcall(L, 1, 1, 0) == LUA_OK && lua_type(L, -1) == LUA_TSTRING) msg = lua_tostring(L, -1);
   }
-  if (!msg) msg = lua_tostring(L, top);
+  if (!msg && lua_type(L, top) == LUA_TSTRING) msg = lua_tostring(L, top);
   fprintf(stderr, "error: %s\n", msg ? msg : "(error object is not a string)");
   fflush(stderr);
   lua_settop(L, top);
@@ -504,14 +538,26 @@ static void report_error(lua_State *L) {
 /* Pushes camdyn.repl.on_entry if a Lua hook is set there (the lessons set
  * it), else pushes nothing and returns 0. */
 static int push_entry_hook(lua_State *L) {
-  lua_getglobal(L, "require");
-  lua_pushliteral(L, "camdyn.repl");
-  if (lua_pcall(L, 1, 1, 0) != LUA_OK || !lua_istable(L, -1)) { lua_pop(L, 1); return 0; }
-  lua_getfield(L, -1, "on_entry");
-  lua_remove(L, -2);
-  if (lua_isfunction(L, -1)) return 1;
+  lua_pushcfunction(L, repl_fn);
+  lua_pushlightuserdata(L, (void *)"on_entry");
+  if (lua_pcall(L, 1, 1, 0) == LUA_OK && lua_isfunction(L, -1)) return 1;
   lua_pop(L, 1);
   return 0;
+}
+
+static int push_string_fn(lua_State *L) {
+  lua_pushstring(L, lua_touserdata(L, 1));
+  return 1;
+}
+
+static int pack_fn(lua_State *L) {
+  int n = lua_gettop(L);
+  lua_createtable(L, n, 1);
+  lua_insert(L, 1);
+  for (int i = n; i >= 1; i--) lua_rawseti(L, 1, i);
+  lua_pushinteger(L, n);
+  lua_setfield(L, 1, "n");
+  return 1;
 }
 
 /* After each entry the hook sees what was typed and how it ended:
@@ -520,24 +566,42 @@ static int push_entry_hook(lua_State *L) {
 static void run_entry_hook(lua_State *L, const char *chunk, int ok, int outcome) {
   int top = lua_gettop(L);
   if (!push_entry_hook(L)) return;
-  lua_pushstring(L, chunk);
+  lua_pushcfunction(L, push_string_fn);
+  lua_pushlightuserdata(L, (void *)chunk);
+  if (lua_pcall(L, 1, 1, 0) != LUA_OK) {   /* out of memory: no hook this time */
+    lua_settop(L, top);
+    return;
+  }
   lua_pushboolean(L, ok);
-  if (outcome) lua_pushvalue(L, outcome); else lua_createtable(L, 0, 1);
+  if (outcome) {
+    lua_pushvalue(L, outcome);
+  } else {
+    lua_pushcfunction(L, pack_fn);   /* {n = 0} */
+    if (lua_pcall(L, 0, 1, 0) != LUA_OK) {
+      lua_settop(L, top);
+      return;
+    }
+  }
   if (cd_app_docall(L, 3, 0) != LUA_OK) report_error(L);
   lua_settop(L, top);
 }
 
-/* Moves the results above base into a table {n = k, ...} at base + 1,
- * leaving the results above it (for the hook to see them after printing). */
+/* Puts a table {n = k, ...} of the results above base at base + 1, leaving
+ * the results above it (for the hook to see them after printing); nil if
+ * there is no memory for it. */
 static void pack_results(lua_State *L, int base) {
   int n = lua_gettop(L) - base;
-  lua_createtable(L, n, 1);
-  for (int i = 1; i <= n; i++) {
-    lua_pushvalue(L, base + i);
-    lua_rawseti(L, -2, i);
+  if (!lua_checkstack(L, n + 2)) {
+    lua_pushnil(L);
+    lua_insert(L, base + 1);
+    return;
   }
-  lua_pushinteger(L, n);
-  lua_setfield(L, -2, "n");
+  lua_pushcfunction(L, pack_fn);
+  for (int i = 1; i <= n; i++) lua_pushvalue(L, base + i);
+  if (lua_pcall(L, n, 1, 0) != LUA_OK) {
+    lua_pop(L, 1);
+    lua_pushnil(L);
+  }
   lua_insert(L, base + 1);
 }
 

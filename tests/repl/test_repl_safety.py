@@ -2,7 +2,8 @@
 results print, while an error is reported, in a __len of auto-print, in a
 storm after an interrupted run), Ctrl-C typed ahead of more keys and inside a
 bracketed paste, Ctrl-C in coroutines, history entries with "#<digits>"
-lines. Each of these killed, hung or cut the session before its fix."""
+lines, running out of memory. Each of these killed, hung or cut the session
+before its fix."""
 import os, signal, sys, tempfile, time
 sys.path.insert(0, os.path.dirname(__file__))
 from ptydrive import Session, Tests
@@ -19,11 +20,17 @@ def session():
     return s
 
 
-def still_alive(s, what):
+def still_alive(s, what, tries=1):
     pid, status = os.waitpid(s.pid, os.WNOHANG)
     assert pid == 0, "%s: the REPL ended (status %d)" % (what, status)
-    s.send("\x15print('ok' .. 6 * 7)\n")
-    s.expect(r"ok42\n> $", timeout=20)
+    s.drain(0.3)   # what came before, prompts included
+    out = ""
+    for i in range(tries):
+        s.send("\x15print('ok' .. 6 * 7)\n")
+        out = s.expect(r"(ok42|not enough memory)[^\n]*\n> $", timeout=20)
+        if "ok42\n" in out:
+            return
+    raise AssertionError("%s: the REPL does not answer: %r" % (what, out))
 
 
 def ctrl_c_while_results_print():
@@ -114,9 +121,29 @@ def history_keeps_lines_that_look_like_timestamps():
     assert any(l.startswith("s = [[\\n#123\\n#45]]") for l in lines), lines
 
 
+def the_repl_survives_running_out_of_memory():
+    # camdyn._fail_allocations(n): the next n allocations fail (the program's test hook)
+    # (skip, n): `skip` allocations go through, the n after them fail: in the
+    # chunk, its printing, the history, the next line's compilation ...
+    s = session()
+    failed = 0
+    for skip in list(range(0, 60, 3)) + [80, 120, 200, 400, 800, 1600]:
+        s.send("camdyn._fail_allocations(%d, 2); local t = {} for i = 1, 30 do t[i] = {i, tostring(i)} end; "
+               "return t\n" % skip)
+        out = s.expect(P, timeout=20)
+        failed += "not enough memory" in out
+        still_alive(s, "after an allocation failing %d allocations on" % skip, tries=3)
+    assert failed > 0, "no allocation failed"
+    s.send("camdyn._fail_allocations(0, 3)\n"); s.expect(P)
+    s.send("camdyn.un\t"); time.sleep(0.3)         # completion while allocations fail
+    still_alive(s, "completion out of memory", tries=3)
+    s.close()
+
+
 t = Tests()
 for fn in (ctrl_c_while_results_print, ctrl_c_while_an_error_is_reported, a_ctrl_c_storm_after_an_interrupted_run,
            ctrl_c_typed_before_more_keys_is_taken_first, ctrl_c_ends_a_bracketed_paste,
-           ctrl_c_stops_a_loop_in_a_coroutine, history_keeps_lines_that_look_like_timestamps):
+           ctrl_c_stops_a_loop_in_a_coroutine, history_keeps_lines_that_look_like_timestamps,
+           the_repl_survives_running_out_of_memory):
     t.run(fn)
 t.done()
