@@ -85,7 +85,7 @@ local braille_bit = {[0] = {[0] = 0x01, 0x02, 0x04, 0x40}, {[0] = 0x08, 0x10, 0x
 -- Sets the dot (x, y), 0-based from the top left; ignores dots outside.
 function Canvas:set(x, y, colour, mark)
   x, y = math.floor(x + 0.5), math.floor(y + 0.5)
-  if x < 0 or y < 0 or x >= self.w or y >= self.h then return end
+  if not (x >= 0 and y >= 0 and x < self.w and y < self.h) then return end   -- NaN too
   local cx, cy = x // self.dx, y // self.dy
   local k = cy * self.cols + cx
   local bit = self.braille and braille_bit[x % 2][y % 4] or 1
@@ -245,7 +245,7 @@ function P.render(data, opts)
   end
   local xa, xb, xticks, xstep = P.axis(xlo, xhi, math.max(2, cols // 12), data.xlabel:find("%[deg%]"))
   if xlo > xa + 0.25 * xstep or xhi < xb - 0.25 * xstep then xa, xb = xlo, xhi end
-  if not (xb > xa) then xa, xb = xa - 1, xb + 1 end
+  if not (xb > xa) then xa, xb = xa - math.max(1, math.abs(xa) * 1e-6), xb + math.max(1, math.abs(xb) * 1e-6) end   -- 3e19 - 1 == 3e19
   local vbar = braille and "┤" or "|"
   -- plain ASCII spells units with ^ (m/s^2), as the ASCII fallback promises
   local function txt(str)

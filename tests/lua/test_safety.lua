@@ -247,4 +247,15 @@ do
   T.eq(getmetatable(train_on(cam):run{speed = 100}), camdyn._types.History, "13: histories too")
 end
 
+---------------------------------------------------------------- fuzz campaign
+-- A kinematic run at 3e19 rad/s plotted against omega: the axis of a constant
+-- 3e19 has no width, the dots' x came out NaN and Canvas:set indexed a table
+-- with it ("h:plot: attempt to index a nil value"; seed 5004 of the campaign).
+do
+  local tr = train_on(ecc())
+  local h = tr:run{speed = 3e19}
+  local ok, err = pcall(h.plot, h, {text = true, width = 60, height = 10, unit = "mm", x = "omega", title = "T"})
+  T.ok(ok, "campaign 5004: h:plot of a constant 3e19 axis: " .. tostring(err))
+end
+
 T.done()
