@@ -5,11 +5,12 @@ TSAN_BUILD ?= build-tsan
 COV_BUILD  ?= build-cov
 SECONDS    ?= 600
 CMAKE      ?= cmake
+PYTHON3    ?= python3
 JOBS       ?= $(shell nproc 2>/dev/null || echo 2)
 # Debian 12 packages the build, the tests and the plots need.
 DEB_PKGS   := cmake gcc make pkg-config liblua5.4-dev lua5.4 libreadline-dev libgsl-dev gnuplot-nox python3 groff-base parallel luarocks lcov valgrind
 
-.PHONY: all deps build run test asan fuzz tsan valgrind coverage install clean bench
+.PHONY: all deps build run test asan fuzz fuzz-repl tsan valgrind coverage install clean bench
 
 all: build
 
@@ -52,6 +53,15 @@ fuzz: deps
 	$(CMAKE) -S . -B $(ASAN_BUILD) -DCMAKE_BUILD_TYPE=Debug -DCAMDYN_SANITIZE=ON
 	$(CMAKE) --build $(ASAN_BUILD) -j$(JOBS)
 	tests/fuzz/campaign.sh ./$(ASAN_BUILD)/camdyn $(SECONDS) $(SEED)
+
+# The REPL's input fuzzer (tests/repl/test_repl_fuzz.py) for SECONDS (default
+# 600) under ASan + UBSan through a pseudo-terminal: random keys, Ctrl-C
+# storms during runs and sweeps, pasted megabytes; SEED=n replays a stream.
+fuzz-repl: deps
+	$(CMAKE) -S . -B $(ASAN_BUILD) -DCMAKE_BUILD_TYPE=Debug -DCAMDYN_SANITIZE=ON
+	$(CMAKE) --build $(ASAN_BUILD) -j$(JOBS)
+	ASAN_OPTIONS=detect_leaks=1 $(PYTHON3) tests/repl/test_repl_fuzz.py ./$(ASAN_BUILD)/camdyn \
+	  --seconds $(or $(SECONDS),600) $(if $(SEED),--seed $(SEED),)
 
 # ThreadSanitizer: the sweep tests (threads, Ctrl-C in the middle, failing points).
 tsan: deps
