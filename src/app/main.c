@@ -3,7 +3,9 @@
  * habits of the lua5.4 program (-e, -l, -i, -v, -h, -, --, the global `arg`),
  * camdyn preloaded as a global, and the REPL when stdin is a terminal.
  */
+#include <errno.h>
 #include <signal.h>
+#include <stdatomic.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -23,18 +25,87 @@ static lua_State *globalL = NULL;
 /* ------------------------------------------------------------ Ctrl-C */
 
 /* As lua.c: the signal handler only sets a hook; the hook raises the error at
- * a safe point. The kernel polls its own flag. */
+ * a safe point. The kernel polls its own flag. A hook belongs to one Lua
+ * thread, so the handler sets it on the main thread and on the coroutine
+ * running now (`running`, kept by coroutine.resume and the functions of
+ * coroutine.wrap: track_coroutines). The hook raises only while the flag is
+ * up: a sweep that stops cleanly lowers it. */
+static _Atomic(lua_State *) running = NULL;
+
 static void lstop(lua_State *L, lua_Debug *ar) {
   (void)ar;
   lua_sethook(L, NULL, 0, 0);
-  luaL_error(L, "interrupted!");
+  if (cd_interrupt_pending()) luaL_error(L, "interrupted!");
 }
 
-static void laction(int sig) {
+/* Async-signal-safe: a lock-free atomic, lua_sethook (as lua.c), errno kept. */
+void cd_app_sigint(int sig) {
   (void)sig;
+  int saved = errno;
   int flag = LUA_MASKCALL | LUA_MASKRET | LUA_MASKLINE | LUA_MASKCOUNT;
   cd_interrupt_request();
+  lua_State *co = atomic_load(&running);
+  if (co) lua_sethook(co, lstop, flag, 1);
   if (globalL) lua_sethook(globalL, lstop, flag, 1);
+  errno = saved;
+}
+
+void cd_app_interrupt_done(lua_State *L) {
+  cd_interrupt_clear();
+  if (lua_gethook(L) == lstop) lua_sethook(L, NULL, 0, 0);
+}
+
+/* Calls the function at fidx (coroutine.resume, or coroutine.wrap's function
+ * for co) with the arguments on the stack, with co as the running coroutine;
+ * errors pass through unchanged. */
+static int call_running(lua_State *L, lua_State *co, int fidx) {
+  lua_State *prev = atomic_load(&running);
+  lua_pushvalue(L, fidx);
+  lua_insert(L, 1);
+  atomic_store(&running, co);
+  int st = lua_pcall(L, lua_gettop(L) - 1, LUA_MULTRET, 0);
+  atomic_store(&running, prev);
+  if (st != LUA_OK) return lua_error(L);
+  return lua_gettop(L);
+}
+
+/* coroutine.resume; upvalue: the original. */
+static int tracked_resume(lua_State *L) {
+  luaL_checktype(L, 1, LUA_TTHREAD);
+  return call_running(L, lua_tothread(L, 1), lua_upvalueindex(1));
+}
+
+/* A function of coroutine.wrap; upvalues: the original's function, its coroutine. */
+static int tracked_wrapped(lua_State *L) {
+  return call_running(L, lua_tothread(L, lua_upvalueindex(2)), lua_upvalueindex(1));
+}
+
+/* coroutine.wrap; upvalue: the original. */
+static int tracked_wrap(lua_State *L) {
+  luaL_checktype(L, 1, LUA_TFUNCTION);
+  lua_settop(L, 1);
+  lua_pushvalue(L, lua_upvalueindex(1));
+  lua_insert(L, 1);
+  lua_call(L, 1, 1);
+  if (!lua_getupvalue(L, 1, 1) || !lua_isthread(L, -1)) {   /* not lcorolib's: leave it */
+    lua_settop(L, 1);
+    return 1;
+  }
+  lua_pushcclosure(L, tracked_wrapped, 2);
+  return 1;
+}
+
+static void track_coroutines(lua_State *L) {
+  lua_getglobal(L, "coroutine");
+  if (lua_istable(L, -1)) {
+    lua_getfield(L, -1, "resume");
+    lua_pushcclosure(L, tracked_resume, 1);
+    lua_setfield(L, -2, "resume");
+    lua_getfield(L, -1, "wrap");
+    lua_pushcclosure(L, tracked_wrap, 1);
+    lua_setfield(L, -2, "wrap");
+  }
+  lua_pop(L, 1);
 }
 
 static int msghandler(lua_State *L) {
@@ -66,11 +137,11 @@ int cd_app_docall(lua_State *L, int nargs, int nres) {
   cd_interrupt_clear();
   struct sigaction sa, old;
   memset(&sa, 0, sizeof sa);
-  sa.sa_handler = laction;
+  sa.sa_handler = cd_app_sigint;
   sigemptyset(&sa.sa_mask);
   sigaction(SIGINT, &sa, &old);
   int status = lua_pcall(L, nargs, nres, base);
-  sigaction(SIGINT, &old, NULL);
+  sigaction(SIGINT, &old, NULL);   /* the REPL's own handler, or the default for a script */
   lua_sethook(L, NULL, 0, 0);
   cd_interrupt_clear();
   lua_remove(L, base);
@@ -78,7 +149,8 @@ int cd_app_docall(lua_State *L, int nargs, int nres) {
 }
 
 void cd_app_report(lua_State *L, const char *name) {
-  const char *msg = lua_tostring(L, -1);
+  /* lua_tostring would convert a number, an allocation that may raise */
+  const char *msg = lua_type(L, -1) == LUA_TSTRING ? lua_tostring(L, -1) : NULL;
   if (!msg) msg = "(error object is not a string)";
   fprintf(stderr, "%s: %s\n", name ? name : progname, msg);
   fflush(stderr);
@@ -300,8 +372,41 @@ static int run_script(lua_State *L, char **argv, int argc, int script) {
 }
 
 /* camdyn as a global, its common units as globals, help(). */
+/* ------------------------------------------------------------ memory */
+
+/* The program's allocator: Lua's own, except that
+ * camdyn._fail_allocations(skip [, n]) lets `skip` more allocations that grow
+ * memory through and fails the n (default 1) after them, so the suite can
+ * show the REPL and everything under it surviving "not enough memory" at any
+ * point (issue 13). A shrink or a free always goes through, as Lua needs. */
+static lua_Alloc base_alloc;
+static void *base_ud;
+static long fail_skip = 0, fail_left = 0;
+
+static void *app_alloc(void *ud, void *ptr, size_t osize, size_t nsize) {
+  (void)ud;
+  if (fail_left > 0 && nsize > 0 && (ptr == NULL || nsize > osize)) {
+    if (fail_skip > 0) {
+      fail_skip--;
+    } else {
+      fail_left--;
+      return NULL;
+    }
+  }
+  return base_alloc(base_ud, ptr, osize, nsize);
+}
+
+static int l_fail_allocations(lua_State *L) {
+  lua_Integer skip = luaL_checkinteger(L, 1), n = luaL_optinteger(L, 2, 1);
+  fail_skip = skip < 0 ? 0 : skip > 100000000 ? 100000000 : (long)skip;
+  fail_left = n < 0 ? 0 : n > 1000000 ? 1000000 : (long)n;
+  return 0;
+}
+
 static void open_camdyn(lua_State *L) {
   luaL_requiref(L, "camdyn", cd_luaopen_camdyn, 1);
+  lua_pushcfunction(L, l_fail_allocations);
+  lua_setfield(L, -2, "_fail_allocations");
   lua_pop(L, 1);
   static const char setup[] =
     "for _, k in ipairs(camdyn._global_units) do _G[k] = camdyn.units[k] end\n"
@@ -343,6 +448,7 @@ static int pmain(lua_State *L) {
   }
   luaL_checkversion(L);
   luaL_openlibs(L);
+  track_coroutines(L);
   open_camdyn(L);
   /* the script's arguments without a --shard after the script's name */
   char **sargv = lua_newuserdatauv(L, sizeof(char *) * ((size_t)argc + 1), 0);
@@ -380,6 +486,10 @@ int main(int argc, char **argv) {
   }
   cd_init();   /* before anything can reach GSL, whose default error handler aborts */
   lua_State *L = luaL_newstate();
+  if (L) {
+    base_alloc = lua_getallocf(L, &base_ud);
+    lua_setallocf(L, app_alloc, NULL);
+  }
   if (!L) {
     fprintf(stderr, "%s: cannot create state: not enough memory\n", progname);
     return EXIT_FAILURE;

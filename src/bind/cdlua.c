@@ -1,9 +1,13 @@
 /* cdlua.c — helpers shared by the binding files. */
 #include "cdlua.h"
 
+#include <errno.h>
 #include <math.h>
 #include <stdarg.h>
+#include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 int cdL_error(lua_State *L, const char *fname, const char *fmt, ...) {
   va_list ap;
@@ -196,4 +200,83 @@ void cdL_guard_hold(lua_State *L, int gidx, int idx) {
   lua_pop(L, 1);
   g->n++;
   h->borrows++;
+}
+
+/* ------------------------------------------------------------- files */
+
+int cdL_tempfile(const char *path, char *tmp, size_t n) {
+  const char *slash = strrchr(path, '/');
+  const char *base = slash ? slash + 1 : path;
+  int dirlen = slash ? (int)(slash - path + 1) : 0;
+  if (!*base) {
+    errno = EISDIR;
+    return -1;
+  }
+  if (snprintf(tmp, n, "%.*s.%s.XXXXXX", dirlen, path, base) >= (int)n) {   /* hidden, beside path */
+    errno = ENAMETOOLONG;
+    return -1;
+  }
+  int fd = mkstemp(tmp);
+  if (fd < 0) return -1;
+  /* mkstemp makes it 0600: the mode of the file it replaces, or fopen's */
+  struct stat st;
+  if (stat(path, &st) == 0 && S_ISREG(st.st_mode)) {
+    fchmod(fd, st.st_mode & 07777);
+  } else {
+    mode_t mask = umask(0);
+    umask(mask);
+    fchmod(fd, 0666 & ~mask);
+  }
+  return fd;
+}
+
+int cdL_write_atomic(const char *path, cdL_writer write, void *ud, char *msg, size_t msglen) {
+  size_t n = strlen(path) + 16;
+  char *tmp = malloc(n);
+  int e = 0, fd = -1;
+  if (!tmp) {
+    e = ENOMEM;
+    goto fail;
+  }
+  fd = cdL_tempfile(path, tmp, n);
+  if (fd < 0) {
+    e = errno;
+    free(tmp);
+    tmp = NULL;
+    goto fail;
+  }
+  FILE *fp = fdopen(fd, "w");
+  if (!fp) {
+    e = errno;
+    close(fd);
+    goto fail;
+  }
+  errno = 0;
+  if (write(fp, ud) != 0) e = errno ? errno : EIO;
+  if (!e && fflush(fp) != 0) e = errno;
+  if (!e && fsync(fileno(fp)) != 0 && errno != EINVAL) e = errno;
+  if (fclose(fp) != 0 && !e) e = errno;
+  if (!e && rename(tmp, path) != 0) e = errno;
+  if (!e) {
+    free(tmp);
+    return 0;
+  }
+fail:
+  if (tmp) {
+    unlink(tmp);
+    free(tmp);
+  }
+  if (msg && msglen) snprintf(msg, msglen, "cannot write '%s': %s", path, strerror(e));
+  errno = e;
+  return -1;
+}
+
+const char *cdL_checkpath(lua_State *L, int idx, const char *fname) {
+  size_t n;
+  if (lua_type(L, idx) != LUA_TSTRING)
+    cdL_error(L, fname, "the file name must be a string (got %s)", luaL_typename(L, idx));
+  const char *path = lua_tolstring(L, idx, &n);
+  if (n == 0) cdL_error(L, fname, "the file name is empty");
+  if (strlen(path) != n) cdL_error(L, fname, "the file name must not contain a NUL byte");
+  return path;
 }
