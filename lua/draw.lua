@@ -46,7 +46,11 @@ function D.render(shapes, opts)
   local aspect = braille and 1 or 0.5     -- dot height / dot width in screen units
   local w = cols * sx
   local scale = (w - 1) / math.max(b[2] - b[1], 1e-12)              -- dots per metre in x
-  local rows = opts.height or math.max(4, math.ceil((b[4] - b[3]) * scale * aspect / (braille and 4 or 1)) + 1)
+  -- rows to keep the scales equal; without a height at most 60 (or as many
+  -- as columns), the scale shrunk to fit: a mechanism thrown metres apart (a
+  -- run of absurd masses) once drew 1.5 million rows
+  local rows = opts.height or math.min(math.max(60, cols),
+    math.max(4, math.ceil((b[4] - b[3]) * scale * aspect / (braille and 4 or 1)) + 1))
   local cv = P.canvas(cols, rows, braille)
   local hs = (cv.h - 1) / math.max(b[4] - b[3], 1e-12)
   local ys = math.min(scale * aspect, hs)      -- dots per metre in y

@@ -32,10 +32,17 @@ static lua_State *globalL = NULL;
  * up: a sweep that stops cleanly lowers it. */
 static _Atomic(lua_State *) running = NULL;
 
+/* How many cd_app_docall calls are under way. Only inside one may the hook
+ * raise: a Ctrl-C that lands while the REPL works between entries (its own
+ * protected calls, or pmain returning after Ctrl-D) has nothing to stop, and
+ * an error there would end the session (the REPL fuzzer's "camdyn:
+ * interrupted!", exit 1). */
+static int docall_depth = 0;
+
 static void lstop(lua_State *L, lua_Debug *ar) {
   (void)ar;
   lua_sethook(L, NULL, 0, 0);
-  if (cd_interrupt_pending()) luaL_error(L, "interrupted!");
+  if (docall_depth > 0 && cd_interrupt_pending()) luaL_error(L, "interrupted!");
 }
 
 /* Async-signal-safe: a lock-free atomic, lua_sethook (as lua.c), errno kept. */
@@ -140,7 +147,9 @@ int cd_app_docall(lua_State *L, int nargs, int nres) {
   sa.sa_handler = cd_app_sigint;
   sigemptyset(&sa.sa_mask);
   sigaction(SIGINT, &sa, &old);
+  docall_depth++;
   int status = lua_pcall(L, nargs, nres, base);
+  docall_depth--;
   sigaction(SIGINT, &old, NULL);   /* the REPL's own handler, or the default for a script */
   lua_sethook(L, NULL, 0, 0);
   cd_interrupt_clear();

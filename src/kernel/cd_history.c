@@ -81,8 +81,9 @@ static void store(cd_history *h, double t, const double *y, const double *aux) {
       case 4: memcpy(p + 1, y, 4 * sizeof(double)); break;
       default: memcpy(p + 1, y, sizeof(double) * (size_t)dim);
     }
-    if (naux == 1) p[1 + dim] = aux[0];
-    else if (naux) memcpy(p + 1 + dim, aux, sizeof(double) * (size_t)naux);
+    /* (a loop: a caller's one aux value, inlined, made GCC warn of a
+       memcpy of several from it on a path that never runs) */
+    for (int k = 0; k < naux; k++) p[1 + dim + k] = aux[k];
   }
   h->n++;
 }

@@ -86,7 +86,7 @@ end
 -- The spring chain between (nearly) fixed ends: a uniform chain of n masses
 -- and n + 1 springs, w_r = 2 sqrt(k_seg / m_e) sin(r pi / (2 (n + 1))).
 do
-  local heavy = paper{valve_mass = 1e3, tappet_mass = 1e3}
+  local heavy = paper{valve_mass = 1e3, tappet_mass = 1e3, gravity = 0}   -- (its weight would hang it open)
   local n, ms, c = 8, 0.05, 30e3
   local ct = heavy:compliant{spring = {mass = ms, elements = n}}
   local modes = ct:modes()

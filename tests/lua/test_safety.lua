@@ -257,5 +257,23 @@ do
   local ok, err = pcall(h.plot, h, {text = true, width = 60, height = 10, unit = "mm", x = "omega", title = "T"})
   T.ok(ok, "campaign 5004: h:plot of a constant 3e19 axis: " .. tostring(err))
 end
+-- A valve of 2^31 kg under gravity hangs 3.6 km open on its spring: the
+-- compliant run took it (no contact pressed), and h:draw of it drew 1.5
+-- million rows in 60 s (seed 3004). Such a train is refused; and a drawing
+-- without a height stays a screenful whatever its shapes' bounds.
+do
+  local cam = camdyn.cam.segments{base_radius = 0.02, {"rise", math.pi, lift = 0.004, law = "poly4567"}, {"return", math.pi}}
+  local heavy = camdyn.valvetrain{cam = cam, cam_inertia = 1e-5, tappet_mass = 0.2, valve_mass = 2^31, gravity = 0.2,
+    rocker = {l1 = 0.05, l2 = 0.01, inertia = 4e-5}, spring = {stiffness = 2e4, preload = 0.0005}}
+  local ct = heavy:compliant{contact = {stiffness = 1e5, damping = 0.3}, seat = {stiffness = 1e5, restitution = 0.5}}
+  T.raises(function() ct:run{speed = 300, phi0 = math.pi} end, "ct:run", "at rest the valve hangs", "check valve_mass")
+  local text = require("camdyn.draw").render({{pts = {{0, 0}, {0, 1e6}, {1, 0}}}}, {width = 40, ascii = true})
+  local rows = select(2, text:gsub("\n", "")) + 1
+  T.ok(rows <= 60, "a drawing a million times taller than wide: " .. rows .. " rows")
+  -- on a seat far too soft the valve sinks, even when the run starts it open
+  local soft = camdyn.valvetrain{cam = ecc(), tappet_mass = 0.1, valve_mass = 0.1, rocker = {l1 = 40 * mm, l2 = 50 * mm},
+    spring = {stiffness = 3e4, preload = 8 * mm}}:compliant{seat = {stiffness = 1e3}}
+  T.raises(function() soft:run{speed = 300, phi0 = math.pi} end, "on its seat the valve sinks", "seat's stiffness")
+end
 
 T.done()

@@ -40,7 +40,12 @@ def sanitizer_reports():
     for name in sorted(os.listdir(STATE)):
         if name.startswith(("asan.", "ubsan.")):
             with open(os.path.join(STATE, name), errors="replace") as f:
-                out.append(f.read())
+                text = f.read()
+            # LeakSanitizer lists the suppressions it used (readline's own
+            # leaks, tests/repl/readline.supp) in the log even when nothing
+            # else is wrong: that alone is no report
+            if "ERROR:" in text or "runtime error" in text or "WARNING:" in text:
+                out.append(text)
     return "\n".join(out)
 BAD = re.compile(r"AddressSanitizer|LeakSanitizer|runtime error:|Segmentation fault|double free|"
                  r"Default GSL error handler|Aborted|core dumped|panic:")

@@ -69,6 +69,49 @@ def a_ctrl_c_storm_after_an_interrupted_run():
     s.close()
 
 
+def a_ctrl_c_storm_as_the_session_ends():
+    # Ctrl-D, and signals as fast as they can be sent: one that lands after the
+    # last line was read has nothing left to stop (it ended the program with
+    # "camdyn: interrupted!", exit 1, found by the REPL fuzzer)
+    for trial in range(12):
+        s = session()
+        s.send("1\n"); s.expect(P)
+        s.send("\x04")
+        # (a pause between signals, a little longer each trial: a storm with
+        # none cancels every prompt before it can read the Ctrl-D)
+        status, end, gap = None, time.time() + 3, 20e-6 * (trial + 1)
+        while status is None and time.time() < end:
+            try:
+                os.kill(s.pid, signal.SIGINT)
+            except ProcessLookupError:
+                pass
+            pid, st = os.waitpid(s.pid, os.WNOHANG)
+            if pid:
+                status = st
+            t = time.perf_counter() + gap
+            while time.perf_counter() < t:
+                pass
+            s._read(0)   # the prompts it redraws: a full terminal would stop it
+        if status is None:   # the Ctrl-D was taken as cancelled by a Ctrl-C: again, calmly
+            s.drain(0.2)
+            s.send("\x04")
+            for _ in range(100):
+                s._read(0)
+                pid, st = os.waitpid(s.pid, os.WNOHANG)
+                if pid:
+                    status = st
+                    break
+                time.sleep(0.05)
+        if status is None:
+            os.kill(s.pid, signal.SIGKILL)
+            raise AssertionError("Ctrl-D under a Ctrl-C storm (trial %d): the REPL did not end: %r" % (trial, s.buf[-200:]))
+        s.drain(0.1)
+        assert os.WIFEXITED(status) and os.WEXITSTATUS(status) == 0, \
+            "Ctrl-D under a Ctrl-C storm: status %d, screen %r" % (status, s.buf[-300:])
+        assert "interrupted" not in s.buf, "Ctrl-D under a Ctrl-C storm printed %r" % s.buf[-300:]
+        os.close(s.fd)
+
+
 def ctrl_c_typed_before_more_keys_is_taken_first():
     s = session()
     s.send("abc")
@@ -142,6 +185,7 @@ def the_repl_survives_running_out_of_memory():
 
 t = Tests()
 for fn in (ctrl_c_while_results_print, ctrl_c_while_an_error_is_reported, a_ctrl_c_storm_after_an_interrupted_run,
+           a_ctrl_c_storm_as_the_session_ends,
            ctrl_c_typed_before_more_keys_is_taken_first, ctrl_c_ends_a_bracketed_paste,
            ctrl_c_stops_a_loop_in_a_coroutine, history_keeps_lines_that_look_like_timestamps,
            the_repl_survives_running_out_of_memory):
