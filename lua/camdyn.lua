@@ -378,19 +378,31 @@ local function compliant_story(h)
     table.insert(by[e.kind], e)
   end
   local function add(s) lines[#lines + 1] = fmt.wrap(s, 80, "    ") end
+  -- (the model's terms: nil if it was closed by hand, and then less is said)
+  local okt, terms = pcall(function() return h:model():terms() end)
+  if not okt then terms = nil end
+  local lash = terms and terms.lash
   if h:measure("float") == 1 then
     -- a separation within a few periods of the stiffest mode after the lash
     -- closed is the knock's rebound, not the inertia of the nose: say which
     local ts, cause = h:measure("separation.t"), ""
     local knock
     for _, e in ipairs(by["lash.close"] or {}) do if e.t <= ts then knock = e end end
-    if knock then
-      local modes = h:model():modes()
-      local fmax = modes[#modes] and modes[#modes].f or 0
+    -- (the rebound's time scale: the stiffest mode in which the tappet or
+    -- the valve moves, not a coil of a finely divided spring; no modes, as
+    -- for a Hertzian link with lash, or a closed model: nothing said)
+    local ok, modes = pcall(function() return h:model():modes() end)
+    if knock and ok and terms then
+      local fmax = 0
+      for _, m in ipairs(modes) do
+        local big = math.max(math.abs(m.shape.tappet), math.abs(m.shape.valve))
+        local all = big
+        for _, v in ipairs(m.shape.spring) do all = math.max(all, math.abs(v)) end
+        if all > 0 and big >= 0.5 * all then fmax = math.max(fmax, m.f) end
+      end
       if fmax > 0 and ts - knock.t < 3 / fmax then
         cause = string.format(" (%s ms after %s: its knock threw the follower off)",
-          fmt.num((ts - knock.t) * 1e3, 2),
-          h:model():terms().lash > 0 and "the lash closed" or "the rocker closed on the valve")
+          fmt.num((ts - knock.t) * 1e3, 2), lash > 0 and "the lash closed" or "the rocker closed on the valve")
       end
     end
     add(string.format("  ! the valve floats: the follower left the cam at t = %s ms, φ = %s%s, %s in all",
@@ -413,8 +425,7 @@ local function compliant_story(h)
   if lc then
     local v = 0
     for _, e in ipairs(lc) do v = math.max(v, e.speed) end
-    local lash = h:model():terms().lash
-    add(string.format(lash > 0 and "  the lash closed %s, knocking at up to %s m/s"
+    add(string.format((lash or 1) > 0 and "  the lash closed %s, knocking at up to %s m/s"
       or "  the rocker parted from the valve and closed on it again %s, at up to %s m/s",
       times(#lc, "time"), fmt.num(v, 3)))
   end

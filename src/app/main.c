@@ -157,6 +157,33 @@ int cd_app_docall(lua_State *L, int nargs, int nres) {
   return status;
 }
 
+int cd_app_pcall(lua_State *L, int nargs, int nres) {
+  docall_depth++;
+  int status = lua_pcall(L, nargs, nres, 0);
+  docall_depth--;
+  return status;
+}
+
+void cd_app_push_module(lua_State *L, const char *name) {
+  luaL_getsubtable(L, LUA_REGISTRYINDEX, LUA_LOADED_TABLE);
+  lua_pushstring(L, name);
+  if (lua_rawget(L, -2) != LUA_TTABLE) {
+    lua_pop(L, 1);
+    luaL_getsubtable(L, LUA_REGISTRYINDEX, LUA_PRELOAD_TABLE);
+    lua_pushstring(L, name);
+    if (lua_rawget(L, -2) != LUA_TFUNCTION) luaL_error(L, "module '%s' is not embedded", name);
+    lua_pushstring(L, name);
+    lua_pushliteral(L, ":preload:");
+    lua_call(L, 2, 1);
+    if (!lua_istable(L, -1)) luaL_error(L, "module '%s' did not load", name);
+    lua_pushstring(L, name);
+    lua_pushvalue(L, -2);
+    lua_rawset(L, -5);   /* LOADED[name] = the module */
+    lua_remove(L, -2);   /* PRELOAD */
+  }
+  lua_remove(L, -2);     /* LOADED */
+}
+
 void cd_app_report(lua_State *L, const char *name) {
   /* lua_tostring would convert a number, an allocation that may raise */
   const char *msg = lua_type(L, -1) == LUA_TSTRING ? lua_tostring(L, -1) : NULL;
@@ -207,13 +234,20 @@ static int lesson_option(char **argv, int i, int *flags) {
   return 0;
 }
 
-/* Starts the lesson (camdyn.lesson.start); 0 if it could not start. */
-static int start_lesson(lua_State *L) {
-  lua_getglobal(L, "camdyn");
+/* camdyn.lesson.start(name), found through the registry (a script's
+ * `camdyn = 1` cannot break it); argument: the name or nil. */
+static int lesson_start_fn(lua_State *L) {
+  cd_app_push_module(L, "camdyn");
   lua_getfield(L, -1, "lesson");
-  lua_remove(L, -2);
   lua_getfield(L, -1, "start");
-  lua_remove(L, -2);
+  lua_pushvalue(L, 1);
+  lua_call(L, 1, 0);
+  return 0;
+}
+
+/* Starts the lesson; 0 if it could not start. */
+static int start_lesson(lua_State *L) {
+  lua_pushcfunction(L, lesson_start_fn);
   if (lesson_name) lua_pushstring(L, lesson_name); else lua_pushnil(L);
   if (cd_app_docall(L, 1, 0) != LUA_OK) { cd_app_report(L, NULL); return 0; }
   return 1;
@@ -424,15 +458,22 @@ static void open_camdyn(lua_State *L) {
   if (luaL_dostring(L, setup) != LUA_OK) cd_app_report(L, NULL);
 }
 
+/* camdyn.repl.<fn>(arg); arguments: fn as a light userdata, arg. */
+static int repl_call_fn(lua_State *L) {
+  const char *fn = lua_touserdata(L, 1);
+  cd_app_push_module(L, "camdyn.repl");
+  lua_getfield(L, -1, fn);
+  lua_pushvalue(L, 2);
+  lua_call(L, 1, 0);
+  return 0;
+}
+
 /* Calls camdyn.repl.<fn>(arg); failures are reported, never fatal. */
 static void repl_call(lua_State *L, const char *fn, const char *arg) {
-  lua_getglobal(L, "require");
-  lua_pushliteral(L, "camdyn.repl");
-  if (lua_pcall(L, 1, 1, 0) != LUA_OK) { cd_app_report(L, NULL); return; }
-  lua_getfield(L, -1, fn);
-  lua_remove(L, -2);
+  lua_pushcfunction(L, repl_call_fn);
+  lua_pushlightuserdata(L, (void *)fn);
   if (arg) lua_pushstring(L, arg); else lua_pushnil(L);
-  if (lua_pcall(L, 1, 0, 0) != LUA_OK) cd_app_report(L, NULL);
+  if (cd_app_docall(L, 2, 0) != LUA_OK) cd_app_report(L, NULL);
 }
 
 static int pmain(lua_State *L) {

@@ -229,9 +229,7 @@ static int word_start = 0;   /* where the completed word begins in rl_line_buffe
 static int complete_lua(lua_State *L) {
   const char *text = lua_touserdata(L, 1);
   size_t before = (size_t)lua_tointeger(L, 2);
-  lua_getglobal(L, "require");
-  lua_pushliteral(L, "camdyn.repl");
-  lua_call(L, 1, 1);
+  cd_app_push_module(L, "camdyn.repl");
   lua_getfield(L, -1, in_string ? "complete_string" : "complete");
   lua_pushstring(L, text);
   lua_pushlstring(L, rl_line_buffer, before);   /* what comes before: the call it is in */
@@ -479,9 +477,7 @@ static void report_error(lua_State *L);
 /* camdyn.repl.<name>, in a protected call (argument: name as a light userdata). */
 static int repl_fn(lua_State *L) {
   const char *name = lua_touserdata(L, 1);
-  lua_getglobal(L, "require");
-  lua_pushliteral(L, "camdyn.repl");
-  lua_call(L, 1, 1);
+  cd_app_push_module(L, "camdyn.repl");
   lua_getfield(L, -1, name);
   return 1;
 }
@@ -491,7 +487,7 @@ static int repl_fn(lua_State *L) {
 static int push_repl_fn(lua_State *L, const char *name) {
   lua_pushcfunction(L, repl_fn);
   lua_pushlightuserdata(L, (void *)name);
-  if (lua_pcall(L, 1, 1, 0) == LUA_OK) return 1;
+  if (cd_app_pcall(L, 1, 1) == LUA_OK) return 1;
   const char *msg = lua_type(L, -1) == LUA_TSTRING ? lua_tostring(L, -1) : "(no message)";
   fprintf(stderr, "camdyn: %s\n", msg);
   fflush(stderr);
@@ -525,7 +521,7 @@ static void report_error(lua_State *L) {
   const char *msg = NULL;
   if (push_repl_fn(L, "format_error")) {
     lua_pushvalue(L, top);
-    if (lua_pcall(L, 1, 1, 0) == LUA_OK && lua_type(L, -1) == LUA_TSTRING) msg = lua_tostring(L, -1);
+    if (cd_app_pcall(L, 1, 1) == LUA_OK && lua_type(L, -1) == LUA_TSTRING) msg = lua_tostring(L, -1);
   }
   if (!msg && lua_type(L, top) == LUA_TSTRING) msg = lua_tostring(L, top);
   fprintf(stderr, "error: %s\n", msg ? msg : "(error object is not a string)");
@@ -540,7 +536,7 @@ static void report_error(lua_State *L) {
 static int push_entry_hook(lua_State *L) {
   lua_pushcfunction(L, repl_fn);
   lua_pushlightuserdata(L, (void *)"on_entry");
-  if (lua_pcall(L, 1, 1, 0) == LUA_OK && lua_isfunction(L, -1)) return 1;
+  if (cd_app_pcall(L, 1, 1) == LUA_OK && lua_isfunction(L, -1)) return 1;
   lua_pop(L, 1);
   return 0;
 }

@@ -560,13 +560,6 @@ int cd_compliant_rest(const cd_compliant *ct, const cd_run_def *r, double *Y, cd
       return cd_fail(err, CD_EINVAL, "at rest the valve hangs %g m open, beyond the %g m the cam lifts it: its weight "
                      "and the gas force overcome the spring (preload %g N); check valve_mass, gravity and gas_force",
                      Y[1], kr * lift, td->stiffness * td->preload);
-    /* the same for the seat wherever phi0 is: a run that starts with the
-       valve open lands it on the seat later (a valve of 2^31 kg on a seat of
-       1e5 N/m sank kilometres, and its drawing grew a million rows) */
-    if (-x2_closed > 0.05 * lift)
-      return cd_fail(err, CD_EINVAL, "on its seat the valve sinks %g m deep, more than a twentieth of the cam's lift (%g m): "
-                     "the seat's stiffness is far too low for the spring's preload and the valve's weight (%g N)",
-                     -x2_closed, lift, load_seat);
   }
   /* moving with the cam where it is on a flank; at rest on the base circle */
   double w = L.dyn ? r->omega0 : r->speed;

@@ -287,6 +287,14 @@ do
   -- and the summary says why: the separation follows the knock at take-up
   local s = tostring(ctl:run{speed = 1.05 * w, revolutions = 1})
   T.ok(s:find("after the lash closed: its knock threw the follower off", 1, true), "the summary names the knock:\n" .. s)
+  -- the rebound's time scale is the tappet's and valve's, not a fine spring's coils
+  local s20 = tostring(train:compliant{link = {lash = 0.2*mm}, spring = {mass = 0.005, elements = 20}}
+    :run{speed = 1.05 * w, revolutions = 1})
+  T.ok(s20:find("its knock threw the follower off", 1, true), "with a spring of 20 masses too:\n" .. s20)
+  -- a Hertzian link with lash has no modes at rest: the summary is told without the cause
+  local sh = tostring(train:compliant{link = {lash = 0.2*mm, exponent = 1.5, stiffness = 1e10}}
+    :run{speed = 3000*rpm, revolutions = 1})
+  T.ok(sh:find("the valve floats", 1, true) and not sh:find("cannot be described", 1, true), "Hertzian link:\n" .. sh)
   -- a lash-free train floating at its nose does not blame a knock
   local ct0 = train:compliant{}
   local s0 = tostring(ct0:run{speed = 1.1 * ct0:float_speed{revolutions = 1}, revolutions = 1})

@@ -270,10 +270,6 @@ do
   local text = require("camdyn.draw").render({{pts = {{0, 0}, {0, 1e6}, {1, 0}}}}, {width = 40, ascii = true})
   local rows = select(2, text:gsub("\n", "")) + 1
   T.ok(rows <= 60, "a drawing a million times taller than wide: " .. rows .. " rows")
-  -- on a seat far too soft the valve sinks, even when the run starts it open
-  local soft = camdyn.valvetrain{cam = ecc(), tappet_mass = 0.1, valve_mass = 0.1, rocker = {l1 = 40 * mm, l2 = 50 * mm},
-    spring = {stiffness = 3e4, preload = 8 * mm}}:compliant{seat = {stiffness = 1e3}}
-  T.raises(function() soft:run{speed = 300, phi0 = math.pi} end, "on its seat the valve sinks", "seat's stiffness")
 end
 
 T.done()

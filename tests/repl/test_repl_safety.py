@@ -73,13 +73,13 @@ def a_ctrl_c_storm_as_the_session_ends():
     # Ctrl-D, and signals as fast as they can be sent: one that lands after the
     # last line was read has nothing left to stop (it ended the program with
     # "camdyn: interrupted!", exit 1, found by the REPL fuzzer)
-    for trial in range(12):
+    for trial in range(40):
         s = session()
         s.send("1\n"); s.expect(P)
         s.send("\x04")
         # (a pause between signals, a little longer each trial: a storm with
         # none cancels every prompt before it can read the Ctrl-D)
-        status, end, gap = None, time.time() + 3, 20e-6 * (trial + 1)
+        status, end, gap = None, time.time() + 0.05, 10e-6 * (trial % 12 + 1)
         while status is None and time.time() < end:
             try:
                 os.kill(s.pid, signal.SIGINT)
@@ -110,6 +110,21 @@ def a_ctrl_c_storm_as_the_session_ends():
             "Ctrl-D under a Ctrl-C storm: status %d, screen %r" % (status, s.buf[-300:])
         assert "interrupted" not in s.buf, "Ctrl-D under a Ctrl-C storm printed %r" % s.buf[-300:]
         os.close(s.fd)
+
+
+def a_script_that_replaces_require_and_camdyn():
+    # the REPL's own code is found through the registry: a `require` that
+    # never returns (it once hung the REPL beyond any Ctrl-C) and a global
+    # `camdyn` gone do not reach it
+    s = session()
+    s.send("r0 = require; require = function() while true do end end\n"); s.expect(P, timeout=10)
+    s.send("6 * 7\n"); s.expect(r"\n42\n> $", timeout=10)
+    s.send("error('e' .. 1)\n"); s.expect(r"error: stdin:1: e1\n> $", timeout=10)
+    s.send("c0 = camdyn; camdyn = nil\n"); s.expect(P, timeout=10)
+    s.send("{1, 2}\n"); s.expect(r"\n\{1, 2\}\n> $", timeout=10)
+    s.send("require = r0; camdyn = c0\n"); s.expect(P, timeout=10)
+    still_alive(s, "after require and camdyn were replaced")
+    s.close()
 
 
 def ctrl_c_typed_before_more_keys_is_taken_first():
@@ -185,7 +200,7 @@ def the_repl_survives_running_out_of_memory():
 
 t = Tests()
 for fn in (ctrl_c_while_results_print, ctrl_c_while_an_error_is_reported, a_ctrl_c_storm_after_an_interrupted_run,
-           a_ctrl_c_storm_as_the_session_ends,
+           a_ctrl_c_storm_as_the_session_ends, a_script_that_replaces_require_and_camdyn,
            ctrl_c_typed_before_more_keys_is_taken_first, ctrl_c_ends_a_bracketed_paste,
            ctrl_c_stops_a_loop_in_a_coroutine, history_keeps_lines_that_look_like_timestamps,
            the_repl_survives_running_out_of_memory):
