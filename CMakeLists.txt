@@ -79,7 +79,7 @@ target_link_libraries(camdyn PRIVATE cdbind)
 if(CAMDYN_READLINE)
   find_library(READLINE_LIB readline REQUIRED)
   target_compile_definitions(camdyn PRIVATE CAMDYN_USE_READLINE=1)
-  target_link_libraries(camdyn PRIVATE ${READLINE_LIB})
+  target_link_libraries(camdyn PRIVATE ${READLINE_LIB} ${CMAKE_DL_LIBS})
 endif()
 set_target_properties(camdyn PROPERTIES ENABLE_EXPORTS OFF)
 

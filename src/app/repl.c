@@ -4,6 +4,7 @@
  * expressions, multi-line chunks, Ctrl-C that never loses the session.
  * Without readline (CAMDYN_READLINE=OFF) it falls back to fgets, as lua.c does.
  */
+#define _GNU_SOURCE   /* RTLD_NEXT: readline's own _rl_free_saved_history_line */
 #include <errno.h>
 #include <fcntl.h>
 #include <signal.h>
@@ -22,6 +23,7 @@
 #include "cdlua.h"
 
 #ifdef CAMDYN_USE_READLINE
+#include <dlfcn.h>
 #include <readline/history.h>
 #include <readline/readline.h>
 #endif
@@ -334,6 +336,43 @@ static int cancel_command(int count, int key) {
   if (!prompt_interrupted) return rl_ding();
   rl_point = rl_end;
   return rl_newline(1, key);
+}
+
+/* GNU readline 8.2 lets a history entry and its saved line (the line being
+ * typed, put aside while history is browsed) hold one undo list: an edit of
+ * an entry saved while the line is put aside (rl_maybe_save_line, then
+ * rl_maybe_replace_line, with one rl_undo_list). Whichever frees it first
+ * leaves the other dangling, and accepting the line later reverts the entry
+ * through freed memory (heap-use-after-free in rl_do_undo <- rl_revert_line
+ * <- readline_internal_teardown; found by the REPL fuzzer: Page Up, C-u,
+ * Page Up, Backspace, Page Down, M->, Up on two history lines, with Debian's
+ * /etc/inputrc binding Page Up/Down to the history searches).
+ * The saved line is freed only by _rl_free_saved_history_line, which
+ * previous-history and the history searches call through libreadline's PLT:
+ * camdyn's definition below is the one they reach. It breaks the alias (the
+ * entry or the line being edited keeps the list; the line put aside can no
+ * longer be undone, nothing else changes), then lets readline's own free the
+ * rest. Lists that share only a tail are readline's to get right (8.3
+ * reworked them); the REPL fuzzer still finds such a case now and then. */
+extern HIST_ENTRY *_rl_saved_line_for_history;
+
+/* Only pointers are compared, no list is walked: a list readline has freed
+ * elsewhere (its undo lists share tails too, which this does not catch) is
+ * never read here. */
+static void unshare_saved_line(void) {
+  HIST_ENTRY *saved = _rl_saved_line_for_history;
+  if (!saved || !saved->data) return;
+  int shared = saved->data == (histdata_t)rl_undo_list;
+  HIST_ENTRY **list = history_list();
+  for (int i = 0; !shared && list && i < history_length; i++) shared = list[i] && list[i]->data == saved->data;
+  if (shared) saved->data = NULL;   /* the other holder frees it */
+}
+
+int _rl_free_saved_history_line(void) {
+  static int (*readline_own)(void) = NULL;
+  if (!readline_own) readline_own = (int (*)(void))dlsym(RTLD_NEXT, "_rl_free_saved_history_line");
+  unshare_saved_line();
+  return readline_own ? readline_own() : 0;
 }
 
 /* rl_startup_hook: after readline has read ~/.inputrc, before each line. */

@@ -127,6 +127,22 @@ def a_script_that_replaces_require_and_camdyn():
     s.close()
 
 
+def browsing_history_while_editing():
+    # readline 8.2 let a history entry and the line put aside share one undo
+    # list, freed twice (heap-use-after-free under ASan, found by the REPL
+    # fuzzer): these keys on two history lines reached it. Page Up/Down are
+    # the history searches of Debian's /etc/inputrc; readline reads it here
+    # (HOME has no .inputrc).
+    s = session()
+    s.send("a1 = 1\n"); s.expect(P); s.send("b2 = 2\n"); s.expect(P)
+    for key in ["\x1b[5~", "\x15", "\x1b[5~", "\x7f", "\x1b[6~", "\x1b>", "\x1b[A"]:
+        s.send(key); time.sleep(0.01)
+    s.drain(0.3)
+    s.send("\x07\x07\x15print('ok' .. 1)\n"); s.expect(r"ok1\n> $", timeout=10)
+    still_alive(s, "after browsing the history while editing")
+    s.close()
+
+
 def ctrl_c_typed_before_more_keys_is_taken_first():
     s = session()
     s.send("abc")
@@ -200,7 +216,7 @@ def the_repl_survives_running_out_of_memory():
 
 t = Tests()
 for fn in (ctrl_c_while_results_print, ctrl_c_while_an_error_is_reported, a_ctrl_c_storm_after_an_interrupted_run,
-           a_ctrl_c_storm_as_the_session_ends, a_script_that_replaces_require_and_camdyn,
+           a_ctrl_c_storm_as_the_session_ends, a_script_that_replaces_require_and_camdyn, browsing_history_while_editing,
            ctrl_c_typed_before_more_keys_is_taken_first, ctrl_c_ends_a_bracketed_paste,
            ctrl_c_stops_a_loop_in_a_coroutine, history_keeps_lines_that_look_like_timestamps,
            the_repl_survives_running_out_of_memory):
