@@ -4,7 +4,7 @@
  * expressions, multi-line chunks, Ctrl-C that never loses the session.
  * Without readline (CAMDYN_READLINE=OFF) it falls back to fgets, as lua.c does.
  */
-#define _GNU_SOURCE   /* RTLD_NEXT: readline's own _rl_free_saved_history_line */
+#define _GNU_SOURCE   /* RTLD_NEXT: readline's own rl_maybe_save_line */
 #include <errno.h>
 #include <fcntl.h>
 #include <signal.h>
@@ -338,41 +338,30 @@ static int cancel_command(int count, int key) {
   return rl_newline(1, key);
 }
 
-/* GNU readline 8.2 lets a history entry and its saved line (the line being
- * typed, put aside while history is browsed) hold one undo list: an edit of
- * an entry saved while the line is put aside (rl_maybe_save_line, then
- * rl_maybe_replace_line, with one rl_undo_list). Whichever frees it first
- * leaves the other dangling, and accepting the line later reverts the entry
- * through freed memory (heap-use-after-free in rl_do_undo <- rl_revert_line
- * <- readline_internal_teardown; found by the REPL fuzzer: Page Up, C-u,
- * Page Up, Backspace, Page Down, M->, Up on two history lines, with Debian's
- * /etc/inputrc binding Page Up/Down to the history searches).
- * The saved line is freed only by _rl_free_saved_history_line, which
- * previous-history and the history searches call through libreadline's PLT:
- * camdyn's definition below is the one they reach. It breaks the alias (the
- * entry or the line being edited keeps the list; the line put aside can no
- * longer be undone, nothing else changes), then lets readline's own free the
- * rest. Lists that share only a tail are readline's to get right (8.3
- * reworked them); the REPL fuzzer still finds such a case now and then. */
+/* GNU readline 8.2 keeps the line being typed, while history is browsed, in
+ * _rl_saved_line_for_history together with that line's undo list, which can
+ * be the very list a history entry or the line now being edited also holds
+ * (rl_maybe_save_line and rl_maybe_replace_line store one rl_undo_list
+ * twice; lists also share tails, as they grow at the head). Whichever frees
+ * its list first leaves the other dangling, and accepting the line later
+ * reverts through freed memory: heap-use-after-free in rl_do_undo <-
+ * rl_revert_line <- readline_internal_teardown, found by the REPL fuzzer
+ * (Page Up, C-u, Page Up, Backspace, Page Down, M->, Up on two history
+ * lines, with Debian's /etc/inputrc binding Page Up/Down to the history
+ * searches). The saved line is the one holder that needs no undo list: coming
+ * back to it restores its text, and only its undoing is lost. libreadline
+ * calls rl_maybe_save_line through its PLT, so camdyn's definition below is
+ * the one it reaches: readline's own saves the line, then the list is
+ * dropped from it (its nodes stay with the other holder; the few that only
+ * the saved line held are not freed: bytes, never a dangling pointer). */
 extern HIST_ENTRY *_rl_saved_line_for_history;
 
-/* Only pointers are compared, no list is walked: a list readline has freed
- * elsewhere (its undo lists share tails too, which this does not catch) is
- * never read here. */
-static void unshare_saved_line(void) {
-  HIST_ENTRY *saved = _rl_saved_line_for_history;
-  if (!saved || !saved->data) return;
-  int shared = saved->data == (histdata_t)rl_undo_list;
-  HIST_ENTRY **list = history_list();
-  for (int i = 0; !shared && list && i < history_length; i++) shared = list[i] && list[i]->data == saved->data;
-  if (shared) saved->data = NULL;   /* the other holder frees it */
-}
-
-int _rl_free_saved_history_line(void) {
+int rl_maybe_save_line(void) {
   static int (*readline_own)(void) = NULL;
-  if (!readline_own) readline_own = (int (*)(void))dlsym(RTLD_NEXT, "_rl_free_saved_history_line");
-  unshare_saved_line();
-  return readline_own ? readline_own() : 0;
+  if (!readline_own) readline_own = (int (*)(void))dlsym(RTLD_NEXT, "rl_maybe_save_line");
+  int r = readline_own ? readline_own() : 0;
+  if (_rl_saved_line_for_history) _rl_saved_line_for_history->data = NULL;
+  return r;
 }
 
 /* rl_startup_hook: after readline has read ~/.inputrc, before each line. */

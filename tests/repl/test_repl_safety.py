@@ -133,14 +133,18 @@ def browsing_history_while_editing():
     # fuzzer): these keys on two history lines reached it. Page Up/Down are
     # the history searches of Debian's /etc/inputrc; readline reads it here
     # (HOME has no .inputrc).
-    s = session()
-    s.send("a1 = 1\n"); s.expect(P); s.send("b2 = 2\n"); s.expect(P)
-    for key in ["\x1b[5~", "\x15", "\x1b[5~", "\x7f", "\x1b[6~", "\x1b>", "\x1b[A"]:
-        s.send(key); time.sleep(0.01)
-    s.drain(0.3)
-    s.send("\x07\x07\x15print('ok' .. 1)\n"); s.expect(r"ok1\n> $", timeout=10)
-    still_alive(s, "after browsing the history while editing")
-    s.close()
+    # The second shares only a tail of a list (Up, Backspace, Page Down, Down,
+    # C-u, C-p, Page Up).
+    for keys in (["\x1b[5~", "\x15", "\x1b[5~", "\x7f", "\x1b[6~", "\x1b>", "\x1b[A"],
+                 ["\x1b[A", "\x7f", "\x1b[6~", "\x1b[B", "\x15", "\x10", "\x1b[5~"]):
+        s = session()
+        s.send("a1 = 1\n"); s.expect(P); s.send("b2 = 2\n"); s.expect(P)
+        for key in keys:
+            s.send(key); time.sleep(0.01)
+        s.drain(0.3)
+        s.send("\x07\x07\x15print('ok' .. 1)\n"); s.expect(r"ok1\n> $", timeout=10)
+        still_alive(s, "after browsing the history while editing (%r)" % keys)
+        s.close()
 
 
 def ctrl_c_typed_before_more_keys_is_taken_first():
