@@ -29,5 +29,6 @@ build = {
     CMAKE_INSTALL_PREFIX = "$(PREFIX)",
     CAMDYN_LUA_CMOD_DIR = "$(LIBDIR)",
     CAMDYN_READLINE = "ON",
+    BUILD_TESTING = "OFF",   -- the module and the program, not the test programs
   },
 }

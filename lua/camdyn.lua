@@ -391,8 +391,9 @@ local function compliant_story(h)
     -- (the rebound's time scale: the stiffest mode in which the tappet or
     -- the valve moves, not a coil of a finely divided spring; no modes, as
     -- for a Hertzian link with lash, or a closed model: nothing said)
-    local ok, modes = pcall(function() return h:model():modes() end)
-    if knock and ok and terms then
+    local ok, modes = false, nil
+    if knock and terms then ok, modes = pcall(function() return h:model():modes() end) end
+    if ok then
       local fmax = 0
       for _, m in ipairs(modes) do
         local big = math.max(math.abs(m.shape.tappet), math.abs(m.shape.valve))

@@ -57,7 +57,10 @@ if(CAMDYN_READLINE)
   add_test(NAME repl_pty COMMAND ${PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/repl/test_repl.py $<TARGET_FILE:camdyn>)
   add_test(NAME lesson_pty COMMAND ${PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/repl/test_lesson_pty.py $<TARGET_FILE:camdyn>)
   add_test(NAME repl_trust COMMAND ${PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/repl/test_trust.py $<TARGET_FILE:camdyn>)
-  add_test(NAME repl_safety COMMAND ${PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/repl/test_repl_safety.py $<TARGET_FILE:camdyn>)
+  foreach(group ctrl_c exit history oom)
+    add_test(NAME repl_safety_${group} COMMAND ${PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/repl/test_repl_safety.py
+             $<TARGET_FILE:camdyn> ${group})
+  endforeach()
   # a short, seeded run of the REPL input fuzzer (make fuzz runs it long, with fresh seeds)
   add_test(NAME repl_fuzz COMMAND ${PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/repl/test_repl_fuzz.py $<TARGET_FILE:camdyn>
            --seconds 8 --seed 1)

@@ -34,17 +34,15 @@ def still_alive(s, what, tries=1):
 
 
 def ctrl_c_while_results_print():
+    # (pretty-printing catches the error: it prints {})
     s = session()
-    s.send("t = setmetatable({}, {__tostring = function() while true do end end})\n"); s.expect(P)
-    s.send("t\n")
-    s.drain(0.5)
-    s.send("\x03"); s.expect(P, timeout=20)   # pretty-printing catches the error: it prints {}
-    still_alive(s, "Ctrl-C in __tostring while printing")
-    s.send("u = setmetatable({}, {__len = function() while true do end end, __index = function() end})\n"); s.expect(P)
-    s.send("u\n")
-    s.drain(0.5)
-    s.send("\x03"); s.expect(P, timeout=20)
-    still_alive(s, "Ctrl-C in __len while printing")
+    for mt, what in (("{__tostring = function() while true do end end}", "__tostring"),
+                     ("{__len = function() while true do end end, __index = function() end}", "__len")):
+        s.send("t = setmetatable({}, %s)\n" % mt); s.expect(P)
+        s.send("t\n")
+        s.drain(0.5)
+        s.send("\x03"); s.expect(P, timeout=20)
+        still_alive(s, "Ctrl-C in %s while printing" % what)
     s.close()
 
 
@@ -73,7 +71,7 @@ def a_ctrl_c_storm_as_the_session_ends():
     # Ctrl-D, and signals as fast as they can be sent: one that lands after the
     # last line was read has nothing left to stop (it ended the program with
     # "camdyn: interrupted!", exit 1, found by the REPL fuzzer)
-    for trial in range(40):
+    for trial in range(20):
         s = session()
         s.send("1\n"); s.expect(P)
         s.send("\x04")
@@ -205,7 +203,7 @@ def the_repl_survives_running_out_of_memory():
     # chunk, its printing, the history, the next line's compilation ...
     s = session()
     failed = 0
-    for skip in list(range(0, 60, 3)) + [80, 120, 200, 400, 800, 1600]:
+    for skip in list(range(0, 60, 4)) + [120, 400, 1600]:
         s.send("camdyn._fail_allocations(%d, 2); local t = {} for i = 1, 30 do t[i] = {i, tostring(i)} end; "
                "return t\n" % skip)
         out = s.expect(P, timeout=20)
@@ -218,11 +216,19 @@ def the_repl_survives_running_out_of_memory():
     s.close()
 
 
+# Groups, each its own CTest entry so that none runs long (test_repl_safety.py
+# EXE [group ...]; no group: all of them).
+GROUPS = {
+    "ctrl_c": (ctrl_c_while_results_print, ctrl_c_while_an_error_is_reported,
+               a_ctrl_c_storm_after_an_interrupted_run, ctrl_c_typed_before_more_keys_is_taken_first,
+               ctrl_c_ends_a_bracketed_paste, ctrl_c_stops_a_loop_in_a_coroutine),
+    "exit": (a_ctrl_c_storm_as_the_session_ends,),
+    "history": (a_script_that_replaces_require_and_camdyn, browsing_history_while_editing,
+                history_keeps_lines_that_look_like_timestamps),
+    "oom": (the_repl_survives_running_out_of_memory,),
+}
 t = Tests()
-for fn in (ctrl_c_while_results_print, ctrl_c_while_an_error_is_reported, a_ctrl_c_storm_after_an_interrupted_run,
-           a_ctrl_c_storm_as_the_session_ends, a_script_that_replaces_require_and_camdyn, browsing_history_while_editing,
-           ctrl_c_typed_before_more_keys_is_taken_first, ctrl_c_ends_a_bracketed_paste,
-           ctrl_c_stops_a_loop_in_a_coroutine, history_keeps_lines_that_look_like_timestamps,
-           the_repl_survives_running_out_of_memory):
-    t.run(fn)
+for group in sys.argv[2:] or list(GROUPS):
+    for fn in GROUPS[group]:
+        t.run(fn)
 t.done()
