@@ -4,7 +4,7 @@
  * expressions, multi-line chunks, Ctrl-C that never loses the session.
  * Without readline (CAMDYN_READLINE=OFF) it falls back to fgets, as lua.c does.
  */
-#define _GNU_SOURCE   /* RTLD_NEXT: readline's own rl_maybe_save_line */
+#define _GNU_SOURCE   /* RTLD_NEXT: readline's own functions that camdyn wraps */
 #include <errno.h>
 #include <fcntl.h>
 #include <signal.h>
@@ -338,30 +338,126 @@ static int cancel_command(int count, int key) {
   return rl_newline(1, key);
 }
 
-/* GNU readline 8.2 keeps the line being typed, while history is browsed, in
- * _rl_saved_line_for_history together with that line's undo list, which can
- * be the very list a history entry or the line now being edited also holds
- * (rl_maybe_save_line and rl_maybe_replace_line store one rl_undo_list
- * twice; lists also share tails, as they grow at the head). Whichever frees
- * its list first leaves the other dangling, and accepting the line later
- * reverts through freed memory: heap-use-after-free in rl_do_undo <-
- * rl_revert_line <- readline_internal_teardown, found by the REPL fuzzer
- * (Page Up, C-u, Page Up, Backspace, Page Down, M->, Up on two history
- * lines, with Debian's /etc/inputrc binding Page Up/Down to the history
- * searches). The saved line is the one holder that needs no undo list: coming
- * back to it restores its text, and only its undoing is lost. libreadline
- * calls rl_maybe_save_line through its PLT, so camdyn's definition below is
- * the one it reaches: readline's own saves the line, then the list is
- * dropped from it (its nodes stay with the other holder; the few that only
- * the saved line held are not freed: bytes, never a dangling pointer). */
+/* Undo lists with one owner. GNU readline 8.2 hands one line's undo list to
+ * up to three holders: the line being edited (rl_undo_list), the line put
+ * aside while history is browsed (_rl_saved_line_for_history) and the
+ * history entry the line came from (its data). It stores one list in two of
+ * them (rl_maybe_save_line, rl_maybe_replace_line), lists grow at the head so
+ * two holders also share tails, and rl_do_undo repairs only the aliases of a
+ * list's head. Whichever holder freed first left another dangling: a
+ * heap-use-after-free or double free in rl_do_undo <- rl_revert_line <-
+ * readline_internal_teardown at the next Enter, reached by the REPL fuzzer
+ * with a few keys (Page Up, C-u, Page Up, Backspace, Page Down, M->, Up on two
+ * history lines; Debian's /etc/inputrc binds Page Up/Down to the history
+ * searches; issue 14.7).
+ *
+ * camdyn keeps one owner: the line being edited. A history entry and the line
+ * put aside keep their text, never a list, and whenever readline puts the
+ * edited line aside (the four functions below, which libreadline calls
+ * through its PLT, so camdyn's definitions are the ones it reaches) that
+ * line's list is freed: nothing else can hold a node of it. What is lost is
+ * undoing, after coming back to a line, the edits made before leaving it.
+ * Edits written into history entries while browsing are taken back once the
+ * line is accepted (readline_line): the history keeps what was run. */
 extern HIST_ENTRY *_rl_saved_line_for_history;
 
+static void *readline_own(const char *name) { return dlsym(RTLD_NEXT, name); }
+
+static void drop_undo_list(void) {
+  if (rl_undo_list) rl_free_undo_list();
+}
+
 int rl_maybe_save_line(void) {
-  static int (*readline_own)(void) = NULL;
-  if (!readline_own) readline_own = (int (*)(void))dlsym(RTLD_NEXT, "rl_maybe_save_line");
-  int r = readline_own ? readline_own() : 0;
+  static int (*own)(void) = NULL;
+  if (!own) own = (int (*)(void))readline_own("rl_maybe_save_line");
+  int r = own ? own() : 0;
   if (_rl_saved_line_for_history) _rl_saved_line_for_history->data = NULL;
+  drop_undo_list();
   return r;
+}
+
+int rl_maybe_unsave_line(void) {
+  static int (*own)(void) = NULL;
+  if (!own) own = (int (*)(void))readline_own("rl_maybe_unsave_line");
+  if (_rl_saved_line_for_history) {
+    _rl_saved_line_for_history->data = NULL;
+    drop_undo_list();
+  }
+  return own ? own() : 0;
+}
+
+void rl_replace_from_history(HIST_ENTRY *entry, int flags) {
+  static void (*own)(HIST_ENTRY *, int) = NULL;
+  if (!own) own = (void (*)(HIST_ENTRY *, int))readline_own("rl_replace_from_history");
+  drop_undo_list();
+  entry->data = NULL;
+  if (own) own(entry, flags);
+  else rl_replace_line(entry->line, 0);
+  rl_undo_list = NULL;
+}
+
+/* The history's text, entries that editing changed: what they said when the
+ * line was begun, put back once it is accepted (history_restore). */
+static struct { int index; char *line; } *history_was = NULL;
+static int history_was_n = 0, history_was_cap = 0;
+
+static void history_remember(int index, const char *line) {
+  for (int i = 0; i < history_was_n; i++)
+    if (history_was[i].index == index) return;
+  if (history_was_n == history_was_cap) {
+    int cap = history_was_cap ? 2 * history_was_cap : 8;
+    void *p = realloc(history_was, (size_t)cap * sizeof *history_was);
+    if (!p) return;   /* out of memory: the entry keeps the edit */
+    history_was = p;
+    history_was_cap = cap;
+  }
+  char *copy = strdup(line);
+  if (!copy) return;
+  history_was[history_was_n].index = index;
+  history_was[history_was_n++].line = copy;
+}
+
+static void history_restore(void) {
+  for (int i = 0; i < history_was_n; i++) {
+    int k = history_was[i].index;
+    HIST_ENTRY **list = history_list();
+    if (list && k < history_length && strcmp(list[k]->line, history_was[i].line) != 0) {
+      HIST_ENTRY *old = replace_history_entry(k, history_was[i].line, NULL);
+      if (old) free_history_entry(old);
+    }
+    free(history_was[i].line);
+  }
+  history_was_n = 0;
+}
+
+/* The edited line goes back into its history entry if its text changed;
+ * readline's own compared undo lists, which no entry holds here. */
+int rl_maybe_replace_line(void) {
+  HIST_ENTRY *cur = current_history();
+  if (cur && strcmp(cur->line, rl_line_buffer) != 0) {
+    history_remember(where_history(), cur->line);
+    HIST_ENTRY *old = replace_history_entry(where_history(), rl_line_buffer, NULL);
+    if (old) free_history_entry(old);
+  }
+  drop_undo_list();
+  return 0;
+}
+
+/* revert-line (M-r) while editing is readline's. When a line is accepted,
+ * readline reverts it through its undo list to write its history entry back
+ * (readline_internal_teardown): here the entry's text is remembered instead,
+ * and history_restore puts it back. Reverting there would also reallocate
+ * the line buffer under a pointer readline keeps to it, for a long entry. */
+int rl_revert_line(int count, int key) {
+  static int (*own)(int, int) = NULL;
+  if (!rl_done) {
+    if (!own) own = (int (*)(int, int))readline_own("rl_revert_line");
+    return own ? own(count, key) : 0;
+  }
+  HIST_ENTRY *cur = current_history();
+  if (cur) history_remember(where_history(), cur->line);
+  drop_undo_list();
+  return 0;
 }
 
 /* rl_startup_hook: after readline has read ~/.inputrc, before each line. */
@@ -413,6 +509,7 @@ static int repl_getc(FILE *stream) {
 static char *readline_line(const char *prompt) {
   paste_end_sent = cancel_sent = 0;
   char *line = readline(prompt);
+  history_restore();
   if (bell_style[0]) {
     rl_variable_bind("bell-style", bell_style);
     bell_style[0] = '\0';

@@ -126,23 +126,54 @@ def a_script_that_replaces_require_and_camdyn():
 
 
 def browsing_history_while_editing():
-    # readline 8.2 let a history entry and the line put aside share one undo
-    # list, freed twice (heap-use-after-free under ASan, found by the REPL
-    # fuzzer): these keys on two history lines reached it. Page Up/Down are
-    # the history searches of Debian's /etc/inputrc; readline reads it here
-    # (HOME has no .inputrc).
-    # The second shares only a tail of a list (Up, Backspace, Page Down, Down,
-    # C-u, C-p, Page Up).
-    for keys in (["\x1b[5~", "\x15", "\x1b[5~", "\x7f", "\x1b[6~", "\x1b>", "\x1b[A"],
-                 ["\x1b[A", "\x7f", "\x1b[6~", "\x1b[B", "\x15", "\x10", "\x1b[5~"]):
+    # readline 8.2 let a history entry, the line put aside while browsing and
+    # the line being edited share undo lists (one list, or a tail), freed
+    # twice: heap-use-after-free or double free in rl_do_undo <- rl_revert_line
+    # at an Enter, found by the REPL fuzzer (src/app/repl.c gives each list
+    # one owner). Each case is typed on two history lines; "\r" ends a line.
+    # Page Up/Down are the history searches of Debian's /etc/inputrc; readline
+    # reads it here (HOME has no .inputrc).
+    up, down, pgup, pgdn, top_, end_ = "\x1b[A", "\x1b[B", "\x1b[5~", "\x1b[6~", "\x1b<", "\x1b>"
+    cu, cp, cr, bs = "\x15", "\x10", "\x12", "\x7f"
+    cases = (
+        [pgup, cu, pgup, bs, pgdn, end_, up],          # one list in two holders
+        [up, bs, pgdn, down, cu, cp, pgup],            # a shared tail
+        ["\r", end_, pgup, pgdn, "x", "\r",              # a shared tail, freed twice at the
+         cu, cr, down, pgup, up, pgdn, down, cu, "\r",   # fourth Enter (double free)
+         bs, cp, pgdn, pgdn, "a", end_, cu, "\r",
+         pgdn, cp, down, up, "\r"],
+    )
+    for keys in cases:
         s = session()
         s.send("a1 = 1\n"); s.expect(P); s.send("b2 = 2\n"); s.expect(P)
         for key in keys:
-            s.send(key); time.sleep(0.01)
+            s.send(key); time.sleep(0.05 if key == "\r" else 0.01)
         s.drain(0.3)
-        s.send("\x07\x07\x15print('ok' .. 1)\n"); s.expect(r"ok1\n> $", timeout=10)
+        s.send("\x07\x07\x05\x15print('ok' .. 1)\n"); s.expect(r"ok1\n> $", timeout=10)
         still_alive(s, "after browsing the history while editing (%r)" % keys)
         s.close()
+
+
+def recalled_lines_edit_undo_and_keep_history():
+    # With one owner per undo list (src/app/repl.c): undo works within a
+    # visit to a line, an edit survives browsing away and back, and the
+    # history keeps what was run, not what was typed over a recalled line.
+    up, down, bs, undo = "\x1b[A", "\x1b[B", "\x7f", "\x1f"
+    s = session()
+    s.send("a1 = 11\n"); s.expect(P); s.send("b2 = 22\n"); s.expect(P)
+    s.send(up + bs + "7" + undo + undo + " + 1\n"); s.expect(P)   # C-_ twice: b2 = 22 again
+    s.send("b2\n"); out = s.expect(P)
+    assert "\n23\n" in out.replace("\r", ""), out
+    s.send(up + up + bs + "4" + up + down + "\n"); s.expect(P)    # the edit to 22 + 4 survives Up, Down
+    s.send("b2\n"); out = s.expect(P)
+    assert "\n26\n" in out.replace("\r", ""), out
+    s.send(up + bs + bs + "a1" + up + "\x1b>" + "print(1000)\n"); s.expect(P)   # b2 edited to a1, left unrun
+    s.send(up + up + "\n"); out = s.expect(P)                      # the entry still says b2
+    assert "\n26\n" in out.replace("\r", ""), out
+    s.close()
+    with open(os.path.join(STATE, "camdyn", "history")) as f:
+        lines = f.read().split("\n")
+    assert lines[-7:-1] == ["b2 = 22 + 1", "b2", "b2 = 22 + 4", "b2", "print(1000)", "b2"], lines
 
 
 def ctrl_c_typed_before_more_keys_is_taken_first():
@@ -224,6 +255,7 @@ GROUPS = {
                ctrl_c_ends_a_bracketed_paste, ctrl_c_stops_a_loop_in_a_coroutine),
     "exit": (a_ctrl_c_storm_as_the_session_ends,),
     "history": (a_script_that_replaces_require_and_camdyn, browsing_history_while_editing,
+                recalled_lines_edit_undo_and_keep_history,
                 history_keeps_lines_that_look_like_timestamps),
     "oom": (the_repl_survives_running_out_of_memory,),
 }
