@@ -6,6 +6,8 @@
  */
 #define _GNU_SOURCE   /* RTLD_NEXT: readline's own functions that camdyn wraps */
 #include <errno.h>
+#include <limits.h>
+#include <stdarg.h>
 #include <fcntl.h>
 #include <signal.h>
 #include <stdio.h>
@@ -25,6 +27,8 @@
 #ifdef CAMDYN_USE_READLINE
 #include <dlfcn.h>
 #include <readline/history.h>
+#define USE_VARARGS      /* rl_message's prototype (camdyn defines it, below) */
+#define PREFER_STDARG
 #include <readline/readline.h>
 #endif
 
@@ -353,12 +357,13 @@ static int cancel_command(int count, int key) {
  *
  * camdyn keeps one owner: the line being edited. A history entry and the line
  * put aside keep their text, never a list, and whenever readline puts the
- * edited line aside (the four functions below, which libreadline calls
- * through its PLT, so camdyn's definitions are the ones it reaches) that
- * line's list is freed: nothing else can hold a node of it. What is lost is
- * undoing, after coming back to a line, the edits made before leaving it.
- * Edits written into history entries while browsing are taken back once the
- * line is accepted (readline_line): the history keeps what was run. */
+ * edited line aside or replaces it (the functions below, which libreadline
+ * calls through its PLT, so camdyn's definitions are the ones it reaches)
+ * that line's list is freed: nothing else can hold a node of it. What is lost
+ * is undoing, after coming back to a line (or after a history search, which
+ * puts the line aside), the edits made before. Edits written into history
+ * entries while browsing are taken back once the line is accepted
+ * (readline_line): the history keeps what was run. */
 extern HIST_ENTRY *_rl_saved_line_for_history;
 
 static void *readline_own(const char *name) { return dlsym(RTLD_NEXT, name); }
@@ -400,6 +405,13 @@ void rl_replace_from_history(HIST_ENTRY *entry, int flags) {
  * line was begun, put back once it is accepted (history_restore). */
 static struct { int index; char *line; } *history_was = NULL;
 static int history_was_n = 0, history_was_cap = 0;
+static int history_was_base = 0, history_was_length = 0;   /* the history when the line began */
+
+static void history_begin(void) {
+  history_was_n = 0;
+  history_was_base = history_base;
+  history_was_length = history_length;
+}
 
 static void history_remember(int index, const char *line) {
   for (int i = 0; i < history_was_n; i++)
@@ -417,11 +429,15 @@ static void history_remember(int index, const char *line) {
   history_was[history_was_n++].line = copy;
 }
 
+/* Indices hold only if the history did not move under the line (C-x C-r
+ * re-reading an inputrc with a smaller history-size stifles it): then the
+ * edits stay, rather than an entry being written over another. */
 static void history_restore(void) {
+  int same = history_base == history_was_base && history_length == history_was_length;
   for (int i = 0; i < history_was_n; i++) {
     int k = history_was[i].index;
     HIST_ENTRY **list = history_list();
-    if (list && k < history_length && strcmp(list[k]->line, history_was[i].line) != 0) {
+    if (same && list && k < history_length && strcmp(list[k]->line, history_was[i].line) != 0) {
       HIST_ENTRY *old = replace_history_entry(k, history_was[i].line, NULL);
       if (old) free_history_entry(old);
     }
@@ -431,7 +447,10 @@ static void history_restore(void) {
 }
 
 /* The edited line goes back into its history entry if its text changed;
- * readline's own compared undo lists, which no entry holds here. */
+ * readline's own compared undo lists, which no entry holds here. The list
+ * stays with the line: every caller that then replaces the line does so
+ * through rl_replace_from_history or rl_maybe_unsave_line, which drop it, and
+ * one that does not (Down or M-> on the line being typed) keeps its undo. */
 int rl_maybe_replace_line(void) {
   HIST_ENTRY *cur = current_history();
   if (cur && strcmp(cur->line, rl_line_buffer) != 0) {
@@ -439,15 +458,14 @@ int rl_maybe_replace_line(void) {
     HIST_ENTRY *old = replace_history_entry(where_history(), rl_line_buffer, NULL);
     if (old) free_history_entry(old);
   }
-  drop_undo_list();
   return 0;
 }
 
 /* revert-line (M-r) while editing is readline's. When a line is accepted,
  * readline reverts it through its undo list to write its history entry back
- * (readline_internal_teardown): here the entry's text is remembered instead,
- * and history_restore puts it back. Reverting there would also reallocate
- * the line buffer under a pointer readline keeps to it, for a long entry. */
+ * (readline_internal_teardown): here the entry's text is remembered instead
+ * (the list may describe another text: a history search replaces the line
+ * without moving in the history), and history_restore puts it back. */
 int rl_revert_line(int count, int key) {
   static int (*own)(int, int) = NULL;
   if (!rl_done) {
@@ -458,6 +476,63 @@ int rl_revert_line(int count, int key) {
   if (cur) history_remember(where_history(), cur->line);
   drop_undo_list();
   return 0;
+}
+
+/* GNU readline 8.2's incremental search (C-r, C-s) can keep a position in
+ * the line it searches past that line's end: when a search runs off the
+ * history, the line last looked at may be shorter than the one the position
+ * was in (isearch.c, the failure path of _rl_isearch_dispatch), and the next
+ * C-r or C-s reads past the line: heap-buffer-overflow in strncmp, found by
+ * review with vi keys (tests/repl/test_repl_safety.py). The search shows its
+ * prompt through rl_message after every key, so camdyn's rl_message (reached
+ * through libreadline's PLT) brings the position back into the line first.
+ * The search context is readline's own; its layout below is 8.2's
+ * (rlprivate.h), and only a readline that says it is 8.2 is touched. */
+struct rl82_search_cxt {
+  int type, sflags;
+  char *search_string;
+  int search_string_index, search_string_size;
+  char **lines;
+  char *allocated_line;
+  int hlen, hindex, save_point, save_mark, save_line, last_found_line;
+  char *prev_line_found;
+  UNDO_LIST *save_undo_list;
+  Keymap keymap, okeymap;
+  int history_pos, direction, prevc, lastc;
+  char mb[MB_LEN_MAX], pmb[MB_LEN_MAX];
+  char *sline;
+  int sline_len, sline_index;
+  char *search_terminators;
+};
+extern void *_rl_iscxt;
+
+static void isearch_keep_in_line(void) {
+  struct rl82_search_cxt *c = _rl_iscxt;
+  if (rl_readline_version != 0x0802 || !c || !RL_ISSTATE(RL_STATE_ISEARCH) || c->type != 1 || !c->sline) return;
+  c->sline_len = (int)strlen(c->sline);
+  if (c->sline_index > c->sline_len) c->sline_index = c->sline_len;
+  if (c->sline_index < 0) c->sline_index = 0;
+}
+
+int rl_message(const char *format, ...) {
+  static int (*own)(const char *, ...) = NULL;
+  if (!own) own = (int (*)(const char *, ...))readline_own("rl_message");
+  isearch_keep_in_line();
+  va_list ap;
+  va_start(ap, format);
+  char small[512];
+  int n = vsnprintf(small, sizeof small, format, ap);
+  va_end(ap);
+  if (n < 0 || !own) return 0;
+  if ((size_t)n < sizeof small) return own("%s", small);
+  char *big = malloc((size_t)n + 1);
+  if (!big) return own("%s", small);   /* out of memory: the message cut */
+  va_start(ap, format);
+  vsnprintf(big, (size_t)n + 1, format, ap);
+  va_end(ap);
+  int r = own("%s", big);
+  free(big);
+  return r;
 }
 
 /* rl_startup_hook: after readline has read ~/.inputrc, before each line. */
@@ -508,6 +583,7 @@ static int repl_getc(FILE *stream) {
 
 static char *readline_line(const char *prompt) {
   paste_end_sent = cancel_sent = 0;
+  history_begin();
   char *line = readline(prompt);
   history_restore();
   if (bell_style[0]) {

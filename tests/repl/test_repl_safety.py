@@ -154,6 +154,30 @@ def browsing_history_while_editing():
         s.close()
 
 
+def an_incremental_search_that_runs_off_the_history():
+    # readline 8.2 kept C-r/C-s's position in a line past that line's end
+    # after a search ran off the history; the next C-r read past it
+    # (heap-buffer-overflow under ASan). Reduced by review, vi mode, on this
+    # history (src/app/repl.c: rl_message brings the position back).
+    state = tempfile.mkdtemp(prefix="camdyn-isearch-")
+    os.makedirs(os.path.join(state, "camdyn"))
+    hist = ["ab1 = 1", "ab2 = 2", "abc = 3", "b" + "x" * 400, "a" + "y" * 300 + " = 1", "ab1 = 1", "xyz = 9", "ab = 7"]
+    with open(os.path.join(state, "camdyn", "history"), "w") as f:
+        f.write("#camdyn history 2\n" + "".join(h + "\n" for h in hist))
+    with open(os.path.join(state, "inputrc"), "w") as f:
+        f.write("set editing-mode vi\n")
+    env = {"XDG_STATE_HOME": state, "HOME": state, "NO_COLOR": "1", "INPUTRC": os.path.join(state, "inputrc")}
+    s = Session("/bin/sh", ["-c", "stty -ixon; exec \"$0\"", EXE], env=env)   # C-s reaches readline, not the tty
+    s.expect(r"> $")
+    for keys in ("\x12a\x0e", "\x1b3\x1b[A", "\x1bp\r", "\x1b3\x1b[A", "\x13", "1G", "\x12\x12\x1b\x1b>"):
+        s.send(keys); time.sleep(0.01)
+    s.drain(0.5)
+    s.send("\x07\x07\x1bSprint('ok' .. 1)\n")   # C-g twice, then vi's ESC S: a fresh line
+    s.expect(r"ok1\n> $", timeout=10)
+    still_alive(s, "after an incremental search ran off the history")
+    s.close()
+
+
 def recalled_lines_edit_undo_and_keep_history():
     # With one owner per undo list (src/app/repl.c): undo works within a
     # visit to a line, an edit survives browsing away and back, and the
@@ -255,7 +279,7 @@ GROUPS = {
                ctrl_c_ends_a_bracketed_paste, ctrl_c_stops_a_loop_in_a_coroutine),
     "exit": (a_ctrl_c_storm_as_the_session_ends,),
     "history": (a_script_that_replaces_require_and_camdyn, browsing_history_while_editing,
-                recalled_lines_edit_undo_and_keep_history,
+                recalled_lines_edit_undo_and_keep_history, an_incremental_search_that_runs_off_the_history,
                 history_keeps_lines_that_look_like_timestamps),
     "oom": (the_repl_survives_running_out_of_memory,),
 }
