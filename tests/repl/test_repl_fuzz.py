@@ -55,7 +55,9 @@ KEYS = [b"\x01", b"\x02", b"\x05", b"\x06", b"\x08", b"\x0b", b"\x0c", b"\x0e", 
         b"\x1b[A", b"\x1b[B", b"\x1b[C", b"\x1b[D", b"\x1b[H", b"\x1b[F", b"\x1b[3~", b"\x1b[5~",
         b"\x1br", b"\x1b<", b"\x1b>", b"\x1b.", b"\x1b_", b"\x1bu", b"\x1bl", b"\x1bc", b"\x1bt",
         b"\x1by", b"\x1bb", b"\x1bf", b"\x1bd", b"\x1b\x7f", b"\x18\x15", b"\x18\x18", b"\x1b[200~",
-        b"\x1b[201~", b"\x1b[1;5C", b"\x1bO", b"\x1b[", b"\x1b"]
+        b"\x1b[201~", b"\x1b[1;5C", b"\x1bO", b"\x1b[", b"\x1b",
+        # history moves and searches (review: the undo-list owners), revert-line, operate-and-get-next
+        b"\x1b[6~", b"\x1bp", b"\x1bn", b"\x1b\x12", b"\x0f", b"\x18\x12", b"\x1b\n"]
 WORDS = [b"camdyn.", b"cam", b"h:", b"tr:run{speed = 100}", b"(", b")", b"{", b"}", b"\"", b"'",
          b"[[", b"]]", b"--", b"#", b"#123", b"function", b"end", b"do", b"return", b"local x = ",
          b"print(", b"mm", b"=", b",", b";", b" ", b"\xc3\x28", b"\xff\xfe", b"\xe2\x82", b"\xf0\x9f\x98\x80",
