@@ -352,17 +352,17 @@ static int cancel_command(int count, int key) {
  * heap-use-after-free or double free in rl_do_undo <- rl_revert_line <-
  * readline_internal_teardown at the next Enter, reached by the REPL fuzzer
  * with a few keys (Page Up, C-u, Page Up, Backspace, Page Down, M->, Up on two
- * history lines; Debian's /etc/inputrc binds Page Up/Down to the history
- * searches; issue 14.7).
+ * history lines; readline 8.2 binds Page Up/Down to the history searches
+ * itself, from the terminal's kP/kN: terminal.c; issue 14.7).
  *
- * camdyn keeps one owner: the line being edited. A history entry and the line
- * put aside keep their text, never a list, and whenever readline puts the
- * edited line aside or replaces it (the functions below, which libreadline
- * calls through its PLT, so camdyn's definitions are the ones it reaches)
- * that line's list is freed: nothing else can hold a node of it. What is lost
- * is undoing, after coming back to a line (or after a history search, which
- * puts the line aside), the edits made before. Edits written into history
- * entries while browsing are taken back once the line is accepted
+ * camdyn gives each list one owner. Readline's holders other than the line
+ * being edited keep text, never a list: whenever readline replaces the
+ * edited line (the functions below, which libreadline calls through its PLT,
+ * so camdyn's definitions are the ones it reaches) that line's list is freed,
+ * and the line put aside while browsing hands its list to camdyn, which gives
+ * it back with the line. What is lost is undoing, after coming back to a
+ * history entry, the edits made on it before leaving it. Edits written into
+ * history entries while browsing are taken back once the line is accepted
  * (readline_line): the history keeps what was run. */
 extern HIST_ENTRY *_rl_saved_line_for_history;
 
@@ -372,28 +372,90 @@ static void drop_undo_list(void) {
   if (rl_undo_list) rl_free_undo_list();
 }
 
+/* The line put aside keeps its undo list too, but in camdyn's hands, never
+ * in readline's (saved_line_undo): it goes back to the line when readline
+ * brings the line back (Down past the newest entry, a history search that
+ * finds nothing), so undo works across browsing. readline drops a line put
+ * aside without bringing it back when a search finds a line (search.c,
+ * make_history_line_current): the list is freed at camdyn's next call. */
+static UNDO_LIST *saved_line_undo = NULL;
+static int nsearch_starting = 0;   /* a non-incremental search (M-p) is being set up */
+
+static void free_list(UNDO_LIST *list) {
+  UNDO_LIST *keep = rl_undo_list;
+  rl_undo_list = list;
+  rl_free_undo_list();
+  rl_undo_list = keep;
+}
+
+static void saved_line_settle(void) {
+  if (saved_line_undo && !_rl_saved_line_for_history) {
+    free_list(saved_line_undo);
+    saved_line_undo = NULL;
+  }
+}
+
 int rl_maybe_save_line(void) {
   static int (*own)(void) = NULL;
   if (!own) own = (int (*)(void))readline_own("rl_maybe_save_line");
+  saved_line_settle();
+  int created = _rl_saved_line_for_history == NULL;
   int r = own ? own() : 0;
-  if (_rl_saved_line_for_history) _rl_saved_line_for_history->data = NULL;
-  drop_undo_list();
+  if (_rl_saved_line_for_history) {
+    _rl_saved_line_for_history->data = NULL;
+    if (created) {             /* the list goes aside with its line */
+      saved_line_undo = rl_undo_list;
+      rl_undo_list = NULL;
+    } else if (nsearch_starting) {
+      drop_undo_list();        /* readline clears rl_undo_list next, to read the search string */
+    }
+  }
+  nsearch_starting = 0;
   return r;
 }
 
 int rl_maybe_unsave_line(void) {
   static int (*own)(void) = NULL;
   if (!own) own = (int (*)(void))readline_own("rl_maybe_unsave_line");
+  saved_line_settle();
+  if (!_rl_saved_line_for_history) return own ? own() : 0;
+  _rl_saved_line_for_history->data = NULL;
+  drop_undo_list();
+  int r = own ? own() : 0;
+  rl_undo_list = saved_line_undo;   /* the line is back, and its undo */
+  saved_line_undo = NULL;
+  return r;
+}
+
+/* Frees the line put aside. If the line being edited is still that line
+ * (Up with no older entry), its undo comes back to it. */
+int _rl_free_saved_history_line(void) {
+  static int (*own)(void) = NULL;
+  if (!own) own = (int (*)(void))readline_own("_rl_free_saved_history_line");
+  saved_line_settle();
   if (_rl_saved_line_for_history) {
     _rl_saved_line_for_history->data = NULL;
-    drop_undo_list();
+    if (saved_line_undo) {
+      if (!rl_undo_list && strcmp(_rl_saved_line_for_history->line, rl_line_buffer) == 0) rl_undo_list = saved_line_undo;
+      else free_list(saved_line_undo);
+      saved_line_undo = NULL;
+    }
   }
   return own ? own() : 0;
+}
+
+/* readline sets up a search context before it puts the line aside. */
+void *_rl_scxt_alloc(int type, int flags) {
+  static void *(*own)(int, int) = NULL;
+  if (!own) own = (void *(*)(int, int))readline_own("_rl_scxt_alloc");
+  if (type == 2) nsearch_starting = 1;   /* RL_SEARCH_NSEARCH (rlprivate.h) */
+  return own ? own(type, flags) : NULL;
 }
 
 void rl_replace_from_history(HIST_ENTRY *entry, int flags) {
   static void (*own)(HIST_ENTRY *, int) = NULL;
   if (!own) own = (void (*)(HIST_ENTRY *, int))readline_own("rl_replace_from_history");
+  saved_line_settle();
   drop_undo_list();
   entry->data = NULL;
   if (own) own(entry, flags);
@@ -452,6 +514,7 @@ static void history_restore(void) {
  * through rl_replace_from_history or rl_maybe_unsave_line, which drop it, and
  * one that does not (Down or M-> on the line being typed) keeps its undo. */
 int rl_maybe_replace_line(void) {
+  saved_line_settle();
   HIST_ENTRY *cur = current_history();
   if (cur && strcmp(cur->line, rl_line_buffer) != 0) {
     history_remember(where_history(), cur->line);
@@ -472,6 +535,7 @@ int rl_revert_line(int count, int key) {
     if (!own) own = (int (*)(int, int))readline_own("rl_revert_line");
     return own ? own(count, key) : 0;
   }
+  saved_line_settle();
   HIST_ENTRY *cur = current_history();
   if (cur) history_remember(where_history(), cur->line);
   drop_undo_list();
@@ -535,6 +599,23 @@ int rl_message(const char *format, ...) {
   return r;
 }
 
+/* GNU readline 8.2 moves a vi command-mode cursor forward through
+ * _rl_forward_char_internal, which steps back to the last character's start
+ * when it reaches the end of the line. Over a line that ends in a cut
+ * multibyte sequence (pasted "++\xf0\xb3", then ESC 0 e) that start lies
+ * behind the cursor, and vi's word motions (e, E, w, also under d, c, y) go
+ * back and forth between the two for ever, with SIGINT blocked: the REPL
+ * hangs for good (found by `make fuzz-repl`, seed 8088). A forward move never
+ * goes back here; one that cannot advance stays, which ends those loops at
+ * the end of the line. libreadline calls it through its PLT. */
+int _rl_forward_char_internal(int count) {
+  static int (*own)(int) = NULL;
+  if (!own) own = (int (*)(int))readline_own("_rl_forward_char_internal");
+  int point = own ? own(count) : (rl_point + count > rl_end ? rl_end : rl_point + count);
+  if (count > 0 && point < rl_point) point = rl_point;
+  return point;
+}
+
 /* rl_startup_hook: after readline has read ~/.inputrc, before each line. */
 static int bind_cancel(void) {
   Keymap maps[] = {emacs_standard_keymap, vi_insertion_keymap, vi_movement_keymap};
@@ -584,7 +665,13 @@ static int repl_getc(FILE *stream) {
 static char *readline_line(const char *prompt) {
   paste_end_sent = cancel_sent = 0;
   history_begin();
+  if (saved_line_undo) {      /* from the last line: it is over */
+    free_list(saved_line_undo);
+    saved_line_undo = NULL;
+  }
+  nsearch_starting = 0;
   char *line = readline(prompt);
+  saved_line_settle();
   history_restore();
   if (bell_style[0]) {
     rl_variable_bind("bell-style", bell_style);

@@ -131,8 +131,8 @@ def browsing_history_while_editing():
     # twice: heap-use-after-free or double free in rl_do_undo <- rl_revert_line
     # at an Enter, found by the REPL fuzzer (src/app/repl.c gives each list
     # one owner). Each case is typed on two history lines; "\r" ends a line.
-    # Page Up/Down are the history searches of Debian's /etc/inputrc; readline
-    # reads it here (HOME has no .inputrc).
+    # Page Up/Down are the history searches: readline 8.2 binds them itself,
+    # from the terminal's kP/kN (terminal.c; TERM=xterm here).
     up, down, pgup, pgdn, top_, end_ = "\x1b[A", "\x1b[B", "\x1b[5~", "\x1b[6~", "\x1b<", "\x1b>"
     cu, cp, cr, bs = "\x15", "\x10", "\x12", "\x7f"
     cases = (
@@ -178,6 +178,29 @@ def an_incremental_search_that_runs_off_the_history():
     s.close()
 
 
+def vi_motions_over_a_cut_multibyte_character():
+    # readline 8.2's vi word motions looped for ever (SIGINT blocked: the REPL
+    # hung for good) on a line ending in a cut UTF-8 sequence: a forward move
+    # stepped back to the last character's start (src/app/repl.c,
+    # _rl_forward_char_internal). Found by make fuzz-repl, seed 8088.
+    state = tempfile.mkdtemp(prefix="camdyn-vi-")
+    with open(os.path.join(state, "inputrc"), "w") as f:
+        f.write("set editing-mode vi\n")
+    env = {"XDG_STATE_HOME": state, "HOME": state, "NO_COLOR": "1", "INPUTRC": os.path.join(state, "inputrc")}
+    s = Session(EXE, env=env)
+    s.expect(r"> $")
+    for motion in (b"0e", b"0ee", b"0w", b"0dw", b"0E", b"0cwx"):
+        os.write(s.fd, b"\x1b[200~++\xf0\xb3\x1b[201~\x1b" + motion)
+        time.sleep(0.2)
+        s.send("\x1bSprint('ok' .. 1)\n"); s.expect(r"ok1\n> $", timeout=10)
+    os.write(s.fd, b"\x1b[200~xy = 12\x1b[201~\x1b0ex\n")   # e still ends the word: x deletes the y
+    s.expect(P)
+    s.send("print(x)\n"); out = s.expect(P)
+    assert "\n12\n" in out.replace("\r", ""), out
+    still_alive(s, "after vi motions over a cut multibyte character")
+    s.close()
+
+
 def recalled_lines_edit_undo_and_keep_history():
     # With one owner per undo list (src/app/repl.c): undo works within a
     # visit to a line, an edit survives browsing away and back, and the
@@ -194,10 +217,13 @@ def recalled_lines_edit_undo_and_keep_history():
     s.send(up + bs + bs + "a1" + up + "\x1b>" + "print(1000)\n"); s.expect(P)   # b2 edited to a1, left unrun
     s.send(up + up + "\n"); out = s.expect(P)                      # the entry still says b2
     assert "\n26\n" in out.replace("\r", ""), out
+    s.send("x9 = 5" + up + down + undo + "print('u' .. 1)\n")     # the typed line's undo survives Up, Down
+    out = s.expect(P)
+    assert "u1\n" in out.replace("\r", ""), out
     s.close()
     with open(os.path.join(STATE, "camdyn", "history")) as f:
         lines = f.read().split("\n")
-    assert lines[-7:-1] == ["b2 = 22 + 1", "b2", "b2 = 22 + 4", "b2", "print(1000)", "b2"], lines
+    assert lines[-8:-1] == ["b2 = 22 + 1", "b2", "b2 = 22 + 4", "b2", "print(1000)", "b2", "print('u' .. 1)"], lines
 
 
 def ctrl_c_typed_before_more_keys_is_taken_first():
@@ -280,6 +306,7 @@ GROUPS = {
     "exit": (a_ctrl_c_storm_as_the_session_ends,),
     "history": (a_script_that_replaces_require_and_camdyn, browsing_history_while_editing,
                 recalled_lines_edit_undo_and_keep_history, an_incremental_search_that_runs_off_the_history,
+                vi_motions_over_a_cut_multibyte_character,
                 history_keeps_lines_that_look_like_timestamps),
     "oom": (the_repl_survives_running_out_of_memory,),
 }
