@@ -335,6 +335,20 @@ static int end_of_input(void) {
   return EOF;
 }
 
+/* readline's own definition of a function camdyn defines too. */
+static void *readline_own(const char *name) { return dlsym(RTLD_NEXT, name); }
+
+/* Each bracketed paste gets its own end marker: counted per line, a second
+ * paste in the line (begun from a keyboard macro's keys, say) that a Ctrl-C
+ * or the end of input cut was left unterminated after all (the same overflow;
+ * make fuzz-repl, seed 8088). libreadline's key bindings reach camdyn's. */
+int rl_bracketed_paste_begin(int count, int key) {
+  static int (*own)(int, int) = NULL;
+  if (!own) own = (int (*)(int, int))readline_own("rl_bracketed_paste_begin");
+  paste_end_sent = 0;
+  return own ? own(count, key) : 0;
+}
+
 static int cancel_command(int count, int key) {
   (void)count;
   if (!prompt_interrupted) return rl_ding();
@@ -366,7 +380,6 @@ static int cancel_command(int count, int key) {
  * (readline_line): the history keeps what was run. */
 extern HIST_ENTRY *_rl_saved_line_for_history;
 
-static void *readline_own(const char *name) { return dlsym(RTLD_NEXT, name); }
 
 static void drop_undo_list(void) {
   if (rl_undo_list) rl_free_undo_list();

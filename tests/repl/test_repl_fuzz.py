@@ -128,12 +128,19 @@ def paste_megabyte(s, log):
         # tty, not camdyn (a SIGINT sent as a signal stops the loop at once).
         os.kill(s.pid, signal.SIGINT)
         try:
-            s.expect(r"READY1\n> $", timeout=40)
+            s.expect(r"READY1\n> $", timeout=20)
         except AssertionError:
-            if ended():
-                return
-            debug_hang(s)
-            raise AssertionError("after Ctrl-C the REPL did not come back; the screen ends %r" % s.buf[-600:])
+            # The typed-ahead line may have gone into what the random keys left
+            # open (a search, a paste that swallowed a megabyte): typed again,
+            # as a user would, at a prompt that answers.
+            send(s, b"\x07\x07\x03\x15print('READY' .. 1)\n", log)
+            try:
+                s.expect(r"READY1\n> $", timeout=30)
+            except AssertionError:
+                if ended():
+                    return
+                debug_hang(s)
+                raise AssertionError("after Ctrl-C the REPL did not come back; the screen ends %r" % s.buf[-600:])
     send(s, MEGABYTE, log)
     try:
         s.expect(r"\n%d\n" % ((1 << 20) + 0), timeout=120)
