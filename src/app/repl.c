@@ -6,10 +6,10 @@
  */
 #define _GNU_SOURCE   /* RTLD_NEXT: readline's own functions that camdyn wraps */
 #include <errno.h>
-#include <limits.h>
-#include <stdarg.h>
 #include <fcntl.h>
+#include <limits.h>
 #include <signal.h>
+#include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -380,7 +380,6 @@ static int cancel_command(int count, int key) {
  * (readline_line): the history keeps what was run. */
 extern HIST_ENTRY *_rl_saved_line_for_history;
 
-
 static void drop_undo_list(void) {
   if (rl_undo_list) rl_free_undo_list();
 }
@@ -401,11 +400,13 @@ static void free_list(UNDO_LIST *list) {
   rl_undo_list = keep;
 }
 
+static void saved_line_drop(void) {
+  if (saved_line_undo) free_list(saved_line_undo);
+  saved_line_undo = NULL;
+}
+
 static void saved_line_settle(void) {
-  if (saved_line_undo && !_rl_saved_line_for_history) {
-    free_list(saved_line_undo);
-    saved_line_undo = NULL;
-  }
+  if (!_rl_saved_line_for_history) saved_line_drop();
 }
 
 int rl_maybe_save_line(void) {
@@ -415,7 +416,7 @@ int rl_maybe_save_line(void) {
   int created = _rl_saved_line_for_history == NULL;
   int r = own ? own() : 0;
   if (_rl_saved_line_for_history) {
-    _rl_saved_line_for_history->data = NULL;
+    _rl_saved_line_for_history->data = NULL;   /* readline's own stored rl_undo_list there */
     if (created) {             /* the list goes aside with its line */
       saved_line_undo = rl_undo_list;
       rl_undo_list = NULL;
@@ -432,7 +433,6 @@ int rl_maybe_unsave_line(void) {
   if (!own) own = (int (*)(void))readline_own("rl_maybe_unsave_line");
   saved_line_settle();
   if (!_rl_saved_line_for_history) return own ? own() : 0;
-  _rl_saved_line_for_history->data = NULL;
   drop_undo_list();
   int r = own ? own() : 0;
   rl_undo_list = saved_line_undo;   /* the line is back, and its undo */
@@ -446,14 +446,12 @@ int _rl_free_saved_history_line(void) {
   static int (*own)(void) = NULL;
   if (!own) own = (int (*)(void))readline_own("_rl_free_saved_history_line");
   saved_line_settle();
-  if (_rl_saved_line_for_history) {
-    _rl_saved_line_for_history->data = NULL;
-    if (saved_line_undo) {
-      if (!rl_undo_list && strcmp(_rl_saved_line_for_history->line, rl_line_buffer) == 0) rl_undo_list = saved_line_undo;
-      else free_list(saved_line_undo);
-      saved_line_undo = NULL;
-    }
+  if (_rl_saved_line_for_history && saved_line_undo && !rl_undo_list &&
+      strcmp(_rl_saved_line_for_history->line, rl_line_buffer) == 0) {
+    rl_undo_list = saved_line_undo;
+    saved_line_undo = NULL;
   }
+  saved_line_drop();
   return own ? own() : 0;
 }
 
@@ -470,10 +468,8 @@ void rl_replace_from_history(HIST_ENTRY *entry, int flags) {
   if (!own) own = (void (*)(HIST_ENTRY *, int))readline_own("rl_replace_from_history");
   saved_line_settle();
   drop_undo_list();
-  entry->data = NULL;
-  if (own) own(entry, flags);
+  if (own) own(entry, flags);   /* rl_undo_list = entry->data: NULL, no entry holds a list */
   else rl_replace_line(entry->line, 0);
-  rl_undo_list = NULL;
 }
 
 /* The history's text, entries that editing changed: what they said when the
@@ -509,9 +505,9 @@ static void history_remember(int index, const char *line) {
  * edits stay, rather than an entry being written over another. */
 static void history_restore(void) {
   int same = history_base == history_was_base && history_length == history_was_length;
+  HIST_ENTRY **list = history_list();   /* replacing an entry keeps the array */
   for (int i = 0; i < history_was_n; i++) {
     int k = history_was[i].index;
-    HIST_ENTRY **list = history_list();
     if (same && list && k < history_length && strcmp(list[k]->line, history_was[i].line) != 0) {
       HIST_ENTRY *old = replace_history_entry(k, history_was[i].line, NULL);
       if (old) free_history_entry(old);
@@ -678,10 +674,7 @@ static int repl_getc(FILE *stream) {
 static char *readline_line(const char *prompt) {
   paste_end_sent = cancel_sent = 0;
   history_begin();
-  if (saved_line_undo) {      /* from the last line: it is over */
-    free_list(saved_line_undo);
-    saved_line_undo = NULL;
-  }
+  saved_line_drop();          /* a line put aside while the last line was typed: it is over */
   nsearch_starting = 0;
   char *line = readline(prompt);
   saved_line_settle();

@@ -116,27 +116,27 @@ def paste_megabyte(s, log):
         return not ok
     send(s, b"\x03", log)
     time.sleep(0.2)
+    def ready(timeout):
+        try:
+            s.expect(r"READY1\n> $", timeout=timeout)
+            return True
+        except AssertionError:
+            return False
     send(s, b"\x03\x15print('READY' .. 1)\n", log)   # typed ahead if something still runs
-    try:
-        s.expect(r"READY1\n> $", timeout=20)
-    except AssertionError:
+    if not ready(20):
         if ended():
             return
         # A typed Ctrl-C queued behind input the terminal's line discipline has
         # not taken in (a megabyte typed while an endless loop ran: the line
         # buffer is full) never becomes a signal, for any program: the kernel's
         # tty, not camdyn (a SIGINT sent as a signal stops the loop at once).
+        # Then the typed-ahead line may have gone into what the random keys
+        # left open (a search, a paste that swallowed a megabyte): typed
+        # again, as a user would, at a prompt that answers.
         os.kill(s.pid, signal.SIGINT)
-        try:
-            s.expect(r"READY1\n> $", timeout=20)
-        except AssertionError:
-            # The typed-ahead line may have gone into what the random keys left
-            # open (a search, a paste that swallowed a megabyte): typed again,
-            # as a user would, at a prompt that answers.
+        if not ready(20):
             send(s, b"\x07\x07\x03\x15print('READY' .. 1)\n", log)
-            try:
-                s.expect(r"READY1\n> $", timeout=30)
-            except AssertionError:
+            if not ready(30):
                 if ended():
                     return
                 debug_hang(s)

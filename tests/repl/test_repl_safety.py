@@ -154,21 +154,28 @@ def browsing_history_while_editing():
         s.close()
 
 
+def vi_session(history=()):
+    """A session in vi mode (an inputrc of its own), on a history of its own."""
+    state = tempfile.mkdtemp(prefix="camdyn-vi-")
+    os.makedirs(os.path.join(state, "camdyn"))
+    with open(os.path.join(state, "camdyn", "history"), "w") as f:
+        f.write("#camdyn history 2\n" + "".join(h + "\n" for h in history))
+    with open(os.path.join(state, "inputrc"), "w") as f:
+        f.write("set editing-mode vi\n")
+    env = {"XDG_STATE_HOME": state, "HOME": state, "NO_COLOR": "1", "INPUTRC": os.path.join(state, "inputrc")}
+    # (through a shell with the tty's XON/XOFF off, so that C-s reaches readline)
+    s = Session("/bin/sh", ["-c", "stty -ixon; exec \"$0\"", EXE], env=env)
+    s.expect(r"> $")
+    return s
+
+
 def an_incremental_search_that_runs_off_the_history():
     # readline 8.2 kept C-r/C-s's position in a line past that line's end
     # after a search ran off the history; the next C-r read past it
     # (heap-buffer-overflow under ASan). Reduced by review, vi mode, on this
     # history (src/app/repl.c: rl_message brings the position back).
-    state = tempfile.mkdtemp(prefix="camdyn-isearch-")
-    os.makedirs(os.path.join(state, "camdyn"))
-    hist = ["ab1 = 1", "ab2 = 2", "abc = 3", "b" + "x" * 400, "a" + "y" * 300 + " = 1", "ab1 = 1", "xyz = 9", "ab = 7"]
-    with open(os.path.join(state, "camdyn", "history"), "w") as f:
-        f.write("#camdyn history 2\n" + "".join(h + "\n" for h in hist))
-    with open(os.path.join(state, "inputrc"), "w") as f:
-        f.write("set editing-mode vi\n")
-    env = {"XDG_STATE_HOME": state, "HOME": state, "NO_COLOR": "1", "INPUTRC": os.path.join(state, "inputrc")}
-    s = Session("/bin/sh", ["-c", "stty -ixon; exec \"$0\"", EXE], env=env)   # C-s reaches readline, not the tty
-    s.expect(r"> $")
+    s = vi_session(["ab1 = 1", "ab2 = 2", "abc = 3", "b" + "x" * 400, "a" + "y" * 300 + " = 1", "ab1 = 1",
+                    "xyz = 9", "ab = 7"])
     for keys in ("\x12a\x0e", "\x1b3\x1b[A", "\x1bp\r", "\x1b3\x1b[A", "\x13", "1G", "\x12\x12\x1b\x1b>"):
         s.send(keys); time.sleep(0.01)
     s.drain(0.5)
@@ -183,12 +190,7 @@ def vi_motions_over_a_cut_multibyte_character():
     # hung for good) on a line ending in a cut UTF-8 sequence: a forward move
     # stepped back to the last character's start (src/app/repl.c,
     # _rl_forward_char_internal). Found by make fuzz-repl, seed 8088.
-    state = tempfile.mkdtemp(prefix="camdyn-vi-")
-    with open(os.path.join(state, "inputrc"), "w") as f:
-        f.write("set editing-mode vi\n")
-    env = {"XDG_STATE_HOME": state, "HOME": state, "NO_COLOR": "1", "INPUTRC": os.path.join(state, "inputrc")}
-    s = Session(EXE, env=env)
-    s.expect(r"> $")
+    s = vi_session()
     for motion in (b"0e", b"0ee", b"0w", b"0dw", b"0E", b"0cwx"):
         os.write(s.fd, b"\x1b[200~++\xf0\xb3\x1b[201~\x1b" + motion)
         time.sleep(0.2)
