@@ -1052,14 +1052,27 @@ Check.__tostring = function(r)
     for _, j in ipairs(r.jumps) do by[#by + 1] = j.what .. " at " .. deg(j.angle) end
     row("jumps", table.concat(by, ", ") .. (r.infinite_jerk and ": infinite jerk" or ""))
   end
+  for _, rp in ipairs(r.ramps or {}) do
+    local v = fmt.num(rp.velocity / 1e-3 * math.pi / 180, 3) .. " mm/°"
+    local line = string.format("%s %s–%s, %s, height %s, %s", rp.law:gsub("_", " "), deg(rp.from), deg(rp.to),
+      "segment " .. rp.segment, mm(rp.height), v)
+    row(rp.kind .. " ramp", line)
+    if rp.lash_at then
+      local what = rp.kind == "opening" and "takes up" or "gives back"
+      local at = rp.lash_on_ramp and "" or " (on the flank, past the ramp)"
+      local speed = rp.meet_speed and (string.format(", %.3g m/s at %s rpm", rp.meet_speed,
+        fmt.num(r.speed / (math.pi / 30), 4))) or ""
+      row("", string.format("%s %s lash at %s%s%s", what, mm(rp.lash), deg(rp.lash_at), at, speed))
+    end
+  end
   if r.note then row("note", r.note) end
   for i = 2, #L do L[i] = fmt.wrap(L[i], 80, string.rep(" ", 22)) end
   return table.concat(L, "\n")
 end
 do
   local check = cam_mt.__index.check
-  cam_mt.__index.check = function(c)
-    local r = setmetatable(check(c), Check)
+  cam_mt.__index.check = function(c, opts)
+    local r = setmetatable(check(c, opts), Check)
     local f = c:info().follower
     source_of[r] = {follower = f.kind == "flat" and "flat-faced" or f.kind, osc = f.kind == "oscillating"}
     return r

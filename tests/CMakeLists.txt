@@ -8,6 +8,11 @@ add_executable(test_engine c/test_engine.c)
 target_link_libraries(test_engine PRIVATE cdkernel)
 target_include_directories(test_engine PRIVATE c)
 add_test(NAME engine COMMAND test_engine)
+# The design side: ramps, lift crossings and valve timing.
+add_executable(test_design c/test_design.c)
+target_link_libraries(test_design PRIVATE cdkernel)
+target_include_directories(test_design PRIVATE c)
+add_test(NAME design COMMAND test_design)
 
 # Allocation-failure injection: the Lua allocator's and the kernel's k-th
 # allocation failing, over a build, runs, a sweep and a plot (tests/fuzz/oom.lua).

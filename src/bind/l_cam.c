@@ -6,6 +6,7 @@
 #include <string.h>
 
 #include "cd_cam.h"
+#include "cd_timing.h"
 #include "cdlua.h"
 
 /* A cam is a cdL_handle (cdlua.h) on a cd_cam. User values: 1 = the table
@@ -132,10 +133,101 @@ static int l_eccentric(lua_State *L) {
   return finish(L, c, cd_cam_eccentric_create(R, e, &f, &err), &err, fn);
 }
 
-/* camdyn.cam.segments{base_radius = Rb, follower = ..., {"rise", beta, lift = h, law = ...}, ...} */
+/* A ramp's own fields: height (required), velocity, and a ramp law by name. */
+static void read_ramp(lua_State *L, int si, int i, const char *fn, cd_segment *seg) {
+  lua_getfield(L, si, "lift");
+  if (!lua_isnil(L, -1))
+    cdL_error(L, fn, "segment %d: a ramp takes height = h (its lift from the base circle, m), not lift", i + 1);
+  lua_pop(L, 1);
+  lua_getfield(L, si, "height");
+  if (lua_isnil(L, -1))
+    cdL_error(L, fn, "segment %d: a ramp needs height = h (m, > 0: its lift from the base circle where it meets "
+                     "its flank, e.g. 0.3*mm)", i + 1);
+  lua_pop(L, 1);
+  seg->height = cdL_opt_number(L, si, fn, "height", 0, 1);
+  if (!(seg->height > 0.0)) cdL_error(L, fn, "segment %d: a ramp's height must be > 0 m (got %f)", i + 1, seg->height);
+  lua_getfield(L, si, "velocity");
+  int has_v = !lua_isnil(L, -1);
+  lua_pop(L, 1);
+  seg->velocity = has_v ? cdL_opt_number(L, si, fn, "velocity", 0, 1) : 0.0;
+  if (has_v && !(seg->velocity > 0.0))
+    cdL_error(L, fn, "segment %d: a ramp's velocity must be > 0 m/rad (lift per cam angle, e.g. 0.01*mm/deg; got %f)",
+              i + 1, seg->velocity);
+  lua_getfield(L, si, "law");
+  seg->ramp_law = CD_RAMP_CONSTANT_VELOCITY;
+  if (!lua_isnil(L, -1)) {
+    cd_error err;
+    if (lua_type(L, -1) != LUA_TSTRING)
+      cdL_error(L, fn, "segment %d: a ramp's law must be \"constant_velocity\", \"cosine\" or \"poly\" (got %s)", i + 1,
+                luaL_typename(L, -1));
+    if (cd_ramp_law_named(lua_tostring(L, -1), &seg->ramp_law, &err))
+      cdL_error(L, fn, "segment %d: %s", i + 1, err.msg);
+  }
+  lua_pop(L, 1);
+}
+
+/* One segment {"rise", beta, lift = h, law = ...}: its kind, angle and fields. */
+static void read_segment(lua_State *L, int si, int i, const char *fn, cd_segment *seg) {
+  static const char *const seg_keys[] = {"lift", "law", "height", "velocity", NULL};
+  if (!lua_istable(L, si))
+    cdL_error(L, fn, "segment %d must be a table like {\"rise\", beta, lift = h} (got %s)", i + 1, luaL_typename(L, si));
+  cdL_check_keys(L, si, fn, "segment.", seg_keys);
+  lua_rawgeti(L, si, 1);
+  const char *kind = lua_tostring(L, -1);
+  if (lua_type(L, -1) != LUA_TSTRING)
+    cdL_error(L, fn, "segment %d: first entry must be \"rise\", \"dwell\", \"return\" or \"ramp\" (got %s)", i + 1,
+              luaL_typename(L, -1));
+  if (strcmp(kind, "rise") == 0) seg->kind = CD_SEG_RISE;
+  else if (strcmp(kind, "dwell") == 0) seg->kind = CD_SEG_DWELL;
+  else if (strcmp(kind, "return") == 0) seg->kind = CD_SEG_RETURN;
+  else if (strcmp(kind, "ramp") == 0) seg->kind = CD_SEG_RAMP;
+  else cdL_error(L, fn, "segment %d: unknown kind '%s' (allowed: rise, dwell, return, ramp)", i + 1, kind);
+  lua_pop(L, 1);
+  lua_rawgeti(L, si, 2);
+  if (lua_type(L, -1) != LUA_TNUMBER)
+    cdL_error(L, fn, "segment %d: second entry must be its angle in rad (got %s)", i + 1, luaL_typename(L, -1));
+  seg->beta = lua_tonumber(L, -1);
+  lua_pop(L, 1);
+  if (seg->kind == CD_SEG_RAMP) {
+    read_ramp(L, si, i, fn, seg);
+    return;
+  }
+  lua_getfield(L, si, "height");
+  lua_getfield(L, si, "velocity");
+  if (!lua_isnil(L, -1) || !lua_isnil(L, -2))
+    cdL_error(L, fn, "segment %d: height and velocity belong to a ramp ({\"ramp\", beta, height = h, velocity = v})",
+              i + 1);
+  lua_pop(L, 2);
+  lua_getfield(L, si, "lift");
+  int has_lift = !lua_isnil(L, -1);
+  lua_pop(L, 1);
+  if (seg->kind == CD_SEG_RISE && !has_lift) cdL_error(L, fn, "segment %d: a rise needs lift = h (m, > 0)", i + 1);
+  if (seg->kind == CD_SEG_DWELL && has_lift) cdL_error(L, fn, "segment %d: a dwell takes no lift", i + 1);
+  seg->lift = has_lift ? cdL_opt_number(L, si, fn, "lift", 0, 1) : -1.0;
+  if (seg->kind == CD_SEG_RETURN && has_lift && !(seg->lift > 0.0))
+    cdL_error(L, fn, "segment %d: a return's lift must be > 0 (got %f)", i + 1, seg->lift);
+  lua_getfield(L, si, "law");
+  if (seg->kind == CD_SEG_DWELL) {
+    if (!lua_isnil(L, -1)) cdL_error(L, fn, "segment %d: a dwell takes no law", i + 1);
+  } else {
+    cd_error err;
+    if (lua_isnil(L, -1)) {
+      cd_law_named(&seg->law, "cycloidal", &err);
+    } else if (lua_type(L, -1) == LUA_TSTRING) {
+      if (cd_law_named(&seg->law, lua_tostring(L, -1), &err)) cdL_error(L, fn, "segment %d: %s", i + 1, err.msg);
+    } else if (cdL_tolaw(L, -1)) {
+      seg->law = *cdL_tolaw(L, -1);
+    } else {
+      cdL_error(L, fn, "segment %d: law must be a name or a camdyn.law (got %s)", i + 1, luaL_typename(L, -1));
+    }
+  }
+  lua_pop(L, 1);
+}
+
+/* camdyn.cam.segments{base_radius = Rb, follower = ..., {"rise", beta, lift = h, law = ...},
+ * {"ramp", beta, height = h, velocity = v, law = ...}, ...} */
 static int l_segments(lua_State *L) {
   static const char *const keys[] = {"base_radius", "follower", NULL};
-  static const char *const seg_keys[] = {"lift", "law", NULL};
   const char *fn = "camdyn.cam.segments";
   double rb;
   cd_follower f;
@@ -146,59 +238,7 @@ static int l_segments(lua_State *L) {
   memset(seg, 0, sizeof(cd_segment) * n);
   for (int i = 0; i < n; i++) {
     lua_rawgeti(L, 1, i + 1);
-    int si = lua_gettop(L);
-    if (!lua_istable(L, si))
-      return cdL_error(L, fn, "segment %d must be a table like {\"rise\", beta, lift = h} (got %s)", i + 1,
-                       luaL_typename(L, si));
-    cdL_check_keys(L, si, fn, "segment.", seg_keys);
-    lua_rawgeti(L, si, 1);
-    const char *kind = lua_tostring(L, -1);
-    if (lua_type(L, -1) != LUA_TSTRING)
-      return cdL_error(L, fn, "segment %d: first entry must be \"rise\", \"dwell\" or \"return\" (got %s)", i + 1,
-                       luaL_typename(L, -1));
-    if (strcmp(kind, "rise") == 0) seg[i].kind = CD_SEG_RISE;
-    else if (strcmp(kind, "dwell") == 0) seg[i].kind = CD_SEG_DWELL;
-    else if (strcmp(kind, "return") == 0) seg[i].kind = CD_SEG_RETURN;
-    else return cdL_error(L, fn, "segment %d: unknown kind '%s' (allowed: rise, dwell, return)", i + 1, kind);
-    lua_pop(L, 1);
-    lua_rawgeti(L, si, 2);
-    if (lua_type(L, -1) != LUA_TNUMBER)
-      return cdL_error(L, fn, "segment %d: second entry must be its angle in rad (got %s)", i + 1,
-                       luaL_typename(L, -1));
-    seg[i].beta = lua_tonumber(L, -1);
-    lua_pop(L, 1);
-    char what[48];
-    snprintf(what, sizeof what, "segment %d: lift", i + 1);
-    lua_getfield(L, si, "lift");
-    int has_lift = !lua_isnil(L, -1);
-    lua_pop(L, 1);
-    if (seg[i].kind == CD_SEG_RISE && !has_lift)
-      return cdL_error(L, fn, "segment %d: a rise needs lift = h (m, > 0)", i + 1);
-    if (seg[i].kind == CD_SEG_DWELL && has_lift)
-      return cdL_error(L, fn, "segment %d: a dwell takes no lift", i + 1);
-    seg[i].lift = has_lift ? cdL_opt_number(L, si, fn, "lift", 0, 1) : -1.0;
-    if (seg[i].kind == CD_SEG_RETURN && has_lift && !(seg[i].lift > 0.0))
-      return cdL_error(L, fn, "segment %d: a return's lift must be > 0 (got %f)", i + 1, seg[i].lift);
-    if (seg[i].kind != CD_SEG_DWELL) {
-      lua_getfield(L, si, "law");
-      cd_error err;
-      if (lua_isnil(L, -1)) {
-        cd_law_named(&seg[i].law, "cycloidal", &err);
-      } else if (lua_type(L, -1) == LUA_TSTRING) {
-        if (cd_law_named(&seg[i].law, lua_tostring(L, -1), &err))
-          return cdL_error(L, fn, "segment %d: %s", i + 1, err.msg);
-      } else if (cdL_tolaw(L, -1)) {
-        seg[i].law = *cdL_tolaw(L, -1);
-      } else {
-        return cdL_error(L, fn, "segment %d: law must be a name or a camdyn.law (got %s)", i + 1,
-                         luaL_typename(L, -1));
-      }
-      lua_pop(L, 1);
-    } else {
-      lua_getfield(L, si, "law");
-      if (!lua_isnil(L, -1)) return cdL_error(L, fn, "segment %d: a dwell takes no law", i + 1);
-      lua_pop(L, 1);
-    }
+    read_segment(L, lua_gettop(L), i, fn, &seg[i]);
     lua_pop(L, 1);
   }
   cdL_handle *c = newcam(L);
@@ -383,10 +423,88 @@ static void push_spans(lua_State *L, const cd_span *s, int n, int radius) {
   }
 }
 
+#define MAX_RAMPS 16
+
+/* Each ramp of a program as cam:check() lists it; with a lash (at the
+ * follower, m) where the lift reaches it and how fast: on an opening ramp the
+ * follower takes the lash up there and meets the valve at y' omega, on a
+ * closing ramp the valve seats there at that speed. */
+typedef struct ramp_report {
+  cd_ramp_info info;
+  int has_lash, on_ramp;
+  double at, slope;   /* rad, m/rad */
+} ramp_report;
+
+static int ramp_reports(const cd_cam *cam, double lash, ramp_report *out) {
+  cd_ramp_info info[MAX_RAMPS];
+  int n = cd_cam_ramps(cam, info, MAX_RAMPS);
+  if (n > MAX_RAMPS) n = MAX_RAMPS;
+  for (int i = 0; i < n; i++) {
+    ramp_report *r = &out[i];
+    r->info = info[i];
+    r->has_lash = 0;
+    if (!(lash > 0.0)) continue;
+    /* opening: from the ramp's foot up; closing: from its foot back */
+    int st = info[i].dir > 0 ? cd_cam_lift_crossing(cam, lash, info[i].from, 1, &r->at, &r->slope)
+                             : cd_cam_lift_crossing(cam, lash, info[i].to, -1, &r->at, &r->slope);
+    if (st) continue;
+    r->has_lash = 1;
+    double off = cd_wrap_angle(r->at - info[i].from);
+    r->on_ramp = off <= info[i].to - info[i].from + 1e-12;
+  }
+  return n;
+}
+
+/* cam:check{lash = l, speed = w}: both optional; lash at the follower, m. */
+static void check_options(lua_State *L, double *lash, double *speed) {
+  static const char *const keys[] = {"lash", "speed", NULL};
+  *lash = 0.0;
+  *speed = 0.0;
+  if (lua_isnoneornil(L, 2)) return;
+  if (!lua_istable(L, 2))
+    cdL_error(L, "cam:check", "takes an option table {lash = l, speed = w} (got %s)", luaL_typename(L, 2));
+  cdL_check_keys(L, 2, "cam:check", "", keys);
+  *lash = cdL_opt_number(L, 2, "cam:check", "lash", 0.0, 0);
+  *speed = cdL_opt_number(L, 2, "cam:check", "speed", 0.0, 0);
+  if (!(*lash >= 0.0)) cdL_error(L, "cam:check", "lash must be >= 0 m, at the follower (got %f)", *lash);
+  if (!(*speed >= 0.0)) cdL_error(L, "cam:check", "speed must be > 0 rad/s (got %f)", *speed);
+}
+
+static void push_ramps(lua_State *L, const ramp_report *rr, int n, double lash, double speed) {
+  lua_createtable(L, n, 0);
+  for (int i = 0; i < n; i++) {
+    const ramp_report *r = &rr[i];
+    lua_createtable(L, 0, 10);
+    lua_pushinteger(L, r->info.segment + 1);
+    lua_setfield(L, -2, "segment");
+    lua_pushstring(L, r->info.dir > 0 ? "opening" : "closing");
+    lua_setfield(L, -2, "kind");
+    lua_pushstring(L, cd_ramp_law_name(r->info.law));
+    lua_setfield(L, -2, "law");
+    setnum(L, "from", r->info.from);
+    setnum(L, "to", r->info.to);
+    setnum(L, "height", r->info.height);
+    setnum(L, "velocity", r->info.velocity);
+    if (r->has_lash) {
+      setnum(L, "lash", lash);
+      setnum(L, "lash_at", r->at);
+      setnum(L, "lash_velocity", fabs(r->slope));
+      lua_pushboolean(L, r->on_ramp);
+      lua_setfield(L, -2, "lash_on_ramp");
+      if (speed > 0.0) setnum(L, "meet_speed", fabs(r->slope) * speed);
+    }
+    lua_rawseti(L, -2, i + 1);
+  }
+}
+
 static int cam_check(lua_State *L) {
+  double lash, speed;
+  check_options(L, &lash, &speed);
   const cd_cam *cam = cdL_checkcam(L, 1);
   cd_cam_report r;
   cd_cam_check(cam, 7200, &r);
+  ramp_report rr[MAX_RAMPS];
+  int nramp = ramp_reports(cam, lash, rr);
   int flat = cd_cam_follower(cam)->kind == CD_FOLLOWER_FLAT;   /* read before allocating */
   lua_newtable(L);
   setnum(L, "max_pressure_angle", r.max_pressure_angle);
@@ -439,6 +557,12 @@ static int cam_check(lua_State *L) {
   lua_setfield(L, -2, "jumps");
   lua_pushboolean(L, infinite_jerk);
   lua_setfield(L, -2, "infinite_jerk");
+  if (nramp > 0) {
+    push_ramps(L, rr, nramp, lash, speed);
+    lua_setfield(L, -2, "ramps");
+  }
+  if (lash > 0.0) setnum(L, "lash", lash);
+  if (speed > 0.0) setnum(L, "speed", speed);
   return 1;
 }
 
@@ -481,7 +605,7 @@ static int cam_info(lua_State *L) {
     setnum(L, "radius", R);
     setnum(L, "eccentricity", e);
   } else if (kind == CD_CAM_SEGMENTS) {
-    static const char *const sk[] = {"rise", "dwell", "return"};
+    static const char *const sk[] = {"rise", "dwell", "return", "ramp"};
     lua_createtable(L, nseg, 0);
     for (int i = 0; i < nseg; i++) {
       cd_segment sc = *cd_cam_segment(cdL_checkcam(L, 1), i);   /* after each allocation */
@@ -493,7 +617,14 @@ static int cam_info(lua_State *L) {
       setnum(L, "beta", s->beta);
       setnum(L, "lift0", s->y0);
       setnum(L, "dlift", s->dy);
-      if (s->kind != CD_SEG_DWELL) {
+      if (s->kind == CD_SEG_RAMP) {
+        lua_pushstring(L, cd_ramp_law_name(s->ramp_law));
+        lua_setfield(L, -2, "law");
+        lua_pushstring(L, s->dir > 0 ? "opening" : "closing");
+        lua_setfield(L, -2, "ramp");
+        setnum(L, "height", s->height);
+        setnum(L, "velocity", s->velocity);
+      } else if (s->kind != CD_SEG_DWELL) {
         lua_pushstring(L, s->law.name);
         lua_setfield(L, -2, "law");
       }

@@ -5,6 +5,7 @@
 #include "cd_util.h"
 
 #include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -149,32 +150,256 @@ cd_cam *cd_cam_eccentric_create(double radius, double ecc, const cd_follower *f,
   return checked(cam, err);
 }
 
-static const char *const seg_kind_name[] = {"rise", "dwell", "return"};
+static const char *const seg_kind_name[] = {"rise", "dwell", "return", "ramp"};
+
+static void segment_eval(const cd_segment *s, double phi, double y[4]);
+
+/* ------------------------------------------------------------ ramps */
+
+static const char *const ramp_law_names[] = {"constant_velocity", "cosine", "poly", NULL};
+
+const char *cd_ramp_law_name(cd_ramp_law law) {
+  return law >= CD_RAMP_CONSTANT_VELOCITY && law <= CD_RAMP_POLY ? ramp_law_names[law] : "?";
+}
+
+int cd_ramp_law_named(const char *name, cd_ramp_law *law, cd_error *err) {
+  for (int i = 0; ramp_law_names[i]; i++)
+    if (strcmp(name, ramp_law_names[i]) == 0) {
+      *law = (cd_ramp_law)i;
+      return CD_OK;
+    }
+  return cd_fail(err, CD_EINVAL, "unknown ramp law '%s' (known: constant_velocity, cosine, poly)", name);
+}
+
+/* The blend a flank is given to start at a ramp's velocity: g(0) = 0,
+ * g'(0) = 1, the second and third derivatives zero there, and g with its first
+ * three derivatives zero at u = 1:
+ * g = u (1 - u)^4 (1 + 4 u + 10 u^2) = u - 20 u^4 + 45 u^5 - 36 u^6 + 10 u^7. */
+static const cd_law blend_law = {.kind = CD_LAW_POLY, .name = "blend", .ncoef = 8,
+                                 .coef = {0, 1, 0, 0, -20, 45, -36, 10}};
+
+/* The opening ramp's lift r and its derivatives per unit u, in lift units,
+ * at u in [0, 1] (0 on the base circle, 1 at the flank). */
+static void ramp_shape(const cd_segment *s, double u, double r[4]) {
+  double h = s->height, vb = s->velocity * s->beta;
+  switch (s->ramp_law) {
+    case CD_RAMP_CONSTANT_VELOCITY: {
+      double a = s->accel;
+      if (u < a) {   /* the velocity grows along a cycloid S(t) = t - sin(2 pi t) / (2 pi) */
+        double t = u / a, c = cos(CD_TWO_PI * t), sn = sin(CD_TWO_PI * t);
+        r[0] = vb * a * (0.5 * t * t + (c - 1.0) / (CD_TWO_PI * CD_TWO_PI));
+        r[1] = vb * (t - sn / CD_TWO_PI);
+        r[2] = vb * (1.0 - c) / a;
+        r[3] = vb * CD_TWO_PI * sn / (a * a);
+      } else {
+        r[0] = vb * (0.5 * a + u - a);
+        r[1] = vb;
+        r[2] = r[3] = 0.0;
+      }
+      break;
+    }
+    case CD_RAMP_COSINE: {
+      double k = 0.5 * CD_PI, c = cos(k * u), sn = sin(k * u);
+      r[0] = h * (1.0 - c);
+      r[1] = h * k * sn;
+      r[2] = h * k * k * c;
+      r[3] = -h * k * k * k * sn;
+      break;
+    }
+    case CD_RAMP_POLY: {
+      double f[4];
+      cd_law_eval(&s->ramp_poly, u, f);
+      for (int k = 0; k < 4; k++) r[k] = h * f[k];
+      break;
+    }
+  }
+}
+
+/* Works out a ramp's own shape from its height, length and velocity (a
+ * velocity <= 0 takes the law's own), refusing a ramp that cannot be built:
+ * each message names the segment and says what would fit. */
+static int ramp_setup(cd_segment *s, int i, const char *u, cd_error *err) {
+  double h = s->height, b = s->beta, v = s->velocity;
+  double deg = CD_PI / 180.0;
+  if (!(h > 0.0 && isfinite(h)))
+    return cd_fail(err, CD_EINVAL, "segment %d (ramp): height must be > 0 %s (got %g)", i + 1, u, h);
+  if (!isfinite(v))
+    return cd_fail(err, CD_EINVAL, "segment %d (ramp): velocity must be finite (got %g)", i + 1, v);
+  switch (s->ramp_law) {
+    case CD_RAMP_CONSTANT_VELOCITY:
+      if (!(v > 0.0)) v = 4.0 * h / (3.0 * b);
+      /* the velocity builds up over a fraction a of the ramp: h = v b (1 - a / 2) */
+      if (!(v * b > h * (1.0 + 1e-9)))
+        return cd_fail(err, CD_EINVAL,
+                       "segment %d (ramp): at velocity %g %s/rad (%.4g %s/deg) a %.4g deg ramp rises at most %g %s, "
+                       "less than its height %g %s: give velocity > height/beta = %g %s/rad (%.4g %s/deg), a longer "
+                       "ramp or a lower height", i + 1, v, u, v * deg, u, b / deg, v * b, u, h, u, h / b, u,
+                       h / b * deg, u);
+      if (v * b > 2.0 * h * (1.0 + 1e-12))
+        return cd_fail(err, CD_EINVAL,
+                       "segment %d (ramp): at velocity %g %s/rad (%.4g %s/deg) a %.4g deg ramp overshoots its height "
+                       "%g %s even if it spends all of it speeding up: give velocity <= 2 height/beta = %g %s/rad "
+                       "(%.4g %s/deg), a shorter ramp or a larger height", i + 1, v, u, v * deg, u, b / deg, h, u,
+                       2 * h / b, u, 2 * h / b * deg, u);
+      s->accel = fmin(1.0, 2.0 * (1.0 - h / (v * b)));
+      break;
+    case CD_RAMP_COSINE: {
+      double own = 0.5 * CD_PI * h / b;
+      if (v > 0.0 && fabs(v - own) > 1e-6 * own)
+        return cd_fail(err, CD_EINVAL,
+                       "segment %d (ramp): a cosine ramp's velocity is pi height / (2 beta) = %g %s/rad (%.4g %s/deg), "
+                       "not %g: leave velocity out, or use law = \"constant_velocity\" for a velocity of your own",
+                       i + 1, own, u, own * deg, u, v);
+      v = own;
+      break;
+    }
+    case CD_RAMP_POLY: {
+      if (!(v > 0.0)) v = 2.0 * h / b;
+      double w = v * b / h;
+      const double a0[4] = {0, 0, 0, 0}, a1[4] = {1, w, 0, 0};
+      if (cd_law_poly(&s->ramp_poly, a0, 4, a1, 4, err)) return CD_EINVAL;
+      snprintf(s->ramp_poly.name, sizeof s->ramp_poly.name, "ramp poly");
+      /* s' = p' + w q' is linear in w and turns negative near u = 0 once
+         w > 7/3 (p' ~ 140 u^3, q' ~ -60 u^3): sampled, to say where */
+      for (int k = 1; k < 1024; k++) {
+        double f[4];
+        cd_law_eval(&s->ramp_poly, k / 1024.0, f);
+        if (f[1] < 0.0)
+          return cd_fail(err, CD_EINVAL,
+                         "segment %d (ramp): a poly ramp of %.4g deg and height %g %s at velocity %g %s/rad (%.4g "
+                         "%s/deg) would fall back on its way up (%.4g deg into it): keep velocity <= 7/3 height/beta "
+                         "= %g %s/rad (%.4g %s/deg)", i + 1, b / deg, h, u, v, u, v * deg, u, b * k / 1024.0 / deg,
+                         7.0 / 3.0 * h / b, u, 7.0 / 3.0 * h / b * deg, u);
+      }
+      break;
+    }
+    default:
+      return cd_fail(err, CD_EINVAL, "segment %d (ramp): unknown ramp law %d", i + 1, (int)s->ramp_law);
+  }
+  s->velocity = v;
+  return CD_OK;
+}
+
+/* A flank next to a ramp must start (rise) or end (return) at rest in its own
+ * law, or the blend cannot make its velocity meet the ramp's; and the blended
+ * flank must keep moving one way, or the ramp's velocity is more than the
+ * flank carries. The largest velocity it carries is the smallest of
+ * (|dy| s' / beta) / (-g') over the stretch where the blend slows it. */
+static int check_flank(const cd_segment *s, int i, int ramp, const char *u, cd_error *err) {
+  double deg = CD_PI / 180.0, f[4], g[4];
+  int rise = s->kind == CD_SEG_RISE;
+  cd_law_eval(&s->law, rise ? 0.0 : 1.0, f);
+  double vend = s->dy * f[1] / s->beta;   /* the law's own velocity where the ramp joins, m/rad */
+  double scale = fabs(s->dy) / s->beta;
+  if (fabs(vend) > 1e-9 * scale + 1e-15)
+    return cd_fail(err, CD_EINVAL,
+                   "segment %d (%s, law '%s') cannot meet the ramp (segment %d) with finite acceleration: its law %s "
+                   "at %g %s/rad of its own, on top of the ramp's; use a law that %s at rest (cycloidal, poly345, "
+                   "poly4567, modtrap, modsine, harmonic)", i + 1, seg_kind_name[s->kind], s->law.name, ramp + 1,
+                   rise ? "starts" : "ends", vend, u, rise ? "starts" : "ends");
+  double v = rise ? s->v0 : -s->v1, vmax = HUGE_VAL;   /* the ramp's speed, > 0 */
+  int bad = 0;
+  double bad_at = 0.0;
+  for (int k = 1; k < 2048; k++) {
+    double x = k / 2048.0;
+    cd_law_eval(&s->law, x, f);
+    cd_law_eval(&blend_law, rise ? x : 1.0 - x, g);
+    double own = fabs(s->dy) * f[1] / s->beta;   /* >= 0: the flank's own speed */
+    if (g[1] < 0.0) vmax = fmin(vmax, own / -g[1]);
+    if (!bad && own + v * g[1] < 0.0) {
+      bad = 1;
+      bad_at = s->start + x * s->beta;
+    }
+  }
+  if (bad)
+    return cd_fail(err, CD_EINVAL,
+                   "segment %d (%s, law '%s', %.4g deg): the ramp's velocity %g %s/rad (%.4g %s/deg, segment %d) is "
+                   "more than this flank can carry: its lift would turn back at %.4g deg; keep the ramp's velocity "
+                   "below %g %s/rad (%.4g %s/deg), or make the flank longer or its lift larger", i + 1,
+                   seg_kind_name[s->kind], s->law.name, s->beta / deg, v, u, v * deg, u, ramp + 1, bad_at / deg, vmax,
+                   u, vmax * deg, u);
+  return CD_OK;
+}
 
 /* Fills each segment's start, lift and change, and refuses a program that is
  * impossible: a return of more than the lift reached (the cam would dip below
- * its base circle), a law that takes the lift below zero, or a program that
- * is not back on the base circle at 2 pi. Rounding in given lifts (5 - 3 - 2
- * mm) is absorbed into the last change so the program closes exactly. */
+ * its base circle), a law that takes the lift below zero, a ramp that meets no
+ * flank, or a program that is not back on the base circle at 2 pi. Rounding in
+ * given lifts (5 - 3 - 2 mm) is absorbed into the last change so the program
+ * closes exactly. */
 static int chain_segments(cd_cam *cam, cd_error *err) {
   double start = 0.0, y = 0.0, top = 0.0;
-  int last_move = -1;
+  int last_move = -1, n = cam->nseg;
   const char *u = cam->follower.kind == CD_FOLLOWER_OSCILLATING ? "rad" : "m";   /* a swing or a lift */
-  for (int i = 0; i < cam->nseg; i++) {
+  for (int i = 0; i < n; i++)
+    if (cam->seg[i].kind == CD_SEG_RAMP) {
+      int st = ramp_setup(&cam->seg[i], i, u, err);
+      if (st) return st;
+    }
+  for (int i = 0; i < n; i++) {
     cd_segment *s = &cam->seg[i];
+    const cd_segment *prev = i > 0 ? &cam->seg[i - 1] : NULL, *next = i + 1 < n ? &cam->seg[i + 1] : NULL;
     s->start = start;
     s->y0 = y;
+    s->v0 = s->v1 = 0.0;
     double tol = 1e-9 * fmax(top, fabs(s->lift)) + 1e-15;
     switch (s->kind) {
-      case CD_SEG_RISE: s->dy = s->lift; break;
+      case CD_SEG_RISE:
+        s->dy = s->lift;
+        if (prev && prev->kind == CD_SEG_RAMP && prev->dir > 0) s->v0 = prev->velocity;
+        break;
       case CD_SEG_DWELL: s->dy = 0.0; break;
-      case CD_SEG_RETURN:
-        if (s->lift >= 0.0 && s->lift > y + tol)
+      case CD_SEG_RETURN: {
+        int closing = next && next->kind == CD_SEG_RAMP;
+        double to = closing ? next->height : 0.0;   /* a closing ramp takes the rest */
+        if (closing && !(y > to + tol))
           return cd_fail(err, CD_EINVAL,
-                         "segment %d: the return's lift %g %s is more than the %g %s reached, so the cam would "
+                         "segment %d (return) starts at lift %g %s, not above the height %g %s of the closing ramp "
+                         "after it (segment %d)", i + 1, y, u, to, u, i + 2);
+        if (s->lift >= 0.0 && s->lift > y - to + tol)
+          return cd_fail(err, CD_EINVAL,
+                         "segment %d: the return's lift %g %s is more than the %g %s reached%s, so the cam would "
                          "go below its base circle; give at most %g %s, or leave lift out to return all of it",
-                         i + 1, s->lift, u, y, u, y, u);
-        s->dy = s->lift < 0.0 || s->lift > y ? -y : -s->lift;
+                         i + 1, s->lift, u, y - to, u, closing ? " above the closing ramp" : "", y - to, u);
+        if (closing && s->lift >= 0.0 && fabs(y - s->lift - to) > tol)
+          return cd_fail(err, CD_EINVAL,
+                         "segment %d: the return comes down to %g %s, but the closing ramp after it (segment %d) "
+                         "starts at its height %g %s: give lift = %g %s, or leave lift out", i + 1, y - s->lift, u,
+                         i + 2, to, u, y - to, u);
+        s->dy = s->lift < 0.0 || s->lift > y - to ? -(y - to) : -s->lift;
+        if (closing) {
+          s->dy = -(y - to);
+          s->v1 = -next->velocity;
+        }
+        break;
+      }
+      case CD_SEG_RAMP:
+        if (prev && prev->kind == CD_SEG_RETURN) {
+          s->dir = -1;
+          s->dy = -s->height;
+        } else if (next && next->kind == CD_SEG_RISE) {
+          s->dir = 1;
+          s->dy = s->height;
+          if (fabs(y) > tol)
+            return cd_fail(err, CD_EINVAL,
+                           "segment %d (opening ramp) starts at lift %g %s: a ramp rises from the base circle, so it "
+                           "follows a dwell on it (or starts the program)", i + 1, y, u);
+        } else {
+          if (i == n - 1 && cam->seg[0].kind == CD_SEG_RISE)
+            return cd_fail(err, CD_EINVAL,
+                           "segment %d (ramp) cannot meet a flank with finite acceleration: an opening ramp at the "
+                           "end of the program cannot lead across 2*pi into segment 1; start the program with the "
+                           "ramp instead", i + 1);
+          if (i == 0 && cam->seg[n - 1].kind == CD_SEG_RETURN)
+            return cd_fail(err, CD_EINVAL,
+                           "segment 1 (ramp) cannot meet a flank with finite acceleration: a closing ramp at the "
+                           "start cannot follow the last segment across 2*pi; end the program with the ramp instead");
+          return cd_fail(err, CD_EINVAL,
+                         "segment %d (ramp) cannot meet a flank with finite acceleration: it ends at %g %s/rad, but "
+                         "the %s after it starts at rest; a ramp comes right before a rise (an opening ramp) or right "
+                         "after a return (a closing ramp)", i + 1, s->velocity, u,
+                         next ? seg_kind_name[next->kind] : "revolution's end");
+        }
         break;
     }
     if (s->kind != CD_SEG_DWELL) last_move = i;
@@ -184,28 +409,37 @@ static int chain_segments(cd_cam *cam, cd_error *err) {
   }
   double tol = 1e-9 * top + 1e-15;
   if (fabs(y) > tol) {
-    const cd_segment *s = &cam->seg[cam->nseg - 1];
+    const cd_segment *s = &cam->seg[n - 1];
     return cd_fail(err, CD_EINVAL,
                    "the program ends at lift %g %s, not 0: segment %d (%s, the last) leaves the follower off "
                    "the base circle at 2*pi; a program must close: add a return, or leave out a return's lift "
-                   "to come all the way down", y, u, cam->nseg, seg_kind_name[s->kind]);
+                   "to come all the way down", y, u, n, seg_kind_name[s->kind]);
   }
-  if (last_move >= 0) cam->seg[last_move].dy -= y;   /* rounding only: closes exactly */
+  if (last_move >= 0 && cam->seg[last_move].kind != CD_SEG_RAMP)
+    cam->seg[last_move].dy -= y;   /* rounding only: closes exactly */
+  /* flanks next to ramps: the velocities meet and the flank carries them */
+  for (int i = 0; i < n; i++) {
+    const cd_segment *s = &cam->seg[i];
+    int st = CD_OK;
+    if (s->kind == CD_SEG_RISE && s->v0 != 0.0) st = check_flank(s, i, i - 1, u, err);
+    if (s->kind == CD_SEG_RETURN && s->v1 != 0.0) st = check_flank(s, i, i + 1, u, err);
+    if (st) return st;
+  }
   /* a law that dips below its start (a user's polynomial) sends the follower
      below the base circle */
-  for (int i = 0; i < cam->nseg; i++) {
+  for (int i = 0; i < n; i++) {
     const cd_segment *s = &cam->seg[i];
     if (s->kind == CD_SEG_DWELL) continue;
     for (int k = 0; k <= 512; k++) {
-      double f[4];
-      cd_law_eval(&s->law, k / 512.0, f);
-      double yk = s->y0 + s->dy * f[0];
-      if (yk < -1e-9 * top - 1e-15)
+      double f[4], phi = s->start + s->beta * k / 512.0;
+      segment_eval(s, phi, f);
+      if (f[0] < -1e-9 * top - 1e-15)
         return cd_fail(err, CD_EINVAL,
                        "segment %d (%s, law '%s'): the lift goes below the base circle (%g %s at %.4g deg); "
                        "a law that overshoots its ends cannot start or end on the base circle",
-                       i + 1, seg_kind_name[s->kind], s->law.name, yk, u,
-                       (s->start + s->beta * k / 512.0) * 180.0 / CD_PI);
+                       i + 1, seg_kind_name[s->kind],
+                       s->kind == CD_SEG_RAMP ? cd_ramp_law_name(s->ramp_law) : s->law.name, f[0], u,
+                       phi * 180.0 / CD_PI);
     }
   }
   return CD_OK;
@@ -230,6 +464,10 @@ cd_cam *cd_cam_segments_create(double rb, const cd_follower *f, const cd_segment
     }
     if (seg[i].kind == CD_SEG_RISE && !(seg[i].lift > 0.0 && isfinite(seg[i].lift))) {
       cd_fail(err, CD_EINVAL, "segment %d: a rise needs lift > 0 (got %g)", i + 1, seg[i].lift);
+      return NULL;
+    }
+    if (seg[i].kind == CD_SEG_RAMP && !(seg[i].height > 0.0 && isfinite(seg[i].height))) {
+      cd_fail(err, CD_EINVAL, "segment %d: a ramp needs height > 0 (got %g)", i + 1, seg[i].height);
       return NULL;
     }
     if (seg[i].kind == CD_SEG_RETURN && !isfinite(seg[i].lift)) {
@@ -342,18 +580,68 @@ static int find_segment(const cd_cam *cam, double phi) {
   return lo;
 }
 
+/* A segment's lift: a dwell's constant, a ramp's shape (mirrored when it
+ * closes), or a flank's law plus the blends that make it meet its ramps. */
 static void segment_eval(const cd_segment *s, double phi, double y[4]) {
   if (s->kind == CD_SEG_DWELL) {
     y[0] = s->y0;
     y[1] = y[2] = y[3] = 0.0;
     return;
   }
-  double f[4], b = s->beta;
-  cd_law_eval(&s->law, (phi - s->start) / b, f);
+  double f[4], b = s->beta, u = (phi - s->start) / b;
+  if (u < 0.0) u = 0.0;
+  if (u > 1.0) u = 1.0;
+  if (s->kind == CD_SEG_RAMP) {
+    double r[4];
+    ramp_shape(s, s->dir > 0 ? u : 1.0 - u, r);   /* closing: the mirror image r(1 - u) */
+    double sg = s->dir > 0 ? 1.0 : -1.0;
+    y[0] = r[0];
+    y[1] = sg * r[1] / b;
+    y[2] = r[2] / (b * b);
+    y[3] = sg * r[3] / (b * b * b);
+    return;
+  }
+  cd_law_eval(&s->law, u, f);
   y[0] = s->y0 + s->dy * f[0];
   y[1] = s->dy * f[1] / b;
   y[2] = s->dy * f[2] / (b * b);
   y[3] = s->dy * f[3] / (b * b * b);
+  if (s->v0 != 0.0) {   /* + beta v0 g(u) */
+    double g[4];
+    cd_law_eval(&blend_law, u, g);
+    y[0] += b * s->v0 * g[0];
+    y[1] += s->v0 * g[1];
+    y[2] += s->v0 * g[2] / b;
+    y[3] += s->v0 * g[3] / (b * b);
+  }
+  if (s->v1 != 0.0) {   /* - beta v1 g(1 - u) */
+    double g[4];
+    cd_law_eval(&blend_law, 1.0 - u, g);
+    y[0] -= b * s->v1 * g[0];
+    y[1] += s->v1 * g[1];
+    y[2] -= s->v1 * g[2] / b;
+    y[3] += s->v1 * g[3] / (b * b);
+  }
+}
+
+int cd_cam_ramps(const cd_cam *cam, cd_ramp_info *out, int max) {
+  int k = 0;
+  for (int i = 0; i < cam->nseg; i++) {
+    const cd_segment *s = &cam->seg[i];
+    if (s->kind != CD_SEG_RAMP) continue;
+    if (k < max) {
+      cd_ramp_info *r = &out[k];
+      r->segment = i;
+      r->dir = s->dir;
+      r->from = s->start;
+      r->to = s->start + s->beta;
+      r->height = s->height;
+      r->velocity = s->velocity;
+      r->law = s->ramp_law;
+    }
+    k++;
+  }
+  return k;
 }
 
 void cd_cam_eval(const cd_cam *cam, double phi, double y[4]) {

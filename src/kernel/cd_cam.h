@@ -34,18 +34,51 @@ typedef struct cd_follower {
   double youngs, poisson;   /* E (Pa) and nu of the follower and the cam (steel: 210e9, 0.3) */
 } cd_follower;
 
-typedef enum cd_segment_kind { CD_SEG_RISE, CD_SEG_DWELL, CD_SEG_RETURN } cd_segment_kind;
+typedef enum cd_segment_kind { CD_SEG_RISE, CD_SEG_DWELL, CD_SEG_RETURN, CD_SEG_RAMP } cd_segment_kind;
 
-/* One segment of a rise-dwell-return program. */
+/* How a ramp's lift grows from the base circle to the flank (valve cams take
+ * the lash up on it at a low, known velocity). Each starts on the base circle
+ * with zero velocity and acceleration where it can, and meets its flank at its
+ * velocity with zero acceleration. */
+typedef enum cd_ramp_law {
+  CD_RAMP_CONSTANT_VELOCITY,  /* the velocity builds up along a cycloid, then stays constant:
+                                 jerk finite everywhere (the common valve-cam ramp) */
+  CD_RAMP_COSINE,             /* y = h (1 - cos(pi u / 2)): its velocity is pi h / (2 beta); the
+                                 acceleration starts at once on the base circle (jerk infinite there) */
+  CD_RAMP_POLY                /* the degree-7 polynomial with zero velocity, acceleration and jerk on
+                                 the base circle and the ramp's velocity, zero acceleration and jerk
+                                 at the flank */
+} cd_ramp_law;
+
+/* One segment of a rise-dwell-return program. A ramp right before a rise is
+ * an opening ramp (from the base circle up to its height); a ramp right after
+ * a return is a closing ramp, its mirror image (from its height down to the
+ * base circle). The flank next to a ramp starts (or ends) at the ramp's
+ * velocity: its law is added a blend v beta g(u), g = u (1 - u)^4 (1 + 4 u +
+ * 10 u^2), whose value and first three derivatives vanish at the far end, so
+ * velocity, acceleration and jerk are continuous where the law's own are zero
+ * at its ends (for poly4567 the result is Norton's polynomial with that end
+ * velocity). */
 typedef struct cd_segment {
   cd_segment_kind kind;
   double beta;     /* duration, rad (> 0) */
   double lift;     /* rise: lift gained, m (> 0); return: lift lost, m
-                      (< 0 means "all the lift there is") */
+                      (< 0 means "all the lift there is", down to a closing ramp's height) */
   cd_law law;      /* rise and return only */
+  cd_ramp_law ramp_law;   /* ramp only */
+  double height;   /* ramp: lift where it meets its flank, from the base circle, m (> 0) */
+  double velocity; /* ramp: lift per cam angle where it meets its flank, m/rad (> 0);
+                      <= 0: the law's own (cosine: pi h / (2 beta); constant velocity:
+                      4 h / (3 beta), built up over half the ramp; poly: 2 h / beta) */
   double start;    /* filled by cd_cam_segments_create: start angle, rad */
   double y0;       /* filled: lift at the start, m */
   double dy;       /* filled: signed lift change, m */
+  int dir;         /* filled, ramps: +1 opening, -1 closing */
+  double accel;    /* filled, constant-velocity ramps: the fraction of the ramp over which
+                      the velocity builds up, (0, 1] */
+  cd_law ramp_poly;       /* filled, poly ramps: the normalized polynomial */
+  double v0, v1;   /* filled, flanks: velocity at the start and at the end that the blend
+                      adds, m/rad (a ramp's, signed; 0 without a ramp) */
 } cd_segment;
 
 typedef enum cd_cam_kind { CD_CAM_ECCENTRIC, CD_CAM_SEGMENTS, CD_CAM_SPLINE } cd_cam_kind;
@@ -116,6 +149,21 @@ typedef struct cd_span {
   double from, to;
   double min_radius, min_radius_at;   /* concave stretches: smallest |radius|, m; where, rad */
 } cd_span;
+
+/* A program's ramps, in order: the segment (0-based), opening (+1) or closing
+ * (-1), where it lies, its height (m) and its velocity where it meets its
+ * flank (m/rad, positive for both). Returns how many (0 for other cams). */
+typedef struct cd_ramp_info {
+  int segment, dir;
+  double from, to;      /* rad */
+  double height;        /* m */
+  double velocity;      /* m/rad */
+  cd_ramp_law law;
+} cd_ramp_info;
+int cd_cam_ramps(const cd_cam *cam, cd_ramp_info *out, int max);
+const char *cd_ramp_law_name(cd_ramp_law law);
+/* The law named ("constant_velocity", "cosine", "poly"); CD_EINVAL otherwise. */
+int cd_ramp_law_named(const char *name, cd_ramp_law *law, cd_error *err);
 
 /* Every extreme is the true one over the closed pieces of the profile: the
  * segments of a program (one-sided limits at their ends included, where a
