@@ -6,6 +6,7 @@
 #include <string.h>
 
 #include "cd_cam.h"
+#include "cd_table.h"
 #include "cd_timing.h"
 #include "cdlua.h"
 
@@ -267,13 +268,163 @@ static double *read_list(lua_State *L, int tbl, const char *fname, const char *f
   return v;
 }
 
-/* camdyn.cam.table{angle = {...}, lift = {...}, base_radius = Rb, follower = ...} */
+/* ------------------------------------------------------- measured tables */
+
+/* A parsed table held by a userdata, so a Lua error (or a failed
+ * allocation) before it is copied out frees it. */
+static int table_tmp_gc(lua_State *L) {
+  cd_table_free(lua_touserdata(L, 1));
+  return 0;
+}
+
+static cd_table *new_table_tmp(lua_State *L) {
+  cd_table *t = lua_newuserdatauv(L, sizeof *t, 0);
+  memset(t, 0, sizeof *t);
+  if (luaL_newmetatable(L, "camdyn.TableParse")) {
+    lua_pushcfunction(L, table_tmp_gc);
+    lua_setfield(L, -2, "__gc");
+  }
+  lua_setmetatable(L, -2);
+  return t;
+}
+
+/* A unit for the file's columns: a name, or a factor to SI. */
+static double column_unit(lua_State *L, const char *fn, const char *field, int angle, int osc) {
+  static const char *const lengths[] = {"m", "cm", "mm", "um", "in", NULL};
+  static const double lfac[] = {1.0, 1e-2, 1e-3, 1e-6, 25.4e-3};
+  static const char *const angles[] = {"deg", "rad", NULL};
+  static const double afac[] = {CD_PI / 180.0, 1.0};
+  lua_getfield(L, 1, field);
+  double f = 0.0;
+  if (lua_type(L, -1) == LUA_TNUMBER) {
+    f = lua_tonumber(L, -1);
+    if (!(f > 0.0 && isfinite(f)))
+      cdL_error(L, fn, "%s must be a unit name or a factor > 0 to SI (got %f)", field, f);
+  } else if (lua_type(L, -1) == LUA_TSTRING) {
+    const char *u = lua_tostring(L, -1);
+    int use_angle = angle || osc;
+    const char *const *names = use_angle ? angles : lengths;
+    const double *fac = use_angle ? afac : lfac;
+    for (int i = 0; names[i]; i++)
+      if (strcmp(u, names[i]) == 0) f = fac[i];
+    if (f == 0.0)
+      cdL_error(L, fn, "%s = '%s' is not a unit of its column (allowed: %s)", field, u,
+                use_angle ? "\"deg\", \"rad\"" : "\"mm\", \"m\", \"cm\", \"um\", \"in\"");
+  } else if (lua_isnil(L, -1)) {
+    cdL_error(L, fn, "with file = ..., give %s = the unit of its column (%s)", field,
+              angle ? "\"deg\" or \"rad\"" : (osc ? "\"deg\" or \"rad\": a swing" : "\"mm\", \"m\", \"um\" or \"in\""));
+  } else {
+    cdL_error(L, fn, "%s must be a unit name such as \"%s\" (got %s)", field, angle || osc ? "deg" : "mm",
+              luaL_typename(L, -1));
+  }
+  lua_pop(L, 1);
+  return f;
+}
+
+/* columns = {angle, lift}: two numbers (1-based) or two header names. */
+static void read_columns(lua_State *L, const char *fn, cd_table_spec *spec) {
+  lua_getfield(L, 1, "columns");
+  spec->col_angle = 0;
+  spec->col_lift = 0;
+  spec->name_angle = spec->name_lift = NULL;
+  if (lua_isnil(L, -1)) {
+    lua_pop(L, 1);
+    return;
+  }
+  if (!lua_istable(L, -1) || lua_rawlen(L, -1) != 2)
+    cdL_error(L, fn, "columns must be {angle, lift}: two column numbers or header names (got %s)", luaL_typename(L, -1));
+  for (int k = 1; k <= 2; k++) {
+    lua_rawgeti(L, -1, k);
+    if (lua_type(L, -1) == LUA_TNUMBER) {
+      lua_Number c = lua_tonumber(L, -1);
+      if (!(c >= 1 && c <= 64 && c == floor(c)))
+        cdL_error(L, fn, "columns[%d] must be a column number from 1 to 64 (got %f)", k, c);
+      if (k == 1) spec->col_angle = (int)c; else spec->col_lift = (int)c;
+    } else if (lua_type(L, -1) == LUA_TSTRING) {
+      if (k == 1) spec->name_angle = lua_tostring(L, -1); else spec->name_lift = lua_tostring(L, -1);
+    } else {
+      cdL_error(L, fn, "columns[%d] must be a column number or a header name (got %s)", k, luaL_typename(L, -1));
+    }
+    lua_pop(L, 1);   /* the names stay alive in the options table */
+  }
+  lua_pop(L, 1);
+}
+
+/* The file's text, as a Lua string on the stack (bounded: a table of a
+ * million lines is some 30 MB). */
+static const char *read_text(lua_State *L, const char *fn, const char *path, size_t *len) {
+  FILE *fp = fopen(path, "rb");
+  if (!fp) cdL_error(L, fn, "cannot read '%s': %s", path, strerror(errno));
+  luaL_Buffer b;
+  luaL_buffinit(L, &b);
+  size_t total = 0, n;
+  do {
+    char *p = luaL_prepbuffsize(&b, 65536);
+    n = fread(p, 1, 65536, fp);
+    luaL_addsize(&b, n);
+    total += n;
+  } while (n == 65536 && total <= (size_t)256 << 20);
+  int bad = ferror(fp);
+  fclose(fp);
+  if (bad) cdL_error(L, fn, "cannot read '%s': a read error", path);
+  if (total > (size_t)256 << 20) cdL_error(L, fn, "'%s' is larger than 256 MB: not a lift table", path);
+  luaL_pushresult(&b);
+  return lua_tolstring(L, -1, len);
+}
+
+/* camdyn.cam.table{file = "lift.csv", angle = "deg", lift = "mm", columns = {1, 2}, ...}:
+ * the points converted to SI and turned into [0, 2 pi) in increasing order
+ * (a table may start anywhere, e.g. at -180 deg). */
+static int table_from_file(lua_State *L, const char *fn, double rb, const cd_follower *f) {
+  lua_getfield(L, 1, "file");
+  const char *path = cdL_checkpath(L, -1, fn);
+  int osc = f->kind == CD_FOLLOWER_OSCILLATING;
+  double fa = column_unit(L, fn, "angle", 1, 0), fl = column_unit(L, fn, "lift", 0, osc);
+  cd_table_spec spec;
+  read_columns(L, fn, &spec);
+  spec.period = CD_TWO_PI / fa;
+  size_t len;
+  const char *text = read_text(L, fn, path, &len);
+  cd_table *t = new_table_tmp(L);
+  cd_error err;
+  if (cd_table_parse(text, len, &spec, t, &err)) return cdL_error(L, fn, "%s: %s", path, err.msg);
+  int n = t->n;
+  double *a = lua_newuserdatauv(L, sizeof(double) * n, 0);
+  double *y = lua_newuserdatauv(L, sizeof(double) * n, 0);
+  int k0 = 0;
+  for (int i = 0; i < n; i++) {
+    a[i] = cd_wrap_angle(t->angle[i] * fa);
+    y[i] = t->lift[i] * fl;
+    if (i > 0 && a[i] < a[i - 1]) k0 = i;   /* where the wrap starts the revolution again */
+  }
+  double *ra = lua_newuserdatauv(L, sizeof(double) * n, 0);
+  double *ry = lua_newuserdatauv(L, sizeof(double) * n, 0);
+  for (int i = 0; i < n; i++) {
+    ra[i] = a[(k0 + i) % n];
+    ry[i] = y[(k0 + i) % n];
+  }
+  cdL_handle *c = newcam(L);
+  keep_params(L, -1, 1);
+  cd_cam *cam = cd_cam_spline_create(rb, f, ra, ry, n, &err);
+  if (!cam) return cdL_error(L, fn, "%s: %s", path, err.msg);
+  return finish(L, c, cam, &err, fn);
+}
+
+/* camdyn.cam.table{angle = {...}, lift = {...}, base_radius = Rb, follower = ...}, or
+ * {file = path, angle = unit, lift = unit, ...} */
 static int l_table(lua_State *L) {
-  static const char *const keys[] = {"angle", "lift", "base_radius", "follower", NULL};
+  static const char *const keys[] = {"angle", "lift", "base_radius", "follower", "file", "columns", NULL};
   const char *fn = "camdyn.cam.table";
   double rb;
   cd_follower f;
   read_profile(L, fn, keys, &rb, &f);
+  lua_getfield(L, 1, "file");
+  int from_file = !lua_isnil(L, -1);
+  lua_pop(L, 1);
+  if (from_file) return table_from_file(L, fn, rb, &f);
+  lua_getfield(L, 1, "columns");
+  if (!lua_isnil(L, -1)) return cdL_error(L, fn, "columns belongs to a table read from a file (file = \"lift.csv\")");
+  lua_pop(L, 1);
   int na, nl;
   double *a = read_list(L, 1, fn, "angle", &na);
   double *y = read_list(L, 1, fn, "lift", &nl);

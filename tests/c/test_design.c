@@ -12,6 +12,7 @@
 
 #include "cd_cam.h"
 #include "cd_law.h"
+#include "cd_table.h"
 #include "cd_timing.h"
 #include "check.h"
 
@@ -301,6 +302,70 @@ static void timing_and_lash_crossings_on_a_valve_cam(void) {
   cd_cam_destroy(cam);
 }
 
+
+/* ------------------------------------------------------------ tables */
+
+static int parse(const char *text, cd_table_spec spec, cd_table *t, cd_error *err) {
+  return cd_table_parse(text, strlen(text), &spec, t, err);
+}
+
+static const cd_table_spec deg_spec = {.period = 360};
+
+/* CSV with a header and comments, whitespace without, a repeated closing
+ * point dropped; the values as written. */
+static void tables_read_csv_and_whitespace(void) {
+  cd_table t;
+  cd_error err;
+  const char *csv = "# measured on the rig\nangle [deg], lift [mm]\n0, 0\n90, 1.5  # flank\n\n180,3\n270,1.5\n360,0\n";
+  CHECK(parse(csv, deg_spec, &t, &err) == CD_OK);
+  CHECK(t.n == 4 && t.has_header && t.closed_by_point);
+  CHECK_NEAR(t.angle[1], 90, 0);
+  CHECK_NEAR(t.lift[1], 1.5, 0);
+  cd_table_free(&t);
+  const char *ws = "-180 3\n -90\t1.5\n0 0\r\n90 1.5\n";
+  CHECK(parse(ws, deg_spec, &t, &err) == CD_OK);
+  CHECK(t.n == 4 && !t.has_header && !t.closed_by_point);
+  CHECK_NEAR(t.angle[0], -180, 0);
+  cd_table_free(&t);
+  /* columns by header name, semicolons */
+  cd_table_spec named = {.name_angle = "cam", .name_lift = "valve", .period = 360};
+  const char *semi = "crank;cam;valve\n0;0;0\n180;90;1\n360;180;2\n540;270;1\n";
+  CHECK(parse(semi, named, &t, &err) == CD_OK);
+  CHECK(t.n == 4);
+  CHECK_NEAR(t.lift[2], 2, 0);
+  cd_table_free(&t);
+}
+
+/* Each bad table names its line and says why. */
+static void bad_tables_name_the_line(void) {
+  cd_table t;
+  cd_error err;
+  struct { const char *text, *want; } bad[] = {
+    {"0 0\n90 1\n180 x2\n270 1\n", "line 3: the lift 'x2' (column 2) is not a number"},
+    {"0,0\n90,,1\n180,2\n270,1\n", "line 2: the lift (column 2) is empty"},
+    {"0 0\n90 1\n80 2\n270 1\n", "line 3: angle 80 does not come after 90 (line 2)"},
+    {"0 0\n90\n180 2\n270 1\n", "line 2: 1 column, but column 2 is wanted"},
+    {"a b\n0 0\nc d\n180 2\n270 1\n", "line 3: the angle 'c' (column 1) is not a number"},
+    {"0 0\n90 1\n180 2\n", "needs at least 4 points"},
+    {"0 0\n90 1\n180 2\n270 1\n360 0.5\n", "the table does not close: line 5 gives lift 0.5"},
+    {"0 0\n30 1\n60 2\n90 1\n120 0\n", "does not cover a revolution"},
+    {"0 0\n90 1\n180 2\n270 1\n400 0\n", "line 5: angle 400 is more than one revolution"},
+    {"0 0\n90 1\n180 2\n270 3\n", "the table does not close: from its last lift 3 (line 4)"},
+  };
+  for (size_t i = 0; i < sizeof bad / sizeof bad[0]; i++) {
+    CHECK(parse(bad[i].text, deg_spec, &t, &err) == CD_EINVAL);
+    if (!strstr(err.msg, bad[i].want)) {
+      check_failures++;
+      fprintf(stderr, "  FAIL table %zu: '%s' lacks '%s'\n", i, err.msg, bad[i].want);
+    }
+  }
+  cd_table_spec named = {.name_angle = "deg", .name_lift = "lift", .period = 360};
+  CHECK(parse("deg mm\n0 0\n90 1\n180 2\n270 1\n", named, &t, &err) == CD_EINVAL);
+  CHECK(strstr(err.msg, "line 1: the header has no column 'lift' (it has: deg, mm)") != NULL);
+  CHECK(parse("0 0\n90 1\n180 2\n270 1\n", named, &t, &err) == CD_EINVAL);
+  CHECK(strstr(err.msg, "no header line") != NULL);
+}
+
 #define T(f) {#f, f}
 static const test_case tests[] = {
   T(constant_velocity_ramp_matches_closed_form),
@@ -310,6 +375,8 @@ static const test_case tests[] = {
   T(impossible_ramps_are_refused_naming_the_segment),
   T(eccentric_timing_matches_arccos),
   T(timing_and_lash_crossings_on_a_valve_cam),
+  T(tables_read_csv_and_whitespace),
+  T(bad_tables_name_the_line),
 };
 #undef T
 
