@@ -127,4 +127,15 @@ T.raises(seg{rp{v = v}, {"rise", 120 * deg, lift = 10 * mm, height = 1}, back, r
 T.raises(seg{rp{v = v}, {"rise", 120 * deg, lift = 10 * mm, law = camdyn.law("poly", {0, 1}, {1, 0})}, back, rp{v = v},
   {"dwell", 60 * deg}}, "segment 2 (rise, law 'poly(2,2)') cannot meet the ramp (segment 1) with finite acceleration")
 
+-- the reference's example program runs as written and is the cam tested here
+do
+  local block = camdyn._docs["reference.md"]:match("```lua\n(valve_cam = .-)```")
+  T.ok(block, "docs/reference.md shows a ramp program")
+  local env = setmetatable({camdyn = camdyn, mm = mm, deg = deg}, {__index = _G})
+  assert(load(block, "reference.md", "t", env))()
+  for _, a in ipairs{5, 29, 31, 150, 285} do
+    T.eq(env.valve_cam:eval(a * deg), (ramped:cam():eval(a * deg)), "the reference's ramp program at " .. a .. " deg")
+  end
+end
+
 T.done()
