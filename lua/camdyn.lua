@@ -1091,6 +1091,10 @@ camdyn._help = help
 -- lesson(), lesson.list(): guided lessons in the REPL (lua/lesson.lua, lessons/).
 camdyn.lesson = require("camdyn.lesson")
 
+---------------------------------------------------------------- design
+-- valve timing, polydyne cams (lua/design.lua, issue 23)
+require("camdyn.design")
+
 ---------------------------------------------------------------- guarded entry points
 -- What the fuzzer (tests/fuzz/fuzz.lua) taught: a method written in Lua, given
 -- another type as self, a closed object, or an object whose parent was

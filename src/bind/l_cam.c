@@ -717,6 +717,34 @@ static int cam_check(lua_State *L) {
   return 1;
 }
 
+/* cam:timing{check = c}: where the lift rises through and falls back through
+ * the check lift (m), in cam angles (rad); the Lua side adds crank angles. */
+static int cam_timing(lua_State *L) {
+  static const char *const keys[] = {"check", "crank", "tdc", NULL};
+  double check = 0.0;
+  if (!lua_isnoneornil(L, 2)) {
+    if (!lua_istable(L, 2))
+      return cdL_error(L, "cam:timing", "takes an option table {check = 1*mm} (got %s)", luaL_typename(L, 2));
+    cdL_check_keys(L, 2, "cam:timing", "", keys);
+    check = cdL_opt_number(L, 2, "cam:timing", "check", 0.0, 0);
+  }
+  const cd_cam *cam = cdL_checkcam(L, 1);
+  cd_timing t;
+  cd_error err;
+  if (cd_cam_timing(cam, check, &t, &err)) return cdL_error(L, "cam:timing", "%s", err.msg);
+  lua_createtable(L, 0, 10);
+  setnum(L, "check", t.check);
+  setnum(L, "open", t.open);
+  setnum(L, "close", t.close);
+  setnum(L, "duration", t.duration);
+  setnum(L, "centre", t.centre);
+  setnum(L, "max_lift", t.max_lift);
+  setnum(L, "max_lift_at", t.max_lift_at);
+  setnum(L, "open_velocity", t.open_slope);
+  setnum(L, "close_velocity", t.close_slope);
+  return 1;
+}
+
 /* Everything is read from the kernel before the first allocation, or after
  * the last one (an allocation may run a finalizer that closes the cam). */
 static int cam_info(lua_State *L) {
@@ -814,7 +842,7 @@ void cdL_open_cam(lua_State *L, int camdyn) {
     {"eval", cam_eval}, {"pressure_angle", cam_pressure_angle},
     {"curvature_radius", cam_curvature_radius}, {"surface", cam_surface},
     {"write_profile", cam_write_profile}, {"check", cam_check}, {"info", cam_info},
-    {"params", cam_params}, {NULL, NULL}
+    {"params", cam_params}, {"timing", cam_timing}, {NULL, NULL}
   };
   static const luaL_Reg meta[] = {
     {"__gc", cam_gc}, {"__close", cam_gc}, {"__tostring", cam_tostring}, {NULL, NULL}
