@@ -4,6 +4,7 @@
 -- (drawn when stderr is a terminal). Prints the wall time (goal <= 20 s),
 -- runs/s/core, the CPU time and the map itself. Run on demand: make bench
 --   camdyn bench/bench_float_map.lua [threads]
+local internal = debug.getregistry()["camdyn.internal"]   -- camdyn's private table (src/bind/cdlua.h)
 local threads = tonumber(arg[1]) or 2
 local U = camdyn.units
 local mm, rpm = U.mm, U.rpm
@@ -32,9 +33,9 @@ local function study()
   }
 end
 
-local t0, c0 = camdyn._now(), os.clock()
+local t0, c0 = internal.now(), os.clock()
 local res = study()
-local wall, cpu = camdyn._now() - t0, os.clock() - c0
+local wall, cpu = internal.now() - t0, os.clock() - c0
 local n, failed = #res.rows, 0
 for _, row in ipairs(res.rows) do if row.error then failed = failed + 1 end end
 

@@ -1,5 +1,6 @@
 -- bench_sweep.lua: a sweep of a few hundred dynamic runs on 1 thread and on
 -- every core: throughput (runs/s) and speedup. Run on demand: make bench
+local internal = debug.getregistry()["camdyn.internal"]   -- camdyn's private table (src/bind/cdlua.h)
 local U = camdyn.units
 local mm, rpm = U.mm, U.rpm
 local cam = camdyn.cam.eccentric{radius = 20 * mm, eccentricity = 5 * mm}
@@ -20,7 +21,7 @@ local function study(threads, kinematic)
   }
 end
 
-local cores = camdyn._cpu_count()
+local cores = internal.cpu_count()
 print(string.format("%d cores", cores))
 for _, kin in ipairs{false, true} do
   local times = {}
@@ -28,9 +29,9 @@ for _, kin in ipairs{false, true} do
   for _, th in ipairs{1, cores} do
     local best = math.huge
     for _ = 1, 3 do
-      local t0 = camdyn._now()
+      local t0 = internal.now()
       local res = study(th, kin)
-      best = math.min(best, camdyn._now() - t0)
+      best = math.min(best, internal.now() - t0)
       n = #res
     end
     times[th] = best
@@ -55,9 +56,9 @@ local big = {
   threads = cores,
 }
 collectgarbage()
-local t0, c0 = camdyn._now(), os.clock()
+local t0, c0 = internal.now(), os.clock()
 local res = camdyn.sweep(big)
-local el, cpu = camdyn._now() - t0, os.clock() - c0
+local el, cpu = internal.now() - t0, os.clock() - c0
 local bad = 0
 for _, r in ipairs(res) do if r.error then bad = bad + 1 end end
 print(string.format("\n%d dynamic runs (2 rev, 1441 samples, 2 measures) on %d threads: %.2f s, %.0f runs/s, "

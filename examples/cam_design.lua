@@ -34,4 +34,4 @@ print(string.format("\nundercut cam: undercut = %s from %.1f° to %.1f°, max pr
   tostring(chk.undercut), chk.undercut_from / deg, chk.undercut_to / deg, chk.max_pressure_angle / deg))
 
 -- The classic s-v-a-j diagram of the cycloidal program, in the terminal.
-program("cycloidal"):svaj{speed = 3000 * rpm}:plot{height = 6, ascii = not camdyn._plot.utf8_locale()}
+program("cycloidal"):svaj{speed = 3000 * rpm}:plot{height = 6}

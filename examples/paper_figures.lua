@@ -41,7 +41,14 @@ local figures = {
 }
 local where = "paper's valve train, motor drive (stall 10 N m, no-load 3200 rpm)"
 
-local gnuplot = camdyn._plot.have_gnuplot()
+-- the files need gnuplot; the terminal plots need nothing
+local function have_gnuplot()
+  local p = io.popen("command -v gnuplot 2>/dev/null")
+  local found = p ~= nil and (p:read("a") or ""):match("%S") ~= nil
+  if p then p:close() end
+  return found
+end
+local gnuplot = have_gnuplot()
 if gnuplot then
   local ok = os.execute("mkdir -p '" .. folder:gsub("'", "'\\''") .. "'")
   if not ok then error("paper_figures: cannot create the folder " .. folder, 0) end
@@ -55,9 +62,9 @@ for _, fig in ipairs(figures) do
   print()
   print(fig.caption)
   print("  " .. where)
-  spec.width = math.min(camdyn._plot.columns(), 80)
+  local cols = tonumber(os.getenv("COLUMNS"))
+  spec.width = cols and cols >= 20 and math.min(math.floor(cols), 80) or 80
   spec.height = #fig.channels == 1 and 10 or 4
-  spec.ascii = not camdyn._plot.utf8_locale()
   spec.title = nil
   h:plot(spec)
   -- as files: the caption names the paper's figure

@@ -1,7 +1,8 @@
 -- camdyn.draw: drawings to scale, in the terminal (braille or ASCII, equal
--- aspect) and as SVG: the cam's working surface (cam:plot) and the whole
--- mechanism at a cam angle (train:draw, train:animate).
-local camdyn = ...
+-- aspect) and as SVG, and the methods that draw and animate: the cam's
+-- working surface (cam:plot), the whole mechanism at a cam angle (train:draw,
+-- train:animate, ct:draw) and as a run moved it (h:draw, h:animate).
+local camdyn, internal = ...
 local P = require("camdyn.plot")
 local D = {}
 
@@ -254,6 +255,322 @@ function D.compliant_pose(st, k, l1, s)
   local z = math.max(0, r * y - lash) + s * off
   return {y = y, psi = math.asin(math.max(-1, math.min(1, y / l1))), z = z, top = r * y + s * st["lash.gap"],
     surge = s * st["spring.surge"]}
+end
+
+---------------------------------------------------------------- drawing and animation methods
+local draw, plot = D, P
+local T = internal.types
+local cam_mt, hist_mt, ct_mt = T.Cam, T.History, T.Compliant
+local tmethods = T.Train.__index
+local fmt = internal.fmt
+local units = camdyn.units
+local mm, deg = fmt.mm, fmt.deg
+
+local function check_opts(opts, fname, allowed)
+  if opts == nil then return {} end
+  if type(opts) ~= "table" then internal.raise(fname .. ": options must be a table (got " .. type(opts) .. ")") end
+  for k in pairs(opts) do
+    if not allowed[k] then
+      local names = {}
+      for n in pairs(allowed) do names[#names + 1] = n end
+      table.sort(names)
+      internal.raise(string.format("%s: unknown option '%s' (allowed: %s)", fname, tostring(k), table.concat(names, ", ")))
+    end
+  end
+  -- a drawing's size in characters (or an SVG's in pixels): bounded, so a
+  -- huge width cannot grow a string of gigabytes
+  for k, hi in pairs{width = 4000, height = 2000} do
+    local v = opts[k]
+    if v ~= nil and (type(v) ~= "number" or v ~= math.floor(v) or v < 4 or v > hi) then
+      internal.raise(string.format("%s: %s must be a whole number from 4 to %d (got %s)", fname, k, hi, tostring(v)))
+    end
+  end
+  return opts
+end
+
+local function check_phi(phi, fname)
+  if type(phi) ~= "number" or phi ~= phi or math.abs(phi) == math.huge then
+    internal.raise(fname .. ": phi must be a finite number, rad (got " .. tostring(phi) .. ")")
+  end
+end
+
+-- cam:plot{phi = 0, width, height, ascii, text, file = "cam.svg"}: the working
+-- surface (x-y, equal aspect) with the base circle.
+function cam_mt.__index.plot(c, opts)
+  opts = check_opts(opts, "cam:plot", {phi = true, width = true, height = true, ascii = true, text = true,
+    file = true, title = true, colour = true})
+  local phi = opts.phi or 0
+  check_phi(phi, "cam:plot")
+  local shapes, b = draw.cam_shapes(c, phi)
+  local title = opts.title or (tostring(c):gsub("^cam%s+", "") .. string.format("   (φ = %s)", deg(phi)))
+  if opts.file then return draw.svg(shapes, opts.file, {title = title, width = opts.width}, "cam:plot") end
+  local text = draw.render(shapes, {bounds = b, width = opts.width or 60, height = opts.height,
+    ascii = opts.ascii, colour = opts.colour, title = title})
+  if opts.text then return text end
+  print(text)
+end
+
+-- train:draw(phi) or train:draw{phi = ..., file = "mech.svg", width, ascii, text}
+function tmethods.draw(tr, opts)
+  if type(opts) == "number" then opts = {phi = opts} end
+  opts = check_opts(opts, "train:draw", {phi = true, width = true, height = true, ascii = true, text = true,
+    file = true, title = true, colour = true})
+  local phi = opts.phi or 0
+  check_phi(phi, "train:draw")
+  local shapes = draw.train_shapes(tr, phi)
+  local st = tr:state(phi)
+  local title = opts.title or string.format("φ = %s   lift %s   valve %s   spring %s N", deg(phi),
+    mm(st["tappet.y"]), mm(st["valve.z"]), fmt.num(st["spring.force"], 4))
+  if opts.file then return draw.svg(shapes, opts.file, {title = title, width = opts.width}, "train:draw") end
+  local text = draw.render(shapes, {width = opts.width or math.min(plot.columns(), 80), height = opts.height,
+    ascii = opts.ascii, colour = opts.colour, title = title})
+  if opts.text then return text end
+  print(text)
+end
+
+-- Checks the options animations share; the error names the caller.
+local function check_animation(opts, fname)
+  local fps = opts.fps or 20
+  if type(fps) ~= "number" or not (fps >= 1 and fps <= 60) then
+    internal.raise(fname .. ": fps must be from 1 to 60 (got " .. tostring(fps) .. ")")
+  end
+  for _, k in ipairs{"width", "height"} do
+    local v = opts[k]
+    if v ~= nil and (math.type(v) ~= "integer" and not (type(v) == "number" and v == math.floor(v)) or v < 4 or v > 1000) then
+      internal.raise(string.format("%s: %s must be a whole number from 4 to 1000 (got %s)", fname, k, tostring(v)))
+    end
+  end
+  local n = opts.frames
+  if n ~= nil and (type(n) ~= "number" or n ~= math.floor(n) or n < 1 or n > 100000) then
+    internal.raise(fname .. ": frames must be a whole number from 1 to 100000 (got " .. tostring(n) .. ")")
+  end
+  return fps
+end
+
+-- The bounds of every frame's shapes together: one fixed scale.
+local function bounds_of(frames)
+  local b = {math.huge, -math.huge, math.huge, -math.huge}
+  for _, shapes in ipairs(frames) do
+    for _, sh in ipairs(shapes) do
+      for _, p in ipairs(sh.pts) do
+        b[1], b[2] = math.min(b[1], p[1]), math.max(b[2], p[1])
+        b[3], b[4] = math.min(b[3], p[2]), math.max(b[4], p[2])
+      end
+    end
+  end
+  return b
+end
+
+-- Plays frames in the terminal: frame(i) returns the shapes and title of
+-- frame i (0-based) of n, drawn at the fixed `bounds`, each over the last with
+-- every line cleared, sized to fit the terminal's rows (less the title's
+-- lines and the prompt that follows); a key or Ctrl-C stops it quietly and
+-- the terminal is restored.
+local function play(frame, n, bounds, opts, fps, title_lines)
+  local rows = opts.height or math.max(4, (internal.term_rows and internal.term_rows() or tonumber(os.getenv("LINES")) or 24)
+    - 2 - title_lines)
+  local width = opts.width or math.min(plot.columns(), 80)
+  local tty = internal.isatty(1)
+  local out = io.stdout
+  local ok, err = pcall(function()
+    if tty then out:write("\27[?25l\27[H\27[2J") end
+    for i = 0, n - 1 do
+      local shapes, title = frame(i)
+      local text = draw.render(shapes, {bounds = bounds, width = width, height = rows,
+        ascii = opts.ascii, colour = opts.colour, title = title})
+      if tty then
+        out:write("\27[H", (text:gsub("\n", "\27[K\n")), "\27[K\n\27[J")
+      else
+        out:write(text, "\n")
+      end
+      out:flush()
+      if internal.wait_key(1 / fps) then break end
+    end
+  end)
+  if tty then out:write("\27[?25h") end
+  out:flush()
+  if not ok then
+    -- Ctrl-C is how a lecturer stops it: not an error
+    if tostring(err):find("interrupted") then
+      internal.clear_interrupt()
+      return
+    end
+    error(err, 0)
+  end
+end
+
+-- train:animate{speed = omega, revolutions = 1, fps = 20, width, height}: plays
+-- the mechanism in the terminal at one fixed scale (the bounds of the whole
+-- revolution).
+function tmethods.animate(tr, opts)
+  opts = check_opts(opts, "train:animate", {speed = true, revolutions = true, fps = true, width = true,
+    height = true, ascii = true, frames = true, colour = true})
+  local w = opts.speed or 30 * units.rpm
+  if type(w) ~= "number" or not (w > 0) or w == math.huge then
+    internal.raise("train:animate: speed must be a number > 0, rad/s (got " .. tostring(w) .. ")")
+  end
+  local fps = check_animation(opts, "train:animate")
+  local rev = opts.revolutions or 1
+  if type(rev) ~= "number" or not (rev > 0 and rev <= 100) then
+    internal.raise("train:animate: revolutions must be in (0, 100] (got " .. tostring(rev) .. ")")
+  end
+  local frames = opts.frames or math.max(2, math.floor(rev * 2 * math.pi / w * fps + 0.5))
+  local probe = {}
+  for k = 0, 23 do probe[#probe + 1] = draw.train_shapes(tr, 2 * math.pi * k / 24) end
+  play(function(i)
+    local phi = rev * 2 * math.pi * i / frames
+    local st = tr:state(phi)
+    return draw.train_shapes(tr, phi), string.format("φ = %s   lift %s   valve %s   spring %s N", deg(phi),
+      mm(st["tappet.y"]), mm(st["valve.z"]), fmt.num(st["spring.force"], 4))
+  end, frames, bounds_of(probe), opts, fps, 1)
+end
+
+---------------------------------------------------------------- runs drawn
+-- h:draw(t) and h:animate{} draw the mechanism as a run moved it: a rigid
+-- run where its train puts the parts; a compliant run with its gaps (the
+-- follower off the cam, the lash, the valve off its seat) drawn `gaps` times
+-- their size (draw.compliant_pose), so a float or a bounce can be seen.
+
+local function is_compliant(h) return h:info().model == "compliant" end
+
+-- The gap scale of a compliant history: opts.gaps, else one that makes its
+-- largest gap visible (draw.gap_scale).
+local function gap_scale_of(h, opts, fname)
+  local s = opts.gaps
+  if s ~= nil then
+    if type(s) ~= "number" or not (s >= 1 and s <= 1e6) then
+      internal.raise(fname .. ": gaps must be a number from 1 (true scale) to 1e6 (got " .. tostring(s) .. ")")
+    end
+    return s
+  end
+  local _, cam_gap = h:range("cam.gap")
+  local _, lash_gap = h:range("lash.gap")
+  local largest = math.max(cam_gap, lash_gap)
+  local b = h:measure("bounce_height")
+  if b == b then largest = math.max(largest, b) end
+  return draw.gap_scale(largest, h:model():train():params().rocker.l2)
+end
+
+-- The shapes and title lines of a history's state st.
+local function history_frame(h, st, s)
+  local model = h:model()
+  local head = string.format("t = %s ms   φ = %s   ", fmt.num(st.t * 1e3, 4), deg(st.phi))
+  if st.omega and h:info().drive ~= "speed" then head = head .. string.format("%s rpm   ", fmt.num(st.omega / units.rpm, 4)) end
+  if not is_compliant(h) then
+    local pose = {y = st["tappet.y"], psi = st["rocker.psi"], z = st["valve.z"]}
+    return draw.train_shapes(model, st.phi, pose), head .. string.format("lift %s   valve %s   spring %s N",
+      mm(st["tappet.y"]), mm(st["valve.z"]), fmt.num(st["spring.force"], 4))
+  end
+  local tr = model:train()
+  local pose, gaps = draw.compliant_pose(st, model:terms(), tr:params().rocker.l1, s)
+  local function gap(v) return v > 0 and mm(v) or "0" end
+  local z = st["valve.z"]
+  local title = head .. string.format("valve %s (rigid %s)", z > 0 and mm(z) or "shut", mm(st["valve.z_rigid"]))
+    .. "\n" .. string.format("gaps%s:  cam %s   lash %s", s == 1 and " (true scale)" or (" drawn ×" .. string.format("%g", s)),
+      gap(st["cam.gap"]), gap(st["lash.gap"]))
+  return draw.train_shapes(tr, st.phi, pose), title
+end
+
+local draw_opts = {t = true, phi = true, gaps = true, width = true, height = true, ascii = true, text = true,
+  file = true, title = true, colour = true}
+
+-- h:draw(t) or h:draw{t = ..., phi = ..., gaps = s, width, height, ascii, text, file}
+function hist_mt.methods.draw(h, opts)
+  if type(opts) == "number" then opts = {t = opts} end
+  opts = check_opts(opts, "h:draw", draw_opts)
+  local i = h:info()
+  local st
+  if opts.t ~= nil and opts.phi ~= nil then internal.raise("h:draw: give t or phi, not both") end
+  if opts.phi ~= nil then
+    check_phi(opts.phi, "h:draw")
+    local lo, hi = h:range("phi")
+    if opts.phi < lo - 1e-9 or opts.phi > hi + 1e-9 then
+      internal.raise(string.format("h:draw: phi must be within the run's %s … %s (got %s)", deg(lo), deg(hi), deg(opts.phi)))
+    end
+    st = h:at_angle(opts.phi)
+  else
+    local t = opts.t or i.t0
+    if type(t) ~= "number" or not (t >= i.t0 - 1e-12 and t <= i.t1 + 1e-12) then
+      internal.raise(string.format("h:draw: t must be within the run's %s … %s s (got %s); a cam angle is h:draw{phi = ...}",
+        fmt.num(i.t0, 4), fmt.num(i.t1, 4), tostring(t)))
+    end
+    st = h:at(math.max(i.t0, math.min(i.t1, t)))
+  end
+  local s = is_compliant(h) and gap_scale_of(h, opts, "h:draw") or 1
+  local shapes, title = history_frame(h, st, s)
+  title = opts.title or title
+  if opts.file then return draw.svg(shapes, opts.file, {title = title:gsub("\n", "   "), width = opts.width}, "h:draw") end
+  local text = draw.render(shapes, {width = opts.width or math.min(plot.columns(), 80), height = opts.height,
+    ascii = opts.ascii, colour = opts.colour, title = title})
+  if opts.text then return text end
+  print(text)
+end
+
+-- h:animate{from = phi0, to = phi1, duration = 4, fps = 20, gaps = s, width, height}: plays the run in
+-- slow motion, at the run's own times, one fixed scale and one gap scale for every frame.
+function hist_mt.methods.animate(h, opts)
+  opts = check_opts(opts, "h:animate", {from = true, to = true, duration = true, fps = true, gaps = true,
+    width = true, height = true, ascii = true, frames = true, colour = true})
+  local fps = check_animation(opts, "h:animate")
+  local i = h:info()
+  local t0, t1 = i.t0, i.t1
+  local lo, hi = h:range("phi")
+  for _, k in ipairs{"from", "to"} do
+    local v = opts[k]
+    if v ~= nil then
+      check_phi(v, "h:animate")
+      if v < lo - 1e-9 or v > hi + 1e-9 then
+        internal.raise(string.format("h:animate: %s must be a cam angle within the run's %s … %s (got %s)", k,
+          deg(lo), deg(hi), deg(v)))
+      end
+    end
+  end
+  if opts.from then t0 = h:at_angle(opts.from).t end
+  if opts.to then t1 = h:at_angle(opts.to).t end
+  if not (t1 > t0) then internal.raise("h:animate: from must come before to") end
+  local dur = opts.duration or 4
+  if type(dur) ~= "number" or not (dur > 0 and dur <= 600) then
+    internal.raise("h:animate: duration must be in (0, 600] seconds (got " .. tostring(dur) .. ")")
+  end
+  local n = opts.frames or math.max(2, math.floor(dur * fps + 0.5))
+  local s = is_compliant(h) and gap_scale_of(h, opts, "h:animate") or 1
+  local shapes, titles = {}, {}
+  for k = 0, n - 1 do
+    local t = n == 1 and t0 or t0 + (t1 - t0) * k / (n - 1)
+    shapes[k + 1], titles[k + 1] = history_frame(h, h:at(t), s)
+  end
+  play(function(k) return shapes[k + 1], titles[k + 1] end, n, bounds_of(shapes), opts, fps,
+    is_compliant(h) and 2 or 1)
+end
+
+-- ct:draw(phi) or ct:draw{phi = ..., gaps = s, ...}: the compliant train at
+-- rest at cam angle phi, every contact closed; its lash drawn `gaps` times.
+function ct_mt.__index.draw(ct, opts)
+  if type(opts) == "number" then opts = {phi = opts} end
+  opts = check_opts(opts, "ct:draw", {phi = true, gaps = true, width = true, height = true, ascii = true,
+    text = true, file = true, title = true, colour = true})
+  local phi = opts.phi or 0
+  check_phi(phi, "ct:draw")
+  local k, tr = ct:terms(), ct:train()
+  local y = tr:cam():eval(phi)
+  local s = opts.gaps
+  if s ~= nil and (type(s) ~= "number" or not (s >= 1 and s <= 1e6)) then
+    internal.raise("ct:draw: gaps must be a number from 1 (true scale) to 1e6 (got " .. tostring(s) .. ")")
+  end
+  s = s or draw.gap_scale(k.lash, tr:params().rocker.l2)
+  local lash = math.max(0, k.lash - k.ratio * y)
+  local st = {["cam.lift"] = y, ["cam.gap"] = 0, ["lash.gap"] = lash, ["spring.surge"] = 0, ["tappet.y"] = y,
+    ["valve.z"] = math.max(0, k.ratio * y - k.lash)}
+  local pose = draw.compliant_pose(st, k, tr:params().rocker.l1, s)
+  local title = opts.title or string.format("φ = %s   lift %s   valve %s   lash %s%s", deg(phi), mm(y),
+    mm(math.max(0, k.ratio * y - k.lash)), lash > 0 and mm(lash) or "0 (taken up)",
+    s == 1 and "" or (", drawn ×" .. string.format("%g", s)))
+  local shapes = draw.train_shapes(tr, phi, pose)
+  if opts.file then return draw.svg(shapes, opts.file, {title = title, width = opts.width}, "ct:draw") end
+  local text = draw.render(shapes, {width = opts.width or math.min(plot.columns(), 80), height = opts.height,
+    ascii = opts.ascii, colour = opts.colour, title = title})
+  if opts.text then return text end
+  print(text)
 end
 
 return D

@@ -5,8 +5,8 @@
 -- equation of motion, the contact force) and end with one instant worked out
 -- by hand, as text for the terminal or as LaTeX (beamer frames) for slides.
 -- Every line of text fits 80 columns.
-local camdyn = ...
-local fmt = camdyn._fmt
+local camdyn, internal = ...
+local fmt = internal.fmt
 local units = camdyn.units
 local M = {}
 
@@ -348,7 +348,7 @@ function M.explain(tr, opts)
     text = short(tr)
   end
   if opts.file then
-    camdyn._plot.write_atomic(opts.file, text .. "\n", "train:explain")
+    require("camdyn.plot").write_atomic(opts.file, text .. "\n", "train:explain")
     return opts.file
   end
   if opts.text then return text end

@@ -1,6 +1,6 @@
 -- camdyn.help: help() texts, read from the docs/ pages embedded in the
 -- binary, so the REPL and docs/ can never drift apart.
-local camdyn = ...
+local camdyn, internal = ...
 local M = {}
 
 local sections, order = nil, {}
@@ -17,11 +17,11 @@ local function parse()
   if sections then return sections end
   sections = {}
   local names = {}
-  for name in pairs(camdyn._docs) do names[#names + 1] = name end
+  for name in pairs(internal.docs) do names[#names + 1] = name end
   table.sort(names)
   for _, name in ipairs(names) do
     local lines = {}
-    for line in (camdyn._docs[name] .. "\n"):gmatch("(.-)\n") do lines[#lines + 1] = line end
+    for line in (internal.docs[name] .. "\n"):gmatch("(.-)\n") do lines[#lines + 1] = line end
     local i = 1
     local in_code = false
     local heads = {}
@@ -59,7 +59,7 @@ local function name_of(fn)
     end
   end
   local prefixes = {Law = "law", Cam = "cam", Train = "train", History = "h", Series = "series", SweepResult = "res", Compliant = "ct"}
-  for tname, mt in pairs(camdyn._types) do
+  for tname, mt in pairs(internal.types) do
     local methods = type(mt.__index) == "table" and mt.__index or mt.methods
     for k, v in pairs(methods or {}) do
       if v == fn then return prefixes[tname] .. ":" .. k end
@@ -71,7 +71,7 @@ end
 local function type_key(x)
   local mt = getmetatable(x)
   local prefixes = {Law = "law", Cam = "cam", Train = "train", History = "h", Series = "series", SweepResult = "res", Compliant = "ct"}
-  for tname, m in pairs(camdyn._types) do
+  for tname, m in pairs(internal.types) do
     if m == mt then return prefixes[tname] end
   end
   if type(x) == "table" then
@@ -95,7 +95,7 @@ end
 function M.text(x)
   local s = parse()
   if x == nil then
-    return plain(camdyn._docs["guide.md"] or "camdyn: no guide found")
+    return plain(internal.docs["guide.md"] or "camdyn: no guide found")
   end
   local key
   if type(x) == "string" then
@@ -159,5 +159,8 @@ end
 function M.help(x)
   print(M.text(x))
 end
+
+camdyn.help = M.help
+internal.help = M
 
 return M

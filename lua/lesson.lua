@@ -5,7 +5,7 @@
 -- calls camdyn.repl.on_entry after every entry, so a lesson runs inside the
 -- ordinary REPL (history, completion, Ctrl-C, errors) and never has a loop of
 -- its own. Progress lives in $XDG_STATE_HOME/camdyn/lessons.
-local camdyn = ...
+local camdyn, internal = ...
 local repl = require("camdyn.repl")
 local plot = require("camdyn.plot")
 local draw = require("camdyn.draw")
@@ -53,11 +53,11 @@ end
 -- The embedded lessons in their files' order: {{name, file, source}, ...}.
 local function catalogue()
   local files = {}
-  for file in pairs(camdyn._lessons or {}) do files[#files + 1] = file end
+  for file in pairs(internal.lessons or {}) do files[#files + 1] = file end
   table.sort(files)
   local list = {}
   for _, file in ipairs(files) do
-    list[#list + 1] = {name = name_of_file(file), file = file, source = camdyn._lessons[file]}
+    list[#list + 1] = {name = name_of_file(file), file = file, source = internal.lessons[file]}
   end
   return list
 end
@@ -69,7 +69,7 @@ for _, k in ipairs(kinds) do kind_set[k] = true end
 
 -- What a value is, in the words of the lessons' `type` check.
 local function kind(v)
-  local T = camdyn._types
+  local T = internal.types
   local mt = getmetatable(v)
   if mt ~= nil then
     if mt == T.Train then return "train" elseif mt == T.History then return "history"
@@ -191,7 +191,7 @@ local function save_progress(name, step, total, done, path)
   local prev = all[name]
   all[name] = {step = step, total = total, done = done or (prev and prev.done) or false, time = os.time(),
     path = path}
-  local ok, err = camdyn._mkdirs(state_dir())
+  local ok, err = internal.mkdirs(state_dir())
   if not ok then out("  (progress not saved: ", err, ")\n") return end
   local names = {}
   for n in pairs(all) do names[#names + 1] = n end
@@ -327,7 +327,7 @@ end
 ---------------------------------------------------------------- checking an entry
 
 local function fmtv(v)
-  if type(v) == "number" then return camdyn._fmt.num(v, 6) end
+  if type(v) == "number" then return internal.fmt.num(v, 6) end
   if type(v) == "string" then return string.format("%q", v) end
   local k = kind(v)
   if k ~= type(v) then return "a " .. k end
@@ -601,9 +601,11 @@ local function names()
   return t
 end
 
--- For the tests (a table, so help() does not list its functions).
-M._internal = {dedent = dedent, kind = kind, load = load_def, read_progress = read_progress,
+-- For the tests: internal.lesson, never in camdyn.lesson.
+internal.lesson = {dedent = dedent, kind = kind, load = load_def, read_progress = read_progress,
   on_entry = on_entry, validate = validate, catalogue = catalogue, progress_file = progress_file,
   status = status, names = names}
 
-return setmetatable(M, {__call = function(_, name) return M.start(name) end})
+-- lesson(), lesson.list(): camdyn.lesson, the program's global `lesson`.
+camdyn.lesson = setmetatable(M, {__call = function(_, name) return M.start(name) end})
+return camdyn.lesson

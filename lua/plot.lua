@@ -1,7 +1,8 @@
 -- camdyn.plot: terminal plots (Unicode braille, 2x4 dots a character, or
--- plain ASCII) and figure files drawn by gnuplot. Used by h:plot, series:plot,
--- cam:plot, res:plot and the mechanism drawing.
-local camdyn = ...
+-- plain ASCII) and figure files drawn by gnuplot, and the plotting methods:
+-- h:plot, series:plot and camdyn.plot (at the end). Its canvas also draws
+-- cam:plot and the mechanism (draw.lua) and res:plot (sweep.lua).
+local camdyn, internal = ...
 local P = {}
 local units = camdyn.units
 
@@ -20,12 +21,12 @@ end
 function P.columns()
   local c = tonumber(os.getenv("COLUMNS"))
   if c and c >= 20 then return math.floor(c) end
-  return camdyn._term_columns() or 80
+  return internal.term_columns() or 80
 end
 
 -- Colour only on a terminal and when NO_COLOR is not set (https://no-color.org).
 function P.colour_ok()
-  return camdyn._isatty(1) and os.getenv("NO_COLOR") == nil
+  return internal.isatty(1) and os.getenv("NO_COLOR") == nil
 end
 
 ---------------------------------------------------------------- ticks
@@ -159,7 +160,7 @@ local function check_unit(u, fname)
     local names = {}
     for k in pairs(dimension_of) do names[#names + 1] = k end
     table.sort(names)
-    camdyn._raise(string.format("%s: unit must be one of %s, or a list of them (got %s)", fname,
+    internal.raise(string.format("%s: unit must be one of %s, or a list of them (got %s)", fname,
       table.concat(names, ", "), tostring(u)))
   end
 end
@@ -182,12 +183,12 @@ local allowed = {title = true, width = true, height = true, unit = true, ascii =
 function P.parse(spec, fname, default_x)
   if type(spec) == "string" then spec = {spec} end
   if type(spec) ~= "table" then
-    camdyn._raise(string.format("%s: give a channel name or a table such as {\"valve.z\", x = \"phi\"} (got %s)",
+    internal.raise(string.format("%s: give a channel name or a table such as {\"valve.z\", x = \"phi\"} (got %s)",
       fname, type(spec)))
   end
   for k in pairs(spec) do
     if type(k) ~= "number" and not allowed[k] then
-      camdyn._raise(string.format("%s: unknown option '%s' (allowed: title, width, height, unit, ascii, x, file, window, text)",
+      internal.raise(string.format("%s: unknown option '%s' (allowed: title, width, height, unit, ascii, x, file, window, text)",
         fname, tostring(k)))
     end
   end
@@ -195,11 +196,11 @@ function P.parse(spec, fname, default_x)
   for i, p in ipairs(spec) do
     if type(p) == "string" then p = {p} end
     if type(p) ~= "table" or #p == 0 then
-      camdyn._raise(string.format("%s: panel %d must be a channel name or a list of names", fname, i))
+      internal.raise(string.format("%s: panel %d must be a channel name or a list of names", fname, i))
     end
     panels[#panels + 1] = p
   end
-  if #panels == 0 then camdyn._raise(fname .. ": name at least one channel to plot") end
+  if #panels == 0 then internal.raise(fname .. ": name at least one channel to plot") end
   P.check_sizes(spec, fname)
   return panels, spec.x or default_x, spec
 end
@@ -210,11 +211,11 @@ function P.check_sizes(spec, fname)
   for _, k in ipairs{"width", "height"} do
     local v = spec[k]
     if v ~= nil and (type(v) ~= "number" or v ~= math.floor(v) or v < 4 or v > 2000) then
-      camdyn._raise(string.format("%s: %s must be a whole number from 4 to 2000 (got %s)", fname, k, tostring(v)))
+      internal.raise(string.format("%s: %s must be a whole number from 4 to 2000 (got %s)", fname, k, tostring(v)))
     end
   end
   if spec.title ~= nil and type(spec.title) ~= "string" then
-    camdyn._raise(string.format("%s: title must be a string (got %s)", fname, type(spec.title)))
+    internal.raise(string.format("%s: title must be a string (got %s)", fname, type(spec.title)))
   end
 end
 
@@ -359,12 +360,12 @@ function P.have_gnuplot()
   return out:match("%S") ~= nil
 end
 
--- Every file of the Lua side goes through the C writer (camdyn._write_atomic:
+-- Every file of the Lua side goes through the C writer (internal.write_atomic:
 -- a temporary file made exclusively beside path, renamed over it; the error
 -- says why, e.g. "No space left on device").
 local function write_atomic(path, text, fname)
-  local ok, err = pcall(camdyn._write_atomic, path, text, fname)
-  if not ok then camdyn._raise(tostring(err)) end
+  local ok, err = pcall(internal.write_atomic, path, text, fname)
+  if not ok then internal.raise(tostring(err)) end
 end
 P.write_atomic = write_atomic
 
@@ -391,7 +392,7 @@ local function gp_string(s) return "'" .. tostring(s):gsub("'", "''") .. "'" end
 function P.gnuplot(data, opts, fname)
   local file, window = opts.file, opts.window
   if not P.have_gnuplot() then
-    camdyn._raise(fname .. ": gnuplot is not installed: apt-get install gnuplot-nox (terminal plots work without it)")
+    internal.raise(fname .. ": gnuplot is not installed: apt-get install gnuplot-nox (terminal plots work without it)")
   end
   local term, ext
   if file then
@@ -405,11 +406,11 @@ function P.gnuplot(data, opts, fname)
     elseif ext == "pdf" then
       term = string.format("pdfcairo size %.2fin,%.2fin enhanced font 'Sans,10'", w / 100, h / 100)
     else
-      camdyn._raise(string.format("%s: file must end in .svg, .png or .pdf (got '%s')", fname, file))
+      internal.raise(string.format("%s: file must end in .svg, .png or .pdf (got '%s')", fname, file))
     end
   else
     if not os.getenv("DISPLAY") and not os.getenv("WAYLAND_DISPLAY") then
-      camdyn._raise(fname .. ": window = true needs a display (DISPLAY is not set); use file = \"plot.svg\"")
+      internal.raise(fname .. ": window = true needs a display (DISPLAY is not set); use file = \"plot.svg\"")
     end
     local p = io.popen("gnuplot -e 'set terminal' 2>&1")
     local terms = p:read("a")
@@ -417,7 +418,7 @@ function P.gnuplot(data, opts, fname)
     term = terms:find("%f[%w]qt%f[%W]") and "qt" or terms:find("%f[%w]wxt%f[%W]") and "wxt"
       or terms:find("%f[%w]x11%f[%W]") and "x11"
     if not term then
-      camdyn._raise(fname .. ": this gnuplot has no window terminal: apt-get install gnuplot-qt")
+      internal.raise(fname .. ": this gnuplot has no window terminal: apt-get install gnuplot-qt")
     end
   end
   local base = file and file:gsub("%.%w+$", "") or os.tmpname()
@@ -485,8 +486,8 @@ function P.gnuplot(data, opts, fname)
   if file then
     -- gnuplot writes into a file made exclusively beside the figure (a
     -- planted link at a fixed name would be followed), checked, then renamed
-    local okt, tmppath = pcall(camdyn._tempfile, file, fname)
-    if not okt then camdyn._raise(tostring(tmppath)) end
+    local okt, tmppath = pcall(internal.tempfile, file, fname)
+    if not okt then internal.raise(tostring(tmppath)) end
     local cmd = string.format("cd %s && gnuplot -e %s %s 2>&1", shell_quote(dir),
       shell_quote("outfile=" .. gp_string(tmppath:match("[^/]*$"))), shell_quote(gp:match("[^/]*$")))
     local p = io.popen(cmd)
@@ -494,18 +495,18 @@ function P.gnuplot(data, opts, fname)
     local ok = p:close()
     if not ok then
       os.remove(tmppath)
-      camdyn._raise(fname .. ": gnuplot failed: " .. out)
+      internal.raise(fname .. ": gnuplot failed: " .. out)
     end
     local whole, what = figure_complete(tmppath, ext)
     if not whole then
       os.remove(tmppath)
-      camdyn._raise(string.format("%s: gnuplot wrote %s for '%s' (is the disk full?%s); no file was kept",
+      internal.raise(string.format("%s: gnuplot wrote %s for '%s' (is the disk full?%s); no file was kept",
         fname, what, file, out:match("%S") and (" it said: " .. out:gsub("%s+$", "")) or ""))
     end
     local okr, rerr = os.rename(tmppath, file)
     if not okr then
       os.remove(tmppath)
-      camdyn._raise(fname .. ": cannot write '" .. file .. "': " .. tostring(rerr))
+      internal.raise(fname .. ": cannot write '" .. file .. "': " .. tostring(rerr))
     end
     return file
   end
@@ -525,7 +526,7 @@ local function x_channel(src, name, unit_opt, fname)
     elseif si == "s" then f, shown = units.ms, "ms" end
   end
   for i, v in ipairs(xs) do xs[i] = v / f end
-  return xs, string.format("%s [%s]", name, camdyn._unit_text(shown))
+  return xs, string.format("%s [%s]", name, internal.unit_text(shown))
 end
 
 -- Plots channels of anything with get(name) and unit(name): histories,
@@ -535,7 +536,7 @@ function P.plot_sources(sources, spec, fname, default_x)
   local panels, xname, opts = P.parse(spec, fname, default_x or "t")
   local function check(src, name)
     for _, c in ipairs(src:channels()) do if c == name then return end end
-    camdyn._raise(string.format("%s: unknown channel '%s' (channels: %s)", fname, tostring(name),
+    internal.raise(string.format("%s: unknown channel '%s' (channels: %s)", fname, tostring(name),
       table.concat(src:channels(), ", ")))
   end
   local data = {panels = {}}
@@ -551,9 +552,9 @@ function P.plot_sources(sources, spec, fname, default_x)
       for k, so in ipairs(sources) do
         check(so.src, name)
         local f, shown = P.scale(so.src:unit(name), opts.unit, fname)
-        shown = camdyn._unit_text(shown)
+        shown = internal.unit_text(shown)
         if unit and shown ~= unit then
-          camdyn._raise(string.format("%s: the curves of one panel share one unit (%s is in %s, %s in %s): "
+          internal.raise(string.format("%s: the curves of one panel share one unit (%s is in %s, %s in %s): "
             .. "give them panels of their own, {\"%s\", \"%s\"}", fname, names[1], unit, name, shown, names[1], name))
         end
         unit = shown
@@ -582,6 +583,106 @@ function P.emit(data, opts, fname)
   if opts.text then return text end
   io.stdout:write(text, "\n")
   io.stdout:flush()
+end
+
+---------------------------------------------------------------- h:plot, series:plot, camdyn.plot
+local plot = P
+local hist_mt = internal.types.History
+local series = require("camdyn.series")
+
+-- The plot spec from the arguments: a table as it is, or channel names one
+-- panel each, optionally followed by an options table: h:plot("valve.z",
+-- "valve.v", {x = "phi"}). Anything else is an error, never silently dropped.
+local function plot_spec(fname, first, ...)
+  local n = select("#", ...)
+  if n == 0 then return first end
+  if type(first) ~= "string" then
+    internal.raise(string.format("%s: give one table {\"a\", \"b\", x = ...} or channel names, not a %s followed by more",
+      fname, type(first)))
+  end
+  local spec = {first}
+  for i = 1, n do
+    local v = select(i, ...)
+    if type(v) == "string" and #spec == i then
+      spec[#spec + 1] = v
+    elseif type(v) == "table" and i == n then
+      for k, x in pairs(v) do
+        if type(k) == "number" then
+          internal.raise(fname .. ": after channel names the last table holds options only (x = ..., unit = ...)")
+        end
+        spec[k] = x
+      end
+    else
+      internal.raise(string.format("%s: argument %d must be a channel name or, last, an options table (got %s)",
+        fname, i + 1, type(v)))
+    end
+  end
+  return spec
+end
+
+-- h:plot("valve.z"), h:plot("valve.z", "valve.v"), h:plot{"valve.z", {"tappet.y", "valve.z"}, x = "phi",
+-- unit = "mm", file = "f.svg"}; h:plot() with no channels shows the valve's lift, velocity and acceleration.
+function hist_mt.methods.plot(h, ...)
+  local spec = plot_spec("h:plot", ...)
+  if spec == nil or (type(spec) == "table" and spec[1] == nil) then
+    local full = {"valve.z", "valve.v", "valve.a", x = "phi", unit = "mm"}
+    for k, v in pairs(spec or {}) do full[k] = v end
+    spec = full
+  end
+  return plot.plot_source(h, spec, "h:plot", "t")
+end
+
+-- series:plot(...); a cam's s-v-a-j series plots its four panels by default.
+function series.Series.plot(s, ...)
+  local spec = plot_spec("series:plot", ...)
+  if spec == nil or (type(spec) == "table" and spec[1] == nil) then
+    local t = type(spec) == "table" and spec or {}
+    local full = s._c.s and {"s", "v", "a", "j", x = "phi"} or {s._order[2], x = s._order[1]}
+    for k, v in pairs(t) do full[k] = v end   -- the options (text = true...) kept either way
+    spec = full
+  end
+  return plot.plot_source(s, spec, "series:plot", "t")
+end
+
+-- camdyn.plot{soft = h1, stiff = h2, "valve.z", x = "phi"}: the same
+-- channels of several histories (or series) in one plot, a curve each, named
+-- by its key; trains are run first with run = {...}. What-if in one line:
+-- camdyn.plot{soft = train:with{spring = {stiffness = 15e3}}, stiff = train,
+--   "contact.force", run = {speed = 6000*rpm}, x = "phi"}.
+local plot_options = {title = true, width = true, height = true, unit = true, ascii = true, x = true,
+  file = true, window = true, text = true, colour = true}
+function camdyn.plot(spec)
+  if type(spec) ~= "table" then
+    internal.raise("camdyn.plot: give a table such as {soft = h1, stiff = h2, \"valve.z\"} (got " .. type(spec) .. ")")
+  end
+  local sources, opts, names = {}, {}, {}
+  for k, v in pairs(spec) do
+    if type(k) == "number" or plot_options[k] then
+      opts[k] = v
+    elseif k ~= "run" then
+      local mt = getmetatable(v)   -- the types' protected views, as getmetatable gives them
+      if mt ~= internal.types.History and mt ~= series.Series and not internal.is_model(v) then
+        internal.raise(string.format("camdyn.plot: '%s' must be a history, a series or a train (got %s); "
+          .. "the options are %s", tostring(k), type(v), "title, width, height, unit, ascii, x, file, window, text, colour, run"))
+      end
+      names[#names + 1] = k
+    end
+  end
+  if #names == 0 then internal.raise("camdyn.plot: name what to compare, e.g. {soft = h1, stiff = h2, \"valve.z\"}") end
+  table.sort(names)   -- the legend's order: alphabetical
+  for _, k in ipairs(names) do
+    local v = spec[k]
+    if internal.is_model(v) then
+      if type(spec.run) ~= "table" then
+        internal.raise(string.format("camdyn.plot: '%s' is a train: give run = {speed = ...} to run it", k))
+      end
+      v = v:run(spec.run)
+    end
+    sources[#sources + 1] = {name = k, src = v}
+  end
+  if opts[1] == nil then opts[1] = "valve.z" end
+  local default_x = getmetatable(sources[1].src) == series.Series and "t" or "t"
+  return plot.plot_sources(sources, opts, "camdyn.plot", default_x)
 end
 
 return P

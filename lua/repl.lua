@@ -1,13 +1,13 @@
 -- camdyn.repl: what the REPL prints and how it completes. Completion reads
 -- tables raw (next, rawget, debug.getmetatable) so it never runs user code.
-local camdyn = ...
+local camdyn, internal = ...
 local pretty = require("camdyn.pretty")
 local M = {}
 
 local function width()
   local c = tonumber(os.getenv("COLUMNS"))
   if c and c >= 20 then return c end
-  return camdyn._term_columns() or 80
+  return internal.term_columns() or 80
 end
 
 -- An error for the REPL: the message, then only the frames of the user's Lua
@@ -37,7 +37,7 @@ end
 -- Auto-print: strings as they are, tables readably, objects by __tostring.
 function M.print(...)
   local n = select("#", ...)
-  local label = camdyn._label_of and camdyn._label_of(...)
+  local label = internal.label_of and internal.label_of(...)
   if label then
     io.stdout:write(label, "\n")
     io.stdout:flush()
@@ -129,8 +129,8 @@ end
 -- text before it without running anything. h:get(" and h:plot{" take the
 -- history's channels, res:get(" its columns, res:best(" its measures, a
 -- sweep's measure = {" the measure forms; a string on its own, anything.
-local channels = camdyn._channels
-local T = camdyn._types
+local channels = internal.channels
+local T = internal.types
 
 local function resolve(expr)
   local base = _G
@@ -169,7 +169,7 @@ local function measure_candidates(text)
     end
   end
   if not prefix then
-    for _, m in ipairs(camdyn._measure_forms) do
+    for _, m in ipairs(internal.measure_forms) do
       if m:sub(1, #text) == text then out[#out + 1] = m end
     end
   end

@@ -2,7 +2,7 @@
 -- methods as a simulation history (channels, get, at, max, min, csv, plot).
 -- cam:svaj{} returns one; an optional exact evaluator makes at(), max() and
 -- min() exact between samples.
-local camdyn = ...
+local camdyn, internal = ...
 local M = {}
 local Series = {}
 Series.__name = "camdyn.Series"
@@ -27,7 +27,7 @@ end
 -- camdyn.series checks what it is given (the fuzzer found it took anything):
 -- columns of numbers, all as long, an order naming each once, "t" among them.
 function M.new(def)
-  local function fail(fmt, ...) camdyn._raise("camdyn.series: " .. string.format(fmt, ...)) end
+  local function fail(fmt, ...) internal.raise("camdyn.series: " .. string.format(fmt, ...)) end
   if type(def) ~= "table" then fail("give a table {columns = {t = {...}, ...}, order = {\"t\", ...}} (got %s)", type(def)) end
   for k in pairs(def) do
     if k ~= "columns" and k ~= "order" and k ~= "units" and k ~= "eval" and k ~= "title" then
@@ -66,7 +66,7 @@ end
 
 local function check_channel(self, name, fname)
   if type(name) ~= "string" or not self._c[name] then
-    camdyn._raise(string.format("%s: unknown channel '%s' (channels: %s)", fname, tostring(name),
+    internal.raise(string.format("%s: unknown channel '%s' (channels: %s)", fname, tostring(name),
       table.concat(self._order, ", ")))
   end
 end
@@ -106,13 +106,13 @@ end
 local function evaluate(self, x, fname)
   local r = self._eval(x)
   if type(r) ~= "table" then
-    camdyn._raise(string.format("%s: the series' eval returned %s at t = %g, not a table of channels", fname, type(r), x))
+    internal.raise(string.format("%s: the series' eval returned %s at t = %g, not a table of channels", fname, type(r), x))
   end
   local out = {}
   for _, k in ipairs(self._order) do
     local v = r[k]
     if type(v) ~= "number" then
-      camdyn._raise(string.format("%s: the series' eval gave %s for channel '%s' at t = %g (needs a number)",
+      internal.raise(string.format("%s: the series' eval gave %s for channel '%s' at t = %g (needs a number)",
         fname, type(v), k, x))
     end
     out[k] = v
@@ -123,7 +123,7 @@ end
 function Series:at(x)
   local t = self._c.t
   if type(x) ~= "number" or not (x >= t[1] and x <= t[#t]) then
-    camdyn._raise(string.format("series:at: t must be within [%g, %g] s (got %s)", t[1], t[#t], tostring(x)))
+    internal.raise(string.format("series:at: t must be within [%g, %g] s (got %s)", t[1], t[#t], tostring(x)))
   end
   if self._eval then return evaluate(self, x, "series:at") end
   local i = locate(t, x)
@@ -144,7 +144,7 @@ local function extreme(self, name, sign, fname)
     if sign * col[i] > best then best, ib = sign * col[i], i end
   end
   if self._eval and ib > 1 and ib < self._n then
-    local x, f = camdyn._minimize(function(tt) return -sign * evaluate(self, tt, fname)[name] end, t[ib - 1], t[ib], t[ib + 1])
+    local x, f = internal.minimize(function(tt) return -sign * evaluate(self, tt, fname)[name] end, t[ib - 1], t[ib], t[ib + 1])
     if -f >= best then return -sign * f, x end
   end
   return sign * best, t[ib]
@@ -174,9 +174,9 @@ end
 -- grows with time): exact with an evaluator, else linear between samples.
 function Series:at_angle(angle)
   local phi, t = self._c.phi, self._c.t
-  if not phi then camdyn._raise("series:at_angle: this series has no phi channel") end
+  if not phi then internal.raise("series:at_angle: this series has no phi channel") end
   if type(angle) ~= "number" or not (angle >= phi[1] and angle <= phi[#phi]) then
-    camdyn._raise(string.format("series:at_angle: phi must be within [%g, %g] rad (got %s)", phi[1], phi[#phi],
+    internal.raise(string.format("series:at_angle: phi must be within [%g, %g] rad (got %s)", phi[1], phi[#phi],
       tostring(angle)))
   end
   local i = locate(phi, angle)
@@ -185,7 +185,7 @@ function Series:at_angle(angle)
   local x = t[i] + u * (t[j] - t[i])
   if self._eval and u > 0 and u < 1 then
     -- the time at which the exact phi equals the angle, by Brent on (phi - angle)^2
-    x = camdyn._minimize(function(tt) return (evaluate(self, tt, "series:at_angle").phi - angle) ^ 2 end, t[i], x, t[j])
+    x = internal.minimize(function(tt) return (evaluate(self, tt, "series:at_angle").phi - angle) ^ 2 end, t[i], x, t[j])
   end
   return self:at(x)
 end
@@ -195,7 +195,7 @@ end
 function Series:slice(t0, t1)
   local t = self._c.t
   if type(t0) ~= "number" or type(t1) ~= "number" or not (t0 < t1) or t0 < t[1] or t1 > t[#t] then
-    camdyn._raise(string.format("series:slice: give t0 < t1 within [%g, %g] s (got %s, %s)", t[1], t[#t],
+    internal.raise(string.format("series:slice: give t0 < t1 within [%g, %g] s (got %s, %s)", t[1], t[#t],
       tostring(t0), tostring(t1)))
   end
   local eps = 1e-12 * (t[#t] - t[1])
@@ -215,7 +215,7 @@ end
 function Series:csv(path, names)
   names = names or self._order
   for _, k in ipairs(names) do check_channel(self, k, "series:csv") end
-  if type(path) ~= "string" or path == "" then camdyn._raise("series:csv: path must be a file name") end
+  if type(path) ~= "string" or path == "" then internal.raise("series:csv: path must be a file name") end
   local lines = {}
   local head = {}
   for i, k in ipairs(names) do head[i] = string.format("%s [%s]", k, self._units[k] or "") end
@@ -230,7 +230,7 @@ function Series:csv(path, names)
 end
 
 Series.__tostring = function(self)
-  local fmt = camdyn._fmt
+  local fmt = internal.fmt
   local lines = {string.format("series  %s%d samples, %d channels", self.title and (self.title .. ", ") or "",
     self._n, #self._order)}
   for _, k in ipairs(self._order) do
@@ -239,5 +239,9 @@ Series.__tostring = function(self)
   end
   return table.concat(lines, "\n")
 end
+
+---------------------------------------------------------------- camdyn.series
+camdyn.series = M.new
+internal.types.Series = Series
 
 return M

@@ -1,11 +1,11 @@
 -- camdyn.sweep: parameter studies. Models are built here in Lua (cheap), the
 -- runs execute in C on worker threads, measures named as strings are computed
 -- in C; a study can be cut into shards for a cluster.
-local camdyn = ...
+local camdyn, internal = ...
 local P = require("camdyn.plot")
 local M = {}
 
-local function fail(fmt, ...) camdyn._raise("camdyn.sweep: " .. string.format(fmt, ...)) end
+local function fail(fmt, ...) internal.raise("camdyn.sweep: " .. string.format(fmt, ...)) end
 
 ---------------------------------------------------------------- ranges
 
@@ -13,13 +13,13 @@ local function fail(fmt, ...) camdyn._raise("camdyn.sweep: " .. string.format(fm
 function M.range(a, b, n)
   local function finite(x) return type(x) == "number" and x == x and math.abs(x) ~= math.huge end
   if not finite(a) or not finite(b) then
-    camdyn._raise(string.format("camdyn.range: the ends must be finite numbers (got %s, %s)", tostring(a), tostring(b)))
+    internal.raise(string.format("camdyn.range: the ends must be finite numbers (got %s, %s)", tostring(a), tostring(b)))
   end
   if type(n) ~= "number" or n ~= math.floor(n) then
-    camdyn._raise(string.format("camdyn.range: n must be a whole number >= 1 (got %s)", tostring(n)))
+    internal.raise(string.format("camdyn.range: n must be a whole number >= 1 (got %s)", tostring(n)))
   end
-  if n < 1 then camdyn._raise(string.format("camdyn.range: the range is empty: n must be >= 1 (got %s)", tostring(n))) end
-  if n > 10000000 then camdyn._raise(string.format("camdyn.range: n must be at most 10000000 (got %s)", tostring(n))) end
+  if n < 1 then internal.raise(string.format("camdyn.range: the range is empty: n must be >= 1 (got %s)", tostring(n))) end
+  if n > 10000000 then internal.raise(string.format("camdyn.range: n must be at most 10000000 (got %s)", tostring(n))) end
   local out = {}
   if n == 1 then return {a} end
   -- a (1 - u) + b u: never b - a, which overflows for ends near the largest double
@@ -61,13 +61,13 @@ function M.parse_shard(spec, fname)
   local k, n = tostring(spec):match("^%s*(%d+)%s*/%s*(%d+)%s*$")
   k, n = tonumber(k), tonumber(n)
   if not k or n < 1 or k < 1 or k > n then
-    camdyn._raise(string.format("%s: shard must be \"k/n\" with 1 <= k <= n, e.g. \"3/16\" (got %s)", fname, tostring(spec)))
+    internal.raise(string.format("%s: shard must be \"k/n\" with 1 <= k <= n, e.g. \"3/16\" (got %s)", fname, tostring(spec)))
   end
   return math.tointeger(k), math.tointeger(n)
 end
 
 -- The shard this sweep runs and where it came from: the sweep's own shard
--- option, else the program's --shard (camdyn._shard), else CAMDYN_SHARD (read
+-- option, else the program's --shard (internal.shard), else CAMDYN_SHARD (read
 -- here too, so `require "camdyn"` in a stock lua5.4 honours it). A "--shard"
 -- still in the script's arg means nothing took it out: running the whole study
 -- in every job would be a silent wrong result, so that is an error.
@@ -86,7 +86,7 @@ function M.shard_of(def)
       end
     end
   end
-  if camdyn._shard then return camdyn._shard end
+  if internal.shard then return internal.shard end
   local env = os.getenv("CAMDYN_SHARD")
   if env and env ~= "" then
     M.parse_shard(env, "CAMDYN_SHARD")
@@ -172,7 +172,7 @@ local function measures_of(def, probe)
   local out = {}
   for i, m in ipairs(ms) do
     if type(m) == "string" then
-      out[#out + 1] = {name = m, unit = camdyn._check_measure(m, probe)}
+      out[#out + 1] = {name = m, unit = internal.check_measure(m, probe)}
     elseif type(m) == "function" then
       out[#out + 1] = {name = "f" .. i, fn = m, unit = ""}
     else
@@ -228,7 +228,7 @@ end
 -- A column as a Lua array (NaN where a row failed).
 function Results:get(name)
   if not self.units[name] and not self._is[name] then
-    camdyn._raise(string.format("res:get: unknown column '%s' (columns: %s)", tostring(name),
+    internal.raise(string.format("res:get: unknown column '%s' (columns: %s)", tostring(name),
       table.concat(self:channels(), ", ")))
   end
   local out = {}
@@ -243,12 +243,12 @@ end
 -- The row with the smallest or largest value of a measure (failed rows skipped).
 function Results:best(measure, sense)
   if not self._is[measure] then
-    camdyn._raise(string.format("res:best: unknown measure '%s' (measures: %s)", tostring(measure),
+    internal.raise(string.format("res:best: unknown measure '%s' (measures: %s)", tostring(measure),
       table.concat(self.measures, ", ")))
   end
   sense = sense or "max"
   if sense ~= "min" and sense ~= "max" then
-    camdyn._raise("res:best: sense must be \"min\" or \"max\" (got " .. tostring(sense) .. ")")
+    internal.raise("res:best: sense must be \"min\" or \"max\" (got " .. tostring(sense) .. ")")
   end
   local best, row
   for _, r in ipairs(self.rows) do
@@ -299,7 +299,7 @@ end
 -- res:csv(path): written atomically; a shard's part gets "-k-of-n" before the
 -- extension, so parts can run side by side in one folder.
 function Results:csv(path)
-  if type(path) ~= "string" or path == "" then camdyn._raise("res:csv: path must be a file name") end
+  if type(path) ~= "string" or path == "" then internal.raise("res:csv: path must be a file name") end
   if self.shard then
     local k, n = M.parse_shard(self.shard, "res:csv")
     local stem, ext = path:match("^(.*)(%.[^./]*)$")
@@ -315,9 +315,9 @@ end
 function Results:plot(x, y, opts)
   opts = opts or {}
   if type(x) ~= "string" or type(y) ~= "string" then
-    camdyn._raise("res:plot: give the x column and the y column, e.g. res:plot(\"speed\", \"min:contact.force\")")
+    internal.raise("res:plot: give the x column and the y column, e.g. res:plot(\"speed\", \"min:contact.force\")")
   end
-  if type(opts) ~= "table" then camdyn._raise("res:plot: options must be a table such as {text = true} (got " .. type(opts) .. ")") end
+  if type(opts) ~= "table" then internal.raise("res:plot: options must be a table such as {text = true} (got " .. type(opts) .. ")") end
   P.check_sizes(opts, "res:plot")
   self:get(x); self:get(y)
   local others = {}
@@ -327,7 +327,7 @@ function Results:plot(x, y, opts)
     local key = {}
     for _, o in ipairs(others) do
       local u = self.display[o]
-      local v = camdyn._fmt.num(self:_shown(o, r[o]), 4)
+      local v = internal.fmt.num(self:_shown(o, r[o]), 4)
       if v:find("%.") and not v:find("[eE]") then v = v:gsub("0+$", ""):gsub("%.$", "") end   -- 0.2000 -> 0.2
       key[#key + 1] = o .. "=" .. v .. (u and (" " .. u[2]) or "")
     end
@@ -448,13 +448,13 @@ function M.sweep(def)
       fail("unknown option '%s' (allowed: model, vary, points, run, measure, threads, shard, batch, units)", tostring(k))
     end
   end
-  if type(def.model) ~= "function" and not camdyn._is_model(def.model) then
+  if type(def.model) ~= "function" and not internal.is_model(def.model) then
     fail("model must be a function(p) returning a camdyn.valvetrain (or a compliant train), or a train")
   end
   if type(def.run) ~= "function" and type(def.run) ~= "table" then
     fail("run must be a function(p) returning train:run's options, or an options table")
   end
-  local threads = def.threads or camdyn._cpu_count()
+  local threads = def.threads or internal.cpu_count()
   if type(threads) ~= "number" or threads ~= math.floor(threads) or threads < 1 or threads > 1024 then
     fail("threads must be a whole number from 1 to 1024 (got %s)", tostring(def.threads))
   end
@@ -467,7 +467,7 @@ function M.sweep(def)
   local probe = def.model
   if type(probe) == "function" then
     local okp, mp = pcall(probe, points[1])
-    probe = okp and camdyn._is_model(mp) and mp or nil
+    probe = okp and internal.is_model(mp) and mp or nil
   end
   local measures = measures_of(def, probe)
   local shard = M.shard_of(def)
@@ -502,7 +502,7 @@ function M.sweep(def)
   end
   local res = setmetatable({rows = {}, params = names, measures = mnames, units = units, display = display, _is = is,
     total = #points, planned = last - first + 1, shard = shard, partial = false, failed = 0}, Results)
-  local t0 = camdyn._now()
+  local t0 = internal.now()
   local done = 0
   local function model_of(p)
     if type(def.model) == "function" then return def.model(p) end
@@ -522,7 +522,7 @@ function M.sweep(def)
       for _, n in ipairs(names) do row[n] = p[n] end
       rows[#rows + 1] = row
       local okm, train = pcall(model_of, p)
-      if okm and not camdyn._is_model(train) then
+      if okm and not internal.is_model(train) then
         okm, train = false, "model returned " .. type(train) .. ", not a camdyn.valvetrain or compliant train"
       end
       local okr, opts
@@ -547,7 +547,7 @@ function M.sweep(def)
       -- the next batch is built (in Lua, on this thread) while the workers run this one
       local nxt
       local prepare = cur.after <= last and function() nxt = build(cur.after) end or nil
-      local results, stopped, serial, perr = camdyn._run_batch(cur.jobs, cnames,
+      local results, stopped, serial, perr = internal.run_batch(cur.jobs, cnames,
         {threads = threads, keep = #lua_ms > 0, base = done, total = res.planned, t0 = t0}, prepare)
       if serial then
         res.note = "runs with a Lua torque function ran one by one on the main thread (worker threads never call Lua)"
@@ -587,11 +587,11 @@ function M.sweep(def)
       cur = nxt
     end
   end)
-  camdyn._progress_done()
+  internal.progress_done()
   if not ok then
     if tostring(err):find("interrupted") then
       res.partial = true
-      camdyn._clear_interrupt()
+      internal.clear_interrupt()
       debug.sethook()
     else
       error(err, 0)
@@ -606,5 +606,12 @@ function M.sweep(def)
   end
   return res
 end
+
+---------------------------------------------------------------- camdyn.sweep, camdyn.range
+camdyn.sweep = M.sweep
+camdyn.range = M.range
+internal.types.SweepResult = Results
+internal.sweep_unit_factor = M.unit_factor
+internal.sweep_parse_shard = function(spec, source) M.parse_shard(spec, source or "camdyn --shard") end
 
 return M

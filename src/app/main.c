@@ -297,11 +297,11 @@ static int run_chunk_status(lua_State *L, int status) {
   return status;
 }
 
-/* Sets camdyn._shard (every camdyn.sweep then runs only that part), after
+/* Sets internal.shard (every camdyn.sweep then runs only that part), after
  * checking the spec; `source` names where it came from in the error. */
 static int set_shard(lua_State *L, const char *spec, const char *source) {
-  lua_getglobal(L, "camdyn");
-  lua_getfield(L, -1, "_sweep_parse_shard");
+  cdL_push_internal(L);
+  lua_getfield(L, -1, "sweep_parse_shard");
   lua_pushstring(L, spec);
   lua_pushstring(L, source);
   if (lua_pcall(L, 2, 0, 0) != LUA_OK) {
@@ -310,7 +310,7 @@ static int set_shard(lua_State *L, const char *spec, const char *source) {
     return 0;
   }
   lua_pushstring(L, spec);
-  lua_setfield(L, -2, "_shard");
+  lua_setfield(L, -2, "shard");
   lua_pop(L, 1);
   return 1;
 }
@@ -418,7 +418,7 @@ static int run_script(lua_State *L, char **argv, int argc, int script) {
 /* ------------------------------------------------------------ memory */
 
 /* The program's allocator: Lua's own, except that
- * camdyn._fail_allocations(skip [, n]) lets `skip` more allocations that grow
+ * internal.fail_allocations(skip [, n]) lets `skip` more allocations that grow
  * memory through and fails the n (default 1) after them, so the suite can
  * show the REPL and everything under it surviving "not enough memory" at any
  * point (issue 13). A shrink or a free always goes through, as Lua needs. */
@@ -449,13 +449,20 @@ static int l_fail_allocations(lua_State *L) {
 static void open_camdyn(lua_State *L) {
   luaL_requiref(L, "camdyn", cd_luaopen_camdyn, 1);
   lua_pushcfunction(L, l_fail_allocations);
-  lua_setfield(L, -2, "_fail_allocations");
-  lua_pop(L, 1);
+  cdL_set_internal(L, "fail_allocations");
   static const char setup[] =
-    "for _, k in ipairs(camdyn._global_units) do _G[k] = camdyn.units[k] end\n"
+    "local camdyn, internal = ...\n"
+    "for _, k in ipairs(internal.global_units) do _G[k] = camdyn.units[k] end\n"
     "help = camdyn.help\n"
     "lesson = camdyn.lesson\n";
-  if (luaL_dostring(L, setup) != LUA_OK) cd_app_report(L, NULL);
+  if (luaL_loadstring(L, setup) == LUA_OK) {
+    lua_pushvalue(L, -2);
+    cdL_push_internal(L);
+    if (lua_pcall(L, 2, 0, 0) != LUA_OK) cd_app_report(L, NULL);
+  } else {
+    cd_app_report(L, NULL);
+  }
+  lua_pop(L, 1);
 }
 
 /* camdyn.repl.<fn>(arg); arguments: fn as a light userdata, arg. */

@@ -112,6 +112,22 @@ int cdL_tempfile(const char *path, char *tmp, size_t n);
  * stop at one and write another file), else an error naming fname. */
 const char *cdL_checkpath(lua_State *L, int idx, const char *fname);
 
+/* ------------------------------------------------------------- internals
+ * camdyn's private table: what the bindings and the lua/ files share (the
+ * types' metatables, interrupt, run_batch, write_atomic, raise, ...) and no
+ * user should meet in `pairs(camdyn)`. It lives in the registry under
+ * CD_INTERNAL, never in the camdyn table; every lua/ file receives it as its
+ * second argument (`local camdyn, internal = ...`), and tests reach it as
+ * debug.getregistry()["camdyn.internal"]. Names carry no underscore. */
+#define CD_INTERNAL "camdyn.internal"
+/* Pushes the private table, made on first use (so C code may register
+ * before or after cd_luaopen_camdyn). */
+void cdL_push_internal(lua_State *L);
+/* Pops the value on top of the stack into internal[name]:
+ *   lua_pushcfunction(L, l_fail_allocations);
+ *   cdL_set_internal(L, "fail_allocations"); */
+void cdL_set_internal(lua_State *L, const char *name);
+
 /* Type openers (each leaves nothing on the stack) and the camdyn table. */
 void cdL_open_law(lua_State *L, int camdyn);
 void cdL_open_cam(lua_State *L, int camdyn);

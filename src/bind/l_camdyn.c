@@ -1,4 +1,5 @@
-/* l_camdyn.c — the camdyn table: C types, units, and the embedded Lua library. */
+/* l_camdyn.c — the camdyn table: C types, the private table of internals, and
+ * the embedded Lua library. */
 #include <errno.h>
 #include <math.h>
 #include <stdio.h>
@@ -15,12 +16,12 @@
 #include "cdlua.h"
 #include "embedded.h"
 
-/* camdyn._interrupt(): raises the kernel's interrupt flag (tests use it);
- * camdyn._clear_interrupt() lowers it. */
+/* internal.interrupt(): raises the kernel's interrupt flag (tests use it);
+ * internal.clear_interrupt() lowers it. */
 static int l_interrupt(lua_State *L) { (void)L; cd_interrupt_request(); return 0; }
 static int l_clear_interrupt(lua_State *L) { (void)L; cd_interrupt_clear(); return 0; }
 
-/* camdyn._minimize(f, a, m, b) -> x, f(x): Brent's method (GSL) on a Lua
+/* internal.minimize(f, a, m, b) -> x, f(x): Brent's method (GSL) on a Lua
  * function, from an interior point m with f(m) <= f(a), f(b). For the Lua
  * side's "true extreme between samples"; errors in f propagate. */
 typedef struct { lua_State *L; int failed; } minctx;
@@ -64,7 +65,7 @@ static int write_text(FILE *fp, void *ud) {
   return t->n && fwrite(t->s, 1, t->n, fp) != t->n ? -1 : 0;
 }
 
-/* camdyn._write_atomic(path, text, fname) -> path: the Lua side's files
+/* internal.write_atomic(path, text, fname) -> path: the Lua side's files
  * through cdL_write_atomic (a temporary file made exclusively beside path,
  * renamed over it; errors name fname and say why). */
 static int l_write_atomic(lua_State *L) {
@@ -78,7 +79,7 @@ static int l_write_atomic(lua_State *L) {
   return 1;
 }
 
-/* camdyn._tempfile(path, fname) -> name: an empty file made exclusively
+/* internal.tempfile(path, fname) -> name: an empty file made exclusively
  * (mkstemp) beside path, for a program (gnuplot) to write into and the
  * caller to rename over path. */
 static int l_tempfile(lua_State *L) {
@@ -95,13 +96,13 @@ static int l_tempfile(lua_State *L) {
 
 /* ---------------------------------------------------------- terminal */
 
-/* camdyn._isatty(fd): is stdin (0) / stdout (1) / stderr (2) a terminal? */
+/* internal.isatty(fd): is stdin (0) / stdout (1) / stderr (2) a terminal? */
 static int l_isatty(lua_State *L) {
   lua_pushboolean(L, isatty((int)luaL_checkinteger(L, 1)));
   return 1;
 }
 
-/* camdyn._term_columns(): the terminal's width from ioctl, else nil. */
+/* internal.term_columns(): the terminal's width from ioctl, else nil. */
 static int l_term_columns(lua_State *L) {
   struct winsize ws;
   if (isatty(1) && ioctl(1, TIOCGWINSZ, &ws) == 0 && ws.ws_col > 0) {
@@ -111,7 +112,7 @@ static int l_term_columns(lua_State *L) {
   return 0;
 }
 
-/* camdyn._term_rows(): the terminal's height from ioctl, else nil. */
+/* internal.term_rows(): the terminal's height from ioctl, else nil. */
 static int l_term_rows(lua_State *L) {
   struct winsize ws;
   if (isatty(1) && ioctl(1, TIOCGWINSZ, &ws) == 0 && ws.ws_row > 0) {
@@ -121,7 +122,7 @@ static int l_term_rows(lua_State *L) {
   return 0;
 }
 
-/* camdyn._wait_key(seconds): waits up to `seconds` (at most 10: it paces
+/* internal.wait_key(seconds): waits up to `seconds` (at most 10: it paces
  * animation frames) for a key on a terminal stdin (read without echo, the
  * terminal restored before returning); true if one was pressed. On a
  * non-terminal stdin it just sleeps. */
@@ -156,7 +157,7 @@ static int l_wait_key(lua_State *L) {
   return 1;
 }
 
-/* camdyn._mkdirs(dir) -> true | nil, message: creates dir and its parents
+/* internal.mkdirs(dir) -> true | nil, message: creates dir and its parents
  * (mode 0700), as `mkdir -p`; for the lessons' progress in the XDG state
  * directory, which plain Lua cannot create. */
 static int l_mkdirs(lua_State *L) {
@@ -180,14 +181,46 @@ static int l_mkdirs(lua_State *L) {
   return 1;
 }
 
-/* Loads an embedded Lua file as a module: package.preload["camdyn.<name>"]. */
+/* ------------------------------------------------------- internals */
+
+void cdL_push_internal(lua_State *L) {
+  if (lua_getfield(L, LUA_REGISTRYINDEX, CD_INTERNAL) == LUA_TTABLE) return;
+  lua_pop(L, 1);
+  lua_newtable(L);
+  lua_pushvalue(L, -1);
+  lua_setfield(L, LUA_REGISTRYINDEX, CD_INTERNAL);
+}
+
+void cdL_set_internal(lua_State *L, const char *name) {
+  cdL_push_internal(L);
+  lua_insert(L, -2);
+  lua_setfield(L, -2, name);
+  lua_pop(L, 1);
+}
+
+/* Loads an embedded Lua file as a module: package.preload["camdyn.<name>"].
+ * Each file receives the camdyn table and the private table of internals,
+ * which no other route hands out. The file runs once: a second require (its
+ * package.loaded entry cleared) gets the first result, so no file installs
+ * its methods twice. Upvalues: the file, camdyn, internal, the result. */
 static int load_embedded(lua_State *L) {
+  if (!lua_isnil(L, lua_upvalueindex(4))) {
+    lua_pushvalue(L, lua_upvalueindex(4));
+    return 1;
+  }
   const cd_embedded *e = lua_touserdata(L, lua_upvalueindex(1));
   char chunk[96];
   snprintf(chunk, sizeof chunk, "@lua/%s", e->name);
   if (luaL_loadbuffer(L, e->data, e->len, chunk) != LUA_OK) return lua_error(L);
-  lua_pushvalue(L, lua_upvalueindex(2));   /* each module receives the camdyn table */
-  lua_call(L, 1, 1);
+  lua_pushvalue(L, lua_upvalueindex(2));
+  lua_pushvalue(L, lua_upvalueindex(3));
+  lua_call(L, 2, 1);
+  if (lua_isnil(L, -1)) {   /* as require does for a file that returns nothing */
+    lua_pop(L, 1);
+    lua_pushboolean(L, 1);
+  }
+  lua_pushvalue(L, -1);
+  lua_replace(L, lua_upvalueindex(4));
   return 1;
 }
 
@@ -208,7 +241,7 @@ static int tostring_guard(lua_State *L) {
   return 1;
 }
 
-/* The public view of a metatable: what getmetatable(obj) and camdyn._types
+/* The public view of a metatable: what getmetatable(obj) and internal.types
  * give. It reads through to the metatable (methods, __name, __tostring) but
  * cannot change it, and hides __gc (the collector's). Upvalue: the metatable. */
 static int view_index(lua_State *L) {
@@ -225,12 +258,12 @@ static int view_newindex(lua_State *L) {
 
 /* After lua/camdyn.lua has added its summaries and methods: each C type's
  * metatable is reachable only through its view (__metatable). */
-static void protect_types(lua_State *L, int cd) {
+static void protect_types(lua_State *L, int internal) {
   static const char *const types[][3] = {
     {"Law", CD_LAW_MT, "law"}, {"Cam", CD_CAM_MT, "cam"}, {"Train", CD_TRAIN_MT, "valvetrain"},
     {"History", CD_HISTORY_MT, "history"}, {"Compliant", CD_COMPLIANT_MT, "compliant valvetrain"}
   };
-  lua_getfield(L, cd, "_types");
+  lua_getfield(L, internal, "types");
   int t = lua_gettop(L);
   for (size_t i = 0; i < sizeof types / sizeof types[0]; i++) {
     luaL_getmetatable(L, types[i][1]);
@@ -264,6 +297,8 @@ int cd_luaopen_camdyn(lua_State *L) {
   cd_init();   /* GSL's default handler aborts: off before any GSL call, in the program and the module */
   lua_newtable(L);
   int cd = lua_gettop(L);
+  cdL_push_internal(L);
+  int internal = lua_gettop(L);
   lua_pushliteral(L, CAMDYN_VERSION);
   lua_setfield(L, cd, "version");
   cdL_open_law(L, cd);
@@ -272,13 +307,13 @@ int cd_luaopen_camdyn(lua_State *L) {
   cdL_open_history(L, cd);
   cdL_open_compliant(L, cd);
   cdL_open_sweep(L, cd);
-  static const luaL_Reg private_fns[] = {
-    {"_interrupt", l_interrupt}, {"_clear_interrupt", l_clear_interrupt}, {"_minimize", l_minimize},
-    {"_isatty", l_isatty}, {"_term_columns", l_term_columns}, {"_term_rows", l_term_rows},
-    {"_wait_key", l_wait_key}, {"_mkdirs", l_mkdirs}, {"_write_atomic", l_write_atomic},
-    {"_tempfile", l_tempfile}, {NULL, NULL}
+  static const luaL_Reg internal_fns[] = {
+    {"interrupt", l_interrupt}, {"clear_interrupt", l_clear_interrupt}, {"minimize", l_minimize},
+    {"isatty", l_isatty}, {"term_columns", l_term_columns}, {"term_rows", l_term_rows},
+    {"wait_key", l_wait_key}, {"mkdirs", l_mkdirs}, {"write_atomic", l_write_atomic},
+    {"tempfile", l_tempfile}, {NULL, NULL}
   };
-  luaL_setfuncs(L, private_fns, 0);
+  luaL_setfuncs(L, internal_fns, 0);   /* into internal, on top */
 
   /* the metatables, for the Lua side to add summaries and methods */
   lua_newtable(L);
@@ -290,7 +325,7 @@ int cd_luaopen_camdyn(lua_State *L) {
     luaL_getmetatable(L, types[i][1]);
     lua_setfield(L, -2, types[i][0]);
   }
-  lua_setfield(L, cd, "_types");
+  lua_setfield(L, internal, "types");
 
   /* the pages of docs/ as strings, the one source of help() */
   lua_newtable(L);
@@ -299,7 +334,7 @@ int cd_luaopen_camdyn(lua_State *L) {
     lua_pushlstring(L, e->data, e->len);
     lua_setfield(L, -2, e->name);
   }
-  lua_setfield(L, cd, "_docs");
+  lua_setfield(L, internal, "docs");
 
   /* the lessons of lessons/ as sources, for camdyn.lesson */
   lua_newtable(L);
@@ -308,7 +343,7 @@ int cd_luaopen_camdyn(lua_State *L) {
     lua_pushlstring(L, e->data, e->len);
     lua_setfield(L, -2, e->name);
   }
-  lua_setfield(L, cd, "_lessons");
+  lua_setfield(L, internal, "lessons");
 
   /* the files of lua/ as preloadable modules camdyn.<name> */
   luaL_getsubtable(L, LUA_REGISTRYINDEX, LUA_PRELOAD_TABLE);
@@ -321,18 +356,21 @@ int cd_luaopen_camdyn(lua_State *L) {
     snprintf(mod, sizeof mod, "camdyn.%.*s", (int)(n > 4 ? n - 4 : n), e->name);
     lua_pushlightuserdata(L, (void *)e);
     lua_pushvalue(L, cd);
-    lua_pushcclosure(L, load_embedded, 2);
+    lua_pushvalue(L, internal);
+    lua_pushnil(L);
+    lua_pushcclosure(L, load_embedded, 4);
     lua_setfield(L, -2, mod);
   }
   lua_pop(L, 1);
 
-  /* lua/camdyn.lua completes the table (units, summaries, help, plots) */
+  /* lua/camdyn.lua completes the table: it loads the subject files in order */
   if (main) {
     if (luaL_loadbuffer(L, main->data, main->len, "@lua/camdyn.lua") != LUA_OK) return lua_error(L);
     lua_pushvalue(L, cd);
-    lua_call(L, 1, 0);
+    lua_pushvalue(L, internal);
+    lua_call(L, 2, 0);
   }
-  protect_types(L, cd);
+  protect_types(L, internal);
   lua_settop(L, cd);
   return 1;
 }

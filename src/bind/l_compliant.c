@@ -316,7 +316,7 @@ static int ct_tostring(lua_State *L) {
 
 static int l_hc_alpha(lua_State *L) {
   double r = luaL_checknumber(L, 1);
-  if (!(r > 0 && r <= 1)) return cdL_error(L, "camdyn._hunt_crossley", "r must be in (0, 1] (got %f)", r);
+  if (!(r > 0 && r <= 1)) return cdL_error(L, "internal.hunt_crossley", "r must be in (0, 1] (got %f)", r);
   lua_pushnumber(L, cd_hunt_crossley_alpha(r));
   return 1;
 }
@@ -344,5 +344,5 @@ void cdL_open_compliant(lua_State *L, int camdyn) {
   lua_setfield(L, -2, "compliant");
   lua_pop(L, 2);
   lua_pushcfunction(L, l_hc_alpha);
-  lua_setfield(L, camdyn, "_hunt_crossley");
+  cdL_set_internal(L, "hunt_crossley");
 }

@@ -457,11 +457,11 @@ void cdL_open_history(lua_State *L, int camdyn) {
   };
   cdL_new_type(L, CD_HISTORY_MT, methods, meta);
   cdL_handle_type(L, CD_HISTORY_MT);
-  /* camdyn._channels: the rigid train's channel names, for completion */
+  /* internal.channels: the rigid train's channel names, for completion */
   lua_createtable(L, CD_NCHANNEL, 0);
   for (int i = 0; i < CD_NCHANNEL; i++) {
     lua_pushstring(L, cd_channel_name(i));
     lua_rawseti(L, -2, i + 1);
   }
-  lua_setfield(L, camdyn, "_channels");
+  cdL_set_internal(L, "channels");
 }

@@ -17,7 +17,7 @@ static double now(void) {
   return ts.tv_sec + 1e-9 * ts.tv_nsec;
 }
 
-/* camdyn._now(): a monotonic clock, s. */
+/* internal.now(): a monotonic clock, s. */
 static int l_now(lua_State *L) {
   lua_pushnumber(L, now());
   return 1;
@@ -28,7 +28,7 @@ static int l_cpu_count(lua_State *L) {
   return 1;
 }
 
-/* camdyn._check_measure(name [, model]) -> unit, or an error listing the
+/* internal.check_measure(name [, model]) -> unit, or an error listing the
  * known forms; for the model's type (the paper's train by default). */
 static const cd_model_type *type_arg(lua_State *L, int idx) {
   const cd_model *mo = lua_isnoneornil(L, idx) ? NULL : cdL_tomodel(L, idx);
@@ -72,7 +72,7 @@ static void show_progress(void *ud, size_t done, size_t n) {
   bar_shown = 1;
 }
 
-/* camdyn._progress_done(): ends the bar's line if one was drawn. */
+/* internal.progress_done(): ends the bar's line if one was drawn. */
 static int l_progress_done(lua_State *L) {
   (void)L;
   if (bar_shown) {
@@ -160,7 +160,7 @@ static void lua_idle(void *ud) {
   if (lua_pcall(L, 0, 0, 0) != LUA_OK) lua_replace(L, c->errslot);
 }
 
-/* camdyn._run_batch(jobs, measures, opts [, prepare]) -> results, interrupted, serial, prepare_error
+/* internal.run_batch(jobs, measures, opts [, prepare]) -> results, interrupted, serial, prepare_error
  *   jobs     {{train = <model>, run = {...}}, ...}   (one model type)
  *   measures {"max:valve.z", ...}  (C measures)
  *   opts     {threads = n, keep = bool, base = done so far, total = n, t0 = start}
@@ -364,12 +364,12 @@ static int l_run_batch(lua_State *L) {
 
 void cdL_open_sweep(lua_State *L, int camdyn) {
   static const luaL_Reg fns[] = {
-    {"_run_batch", l_run_batch}, {"_check_measure", l_check_measure}, {"_now", l_now},
-    {"_cpu_count", l_cpu_count}, {"_progress_done", l_progress_done}, {NULL, NULL}
+    {"run_batch", l_run_batch}, {"check_measure", l_check_measure}, {"now", l_now},
+    {"cpu_count", l_cpu_count}, {"progress_done", l_progress_done}, {NULL, NULL}
   };
-  lua_pushvalue(L, camdyn);
+  cdL_push_internal(L);   /* lua/sweep.lua's helpers: internals, not camdyn's */
   luaL_setfuncs(L, fns, 0);
-  lua_newtable(L);   /* camdyn._measure_forms, for completion */
+  lua_newtable(L);   /* internal.measure_forms, for completion */
   const char *const *forms = cd_measure_forms();
   int nf = 0;
   for (int i = 0; forms[i]; i++) {
@@ -387,6 +387,6 @@ void cdL_open_sweep(lua_State *L, int camdyn) {
       lua_pushstring(L, types[t]->measure[i].name);
       lua_rawseti(L, -2, ++nf);
     }
-  lua_setfield(L, -2, "_measure_forms");
+  lua_setfield(L, -2, "measure_forms");
   lua_pop(L, 1);
 }

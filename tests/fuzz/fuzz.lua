@@ -22,6 +22,7 @@
 -- Exit status: 0 no finding, 1 findings (each printed with the seed, the step
 -- and the call), 2 bad usage.
 local camdyn = camdyn or require("camdyn")
+local internal = debug.getregistry()["camdyn.internal"]   -- camdyn's private table (src/bind/cdlua.h)
 
 ---------------------------------------------------------------- options
 local opt = {seed = nil, seconds = 20, calls = math.huge, log = nil, replay = nil, slow = 10, quiet = false}
@@ -78,7 +79,7 @@ end
 -- method tables, H the hostile helpers.
 local NPOOL = 40
 local P = {}
-local types = camdyn._types
+local types = internal.types
 local M = {}
 for _, tn in ipairs{"Law", "Cam", "Train", "Compliant", "History", "Series", "SweepResult"} do
   local v = types[tn]
@@ -155,7 +156,7 @@ function H.side(kind, k)
   if budget[f] > 3 then return end
   if kind == 1 then collectgarbage()
   elseif kind == 2 then if P[k] ~= nil then pcall(H.close, P[k]) end
-  elseif kind == 3 then camdyn._interrupt()
+  elseif kind == 3 then internal.interrupt()
   elseif kind == 4 then P[k] = nil; collectgarbage(); collectgarbage()
   elseif kind == 5 then H.reenter(k)
   elseif kind == 6 then return coroutine.yield(k)
@@ -716,7 +717,7 @@ end
 local function exec(step, mode, name, src)
   local f, lerr = load(src, "=fuzz", "t", env)
   if not f then report(step, name, src, "the fuzzer made bad Lua: " .. lerr) return end
-  local t0 = camdyn._now()
+  local t0 = internal.now()
   local r
   if mode == "K" then
     local co = coroutine.create(f)
@@ -732,8 +733,8 @@ local function exec(step, mode, name, src)
   else
     r = table.pack(pcall(f))
   end
-  local dt = camdyn._now() - t0
-  camdyn._clear_interrupt()
+  local dt = internal.now() - t0
+  internal.clear_interrupt()
   H.depth = 0
   counts.calls = counts.calls + (mode == "S" and 0 or 1)
   slowest[#slowest + 1] = {dt, step, name}
@@ -793,7 +794,7 @@ _G.print = function(...) for i = 1, select("#", ...) do tostring((select(i, ...)
 io.output("/dev/null")
 io.stdout = io.output()   -- plots write to io.stdout
 
-local t_start = camdyn._now()
+local t_start = internal.now()
 if opt.replay then
   local fh = assert(io.open(opt.replay))
   for line in fh:lines() do
@@ -836,7 +837,7 @@ else
     end
   end
   local step = #boot
-  while step < opt.calls and camdyn._now() - t_start < opt.seconds do
+  while step < opt.calls and internal.now() - t_start < opt.seconds do
     step = step + 1
     counts.steps = step
     step_now = step
@@ -850,7 +851,7 @@ collectgarbage()
 collectgarbage("incremental", 200, 100)
 for k = 1, NPOOL do P[k] = nil end
 collectgarbage(); collectgarbage()
-local el = camdyn._now() - t_start
+local el = internal.now() - t_start
 io.stderr:write(string.format("fuzz: seed %d, %d steps, %d calls (%d returned, %d raised) in %.1f s, %d findings%s\n",
   SEED, counts.steps, counts.calls, counts.ok, counts.errors, el, #findings, opt.log and (", log " .. opt.log) or ""))
 if not opt.quiet then

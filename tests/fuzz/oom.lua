@@ -7,6 +7,7 @@
 --   test_oom tests/fuzz/oom.lua [--full]   (every k; without --full about 60 a scenario)
 local full = arg[1] == "--full"
 local camdyn = require("camdyn")
+local internal = debug.getregistry()["camdyn.internal"]   -- camdyn's private table (src/bind/cdlua.h)
 local mm = camdyn.units.mm
 
 local function train(cam)
@@ -47,7 +48,7 @@ local scenarios = {
 
 local function kind(v)
   if type(v) ~= "userdata" and type(v) ~= "table" then return type(v) end
-  for tn, view in pairs(camdyn._types) do if getmetatable(v) == view then return tn end end
+  for tn, view in pairs(internal.types) do if getmetatable(v) == view then return tn end end
   return type(v)
 end
 

@@ -8,6 +8,7 @@
 -- and bad input.
 package.path = arg[0]:gsub("[^/]*$", "") .. "?.lua;" .. package.path
 local T = require("check")
+local internal = debug.getregistry()["camdyn.internal"]   -- camdyn's private table (src/bind/cdlua.h)
 local draw = require("camdyn.draw")
 local U = camdyn.units
 local mm, rpm, deg = U.mm, U.rpm, U.deg
@@ -113,7 +114,7 @@ do -- the paper's train floating at 8000 rpm
   local st = h:at(t)
   local text = h:draw{t = t, width = 70, height = 18, text = true, colour = false}
   T.ok(text:find("gaps drawn ×" .. string.format("%g", s), 1, true), "the title gives the scale: " .. text:sub(1, 160))
-  T.ok(text:find("cam " .. camdyn._fmt.num(st["cam.gap"] / mm, 3) .. " mm", 1, true), "and the true gap: "
+  T.ok(text:find("cam " .. internal.fmt.num(st["cam.gap"] / mm, 3) .. " mm", 1, true), "and the true gap: "
     .. text:sub(1, 160) .. " " .. st["cam.gap"])
   local shapes = draw.train_shapes(train, st.phi, draw.compliant_pose(st, ct:terms(), l1, s))
   local g = gaps_drawn(shapes, st.phi)
@@ -134,7 +135,7 @@ do -- lash 0.2 mm and a bounce on the seat
   local h = ct:run{speed = 3000*rpm, revolutions = 1}
   local text = h:draw{t = 0, width = 70, height = 18, text = true, colour = false}
   local st = h:at(0)
-  T.ok(text:find("gaps drawn ×50:  cam 0   lash " .. camdyn._fmt.num(st["lash.gap"] / mm, 3) .. " mm", 1, true),
+  T.ok(text:find("gaps drawn ×50:  cam 0   lash " .. internal.fmt.num(st["lash.gap"] / mm, 3) .. " mm", 1, true),
     "the lash drawn ×50: " .. text:sub(1, 200))
   T.near(st["lash.gap"], 0.2*mm - 240 / 5e7, 1e-7, "at rest the lash less the seat's squeeze by the preload")
   local g = gaps_drawn(draw.train_shapes(train, st.phi, draw.compliant_pose(st, ct:terms(), l1, 50)), st.phi)

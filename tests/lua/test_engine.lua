@@ -3,6 +3,7 @@
 -- angle, exact kinematic extremes, history sequences and slices, and the
 -- limits that keep bad runs from hanging or overflowing.
 local T = dofile((arg[0]:match("^(.*)/") or ".") .. "/check.lua")
+local internal = debug.getregistry()["camdyn.internal"]   -- camdyn's private table (src/bind/cdlua.h)
 local U = camdyn.units
 local mm, deg, rpm, pi = U.mm, U.deg, U.rpm, math.pi
 
@@ -233,8 +234,8 @@ T.raises(function() train:run{torque = 0, t_end = 0.01, omega0 = 100, rtol = 1e-
 local jobs, ms = {}, {}
 for i = 1, 65536 do jobs[i] = true end
 for i = 1, 32769 do ms[i] = "max:t" end
-T.raises(function() camdyn._run_batch(jobs, ms, {}) end, "camdyn.sweep", "too large")
-T.raises(function() camdyn._run_batch({}, ms, {}) end, "4096 measures")
+T.raises(function() internal.run_batch(jobs, ms, {}) end, "camdyn.sweep", "too large")
+T.raises(function() internal.run_batch({}, ms, {}) end, "4096 measures")
 
 ---------------------------------------------------------------- measures
 -- A sweep computes its measures of a run together in one pass (channels
@@ -264,7 +265,7 @@ end
 local bjobs = {{train = train, run = {speed = 3000 * rpm, revolutions = 1}},
   {train = train, run = {torque = motor, omega0 = 3000 * rpm, t_end = 0.02}}}
 local called, inner
-local br, bstop, bserial, berr = camdyn._run_batch(bjobs, {"max:valve.z"}, {threads = 2}, function()
+local br, bstop, bserial, berr = internal.run_batch(bjobs, {"max:valve.z"}, {threads = 2}, function()
   called = true
   inner = camdyn.sweep{model = train, points = {{x = 1}, {x = 2}}, run = {speed = 1000 * rpm, revolutions = 1},
     measure = {"max:valve.z"}, threads = 2}
@@ -272,9 +273,9 @@ end)
 T.ok(called and berr == nil and not bstop and not bserial, "the batch's prepare ran, without error")
 T.near(br[1].values[1], 15 * mm, 1e-12, "the batch's runs are right")
 T.near(inner[2]["max:valve.z"], 15 * mm, 1e-12, "and so is a sweep run inside its prepare")
-local _, _, _, perr = camdyn._run_batch(bjobs, {"max:valve.z"}, {threads = 2}, function() error("prepare failed") end)
+local _, _, _, perr = internal.run_batch(bjobs, {"max:valve.z"}, {threads = 2}, function() error("prepare failed") end)
 T.ok(perr and tostring(perr):find("prepare failed", 1, true), "prepare's error is the fourth result")
-T.raises(function() camdyn._run_batch(bjobs, {"max:valve.z"}, {}, 42) end, "function expected")
+T.raises(function() internal.run_batch(bjobs, {"max:valve.z"}, {}, 42) end, "function expected")
 -- an error the next batch's points raise ends the study, after the rows before it
 local bad_points = {}
 for i = 1, 6 do bad_points[i] = {x = i, y = i} end

@@ -1,6 +1,7 @@
 -- train:explain: the short form, the derivation step by step (text and
 -- LaTeX) with the train's own numbers, checked against hand computation.
 local T = dofile((arg[0]:match("^(.*)/") or ".") .. "/check.lua")
+local internal = debug.getregistry()["camdyn.internal"]   -- camdyn's private table (src/bind/cdlua.h)
 local U = camdyn.units
 local mm, deg, rpm = U.mm, U.deg, U.rpm
 
@@ -58,20 +59,20 @@ local ydd2 = y2b * w2 ^ 2 + y1b * a2
 local N2 = B * ydd2 + m3 * g - 1.5 * (m5 * g - c * (1.5 * yb + b))
 local M22 = 1e-3 * a2 + y1b * N2
 T.near(train:state(p2, w2, a2)["contact.force"], N2, 1e-9, "state agrees with the hand N")
-has(s2, string.format("= %s N ", camdyn._fmt.num(N2, 4)), "N at 60 deg " .. N2)
-has(s2, string.format("= %s N m", camdyn._fmt.num(M22, 4)), "M2 at 60 deg " .. M22)
+has(s2, string.format("= %s N ", internal.fmt.num(N2, 4)), "N at 60 deg " .. N2)
+has(s2, string.format("= %s N m", internal.fmt.num(M22, 4)), "M2 at 60 deg " .. M22)
 fits(s2, "explain{phi, speed, alpha}")
 
 -- the exact rocker: B(y) and the extra term, agreeing with the kernel
 local sx = exact:explain{steps = true, text = true}
 local stx = exact:state(phi, w)
 has(sx, "exact rocker", "the exact rocker's term")
-has(sx, string.format("agrees: N = %s N", camdyn._fmt.num(stx["contact.force"], 4)))
+has(sx, string.format("agrees: N = %s N", internal.fmt.num(stx["contact.force"], 4)))
 local Bx = m3 + m5 * 1.5 ^ 2 + I40 / (l1 ^ 2 * (1 - (y / l1) ^ 2))
 local dB = 2 * I40 * y / (l1 ^ 4 * (1 - (y / l1) ^ 2) ^ 2)
 local Nx = Bx * ydd + m3 * g - 1.5 * (m5 * g - c * (1.5 * y + b)) + 0.5 * dB * (y1 * w) ^ 2
 T.near(stx["contact.force"], Nx, 1e-9, "exact rocker N by hand")
-has(sx, string.format("= %s N ", camdyn._fmt.num(Nx, 4)), "exact N")
+has(sx, string.format("= %s N ", internal.fmt.num(Nx, 4)), "exact N")
 fits(sx, "explain{steps} of the exact rocker")
 
 -- LaTeX: the same steps as beamer frames, balanced, with the numbers

@@ -4,6 +4,7 @@
 -- nothing behind and its message gives the system's reason; a gnuplot figure
 -- is kept only if gnuplot wrote it whole. Each check failed before its fix.
 local T = dofile((arg[0]:match("^(.*)/") or ".") .. "/check.lua")
+local internal = debug.getregistry()["camdyn.internal"]   -- camdyn's private table (src/bind/cdlua.h)
 local mm = camdyn.units.mm
 
 local dir = os.tmpname()
@@ -104,7 +105,7 @@ io.write(tostring(ok), "\n", tostring(err), "\n")
   T.ok(not exists(path("fig.svg")), "14.13: and no figure is kept")
   local left = io.popen("ls -A '" .. dir .. "' | grep -c '^\\.fig' || true"):read("l")
   T.eq(left, "0", "14.13: nor its temporary file")
-  if camdyn._plot.have_gnuplot() then
+  if require("camdyn.plot").have_gnuplot() then
     T.eq(h:plot{file = path("real.svg")}, path("real.svg"), "a whole figure from the real gnuplot is kept")
     T.ok((read(path("real.svg")) or ""):find("</svg>%s*$"), "and it is whole")
   end

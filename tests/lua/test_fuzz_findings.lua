@@ -2,6 +2,7 @@
 -- (or crashed under make asan) before its fix.
 local T = dofile((arg[0]:match("^(.*)/") or ".") .. "/check.lua")
 local camdyn = camdyn or require("camdyn")
+local internal = debug.getregistry()["camdyn.internal"]   -- camdyn's private table (src/bind/cdlua.h)
 local mm = camdyn.units.mm
 
 local function ecc() return camdyn.cam.eccentric{radius = 20 * mm, eccentricity = 4 * mm} end
@@ -81,8 +82,8 @@ do
   clean(function() return Tr.with(h, {}) end, "train:with")
   clean(function() return Tr.explain(false, {text = true}) end, "train:explain")
   clean(function() return getmetatable(ct).__index.modes(tr) end, "ct:modes")
-  clean(function() return camdyn._types.SweepResult.methods.best(nil, "x") end, "res:best")
-  clean(function() return camdyn._types.Series.methods.max(5, "x") end, "series:max")
+  clean(function() return internal.types.SweepResult.methods.best(nil, "x") end, "res:best")
+  clean(function() return internal.types.Series.methods.max(5, "x") end, "series:max")
   close(tr)
   T.ok(h:max("valve.z") > 0, "the history of a closed train still reads it")
   T.ok(type(tostring(h)) == "string", "and prints: " .. tostring(h))

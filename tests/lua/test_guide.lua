@@ -5,6 +5,7 @@
 -- float in words, plots, drawings, a figure file).
 package.path = arg[0]:gsub("[^/]*$", "") .. "?.lua;" .. package.path
 local T = require("check")
+local internal = debug.getregistry()["camdyn.internal"]   -- camdyn's private table (src/bind/cdlua.h)
 local src = (arg[0]:match("^(.*)/tests/lua/") or "../..")
 if src:sub(1, 1) ~= "/" and os.getenv("PWD") then src = os.getenv("PWD") .. "/" .. src end
 local exe = arg[-1]
@@ -13,7 +14,7 @@ if exe and exe:sub(1, 1) ~= "/" and os.getenv("PWD") then exe = os.getenv("PWD")
 local function q(s) return "'" .. s:gsub("'", "'\\''") .. "'" end
 local tmp = os.tmpname()
 os.remove(tmp)
-T.ok(camdyn._mkdirs(tmp), "scratch folder")
+T.ok(internal.mkdirs(tmp), "scratch folder")
 
 -- Types the lines into `camdyn <args>` (the REPL reads stdin); animations'
 -- pacing is switched off (they draw every frame, without waiting between).
@@ -23,7 +24,7 @@ local function type_in(lines, args)
   f:write(table.concat(lines, "\n"), "\n")
   f:close()
   local cmd = string.format("cd %s && HOME=%s XDG_STATE_HOME=%s COLUMNS=80 LANG=C.UTF-8 NO_COLOR=1 %s "
-    .. "-e 'camdyn._wait_key = function() return false end' %s < %s 2>&1",
+    .. "-e 'debug.getregistry()[\"camdyn.internal\"].wait_key = function() return false end' %s < %s 2>&1",
     q(tmp), q(tmp), q(tmp), q(exe), args, q(input))
   local p = assert(io.popen(cmd))
   local out = p:read("a")
@@ -32,7 +33,7 @@ end
 
 ---------------------------------------------------------------- docs/guide.md
 do
-  local guide = camdyn._docs["guide.md"]
+  local guide = internal.docs["guide.md"]
   local block = guide:match("\n```\n(.-)```")
   T.ok(block and block:find("train:compliant", 1, true), "the guide's commands show the compliant train")
   local lines = {}
@@ -56,7 +57,7 @@ do
   T.ok(f ~= nil or not out:find("lift.svg", 1, true), "h:plot{file = \"lift.svg\"} wrote its figure")
   if f then f:close() end
   -- every line help() shows fits an 80-column terminal
-  for line in camdyn._help.text():gmatch("[^\n]+") do
+  for line in internal.help.text():gmatch("[^\n]+") do
     T.ok(utf8.len(line) <= 80, "help() fits 80 columns: " .. line)
   end
 end

@@ -1,5 +1,6 @@
 -- The program's Lua side: version, units, require, help() texts, pretty printing.
 local T = dofile((arg[0]:match("^(.*)/") or ".") .. "/check.lua")
+local internal = debug.getregistry()["camdyn.internal"]   -- camdyn's private table (src/bind/cdlua.h)
 
 T.ok(type(camdyn.version) == "string" and camdyn.version:match("^%d+%.%d+"), "camdyn.version is a version string")
 T.eq(require("camdyn"), camdyn, "require returns the preloaded table")
@@ -13,7 +14,7 @@ T.eq(type(arg), "table", "arg exists")
 T.ok(arg[0]:match("test_host%.lua$"), "arg[0] is the script")
 
 -- Every public function and method has its help text, from docs/.
-local help = camdyn._help
+local help = internal.help
 local missing = {}
 for k, v in pairs(camdyn) do
   if type(v) == "function" and k:sub(1, 1) ~= "_" then
@@ -26,7 +27,7 @@ for k, v in pairs(camdyn) do
     end
   end
 end
-for tname, mt in pairs(camdyn._types) do
+for tname, mt in pairs(internal.types) do
   local methods = type(mt.__index) == "table" and mt.__index or mt.methods
   for k, v in pairs(methods) do
     if type(v) == "function" and k:sub(1, 1) ~= "_" and help.text(v):find("^help: nothing") then missing[#missing + 1] = tname .. ":" .. k end

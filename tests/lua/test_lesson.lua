@@ -4,7 +4,8 @@
 -- not advance, and the proposed command must pass; progress must survive a
 -- restart in the middle; lesson.list() must say where the student is.
 local T = dofile((arg[0]:match("^(.*)/") or ".") .. "/check.lua")
-local lesson = camdyn.lesson._internal
+local internal = debug.getregistry()["camdyn.internal"]   -- camdyn's private table (src/bind/cdlua.h)
+local lesson = internal.lesson
 local exe = arg[-1]
 if exe and exe:sub(1, 1) ~= "/" and os.getenv("PWD") then exe = os.getenv("PWD") .. "/" .. exe end
 T.ok(exe and exe:find("camdyn"), "the test runs under camdyn: " .. tostring(exe))
@@ -12,7 +13,7 @@ T.ok(exe and exe:find("camdyn"), "the test runs under camdyn: " .. tostring(exe)
 local function q(s) return "'" .. s:gsub("'", "'\\''") .. "'" end
 local tmp = os.tmpname()
 os.remove(tmp)
-T.ok(camdyn._mkdirs(tmp .. "/work"), "scratch folder")
+T.ok(internal.mkdirs(tmp .. "/work"), "scratch folder")
 
 local function list_of(v)
   if v == nil then return {} end
@@ -210,7 +211,7 @@ end
 
 do
   -- the example lesson of docs/lessons.md, as a file
-  local doc = camdyn._docs["lessons.md"]
+  local doc = internal.docs["lessons.md"]
   T.ok(doc ~= nil, "docs/lessons.md is embedded")
   local code = doc and doc:match("```lua\n(.-)```")
   T.ok(code and code:find("return {", 1, true), "docs/lessons.md has an example lesson")

@@ -2,6 +2,7 @@
 -- what the tick labels bracket, the bytes of the ASCII fallback, the width,
 -- and the files gnuplot and the SVG writer make.
 local T = dofile((arg[0]:match("^(.*)/") or ".") .. "/check.lua")
+local internal = debug.getregistry()["camdyn.internal"]   -- camdyn's private table (src/bind/cdlua.h)
 local U = camdyn.units
 local mm, deg, rpm, pi = U.mm, U.deg, U.rpm, math.pi
 local exe = arg[-1]
@@ -56,7 +57,7 @@ for _, l in ipairs(L) do T.ok(#l <= W, "no line is wider than width") end
 
 -- braille: the same curve through dots; decode the characters back to dots
 local btext = sine:plot{"y", width = W, height = H, text = true, colour = false, ascii = false}
-T.ok(btext:find("\226\160", 1, true) ~= nil or not camdyn._plot.utf8_locale(), "braille characters (U+28xx) in a UTF-8 locale")
+T.ok(btext:find("\226\160", 1, true) ~= nil or not require("camdyn.plot").utf8_locale(), "braille characters (U+28xx) in a UTF-8 locale")
 
 -- widths follow COLUMNS when not given
 local function run(env, code)
@@ -99,7 +100,7 @@ T.raises(function() h:plot{"valve.z", file = "/tmp/x.bmp"} end, "file must end i
 local dir = os.tmpname()
 os.remove(dir)
 os.execute("mkdir -p " .. dir)
-if camdyn._plot.have_gnuplot() then
+if require("camdyn.plot").have_gnuplot() then
   local svg = dir .. "/lift.svg"
   T.eq(h:plot{"valve.z", "valve.v", file = svg, title = "Valve lift"}, svg, "plot returns the file")
   local s = io.open(svg):read("a")
@@ -206,11 +207,11 @@ end
 -- left out, marks without colour, rpm as a unit, one unit a panel, gnuplot
 -- figures that end at 360°, and several histories overlaid in one plot.
 do
-  T.eq(camdyn._plot.tick_label(2.5, 2.5), "2.5", "a 2.5 tick reads 2.5")
-  T.eq(camdyn._plot.tick_label(5, 2.5), "5.0", "5.0 on a 2.5 step")
-  T.eq(camdyn._plot.tick_label(7.5, 2.5), "7.5", "not 8")
-  T.eq(camdyn._plot.tick_label(0.75, 0.25), "0.75", "two decimals for a 0.25 step")
-  T.eq(camdyn._plot.tick_label(180, 90), "180", "no decimals for whole steps")
+  T.eq(require("camdyn.plot").tick_label(2.5, 2.5), "2.5", "a 2.5 tick reads 2.5")
+  T.eq(require("camdyn.plot").tick_label(5, 2.5), "5.0", "5.0 on a 2.5 step")
+  T.eq(require("camdyn.plot").tick_label(7.5, 2.5), "7.5", "not 8")
+  T.eq(require("camdyn.plot").tick_label(0.75, 0.25), "0.75", "two decimals for a 0.25 step")
+  T.eq(require("camdyn.plot").tick_label(180, 90), "180", "no decimals for whole steps")
   local cam9 = camdyn.cam.eccentric{radius = 20 * mm, eccentricity = 5 * mm}
   local tr9 = camdyn.valvetrain{cam = cam9, cam_inertia = 1e-3, tappet_mass = 0.08,
     rocker = {inertia = 4e-5, l1 = 30 * mm, l2 = 45 * mm}, valve_mass = 0.1, spring = {stiffness = 30e3, preload = 8 * mm}}
@@ -246,7 +247,7 @@ do
   T.eq(ovt, ov, "trains are run with run = {...}: the same plot")
   T.raises(function() camdyn.plot{soft = soft, "contact.force"} end, "camdyn.plot: 'soft' is a train: give run")
   T.raises(function() camdyn.plot{soft = 3, "valve.z"} end, "camdyn.plot: 'soft' must be a history")
-  if camdyn._plot.have_gnuplot() then
+  if require("camdyn.plot").have_gnuplot() then
     local d = os.tmpname(); os.remove(d); os.execute("mkdir -p " .. d)
     camdyn.plot{soft = soft, stiff = tr9, "contact.force", run = {speed = 3000 * rpm}, x = "phi", file = d .. "/ov.svg"}
     local gp = io.open(d .. "/ov.gp"):read("a")

@@ -1,6 +1,7 @@
 -- The rough edges of issue 9 a new user meets: sequences, summaries, units,
 -- help, small API gaps. Each check states the behaviour a user relies on.
 local T = dofile((arg[0]:match("^(.*)/") or ".") .. "/check.lua")
+local internal = debug.getregistry()["camdyn.internal"]   -- camdyn's private table (src/bind/cdlua.h)
 local U = camdyn.units
 local mm, deg, rpm, pi = U.mm, U.deg, U.rpm, math.pi
 local cam = camdyn.cam.eccentric{radius = 20 * mm, eccentricity = 5 * mm}
@@ -73,7 +74,7 @@ T.ok(tostring(train):find("small-angle", 1, true), "and the paper's small-angle 
 T.ok(tostring(prog):find("dwell 60.0°", 1, true) and tostring(prog):find("rise 100.0°", 1, true),
   "one precision for angles in a summary")
 -- round-off noise next to a real value prints as 0
-local a, b = camdyn._fmt.pair(1.9e-16, 1.571, 4)
+local a, b = internal.fmt.pair(1.9e-16, 1.571, 4)
 T.eq(a, "0", "1.9e-16 next to 1.571 is 0")
 T.eq(b, "1.571", "and the other end stays")
 T.done()

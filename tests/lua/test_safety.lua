@@ -4,6 +4,7 @@
 -- use-after-free checks are caught by the sanitized build (make asan).
 local T = dofile((arg[0]:match("^(.*)/") or ".") .. "/check.lua")
 local camdyn = camdyn or require("camdyn")
+local internal = debug.getregistry()["camdyn.internal"]   -- camdyn's private table (src/bind/cdlua.h)
 local mm = camdyn.units.mm
 
 local function ecc(extra)
@@ -193,7 +194,7 @@ do -- closing from finalizers that run inside the bindings' allocations
 end
 
 ---------------------------------------------------------------- 13: internals
--- camdyn._run_batch and the other C helpers are reachable: any argument gives
+-- internal.run_batch and the other C helpers are reachable: any argument gives
 -- a clean result or a clean error.
 do
   local cam = ecc()
@@ -202,7 +203,7 @@ do
   -- a job whose train changes between reads: the history must belong to the train that ran
   local job = setmetatable({run = {speed = 100}}, {__index = function(t, k)
     if k == "train" then reads = reads + 1; return reads == 1 and A or B end end})
-  local res = camdyn._run_batch({job}, {"max:valve.z"}, {threads = 1, keep = true})
+  local res = internal.run_batch({job}, {"max:valve.z"}, {threads = 1, keep = true})
   local h = res[1].history
   T.eq(h:train(), A, "13: a kept history names the train it ran on")
   close(A); A = nil; collectgarbage(); collectgarbage()
@@ -210,7 +211,7 @@ do
   -- a run table whose __index closes the train of an earlier job
   local C = train_on(cam)
   local hostile = setmetatable({}, {__index = function(t, k) if k == "speed" then close(C); return 100 end end})
-  T.raises(function() camdyn._run_batch({{train = C, run = {speed = 100}}, {train = B, run = hostile}}, {"max:valve.z"}, {}) end,
+  T.raises(function() internal.run_batch({{train = C, run = {speed = 100}}, {train = B, run = hostile}}, {"max:valve.z"}, {}) end,
     "is closed")
   local bad = {
     {{1}, {}, {}}, {{{train = 5}}, {}, {}}, {{{train = B, run = 5}}, {}, {}}, {{}, {"nonsense"}, {}},
@@ -219,17 +220,17 @@ do
     {{{train = B, run = {speed = 100}}}, {"max:valve.z"}, {threads = 1.5}},
   }
   for i, a in ipairs(bad) do
-    local ok, err = pcall(camdyn._run_batch, table.unpack(a))
+    local ok, err = pcall(internal.run_batch, table.unpack(a))
     T.ok(ok or type(err) == "string", "13: _run_batch case " .. i .. ": " .. tostring(err))
   end
   for _, x in ipairs{-1, 0 / 0, -math.huge} do
-    T.eq(camdyn._wait_key(x), false, "13: _wait_key(" .. tostring(x) .. ") returns at once")
+    T.eq(internal.wait_key(x), false, "13: _wait_key(" .. tostring(x) .. ") returns at once")
   end
-  local ok, err = pcall(camdyn._minimize, function(x) error("no") end, 0, 1, 2)
+  local ok, err = pcall(internal.minimize, function(x) error("no") end, 0, 1, 2)
   T.ok(not ok and tostring(err):find("no"), "13: _minimize passes errors on")
-  ok, err = pcall(camdyn._minimize, function(x) return coroutine.yield(x) end, 0, 1, 2)
+  ok, err = pcall(internal.minimize, function(x) return coroutine.yield(x) end, 0, 1, 2)
   T.ok(not ok, "13: _minimize refuses a yield: " .. tostring(err))
-  local x = camdyn._minimize(function(x) return (x - 1) ^ 2 end, -math.huge, 0, math.huge)
+  local x = internal.minimize(function(x) return (x - 1) ^ 2 end, -math.huge, 0, math.huge)
   T.ok(type(x) == "number", "13: _minimize on an infinite bracket returns a number")
 end
 
@@ -237,14 +238,14 @@ end
 do
   local cam = ecc()
   local mt = getmetatable(cam)
-  T.eq(mt, camdyn._types.Cam, "13: getmetatable gives the type's public view")
+  T.eq(mt, internal.types.Cam, "13: getmetatable gives the type's public view")
   T.eq(mt.__gc, nil, "13: the finalizer is not reachable through it")
   T.ok(type(mt.__index.eval) == "function", "13: the methods are")
   T.raises(function() mt.__index = nil end, "protected")
-  T.raises(function() camdyn._types.Train.__gc = nil end, "protected")
+  T.raises(function() internal.types.Train.__gc = nil end, "protected")
   T.raises(function() setmetatable(mt, nil) end, "protected metatable")
-  T.eq(getmetatable(camdyn.law("cycloidal")), camdyn._types.Law, "13: laws too")
-  T.eq(getmetatable(train_on(cam):run{speed = 100}), camdyn._types.History, "13: histories too")
+  T.eq(getmetatable(camdyn.law("cycloidal")), internal.types.Law, "13: laws too")
+  T.eq(getmetatable(train_on(cam):run{speed = 100}), internal.types.History, "13: histories too")
 end
 
 ---------------------------------------------------------------- fuzz campaign

@@ -1,6 +1,7 @@
 -- Parameter studies: rows equal single runs, threads change nothing, shards
 -- partition the study and merge back, bad input gets clear errors.
 local T = dofile((arg[0]:match("^(.*)/") or ".") .. "/check.lua")
+local internal = debug.getregistry()["camdyn.internal"]   -- camdyn's private table (src/bind/cdlua.h)
 local U = camdyn.units
 local mm, rpm = U.mm, U.rpm
 
@@ -157,7 +158,7 @@ local n = 0
 local part = camdyn.sweep{
   model = function(p)
     n = n + 1
-    if n == 40 then camdyn._interrupt() end
+    if n == 40 then internal.interrupt() end
     return train
   end,
   vary = {speed = camdyn.range(1000 * rpm, 2000 * rpm, 200)},
@@ -217,7 +218,7 @@ do
   local d = os.tmpname(); os.remove(d); os.execute("mkdir -p " .. d)
   local s = d .. "/args.lua"
   local f = io.open(s, "w")
-  f:write("print(#arg, table.concat(arg, ' '), camdyn._shard, select('#', ...))\n")
+  f:write("print(#arg, table.concat(arg, ' '), debug.getregistry()['camdyn.internal'].shard, select('#', ...))\n")
   f:close()
   local function run(cmd)
     local p = io.popen(cmd .. " 2>&1")
@@ -270,9 +271,9 @@ do
   local nd = 0
   for _ in pairs(decimals) do nd = nd + 1 end
   T.eq(nd, 1, "min:contact.force: one precision down the column")
-  T.eq(camdyn._sweep_unit_factor("kN/m"), 1e3, "kN/m")
-  T.near(camdyn._sweep_unit_factor("N/mm"), 1e3, 1e-9, "N/mm")
-  T.near(camdyn._sweep_unit_factor("m/s^2"), 1, 1e-15, "m/s^2")
+  T.eq(internal.sweep_unit_factor("kN/m"), 1e3, "kN/m")
+  T.near(internal.sweep_unit_factor("N/mm"), 1e3, 1e-9, "N/mm")
+  T.near(internal.sweep_unit_factor("m/s^2"), 1, 1e-15, "m/s^2")
   T.raises(function() camdyn.sweep{model = train, vary = {speed = {100}}, run = function(p) return {speed = p.speed} end,
     measure = {"max:valve.z"}, units = {speed = "furlongs"}} end, "units.speed: unknown unit 'furlongs'")
   T.raises(function() camdyn.sweep{model = train, vary = {speed = {100}}, run = function(p) return {speed = p.speed} end,

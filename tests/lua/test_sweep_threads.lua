@@ -2,6 +2,7 @@
 -- make tsan runs under ThreadSanitizer (issue 13). Each check holds plain too.
 local T = dofile((arg[0]:match("^(.*)/") or ".") .. "/check.lua")
 local camdyn = camdyn or require("camdyn")
+local internal = debug.getregistry()["camdyn.internal"]   -- camdyn's private table (src/bind/cdlua.h)
 local mm = camdyn.units.mm
 
 local cam = camdyn.cam.eccentric{radius = 20 * mm, eccentricity = 4 * mm}
@@ -49,7 +50,7 @@ do
   local built = 0
   local res = camdyn.sweep{model = function(p)
       built = built + 1
-      if built == 9 then camdyn._interrupt() end
+      if built == 9 then internal.interrupt() end
       return tr
     end, vary = {speed = speeds}, run = function(p) return {speed = p.speed, revolutions = 2} end,
     measure = {"max:valve.z"}, threads = 3, batch = 8}

@@ -1,5 +1,6 @@
 -- The valve train and its histories through the Lua API.
 local T = dofile((arg[0]:match("^(.*)/") or ".") .. "/check.lua")
+local internal = debug.getregistry()["camdyn.internal"]   -- camdyn's private table (src/bind/cdlua.h)
 local U = camdyn.units
 local mm, deg, rpm, pi = U.mm, U.deg, U.rpm, math.pi
 
@@ -113,9 +114,9 @@ T.raises(function() train:run{torque = 0, t_end = 0.01, omega0 = 100, rtol = 1e-
   "integration failed at t = ", "try a looser rtol")
 -- an interrupt (as Ctrl-C raises it) stops a run with "interrupted"
 T.raises(function()
-  train:run{torque = function(t) if t > 0.001 then camdyn._interrupt() end return 1 end, t_end = 1, omega0 = 100}
+  train:run{torque = function(t) if t > 0.001 then internal.interrupt() end return 1 end, t_end = 1, omega0 = 100}
 end, "interrupted")
-camdyn._clear_interrupt()
+internal.clear_interrupt()
 T.ok(train:run{speed = 100, revolutions = 1} ~= nil, "and the next run works")
 -- a gas force given as a function of phi, sampled once into a periodic spline
 local gas = train:with{gas_force = function(phi) return 100 + 50 * math.cos(phi) end}

@@ -281,19 +281,20 @@ def history_keeps_lines_that_look_like_timestamps():
 
 
 def the_repl_survives_running_out_of_memory():
-    # camdyn._fail_allocations(n): the next n allocations fail (the program's test hook)
-    # (skip, n): `skip` allocations go through, the n after them fail: in the
+    # fail_allocations(skip, n), the program's test hook in camdyn's private
+    # table: `skip` allocations go through, the n after them fail: in the
     # chunk, its printing, the history, the next line's compilation ...
     s = session()
+    s.send('fail_allocations = debug.getregistry()["camdyn.internal"].fail_allocations\n'); s.expect(P)
     failed = 0
     for skip in list(range(0, 60, 4)) + [120, 400, 1600]:
-        s.send("camdyn._fail_allocations(%d, 2); local t = {} for i = 1, 30 do t[i] = {i, tostring(i)} end; "
+        s.send("fail_allocations(%d, 2); local t = {} for i = 1, 30 do t[i] = {i, tostring(i)} end; "
                "return t\n" % skip)
         out = s.expect(P, timeout=20)
         failed += "not enough memory" in out
         still_alive(s, "after an allocation failing %d allocations on" % skip, tries=3)
     assert failed > 0, "no allocation failed"
-    s.send("camdyn._fail_allocations(0, 3)\n"); s.expect(P)
+    s.send("fail_allocations(0, 3)\n"); s.expect(P)
     s.send("camdyn.un\t"); time.sleep(0.3)         # completion while allocations fail
     still_alive(s, "completion out of memory", tries=3)
     s.close()

@@ -1,0 +1,155 @@
+-- camdyn.compliant: the Lua side of the compliant valve train: its summary
+-- (print(ct)), the units of its channels, the story a compliant run's summary
+-- tells in words (float, seating, bounces, lash knocks, coil bind:
+-- internal.compliant_story, which history.lua's summary calls) and ct:modes()
+-- as a table. ct:draw is in draw.lua.
+local camdyn, internal = ...
+local T = internal.types
+local fmt, display = internal.fmt, internal.display
+local mm, deg = fmt.mm, fmt.deg
+
+---------------------------------------------------------------- summary
+local ct_mt = T.Compliant
+
+local function law_text(c)
+  local k = c.exponent == 1 and (fmt.sci(c.stiffness, 2) .. " N/m")
+    or string.format("%s N/m^%s", fmt.sci(c.stiffness, 2), fmt.num(c.exponent, 3))
+  if c.restitution then return k .. ", Hunt–Crossley e = " .. fmt.num(c.restitution, 3) end
+  return k .. ", dashpot " .. fmt.num(c.damping, 3) .. " N s/m"
+end
+
+ct_mt.__tostring = function(ct)
+  local k, tr = ct:terms(), ct:train()
+  local p = tr:params()
+  local s = k.spring
+  local spring
+  if s.elements > 0 then
+    spring = string.format("spring %s kN/m, %s g in %d elements, %s %% damping", fmt.num(p.spring.stiffness / 1e3, 4),
+      fmt.num(s.mass * 1e3, 3), s.elements, fmt.num(s.damping_ratio * 100, 3))
+  elseif s.mass > 0 then
+    spring = string.format("spring %s kN/m, massless (a third of its %s g on the valve)",
+      fmt.num(p.spring.stiffness / 1e3, 4), fmt.num(s.mass * 1e3, 3))
+  else
+    spring = string.format("spring %s kN/m, massless", fmt.num(p.spring.stiffness / 1e3, 4))
+  end
+  local lines = {
+    fmt.wrap("compliant valvetrain  " .. tostring(tr:cam()):gsub("^cam%s+", ""):gsub("\n", " ")),
+    string.format("  tappet side %s g  on the cam: %s", fmt.num(k.m1 * 1e3, 3), law_text(k.contact)),
+    string.format("  valve side  %s g  link: %s%s", fmt.num(k.m2 * 1e3, 3), law_text(k.link),
+      k.lash > 0 and (", lash " .. mm(k.lash)) or ""),
+    string.format("  seat: %s", law_text(k.seat)),
+    string.format("  %s, preload %s%s", spring, mm(p.spring.preload or 0),
+      s.coil_bind > 0 and (", coil bind at " .. mm(s.coil_bind)) or ""),
+  }
+  local ok, modes = pcall(ct.modes, ct)
+  if ok then
+    local f = {}
+    for i = 1, math.min(#modes, 4) do f[i] = fmt.num(modes[i].f, 4) end
+    lines[#lines + 1] = "  natural frequencies " .. table.concat(f, ", ") .. " Hz" .. (#modes > 4 and ", ..." or "")
+  end
+  return table.concat(lines, "\n")
+end
+
+---------------------------------------------------------------- channels
+for name, d in pairs{
+  ["valve.z_rigid"] = {1e-3, "mm"}, ["valve.deviation"] = {1e-3, "mm"}, ["cam.lift"] = {1e-3, "mm"},
+  ["cam.gap"] = {1e-3, "mm"}, ["lash.gap"] = {1e-3, "mm"}, ["spring.surge"] = {1e-3, "mm"},
+  ["cam.force"] = {1, "N"}, ["link.force"] = {1, "N"}, ["seat.force"] = {1, "N"}, ["spring.base_force"] = {1, "N"},
+  ["coil_bind.force"] = {1, "N"}, ["energy.dissipated"] = {1, "J"}, ["energy.input"] = {1, "J"},
+  ["contact.normal_force"] = {1, "N"}, ["contact.side_force"] = {1, "N"}, ["contact.stress"] = {1e6, "MPa"},
+} do display[name] = d end
+
+---------------------------------------------------------------- the run's story
+-- What a compliant run's events say, in words: where the follower left the
+-- cam and landed again, how the valve seated, how often and how high it
+-- bounced, the lash's knocks, coil bind.
+local function times(n, one, many)
+  return string.format("%d %s", n, n == 1 and one or (many or one .. "s"))
+end
+
+local function compliant_story(h)
+  local ev = h:events()
+  local lines = {}
+  local by = {}
+  for _, e in ipairs(ev) do
+    by[e.kind] = by[e.kind] or {}
+    table.insert(by[e.kind], e)
+  end
+  local function add(s) lines[#lines + 1] = fmt.wrap(s, 80, "    ") end
+  -- (the model's terms: nil if it was closed by hand, and then less is said)
+  local okt, terms = pcall(function() return h:model():terms() end)
+  if not okt then terms = nil end
+  local lash = terms and terms.lash
+  if h:measure("float") == 1 then
+    -- a separation within a few periods of the stiffest mode after the lash
+    -- closed is the knock's rebound, not the inertia of the nose: say which
+    local ts, cause = h:measure("separation.t"), ""
+    local knock
+    for _, e in ipairs(by["lash.close"] or {}) do if e.t <= ts then knock = e end end
+    -- (the rebound's time scale: the stiffest mode in which the tappet or
+    -- the valve moves, not a coil of a finely divided spring; no modes, as
+    -- for a Hertzian link with lash, or a closed model: nothing said)
+    local ok, modes = false, nil
+    if knock and terms then ok, modes = pcall(function() return h:model():modes() end) end
+    if ok then
+      local fmax = 0
+      for _, m in ipairs(modes) do
+        local big = math.max(math.abs(m.shape.tappet), math.abs(m.shape.valve))
+        local all = big
+        for _, v in ipairs(m.shape.spring) do all = math.max(all, math.abs(v)) end
+        if all > 0 and big >= 0.5 * all then fmax = math.max(fmax, m.f) end
+      end
+      if fmax > 0 and ts - knock.t < 3 / fmax then
+        cause = string.format(" (%s ms after %s: its knock threw the follower off)",
+          fmt.num((ts - knock.t) * 1e3, 2), lash > 0 and "the lash closed" or "the rocker closed on the valve")
+      end
+    end
+    add(string.format("  ! the valve floats: the follower left the cam at t = %s ms, φ = %s%s, %s in all",
+      fmt.num(ts * 1e3, 4), deg(h:measure("separation.phi")), cause,
+      times(#by["cam.separation"], "separation")))
+  elseif by["cam.separation"] then
+    add(string.format("  the follower left the cam %s, only while the valve was shut, first at φ = %s",
+      times(#by["cam.separation"], "time"), deg(by["cam.separation"][1].phi)))
+  else
+    add("  the follower stayed on the cam (cam force > 0 throughout)")
+  end
+  local imp = by["seat.impact"]
+  if imp then
+    local b = h:measure("bounces")
+    add(string.format("  the valve seated %s, at up to %s m/s, first at φ = %s%s", times(#imp, "time"),
+      fmt.num(h:measure("seating_velocity"), 3), deg(imp[1].phi),
+      b > 0 and string.format(", %s, up to %s", times(b, "bounce"), mm(h:measure("bounce_height"))) or ", no bounce"))
+  end
+  local lc = by["lash.close"]
+  if lc then
+    local v = 0
+    for _, e in ipairs(lc) do v = math.max(v, e.speed) end
+    add(string.format((lash or 1) > 0 and "  the lash closed %s, knocking at up to %s m/s"
+      or "  the rocker parted from the valve and closed on it again %s, at up to %s m/s",
+      times(#lc, "time"), fmt.num(v, 3)))
+  end
+  if by["coil_bind"] then
+    add(string.format("  ! coil bind %s (first at φ = %s)", times(#by["coil_bind"], "time"), deg(by["coil_bind"][1].phi)))
+  end
+  return lines
+end
+internal.compliant_story = compliant_story
+
+---------------------------------------------------------------- modes
+-- ct:modes(): a list of {f, shape}; printed in the REPL as a table.
+local Modes = {__name = "camdyn.Modes"}
+Modes.__tostring = function(list)
+  local lines = {"  mode      f [Hz]   tappet    valve   spring (coils from the retainer)"}
+  for i, m in ipairs(list) do
+    local sp = {}
+    for j = 1, math.min(#m.shape.spring, 6) do sp[j] = string.format("%5.2f", m.shape.spring[j]) end
+    if #m.shape.spring > 6 then sp[#sp + 1] = "…" end
+    lines[#lines + 1] = string.format("  %4d  %10s  %7.3f  %7.3f   %s", i, fmt.num(m.f, 5), m.shape.tappet,
+      m.shape.valve, table.concat(sp, " "))
+  end
+  return table.concat(lines, "\n")
+end
+local c_modes = ct_mt.__index.modes
+function ct_mt.__index.modes(ct)
+  return setmetatable(c_modes(ct), Modes)
+end
