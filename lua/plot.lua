@@ -485,7 +485,7 @@ function P.gnuplot(data, opts, fname)
   if file then
     -- gnuplot writes into a file made exclusively beside the figure (a
     -- planted link at a fixed name would be followed), checked, then renamed
-    local okt, tmppath = pcall(camdyn._tempfile, file, fname)
+    local okt, tmppath, target = pcall(camdyn._tempfile, file, fname)
     if not okt then camdyn._raise(tostring(tmppath)) end
     local cmd = string.format("cd %s && gnuplot -e %s %s 2>&1", shell_quote(dir),
       shell_quote("outfile=" .. gp_string(tmppath:match("[^/]*$"))), shell_quote(gp:match("[^/]*$")))
@@ -502,7 +502,7 @@ function P.gnuplot(data, opts, fname)
       camdyn._raise(string.format("%s: gnuplot wrote %s for '%s' (is the disk full?%s); no file was kept",
         fname, what, file, out:match("%S") and (" it said: " .. out:gsub("%s+$", "")) or ""))
     end
-    local okr, rerr = os.rename(tmppath, file)
+    local okr, rerr = os.rename(tmppath, target)   -- the file a link at `file` names
     if not okr then
       os.remove(tmppath)
       camdyn._raise(fname .. ": cannot write '" .. file .. "': " .. tostring(rerr))

@@ -1,7 +1,11 @@
 /* cdlua.c — helpers shared by the binding files. */
+/* realpath (XSI in glibc's headers) */
+#define _XOPEN_SOURCE 700
 #include "cdlua.h"
 
 #include <errno.h>
+#include <fcntl.h>
+#include <limits.h>
 #include <math.h>
 #include <stdarg.h>
 #include <stdlib.h>
@@ -230,15 +234,113 @@ int cdL_tempfile(const char *path, char *tmp, size_t n) {
   return fd;
 }
 
+static char *dupstr(const char *s) {
+  size_t n = strlen(s) + 1;
+  char *d = malloc(n);
+  if (d) memcpy(d, s, n);
+  return d;
+}
+
+/* What a writer may do at a path (issue 20.2): renaming a temporary file over
+ * whatever the path names turned a symbolic link into a plain file and, as
+ * root, replaced /dev/null. Only a regular file or a new name is replaced;
+ * a link is written through to the regular file it names; a FIFO or a
+ * character device (a terminal, /dev/null) is written in place; anything else
+ * is refused with the reason. */
+int cdL_write_target(const char *path, char **target, char *msg, size_t msglen) {
+  struct stat lst, st;
+  *target = NULL;
+  const char *why = NULL;
+  int e = 0;
+  if (lstat(path, &lst) != 0) {
+    if (errno != ENOENT) {
+      e = errno;
+      goto fail;
+    }
+    if (!(*target = dupstr(path))) {   /* a new name */
+      e = ENOMEM;
+      goto fail;
+    }
+    return CDL_TARGET_FILE;
+  }
+  if (S_ISLNK(lst.st_mode)) {
+    if (stat(path, &st) != 0) {
+      if (errno == ENOENT) why = "is a symbolic link to a file that does not exist (write to the file itself, or remove the link)";
+      else e = errno;
+      goto fail;
+    }
+  } else {
+    st = lst;
+  }
+  if (S_ISREG(st.st_mode)) {
+    /* through a link: the temporary file goes beside the file it names, and
+       the rename replaces that file, not the link */
+    *target = S_ISLNK(lst.st_mode) ? realpath(path, NULL) : dupstr(path);
+    if (!*target) {
+      e = errno ? errno : ENOMEM;
+      goto fail;
+    }
+    return CDL_TARGET_FILE;
+  }
+  if (S_ISFIFO(st.st_mode) || S_ISCHR(st.st_mode)) return CDL_TARGET_IN_PLACE;
+  why = S_ISDIR(st.st_mode)    ? "is a directory"
+        : S_ISBLK(st.st_mode)  ? "is a block device (camdyn writes files, FIFOs and terminals only)"
+        : S_ISSOCK(st.st_mode) ? "is a socket (camdyn writes files, FIFOs and terminals only)"
+                               : "is not a regular file";
+fail:
+  if (msg && msglen) {
+    if (why) snprintf(msg, msglen, "cannot write '%s': it %s", path, why);
+    else snprintf(msg, msglen, "cannot write '%s': %s", path, strerror(e));
+  }
+  errno = e ? e : EINVAL;
+  return -1;
+}
+
+/* A FIFO or a character device, written where it is: opened without
+ * blocking, so a FIFO nobody reads is an error and never a hang. */
+static int write_in_place(const char *path, cdL_writer write, void *ud, char *msg, size_t msglen) {
+  int e = 0;
+  int fd = open(path, O_WRONLY | O_NOCTTY | O_NONBLOCK | O_CLOEXEC);
+  if (fd < 0) {
+    e = errno;
+    if (msg && msglen) {
+      if (e == ENXIO) snprintf(msg, msglen, "cannot write '%s': it is a FIFO that no program is reading", path);
+      else snprintf(msg, msglen, "cannot write '%s': %s", path, strerror(e));
+    }
+    errno = e;
+    return -1;
+  }
+  int fl = fcntl(fd, F_GETFL);
+  if (fl >= 0) fcntl(fd, F_SETFL, fl & ~O_NONBLOCK);
+  FILE *fp = fdopen(fd, "w");
+  if (!fp) {
+    e = errno;
+    close(fd);
+  } else {
+    errno = 0;
+    if (write(fp, ud) != 0) e = errno ? errno : EIO;
+    if (fflush(fp) != 0 && !e) e = errno;
+    if (fclose(fp) != 0 && !e) e = errno;
+  }
+  if (!e) return 0;
+  if (msg && msglen) snprintf(msg, msglen, "cannot write '%s': %s", path, strerror(e));
+  errno = e;
+  return -1;
+}
+
 int cdL_write_atomic(const char *path, cdL_writer write, void *ud, char *msg, size_t msglen) {
-  size_t n = strlen(path) + 16;
+  char *target = NULL;
+  int kind = cdL_write_target(path, &target, msg, msglen);
+  if (kind < 0) return -1;
+  if (kind == CDL_TARGET_IN_PLACE) return write_in_place(path, write, ud, msg, msglen);
+  size_t n = strlen(target) + 16;
   char *tmp = malloc(n);
   int e = 0, fd = -1;
   if (!tmp) {
     e = ENOMEM;
     goto fail;
   }
-  fd = cdL_tempfile(path, tmp, n);
+  fd = cdL_tempfile(target, tmp, n);
   if (fd < 0) {
     e = errno;
     free(tmp);
@@ -256,9 +358,10 @@ int cdL_write_atomic(const char *path, cdL_writer write, void *ud, char *msg, si
   if (!e && fflush(fp) != 0) e = errno;
   if (!e && fsync(fileno(fp)) != 0 && errno != EINVAL) e = errno;
   if (fclose(fp) != 0 && !e) e = errno;
-  if (!e && rename(tmp, path) != 0) e = errno;
+  if (!e && rename(tmp, target) != 0) e = errno;
   if (!e) {
     free(tmp);
+    free(target);
     return 0;
   }
 fail:
@@ -266,6 +369,7 @@ fail:
     unlink(tmp);
     free(tmp);
   }
+  free(target);
   if (msg && msglen) snprintf(msg, msglen, "cannot write '%s': %s", path, strerror(e));
   errno = e;
   return -1;

@@ -101,8 +101,18 @@ typedef int (*cdL_writer)(FILE *fp, void *ud);
  * of the new one; on any failure the temporary file is removed, path is left
  * as it was, errno says why and msg (if not NULL) receives "cannot write
  * 'path': <the system's reason>". Returns 0 or -1. Shared by every writer
- * (cam:write_profile, h:csv, the Lua side's files, the REPL's history). */
+ * (cam:write_profile, h:csv, the Lua side's files, the REPL's history).
+ * What path names decides how (cdL_write_target): a symbolic link is written
+ * through to the regular file it names (the link stays a link); a FIFO or a
+ * character device is written in place (never replaced); a directory, block
+ * device, socket or dangling link is refused. */
 int cdL_write_atomic(const char *path, cdL_writer write, void *ud, char *msg, size_t msglen);
+enum { CDL_TARGET_FILE = 0, CDL_TARGET_IN_PLACE = 1 };
+/* Where a writer writes path: CDL_TARGET_FILE with *target the regular file
+ * (or new name) to replace atomically (malloc'd, the caller frees it; through
+ * a symbolic link, the file it names), CDL_TARGET_IN_PLACE for a FIFO or a
+ * character device (*target NULL), or -1 with msg saying why not. */
+int cdL_write_target(const char *path, char **target, char *msg, size_t msglen);
 /* The temporary file cdL_write_atomic uses: created exclusively beside path
  * (its name in tmp, n >= strlen(path) + 16), with the mode path has or fopen
  * would give. Returns its descriptor, or -1 with errno set. */

@@ -78,19 +78,30 @@ static int l_write_atomic(lua_State *L) {
   return 1;
 }
 
-/* camdyn._tempfile(path, fname) -> name: an empty file made exclusively
- * (mkstemp) beside path, for a program (gnuplot) to write into and the
- * caller to rename over path. */
+/* camdyn._tempfile(path, fname) -> name, target: an empty file made
+ * exclusively (mkstemp) beside the file path names, for a program (gnuplot)
+ * to write into and the caller to rename over target (path itself, or the
+ * file a symbolic link at path names). A figure is only ever a regular file:
+ * a FIFO or device at path is refused, never replaced. */
 static int l_tempfile(lua_State *L) {
   const char *fname = luaL_optstring(L, 2, "camdyn");
   const char *path = cdL_checkpath(L, 1, fname);
-  size_t n = strlen(path) + 16;
+  char msg[512], *target = NULL;
+  int kind = cdL_write_target(path, &target, msg, sizeof msg);
+  if (kind < 0) return cdL_error(L, fname, "%s", msg);
+  if (kind == CDL_TARGET_IN_PLACE)
+    return cdL_error(L, fname, "cannot write '%s': a figure is written to a regular file, and this is a FIFO or a device", path);
+  lua_pushstring(L, target);   /* Lua owns a copy before anything can raise */
+  size_t n = strlen(target) + 16;
+  free(target);
+  const char *tgt = lua_tostring(L, -1);
   char *tmp = lua_newuserdatauv(L, n, 0);
-  int fd = cdL_tempfile(path, tmp, n);
+  int fd = cdL_tempfile(tgt, tmp, n);
   if (fd < 0) return cdL_error(L, fname, "cannot write '%s': %s", path, strerror(errno));
   close(fd);
   lua_pushstring(L, tmp);
-  return 1;
+  lua_pushvalue(L, -3);
+  return 2;
 }
 
 /* ---------------------------------------------------------- terminal */

@@ -110,6 +110,83 @@ io.write(tostring(ok), "\n", tostring(err), "\n")
   end
 end
 
+---------------------------------------------------------------- 20.2
+-- Every writer renamed its temporary file over whatever the path named: a
+-- symbolic link became a plain file (its target untouched) and, as root,
+-- h:csv("/dev/null") replaced /dev/null. Now a link is written through to the
+-- file it names, a FIFO or a character device is written in place, and a
+-- directory, a socket or a dangling link is refused; none is ever replaced.
+local function kind(p)
+  local f = io.popen("stat -c %F '" .. p .. "' 2>/dev/null")
+  local k = f:read("l")
+  f:close()
+  return k
+end
+local all_writers = {table.unpack(writers)}
+all_writers[#all_writers + 1] = {"train:explain", function(p) return tr:explain{file = p} end}
+all_writers[#all_writers + 1] = {"train:draw", function(p) return tr:draw{file = p} end, svg = true}
+for _, w in ipairs(all_writers) do
+  local name = w.svg and "through.svg" or "through.csv"
+  local real, link = path("real-" .. name), path(name)
+  write(real, "old")
+  os.remove(link)
+  assert(os.execute(string.format("ln -s '%s' '%s'", real, link)))
+  local ok, err = pcall(w[2], link)
+  T.ok(ok, "20.2: " .. w[1] .. " writes through a symbolic link: " .. tostring(err))
+  T.eq(kind(link), "symbolic link", "20.2: " .. w[1] .. " leaves the link a link")
+  T.ok(read(real) ~= "old" and #read(real) > 10, "20.2: " .. w[1] .. " wrote the file the link names")
+  -- a dangling link is refused, and nothing is created where it points
+  os.remove(link)
+  os.remove(real)
+  assert(os.execute(string.format("ln -s '%s' '%s'", real, link)))
+  T.raises(function() w[2](link) end, w[1], "symbolic link to a file that does not exist")
+  T.ok(not exists(real), "20.2: " .. w[1] .. " creates nothing through a dangling link")
+  T.eq(kind(link), "symbolic link", "20.2: " .. w[1] .. " leaves the dangling link alone")
+  os.remove(link)
+  -- a directory is refused by name
+  assert(os.execute("mkdir -p '" .. path("adir") .. "'"))
+  T.raises(function() w[2](path("adir")) end, w[1], "is a directory")
+end
+do   -- a character device is written in place. Tested on a private null
+  -- device in the scratch folder (a broken writer once replaced the
+  -- machine's /dev/null while testing); mknod needs root, else the case is skipped
+  local dev = path("null")
+  if os.execute("mknod '" .. dev .. "' c 1 3 2>/dev/null") then
+    T.ok(pcall(h.csv, h, dev), "20.2: h:csv onto a null device succeeds")
+    T.eq(kind(dev), "character special file", "20.2: the device is still a device after h:csv")
+    T.ok(pcall(cam.write_profile, cam, dev, 16), "20.2: cam:write_profile onto a device")
+    T.ok(pcall(series.csv, series, dev), "20.2: series:csv onto a device")
+    T.eq(kind(dev), "character special file", "20.2: the device is still a device")
+    os.remove(dev)
+  else
+    print("SKIP 20.2 device case: mknod needs root")
+  end
+end
+do   -- a FIFO is written in place when a program reads it, refused when none does
+  local fifo = path("pipe.csv")
+  assert(os.execute("mkfifo '" .. fifo .. "'"))
+  T.raises(function() series:csv(fifo) end, "series:csv", "a FIFO that no program is reading")
+  T.raises(function() h:csv(fifo) end, "h:csv", "a FIFO that no program is reading")
+  T.eq(kind(fifo), "fifo", "20.2: the unread FIFO is left a FIFO")
+  -- opened read-write, the FIFO has a reader (this script) that never blocks
+  -- the open; the file is smaller than the pipe's buffer
+  local rd = assert(io.open(fifo, "r+"))
+  local small = cam:svaj{speed = 100, samples = 8}
+  T.ok(pcall(small.csv, small, fifo), "20.2: series:csv writes into a FIFO that is read")
+  local first = rd:read("l")
+  T.ok(first and first:find("phi"), "20.2: the reader got the CSV's header: " .. tostring(first))
+  rd:close()
+  T.eq(kind(fifo), "fifo", "20.2: the FIFO is still a FIFO")
+  os.remove(fifo)
+  if camdyn._plot.have_gnuplot() then   -- a figure is only ever a regular file
+    local fig = path("pipe.svg")
+    assert(os.execute("mkfifo '" .. fig .. "'"))
+    T.raises(function() h:plot{file = fig} end, "h:plot", "a figure is written to a regular file")
+    T.eq(kind(fig), "fifo", "20.2: a figure refused onto a FIFO leaves it a FIFO")
+    os.remove(fig)
+  end
+end
+
 ---------------------------------------------------------------- fuzz-findings E
 -- h:csv fetched the history, then converted number names (an allocation that
 -- may run a finalizer closing it), then read it: a use after free under ASan.
