@@ -486,7 +486,7 @@ function P.gnuplot(data, opts, fname)
   if file then
     -- gnuplot writes into a file made exclusively beside the figure (a
     -- planted link at a fixed name would be followed), checked, then renamed
-    local okt, tmppath = pcall(internal.tempfile, file, fname)
+    local okt, tmppath, target = pcall(internal.tempfile, file, fname)
     if not okt then internal.raise(tostring(tmppath)) end
     local cmd = string.format("cd %s && gnuplot -e %s %s 2>&1", shell_quote(dir),
       shell_quote("outfile=" .. gp_string(tmppath:match("[^/]*$"))), shell_quote(gp:match("[^/]*$")))
@@ -503,7 +503,7 @@ function P.gnuplot(data, opts, fname)
       internal.raise(string.format("%s: gnuplot wrote %s for '%s' (is the disk full?%s); no file was kept",
         fname, what, file, out:match("%S") and (" it said: " .. out:gsub("%s+$", "")) or ""))
     end
-    local okr, rerr = os.rename(tmppath, file)
+    local okr, rerr = os.rename(tmppath, target)   -- the file a link at `file` names
     if not okr then
       os.remove(tmppath)
       internal.raise(fname .. ": cannot write '" .. file .. "': " .. tostring(rerr))
