@@ -581,6 +581,13 @@ static int c_layout(const cd_model *m, const cd_run_def *r, int *dim, int *nq, i
   return 0;
 }
 
+/* The mode (held bits, impact speeds) is discrete: never interpolated. */
+static void c_discrete(const cd_model *m, const cd_run_def *r, int *first, int *count) {
+  layout L = layout_of((const cd_compliant *)m, r);
+  *first = L.X;
+  *count = L.diss - L.X;
+}
+
 static double stored_torque(const cd_history *h, double t, const double *Y, const double *aux, const layout *L) {
   const cd_run_def *r = cd_history_run_def(h);
   if (!L->dyn) return 0.0;
@@ -1025,7 +1032,8 @@ static cd_history *run_from(const cd_compliant *ct, const cd_run_def *r, double 
   cd_ode ode = {.dim = c.L.dim, .rhs = c_rhs, .nevent = 4, .direction = dir, .events = c_events_fn,
                 .events_without_rates = 1,
                 .on_event = c_on_event, .point = c_point, .point_rates = r->drive == CD_DRIVE_FUNCTION ? 2 : 0,
-                .fail = c_fail, .event_name = c_event_name, .ctx = &c};
+                .fail = c_fail, .event_name = c_event_name, .ctx = &c,
+                .piece = cd_history_piece_sink, .piece_ctx = h};
   cd_engine_def d = cd_engine_def_of_run(r);
   /* chattering: the engine's guard, 200 events within a thousandth of the run */
   cd_engine_stats st;
@@ -1047,7 +1055,7 @@ static const cd_model_type compliant_type = {
   .name = "compliant", .nchannel = C_N, .channel_name = c_names, .channel_unit = c_units,
   .nevent_kind = CD_NCEV, .event_kind_name = c_events,
   .nmeasure = (int)(sizeof c_measures / sizeof c_measures[0]), .measure = c_measures,
-  .layout = c_layout, .run = c_run, .rates = c_rates, .channels = c_channels,
+  .layout = c_layout, .discrete = c_discrete, .run = c_run, .rates = c_rates, .channels = c_channels,
 };
 
 /* ------------------------------------------------------------ modes */

@@ -682,6 +682,10 @@ int cd_engine_run(const cd_ode *ode, const cd_engine_def *d, const double *y0, c
       next++;
     }
     if (status) break;
+    if (ode->piece && (status = ode->piece(E.ta, E.hstep, kstop >= 0 ? te : t, E.cf, ode->piece_ctx)) != CD_OK) {
+      status = cd_fail(err, status, "out of memory for the run's steps");
+      break;
+    }
     if (kstop >= 0) {
       /* the model switched at te: its left limit, then (unless it stops) the
          right one, where the integration starts afresh */

@@ -63,6 +63,12 @@ typedef struct cd_ode {
      together (n of them: times t[j], states y[j * dim + i]), rather than one
      point() call each; event limits still come through point() */
   int (*points)(size_t n, const double *t, const double *y, void *ctx);
+  /* optional: each accepted step's interpolant, as far as the run kept it
+     (to an event that stopped or restarted it): on [ta, tb] component k is
+     sum_j coef[6 k + j] u^j, u = (t - ta) / h; a non-zero return stops the
+     run (cd_history_piece_sink keeps them in a history) */
+  int (*piece)(double ta, double h, double tb, const double *coef, void *piece_ctx);
+  void *piece_ctx;
   /* why rhs or on_event failed, as a sentence in err (optional; returns
      non-zero when it filled err) */
   int (*fail)(void *ctx, cd_error *err);

@@ -16,12 +16,17 @@ struct cd_history {
   const cd_model_type *type;
   cd_run_def run;
   int dim, nq, naux;
+  int disc0, ndisc;      /* the model's discrete part y[disc0 .. disc0 + ndisc - 1] */
   int exact;             /* the model gives the state at any t: only t is stored */
   int rec;               /* doubles a point: t, y, rates of nq..dim-1, aux */
   size_t n, cap;
   double *data;
   size_t nevent, evcap;
   cd_event_record *ev;
+  /* the engine's interpolant of each step, when the run gave it: what the
+     history reads between points (cd_history_append_piece) */
+  size_t npiece, pcap;
+  double *piece;         /* a piece: ta, h, tb, then 6 coefficients a component */
   cd_history_stats stats;
 };
 
@@ -41,6 +46,12 @@ cd_history *cd_history_new(const cd_model *m, const cd_run_def *r, size_t hint, 
       h->type->nchannel > MAXCH) {
     cd_free(h);
     cd_fail(err, CD_EINVAL, "a model with an impossible state layout");
+    return NULL;
+  }
+  if (!h->exact && m->type->discrete) m->type->discrete(m, r, &h->disc0, &h->ndisc);
+  if (h->ndisc < 0 || (h->ndisc > 0 && (h->disc0 < 2 * h->nq || h->disc0 + h->ndisc > h->dim))) {
+    cd_free(h);
+    cd_fail(err, CD_EINVAL, "a model whose discrete states overlap its motion or leave its state");
     return NULL;
   }
   h->rec = h->exact ? 1 : 1 + h->dim + h->naux;
@@ -63,6 +74,7 @@ cd_history *cd_history_new(const cd_model *m, const cd_run_def *r, size_t hint, 
 
 void cd_history_destroy(cd_history *h) {
   if (!h) return;
+  cd_free(h->piece);
   cd_free(h->data);
   cd_free(h->ev);
   cd_free(h);
@@ -131,6 +143,34 @@ int cd_history_append_points(cd_history *h, size_t n, const double *t, const dou
   return CD_OK;
 }
 
+/* Doubles a piece takes. */
+static size_t piece_rec(const cd_history *h) { return 3 + 6 * (size_t)h->dim; }
+
+int cd_history_append_piece(cd_history *h, double ta, double hstep, double tb, const double *coef) {
+  if (h->exact) return CD_OK;
+  if (!(tb > ta)) return CD_OK;   /* an event at the step's start: nothing of it is kept */
+  size_t rec = piece_rec(h);
+  if (h->npiece == h->pcap) {
+    size_t cap = h->pcap ? 2 * h->pcap : 64;
+    if (cap > SIZE_MAX / sizeof(double) / rec) return CD_ELIMIT;
+    double *d = cd_realloc(h->piece, sizeof(double) * rec * cap);
+    if (!d) return CD_ENOMEM;
+    h->piece = d;
+    h->pcap = cap;
+  }
+  double *p = h->piece + h->npiece * rec;
+  p[0] = ta;
+  p[1] = hstep;
+  p[2] = tb;
+  memcpy(p + 3, coef, sizeof(double) * 6 * (size_t)h->dim);
+  h->npiece++;
+  return CD_OK;
+}
+
+int cd_history_piece_sink(double ta, double hstep, double tb, const double *coef, void *history) {
+  return cd_history_append_piece(history, ta, hstep, tb, coef);
+}
+
 int cd_history_add_event(cd_history *h, const cd_event_record *e) {
   if (h->nevent == h->evcap) {
     size_t cap = h->evcap ? 2 * h->evcap : 16;
@@ -149,7 +189,8 @@ void cd_history_set_stats(cd_history *h, const cd_history_stats *s) { h->stats =
 
 size_t cd_history_size(const cd_history *h) { return h->n; }
 size_t cd_history_bytes(const cd_history *h) {
-  return sizeof *h + sizeof(double) * (size_t)h->rec * h->n + sizeof(cd_event_record) * h->nevent;
+  return sizeof *h + sizeof(double) * ((size_t)h->rec * h->n + piece_rec(h) * h->npiece) +
+         sizeof(cd_event_record) * h->nevent;
 }
 const cd_model *cd_history_model(const cd_history *h) { return h->model; }
 const cd_model_type *cd_history_type(const cd_history *h) { return h->type; }
@@ -201,16 +242,110 @@ static size_t locate(const cd_history *h, double t) {
   return lo;
 }
 
-/* Hermite interpolation between the points either side of t, from the
- * states and the model's rates there. */
+/* The rates' own rates f' at a point (y, f there), for the interpolation
+ * of the components whose rates are not states: the velocities (f' their
+ * jerks), energies. By a central difference along the motion, g(s) = f(t + s,
+ * y + s f), g'(0) = f' exactly, at a spacing of a thousandth of the interval
+ * the point bounds: the difference's truncation error is a millionth of f''s
+ * size and its rounding enters the interpolant times the interval's square,
+ * so both stay far below the integration's own. Positions take their exact
+ * f' = the acceleration, f[nq + k]. The model's discrete part, held at the
+ * point's, keeps the rates on the side the point belongs to. */
+static void rates_rate(const cd_history *h, double t, const double *y, const double *f, const double *x, double e,
+                       double *fp) {
+  double yp[MAXDIM], ym[MAXDIM], fpl[MAXDIM], fmi[MAXDIM];
+  int nq = h->nq, dim = h->dim;
+  for (int k = 0; k < dim; k++) {
+    yp[k] = y[k] + e * f[k];
+    ym[k] = y[k] - e * f[k];
+  }
+  double tp = t + e, tm = t - e, d = tp - tm;   /* the increments t really took */
+  h->type->rates(h, tp, yp, x, fpl);
+  h->type->rates(h, tm, ym, x, fmi);
+  for (int k = 0; k < nq; k++) fp[k] = f[nq + k];
+  for (int k = nq; k < dim; k++) fp[k] = d > 0.0 ? (fpl[k] - fmi[k]) / d : 0.0;
+}
+
+/* The state at t between two points a and b (ta < t < tb) from their states
+ * y, rates f (the model's), rates' rates p (rates_rate) and aux values x:
+ * the quintic Hermite polynomial through value, rate and rate's rate at both
+ * ends for every component (positions: position, velocity, acceleration;
+ * velocities: velocity, acceleration, jerk), except the discrete part
+ * (cd_model_type.discrete), a's, never interpolated: it changes only at
+ * events, and every event that switched the model is a pair of points. Aux
+ * values: linear. */
+static void between(const cd_history *h, double ta, const double *ya, const double *fa, const double *pa,
+                    const double *xa, double tb, const double *yb, const double *fb, const double *pb,
+                    const double *xb, double t, double *y, double *aux) {
+  double dt = tb - ta, u = (t - ta) / dt;
+  double u2 = u * u, u3 = u2 * u, u4 = u3 * u, u5 = u4 * u;
+  /* the basis: H5 (H0 = 1 - H5) values, H1, H4 rates, H2, H3 rates' rates */
+  double H1 = u - 6 * u3 + 8 * u4 - 3 * u5;
+  double H2 = 0.5 * (u2 - 3 * u3 + 3 * u4 - u5), H3 = 0.5 * (u3 - 2 * u4 + u5);
+  double H4 = -4 * u3 + 7 * u4 - 3 * u5, H5 = 10 * u3 - 15 * u4 + 6 * u5;
+  double dt2 = dt * dt;
+  int d0 = h->disc0, d1 = h->disc0 + h->ndisc;
+  for (int k = 0; k < h->dim; k++) {
+    if (k >= d0 && k < d1) {
+      y[k] = ya[k];
+      continue;
+    }
+    y[k] = ya[k] + H5 * (yb[k] - ya[k]) + (H1 * fa[k] + H4 * fb[k]) * dt + (H2 * pa[k] + H3 * pb[k]) * dt2;
+  }
+  for (int k = 0; k < h->naux; k++) aux[k] = xa[k] + u * (xb[k] - xa[k]);
+}
+
+/* The state at t on the engine's pieces: the last piece starting at or
+ * before t (at an event's instant, the one after it), as the engine read it.
+ * Returns 0 when no piece covers t. */
+static int piece_state(const cd_history *h, double t, double *y) {
+  size_t rec = piece_rec(h), lo = 0, hi = h->npiece;
+  if (hi == 0 || t < h->piece[0]) return 0;
+  while (hi - lo > 1) {
+    size_t mid = (lo + hi) / 2;
+    if (h->piece[mid * rec] <= t) lo = mid; else hi = mid;
+  }
+  const double *p = h->piece + lo * rec;
+  if (t > p[2]) return 0;
+  double u = (t - p[0]) / p[1];
+  if (u < 0.0) u = 0.0;
+  if (u > 1.0) u = 1.0;
+  const double *c = p + 3;
+  for (int k = 0; k < h->dim; k++, c += 6)
+    y[k] = c[0] + u * (c[1] + u * (c[2] + u * (c[3] + u * (c[4] + u * c[5]))));
+  return 1;
+}
+
+/* The aux values at t: linear between the points either side. */
+static void aux_between(const cd_history *h, double t, double *aux) {
+  size_t i = locate(h, t);
+  const double *a = h->data + i * (size_t)h->rec;
+  if (i + 1 >= h->n) {
+    memcpy(aux, a + 1 + h->dim, sizeof(double) * h->naux);
+    return;
+  }
+  const double *b = a + h->rec;
+  double dt = b[0] - a[0], u = dt > 0 ? (t - a[0]) / dt : 1.0;
+  if (u < 0) u = 0;
+  if (u > 1) u = 1;
+  for (int k = 0; k < h->naux; k++) aux[k] = a[1 + h->dim + k] + u * (b[1 + h->dim + k] - a[1 + h->dim + k]);
+}
+
+/* The state at t: on the engine's pieces when the run kept them, otherwise
+ * between the points either side of it (at an event's instant, the later
+ * side), from their states and the model's rates. */
 void cd_history_state(const cd_history *h, double t, double *y, double *aux) {
   if (h->exact) {
     h->type->exact(h, t, y, aux);
     return;
   }
+  if (piece_state(h, t, y)) {
+    if (h->naux) aux_between(h, t, aux);
+    return;
+  }
   size_t i = locate(h, t);
   double ta, tb;
-  double ya[MAXDIM], fa[MAXDIM], yb[MAXDIM], fb[MAXDIM], xa[16], xb[16];
+  double ya[MAXDIM], fa[MAXDIM], pa[MAXDIM], yb[MAXDIM], fb[MAXDIM], pb[MAXDIM], xa[16], xb[16];
   cd_history_point(h, i, &ta, ya, xa);
   if (h->n < 2 || i + 1 >= h->n) {
     memcpy(y, ya, sizeof(double) * h->dim);
@@ -220,30 +355,16 @@ void cd_history_state(const cd_history *h, double t, double *y, double *aux) {
   cd_history_point(h, i + 1, &tb, yb, xb);
   double dt = tb - ta;
   double u = dt > 0 ? (t - ta) / dt : 1.0;
-  if (u < 0) u = 0;
-  if (u > 1) u = 1;
-  if (u == 0.0 || u == 1.0) {
-    memcpy(y, u == 0.0 ? ya : yb, sizeof(double) * h->dim);
-    if (h->naux) memcpy(aux, u == 0.0 ? xa : xb, sizeof(double) * h->naux);
+  if (!(u > 0.0 && u < 1.0)) {
+    memcpy(y, u <= 0.0 ? ya : yb, sizeof(double) * h->dim);
+    if (h->naux) memcpy(aux, u <= 0.0 ? xa : xb, sizeof(double) * h->naux);
     return;
   }
   h->type->rates(h, ta, ya, xa, fa);
   h->type->rates(h, tb, yb, xb, fb);
-  double u2 = u * u, u3 = u2 * u, u4 = u3 * u, u5 = u4 * u;
-  /* quintic Hermite for positions, from position, velocity, acceleration */
-  double H0 = 1 - 10 * u3 + 15 * u4 - 6 * u5, H1 = u - 6 * u3 + 8 * u4 - 3 * u5;
-  double H2 = 0.5 * (u2 - 3 * u3 + 3 * u4 - u5), H3 = 0.5 * (u3 - 2 * u4 + u5);
-  double H4 = -4 * u3 + 7 * u4 - 3 * u5, H5 = 10 * u3 - 15 * u4 + 6 * u5;
-  int nq = h->nq;
-  for (int k = 0; k < nq; k++) {
-    double v0 = ya[nq + k] * dt, v1 = yb[nq + k] * dt;
-    double a0 = fa[nq + k] * dt * dt, a1 = fb[nq + k] * dt * dt;
-    y[k] = H0 * ya[k] + H1 * v0 + H2 * a0 + H3 * a1 + H4 * v1 + H5 * yb[k];
-  }
-  /* cubic Hermite for the rest, from value and rate */
-  double C0 = 2 * u3 - 3 * u2 + 1, C1 = u3 - 2 * u2 + u, C2 = -2 * u3 + 3 * u2, C3 = u3 - u2;
-  for (int k = nq; k < h->dim; k++) y[k] = C0 * ya[k] + C1 * fa[k] * dt + C2 * yb[k] + C3 * fb[k] * dt;
-  for (int k = 0; k < h->naux; k++) aux[k] = xa[k] + u * (xb[k] - xa[k]);
+  rates_rate(h, ta, ya, fa, xa, 1e-3 * dt, pa);
+  rates_rate(h, tb, yb, fb, xb, 1e-3 * dt, pb);
+  between(h, ta, ya, fa, pa, xa, tb, yb, fb, pb, xb, t, y, aux);
 }
 
 /* ------------------------------------------------------------ channels */
@@ -508,31 +629,18 @@ typedef struct polish_ctx {
   const cd_history *h;
   int ch, sign;
   double t[3], y[3][MAXDIM], f[3][MAXDIM], aux[3][16];
+  double pa[2][MAXDIM], pb[2][MAXDIM];   /* the rates' rates at each interval's ends */
 } polish_ctx;
-
-static void hermite(const cd_history *h, double ta, const double *ya, const double *fa, const double *xa, double tb,
-                    const double *yb, const double *fb, const double *xb, double t, double *y, double *aux) {
-  double dt = tb - ta, u = (t - ta) / dt;
-  double u2 = u * u, u3 = u2 * u, u4 = u3 * u, u5 = u4 * u;
-  double H0 = 1 - 10 * u3 + 15 * u4 - 6 * u5, H1 = u - 6 * u3 + 8 * u4 - 3 * u5;
-  double H2 = 0.5 * (u2 - 3 * u3 + 3 * u4 - u5), H3 = 0.5 * (u3 - 2 * u4 + u5);
-  double H4 = -4 * u3 + 7 * u4 - 3 * u5, H5 = 10 * u3 - 15 * u4 + 6 * u5;
-  int nq = h->nq;
-  for (int k = 0; k < nq; k++)
-    y[k] = H0 * ya[k] + H1 * ya[nq + k] * dt + H2 * fa[nq + k] * dt * dt + H3 * fb[nq + k] * dt * dt +
-           H4 * yb[nq + k] * dt + H5 * yb[k];
-  double C0 = 2 * u3 - 3 * u2 + 1, C1 = u3 - 2 * u2 + u, C2 = -2 * u3 + 3 * u2, C3 = u3 - u2;
-  for (int k = nq; k < h->dim; k++) y[k] = C0 * ya[k] + C1 * fa[k] * dt + C2 * yb[k] + C3 * fb[k] * dt;
-  for (int k = 0; k < h->naux; k++) aux[k] = xa[k] + u * (xb[k] - xa[k]);
-}
 
 static double polish_fn(double t, void *c) {
   polish_ctx *p = c;
   const cd_history *h = p->h;
   double y[MAXDIM], aux[16], out[MAXCH];
   int s = t <= p->t[1] ? 0 : 1;
-  if (h->exact) h->type->exact(h, t, y, aux);
-  else hermite(h, p->t[s], p->y[s], p->f[s], p->aux[s], p->t[s + 1], p->y[s + 1], p->f[s + 1], p->aux[s + 1], t, y, aux);
+  if (h->exact || h->npiece) cd_history_state(h, t, y, aux);
+  else
+    between(h, p->t[s], p->y[s], p->f[s], p->pa[s], p->aux[s], p->t[s + 1], p->y[s + 1], p->f[s + 1], p->pb[s],
+            p->aux[s + 1], t, y, aux);
   h->type->channels(h, t, y, aux, p->ch, out);
   return -p->sign * out[p->ch];
 }
@@ -551,6 +659,12 @@ void cd_history_polish(const cd_history *h, int ch, int sign, size_t i, double *
     if (!h->exact) h->type->rates(h, p->t[k], p->y[k], p->aux[k], p->f[k]);
   }
   if (p->t[0] < p->t[1] && p->t[1] < p->t[2]) {
+    /* as cd_history_state has them: the spacing is each interval's */
+    for (int s = 0; s < 2 && !h->exact && !h->npiece; s++) {
+      double e = 1e-3 * (p->t[s + 1] - p->t[s]);
+      rates_rate(h, p->t[s], p->y[s], p->f[s], p->aux[s], e, p->pa[s]);
+      rates_rate(h, p->t[s + 1], p->y[s + 1], p->f[s + 1], p->aux[s + 1], e, p->pb[s]);
+    }
     double f;
     double x = cd_refine_min(polish_fn, p, p->t[0], p->t[1], p->t[2], &f);
     if (-f >= sign * *value) {
@@ -609,6 +723,12 @@ cd_history *cd_history_slice(const cd_history *h, double t0, double t1, cd_error
   }
   for (size_t i = 0; i < h->nevent && st == CD_OK; i++)
     if (h->ev[i].t >= t0 && h->ev[i].t <= t1) st = cd_history_add_event(s, &h->ev[i]);
+  /* the pieces that cover [t0, t1], whole (at t1, as in h, the one after an
+     event there) */
+  for (size_t i = 0; i < h->npiece && st == CD_OK; i++) {
+    const double *p = h->piece + i * piece_rec(h);
+    if (p[2] > t0 && p[0] <= t1) st = cd_history_append_piece(s, p[0], p[1], p[2], p + 3);
+  }
   if (st) {
     cd_history_destroy(s);
     cd_fail(err, st, "out of memory for a slice");

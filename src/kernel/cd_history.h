@@ -38,6 +38,14 @@ int cd_history_append(cd_history *h, double t, const double *y, const double *au
 /* Appends n points at once: times t[j], states y[j * dim + i], aux values
  * aux[j * naux + i] (NULL when the model keeps none). */
 int cd_history_append_points(cd_history *h, size_t n, const double *t, const double *y, const double *aux);
+/* Appends the engine's interpolant of a step (cd_ode.piece): on [ta, tb]
+ * component k is sum_j coef[6 k + j] u^j, u = (t - ta) / hstep. Pieces come
+ * in time order, one after another; a history that has them reads its state
+ * between points on them (exactly what the engine's dense output gave),
+ * never by interpolating its points. */
+int cd_history_append_piece(cd_history *h, double ta, double hstep, double tb, const double *coef);
+/* cd_history_append_piece as a cd_ode.piece callback (ctx: the history). */
+int cd_history_piece_sink(double ta, double hstep, double tb, const double *coef, void *history);
 int cd_history_add_event(cd_history *h, const cd_event_record *e);
 void cd_history_set_stats(cd_history *h, const cd_history_stats *s);
 /* The state at t (interpolated; exact histories ask the model). */

@@ -99,6 +99,13 @@ typedef struct cd_model_type {
    * run's state is known exactly at any t (exact() below): then nothing but
    * t is stored. */
   int (*layout)(const cd_model *m, const cd_run_def *r, int *dim, int *nq, int *naux);
+  /* Optional: the stored state's discrete part, y[*first .. *first + *count
+   * - 1]: a mode (which contacts are held closed, an impact speed) that
+   * changes only at events, its rates 0. A history never interpolates it:
+   * between two points it is the earlier one's, the mode in force since the
+   * last event (a history keeps both sides of every event that switched the
+   * model). NULL: no discrete part. */
+  void (*discrete)(const cd_model *m, const cd_run_def *r, int *first, int *count);
   cd_history *(*run)(const cd_model *m, const cd_run_def *r, cd_error *err);
   /* The rates f = dy/dt at a stored state (for interpolation). */
   void (*rates)(const cd_history *h, double t, const double *y, const double *aux, double *f);

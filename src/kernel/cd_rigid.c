@@ -786,7 +786,8 @@ cd_history *cd_train_run(const cd_train *tr, const cd_run_def *r, cd_error *err)
   cd_ode ode = {.dim = 2, .rhs = rigid_rhs, .nevent = 1, .direction = dir, .events = rigid_events_fn,
                 .on_event = rigid_on_event, .point = rigid_point, .point_rates = r->drive == CD_DRIVE_FUNCTION ? 2 : 0,
                 .points = r->drive == CD_DRIVE_FUNCTION ? NULL : rigid_points,
-                .fail = rigid_fail, .event_name = rigid_event_name, .ctx = &c};
+                .fail = rigid_fail, .event_name = rigid_event_name, .ctx = &c,
+                .piece = cd_history_piece_sink, .piece_ctx = h};
   cd_engine_def d = cd_engine_def_of_run(r);
   double y0[2] = {r->phi0, r->omega0};
   {
