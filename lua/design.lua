@@ -1,14 +1,13 @@
 -- camdyn.design: the cam designer's side (issue 23): valve timing as engines
 -- quote it (cam:timing, camdyn.overlap, train:timing) and cams designed for
--- their speed (camdyn.cam.polydyne). Installed by camdyn.lua:
--- require("camdyn.design")(camdyn).
-local camdyn = ...
-local T = camdyn._types
-local fmt = camdyn._fmt
+-- their speed (camdyn.cam.polydyne). Loaded by camdyn.lua.
+local camdyn, internal = ...
+local T = internal.types
+local fmt = internal.fmt
 local deg = math.pi / 180
 local mm = 1e-3
 
-local function fail(fname, f, ...) camdyn._raise(fname .. ": " .. string.format(f, ...)) end
+local function fail(fname, f, ...) internal.raise(fname .. ": " .. string.format(f, ...)) end
 
 local function check_opts(opts, fname, allowed)
   if opts == nil then return {} end
@@ -90,7 +89,7 @@ local c_timing = cam_methods.timing
 function cam_methods.timing(cam, opts)
   local check, four, tdc = timing_opts(opts, "cam:timing")
   local ok, t = pcall(c_timing, cam, {check = check})
-  if not ok then camdyn._raise(t) end
+  if not ok then internal.raise(t) end
   return setmetatable(add_crank(t, four, tdc), Timing)
 end
 
@@ -100,7 +99,7 @@ end
 local function valve_timing(cam, ratio, lash, opts, fname)
   local check, four, tdc = timing_opts(opts, fname, {lash = true})
   local ok, t = pcall(c_timing, cam, {check = (check + lash) / ratio})
-  if not ok then camdyn._raise((t:gsub("^cam:timing", fname))) end
+  if not ok then internal.raise((t:gsub("^cam:timing", fname))) end
   t.check, t.lash, t.at_valve, t.ratio = check, lash, true, ratio
   t.max_lift = ratio * t.max_lift - lash
   return setmetatable(add_crank(t, four, tdc), Timing)

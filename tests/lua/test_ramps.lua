@@ -129,7 +129,7 @@ T.raises(seg{rp{v = v}, {"rise", 120 * deg, lift = 10 * mm, law = camdyn.law("po
 
 -- the reference's example program runs as written and is the cam tested here
 do
-  local block = camdyn._docs["reference.md"]:match("```lua\n(valve_cam = .-)```")
+  local block = debug.getregistry()["camdyn.internal"].docs["reference.md"]:match("```lua\n(valve_cam = .-)```")
   T.ok(block, "docs/reference.md shows a ramp program")
   local env = setmetatable({camdyn = camdyn, mm = mm, deg = deg}, {__index = _G})
   assert(load(block, "reference.md", "t", env))()
