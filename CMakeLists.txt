@@ -14,6 +14,8 @@ option(CAMDYN_SANITIZE "Build with -fsanitize=address,undefined" OFF)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(LUA REQUIRED IMPORTED_TARGET lua5.4)
 pkg_check_modules(GSL REQUIRED IMPORTED_TARGET gsl)
+# NLopt (Debian libnlopt-dev): COBYLA for camdyn.optimize, bounds and constraints (cd_optimize.h says why)
+pkg_check_modules(NLOPT REQUIRED IMPORTED_TARGET nlopt)
 find_package(Threads REQUIRED)
 
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)
@@ -51,11 +53,11 @@ add_custom_command(
   DEPENDS ${CAMDYN_LUA_FILES} ${CAMDYN_DOC_FILES} ${CAMDYN_LESSON_FILES} ${CMAKE_SOURCE_DIR}/cmake/embed.cmake
   COMMENT "Embedding lua/, docs/ and lessons/" VERBATIM)
 
-# --- kernel: pure C11 + libm + GSL, knows nothing of Lua -------------------------
+# --- kernel: pure C11 + libm + GSL (+ NLopt), knows nothing of Lua -------------------------
 file(GLOB KERNEL_SRC CONFIGURE_DEPENDS src/kernel/*.c)
 add_library(cdkernel STATIC ${KERNEL_SRC})
 target_include_directories(cdkernel PUBLIC src/kernel)
-target_link_libraries(cdkernel PUBLIC PkgConfig::GSL Threads::Threads m)
+target_link_libraries(cdkernel PUBLIC PkgConfig::GSL PkgConfig::NLOPT Threads::Threads m)
 set_target_properties(cdkernel PROPERTIES POSITION_INDEPENDENT_CODE ON)
 # The integration loop crosses kernel files (train -> cam -> law): let the
 # optimizer inline across them in optimized builds.

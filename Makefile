@@ -8,7 +8,7 @@ CMAKE      ?= cmake
 PYTHON3    ?= python3
 JOBS       ?= $(shell nproc 2>/dev/null || echo 2)
 # Debian 12 packages the build, the tests and the plots need.
-DEB_PKGS   := cmake gcc make pkg-config liblua5.4-dev lua5.4 libreadline-dev libgsl-dev gnuplot-nox python3 groff-base parallel luarocks lcov valgrind
+DEB_PKGS   := cmake gcc make pkg-config liblua5.4-dev lua5.4 libreadline-dev libgsl-dev libnlopt-dev gnuplot-nox python3 groff-base parallel luarocks lcov valgrind
 
 .PHONY: all deps build run test asan fuzz fuzz-repl tsan valgrind coverage install clean bench
 

@@ -21,6 +21,7 @@ dependencies = {
 }
 external_dependencies = {
   GSL = {header = "gsl/gsl_odeiv2.h", library = "gsl"},
+  NLOPT = {header = "nlopt.h", library = "nlopt"},
 }
 build = {
   type = "cmake",

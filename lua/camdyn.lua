@@ -18,6 +18,7 @@
 --   help.lua       camdyn.help, from the docs/ pages
 --   lesson.lua     camdyn.lesson, the guided lessons of lessons/
 --   design.lua     valve timing (cam:timing, camdyn.overlap), polydyne cams
+--   optimize.lua   camdyn.optimize (NLopt COBYLA through internal.optimize)
 --   repl.lua, pretty.lua   the program's REPL: printing and completion
 --
 -- Every file receives (camdyn, internal): `internal` is the private table the
@@ -40,6 +41,7 @@ require("camdyn.labels")
 require("camdyn.help")
 require("camdyn.lesson")
 require("camdyn.design")
+require("camdyn.optimize")
 
 -- last, once every file has added its methods
 internal.guard_entry_points()

@@ -342,6 +342,19 @@ function camdyn.cam.polydyne(def)
   local design = {speed = w, take_up = tu, valve = vc, link = k, lash = lash, ratio = r, take_up_lift = y0}
   design.train = tr:with{cam = cam}:compliant(ct:params())
   function design.deviation(h) return camdyn.deviation(h, vc) end
+  -- a run's valve against the wanted lift, as a series (plots, csv)
+  function design.series(h)
+    local t, phis, zs = h:get("t"), h:get("phi"), h:get("valve.z")
+    local want, dev = {}, {}
+    for i = 1, #phis do
+      want[i] = (vc:eval(phis[i]))
+      dev[i] = zs[i] - want[i]
+    end
+    return camdyn.series{columns = {t = t, phi = phis, ["valve.z"] = zs, ["valve.wanted"] = want,
+      ["valve.off"] = dev}, order = {"t", "phi", "valve.z", "valve.wanted", "valve.off"},
+      units = {t = "s", phi = "rad", ["valve.z"] = "m", ["valve.wanted"] = "m", ["valve.off"] = "m"},
+      title = string.format("the valve against the wanted lift (polydyne for %.0f rpm)", w / (math.pi / 30))}
+  end
   return cam, design
 end
 

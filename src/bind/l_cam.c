@@ -9,6 +9,7 @@
 #include "cd_table.h"
 #include "cd_timing.h"
 #include "cdlua.h"
+#include "l_design.h"
 
 /* A cam is a cdL_handle (cdlua.h) on a cd_cam. User values: 1 = the table
  * the cam was built from. */
@@ -855,4 +856,5 @@ void cdL_open_cam(lua_State *L, int camdyn) {
   lua_newtable(L);
   luaL_setfuncs(L, ctors, 0);
   lua_setfield(L, camdyn, "cam");
+  cdL_open_optimize(L);   /* the design side's internals (l_design.h) */
 }

@@ -12,6 +12,7 @@
 
 #include "cd_cam.h"
 #include "cd_law.h"
+#include "cd_optimize.h"
 #include "cd_table.h"
 #include "cd_timing.h"
 #include "check.h"
@@ -366,6 +367,45 @@ static void bad_tables_name_the_line(void) {
   CHECK(strstr(err.msg, "no header line") != NULL);
 }
 
+/* ------------------------------------------------------------ optimize */
+
+static int calls;
+static int quad(const double *x, double *f, double *c, void *user) {
+  (void)user;
+  calls++;
+  *f = (x[0] - 3) * (x[0] - 3) + (x[1] + 1) * (x[1] + 1);
+  c[0] = x[0] - 2;   /* x <= 2 */
+  return 0;
+}
+
+static int quad_stops(const double *x, double *f, double *c, void *user) {
+  quad(x, f, c, user);
+  return calls >= 10;
+}
+
+/* (x - 3)^2 + (y + 1)^2 with x <= 2: the optimum (2, -1), f = 1; a callback
+ * that stops keeps the best of what it saw. */
+static void cobyla_finds_the_constrained_minimum(void) {
+  double lo[2] = {-5, -5}, hi[2] = {5, 5}, x0[2] = {0, 0}, x[2];
+  cd_opt_def d = cd_opt_def_default();
+  d.n = 2; d.m = 1; d.lo = lo; d.hi = hi; d.x0 = x0; d.eval = quad; d.xtol = 1e-6; d.max_evals = 500;
+  cd_opt_result r;
+  calls = 0;
+  CHECK(cd_optimize(&d, x, &r, NULL) == CD_OK);
+  CHECK_NEAR(x[0], 2, 1e-4);
+  CHECK_NEAR(x[1], -1, 1e-4);
+  CHECK_NEAR(r.f, 1, 1e-6);
+  CHECK(r.feasible && r.stop == CD_OPT_CONVERGED && r.evals == calls);
+  calls = 0;
+  d.eval = quad_stops;
+  CHECK(cd_optimize(&d, x, &r, NULL) == CD_OK);
+  CHECK(r.stop == CD_OPT_STOPPED && r.evals == 10);
+  cd_error err;
+  hi[0] = -6;
+  CHECK(cd_optimize(&d, x, &r, &err) == CD_EINVAL);
+  CHECK(strstr(err.msg, "variable 1: bounds must be finite with lo < hi") != NULL);
+}
+
 #define T(f) {#f, f}
 static const test_case tests[] = {
   T(constant_velocity_ramp_matches_closed_form),
@@ -377,6 +417,7 @@ static const test_case tests[] = {
   T(timing_and_lash_crossings_on_a_valve_cam),
   T(tables_read_csv_and_whitespace),
   T(bad_tables_name_the_line),
+  T(cobyla_finds_the_constrained_minimum),
 };
 #undef T
 
