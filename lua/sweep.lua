@@ -219,7 +219,7 @@ function Results:unit(name)
 end
 
 -- A value as shown (in the column's display unit); booleans and text as they are.
-function Results:_shown(name, v)
+local function shown_value(self, name, v)
   local d = self.display[name]
   if d and type(v) == "number" then return v / d[1] end
   return v
@@ -275,7 +275,7 @@ local function csv_field(s)
 end
 
 -- The CSV of the rows: index, parameters, measures (with units), error.
-function Results:_csv_text(header)
+local function csv_text(self, header)
   local cols = {"index"}
   for _, n in ipairs(self.params) do cols[#cols + 1] = n end
   for _, m in ipairs(self.measures) do cols[#cols + 1] = m end
@@ -290,7 +290,7 @@ function Results:_csv_text(header)
   if header ~= false then lines[1] = table.concat(head, ",") end
   for _, r in ipairs(self.rows) do
     local f = {}
-    for i, c in ipairs(cols) do f[i] = csv_field(cell(self:_shown(c, r[c]))) end
+    for i, c in ipairs(cols) do f[i] = csv_field(cell(shown_value(self, c, r[c]))) end
     lines[#lines + 1] = table.concat(f, ",")
   end
   return table.concat(lines, "\n") .. "\n"
@@ -306,7 +306,7 @@ function Results:csv(path)
     if not stem then stem, ext = path, "" end
     path = string.format("%s-%0" .. #tostring(n) .. "d-of-%d%s", stem, k, n, ext)
   end
-  P.write_atomic(path, self:_csv_text(), "res:csv")
+  P.write_atomic(path, csv_text(self), "res:csv")
   return path
 end
 
@@ -327,7 +327,7 @@ function Results:plot(x, y, opts)
     local key = {}
     for _, o in ipairs(others) do
       local u = self.display[o]
-      local v = internal.fmt.num(self:_shown(o, r[o]), 4)
+      local v = internal.fmt.num(shown_value(self, o, r[o]), 4)
       if v:find("%.") and not v:find("[eE]") then v = v:gsub("0+$", ""):gsub("%.$", "") end   -- 0.2000 -> 0.2
       key[#key + 1] = o .. "=" .. v .. (u and (" " .. u[2]) or "")
     end
@@ -342,7 +342,7 @@ function Results:plot(x, y, opts)
   end
   table.sort(xs)
   local shown_x = {}
-  for i, v in ipairs(xs) do shown_x[i] = self:_shown(x, v) end
+  for i, v in ipairs(xs) do shown_x[i] = shown_value(self, x, v) end
   local curves = {}
   for gi, k in ipairs(order) do
     if gi > 8 then break end   -- the panel's legend says how many are not drawn
@@ -352,7 +352,7 @@ function Results:plot(x, y, opts)
     for i, xv in ipairs(xs) do
       local v = byx[xv]
       if type(v) == "boolean" then v = v and 1 or 0 end
-      ys[i] = type(v) == "number" and self:_shown(y, v) or 0 / 0
+      ys[i] = type(v) == "number" and shown_value(self, y, v) or 0 / 0
     end
     curves[#curves + 1] = {y = ys, name = (k ~= "" and k or y)}
   end
@@ -379,7 +379,7 @@ Results.__tostring = function(r)
   for j, c in ipairs(cols) do
     local big, ints = 0, true
     for _, row in ipairs(shown) do
-      local v = row and r:_shown(c, row[c])
+      local v = row and shown_value(r, c, row[c])
       if type(v) == "number" and v == v and math.abs(v) ~= math.huge then
         big = math.max(big, math.abs(v))
         ints = ints and math.type(v) == "integer"
@@ -390,7 +390,7 @@ Results.__tostring = function(r)
     else format[j] = "%." .. math.max(0, math.min(6, 4 - math.floor(math.log(math.max(big, 1e-300), 10)))) .. "f" end
   end
   local function fmtv(j, v)
-    v = r:_shown(cols[j], v)
+    v = shown_value(r, cols[j], v)
     if type(v) == "number" then
       if v ~= v then return "-" end
       if math.abs(v) == math.huge then return v > 0 and "inf" or "-inf" end
@@ -612,6 +612,7 @@ camdyn.sweep = M.sweep
 camdyn.range = M.range
 internal.types.SweepResult = Results
 internal.sweep_unit_factor = M.unit_factor
+internal.sweep_csv_text = csv_text
 internal.sweep_parse_shard = function(spec, source) M.parse_shard(spec, source or "camdyn --shard") end
 
 return M

@@ -52,6 +52,12 @@ if(LUA54)
   if(CAMDYN_SANITIZE)
     set_tests_properties(module_safety PROPERTIES ENVIRONMENT "LD_PRELOAD=${ASAN_LIB}:${UBSAN_LIB}")
   endif()
+  # the module's public names are the program's: the documented ones only
+  add_test(NAME module_public_names COMMAND ${LUA54} -e "package.cpath = '$<TARGET_FILE_DIR:camdyn_module>/?.so;' .. package.cpath"
+           ${CMAKE_CURRENT_SOURCE_DIR}/lua/test_public_names.lua WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+  if(CAMDYN_SANITIZE)
+    set_tests_properties(module_public_names PROPERTIES ENVIRONMENT "LD_PRELOAD=${ASAN_LIB}:${UBSAN_LIB}")
+  endif()
 endif()
 if(CAMDYN_READLINE)
   add_test(NAME repl_pty COMMAND ${PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/repl/test_repl.py $<TARGET_FILE:camdyn>)

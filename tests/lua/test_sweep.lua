@@ -251,7 +251,7 @@ do
   T.ok(text:find("1000.0", 1, true) and text:find("2500.0", 1, true), "speeds in rpm")
   T.ok(text:find("10.000", 1, true) and text:find("25.000", 1, true), "stiffness in kN/m, one precision")
   T.ok(text:find("15.000", 1, true), "max:valve.z in mm")
-  local csv = u:_csv_text()
+  local csv = internal.sweep_csv_text(u)
   T.ok(csv:match("^index,speed %[rpm%],stiffness %[kN/m%],min:contact.force %[N%],max:valve.z %[mm%],error\n"),
     "CSV headers with the display units")
   T.ok(csv:find("\n1,1000,10,", 1, true), "CSV values in them")
