@@ -108,6 +108,9 @@ install(TARGETS camdyn_module LIBRARY DESTINATION ${LUA_CMOD_DIR})
 install(FILES ${CAMDYN_DOC_FILES} README.md LICENSE DESTINATION ${CMAKE_INSTALL_DOCDIR})
 install(FILES camdyn.1 DESTINATION ${CMAKE_INSTALL_MANDIR}/man1)
 install(DIRECTORY examples/ DESTINATION ${CMAKE_INSTALL_DOCDIR}/examples)
+# the Lua language server's definitions of the module (an addon: config.json and
+# library/, the ---@meta files; docs/guide.md says how to point an editor at it)
+install(DIRECTORY luals/camdyn DESTINATION ${CMAKE_INSTALL_DATADIR}/camdyn/luals)
 
 # --- tests -----------------------------------------------------------------------
 include(CTest)

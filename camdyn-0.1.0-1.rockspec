@@ -1,5 +1,7 @@
 -- LuaRocks: `luarocks make` in this folder builds the camdyn C module (and the
--- camdyn program) with CMake and installs them into the rocks tree.
+-- camdyn program) with CMake and installs them into the rocks tree; CMake's
+-- install rules put the Lua language server's definitions in the rock's folder
+-- (`luarocks show --rock-dir camdyn`/share/camdyn/luals, docs/guide.md).
 rockspec_format = "3.0"
 package = "camdyn"
 version = "0.1.0-1"

@@ -188,7 +188,7 @@ function P.parse(spec, fname, default_x)
   end
   for k in pairs(spec) do
     if type(k) ~= "number" and not allowed[k] then
-      internal.raise(string.format("%s: unknown option '%s' (allowed: title, width, height, unit, ascii, x, file, window, text)",
+      internal.raise(string.format("%s: unknown option '%s' (allowed: title, width, height, unit, ascii, x, file, window, text, colour)",
         fname, tostring(k)))
     end
   end

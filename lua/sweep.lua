@@ -311,13 +311,22 @@ function Results:csv(path)
 end
 
 -- res:plot(x, y [, opts]): y against x; one curve per combination of the
--- other parameters (a legend names them).
+-- other parameters (a legend names them). The options are h:plot's that
+-- apply (no channels, x or unit: the columns and the sweep's units say them).
+local plot_options = {title = true, width = true, height = true, ascii = true, file = true, window = true, text = true,
+  colour = true}
 function Results:plot(x, y, opts)
   opts = opts or {}
   if type(x) ~= "string" or type(y) ~= "string" then
     internal.raise("res:plot: give the x column and the y column, e.g. res:plot(\"speed\", \"min:contact.force\")")
   end
   if type(opts) ~= "table" then internal.raise("res:plot: options must be a table such as {text = true} (got " .. type(opts) .. ")") end
+  for k in pairs(opts) do
+    if not plot_options[k] then
+      internal.raise(string.format("res:plot: unknown option '%s' (allowed: title, width, height, ascii, file, window, text, colour)",
+        tostring(k)))
+    end
+  end
   P.check_sizes(opts, "res:plot")
   self:get(x); self:get(y)
   local others = {}

@@ -87,6 +87,10 @@ endif()
 add_test(NAME docs_shards COMMAND ${PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/docs/test_shards.py
          $<TARGET_FILE:camdyn> ${CMAKE_SOURCE_DIR})
 
+# cmake --install puts the language server's definitions where docs/guide.md says.
+add_test(NAME luals_install COMMAND ${PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/docs/test_luals_install.py
+         ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR})
+
 # `luarocks make` builds and installs the module (docs/manual.md); a separate release build.
 add_test(NAME luarocks_make COMMAND ${PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/docs/test_rockspec.py ${CMAKE_SOURCE_DIR})
 

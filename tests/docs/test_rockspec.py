@@ -1,5 +1,6 @@
 """`luarocks make` builds and installs the camdyn module from a copy of the
-source, as docs/manual.md says, and a stock lua5.4 then requires it."""
+source, as docs/manual.md says, and a stock lua5.4 then requires it; the
+Lua language server's definitions are in the rock's folder (docs/guide.md)."""
 import os, shutil, subprocess, sys, tempfile
 
 SRC = os.path.abspath(sys.argv[1])
@@ -23,5 +24,11 @@ assert p.returncode == 0, p.stderr
 version, y = p.stdout.split("\t")[:2]
 assert version.startswith("0.") and abs(float(y) - 0.01) < 1e-15, p.stdout
 assert os.path.exists(os.path.join(tree, "bin", "camdyn")), "the program is installed too"
+# the language server's definitions, in the rock's folder (docs/guide.md)
+p = subprocess.run(["luarocks", "--lua-version", "5.4", "--tree", tree, "show", "--rock-dir", "camdyn"],
+                   capture_output=True, text=True, timeout=60, env=env)
+assert p.returncode == 0, p.stdout + p.stderr
+meta = os.path.join(p.stdout.strip(), "share", "camdyn", "luals", "camdyn", "library", "camdyn.lua")
+assert os.path.isfile(meta), "the LuaLS definitions are installed with the rock: " + meta
 shutil.rmtree(TMP, ignore_errors=True)
-print("ok   luarocks make builds, installs and loads the module")
+print("ok   luarocks make builds, installs and loads the module, with its LuaLS definitions")

@@ -7,7 +7,7 @@
 -- program and, as module_public_names, in a stock lua5.4 with the module.
 local T = dofile((arg[0]:match("^(.*)/") or ".") .. "/check.lua")
 local camdyn = camdyn or require("camdyn")
-local src = arg[0]:match("^(.*)/tests/lua/[^/]*$") or "../.."
+local src = arg[0]:match("^(.*)/tests/lua/[^/]*$") or (arg[0]:match("^tests/lua/") and ".") or "../.."
 
 ---------------------------------------------------------------- what the docs name
 local function read(page)
