@@ -194,6 +194,8 @@ static int l_mkdirs(lua_State *L) {
 
 /* ------------------------------------------------------- internals */
 
+/* The private table lives in the registry, not in camdyn: what the bindings
+ * and lua/ share stays out of pairs(camdyn) and out of a user's reach. */
 void cdL_push_internal(lua_State *L) {
   if (lua_getfield(L, LUA_REGISTRYINDEX, CD_INTERNAL) == LUA_TTABLE) return;
   lua_pop(L, 1);
@@ -202,6 +204,7 @@ void cdL_push_internal(lua_State *L) {
   lua_setfield(L, LUA_REGISTRYINDEX, CD_INTERNAL);
 }
 
+/* One line for a C file to register an internal (cdlua.h shows how). */
 void cdL_set_internal(lua_State *L, const char *name) {
   cdL_push_internal(L);
   lua_insert(L, -2);

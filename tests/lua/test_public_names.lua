@@ -102,6 +102,27 @@ end
 table.sort(missing)
 T.eq(table.concat(missing, ", "), "", "every documented camdyn name exists")
 
+-- the private table is out of reach: no table camdyn or its modules give
+-- (require "camdyn.plot", ...), nor their metatables, leads to it
+local internal = debug.getregistry()["camdyn.internal"]   -- the tests' route (src/bind/cdlua.h)
+T.ok(type(internal) == "table" and type(internal.raise) == "function", "camdyn's private table exists")
+local reached = {}
+local function reach(v, path, seen)
+  if (type(v) ~= "table" and type(v) ~= "userdata") or seen[v] then return end
+  seen[v] = true
+  if rawequal(v, internal) then reached[#reached + 1] = path end
+  if type(v) == "table" then
+    for k, x in next, v do reach(x, path .. "." .. tostring(k), seen) end
+  end
+  reach(getmetatable(v), "getmetatable(" .. path .. ")", seen)
+end
+local seen = {}
+reach(camdyn, "camdyn", seen)
+for name in pairs(package.preload) do
+  if name:match("^camdyn%.") then reach(require(name), "require(\"" .. name .. "\")", seen) end
+end
+T.eq(table.concat(reached, ", "), "", "no route to the private table but the registry")
+
 ---------------------------------------------------------------- the objects' methods
 local mm, rpm = camdyn.units.mm, camdyn.units.rpm
 local cam = camdyn.cam.eccentric{radius = 20 * mm, eccentricity = 5 * mm}
