@@ -989,16 +989,7 @@ static cd_history *run_from(const cd_compliant *ct, const cd_run_def *r, double 
     cd_fail(err, CD_EINVAL, "a torque-driven run of the compliant train needs the cam's inertia: cam_inertia > 0");
     return NULL;
   }
-  if (r->drive == CD_DRIVE_SPEED && drop == 0.0) {
-    double feat = cd_cam_feature_angle(ct->td->cam);
-    double lim = fmin(feat / 4.0, 30.0 * CD_PI / 180.0);
-    if (r->speed * r->step > lim * (1.0 + 1e-9)) {
-      cd_fail(err, CD_EINVAL, "step (%g s) spaces the samples %.4g deg apart, coarser than the cam allows (%.4g deg): "
-              "use a smaller step, or step_angle = 0.5*deg", r->step, r->speed * r->step * 180.0 / CD_PI,
-              lim * 180.0 / CD_PI);
-      return NULL;
-    }
-  }
+  if (drop == 0.0 && cd_run_check_fixed_step(ct->td->cam, r, err)) return NULL;
   cd_init();
   cd_history *h = cd_history_new(&ct->base, r, n + 64, err);
   if (!h) return NULL;

@@ -430,6 +430,7 @@ int cd_engine_run(const cd_ode *ode, const cd_engine_def *d, const double *y0, c
   double t_window = d->t0;       /* the work limit's last look, and how often */
   int pace_over = 0;             /* in a row the recent pace foresaw too many steps */
   size_t paced = 0;              /* the step count it last looked at */
+  double pace_total = 0.0;       /* the steps it foresaw there */
   while (status == CD_OK) {
     if (fresh) {
       if (eval_rhs(&E, t, E.ya, E.fa)) { status = model_failure(&E, err, t); break; }
@@ -448,12 +449,17 @@ int cd_engine_run(const cd_ode *ode, const cd_engine_def *d, const double *y0, c
       status = cd_fail(err, CD_EINTERRUPTED, "interrupted at t = %g s", t);
       break;
     }
-    /* The work limit, foreseen: every 1000 steps the steps still to come are
-       estimated from the pace so far and from the pace of the last 1000
-       (a run that speeds up needs ever more steps a second: the pace so far
-       underestimates it); the second must say so twice in a row, so that
-       one slow patch does not stop a run that would finish. */
-    int over = st->steps >= d->max_steps;
+    /* The work limit. A run stops when it has taken max_steps steps, or
+       earlier when its pace foresees a hundred times that many: every 1000
+       steps the steps still to come are estimated from the pace so far and
+       from the pace of the last 1000 (a run that speeds up needs ever more
+       steps a second: the pace so far underestimates it), and both must say
+       so, the second twice in a row. A pace alone is no promise: a run that
+       starts with a stiff transient (a lash knock at rest, a hundred
+       thousand short steps) and then steps freely is foreseen at 20 to 30
+       times the steps it takes; a hundredfold only a hopeless one (an
+       exploding speed, a run far beyond the model's time scale). */
+    int over = st->steps >= d->max_steps, foreseen = 0;
     /* (once a thousand steps: the loop comes round again at the same count
        after a step taken again or a restart, and a second look at the same
        instant would see an infinite pace) */
@@ -461,15 +467,28 @@ int cd_engine_run(const cd_ode *ode, const cd_engine_def *d, const double *y0, c
       paced = st->steps;
       double left = d->t_end - t, total = (double)st->steps * (1.0 + left / (t - d->t0));
       double recent = t > t_window ? (double)st->steps + 1000.0 * left / (t - t_window) : HUGE_VAL;
-      pace_over = recent > (double)d->max_steps ? pace_over + 1 : 0;
-      over = total > (double)d->max_steps || pace_over >= 2;
+      double hopeless = 100.0 * (double)d->max_steps;
+      pace_over = recent > hopeless ? pace_over + 1 : 0;
+      foreseen = over = total > hopeless && pace_over >= 2;
       t_window = t;
+      pace_total = total > recent ? total : recent;
     }
     if (over) {
-      status = cd_fail(err, CD_ELIMIT,
-                       "the run would need more than %zu integrator steps (max_steps; at t = %.9g s the step is "
-                       "%.3g s): loosen rtol/atol, shorten t_end, check the drive (an exploding speed?), or raise "
-                       "max_steps", d->max_steps, t, E.hstep);
+      if (foreseen)
+        status = cd_fail(err, CD_ELIMIT,
+                         "the run would need about %.3g integrator steps, more than a hundred times max_steps = "
+                         "%zu (at t = %.9g s the step is %.3g s): loosen rtol/atol, shorten t_end, check the drive "
+                         "(an exploding speed?)", pace_total, d->max_steps, t, E.hstep);
+      else {
+        /* a value that works, if the pace so far holds: the steps taken
+           times the run over the part done, with a margin */
+        double want = (double)st->steps * (d->t_end - d->t0) / fmax(t - d->t0, 1e-300) * 1.5;
+        status = cd_fail(err, CD_ELIMIT,
+                         "the run needed more than %zu integrator steps (max_steps): at t = %.9g s of its t_end = "
+                         "%.9g s the step is %.3g s; raise max_steps (at the pace so far max_steps = %.0f would "
+                         "do), loosen rtol/atol, or shorten t_end",
+                         d->max_steps, t, d->t_end, E.hstep, want > 1e12 ? 1e12 : ceil(want / 1e3) * 1e3);
+      }
       break;
     }
     /* one step from (t, ya) into yb */

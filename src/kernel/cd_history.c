@@ -4,6 +4,7 @@
 #include "cd_alloc.h"
 #include "cd_util.h"
 
+#include <float.h>
 #include <math.h>
 #include <stdint.h>
 #include <stdlib.h>
@@ -432,7 +433,14 @@ void cd_history_points(const cd_history *h, size_t i0, size_t n, double *t, doub
   }
 }
 
-int cd_history_is_exact(const cd_history *h) { return h->exact && h->type->scan_step; }
+static size_t search_grid(const cd_history *h, double *fine);
+
+int cd_history_is_exact(const cd_history *h) {
+  if (h->exact) return h->type->scan_step != NULL;
+  double fine;
+  search_grid(h, &fine);
+  return fine > 0.0;
+}
 
 static void channels_at(const cd_history *h, double t, int want, double *out) {
   double y[MAXDIM], aux[16];
@@ -440,11 +448,16 @@ static void channels_at(const cd_history *h, double t, int want, double *out) {
   h->type->channels(h, t, y, aux, want, out);
 }
 
+/* A few rounding errors of x: how far past an end a value computed from it
+ * (t0 + (t1 - t0) k / n, 2 pi n / speed ...) may land. */
+static double ulps(double x) { return 8.0 * DBL_EPSILON * fabs(x); }
+
 int cd_history_at(const cd_history *h, double t, double *out, cd_error *err) {
   double t0 = cd_history_t0(h), t1 = cd_history_t1(h);
-  if (!(t >= t0 && t <= t1))
-    return cd_fail(err, CD_EINVAL, "t must be within the history's [%g, %g] s (got %g)", t0, t1, t);
-  channels_at(h, t, -1, out);
+  double slack = ulps(fmax(fabs(t0), fabs(t1)));
+  if (!(t >= t0 - slack && t <= t1 + slack))
+    return cd_fail(err, CD_EINVAL, "t must be within the history's [%.17g, %.17g] s (got %.17g)", t0, t1, t);
+  channels_at(h, fmin(fmax(t, t0), t1), -1, out);
   return CD_OK;
 }
 
@@ -486,8 +499,25 @@ int cd_history_at_angle(const cd_history *h, double phi, double *out, cd_error *
     }
     prev = a;
   }
-  return cd_fail(err, CD_ENOTFOUND, "the cam angle never reaches %g rad in this history (%g ... %g rad)", phi, lo,
-                 hi);
+  /* an end a few rounding errors away (2 pi n at the end of n revolutions
+     lands an ulp past phi0 + speed t_end): that end */
+  double slack = ulps(fmax(fabs(lo), fabs(hi)));
+  if (h->n > 0 && fabs(phi - lo) <= slack) {
+    for (size_t i = 0; i < h->n; i++)
+      if (cd_history_sample_channel(h, i, ch) == lo) {
+        cd_history_sample(h, i, out);
+        return CD_OK;
+      }
+  }
+  if (h->n > 0 && fabs(phi - hi) <= slack) {
+    for (size_t i = 0; i < h->n; i++)
+      if (cd_history_sample_channel(h, i, ch) == hi) {
+        cd_history_sample(h, i, out);
+        return CD_OK;
+      }
+  }
+  return cd_fail(err, CD_ENOTFOUND, "the cam angle never reaches %.17g rad in this history (%.17g ... %.17g rad)",
+                 phi, lo, hi);
 }
 
 /* The grid extremes are searched on: the points, or for exact histories a
@@ -496,14 +526,18 @@ int cd_history_at_angle(const cd_history *h, double phi, double *out, cd_error *
 static size_t search_grid(const cd_history *h, double *fine) {
   double t0 = cd_history_t0(h), t1 = cd_history_t1(h);
   *fine = 0.0;
-  if (h->exact && h->type->scan_step) {
-    double s = h->type->scan_step(h);
-    if (s > 0 && (t1 - t0) / s > (double)h->n && (t1 - t0) / s < 1e8) {
-      *fine = s;
-      return (size_t)ceil((t1 - t0) / s) + 1;
-    }
+  if (!h->type->scan_step || !(h->exact || h->npiece)) return h->n;
+  double s = h->type->scan_step(h);
+  if (!(s > 0 && (t1 - t0) / s > (double)h->n && (t1 - t0) / s < 1e8)) return h->n;
+  if (!h->exact) {
+    /* an integrated run's points do for any spacing up to four scan steps
+       (a quarter of the cam's shortest feature); coarser ones, the grid */
+    double widest = 0.0;
+    for (size_t i = 1; i < h->n; i++) widest = fmax(widest, tpt(h, i) - tpt(h, i - 1));
+    if (!(widest > 4.0 * s * (1.0 + 1e-9))) return h->n;
   }
-  return h->n;
+  *fine = s;
+  return (size_t)ceil((t1 - t0) / s) + 1;
 }
 
 static double grid_t(const cd_history *h, double fine, size_t i, size_t ngrid) {
@@ -562,7 +596,7 @@ void cd_history_extremes(const cd_history *h, const int *ch, int nch, double *vm
                          double *tmin) {
   double fine;
   size_t ngrid = search_grid(h, &fine);
-  if (fine <= 0 || !h->type->channel_states || nch > 64 || (size_t)h->dim * CD_STATE_BLOCK > STATE_VALUES ||
+  if (fine <= 0 || !h->exact || !h->type->channel_states || nch > 64 || (size_t)h->dim * CD_STATE_BLOCK > STATE_VALUES ||
       (size_t)h->naux * CD_STATE_BLOCK > STATE_VALUES) {
     for (int k = 0; k < nch; k++) {
       cd_history_extreme(h, ch[k], +1, &vmax[k], &tmax[k]);

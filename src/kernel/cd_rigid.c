@@ -508,7 +508,14 @@ static void rigid_channel_set(const cd_history *h, double t, const double *y, co
 static double rigid_scan_step(const cd_history *h) {
   const cd_run_def *r = cd_history_run_def(h);
   double a = fmin(0.25 * CD_PI / 180.0, cd_cam_feature_angle(train_of(h)->def.cam) / 16.0);
-  return a / r->speed;
+  if (r->drive == CD_DRIVE_SPEED) return a / r->speed;
+  /* a dynamic run: at its fastest */
+  double w = 0.0, t, y[2], aux[1];
+  for (size_t i = 0; i < cd_history_size(h); i++) {
+    cd_history_point(h, i, &t, y, aux);
+    if (fabs(y[1]) > w) w = fabs(y[1]);
+  }
+  return w > 0.0 ? a / w : 0.0;
 }
 
 static double m_lost(const cd_history *h) {
@@ -572,19 +579,25 @@ int cd_history_contact_lost(const cd_history *h, double *t, double *phi) {
 
 /* ---------------------------------------------------------------- runs */
 
-/* The sample spacing must resolve the cam: at most a quarter of its shortest
- * feature and 30 degrees. */
-static int check_spacing(const cd_train *tr, const cd_run_def *r, cd_error *err) {
+/* What limits a run's accuracy is its integration, not its output spacing:
+ * the engine steps freely and a history reads its state on the engine's own
+ * interpolant, and extremes are searched on a grid fine for the cam whatever
+ * the samples. Only rk4's fixed step (h, or the output spacing without it)
+ * must resolve the cam: at most a quarter of its shortest feature and 30
+ * degrees of cam angle at the run's speed. */
+int cd_run_check_fixed_step(const cd_cam *cam, const cd_run_def *r, cd_error *err) {
+  if (r->method != CD_METHOD_RK4) return CD_OK;
   double w = r->drive == CD_DRIVE_SPEED ? r->speed : fabs(r->omega0);
   if (!(w > 0)) return CD_OK;
-  double feat = cd_cam_feature_angle(tr->def.cam);
-  double lim = fmin(feat / 4.0, 30.0 * CD_PI / 180.0);
-  double a = w * r->step;
+  double lim = fmin(cd_cam_feature_angle(cam) / 4.0, 30.0 * CD_PI / 180.0);
+  double hs = r->h > 0 ? r->h : r->step, a = w * hs;
   if (a > lim * (1.0 + 1e-9))
     return cd_fail(err, CD_EINVAL,
-                   "step (%g s) spaces the samples %.4g deg apart at %.6g rad/s, coarser than the cam allows "
-                   "(%.4g deg: a quarter of its shortest feature, at most 30 deg): use a smaller step, or "
-                   "step_angle = 0.5*deg", r->step, a * 180.0 / CD_PI, w, lim * 180.0 / CD_PI);
+                   "rk4's fixed step (%s = %.6g s) turns the cam %.4g deg at %.6g rad/s, coarser than the cam allows "
+                   "(%.4g deg: a quarter of its shortest feature, at most 30 deg): give h = %.3g s, or an "
+                   "adaptive method (method = \"rk8pd\")",
+                   r->h > 0 ? "h" : "the output step", hs, a * 180.0 / CD_PI, w, lim * 180.0 / CD_PI,
+                   0.999 * lim / w);
   return CD_OK;
 }
 
@@ -753,7 +766,7 @@ static const char *rigid_event_name(int k, void *p) {
 
 cd_history *cd_train_run(const cd_train *tr, const cd_run_def *r, cd_error *err) {
   size_t n;
-  if (cd_run_check(r, &n, err) || check_spacing(tr, r, err)) return NULL;
+  if (cd_run_check(r, &n, err) || cd_run_check_fixed_step(tr->def.cam, r, err)) return NULL;
   cd_init();
   cd_history *h = cd_history_new(&tr->base, r, n, err);
   if (!h) return NULL;

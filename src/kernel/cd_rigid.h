@@ -84,8 +84,13 @@ double cd_train_contact_force(const cd_train *tr, double phi, double omega, doub
 void cd_contact_forces(const cd_cam *cam, double phi, double axial, double *normal, double *side, double *stress);
 
 /* The smallest cam angle that resolves the cam's features (its shortest
- * segment, its knot spacing), rad: output samples must be finer. */
+ * segment, its knot spacing), rad: extremes are searched finer. */
 double cd_cam_feature_angle(const cd_cam *cam);
+
+/* rk4's fixed step (r->h, or the output spacing) resolves the cam at the
+ * run's speed; any other method's runs pass (their output spacing does not
+ * limit their accuracy). */
+int cd_run_check_fixed_step(const cd_cam *cam, const cd_run_def *r, cd_error *err);
 
 /* ------------------------------------------------------------- channels */
 

@@ -142,16 +142,89 @@ T.near(da[2].t - da[1].t, 0.5 * deg / (3000 * rpm), 1e-15, "every 0.5 degrees of
 T.raises(function() train:run{speed = 7400 * rpm, revolutions = 1, step = 1 * deg} end,
   "train:run", "must be smaller than the run", "step_angle")
 T.raises(function() train:run{torque = 0, omega0 = 300, t_end = 0.01, step = 0.01} end, "must be smaller than the run")
--- coarser than the cam's features: the eccentric cam allows 22.5 deg, a
--- segment cam a quarter of its shortest segment (here 60 deg: 15 deg)
-T.raises(function() train:run{speed = 3000 * rpm, revolutions = 1, step_angle = 23 * deg} end,
-  "coarser than the cam allows", "22.5 deg")
-T.raises(function() train:run{torque = 0, omega0 = 300, t_end = 0.2, step_angle = 30 * deg} end,
-  "coarser than the cam allows")
+-- Samples coarser than the cam's features (a quarter of its shortest: 22.5 deg
+-- for the eccentric cam, 15 deg for a segment cam whose shortest is 60 deg)
+-- no longer limit a run's accuracy (issue 19.6b): the engine steps freely and
+-- extremes are searched on a grid fine for the cam. Only rk4's fixed step
+-- does, and its refusal advises an h that runs.
 local seg = train:with{cam = camdyn.cam.segments{base_radius = 15 * mm, {"rise", 100 * deg, lift = 10 * mm, law = "cycloidal"},
   {"dwell", 60 * deg}, {"return", 100 * deg, law = "cycloidal"}, {"dwell", 100 * deg}}}
-T.raises(function() seg:run{speed = 3000 * rpm, revolutions = 1, step_angle = 16 * deg} end, "(15 deg")
-T.ok(seg:run{speed = 3000 * rpm, revolutions = 1, step_angle = 14 * deg} ~= nil, "14 deg is allowed there")
+for _, case in ipairs{{train, 23}, {seg, 16}, {seg, 40}} do
+  local tr, sa = case[1], case[2]
+  local dyn = {torque = motor, omega0 = 3000 * rpm, t_end = 0.04}
+  local fine, coarse = tr:run(dyn), tr:run{torque = motor, omega0 = 3000 * rpm, t_end = 0.04, step_angle = sa * deg}
+  for _, c in ipairs{"contact.force", "valve.a", "cam.torque"} do
+    local size = math.max(math.abs(fine:max(c)), math.abs(fine:min(c)))
+    T.near(coarse:max(c), fine:max(c), 1e-7 * size, sa .. " deg samples: max " .. c .. " as at 0.5 deg")
+    T.near(coarse:min(c), fine:min(c), 1e-7 * size, sa .. " deg samples: min " .. c .. " as at 0.5 deg")
+  end
+  local N = fine:at(0.0123)["contact.force"]
+  T.near(coarse:at(0.0123)["contact.force"], N, 1e-8 * N, sa .. " deg: h:at between samples")
+  local kc = tr:run{speed = 3000 * rpm, revolutions = 1, step_angle = sa * deg}
+  T.near(kc:min("contact.force"), tr:run{speed = 3000 * rpm, revolutions = 1}:min("contact.force"), 1e-9,
+    sa .. " deg samples, kinematic: the same min contact.force")
+end
+T.raises(function() train:run{torque = 0, omega0 = 300, t_end = 0.2, step_angle = 30 * deg, method = "rk4"} end,
+  "coarser than the cam allows", "22.5 deg", "give h = ")
+do
+  local _, e = pcall(seg.run, seg, {torque = 0, omega0 = 300, t_end = 0.2, method = "rk4", h = 16 * deg / 300})
+  T.ok(tostring(e):find("(15 deg", 1, true), "a segment cam: a quarter of 60 deg (" .. tostring(e) .. ")")
+  local hv = tonumber(tostring(e):match("give h = (%S+) s"))
+  T.ok(hv and pcall(seg.run, seg, {torque = 0, omega0 = 300, t_end = 0.2, method = "rk4", h = hv}),
+    "the h it advises runs (" .. tostring(hv) .. ")")
+end
+-- a measured cam at 1 deg and a Lua-function cam at its default sampling run
+-- at the default step (0.5 deg): before, "coarser than the cam allows (0.25 deg)"
+do
+  local ang, lift = {}, {}
+  for i = 0, 359 do
+    ang[i + 1] = i * deg
+    lift[i + 1] = 5 * mm * (1 - math.cos(i * deg))
+  end
+  local tab = train:with{cam = camdyn.cam.table{angle = ang, lift = lift, base_radius = 15 * mm}}
+  local fn = train:with{cam = camdyn.cam.fn{lift = function(p) return 5 * mm * (1 - math.cos(p)) end, base_radius = 15 * mm}}
+  for name, tr in pairs{table = tab, fn = fn} do
+    local ok, hk = pcall(tr.run, tr, {speed = 3000 * rpm, revolutions = 1})
+    T.ok(ok, name .. " cam, kinematic, default step: " .. tostring(hk))
+    local okd, hd = pcall(tr.run, tr, {torque = motor, omega0 = 3000 * rpm, t_end = 0.02})
+    T.ok(okd, name .. " cam, dynamic, default step: " .. tostring(hd))
+    local ct = tr:compliant{}
+    local okc, hc = pcall(ct.run, ct, {speed = 3000 * rpm, revolutions = 1})
+    T.ok(okc, name .. " cam, compliant, default step: " .. tostring(hc))
+    -- the spline through 1 deg points of e (1 - cos): its extremes are the cosine's
+    if ok then T.near(hk:max("valve.z"), 2 * 5 * mm * k.ratio, 1e-9, name .. " cam: max valve.z = 2 k e") end
+  end
+end
+
+---------------------------------------------------------------- the ends, within rounding
+-- (issues 19.13, 20.6, 20.7) h:at accepts t a few rounding errors past the
+-- ends (t0 + (t1 - t0) k / n rounds an ulp past t1), and h:at_angle(2 pi n)
+-- the end of an n-revolution run whose angle lands an ulp short of it (at
+-- 1053 rad/s, 2 pi n / speed * speed < 2 pi n); what is refused prints digits
+-- enough to show why
+do
+  local ct = train:compliant{}
+  for _, hist in ipairs{train:run{speed = 1053, revolutions = 2}, ct:run{speed = 1053, revolutions = 2},
+                        train:run{torque = motor, omega0 = 3000 * rpm, t_end = 0.01}} do
+    local t1 = hist[#hist].t
+    local ok, x = pcall(hist.at, hist, t1 * (1 + 4e-16))
+    T.ok(ok and x.t == t1, "h:at one ulp past the end is the end: " .. tostring(ok and x.t or x))
+    local frames = 0
+    for kf = 0, 79 do if pcall(hist.at, hist, t1 * kf / 79) then frames = frames + 1 end end
+    T.eq(frames, 80, "80 evenly spaced frames t1 k / 79, the last included")
+    local ok0 = pcall(hist.at, hist, -1e-300)
+    T.ok(ok0, "h:at a hair before 0")
+  end
+  local h2 = train:run{speed = 1053, revolutions = 2}
+  T.ok(h2[#h2].phi < 4 * pi, "1053 rad/s: the run's last angle is an ulp short of 4 pi")
+  local ok, x = pcall(h2.at_angle, h2, 4 * pi)
+  T.ok(ok and x.t == h2[#h2].t, "h:at_angle(4 pi) is the run's end: " .. tostring(ok and x.t or x))
+  local hc2 = ct:run{speed = 1053, revolutions = 2}
+  T.ok(pcall(hc2.at_angle, hc2, 4 * pi), "and a compliant run's")
+  T.ok(pcall(h2.draw, h2, {phi = 4 * pi, width = 40, height = 10, text = true}), "h:draw{phi = 4 pi}")
+  T.raises(function() h2:at(1) end, "[0, 0.011933875227311654]", "(got 1)")
+  T.raises(function() h2:at_angle(13) end, "never reaches 13 rad", "12.56637061435917")
+end
 
 ---------------------------------------------------------------- exact kinematic extremes
 -- Whatever the sampling, the extremes and the contact check of a kinematic run
@@ -220,6 +293,22 @@ local tfail = tonumber(tostring(err):match("at t = (%S+) s"))
 T.ok(tfail and tfail < 0.05 * 1e-7, "it fails in the first twentieth of the run (t = " .. tostring(tfail) .. ")")
 T.raises(function() train:run{torque = 0, omega0 = 300, t_end = 1, max_steps = 100} end,
   "more than 100 integrator steps", "raise max_steps")
+-- the advice is a value that works: the pace so far holds on this run
+do
+  local _, e = pcall(train.run, train, {torque = 0, omega0 = 300, t_end = 1, max_steps = 100})
+  local want = tonumber(tostring(e):match("max_steps = (%d+) would do"))
+  T.ok(want and pcall(train.run, train, {torque = 0, omega0 = 300, t_end = 1, max_steps = want}),
+    "the max_steps the message advises runs (" .. tostring(want) .. ")")
+end
+-- a run with a stiff start is not refused by its pace (issue 19.6e): the
+-- README's train with lash at 100 cam rpm takes 32,000 short steps in its
+-- first 22 ms, a pace that foresaw 1.7 million, and 58,902 in all
+do
+  local ctl = train:compliant{link = {lash = 0.2 * mm}}
+  local ok, hl = pcall(ctl.run, ctl, {speed = 100 * rpm, revolutions = 2})
+  T.ok(ok, "lash at 100 rpm, 2 revolutions, runs: " .. tostring(hl))
+  T.ok(ok and hl:info().steps < 1e6, "within the default max_steps (" .. (ok and hl:info().steps or 0) .. ")")
+end
 -- limits that do not fit a size_t, and runs too long for any memory
 T.raises(function() train:run{speed = 1, t_end = 2 ^ 61, step = 1, max_samples = 3e18} end,
   "max_samples must be a whole number from 2 to 1e12")
