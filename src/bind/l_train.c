@@ -202,7 +202,8 @@ void cdL_read_run(lua_State *L, int idx, const char *fn, cd_run_def *out, cdL_to
 void cdL_read_run_model(lua_State *L, int idx, const char *fn, cd_run_def *out, cdL_torque_cb *cb,
                         int speed_integrates) {
   static const char *const keys[] = {"speed", "revolutions", "t_end", "step", "step_angle", "torque", "omega0",
-                                     "phi0", "rtol", "atol", "method", "h", "max_samples", "max_steps", NULL};
+                                     "phi0", "rtol", "atol", "method", "h", "max_samples", "max_steps",
+                                     "max_bytes", NULL};
   idx = lua_absindex(L, idx);
   if (!lua_istable(L, idx)) cdL_error(L, fn, "run options must be a table such as {speed = 3000*rpm} (got %s)",
                                       luaL_typename(L, idx));
@@ -222,6 +223,10 @@ void cdL_read_run_model(lua_State *L, int idx, const char *fn, cd_run_def *out, 
   if (!(mst >= 1 && mst <= 1e12 && mst == floor(mst)))
     cdL_error(L, fn, "max_steps must be a whole number from 1 to 1e12 (got %f)", mst);
   r.max_steps = (size_t)mst;
+  double mb = cdL_opt_number(L, idx, fn, "max_bytes", (double)r.max_bytes, 0);
+  if (!(mb >= 1e3 && mb <= 1e15 && mb == floor(mb)))
+    cdL_error(L, fn, "max_bytes must be a whole number of bytes from 1e3 to 1e15 (got %f)", mb);
+  r.max_bytes = (size_t)mb;
   if (opt_present(L, idx, "step") && opt_present(L, idx, "step_angle"))
     cdL_error(L, fn, "give step (s) or step_angle (rad), not both");
   cb->L = L;

@@ -702,7 +702,10 @@ int cd_engine_run(const cd_ode *ode, const cd_engine_def *d, const double *y0, c
     }
     if (status) break;
     if (ode->piece && (status = ode->piece(E.ta, E.hstep, kstop >= 0 ? te : t, E.cf, ode->piece_ctx)) != CD_OK) {
-      status = cd_fail(err, status, "out of memory for the run's steps");
+      status = status == CD_ELIMIT
+                 ? cd_fail(err, status, "at t = %.9g s the run's history would take more than max_bytes: raise "
+                           "max_bytes, or shorten t_end", t)
+                 : cd_fail(err, status, "out of memory for the run's steps");
       break;
     }
     if (kstop >= 0) {

@@ -7,6 +7,7 @@
 #include <float.h>
 #include <math.h>
 #include <stdint.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -33,6 +34,14 @@ struct cd_history {
 
 /* ------------------------------------------------------------ building */
 
+/* A size for a message: "16.7 GB", "1.31 MB", "850 kB". */
+static const char *bytes_text(double b, char buf[32]) {
+  if (b >= 1e9) snprintf(buf, 32, "%.3g GB", b / 1e9);
+  else if (b >= 1e6) snprintf(buf, 32, "%.3g MB", b / 1e6);
+  else snprintf(buf, 32, "%.3g kB", b / 1e3);
+  return buf;
+}
+
 cd_history *cd_history_new(const cd_model *m, const cd_run_def *r, size_t hint, cd_error *err) {
   cd_history *h = cd_calloc(1, sizeof *h);
   if (!h) {
@@ -57,6 +66,18 @@ cd_history *cd_history_new(const cd_model *m, const cd_run_def *r, size_t hint, 
   }
   h->rec = h->exact ? 1 : 1 + h->dim + h->naux;
   if (hint > 0) {
+    double bytes = (double)hint * (double)h->rec * (double)sizeof(double);
+    if (r->max_bytes > 0 && bytes > (double)r->max_bytes) {
+      size_t per = (size_t)h->rec * sizeof(double);
+      char a[32], b[32];
+      cd_free(h);
+      cd_fail(err, CD_ELIMIT,
+              "the run's samples would take %s (%zu samples of %zu bytes), more than max_bytes = %s: use a larger "
+              "step (step_angle), a shorter run, or raise max_bytes above %.0f (each integrator step keeps %zu "
+              "bytes more)", bytes_text(bytes, a), hint, per, bytes_text((double)r->max_bytes, b), bytes,
+              (3 + 6 * (size_t)h->dim) * sizeof(double));
+      return NULL;
+    }
     if (hint > SIZE_MAX / sizeof(double) / (size_t)h->rec) {
       cd_free(h);
       cd_fail(err, CD_ELIMIT, "a history of %zu samples does not fit in memory", hint);
@@ -79,6 +100,14 @@ void cd_history_destroy(cd_history *h) {
   cd_free(h->data);
   cd_free(h->ev);
   cd_free(h);
+}
+
+/* Would `more` bytes take the history past its run's max_bytes? */
+static int over_bytes(const cd_history *h, size_t more) {
+  size_t lim = h->run.max_bytes;
+  if (lim == 0) return 0;
+  double now = (double)sizeof(double) * ((double)h->rec * (double)h->cap + (double)(3 + 6 * (size_t)h->dim) * (double)h->pcap);
+  return now + (double)more > (double)lim;
 }
 
 /* The point's values into the next slot (there is room). A few values a
@@ -109,6 +138,11 @@ __attribute__((noinline))
 static int grow_and_store(cd_history *h, double t, const double *y, const double *aux) {
   size_t cap = h->cap ? 2 * h->cap : 64;
   if (cap < h->cap || cap > SIZE_MAX / sizeof(double) / (size_t)h->rec) return CD_ELIMIT;
+  if (over_bytes(h, sizeof(double) * (size_t)h->rec * (cap - h->cap))) {
+    /* the room left, if any point fits */
+    cap = h->cap + 1;
+    if (over_bytes(h, sizeof(double) * (size_t)h->rec)) return CD_ELIMIT;
+  }
   double *d = cd_realloc(h->data, sizeof(double) * (size_t)h->rec * cap);
   if (!d) return CD_ENOMEM;
   h->data = d;
@@ -154,6 +188,10 @@ int cd_history_append_piece(cd_history *h, double ta, double hstep, double tb, c
   if (h->npiece == h->pcap) {
     size_t cap = h->pcap ? 2 * h->pcap : 64;
     if (cap > SIZE_MAX / sizeof(double) / rec) return CD_ELIMIT;
+    if (over_bytes(h, sizeof(double) * rec * (cap - h->pcap))) {
+      cap = h->pcap + 1;
+      if (over_bytes(h, sizeof(double) * rec)) return CD_ELIMIT;
+    }
     double *d = cd_realloc(h->piece, sizeof(double) * rec * cap);
     if (!d) return CD_ENOMEM;
     h->piece = d;

@@ -2,7 +2,9 @@
 #include "cd_model.h"
 
 #include <math.h>
+#include <stdint.h>
 #include <string.h>
+#include <unistd.h>
 
 static const char *const method_names[CD_NMETHOD] = {"rk8pd", "rkf45", "rkck", "rk4", "msadams", "msbdf"};
 
@@ -20,6 +22,22 @@ int cd_model_channel(const cd_model_type *type, const char *name) {
   return -1;
 }
 
+size_t cd_default_max_bytes(void) {
+  static size_t cached;
+  size_t v = cached;
+  if (v) return v;
+  double mem = 0.0;
+#if defined(_SC_PHYS_PAGES) && defined(_SC_PAGESIZE)
+  long pages = sysconf(_SC_PHYS_PAGES), page = sysconf(_SC_PAGESIZE);
+  if (pages > 0 && page > 0) mem = (double)pages * (double)page;
+#endif
+  double q = mem > 0.0 ? mem / 4.0 : 4294967296.0;
+  if (q > (double)SIZE_MAX / 2) q = (double)SIZE_MAX / 2;
+  v = (size_t)q;
+  cached = v;   /* the same value from any thread: a benign race */
+  return v;
+}
+
 cd_run_def cd_run_def_default(void) {
   cd_run_def r;
   memset(&r, 0, sizeof r);
@@ -28,6 +46,7 @@ cd_run_def cd_run_def_default(void) {
   r.atol = 1e-9;
   r.method = CD_METHOD_RK8PD;
   r.max_samples = 10000000;
+  r.max_bytes = cd_default_max_bytes();
   r.max_steps = 1000000;   /* about a second of the rigid train, more for big models */
   return r;
 }

@@ -51,10 +51,15 @@ typedef struct cd_run_def {
   cd_method method;
   double h;              /* rk4's fixed step, s (0: the output spacing) */
   size_t max_samples;    /* refuse runs that need more samples than this */
+  size_t max_bytes;      /* the most a run's history may take, bytes (default: cd_default_max_bytes) */
   size_t max_steps;      /* refuse runs that need more integrator steps than this */
 } cd_run_def;
 
 cd_run_def cd_run_def_default(void);
+
+/* A quarter of the machine's memory (4 GiB where it cannot be asked),
+ * bytes: the default bound on one history. */
+size_t cd_default_max_bytes(void);
 
 /* Checks what every model's run needs (finite, positive, within limits) and
  * returns the number of output samples in *n: 0, step, 2 step, ..., t_end. */

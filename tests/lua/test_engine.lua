@@ -309,6 +309,23 @@ do
   T.ok(ok, "lash at 100 rpm, 2 revolutions, runs: " .. tostring(hl))
   T.ok(ok and hl:info().steps < 1e6, "within the default max_steps (" .. (ok and hl:info().steps or 0) .. ")")
 end
+-- the bytes a history may take (issue 20.9): refused with the number before
+-- anything is allocated (a compliant run with 100 spring elements and 1e7
+-- samples wanted 16.7 GB), or when its steps grow past it; raised by max_bytes
+do
+  local big = train:compliant{spring = {mass = 0.04, elements = 100}}
+  local t0 = os.clock()
+  T.raises(function() big:run{speed = 3000 * rpm, t_end = 1e4, step = 1e-3, max_samples = 1e12} end,
+    "would take 16.7 GB (10000065 samples of 1672 bytes), more than max_bytes")
+  T.ok(os.clock() - t0 < 1, "refused before running or allocating")
+  T.raises(function() train:run(paper{max_bytes = 1e4}) end, "samples would take 34.6 kB", "raise max_bytes above 34584")
+  T.ok(pcall(train.run, train, paper{max_bytes = 34584 + 64 * 120}), "and above it by 64 steps, it runs")
+  local ctb = train:compliant{}
+  T.raises(function() ctb:run{speed = 3000 * rpm, revolutions = 2, max_bytes = 200e3} end,
+    "history would take more than max_bytes")
+  T.ok(pcall(ctb.run, ctb, {speed = 3000 * rpm, revolutions = 2, max_bytes = 3e6}), "3 MB hold it")
+  T.raises(function() train:run(paper{max_bytes = 12.5}) end, "max_bytes must be a whole number of bytes")
+end
 -- limits that do not fit a size_t, and runs too long for any memory
 T.raises(function() train:run{speed = 1, t_end = 2 ^ 61, step = 1, max_samples = 3e18} end,
   "max_samples must be a whole number from 2 to 1e12")
