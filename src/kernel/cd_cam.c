@@ -633,16 +633,25 @@ static void enter(walk *w, int cls, double at) {
   w->have_cmin = 0;
 }
 
+/* Edge function q's root between two samples; a bracket the samples classed
+ * wrongly by a rounding error holds none, and the change is then placed at
+ * the sample that showed it. */
+static double edge_at(const cd_cam *cam, int seg, int q, double xa, double xb) {
+  probe p = {cam, seg, q};
+  double x = xb;
+  cd_find_root(probe_fn, &p, xa, xb, &x);
+  return x;
+}
+
 /* Where the class changes between two samples of one piece: the roots of the
  * edge functions (two when a sample step jumps from concave to undercut). */
 static void transition(walk *w, int seg, double xa, int ca, double xb, int cb) {
-  probe p = {w->cam, seg, 0};
   if (ca < cb) {          /* curvature grows: concave -> convex -> undercut */
-    if (ca == CLS_CONCAVE) { p.q = EDGE_CONCAVE; xa = cd_find_root(probe_fn, &p, xa, xb); enter(w, CLS_CONVEX, xa); }
-    if (cb == CLS_UNDERCUT) { p.q = EDGE_UNDERCUT; enter(w, CLS_UNDERCUT, cd_find_root(probe_fn, &p, xa, xb)); }
+    if (ca == CLS_CONCAVE) { xa = edge_at(w->cam, seg, EDGE_CONCAVE, xa, xb); enter(w, CLS_CONVEX, xa); }
+    if (cb == CLS_UNDERCUT) enter(w, CLS_UNDERCUT, edge_at(w->cam, seg, EDGE_UNDERCUT, xa, xb));
   } else {
-    if (ca == CLS_UNDERCUT) { p.q = EDGE_UNDERCUT; xa = cd_find_root(probe_fn, &p, xa, xb); enter(w, CLS_CONVEX, xa); }
-    if (cb == CLS_CONCAVE) { p.q = EDGE_CONCAVE; enter(w, CLS_CONCAVE, cd_find_root(probe_fn, &p, xa, xb)); }
+    if (ca == CLS_UNDERCUT) { xa = edge_at(w->cam, seg, EDGE_UNDERCUT, xa, xb); enter(w, CLS_CONVEX, xa); }
+    if (cb == CLS_CONCAVE) enter(w, CLS_CONCAVE, edge_at(w->cam, seg, EDGE_CONCAVE, xa, xb));
   }
 }
 

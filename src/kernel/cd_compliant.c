@@ -14,6 +14,7 @@
 #include <gsl/gsl_roots.h>
 #include <gsl/gsl_vector.h>
 #include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -69,18 +70,69 @@ cd_compliant_def cd_compliant_def_default(void) {
 
 /* ------------------------------------------------------------ laws */
 
-static double hc_residual(double a, void *p) {
+/* Hunt-Crossley's alpha = lambda v_i for restitution r solves
+ *   phi(alpha) = phi(-alpha r),  phi(x) = x - ln(1 + x)
+ * (theory.md, "Contacts"): one root in (0, 1/r). Two regimes need care. Near
+ * r = 1 both sides are alpha^2/2 to first order and the root, about
+ * 1.5 (1 - r), is a cancellation: the residual is divided by alpha^2 and
+ * summed as its series. For small r the root lies within about e^(-1/r) of
+ * 1/r, closer than a double can tell apart from it (from r = 0.027 down), and
+ * a bracket in alpha misses it: there the unknown is u = -ln(1 - alpha r),
+ * which spreads that sliver over (0, 1/r). */
+
+/* phi(x) = x - ln(1 + x), accurate for small |x| too. */
+static double hc_phi(double x) {
+  if (fabs(x) > 0.1) return x - log1p(x);
+  double s = 0.0, p = x * x;
+  for (int k = 2; k < 40; k++, p *= -x) {
+    double t = p / k;
+    s += t;
+    if (fabs(t) < 1e-18 * fabs(s)) break;
+  }
+  return s;
+}
+
+/* (phi(a) - phi(-a r)) / a^2 = sum over k >= 2 of a^(k-2) ((-1)^k - r^k) / k,
+ * for r >= 0.5 (the root a <= 1.44, a r < 0.72); its limit at a = 0 is
+ * (1 - r^2) / 2. */
+static double hc_scaled(double a, void *p) {
   double r = *(const double *)p;
-  return a - log1p(a) + a * r + log1p(-a * r);
+  if (a > 0.1) return (hc_phi(a) - hc_phi(-a * r)) / (a * a);
+  double s = (1.0 - r) * (1.0 + r) / 2.0, ak = a, rk = r * r;
+  for (int k = 3; k < 60; k++, ak *= a) {
+    rk *= r;
+    double t = ak * ((k % 2 ? -1.0 : 1.0) - rk) / k;
+    s += t;
+    if (fabs(t) < 1e-18 * fabs(s)) break;
+  }
+  return s;
+}
+
+/* phi(a(u)) - phi(-(1 - e^(-u))), a(u) = (1 - e^(-u)) / r, for r < 0.5 and
+ * u >= 0.1 (the root is beyond 1.26): phi(-(1 - e^(-u))) = u - (1 - e^(-u)),
+ * without the logarithm of a number that rounds to 0. */
+static double hc_gap(double u, void *p) {
+  double r = *(const double *)p;
+  double s = -expm1(-u), a = s / r;
+  return hc_phi(a) - (u - s);
 }
 
 double cd_hunt_crossley_alpha(double r) {
-  if (!(r < 1.0)) return 0.0;
-  /* the residual is positive for small a (a^2 (1 - r^2) / 2) and falls to
-     -inf as a r -> 1: one root in between */
-  double hi = (1.0 - 1e-15) / r, lo = 1e-6;
-  if (hc_residual(lo, &r) <= 0.0) lo = 1e-9;
-  return cd_find_root(hc_residual, &r, lo, hi);
+  if (!(r > 0.0)) return NAN;
+  if (r >= 1.0) return 0.0;
+  double x = NAN;
+  if (r >= 0.5) {
+    /* h(0) = (1 - r^2)/2 > 0; at a = 0.999/r, phi(-a r) = 5.9 beats phi(a) <= 1 */
+    if (cd_find_root(hc_scaled, &r, 0.0, 0.999 / r, &x)) return NAN;
+    return x;
+  }
+  /* g(0.1) > 0 for every r < 0.5 (phi grows with a); at u = 1/r - ln(1 + 1/r) + 2,
+     g <= phi(1/r) - (u - 1) = -1. Beyond r < 1/DBL_MAX alpha = 1/r overflows:
+     +inf. */
+  double inv = 1.0 / r;
+  if (!isfinite(inv)) return HUGE_VAL;
+  if (cd_find_root(hc_gap, &r, 0.1, inv - log1p(inv) + 2.0, &x)) return NAN;
+  return -expm1(-x) * inv;
 }
 
 /* d^e for d > 0: the linear law and Hertz's point contact without pow (the
@@ -164,6 +216,13 @@ static int check_law(const cd_contact_def *c, const char *name, int hc_ok, cd_er
     return cd_fail(err, CD_EINVAL, "%s.damping_ratio must be from 0 to 10 (got %g)", name, c->damping_ratio);
   if (!(c->restitution >= 0.0 && c->restitution <= 1.0))
     return cd_fail(err, CD_EINVAL, "%s.restitution must be in (0, 1] (got %g)", name, c->restitution);
+  /* Hunt-Crossley's damping grows as 1/r: below a billionth the contact
+     stops an impact within atoms' widths, faster than any step follows, and
+     the impact is plastic for every purpose */
+  if (c->restitution > 0.0 && c->restitution < CD_MIN_RESTITUTION)
+    return cd_fail(err, CD_EINVAL, "%s.restitution = %g is too small to compute: below %g the impact keeps less than a "
+                   "billionth of its speed (plastic for every purpose) and its damping outgrows any step; give %g",
+                   name, c->restitution, CD_MIN_RESTITUTION, CD_MIN_RESTITUTION);
   if (c->restitution > 0.0 && !hc_ok)
     return cd_fail(err, CD_EINVAL, "%s takes damping, not restitution", name);
   if (c->restitution > 0.0 && c->damping > 0.0)
@@ -691,23 +750,33 @@ static void c_channels(const cd_history *h, double t, const double *Y, const dou
     }
   }
   if (L.dyn) ek += 0.5 * ct->tt.A * fo.omega * fo.omega;
-  /* the contacts held closed store their elastic energy (an open one's went
-     to energy.dissipated when it opened) */
-  if (held_vi(&L, Y, 0) > 0.0) ep += contact_energy(&ct->cam, fo.dc);
-  if (held_vi(&L, Y, 1) > 0.0) ep += contact_energy(&ct->link, fo.dl);
-  if (held_vi(&L, Y, 2) > 0.0) ep += contact_energy(&ct->seat, fo.ds);
-  if (held_vi(&L, Y, 3) > 0.0) ep += contact_energy(&ct->seat, fo.dcb);
+  /* every pressed contact stores k d^(e+1)/(e+1), held closed or let go by
+     its damper while still pressed; the state's dissipated energy took the
+     latter's in at the release (c_on_event), so while it is still pressed it
+     is told as stored, and as dissipated only as the penetration ends: both
+     channels run on continuously, the dissipated one never falls */
+  double ediss = Y[L.diss];
+  {
+    const law *laws[4] = {&ct->cam, &ct->link, &ct->seat, &ct->seat};
+    double pen[4] = {fo.dc, fo.dl, fo.ds, fo.dcb};
+    for (int k = 0; k < 4; k++) {
+      double E = contact_energy(laws[k], pen[k]);
+      ep += E;
+      if (!(held_vi(&L, Y, k) > 0.0)) ediss -= E;
+    }
+  }
   out[C_EKIN] = ek;
   out[C_EPOT] = ep;
-  out[C_EDISS] = Y[L.diss];
+  out[C_EDISS] = ediss;
   out[C_EINPUT] = Y[L.input];
-  out[C_ETOT] = ek + ep + Y[L.diss];
+  out[C_ETOT] = ek + ep + ediss;
 }
 
 /* ------------------------------------------------------------ measures */
 
 static const char *const c_events[CD_NCEV] = {"cam.separation", "cam.contact", "lash.open", "lash.close",
-                                              "seat.lift", "seat.impact", "coil_bind", "coil_release"};
+                                              "seat.lift", "seat.impact", "coil_bind", "coil_release",
+                                              "valve.open"};
 
 /* A channel just after an event. */
 static double after(const cd_history *h, const cd_event_record *e, int ch) {
@@ -721,23 +790,28 @@ static int bounce_lift(const cd_history *h, const cd_event_record *e) {
   return e->kind == CD_CEV_SEAT_LIFT && !(after(h, e, C_LINK_FORCE) > 0.0);
 }
 
+/* A seat impact that is one: the valve came down onto it. A seat's damper
+ * that let go with the valve still pressed in can take hold again before the
+ * valve left (the event keeps the penetration in its value): no impact. */
+static int landing(const cd_event_record *e) { return e->kind == CD_CEV_SEAT_IMPACT && !(e->value > 0.0); }
+
 static double m_seating_velocity(const cd_history *h) {
   double best = NAN;
   for (size_t i = 0; i < cd_history_event_count(h); i++) {
     const cd_event_record *e = cd_history_event(h, i);
-    if (e->kind == CD_CEV_SEAT_IMPACT && !(e->speed <= best)) best = e->speed;
+    if (landing(e) && !(e->speed <= best)) best = e->speed;
   }
   return best;
 }
 
-/* Bounces: seat impacts that follow a lift-off the link did not push. */
+/* Bounces: landings that follow a lift-off the link did not push. */
 static double m_bounces(const cd_history *h) {
   int count = 0, flying = 0;
   for (size_t i = 0; i < cd_history_event_count(h); i++) {
     const cd_event_record *e = cd_history_event(h, i);
     if (e->kind == CD_CEV_SEAT_LIFT) flying = bounce_lift(h, e);
     else if (e->kind == CD_CEV_SEAT_IMPACT) {
-      if (flying) count++;
+      if (flying && landing(e)) count++;
       flying = 0;
     }
   }
@@ -751,6 +825,7 @@ static double m_bounce_height(const cd_history *h) {
   for (size_t i = 0; i < cd_history_event_count(h); i++) {
     const cd_event_record *e = cd_history_event(h, i);
     if (e->kind == CD_CEV_SEAT_LIFT) t_lift = bounce_lift(h, e) ? e->t : -1.0;
+    else if (e->kind == CD_CEV_SEAT_IMPACT && !landing(e)) t_lift = -1.0;
     else if (e->kind == CD_CEV_SEAT_IMPACT && t_lift >= 0.0) {
       double v, t;
       cd_history_extreme_in(h, ch, +1, t_lift, e->t, &v, &t);
@@ -803,6 +878,8 @@ typedef struct run_ctx {
   int failed;   /* 1 torque callback failed, 2 non-finite torque, 3 non-finite motion, 4 memory */
   double fail_t;
   double last_t, last_M, last_y0;
+  double pen_tiny;   /* m: a penetration no event leaves but by rounding */
+  int seat_early;    /* the seat let go with the valve still pressed in, and it has not left the seat's plane */
 } run_ctx;
 
 static double run_torque(run_ctx *c, double t, const double *Y, int *failed) {
@@ -899,12 +976,17 @@ static void c_events_fn(double t, const double *Y, const double *F, double *g, v
   indicators(c, t, Y, g, NULL);
   for (int k = 0; k < 4; k++)
     if (g[k] == 0.0) g[k] = held_vi(&c->L, Y, k) > 0.0 ? DBL_MIN : -DBL_MIN;
+  /* the valve's own crossing of its seat's plane, rising (direction -1):
+     only recorded, where the seat's damper let go before it (seat.lift is
+     force-based) */
+  g[4] = -Y[1];
 }
 
 static const char *c_event_name(int k, void *p) {
   (void)p;
-  static const char *const names[] = {"the cam contact", "the link (lash)", "the valve seat", "coil bind"};
-  return k >= 0 && k < 4 ? names[k] : "an event";
+  static const char *const names[] = {"the cam contact", "the link (lash)", "the valve seat", "coil bind",
+                                      "the valve's lift off its seat"};
+  return k >= 0 && k < 5 ? names[k] : "an event";
 }
 
 /* Contact k opens (dir < 0) or closes: record it, hold it so, and at a
@@ -917,6 +999,19 @@ static int c_on_event(int k, int dir, double t, double *Y, const double *F, void
   const layout *L = &c->L;
   (void)F;
   double phi = L->dyn ? Y[2 + L->n] : c->run->phi0 + c->run->speed * t;
+  if (k == 4) {
+    /* the valve rises through z = 0 after its seat let go with it still
+       pressed in: where it leaves the seat's plane (at any other lift-off
+       that is the seat.lift's own instant) */
+    if (!c->seat_early || held_vi(L, Y, 2) > 0.0) return CD_EVENT_CONTINUE;
+    c->seat_early = 0;
+    cd_event_record e = {CD_CEV_VALVE_OPEN, t, phi, fabs(Y[L->nq + 1]), 0.0};
+    if (cd_history_add_event(c->h, &e)) {
+      c->failed = 4;
+      return CD_ENOMEM;
+    }
+    return CD_EVENT_CONTINUE;
+  }
   static const int kinds[4][2] = {{CD_CEV_CAM_SEPARATION, CD_CEV_CAM_CONTACT}, {CD_CEV_LASH_OPEN, CD_CEV_LASH_CLOSE},
                                   {CD_CEV_SEAT_LIFT, CD_CEV_SEAT_IMPACT}, {CD_CEV_COIL_RELEASE, CD_CEV_COIL_BIND}};
   double g[4], rate[4];
@@ -929,13 +1024,30 @@ static int c_on_event(int k, int dir, double t, double *Y, const double *F, void
     int closed = held_vi(L, Y, j) > 0.0;
     int closes = j == k ? dir > 0 : g[j] > 0.0;
     if (j != k && (g[j] == 0.0 || closes == closed)) continue;
-    cd_event_record e = {kinds[j][closes], t, phi, fabs(rate[j]), 0.0};
+    /* a damper that let go of a contact still pressed (pen > 0) and takes
+       hold again before the penetration ends: the parts are still parting
+       (rate < 0), and the law goes on with the impact speed it had, so that
+       its force rises from 0 where its indicator does. A new impact speed
+       here (the parting speed) made the indicator negative at once: the
+       force pulled, then pushed past the penetration's end */
+    int reclose = closes && !(rate[j] > 0.0) && pen[j] > 0.0;
+    double Eel = contact_energy(laws[j], pen[j]);
+    /* the penetration left at a release or a renewed hold (none at a touch:
+       what the root finder leaves, a femtometre or less, is not one) */
+    double left = pen[j] > c->pen_tiny ? pen[j] : 0.0;
+    cd_event_record e = {kinds[j][closes], t, phi, fabs(rate[j]), left};
+    if (j == 2) c->seat_early = !closes && left > 0.0;
     if (cd_history_add_event(c->h, &e)) {
       c->failed = 4;
       return CD_ENOMEM;
     }
-    if (!closes && closed) Y[L->diss] += contact_energy(laws[j], pen[j]);
-    set_held(L, Y, j, closes, fmax(fabs(rate[j]), V_FLOOR));
+    /* the elastic energy of a contact let go while pressed is taken into the
+       dissipated state at once (the channels tell it as stored until the
+       penetration ends), and given back if it takes hold again first */
+    if (!closes && closed) Y[L->diss] += Eel;
+    if (closes && !closed) Y[L->diss] -= Eel;
+    if (reclose) set_held(L, Y, j, 1, fabs(held_vi(L, Y, j)));
+    else set_held(L, Y, j, closes, fmax(fabs(rate[j]), V_FLOOR));
   }
   return CD_EVENT_RESTART;
 }
@@ -956,6 +1068,29 @@ static int c_point(double t, const double *Y, const double *F, void *p) {
 }
 
 static cd_history *run_from(const cd_compliant *ct, const cd_run_def *r, double drop, cd_error *err);
+
+/* A run an explicit method could not afford: say so when the cause is known.
+ * A Hunt-Crossley contact at rest damps as after a 1 mm/s impact, lambda =
+ * alpha / 1 mm/s, and a small restitution (a large alpha) makes that damper
+ * stiff (its time constant m / (lambda F) far below a microsecond): an
+ * implicit method follows it at the pace of the motion. */
+static void stiff_hint(const cd_compliant *ct, const cd_run_def *r, int status, cd_error *err) {
+  if (!err || (status != CD_ELIMIT && status != CD_EINTEGRATION) || r->method == CD_METHOD_MSBDF) return;
+  const struct { const char *name; const cd_contact_def *c; } laws[3] = {
+    {"contact", &ct->def.cam}, {"link", &ct->def.link}, {"seat", &ct->def.seat}};
+  int worst = -1;
+  for (int k = 0; k < 3; k++)
+    if (laws[k].c->restitution > 0.0 && laws[k].c->restitution < 0.2 &&
+        (worst < 0 || laws[k].c->restitution < laws[worst].c->restitution))
+      worst = k;
+  if (worst < 0) return;
+  char was[sizeof err->msg];
+  snprintf(was, sizeof was, "%s", err->msg);
+  char *colon = strstr(was, "): ");
+  if (colon) colon[1] = '\0';   /* keep what failed, with its numbers, not the generic advice */
+  cd_fail(err, status, "%s: %s.restitution = %g damps stiffly at rest (as after a 1 mm/s impact); "
+          "method = \"msbdf\" integrates it", was, laws[worst].name, laws[worst].c->restitution);
+}
 
 cd_history *cd_compliant_run(const cd_compliant *ct, const cd_run_def *r, cd_error *err) {
   return run_from(ct, r, 0.0, err);
@@ -1002,6 +1137,7 @@ static cd_history *run_from(const cd_compliant *ct, const cd_run_def *r, double 
   c.L = layout_of(ct, r);
   c.h = h;
   c.last_t = NAN;
+  c.pen_tiny = 1e-12 * ct->terms.ratio * cd_cam_max_lift(ct->td->cam) + 1e-15;
   double Y0[2 * (2 + MAXEL + 1) + NX];
   if (cd_compliant_rest(ct, r, Y0, err)) {
     cd_history_destroy(h);
@@ -1018,11 +1154,19 @@ static cd_history *run_from(const cd_compliant *ct, const cd_run_def *r, double 
   }
   /* each contact held as it is at the start: closed where it presses, or
      touching (exactly 0) and closing */
-  double g0[4], rate0[4];
+  double g0[4], rate0[4], pen0[4];
   indicators(&c, 0.0, Y0, g0, rate0);
-  for (int k = 0; k < 4; k++) set_held(&c.L, Y0, k, g0[k] > 0.0 || (g0[k] == 0.0 && rate0[k] > 0.0), V_FLOOR);
-  static const int dir[4] = {0, 0, 0, 0};
-  cd_ode ode = {.dim = c.L.dim, .rhs = c_rhs, .nevent = 4, .direction = dir, .events = c_events_fn,
+  penetrations(&c, 0.0, Y0, pen0);
+  const law *laws0[4] = {&ct->cam, &ct->link, &ct->seat, &ct->seat};
+  for (int k = 0; k < 4; k++) {
+    int closed = g0[k] > 0.0 || (g0[k] == 0.0 && rate0[k] > 0.0);
+    set_held(&c.L, Y0, k, closed, V_FLOOR);
+    /* a contact pressed but already let go by its damper (a start in motion)
+       holds energy the dissipated state must carry, as after a release */
+    if (!closed) Y0[c.L.diss] += contact_energy(laws0[k], pen0[k]);
+  }
+  static const int dir[5] = {0, 0, 0, 0, -1};
+  cd_ode ode = {.dim = c.L.dim, .rhs = c_rhs, .nevent = 5, .direction = dir, .events = c_events_fn,
                 .events_without_rates = 1,
                 .on_event = c_on_event, .point = c_point, .point_rates = r->drive == CD_DRIVE_FUNCTION ? 2 : 0,
                 .fail = c_fail, .event_name = c_event_name, .ctx = &c};
@@ -1031,6 +1175,7 @@ static cd_history *run_from(const cd_compliant *ct, const cd_run_def *r, double 
   cd_engine_stats st;
   int status = cd_engine_run(&ode, &d, Y0, &st, err);
   if (status) {
+    stiff_hint(ct, r, status, err);
     cd_history_destroy(h);
     return NULL;
   }

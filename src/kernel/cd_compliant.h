@@ -75,8 +75,14 @@ cd_compliant_terms cd_compliant_get_terms(const cd_compliant *ct);
 
 /* Hunt-Crossley: the product lambda v_i that gives restitution r in a free
  * impact (a root of a - ln(1 + a) = -a r - ln(1 - a r), independent of k, e
- * and the mass); 0 for r = 1. */
+ * and the mass), for every r in (0, 1]: 0 for r = 1, about 1.5 (1 - r) near
+ * it, 1/r to the last bit below r = 0.027, +inf where 1/r overflows; NAN
+ * for r <= 0 or not a number. */
 double cd_hunt_crossley_alpha(double r);
+
+/* The smallest restitution a contact takes (an impact keeping a billionth
+ * of its speed: plastic; its damping, 1/r, would outgrow any step). */
+#define CD_MIN_RESTITUTION 1e-9
 
 /* The state at rest at t = 0 (every force in balance, velocities zero) for a
  * run: dim values as the history stores them. */
@@ -92,7 +98,7 @@ int cd_compliant_modes(const cd_compliant *ct, double *freq, double *shape, int 
 /* Event kinds (h:events()). */
 enum {
   CD_CEV_CAM_SEPARATION, CD_CEV_CAM_CONTACT, CD_CEV_LASH_OPEN, CD_CEV_LASH_CLOSE,
-  CD_CEV_SEAT_LIFT, CD_CEV_SEAT_IMPACT, CD_CEV_COIL_BIND, CD_CEV_COIL_RELEASE, CD_NCEV
+  CD_CEV_SEAT_LIFT, CD_CEV_SEAT_IMPACT, CD_CEV_COIL_BIND, CD_CEV_COIL_RELEASE, CD_CEV_VALVE_OPEN, CD_NCEV
 };
 
 cd_history *cd_compliant_run(const cd_compliant *ct, const cd_run_def *r, cd_error *err);

@@ -359,7 +359,8 @@ int cd_history_at_angle(const cd_history *h, double phi, double *out, cd_error *
     }
     if (i > 0 && (prev < 0) != (a < 0)) {
       hctx c = {h, phi, ch, 0};
-      double t = cd_find_root(phi_minus, &c, tpt(h, i - 1), tpt(h, i));
+      double t = tpt(h, i);   /* (no root in the bracket: the sample past the angle) */
+      cd_find_root(phi_minus, &c, tpt(h, i - 1), tpt(h, i), &t);
       channels_at(h, t, -1, out);
       return CD_OK;
     }

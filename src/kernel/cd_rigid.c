@@ -615,7 +615,8 @@ static int kinematic_contact(cd_history *h, cd_error *err) {
     double t = i == m ? r->t_end : r->t_end * (double)i / (double)m;
     double N = kin_contact(t, h);
     if ((prev >= 0.0) != (N >= 0.0)) {
-      double te = cd_find_root(kin_contact, h, tprev, t);
+      double te = t;   /* (no root in the bracket: where the scan saw the change) */
+      cd_find_root(kin_contact, h, tprev, t, &te);
       if (record_event(h, N < 0.0 ? CD_RIGID_EV_LOST : CD_RIGID_EV_REGAINED, te, r->phi0 + r->speed * te)) goto oom;
     }
     prev = N;

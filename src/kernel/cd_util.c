@@ -36,22 +36,32 @@ double cd_refine_min(cd_fn1 f, void *ctx, double a, double m, double b, double *
   return x;
 }
 
-double cd_find_root(cd_fn1 f, void *ctx, double a, double b) {
+/* Brent's method on a bracket the caller vouches for; a bracket that holds
+ * no change of sign is reported, not answered with a secant guess (a guess
+ * once passed for the Hunt-Crossley root where the bracket missed it). */
+int cd_find_root(cd_fn1 f, void *ctx, double a, double b, double *x) {
   double fa = f(a, ctx), fb = f(b, ctx);
-  if (fa == 0.0) return a;
-  if (fb == 0.0) return b;
-  double x = a - fa * (b - a) / (fb - fa);
+  if (fa == 0.0) { *x = a; return CD_OK; }
+  if (fb == 0.0) { *x = b; return CD_OK; }
+  if (!((fa < 0.0 && fb > 0.0) || (fa > 0.0 && fb < 0.0))) return CD_EINVAL;
   gsl_function F = {f, ctx};
   cd_init();
   gsl_root_fsolver *s = gsl_root_fsolver_alloc(gsl_root_fsolver_brent);
-  if (s && gsl_root_fsolver_set(s, &F, a, b) == GSL_SUCCESS) {
+  if (!s) return CD_ENOMEM;
+  int status = CD_EINTEGRATION;
+  double r = NAN;
+  if (gsl_root_fsolver_set(s, &F, a, b) == GSL_SUCCESS) {
     for (int it = 0; it < 200; it++) {
-      if (gsl_root_fsolver_iterate(s) != GSL_SUCCESS) break;
+      if (gsl_root_fsolver_iterate(s) != GSL_SUCCESS) { status = CD_EINTEGRATION; break; }
       double lo = gsl_root_fsolver_x_lower(s), hi = gsl_root_fsolver_x_upper(s);
-      x = gsl_root_fsolver_root(s);
+      r = gsl_root_fsolver_root(s);
+      /* Brent keeps a bracket: its best point is a root to the bracket's width
+         even when the test is not met in 200 iterations */
+      status = CD_OK;
       if (gsl_root_test_interval(lo, hi, 1e-15, 1e-14) == GSL_SUCCESS) break;
     }
   }
-  if (s) gsl_root_fsolver_free(s);
-  return x;
+  gsl_root_fsolver_free(s);
+  if (status == CD_OK) *x = r;
+  return status;
 }

@@ -14,8 +14,10 @@ typedef double (*cd_fn1)(double x, void *ctx);
  * stores the value in *fmin. */
 double cd_refine_min(cd_fn1 f, void *ctx, double a, double m, double b, double *fmin);
 
-/* A root of f in [a, b] where f(a) and f(b) differ in sign (Brent). Returns
- * the point found; falls back to linear interpolation if GSL refuses. */
-double cd_find_root(cd_fn1 f, void *ctx, double a, double b);
+/* A root of f in [a, b] where f(a) and f(b) differ in sign (Brent), in *x.
+ * CD_OK; CD_EINVAL when [a, b] brackets no root (f of one sign at both ends,
+ * or not a number at one), and CD_EINTEGRATION when f turns non-finite inside:
+ * then *x is left as it was. A root is never guessed. */
+int cd_find_root(cd_fn1 f, void *ctx, double a, double b, double *x);
 
 #endif
