@@ -14,6 +14,7 @@
 #include "cd_engine.h"
 #include "cd_law.h"
 #include "cd_rigid.h"
+#include "cd_util.h"
 #include "check.h"
 
 int check_failures = 0;
@@ -648,6 +649,25 @@ static void jump_speed_matches_closed_form(void) {
   cd_cam_destroy(cam);
 }
 
+static double cubic_minus_2(double x, void *ctx) { (void)ctx; return x * x * x - 2.0; }
+static double always_positive(double x, void *ctx) { (void)ctx; return 1.0 + x * x; }
+static double nan_inside(double x, void *ctx) { (void)ctx; return x < 0.4 ? -1.0 : x > 0.6 ? 1.0 : NAN; }
+
+/* cd_find_root: Brent to the last bits on a bracket, and a bracket that holds
+ * no root reported, never answered with a guess (it once returned a secant
+ * guess for the Hunt-Crossley root its bracket missed). */
+static void root_finder_reports_a_bracket_without_a_root(void) {
+  double x = -7.0;
+  CHECK(cd_find_root(cubic_minus_2, NULL, 0.0, 2.0, &x) == CD_OK);
+  CHECK_REL(x, cbrt(2.0), 1e-14);
+  x = -7.0;
+  CHECK(cd_find_root(always_positive, NULL, -1.0, 3.0, &x) == CD_EINVAL);
+  CHECK(x == -7.0);
+  CHECK(cd_find_root(cubic_minus_2, NULL, 2.0, 3.0, &x) == CD_EINVAL);
+  CHECK(cd_find_root(nan_inside, NULL, 0.0, 1.0, &x) == CD_EINTEGRATION);
+  CHECK(x == -7.0);
+}
+
 static void history_extremes_lie_between_samples(void) {
   cd_cam *cam = paper_cam();
   cd_train_def d = paper_def(cam);
@@ -795,6 +815,7 @@ static const test_case tests[] = {
   T(rk4_converges_at_fourth_order),
   T(jump_speed_matches_closed_form),
   T(history_extremes_lie_between_samples),
+  T(root_finder_reports_a_bracket_without_a_root),
   T(runs_refuse_bad_input),
   T(restarts_at_a_force_jump_and_probes_events_without_rates),
 #undef T
