@@ -101,8 +101,18 @@ typedef int (*cdL_writer)(FILE *fp, void *ud);
  * of the new one; on any failure the temporary file is removed, path is left
  * as it was, errno says why and msg (if not NULL) receives "cannot write
  * 'path': <the system's reason>". Returns 0 or -1. Shared by every writer
- * (cam:write_profile, h:csv, the Lua side's files, the REPL's history). */
+ * (cam:write_profile, h:csv, the Lua side's files, the REPL's history).
+ * What path names decides how (cdL_write_target): a symbolic link is written
+ * through to the regular file it names (the link stays a link); a FIFO or a
+ * character device is written in place (never replaced); a directory, block
+ * device, socket or dangling link is refused. */
 int cdL_write_atomic(const char *path, cdL_writer write, void *ud, char *msg, size_t msglen);
+enum { CDL_TARGET_FILE = 0, CDL_TARGET_IN_PLACE = 1 };
+/* Where a writer writes path: CDL_TARGET_FILE with *target the regular file
+ * (or new name) to replace atomically (malloc'd, the caller frees it; through
+ * a symbolic link, the file it names), CDL_TARGET_IN_PLACE for a FIFO or a
+ * character device (*target NULL), or -1 with msg saying why not. */
+int cdL_write_target(const char *path, char **target, char *msg, size_t msglen);
 /* The temporary file cdL_write_atomic uses: created exclusively beside path
  * (its name in tmp, n >= strlen(path) + 16), with the mode path has or fopen
  * would give. Returns its descriptor, or -1 with errno set. */
@@ -111,6 +121,22 @@ int cdL_tempfile(const char *path, char *tmp, size_t n);
 /* A file name argument: a non-empty string without NUL bytes (fopen would
  * stop at one and write another file), else an error naming fname. */
 const char *cdL_checkpath(lua_State *L, int idx, const char *fname);
+
+/* ------------------------------------------------------------- internals
+ * camdyn's private table: what the bindings and the lua/ files share (the
+ * types' metatables, interrupt, run_batch, write_atomic, raise, ...) and no
+ * user should meet in `pairs(camdyn)`. It lives in the registry under
+ * CD_INTERNAL, never in the camdyn table; every lua/ file receives it as its
+ * second argument (`local camdyn, internal = ...`), and tests reach it as
+ * debug.getregistry()["camdyn.internal"]. Names carry no underscore. */
+#define CD_INTERNAL "camdyn.internal"
+/* Pushes the private table, made on first use (so C code may register
+ * before or after cd_luaopen_camdyn). */
+void cdL_push_internal(lua_State *L);
+/* Pops the value on top of the stack into internal[name]:
+ *   lua_pushcfunction(L, l_fail_allocations);
+ *   cdL_set_internal(L, "fail_allocations"); */
+void cdL_set_internal(lua_State *L, const char *name);
 
 /* Type openers (each leaves nothing on the stack) and the camdyn table. */
 void cdL_open_law(lua_State *L, int camdyn);
