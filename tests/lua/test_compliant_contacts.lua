@@ -36,7 +36,7 @@ do
   end
   -- alpha at its limits: 1.5 (1 - r) near 1 (Hunt and Crossley's own
   -- approximation), 1/r to the last bit for small r
-  local a = camdyn._hunt_crossley
+  local a = debug.getregistry()["camdyn.internal"].hunt_crossley   -- camdyn's private table
   T.near(a(1 - 1e-6) / (1.5e-6), 1, 2e-6, "alpha -> 1.5 (1 - r) as r -> 1")
   T.eq(a(1), 0, "r = 1: no damping")
   for _, r in ipairs{0.02, 1e-3, 1e-9, 1e-300} do T.eq(a(r), 1 / r, "alpha = 1/r in double precision at r = " .. r) end
