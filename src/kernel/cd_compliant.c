@@ -405,7 +405,8 @@ typedef struct forces {
 
 /* The forces at a state: with each contact held closed or open as the run
  * holds it (held: a run's state, contact_force_held), or by the contacts'
- * laws alone (the state of rest). */
+ * laws alone (the state of rest, the cam contact's rate taken relative to a
+ * tappet moving with the cam). */
 static void evaluate(const cd_compliant *ct, const cd_run_def *r, const layout *L, double t, const double *Y,
                      double torque, forces *f, double *acc_chain, int held) {
   const cd_compliant_terms *T = &ct->terms;
@@ -436,7 +437,7 @@ static void evaluate(const cd_compliant *ct, const cd_run_def *r, const layout *
     f->Fcb = contact_force_held(&ct->seat, f->dcb, v2, held_vi(L, Y, 3), &P);
     Pd += P;
   } else {
-    f->Fc = contact_force(&ct->cam, f->dc, f->c[1] * f->omega - v1, V_FLOOR, &P);
+    f->Fc = contact_force(&ct->cam, f->dc, -v1, V_FLOOR, &P);   /* (at rest: moving with the cam) */
     Pd += P;
     f->Fl = contact_force(&ct->link, f->dl, kr * v1 - v2, V_FLOOR, &P);
     Pd += P;
@@ -503,33 +504,51 @@ static void rates_of(const cd_compliant *ct, const cd_run_def *r, const layout *
 
 /* ------------------------------------------------------------ rest */
 
+/* The balance of forces at t = 0, for positions only: the laws' springs with
+ * no damping (the parts start moving with the cam, so no damper is loaded:
+ * issue 20.4, where the follower held still against a cam turning at 300
+ * rad/s loaded every dashpot with the cam's velocity and no balance
+ * existed). With `tappet` finite the tappet side is held there and the
+ * unknowns are the valve and the coils. */
 typedef struct rest_ctx {
   const cd_compliant *ct;
   const cd_run_def *r;
   layout L;
   double *Y;
+  double tappet;   /* m, or NAN: unknown */
 } rest_ctx;
 
-/* The force balance of the positions x1, x2, s_i at rest. */
-static int rest_f(const gsl_vector *x, void *p, gsl_vector *res) {
-  rest_ctx *c = p;
+static void rest_forces(rest_ctx *c, double *res) {
   const layout *L = &c->L;
-  int m = 2 + L->n;
-  for (int k = 0; k < m; k++) c->Y[k] = gsl_vector_get(x, k);
   double F[2 * (2 + MAXEL + 1) + NX];
   forces fo;
-  rates_of(c->ct, c->r, L, 0.0, c->Y, c->r->torque, F, &fo, 0);
+  /* velocities 0, the cam's too: evaluate() with held = 0 takes the laws
+     with no closing rate; the torque is irrelevant (accelerations of
+     positions only) */
+  rates_of(c->ct, c->r, L, 0.0, c->Y, 0.0, F, &fo, 0);
   /* accelerations times masses: forces in N, comparable */
   const cd_compliant_terms *T = &c->ct->terms;
-  gsl_vector_set(res, 0, F[L->nq] * T->m1);
-  gsl_vector_set(res, 1, F[L->nq + 1] * T->m2);
-  for (int i = 0; i < L->n; i++) gsl_vector_set(res, 2 + i, F[L->nq + 2 + i] * T->me);
+  res[0] = F[L->nq] * T->m1;
+  res[1] = F[L->nq + 1] * T->m2;
+  for (int i = 0; i < L->n; i++) res[2 + i] = F[L->nq + 2 + i] * T->me;
+}
+
+static int rest_f(const gsl_vector *x, void *p, gsl_vector *res) {
+  rest_ctx *c = p;
+  int m = 2 + c->L.n, off = isnan(c->tappet) ? 0 : 1;
+  if (off) c->Y[0] = c->tappet;
+  for (int k = off; k < m; k++) c->Y[k] = gsl_vector_get(x, (size_t)(k - off));
+  double r[2 + MAXEL];
+  rest_forces(c, r);
+  for (int k = off; k < m; k++) gsl_vector_set(res, (size_t)(k - off), r[k]);
   return GSL_SUCCESS;
 }
 
 /* GSL's hybrid solver from the state in c->Y; the balance found stays there.
  * CD_OK, CD_ENOMEM or CD_EINTEGRATION. */
-static int solve_rest(rest_ctx *c, int m, double scale) {
+static int solve_rest(rest_ctx *c, double tol) {
+  int off = isnan(c->tappet) ? 0 : 1, m = 2 + c->L.n - off;
+  if (off) c->Y[0] = c->tappet;
   gsl_multiroot_function F = {rest_f, (size_t)m, c};
   gsl_vector *x = gsl_vector_alloc((size_t)m), *r0 = gsl_vector_alloc((size_t)m);
   gsl_multiroot_fsolver *s = gsl_multiroot_fsolver_alloc(gsl_multiroot_fsolver_hybrids, (size_t)m);
@@ -541,26 +560,32 @@ static int solve_rest(rest_ctx *c, int m, double scale) {
   }
   double guess[2 + MAXEL];
   for (int k = 0; k < m; k++) {
-    guess[k] = c->Y[k];
-    gsl_vector_set(x, k, c->Y[k]);
+    guess[k] = c->Y[k + off];
+    gsl_vector_set(x, (size_t)k, guess[k]);
   }
   int ok = 0;
   /* a guess already in balance (no weights, no preload) is the answer: the
      solver would find the balance degenerate there */
-  if (rest_f(x, c, r0) == GSL_SUCCESS && gsl_multiroot_test_residual(r0, 1e-10 * scale) == GSL_SUCCESS) {
-    for (int k = 0; k < m; k++) c->Y[k] = guess[k];
+  if (rest_f(x, c, r0) == GSL_SUCCESS && gsl_multiroot_test_residual(r0, tol) == GSL_SUCCESS) {
+    for (int k = 0; k < m; k++) c->Y[k + off] = guess[k];
     ok = 1;
   } else if (gsl_multiroot_fsolver_set(s, &F, x) == GSL_SUCCESS) {
     for (int it = 0; it < 400; it++) {
       int status = gsl_multiroot_fsolver_iterate(s);
-      if (gsl_multiroot_test_residual(s->f, 1e-10 * scale) == GSL_SUCCESS) { ok = 1; break; }
+      if (gsl_multiroot_test_residual(s->f, tol) == GSL_SUCCESS) { ok = 1; break; }
       if (status) break;
     }
-    for (int k = 0; k < m; k++) c->Y[k] = ok ? gsl_vector_get(s->x, k) : guess[k];
+    for (int k = 0; k < m; k++) c->Y[k + off] = ok ? gsl_vector_get(s->x, (size_t)k) : guess[k];
   }
   gsl_multiroot_fsolver_free(s);
   gsl_vector_free(x);
   gsl_vector_free(r0);
+  /* the held tappet must be in balance too */
+  if (ok && off) {
+    double res[2 + MAXEL];
+    rest_forces(c, res);
+    ok = fabs(res[0]) <= tol;
+  }
   return ok ? CD_OK : CD_EINTEGRATION;
 }
 
@@ -574,57 +599,86 @@ int cd_compliant_rest(const cd_compliant *ct, const cd_run_def *r, double *Y, cd
   double phi = r->phi0, c[4];
   cd_cam_eval(td->cam, phi, c);
   if (L.dyn) Y[2 + L.n] = phi;
-  /* a first guess: the tappet on the cam under its weight, the valve on its
+  /* first guesses: the tappet on the cam under its weight, the valve on its
      seat under the spring's preload, or riding the cam when it is open */
-  double kr = T->ratio;
+  double kr = T->ratio, G3 = ct->tt.G3;
   double load_seat = td->stiffness * td->preload + cd_train_gas_force(ct->def.train, phi) - ct->tt.G5;
   double open = kr * c[0] - ct->def.lash;
   double x2_closed = -pow(fmax(load_seat, 0.0) / ct->seat.k, 1.0 / ct->seat.e);
-  double x1 = c[0] - pow(fmax(ct->tt.G3, 0.0) / ct->cam.k, 1.0 / ct->cam.e);
-  int m = 2 + L.n;
-  rest_ctx rc = {ct, r, L, Y};
-  double scale = fabs(load_seat) + fabs(ct->tt.G3) + td->stiffness * 1e-3 + 1.0;
-  /* two guesses, the likelier first: the valve on its seat, or riding the
-     cam (the balance has kinks where contacts open, and a guess right at
-     one can stall the solver) */
-  double guesses[2] = {open > 1e-7 ? open : x2_closed, open > 1e-7 ? x2_closed : fmax(open, 0.0)};
+  double x1 = c[0] - pow(fmax(G3, 0.0) / ct->cam.k, 1.0 / ct->cam.e);
+  rest_ctx rc = {ct, r, L, Y, NAN};
+  /* forces balanced to 1e-10 of the loads, or to what the positions'
+     rounding leaves of them: a few ulps of a lift of millimetres on a
+     contact of 1e11 N/m is 1e-7 N */
+  double scale = fabs(load_seat) + fabs(G3) + td->stiffness * 1e-3 + 1.0;
+  double kmax = td->stiffness + T->kseg, Fw = td->stiffness * td->preload + fabs(G3) + 1.0;
+  const law *lw[3] = {&ct->cam, &ct->link, &ct->seat};
+  for (int j = 0; j < 3; j++) {
+    double kl = lw[j]->e == 1.0 ? lw[j]->k : lw[j]->e * pow(lw[j]->k, 1.0 / lw[j]->e) * pow(Fw, 1.0 - 1.0 / lw[j]->e);
+    kmax = fmax(kmax, kl * (j == 1 ? kr * kr : 1.0));
+  }
+  double tol = 1e-10 * scale + 16.0 * DBL_EPSILON * (fabs(c[0]) * kr + cd_cam_max_lift(td->cam) * kr) * kmax;
+  /* the balance has kinks where contacts open, and a guess right at one can
+     stall the solver: the likelier guess first, then the other; a tappet
+     pulled off the cam (gravity < 0) rests against the rocker, its weight
+     pressing the link: a guess there too */
+  double x2g[2] = {open > 1e-7 ? open : x2_closed, open > 1e-7 ? x2_closed : fmax(open, 0.0)};
+  /* riding the cam, the link and the cam contact carry the spring: pressed
+     by it (a soft link by millimetres), off the kinks */
+  double x1_open = x1;
+  if (open > 1e-7) {
+    double z = open, Fl = 0.0;
+    for (int it = 0; it < 3; it++) {
+      Fl = fmax(td->stiffness * (z + td->preload) + cd_train_gas_force(ct->def.train, phi) - ct->tt.G5, 0.0);
+      z = open - pow(Fl / ct->link.k, 1.0 / ct->link.e);
+    }
+    if (z > 1e-7) {
+      x2g[0] = z;
+      x1_open = c[0] - pow(fmax(G3 + kr * Fl, 0.0) / ct->cam.k, 1.0 / ct->cam.e);
+    }
+  }
   int ok = 0;
-  for (int g = 0; g < 2 && !ok; g++) {
-    Y[0] = x1;
-    Y[1] = guesses[g];
+  for (int g = 0; g < 3 && !ok; g++) {
+    if (g == 2 && !(G3 < 0.0)) break;
+    Y[1] = x2g[g == 2 ? 1 : g];
+    Y[0] = g == 2 ? (Y[1] + ct->def.lash + pow(-G3 / kr / ct->link.k, 1.0 / ct->link.e)) / kr
+                  : g == 0 && open > 1e-7 ? x1_open : x1;
     for (int i = 0; i < L.n; i++) Y[2 + i] = Y[1] * (1.0 - (double)(i + 1) / (L.n + 1));
-    int st = solve_rest(&rc, m, scale);
+    int st = solve_rest(&rc, tol);
     if (st == CD_ENOMEM) return cd_fail(err, CD_ENOMEM, "out of memory");
     ok = st == CD_OK;
+  }
+  /* weightless (gravity = 0), a tappet inside the lash is held by neither
+     contact, anywhere between them: it is put on the cam, touching it (as
+     the least weight would), and the valve side balanced alone */
+  if (!ok && G3 == 0.0 && ct->def.lash > 0.0) {
+    rc.tappet = c[0];
+    for (int g = 0; g < 2 && !ok; g++) {
+      Y[1] = x2g[g];
+      for (int i = 0; i < L.n; i++) Y[2 + i] = Y[1] * (1.0 - (double)(i + 1) / (L.n + 1));
+      int st = solve_rest(&rc, tol);
+      if (st == CD_ENOMEM) return cd_fail(err, CD_ENOMEM, "out of memory");
+      ok = st == CD_OK && kr * Y[0] - Y[1] - ct->def.lash <= 0.0;
+    }
   }
   if (!ok)
     return cd_fail(err, CD_EINTEGRATION, "the compliant train has no state of rest at phi0 = %g rad "
                    "(the forces could not be balanced); check the spring's preload and the masses", phi);
-  /* the model is one of small deflections: a train whose contacts sit deeper
-     at rest than a twentieth of the cam's lift (a spring far too stiff for its
-     contacts) is not what it describes */
-  {
-    double cl[4], lift = cd_cam_max_lift(td->cam);
-    cd_cam_eval(td->cam, phi, cl);
-    double pen[3] = {cl[0] - Y[0], kr * Y[0] - Y[1] - ct->def.lash, -Y[1]};
-    static const char *const what[3] = {"cam contact", "link", "seat"};
-    for (int j = 0; j < 3; j++)
-      if (pen[j] > 0.05 * lift)
-        return cd_fail(err, CD_EINVAL, "at rest the %s is pressed %g m deep, more than a twentieth of the cam's lift (%g m): "
-                       "its stiffness is far too low for the spring's preload (%g N)", what[j], pen[j], lift,
-                       td->stiffness * td->preload);
-    /* a valve whose weight beats the spring hangs open, held only by the
-       spring stretched past anything the cam does (2^31 kg: 3.6 km) */
-    if (Y[1] > kr * lift + 0.05 * lift)
-      return cd_fail(err, CD_EINVAL, "at rest the valve hangs %g m open, beyond the %g m the cam lifts it: its weight "
-                     "and the gas force overcome the spring (preload %g N); check valve_mass, gravity and gas_force",
-                     Y[1], kr * lift, td->stiffness * td->preload);
-  }
-  /* moving with the cam where it is on a flank; at rest on the base circle */
+  /* a valve whose weight beats the spring hangs open, held only by the
+     spring stretched past anything the cam does (2^31 kg: 3.6 km) */
+  double lift = cd_cam_max_lift(td->cam);
+  if (Y[1] > kr * lift + 0.05 * lift)
+    return cd_fail(err, CD_EINVAL, "at rest the valve hangs %g m open, beyond the %g m the cam lifts it: its weight "
+                   "and the gas force overcome the spring (preload %g N); check valve_mass, gravity and gas_force",
+                   Y[1], kr * lift, td->stiffness * td->preload);
+  /* moving with the cam where it is on a flank, at rest on the base circle:
+     the tappet at the cam's speed, the valve with it where the link holds it
+     open, the coils in the straight line a massless spring keeps */
   double w = L.dyn ? r->omega0 : r->speed;
   if (L.dyn) Y[L.nq + 2 + L.n] = w;
   Y[L.nq] = c[1] * w;
-  if (Y[1] > 0.0) Y[L.nq + 1] = kr * c[1] * w;
+  if (Y[1] > 0.0 && kr * Y[0] - Y[1] - ct->def.lash > 0.0) Y[L.nq + 1] = kr * c[1] * w;
+  for (int i = 0; i < L.n; i++) Y[L.nq + 2 + i] = Y[L.nq + 1] * (1.0 - (double)(i + 1) / (L.n + 1));
   return CD_OK;
 }
 
