@@ -25,7 +25,9 @@ int cd_cam_lift_crossing(const cd_cam *cam, double lift, double from, int dir, d
   for (int i = 1; i <= N; i++) {
     double b = from + h * i, fb = above(b, &l);
     if ((fa > 0.0) != (fb > 0.0)) {
-      double x = h > 0 ? cd_find_root(above, &l, a, b) : cd_find_root(above, &l, b, a), y[4];
+      double x, y[4];
+      int rc = h > 0 ? cd_find_root(above, &l, a, b, &x) : cd_find_root(above, &l, b, a, &x);
+      if (rc != CD_OK) return rc;   /* a sign change brackets a root: not expected */
       cd_cam_eval(cam, x, y);
       *phi = cd_wrap_angle(x);
       *slope = y[1];
