@@ -14,6 +14,7 @@
 #include <gsl/gsl_roots.h>
 #include <gsl/gsl_vector.h>
 #include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -69,18 +70,69 @@ cd_compliant_def cd_compliant_def_default(void) {
 
 /* ------------------------------------------------------------ laws */
 
-static double hc_residual(double a, void *p) {
+/* Hunt-Crossley's alpha = lambda v_i for restitution r solves
+ *   phi(alpha) = phi(-alpha r),  phi(x) = x - ln(1 + x)
+ * (theory.md, "Contacts"): one root in (0, 1/r). Two regimes need care. Near
+ * r = 1 both sides are alpha^2/2 to first order and the root, about
+ * 1.5 (1 - r), is a cancellation: the residual is divided by alpha^2 and
+ * summed as its series. For small r the root lies within about e^(-1/r) of
+ * 1/r, closer than a double can tell apart from it (from r = 0.027 down), and
+ * a bracket in alpha misses it: there the unknown is u = -ln(1 - alpha r),
+ * which spreads that sliver over (0, 1/r). */
+
+/* phi(x) = x - ln(1 + x), accurate for small |x| too. */
+static double hc_phi(double x) {
+  if (fabs(x) > 0.1) return x - log1p(x);
+  double s = 0.0, p = x * x;
+  for (int k = 2; k < 40; k++, p *= -x) {
+    double t = p / k;
+    s += t;
+    if (fabs(t) < 1e-18 * fabs(s)) break;
+  }
+  return s;
+}
+
+/* (phi(a) - phi(-a r)) / a^2 = sum over k >= 2 of a^(k-2) ((-1)^k - r^k) / k,
+ * for r >= 0.5 (the root a <= 1.44, a r < 0.72); its limit at a = 0 is
+ * (1 - r^2) / 2. */
+static double hc_scaled(double a, void *p) {
   double r = *(const double *)p;
-  return a - log1p(a) + a * r + log1p(-a * r);
+  if (a > 0.1) return (hc_phi(a) - hc_phi(-a * r)) / (a * a);
+  double s = (1.0 - r) * (1.0 + r) / 2.0, ak = a, rk = r * r;
+  for (int k = 3; k < 60; k++, ak *= a) {
+    rk *= r;
+    double t = ak * ((k % 2 ? -1.0 : 1.0) - rk) / k;
+    s += t;
+    if (fabs(t) < 1e-18 * fabs(s)) break;
+  }
+  return s;
+}
+
+/* phi(a(u)) - phi(-(1 - e^(-u))), a(u) = (1 - e^(-u)) / r, for r < 0.5 and
+ * u >= 0.1 (the root is beyond 1.26): phi(-(1 - e^(-u))) = u - (1 - e^(-u)),
+ * without the logarithm of a number that rounds to 0. */
+static double hc_gap(double u, void *p) {
+  double r = *(const double *)p;
+  double s = -expm1(-u), a = s / r;
+  return hc_phi(a) - (u - s);
 }
 
 double cd_hunt_crossley_alpha(double r) {
-  if (!(r < 1.0)) return 0.0;
-  /* the residual is positive for small a (a^2 (1 - r^2) / 2) and falls to
-     -inf as a r -> 1: one root in between */
-  double hi = (1.0 - 1e-15) / r, lo = 1e-6;
-  if (hc_residual(lo, &r) <= 0.0) lo = 1e-9;
-  return cd_find_root(hc_residual, &r, lo, hi);
+  if (!(r > 0.0)) return NAN;
+  if (r >= 1.0) return 0.0;
+  double x = NAN;
+  if (r >= 0.5) {
+    /* h(0) = (1 - r^2)/2 > 0; at a = 0.999/r, phi(-a r) = 5.9 beats phi(a) <= 1 */
+    if (cd_find_root(hc_scaled, &r, 0.0, 0.999 / r, &x)) return NAN;
+    return x;
+  }
+  /* g(0.1) > 0 for every r < 0.5 (phi grows with a); at u = 1/r - ln(1 + 1/r) + 2,
+     g <= phi(1/r) - (u - 1) = -1. Beyond r < 1/DBL_MAX alpha = 1/r overflows:
+     +inf. */
+  double inv = 1.0 / r;
+  if (!isfinite(inv)) return HUGE_VAL;
+  if (cd_find_root(hc_gap, &r, 0.1, inv - log1p(inv) + 2.0, &x)) return NAN;
+  return -expm1(-x) * inv;
 }
 
 /* d^e for d > 0: the linear law and Hertz's point contact without pow (the
@@ -164,6 +216,13 @@ static int check_law(const cd_contact_def *c, const char *name, int hc_ok, cd_er
     return cd_fail(err, CD_EINVAL, "%s.damping_ratio must be from 0 to 10 (got %g)", name, c->damping_ratio);
   if (!(c->restitution >= 0.0 && c->restitution <= 1.0))
     return cd_fail(err, CD_EINVAL, "%s.restitution must be in (0, 1] (got %g)", name, c->restitution);
+  /* Hunt-Crossley's damping grows as 1/r: below a billionth the contact
+     stops an impact within atoms' widths, faster than any step follows, and
+     the impact is plastic for every purpose */
+  if (c->restitution > 0.0 && c->restitution < CD_MIN_RESTITUTION)
+    return cd_fail(err, CD_EINVAL, "%s.restitution = %g is too small to compute: below %g the impact keeps less than a "
+                   "billionth of its speed (plastic for every purpose) and its damping outgrows any step; give %g",
+                   name, c->restitution, CD_MIN_RESTITUTION, CD_MIN_RESTITUTION);
   if (c->restitution > 0.0 && !hc_ok)
     return cd_fail(err, CD_EINVAL, "%s takes damping, not restitution", name);
   if (c->restitution > 0.0 && c->damping > 0.0)
@@ -346,7 +405,8 @@ typedef struct forces {
 
 /* The forces at a state: with each contact held closed or open as the run
  * holds it (held: a run's state, contact_force_held), or by the contacts'
- * laws alone (the state of rest). */
+ * laws alone (the state of rest, the cam contact's rate taken relative to a
+ * tappet moving with the cam). */
 static void evaluate(const cd_compliant *ct, const cd_run_def *r, const layout *L, double t, const double *Y,
                      double torque, forces *f, double *acc_chain, int held) {
   const cd_compliant_terms *T = &ct->terms;
@@ -377,7 +437,7 @@ static void evaluate(const cd_compliant *ct, const cd_run_def *r, const layout *
     f->Fcb = contact_force_held(&ct->seat, f->dcb, v2, held_vi(L, Y, 3), &P);
     Pd += P;
   } else {
-    f->Fc = contact_force(&ct->cam, f->dc, f->c[1] * f->omega - v1, V_FLOOR, &P);
+    f->Fc = contact_force(&ct->cam, f->dc, -v1, V_FLOOR, &P);   /* (at rest: moving with the cam) */
     Pd += P;
     f->Fl = contact_force(&ct->link, f->dl, kr * v1 - v2, V_FLOOR, &P);
     Pd += P;
@@ -444,33 +504,51 @@ static void rates_of(const cd_compliant *ct, const cd_run_def *r, const layout *
 
 /* ------------------------------------------------------------ rest */
 
+/* The balance of forces at t = 0, for positions only: the laws' springs with
+ * no damping (the parts start moving with the cam, so no damper is loaded:
+ * issue 20.4, where the follower held still against a cam turning at 300
+ * rad/s loaded every dashpot with the cam's velocity and no balance
+ * existed). With `tappet` finite the tappet side is held there and the
+ * unknowns are the valve and the coils. */
 typedef struct rest_ctx {
   const cd_compliant *ct;
   const cd_run_def *r;
   layout L;
   double *Y;
+  double tappet;   /* m, or NAN: unknown */
 } rest_ctx;
 
-/* The force balance of the positions x1, x2, s_i at rest. */
-static int rest_f(const gsl_vector *x, void *p, gsl_vector *res) {
-  rest_ctx *c = p;
+static void rest_forces(rest_ctx *c, double *res) {
   const layout *L = &c->L;
-  int m = 2 + L->n;
-  for (int k = 0; k < m; k++) c->Y[k] = gsl_vector_get(x, k);
   double F[2 * (2 + MAXEL + 1) + NX];
   forces fo;
-  rates_of(c->ct, c->r, L, 0.0, c->Y, c->r->torque, F, &fo, 0);
+  /* velocities 0, the cam's too: evaluate() with held = 0 takes the laws
+     with no closing rate; the torque is irrelevant (accelerations of
+     positions only) */
+  rates_of(c->ct, c->r, L, 0.0, c->Y, 0.0, F, &fo, 0);
   /* accelerations times masses: forces in N, comparable */
   const cd_compliant_terms *T = &c->ct->terms;
-  gsl_vector_set(res, 0, F[L->nq] * T->m1);
-  gsl_vector_set(res, 1, F[L->nq + 1] * T->m2);
-  for (int i = 0; i < L->n; i++) gsl_vector_set(res, 2 + i, F[L->nq + 2 + i] * T->me);
+  res[0] = F[L->nq] * T->m1;
+  res[1] = F[L->nq + 1] * T->m2;
+  for (int i = 0; i < L->n; i++) res[2 + i] = F[L->nq + 2 + i] * T->me;
+}
+
+static int rest_f(const gsl_vector *x, void *p, gsl_vector *res) {
+  rest_ctx *c = p;
+  int m = 2 + c->L.n, off = isnan(c->tappet) ? 0 : 1;
+  if (off) c->Y[0] = c->tappet;
+  for (int k = off; k < m; k++) c->Y[k] = gsl_vector_get(x, (size_t)(k - off));
+  double r[2 + MAXEL];
+  rest_forces(c, r);
+  for (int k = off; k < m; k++) gsl_vector_set(res, (size_t)(k - off), r[k]);
   return GSL_SUCCESS;
 }
 
 /* GSL's hybrid solver from the state in c->Y; the balance found stays there.
  * CD_OK, CD_ENOMEM or CD_EINTEGRATION. */
-static int solve_rest(rest_ctx *c, int m, double scale) {
+static int solve_rest(rest_ctx *c, double tol) {
+  int off = isnan(c->tappet) ? 0 : 1, m = 2 + c->L.n - off;
+  if (off) c->Y[0] = c->tappet;
   gsl_multiroot_function F = {rest_f, (size_t)m, c};
   gsl_vector *x = gsl_vector_alloc((size_t)m), *r0 = gsl_vector_alloc((size_t)m);
   gsl_multiroot_fsolver *s = gsl_multiroot_fsolver_alloc(gsl_multiroot_fsolver_hybrids, (size_t)m);
@@ -482,26 +560,32 @@ static int solve_rest(rest_ctx *c, int m, double scale) {
   }
   double guess[2 + MAXEL];
   for (int k = 0; k < m; k++) {
-    guess[k] = c->Y[k];
-    gsl_vector_set(x, k, c->Y[k]);
+    guess[k] = c->Y[k + off];
+    gsl_vector_set(x, (size_t)k, guess[k]);
   }
   int ok = 0;
   /* a guess already in balance (no weights, no preload) is the answer: the
      solver would find the balance degenerate there */
-  if (rest_f(x, c, r0) == GSL_SUCCESS && gsl_multiroot_test_residual(r0, 1e-10 * scale) == GSL_SUCCESS) {
-    for (int k = 0; k < m; k++) c->Y[k] = guess[k];
+  if (rest_f(x, c, r0) == GSL_SUCCESS && gsl_multiroot_test_residual(r0, tol) == GSL_SUCCESS) {
+    for (int k = 0; k < m; k++) c->Y[k + off] = guess[k];
     ok = 1;
   } else if (gsl_multiroot_fsolver_set(s, &F, x) == GSL_SUCCESS) {
     for (int it = 0; it < 400; it++) {
       int status = gsl_multiroot_fsolver_iterate(s);
-      if (gsl_multiroot_test_residual(s->f, 1e-10 * scale) == GSL_SUCCESS) { ok = 1; break; }
+      if (gsl_multiroot_test_residual(s->f, tol) == GSL_SUCCESS) { ok = 1; break; }
       if (status) break;
     }
-    for (int k = 0; k < m; k++) c->Y[k] = ok ? gsl_vector_get(s->x, k) : guess[k];
+    for (int k = 0; k < m; k++) c->Y[k + off] = ok ? gsl_vector_get(s->x, (size_t)k) : guess[k];
   }
   gsl_multiroot_fsolver_free(s);
   gsl_vector_free(x);
   gsl_vector_free(r0);
+  /* the held tappet must be in balance too */
+  if (ok && off) {
+    double res[2 + MAXEL];
+    rest_forces(c, res);
+    ok = fabs(res[0]) <= tol;
+  }
   return ok ? CD_OK : CD_EINTEGRATION;
 }
 
@@ -515,57 +599,86 @@ int cd_compliant_rest(const cd_compliant *ct, const cd_run_def *r, double *Y, cd
   double phi = r->phi0, c[4];
   cd_cam_eval(td->cam, phi, c);
   if (L.dyn) Y[2 + L.n] = phi;
-  /* a first guess: the tappet on the cam under its weight, the valve on its
+  /* first guesses: the tappet on the cam under its weight, the valve on its
      seat under the spring's preload, or riding the cam when it is open */
-  double kr = T->ratio;
+  double kr = T->ratio, G3 = ct->tt.G3;
   double load_seat = td->stiffness * td->preload + cd_train_gas_force(ct->def.train, phi) - ct->tt.G5;
   double open = kr * c[0] - ct->def.lash;
   double x2_closed = -pow(fmax(load_seat, 0.0) / ct->seat.k, 1.0 / ct->seat.e);
-  double x1 = c[0] - pow(fmax(ct->tt.G3, 0.0) / ct->cam.k, 1.0 / ct->cam.e);
-  int m = 2 + L.n;
-  rest_ctx rc = {ct, r, L, Y};
-  double scale = fabs(load_seat) + fabs(ct->tt.G3) + td->stiffness * 1e-3 + 1.0;
-  /* two guesses, the likelier first: the valve on its seat, or riding the
-     cam (the balance has kinks where contacts open, and a guess right at
-     one can stall the solver) */
-  double guesses[2] = {open > 1e-7 ? open : x2_closed, open > 1e-7 ? x2_closed : fmax(open, 0.0)};
+  double x1 = c[0] - pow(fmax(G3, 0.0) / ct->cam.k, 1.0 / ct->cam.e);
+  rest_ctx rc = {ct, r, L, Y, NAN};
+  /* forces balanced to 1e-10 of the loads, or to what the positions'
+     rounding leaves of them: a few ulps of a lift of millimetres on a
+     contact of 1e11 N/m is 1e-7 N */
+  double scale = fabs(load_seat) + fabs(G3) + td->stiffness * 1e-3 + 1.0;
+  double kmax = td->stiffness + T->kseg, Fw = td->stiffness * td->preload + fabs(G3) + 1.0;
+  const law *lw[3] = {&ct->cam, &ct->link, &ct->seat};
+  for (int j = 0; j < 3; j++) {
+    double kl = lw[j]->e == 1.0 ? lw[j]->k : lw[j]->e * pow(lw[j]->k, 1.0 / lw[j]->e) * pow(Fw, 1.0 - 1.0 / lw[j]->e);
+    kmax = fmax(kmax, kl * (j == 1 ? kr * kr : 1.0));
+  }
+  double tol = 1e-10 * scale + 16.0 * DBL_EPSILON * (fabs(c[0]) * kr + cd_cam_max_lift(td->cam) * kr) * kmax;
+  /* the balance has kinks where contacts open, and a guess right at one can
+     stall the solver: the likelier guess first, then the other; a tappet
+     pulled off the cam (gravity < 0) rests against the rocker, its weight
+     pressing the link: a guess there too */
+  double x2g[2] = {open > 1e-7 ? open : x2_closed, open > 1e-7 ? x2_closed : fmax(open, 0.0)};
+  /* riding the cam, the link and the cam contact carry the spring: pressed
+     by it (a soft link by millimetres), off the kinks */
+  double x1_open = x1;
+  if (open > 1e-7) {
+    double z = open, Fl = 0.0;
+    for (int it = 0; it < 3; it++) {
+      Fl = fmax(td->stiffness * (z + td->preload) + cd_train_gas_force(ct->def.train, phi) - ct->tt.G5, 0.0);
+      z = open - pow(Fl / ct->link.k, 1.0 / ct->link.e);
+    }
+    if (z > 1e-7) {
+      x2g[0] = z;
+      x1_open = c[0] - pow(fmax(G3 + kr * Fl, 0.0) / ct->cam.k, 1.0 / ct->cam.e);
+    }
+  }
   int ok = 0;
-  for (int g = 0; g < 2 && !ok; g++) {
-    Y[0] = x1;
-    Y[1] = guesses[g];
+  for (int g = 0; g < 3 && !ok; g++) {
+    if (g == 2 && !(G3 < 0.0)) break;
+    Y[1] = x2g[g == 2 ? 1 : g];
+    Y[0] = g == 2 ? (Y[1] + ct->def.lash + pow(-G3 / kr / ct->link.k, 1.0 / ct->link.e)) / kr
+                  : g == 0 && open > 1e-7 ? x1_open : x1;
     for (int i = 0; i < L.n; i++) Y[2 + i] = Y[1] * (1.0 - (double)(i + 1) / (L.n + 1));
-    int st = solve_rest(&rc, m, scale);
+    int st = solve_rest(&rc, tol);
     if (st == CD_ENOMEM) return cd_fail(err, CD_ENOMEM, "out of memory");
     ok = st == CD_OK;
+  }
+  /* weightless (gravity = 0), a tappet inside the lash is held by neither
+     contact, anywhere between them: it is put on the cam, touching it (as
+     the least weight would), and the valve side balanced alone */
+  if (!ok && G3 == 0.0 && ct->def.lash > 0.0) {
+    rc.tappet = c[0];
+    for (int g = 0; g < 2 && !ok; g++) {
+      Y[1] = x2g[g];
+      for (int i = 0; i < L.n; i++) Y[2 + i] = Y[1] * (1.0 - (double)(i + 1) / (L.n + 1));
+      int st = solve_rest(&rc, tol);
+      if (st == CD_ENOMEM) return cd_fail(err, CD_ENOMEM, "out of memory");
+      ok = st == CD_OK && kr * Y[0] - Y[1] - ct->def.lash <= 0.0;
+    }
   }
   if (!ok)
     return cd_fail(err, CD_EINTEGRATION, "the compliant train has no state of rest at phi0 = %g rad "
                    "(the forces could not be balanced); check the spring's preload and the masses", phi);
-  /* the model is one of small deflections: a train whose contacts sit deeper
-     at rest than a twentieth of the cam's lift (a spring far too stiff for its
-     contacts) is not what it describes */
-  {
-    double cl[4], lift = cd_cam_max_lift(td->cam);
-    cd_cam_eval(td->cam, phi, cl);
-    double pen[3] = {cl[0] - Y[0], kr * Y[0] - Y[1] - ct->def.lash, -Y[1]};
-    static const char *const what[3] = {"cam contact", "link", "seat"};
-    for (int j = 0; j < 3; j++)
-      if (pen[j] > 0.05 * lift)
-        return cd_fail(err, CD_EINVAL, "at rest the %s is pressed %g m deep, more than a twentieth of the cam's lift (%g m): "
-                       "its stiffness is far too low for the spring's preload (%g N)", what[j], pen[j], lift,
-                       td->stiffness * td->preload);
-    /* a valve whose weight beats the spring hangs open, held only by the
-       spring stretched past anything the cam does (2^31 kg: 3.6 km) */
-    if (Y[1] > kr * lift + 0.05 * lift)
-      return cd_fail(err, CD_EINVAL, "at rest the valve hangs %g m open, beyond the %g m the cam lifts it: its weight "
-                     "and the gas force overcome the spring (preload %g N); check valve_mass, gravity and gas_force",
-                     Y[1], kr * lift, td->stiffness * td->preload);
-  }
-  /* moving with the cam where it is on a flank; at rest on the base circle */
+  /* a valve whose weight beats the spring hangs open, held only by the
+     spring stretched past anything the cam does (2^31 kg: 3.6 km) */
+  double lift = cd_cam_max_lift(td->cam);
+  if (Y[1] > kr * lift + 0.05 * lift)
+    return cd_fail(err, CD_EINVAL, "at rest the valve hangs %g m open, beyond the %g m the cam lifts it: its weight "
+                   "and the gas force overcome the spring (preload %g N); check valve_mass, gravity and gas_force",
+                   Y[1], kr * lift, td->stiffness * td->preload);
+  /* moving with the cam where it is on a flank, at rest on the base circle:
+     the tappet at the cam's speed, the valve with it where the link holds it
+     open, the coils in the straight line a massless spring keeps */
   double w = L.dyn ? r->omega0 : r->speed;
   if (L.dyn) Y[L.nq + 2 + L.n] = w;
   Y[L.nq] = c[1] * w;
-  if (Y[1] > 0.0) Y[L.nq + 1] = kr * c[1] * w;
+  if (Y[1] > 0.0 && kr * Y[0] - Y[1] - ct->def.lash > 0.0) Y[L.nq + 1] = kr * c[1] * w;
+  for (int i = 0; i < L.n; i++) Y[L.nq + 2 + i] = Y[L.nq + 1] * (1.0 - (double)(i + 1) / (L.n + 1));
   return CD_OK;
 }
 
@@ -698,23 +811,33 @@ static void c_channels(const cd_history *h, double t, const double *Y, const dou
     }
   }
   if (L.dyn) ek += 0.5 * ct->tt.A * fo.omega * fo.omega;
-  /* the contacts held closed store their elastic energy (an open one's went
-     to energy.dissipated when it opened) */
-  if (held_vi(&L, Y, 0) > 0.0) ep += contact_energy(&ct->cam, fo.dc);
-  if (held_vi(&L, Y, 1) > 0.0) ep += contact_energy(&ct->link, fo.dl);
-  if (held_vi(&L, Y, 2) > 0.0) ep += contact_energy(&ct->seat, fo.ds);
-  if (held_vi(&L, Y, 3) > 0.0) ep += contact_energy(&ct->seat, fo.dcb);
+  /* every pressed contact stores k d^(e+1)/(e+1), held closed or let go by
+     its damper while still pressed; the state's dissipated energy took the
+     latter's in at the release (c_on_event), so while it is still pressed it
+     is told as stored, and as dissipated only as the penetration ends: both
+     channels run on continuously, the dissipated one never falls */
+  double ediss = Y[L.diss];
+  {
+    const law *laws[4] = {&ct->cam, &ct->link, &ct->seat, &ct->seat};
+    double pen[4] = {fo.dc, fo.dl, fo.ds, fo.dcb};
+    for (int k = 0; k < 4; k++) {
+      double E = contact_energy(laws[k], pen[k]);
+      ep += E;
+      if (!(held_vi(&L, Y, k) > 0.0)) ediss -= E;
+    }
+  }
   out[C_EKIN] = ek;
   out[C_EPOT] = ep;
-  out[C_EDISS] = Y[L.diss];
+  out[C_EDISS] = ediss;
   out[C_EINPUT] = Y[L.input];
-  out[C_ETOT] = ek + ep + Y[L.diss];
+  out[C_ETOT] = ek + ep + ediss;
 }
 
 /* ------------------------------------------------------------ measures */
 
 static const char *const c_events[CD_NCEV] = {"cam.separation", "cam.contact", "lash.open", "lash.close",
-                                              "seat.lift", "seat.impact", "coil_bind", "coil_release"};
+                                              "seat.lift", "seat.impact", "coil_bind", "coil_release",
+                                              "valve.open"};
 
 /* A channel just after an event. */
 static double after(const cd_history *h, const cd_event_record *e, int ch) {
@@ -728,23 +851,28 @@ static int bounce_lift(const cd_history *h, const cd_event_record *e) {
   return e->kind == CD_CEV_SEAT_LIFT && !(after(h, e, C_LINK_FORCE) > 0.0);
 }
 
+/* A seat impact that is one: the valve came down onto it. A seat's damper
+ * that let go with the valve still pressed in can take hold again before the
+ * valve left (the event keeps the penetration in its value): no impact. */
+static int landing(const cd_event_record *e) { return e->kind == CD_CEV_SEAT_IMPACT && !(e->value > 0.0); }
+
 static double m_seating_velocity(const cd_history *h) {
   double best = NAN;
   for (size_t i = 0; i < cd_history_event_count(h); i++) {
     const cd_event_record *e = cd_history_event(h, i);
-    if (e->kind == CD_CEV_SEAT_IMPACT && !(e->speed <= best)) best = e->speed;
+    if (landing(e) && !(e->speed <= best)) best = e->speed;
   }
   return best;
 }
 
-/* Bounces: seat impacts that follow a lift-off the link did not push. */
+/* Bounces: landings that follow a lift-off the link did not push. */
 static double m_bounces(const cd_history *h) {
   int count = 0, flying = 0;
   for (size_t i = 0; i < cd_history_event_count(h); i++) {
     const cd_event_record *e = cd_history_event(h, i);
     if (e->kind == CD_CEV_SEAT_LIFT) flying = bounce_lift(h, e);
     else if (e->kind == CD_CEV_SEAT_IMPACT) {
-      if (flying) count++;
+      if (flying && landing(e)) count++;
       flying = 0;
     }
   }
@@ -758,6 +886,7 @@ static double m_bounce_height(const cd_history *h) {
   for (size_t i = 0; i < cd_history_event_count(h); i++) {
     const cd_event_record *e = cd_history_event(h, i);
     if (e->kind == CD_CEV_SEAT_LIFT) t_lift = bounce_lift(h, e) ? e->t : -1.0;
+    else if (e->kind == CD_CEV_SEAT_IMPACT && !landing(e)) t_lift = -1.0;
     else if (e->kind == CD_CEV_SEAT_IMPACT && t_lift >= 0.0) {
       double v, t;
       cd_history_extreme_in(h, ch, +1, t_lift, e->t, &v, &t);
@@ -810,6 +939,8 @@ typedef struct run_ctx {
   int failed;   /* 1 torque callback failed, 2 non-finite torque, 3 non-finite motion, 4 memory */
   double fail_t;
   double last_t, last_M, last_y0;
+  double pen_tiny;   /* m: a penetration no event leaves but by rounding */
+  int seat_early;    /* the seat let go with the valve still pressed in, and it has not left the seat's plane */
 } run_ctx;
 
 static double run_torque(run_ctx *c, double t, const double *Y, int *failed) {
@@ -906,12 +1037,17 @@ static void c_events_fn(double t, const double *Y, const double *F, double *g, v
   indicators(c, t, Y, g, NULL);
   for (int k = 0; k < 4; k++)
     if (g[k] == 0.0) g[k] = held_vi(&c->L, Y, k) > 0.0 ? DBL_MIN : -DBL_MIN;
+  /* the valve's own crossing of its seat's plane, rising (direction -1):
+     only recorded, where the seat's damper let go before it (seat.lift is
+     force-based) */
+  g[4] = -Y[1];
 }
 
 static const char *c_event_name(int k, void *p) {
   (void)p;
-  static const char *const names[] = {"the cam contact", "the link (lash)", "the valve seat", "coil bind"};
-  return k >= 0 && k < 4 ? names[k] : "an event";
+  static const char *const names[] = {"the cam contact", "the link (lash)", "the valve seat", "coil bind",
+                                      "the valve's lift off its seat"};
+  return k >= 0 && k < 5 ? names[k] : "an event";
 }
 
 /* Contact k opens (dir < 0) or closes: record it, hold it so, and at a
@@ -924,6 +1060,19 @@ static int c_on_event(int k, int dir, double t, double *Y, const double *F, void
   const layout *L = &c->L;
   (void)F;
   double phi = L->dyn ? Y[2 + L->n] : c->run->phi0 + c->run->speed * t;
+  if (k == 4) {
+    /* the valve rises through z = 0 after its seat let go with it still
+       pressed in: where it leaves the seat's plane (at any other lift-off
+       that is the seat.lift's own instant) */
+    if (!c->seat_early || held_vi(L, Y, 2) > 0.0) return CD_EVENT_CONTINUE;
+    c->seat_early = 0;
+    cd_event_record e = {CD_CEV_VALVE_OPEN, t, phi, fabs(Y[L->nq + 1]), 0.0};
+    if (cd_history_add_event(c->h, &e)) {
+      c->failed = 4;
+      return CD_ENOMEM;
+    }
+    return CD_EVENT_CONTINUE;
+  }
   static const int kinds[4][2] = {{CD_CEV_CAM_SEPARATION, CD_CEV_CAM_CONTACT}, {CD_CEV_LASH_OPEN, CD_CEV_LASH_CLOSE},
                                   {CD_CEV_SEAT_LIFT, CD_CEV_SEAT_IMPACT}, {CD_CEV_COIL_RELEASE, CD_CEV_COIL_BIND}};
   double g[4], rate[4];
@@ -936,13 +1085,30 @@ static int c_on_event(int k, int dir, double t, double *Y, const double *F, void
     int closed = held_vi(L, Y, j) > 0.0;
     int closes = j == k ? dir > 0 : g[j] > 0.0;
     if (j != k && (g[j] == 0.0 || closes == closed)) continue;
-    cd_event_record e = {kinds[j][closes], t, phi, fabs(rate[j]), 0.0};
+    /* a damper that let go of a contact still pressed (pen > 0) and takes
+       hold again before the penetration ends: the parts are still parting
+       (rate < 0), and the law goes on with the impact speed it had, so that
+       its force rises from 0 where its indicator does. A new impact speed
+       here (the parting speed) made the indicator negative at once: the
+       force pulled, then pushed past the penetration's end */
+    int reclose = closes && !(rate[j] > 0.0) && pen[j] > 0.0;
+    double Eel = contact_energy(laws[j], pen[j]);
+    /* the penetration left at a release or a renewed hold (none at a touch:
+       what the root finder leaves, a femtometre or less, is not one) */
+    double left = pen[j] > c->pen_tiny ? pen[j] : 0.0;
+    cd_event_record e = {kinds[j][closes], t, phi, fabs(rate[j]), left};
+    if (j == 2) c->seat_early = !closes && left > 0.0;
     if (cd_history_add_event(c->h, &e)) {
       c->failed = 4;
       return CD_ENOMEM;
     }
-    if (!closes && closed) Y[L->diss] += contact_energy(laws[j], pen[j]);
-    set_held(L, Y, j, closes, fmax(fabs(rate[j]), V_FLOOR));
+    /* the elastic energy of a contact let go while pressed is taken into the
+       dissipated state at once (the channels tell it as stored until the
+       penetration ends), and given back if it takes hold again first */
+    if (!closes && closed) Y[L->diss] += Eel;
+    if (closes && !closed) Y[L->diss] -= Eel;
+    if (reclose) set_held(L, Y, j, 1, fabs(held_vi(L, Y, j)));
+    else set_held(L, Y, j, closes, fmax(fabs(rate[j]), V_FLOOR));
   }
   return CD_EVENT_RESTART;
 }
@@ -963,6 +1129,29 @@ static int c_point(double t, const double *Y, const double *F, void *p) {
 }
 
 static cd_history *run_from(const cd_compliant *ct, const cd_run_def *r, double drop, cd_error *err);
+
+/* A run an explicit method could not afford: say so when the cause is known.
+ * A Hunt-Crossley contact at rest damps as after a 1 mm/s impact, lambda =
+ * alpha / 1 mm/s, and a small restitution (a large alpha) makes that damper
+ * stiff (its time constant m / (lambda F) far below a microsecond): an
+ * implicit method follows it at the pace of the motion. */
+static void stiff_hint(const cd_compliant *ct, const cd_run_def *r, int status, cd_error *err) {
+  if (!err || (status != CD_ELIMIT && status != CD_EINTEGRATION) || r->method == CD_METHOD_MSBDF) return;
+  const struct { const char *name; const cd_contact_def *c; } laws[3] = {
+    {"contact", &ct->def.cam}, {"link", &ct->def.link}, {"seat", &ct->def.seat}};
+  int worst = -1;
+  for (int k = 0; k < 3; k++)
+    if (laws[k].c->restitution > 0.0 && laws[k].c->restitution < 0.2 &&
+        (worst < 0 || laws[k].c->restitution < laws[worst].c->restitution))
+      worst = k;
+  if (worst < 0) return;
+  char was[sizeof err->msg];
+  snprintf(was, sizeof was, "%s", err->msg);
+  char *colon = strstr(was, "): ");
+  if (colon) colon[1] = '\0';   /* keep what failed, with its numbers, not the generic advice */
+  cd_fail(err, status, "%s: %s.restitution = %g damps stiffly at rest (as after a 1 mm/s impact); "
+          "method = \"msbdf\" integrates it", was, laws[worst].name, laws[worst].c->restitution);
+}
 
 cd_history *cd_compliant_run(const cd_compliant *ct, const cd_run_def *r, cd_error *err) {
   return run_from(ct, r, 0.0, err);
@@ -989,16 +1178,7 @@ static cd_history *run_from(const cd_compliant *ct, const cd_run_def *r, double 
     cd_fail(err, CD_EINVAL, "a torque-driven run of the compliant train needs the cam's inertia: cam_inertia > 0");
     return NULL;
   }
-  if (r->drive == CD_DRIVE_SPEED && drop == 0.0) {
-    double feat = cd_cam_feature_angle(ct->td->cam);
-    double lim = fmin(feat / 4.0, 30.0 * CD_PI / 180.0);
-    if (r->speed * r->step > lim * (1.0 + 1e-9)) {
-      cd_fail(err, CD_EINVAL, "step (%g s) spaces the samples %.4g deg apart, coarser than the cam allows (%.4g deg): "
-              "use a smaller step, or step_angle = 0.5*deg", r->step, r->speed * r->step * 180.0 / CD_PI,
-              lim * 180.0 / CD_PI);
-      return NULL;
-    }
-  }
+  if (drop == 0.0 && cd_run_check_fixed_step(ct->td->cam, r, err)) return NULL;
   cd_init();
   cd_history *h = cd_history_new(&ct->base, r, n + 64, err);
   if (!h) return NULL;
@@ -1009,6 +1189,7 @@ static cd_history *run_from(const cd_compliant *ct, const cd_run_def *r, double 
   c.L = layout_of(ct, r);
   c.h = h;
   c.last_t = NAN;
+  c.pen_tiny = 1e-12 * ct->terms.ratio * cd_cam_max_lift(ct->td->cam) + 1e-15;
   double Y0[2 * (2 + MAXEL + 1) + NX];
   if (cd_compliant_rest(ct, r, Y0, err)) {
     cd_history_destroy(h);
@@ -1025,11 +1206,19 @@ static cd_history *run_from(const cd_compliant *ct, const cd_run_def *r, double 
   }
   /* each contact held as it is at the start: closed where it presses, or
      touching (exactly 0) and closing */
-  double g0[4], rate0[4];
+  double g0[4], rate0[4], pen0[4];
   indicators(&c, 0.0, Y0, g0, rate0);
-  for (int k = 0; k < 4; k++) set_held(&c.L, Y0, k, g0[k] > 0.0 || (g0[k] == 0.0 && rate0[k] > 0.0), V_FLOOR);
-  static const int dir[4] = {0, 0, 0, 0};
-  cd_ode ode = {.dim = c.L.dim, .rhs = c_rhs, .nevent = 4, .direction = dir, .events = c_events_fn,
+  penetrations(&c, 0.0, Y0, pen0);
+  const law *laws0[4] = {&ct->cam, &ct->link, &ct->seat, &ct->seat};
+  for (int k = 0; k < 4; k++) {
+    int closed = g0[k] > 0.0 || (g0[k] == 0.0 && rate0[k] > 0.0);
+    set_held(&c.L, Y0, k, closed, V_FLOOR);
+    /* a contact pressed but already let go by its damper (a start in motion)
+       holds energy the dissipated state must carry, as after a release */
+    if (!closed) Y0[c.L.diss] += contact_energy(laws0[k], pen0[k]);
+  }
+  static const int dir[5] = {0, 0, 0, 0, -1};
+  cd_ode ode = {.dim = c.L.dim, .rhs = c_rhs, .nevent = 5, .direction = dir, .events = c_events_fn,
                 .events_without_rates = 1,
                 .on_event = c_on_event, .point = c_point, .point_rates = r->drive == CD_DRIVE_FUNCTION ? 2 : 0,
                 .fail = c_fail, .event_name = c_event_name, .ctx = &c,
@@ -1039,6 +1228,7 @@ static cd_history *run_from(const cd_compliant *ct, const cd_run_def *r, double 
   cd_engine_stats st;
   int status = cd_engine_run(&ode, &d, Y0, &st, err);
   if (status) {
+    stiff_hint(ct, r, status, err);
     cd_history_destroy(h);
     return NULL;
   }

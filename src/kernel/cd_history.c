@@ -4,8 +4,10 @@
 #include "cd_alloc.h"
 #include "cd_util.h"
 
+#include <float.h>
 #include <math.h>
 #include <stdint.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -32,6 +34,14 @@ struct cd_history {
 
 /* ------------------------------------------------------------ building */
 
+/* A size for a message: "16.7 GB", "1.31 MB", "850 kB". */
+static const char *bytes_text(double b, char buf[32]) {
+  if (b >= 1e9) snprintf(buf, 32, "%.3g GB", b / 1e9);
+  else if (b >= 1e6) snprintf(buf, 32, "%.3g MB", b / 1e6);
+  else snprintf(buf, 32, "%.3g kB", b / 1e3);
+  return buf;
+}
+
 cd_history *cd_history_new(const cd_model *m, const cd_run_def *r, size_t hint, cd_error *err) {
   cd_history *h = cd_calloc(1, sizeof *h);
   if (!h) {
@@ -56,6 +66,18 @@ cd_history *cd_history_new(const cd_model *m, const cd_run_def *r, size_t hint, 
   }
   h->rec = h->exact ? 1 : 1 + h->dim + h->naux;
   if (hint > 0) {
+    double bytes = (double)hint * (double)h->rec * (double)sizeof(double);
+    if (r->max_bytes > 0 && bytes > (double)r->max_bytes) {
+      size_t per = (size_t)h->rec * sizeof(double);
+      char a[32], b[32];
+      cd_free(h);
+      cd_fail(err, CD_ELIMIT,
+              "the run's samples would take %s (%zu samples of %zu bytes), more than max_bytes = %s: use a larger "
+              "step (step_angle), a shorter run, or raise max_bytes above %.0f (each integrator step keeps %zu "
+              "bytes more)", bytes_text(bytes, a), hint, per, bytes_text((double)r->max_bytes, b), bytes,
+              (3 + 6 * (size_t)h->dim) * sizeof(double));
+      return NULL;
+    }
     if (hint > SIZE_MAX / sizeof(double) / (size_t)h->rec) {
       cd_free(h);
       cd_fail(err, CD_ELIMIT, "a history of %zu samples does not fit in memory", hint);
@@ -78,6 +100,14 @@ void cd_history_destroy(cd_history *h) {
   cd_free(h->data);
   cd_free(h->ev);
   cd_free(h);
+}
+
+/* Would `more` bytes take the history past its run's max_bytes? */
+static int over_bytes(const cd_history *h, size_t more) {
+  size_t lim = h->run.max_bytes;
+  if (lim == 0) return 0;
+  double now = (double)sizeof(double) * ((double)h->rec * (double)h->cap + (double)(3 + 6 * (size_t)h->dim) * (double)h->pcap);
+  return now + (double)more > (double)lim;
 }
 
 /* The point's values into the next slot (there is room). A few values a
@@ -108,6 +138,11 @@ __attribute__((noinline))
 static int grow_and_store(cd_history *h, double t, const double *y, const double *aux) {
   size_t cap = h->cap ? 2 * h->cap : 64;
   if (cap < h->cap || cap > SIZE_MAX / sizeof(double) / (size_t)h->rec) return CD_ELIMIT;
+  if (over_bytes(h, sizeof(double) * (size_t)h->rec * (cap - h->cap))) {
+    /* the room left, if any point fits */
+    cap = h->cap + 1;
+    if (over_bytes(h, sizeof(double) * (size_t)h->rec)) return CD_ELIMIT;
+  }
   double *d = cd_realloc(h->data, sizeof(double) * (size_t)h->rec * cap);
   if (!d) return CD_ENOMEM;
   h->data = d;
@@ -153,6 +188,10 @@ int cd_history_append_piece(cd_history *h, double ta, double hstep, double tb, c
   if (h->npiece == h->pcap) {
     size_t cap = h->pcap ? 2 * h->pcap : 64;
     if (cap > SIZE_MAX / sizeof(double) / rec) return CD_ELIMIT;
+    if (over_bytes(h, sizeof(double) * rec * (cap - h->pcap))) {
+      cap = h->pcap + 1;
+      if (over_bytes(h, sizeof(double) * rec)) return CD_ELIMIT;
+    }
     double *d = cd_realloc(h->piece, sizeof(double) * rec * cap);
     if (!d) return CD_ENOMEM;
     h->piece = d;
@@ -432,7 +471,14 @@ void cd_history_points(const cd_history *h, size_t i0, size_t n, double *t, doub
   }
 }
 
-int cd_history_is_exact(const cd_history *h) { return h->exact && h->type->scan_step; }
+static size_t search_grid(const cd_history *h, double *fine);
+
+int cd_history_is_exact(const cd_history *h) {
+  if (h->exact) return h->type->scan_step != NULL;
+  double fine;
+  search_grid(h, &fine);
+  return fine > 0.0;
+}
 
 static void channels_at(const cd_history *h, double t, int want, double *out) {
   double y[MAXDIM], aux[16];
@@ -440,11 +486,16 @@ static void channels_at(const cd_history *h, double t, int want, double *out) {
   h->type->channels(h, t, y, aux, want, out);
 }
 
+/* A few rounding errors of x: how far past an end a value computed from it
+ * (t0 + (t1 - t0) k / n, 2 pi n / speed ...) may land. */
+static double ulps(double x) { return 8.0 * DBL_EPSILON * fabs(x); }
+
 int cd_history_at(const cd_history *h, double t, double *out, cd_error *err) {
   double t0 = cd_history_t0(h), t1 = cd_history_t1(h);
-  if (!(t >= t0 && t <= t1))
-    return cd_fail(err, CD_EINVAL, "t must be within the history's [%g, %g] s (got %g)", t0, t1, t);
-  channels_at(h, t, -1, out);
+  double slack = ulps(fmax(fabs(t0), fabs(t1)));
+  if (!(t >= t0 - slack && t <= t1 + slack))
+    return cd_fail(err, CD_EINVAL, "t must be within the history's [%.17g, %.17g] s (got %.17g)", t0, t1, t);
+  channels_at(h, fmin(fmax(t, t0), t1), -1, out);
   return CD_OK;
 }
 
@@ -480,14 +531,32 @@ int cd_history_at_angle(const cd_history *h, double phi, double *out, cd_error *
     }
     if (i > 0 && (prev < 0) != (a < 0)) {
       hctx c = {h, phi, ch, 0};
-      double t = cd_find_root(phi_minus, &c, tpt(h, i - 1), tpt(h, i));
+      double t = tpt(h, i);   /* (no root in the bracket: the sample past the angle) */
+      cd_find_root(phi_minus, &c, tpt(h, i - 1), tpt(h, i), &t);
       channels_at(h, t, -1, out);
       return CD_OK;
     }
     prev = a;
   }
-  return cd_fail(err, CD_ENOTFOUND, "the cam angle never reaches %g rad in this history (%g ... %g rad)", phi, lo,
-                 hi);
+  /* an end a few rounding errors away (2 pi n at the end of n revolutions
+     lands an ulp past phi0 + speed t_end): that end */
+  double slack = ulps(fmax(fabs(lo), fabs(hi)));
+  if (h->n > 0 && fabs(phi - lo) <= slack) {
+    for (size_t i = 0; i < h->n; i++)
+      if (cd_history_sample_channel(h, i, ch) == lo) {
+        cd_history_sample(h, i, out);
+        return CD_OK;
+      }
+  }
+  if (h->n > 0 && fabs(phi - hi) <= slack) {
+    for (size_t i = 0; i < h->n; i++)
+      if (cd_history_sample_channel(h, i, ch) == hi) {
+        cd_history_sample(h, i, out);
+        return CD_OK;
+      }
+  }
+  return cd_fail(err, CD_ENOTFOUND, "the cam angle never reaches %.17g rad in this history (%.17g ... %.17g rad)",
+                 phi, lo, hi);
 }
 
 /* The grid extremes are searched on: the points, or for exact histories a
@@ -496,14 +565,18 @@ int cd_history_at_angle(const cd_history *h, double phi, double *out, cd_error *
 static size_t search_grid(const cd_history *h, double *fine) {
   double t0 = cd_history_t0(h), t1 = cd_history_t1(h);
   *fine = 0.0;
-  if (h->exact && h->type->scan_step) {
-    double s = h->type->scan_step(h);
-    if (s > 0 && (t1 - t0) / s > (double)h->n && (t1 - t0) / s < 1e8) {
-      *fine = s;
-      return (size_t)ceil((t1 - t0) / s) + 1;
-    }
+  if (!h->type->scan_step || !(h->exact || h->npiece)) return h->n;
+  double s = h->type->scan_step(h);
+  if (!(s > 0 && (t1 - t0) / s > (double)h->n && (t1 - t0) / s < 1e8)) return h->n;
+  if (!h->exact) {
+    /* an integrated run's points do for any spacing up to four scan steps
+       (a quarter of the cam's shortest feature); coarser ones, the grid */
+    double widest = 0.0;
+    for (size_t i = 1; i < h->n; i++) widest = fmax(widest, tpt(h, i) - tpt(h, i - 1));
+    if (!(widest > 4.0 * s * (1.0 + 1e-9))) return h->n;
   }
-  return h->n;
+  *fine = s;
+  return (size_t)ceil((t1 - t0) / s) + 1;
 }
 
 static double grid_t(const cd_history *h, double fine, size_t i, size_t ngrid) {
@@ -562,7 +635,7 @@ void cd_history_extremes(const cd_history *h, const int *ch, int nch, double *vm
                          double *tmin) {
   double fine;
   size_t ngrid = search_grid(h, &fine);
-  if (fine <= 0 || !h->type->channel_states || nch > 64 || (size_t)h->dim * CD_STATE_BLOCK > STATE_VALUES ||
+  if (fine <= 0 || !h->exact || !h->type->channel_states || nch > 64 || (size_t)h->dim * CD_STATE_BLOCK > STATE_VALUES ||
       (size_t)h->naux * CD_STATE_BLOCK > STATE_VALUES) {
     for (int k = 0; k < nch; k++) {
       cd_history_extreme(h, ch[k], +1, &vmax[k], &tmax[k]);
