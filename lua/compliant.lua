@@ -104,6 +104,11 @@ local function compliant_story(h)
           fmt.num((ts - knock.t) * 1e3, 2), lash > 0 and "the lash closed" or "the rocker closed on the valve")
       end
     end
+    if cause == "" then   -- the gas force's doing (lua/design.lua)
+      local s = h:at(ts)
+      local gas = internal.gas_lift_note(h:model():train(), h:measure("separation.phi"), s.omega, s.alpha)
+      if gas then cause = " (" .. gas .. ")" end
+    end
     add(string.format("  ! the valve floats: the follower left the cam at t = %s ms, φ = %s%s, %s in all",
       fmt.num(ts * 1e3, 4), deg(h:measure("separation.phi")), cause,
       times(#by["cam.separation"], "separation")))

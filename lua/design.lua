@@ -157,6 +157,108 @@ function camdyn.overlap(intake, exhaust, opts)
     separation = wrap(i.centre - e.centre), check = i.check, intake = i, exhaust = e}, Overlap)
 end
 
+---------------------------------------------------------------- gas force
+-- camdyn.gas_force{crank = {...}, pressure = {...}, area = A, back = p0,
+-- tdc = phi, four_stroke = true} or {file = "p.csv", angle = "deg", pressure =
+-- "bar", area = A, ...} or {crank_force = function(theta)}: the force the
+-- cylinder's gas puts on a valve as a function of the cam angle, for a
+-- train's gas_force. The gas pushes a poppet valve onto its seat with
+-- (p_cylinder - p_port) A; the crank angle theta = k (phi - tdc), k = 2 in a
+-- four-stroke engine, theta = 0 at the top dead centre the table starts from.
+local pressure_units = {Pa = 1, kPa = 1e3, MPa = 1e6, bar = 1e5, psi = 6894.757293168}
+
+local function interp(xs, ys, period)
+  local n = #xs
+  return function(x)
+    x = xs[1] + (x - xs[1]) % period
+    -- binary search for the interval, wrapping past the last point to the first + period
+    local lo, hi = 1, n
+    if x >= xs[n] then
+      local x0, x1 = xs[n], xs[1] + period
+      return ys[n] + (ys[1] - ys[n]) * (x - x0) / (x1 - x0)
+    end
+    while hi - lo > 1 do
+      local mid = (lo + hi) // 2
+      if xs[mid] <= x then lo = mid else hi = mid end
+    end
+    return ys[lo] + (ys[hi] - ys[lo]) * (x - xs[lo]) / (xs[hi] - xs[lo])
+  end
+end
+
+function camdyn.gas_force(def)
+  local fname = "camdyn.gas_force"
+  def = check_opts(def, fname, {crank = true, pressure = true, area = true, back = true, tdc = true,
+    four_stroke = true, file = true, angle = true, columns = true, crank_force = true})
+  local k = def.four_stroke == false and 1 or 2
+  if def.four_stroke ~= nil and type(def.four_stroke) ~= "boolean" then fail(fname, "four_stroke must be true or false") end
+  local tdc = def.tdc or 0
+  if type(tdc) ~= "number" or tdc ~= tdc then fail(fname, "tdc must be the cam angle at the table's top dead centre, rad") end
+  local period = k * 2 * math.pi   -- one cycle of the crank
+  if def.crank_force ~= nil then
+    if type(def.crank_force) ~= "function" then fail(fname, "crank_force must be a function of the crank angle (rad) giving N") end
+    for key in pairs(def) do
+      if key ~= "crank_force" and key ~= "tdc" and key ~= "four_stroke" then
+        fail(fname, "crank_force takes tdc and four_stroke only (got %s)", key)
+      end
+    end
+    local f = def.crank_force
+    return function(phi) return f((k * (phi - tdc)) % period) end
+  end
+  local area = def.area
+  if type(area) ~= "number" or not (area > 0) or area == math.huge then
+    fail(fname, "area must be the valve head's area exposed to the gas, m² > 0, e.g. math.pi * (15*mm)^2 (got %s)",
+      tostring(def.area))
+  end
+  local back = def.back or 0
+  if type(back) ~= "number" or back ~= back then fail(fname, "back must be the port's pressure behind the valve, Pa (got %s)", tostring(def.back)) end
+  local xs, ps = {}, {}
+  if def.file ~= nil then
+    if def.crank ~= nil then fail(fname, "give file = ... or crank = {...}, not both") end
+    local au = def.angle == "deg" and math.pi / 180 or def.angle == "rad" and 1 or nil
+    if not au then fail(fname, "with file = ..., give angle = \"deg\" or \"rad\": the unit of its crank angles") end
+    local pu = type(def.pressure) == "string" and pressure_units[def.pressure] or nil
+    if not pu then fail(fname, "with file = ..., give pressure = \"bar\", \"Pa\", \"kPa\", \"MPa\" or \"psi\": the unit of its pressures") end
+    local cols = def.columns or {}
+    if type(cols) ~= "table" then fail(fname, "columns must be {angle, pressure}: numbers or header names") end
+    local a, v = internal.read_table(fname, def.file, period / au, cols[1], cols[2])
+    for i = 1, #a do xs[i], ps[i] = a[i] * au, v[i] * pu end
+  else
+    if type(def.crank) ~= "table" or type(def.pressure) ~= "table" or #def.crank ~= #def.pressure or #def.crank < 2 then
+      fail(fname, "give crank = {angles, rad} and pressure = {Pa} of one length (at least 2), or file = ..., or crank_force")
+    end
+    for i = 1, #def.crank do
+      local x, p = def.crank[i], def.pressure[i]
+      if type(x) ~= "number" or type(p) ~= "number" or x ~= x or p ~= p then
+        fail(fname, "crank[%d] and pressure[%d] must be numbers", i, i)
+      end
+      if i > 1 and not (x > xs[i - 1]) then fail(fname, "crank[%d] = %g does not come after %g: angles must increase", i, x, xs[i - 1]) end
+      xs[i], ps[i] = x, p
+    end
+    if xs[#xs] - xs[1] >= period then
+      fail(fname, "the crank angles span %.1f°, more than a cycle (%.0f°)", (xs[#xs] - xs[1]) / deg, period / deg)
+    end
+  end
+  local p = interp(xs, ps, period)
+  return function(phi) return (p(k * (phi - tdc)) - back) * area end
+end
+
+-- What a story says when the gas force is what takes the tappet off the cam:
+-- at the angle and speed where it left, the rigid train's contact force with
+-- the gas force is not positive, and without it it would be. nil otherwise.
+function internal.gas_lift_note(train, phi, omega, alpha)
+  local F = train:gas_force(phi)
+  if F == 0 then return nil end
+  local with = train:state(phi, omega, alpha or 0)["contact.force"]
+  local ok, bare = pcall(function() return train:with{gas_force = 0} end)
+  if not ok then return nil end
+  local without = bare:state(phi, omega, alpha or 0)["contact.force"]
+  if with <= 0 and without > 0 then
+    return string.format("the gas force is what lifts the tappet off the cam, %s N on the valve, without which " ..
+      "the contact force there would be %s N", fmt.num(F, 4), fmt.num(without, 4))
+  end
+  return nil
+end
+
 ---------------------------------------------------------------- polydyne
 -- camdyn.cam.polydyne{train = ct, speed = w, valve = {...}, take_up = 30*deg}
 --

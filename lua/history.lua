@@ -68,9 +68,12 @@ hist_mt.__tostring = function(h)
   end
   local lost = h.contact_lost
   if lost then
-    lines[#lines + 1] = string.format(
-      "  ! contact lost at t = %s ms, φ = %s: the spring cannot hold the tappet on the cam",
-      fmt.num(lost.t * 1e3, 4), deg(lost.phi))
+    -- the gas force's doing, when without it the contact would hold (lua/design.lua)
+    local s = h:at(lost.t)
+    local gas = internal.gas_lift_note(h:train(), lost.phi, s.omega, s.alpha)
+    local line = string.format("  ! contact lost at t = %s ms, φ = %s: %s", fmt.num(lost.t * 1e3, 4),
+      deg(lost.phi), gas or "the spring cannot hold the tappet on the cam")
+    lines[#lines + 1] = gas and fmt.wrap(line, 80, "    ") or line
   else
     lines[#lines + 1] = "  contact held (contact force ≥ 0 throughout)"
   end

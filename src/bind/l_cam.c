@@ -411,6 +411,41 @@ static int table_from_file(lua_State *L, const char *fn, double rb, const cd_fol
   return finish(L, c, cam, &err, fn);
 }
 
+/* internal.read_table(fname, path, period [, col_a, col_v]) -> angles, values:
+ * a table file's two columns as written (the caller converts units), checked
+ * as cam tables are (one period, increasing, closing); for lua/design.lua's
+ * cylinder-pressure tables. Columns are numbers or header names. */
+static int l_read_table(lua_State *L) {
+  const char *fn = luaL_checkstring(L, 1);
+  const char *path = cdL_checkpath(L, 2, fn);
+  cd_table_spec spec = {0};
+  spec.period = luaL_checknumber(L, 3);
+  for (int k = 0; k < 2; k++) {
+    int i = 4 + k;
+    if (lua_type(L, i) == LUA_TNUMBER) {
+      int c = (int)lua_tointeger(L, i);
+      if (k == 0) spec.col_angle = c; else spec.col_lift = c;
+    } else if (lua_type(L, i) == LUA_TSTRING) {
+      if (k == 0) spec.name_angle = lua_tostring(L, i); else spec.name_lift = lua_tostring(L, i);
+    }
+  }
+  size_t len;
+  const char *text = read_text(L, fn, path, &len);
+  cd_table *t = new_table_tmp(L);
+  cd_error err;
+  if (cd_table_parse(text, len, &spec, t, &err)) return cdL_error(L, fn, "%s: %s", path, err.msg);
+  int n = t->n;
+  lua_createtable(L, n, 0);
+  lua_createtable(L, n, 0);
+  for (int i = 0; i < n; i++) {
+    lua_pushnumber(L, t->angle[i]);
+    lua_rawseti(L, -3, i + 1);
+    lua_pushnumber(L, t->lift[i]);
+    lua_rawseti(L, -2, i + 1);
+  }
+  return 2;
+}
+
 /* camdyn.cam.table{angle = {...}, lift = {...}, base_radius = Rb, follower = ...}, or
  * {file = path, angle = unit, lift = unit, ...} */
 static int l_table(lua_State *L) {
@@ -857,4 +892,6 @@ void cdL_open_cam(lua_State *L, int camdyn) {
   luaL_setfuncs(L, ctors, 0);
   lua_setfield(L, camdyn, "cam");
   cdL_open_optimize(L);   /* the design side's internals (l_design.h) */
+  lua_pushcfunction(L, l_read_table);
+  cdL_set_internal(L, "read_table");
 }
