@@ -277,7 +277,8 @@ T.raises(function() train:compliant{link = {lash = 0.2}} end, "link.lash (0.2 m)
 -- and stopped there with the numbers (test_compliant_rest.lua runs a
 -- soft link that the old "twentieth of the lift" guard refused)
 T.raises(function() paper{spring = {stiffness = 5e7, preload = 8*mm}}:compliant{contact = {stiffness = 3e4}}
-  :run{speed = 100, revolutions = 0.5} end, "ct:run", "would need more than 1000000 integrator steps")
+  :run{speed = 100, revolutions = 0.5} end, "ct:run", "needed more than 1000000 integrator steps",
+  "raise max_steps")
 -- lash makes the valve float far below the rigid jump speed: the search
 -- looks below its default range rather than answer with the range's end
 do

@@ -44,12 +44,14 @@ do
   T.raises(function() free:compliant{seat = {restitution = 5e-324}} end, "train:compliant",
     "seat.restitution = 4.94066e-324 is too small to compute: below 1e-09")
   T.raises(function() free:compliant{contact = {restitution = 1e-12}} end, "contact.restitution = 1e-12 is too small")
-  -- a small restitution is a stiff damper at rest: the refusal names the cure, which works
+  -- a small restitution is a stiff damper at rest: the explicit method runs it
+  -- within its step limit (no up-front refusal), and agrees with msbdf
   local ct = paper():compliant{seat = {restitution = 0.01}}
-  T.raises(function() ct:run{speed = 3000*rpm, revolutions = 1, max_steps = 20000} end, "ct:run",
-    "seat.restitution = 0.01 damps stiffly at rest", 'method = "msbdf" integrates it')
+  local ha = ct:run{speed = 3000*rpm, revolutions = 1, max_steps = 20000}
   local hb = ct:run{speed = 3000*rpm, revolutions = 1, method = "msbdf", max_steps = 20000}
   T.ok(hb:measure("seating_velocity") > 0, "and with msbdf it runs: seats at " .. hb:measure("seating_velocity") .. " m/s")
+  T.near(ha:measure("seating_velocity"), hb:measure("seating_velocity"), 1e-5 * hb:measure("seating_velocity"),
+    "rk8pd and msbdf seat the valve at the same speed")
 end
 
 ---------------------------------------------------------------- contacts let go, dampers only dissipate

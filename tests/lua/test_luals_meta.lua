@@ -243,6 +243,10 @@ local options = {
   {"camdyn.CompliantSpringOptions", function(o) return train:compliant{spring = o} end, {}, {"camdyn.compliant"}},
   {"camdyn.DropOptions", function(o) return ct:drop(o) end, {height = 1 * mm, t_end = 1e-4}, {"ct:drop"}},
   {"camdyn.CompliantDrawOptions", function(o) return ct:draw(o) end, {text = true}, {"ct:draw"}},
+  {"camdyn.TimingOptions", function(o) return cam:timing(o) end, {}, {"cam:timing"}},
+  {"camdyn.ValveTimingOptions", function(o) return train:timing(o) end, {}, {"train:timing"}},
+  {"camdyn.ValveTimingOptions", function(o) return ct:timing(o) end, {}, {"train:timing", "ct:timing"}},
+  {"camdyn.PolydyneOptions", function(o) return camdyn.cam.polydyne(o) end, {}, {"camdyn.cam.polydyne"}},
   {"camdyn.FloatSpeedOptions", function(o) return ct:float_speed(o) end, {}, {"ct:float_speed"}},
   {"camdyn.PlotOptions", function(o) return h:plot(o) end, {"valve.z", text = true}, {"h:plot"}},
   {"camdyn.PlotOptions", function(o) return svaj:plot(o) end, {"s", text = true}, {"h:plot"}},
@@ -319,7 +323,7 @@ local builtin = {["nil"] = true, boolean = true, number = true, integer = true, 
   ["function"] = true, any = true, fun = true}
 local units = {}
 for u in ([[m|m/s|m/s²|m/s³|m/rad|m/rad²|m/rad³|rad|rad/s|rad/s²|s|kg|kg m²|N|N m|N/m|N/m^e|N s/m|Pa|J|Hz|rev|
-  ratio|count|SI|characters|rows|characters or pixels|rows or pixels]]):gmatch("[^|]+") do units[u:gsub("^%s+", "")] = true end
+  ratio|count|bytes|SI|characters|rows|characters or pixels|rows or pixels]]):gmatch("[^|]+") do units[u:gsub("^%s+", "")] = true end
 for _, d in ipairs(typed) do
   for name in d.type:gmatch("camdyn%.[%w_]+") do
     T.ok(classes[name] or aliases[name], string.format("%s:%d: the type %s is defined", META, d.line, name))

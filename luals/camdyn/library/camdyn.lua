@@ -112,14 +112,16 @@ camdyn.cam = {}
 ---@return camdyn.Cam
 function camdyn.cam.eccentric(opts) end
 
----@alias camdyn.SegmentKind "rise"|"dwell"|"return"
+---@alias camdyn.SegmentKind "rise"|"dwell"|"return"|"ramp"
 
 ---{"rise", beta, lift = h, law = "cycloidal"}, {"dwell", beta}, {"return", beta [, lift = h]}.
 ---@class (exact) camdyn.Segment
 ---@field [1] camdyn.SegmentKind
 ---@field [2] number the segment's angle beta [rad]
 ---@field lift? number a rise's lift, a return's fall (default: all the lift) [m]
----@field law? camdyn.LawName|camdyn.Law default "cycloidal"
+---@field law? camdyn.LawName|camdyn.Law|"constant_velocity"|"cosine"|"poly" default "cycloidal" (a ramp: "constant_velocity")
+---@field height? number a ramp's height above the base circle [m]
+---@field velocity? number a ramp's velocity, lift per cam angle [m/rad]
 
 ---@class (exact) camdyn.SegmentsOptions
 ---@field base_radius number the base circle's radius Rb [m]
@@ -132,10 +134,24 @@ function camdyn.cam.eccentric(opts) end
 function camdyn.cam.segments(opts) end
 
 ---@class (exact) camdyn.TableOptions
----@field angle number[] the angles, strictly increasing in [0, 2π), at least 4 [rad]
----@field lift number[] the lift at each angle [m]
+---@field angle number[]|"deg"|"rad" the angles, strictly increasing in [0, 2π), at least 4 [rad]; with `file`, their unit
+---@field lift number[]|string|number the lift at each angle [m]; with `file`, its unit ("mm", "m", "um", "in") or a factor
+---@field file? string a measured table: CSV or whitespace-separated text, a header line or none, '#' comments
+---@field columns? integer[]|string[] with `file`: the angle's and the lift's columns, by number or header name
 ---@field base_radius number the base circle's radius Rb [m]
 ---@field follower? camdyn.Follower default "flat"
+
+---@class (exact) camdyn.PolydyneOptions
+---@field train camdyn.Compliant|camdyn.Train the train the cam is for
+---@field speed number the design speed [rad/s]
+---@field valve camdyn.Cam|camdyn.Segment[] the valve's wanted lift, a program at the valve
+---@field take_up? number the angle over which the lash and the link's preload deflection are taken up, default 30° [rad]
+
+---A cam designed for one speed (polydyne): the valve follows `valve` there despite the link.
+---@param opts camdyn.PolydyneOptions
+---@return camdyn.Cam cam
+---@return table design the design table (train, valve, deviation(h), take_up_lift, ...)
+function camdyn.cam.polydyne(opts) end
 
 ---Measured lift through a periodic cubic spline.
 ---@param opts camdyn.TableOptions
@@ -188,6 +204,34 @@ function Cam:write_profile(path, n) end
 ---The cam's geometry over the revolution: pressure angle, curvature, undercut, jumps.
 ---@return camdyn.CamCheck
 function Cam:check() end
+
+---@class (exact) camdyn.TimingOptions
+---@field check? number the check lift, default 0; the industry's duration at 1 mm: 1*mm [m]
+---@field four_stroke? boolean crank angles twice the cam's, default true
+---@field tdc? number the cam angle at top dead centre; crank angles measured from it [rad]
+
+---@class (exact) camdyn.ValveTimingOptions
+---@field check? number the check lift at the valve, default 0 [m]
+---@field four_stroke? boolean crank angles twice the cam's, default true
+---@field tdc? number the cam angle at top dead centre [rad]
+---@field lash? number the lash at the valve (default: the rigid train's 0, the compliant train's link.lash) [m]
+
+---@class camdyn.Timing
+---@field open number where the lift rises through the check lift [rad]
+---@field close number where it falls back through it [rad]
+---@field duration number from opening to closing, with the rotation [rad]
+---@field centre number the lobe's centre [rad]
+---@field max_lift number [m]
+---@field max_lift_at number [rad]
+---@field open_ca number the opening in crank angle [rad]
+---@field close_ca number [rad]
+---@field duration_ca number [rad]
+---@field centre_ca number [rad]
+
+---Valve timing as engines quote it: opening, closing, duration, lobe centre.
+---@param opts? camdyn.TimingOptions
+---@return camdyn.Timing
+function Cam:timing(opts) end
 
 ---@class camdyn.CamCheck
 ---@field max_pressure_angle number [rad]
@@ -301,6 +345,7 @@ function camdyn.valvetrain(opts) end
 ---@field step? number the output spacing [s]
 ---@field step_angle? number the output spacing as a cam angle [rad]
 ---@field max_samples? integer default 10000000 [count]
+---@field max_bytes? number the most memory the history may take [bytes]
 
 ---@class camdyn.Train
 local Train = {}
@@ -324,6 +369,11 @@ function Train:jump_speed() end
 ---@field phi? number the worked instant's cam angle, default 120° [rad]
 ---@field speed? number its speed, default 3000 rpm [rad/s]
 ---@field alpha? number its angular acceleration, default 0 [rad/s²]
+
+---The timing at the valve: the valve's lift r y − lash crosses the check lift.
+---@param opts? camdyn.ValveTimingOptions
+---@return camdyn.Timing
+function Train:timing(opts) end
 
 ---Prints the equation of motion with this train's numbers.
 ---@param opts? camdyn.ExplainOptions
@@ -482,6 +532,11 @@ function Compliant:draw(opts) end
 ---@return number speed math.huge if it does not float up to `to` [rad/s]
 ---@return number phi [rad]
 function Compliant:float_speed(opts) end
+
+---The timing at the valve with the train's own lash.
+---@param opts? camdyn.ValveTimingOptions
+---@return camdyn.Timing
+function Compliant:timing(opts) end
 
 ---@class camdyn.Mode
 ---@field f number the natural frequency [Hz]
@@ -857,6 +912,20 @@ function Series:csv(path, names) end
 ---@param opts camdyn.SweepOptions
 ---@return camdyn.SweepResult
 function camdyn.sweep(opts) end
+
+---Two cams (or trains) on one crank: the valves' overlap and the lobe separation.
+---@param intake camdyn.Cam|camdyn.Train|camdyn.Compliant
+---@param exhaust camdyn.Cam|camdyn.Train|camdyn.Compliant
+---@param opts? camdyn.TimingOptions
+---@return {overlap: number, overlap_cam: number, separation: number, intake: camdyn.Timing, exhaust: camdyn.Timing}
+function camdyn.overlap(intake, exhaust, opts) end
+
+---The largest |z − z_w| of a run's valve.z from a wanted valve lift, and the cam angle where.
+---@param h camdyn.History
+---@param valve camdyn.Cam the wanted valve lift
+---@return number deviation [m]
+---@return number phi [rad]
+function camdyn.deviation(h, valve) end
 
 ---n evenly spaced values from a to b, both included.
 ---@param a number [SI]
