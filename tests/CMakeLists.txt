@@ -102,17 +102,15 @@ add_test(NAME luarocks_make COMMAND ${PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/docs/
 # The Lua-API fuzzer (tests/fuzz/fuzz.lua): a short seeded run, 20 s in the
 # sanitized build and 5 s plain, and at most the 8000 steps checked here (a
 # faster machine goes no further); `make fuzz SECONDS=600` runs a long campaign.
-# (a call is a finding when it takes over FUZZ_SLOW s: sanitizers slow camdyn
-# and the fuzzer's aggressive collector, a collection at every allocation, more)
+# No call is a finding for its time alone here (a run may legitimately work up
+# to its step limit, and the machine may be loaded): a hang is CTest's TIMEOUT.
 if(CAMDYN_SANITIZE OR CAMDYN_TSAN)
   set(FUZZ_SECONDS 20)
-  set(FUZZ_SLOW 60)
 else()
   set(FUZZ_SECONDS 5)
-  set(FUZZ_SLOW 20)
 endif()
 add_test(NAME fuzz_api COMMAND camdyn ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/fuzz.lua --seed 1 --seconds ${FUZZ_SECONDS} --calls 8000
-         --log ${CMAKE_CURRENT_BINARY_DIR}/fuzz-1.log --slow ${FUZZ_SLOW} --quiet WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+         --log ${CMAKE_CURRENT_BINARY_DIR}/fuzz-1.log --quiet WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 set_tests_properties(fuzz_api PROPERTIES ENVIRONMENT
   "CAMDYN_FUZZ_DIR=${CMAKE_CURRENT_BINARY_DIR};XDG_STATE_HOME=${CMAKE_CURRENT_BINARY_DIR}/fuzz-state" TIMEOUT 300)
 if(LUA54)

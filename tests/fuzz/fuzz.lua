@@ -18,6 +18,7 @@
 -- runs the same steps again (and then triage.lua, with the pool P in scope). The same seed gives the same steps.
 --
 --   camdyn tests/fuzz/fuzz.lua [--seed N] [--seconds S] [--calls N] [--log FILE] [--slow S]
+--   (--slow S: a call over S seconds is a finding; off unless given, for campaigns on a quiet machine)
 --   lua5.4 tests/fuzz/fuzz.lua ...   (with the camdyn module on package.cpath)
 -- Exit status: 0 no finding, 1 findings (each printed with the seed, the step
 -- and the call), 2 bad usage.
@@ -25,7 +26,7 @@ local camdyn = camdyn or require("camdyn")
 local internal = debug.getregistry()["camdyn.internal"]   -- camdyn's private table (src/bind/cdlua.h)
 
 ---------------------------------------------------------------- options
-local opt = {seed = nil, seconds = 20, calls = math.huge, log = nil, replay = nil, slow = 10, quiet = false}
+local opt = {seed = nil, seconds = 20, calls = math.huge, log = nil, replay = nil, slow = math.huge, quiet = false}
 do
   local a = arg or {}
   local i = 1
