@@ -247,6 +247,8 @@ local options = {
   {"camdyn.ValveTimingOptions", function(o) return train:timing(o) end, {}, {"train:timing"}},
   {"camdyn.ValveTimingOptions", function(o) return ct:timing(o) end, {}, {"train:timing", "ct:timing"}},
   {"camdyn.PolydyneOptions", function(o) return camdyn.cam.polydyne(o) end, {}, {"camdyn.cam.polydyne"}},
+  {"camdyn.GasForceOptions", function(o) return camdyn.gas_force(o) end, {}, {"camdyn.gas_force"}},
+  {"camdyn.OptimizeOptions", function(o) return camdyn.optimize(o) end, {}, {"camdyn.optimize"}},
   {"camdyn.FloatSpeedOptions", function(o) return ct:float_speed(o) end, {}, {"ct:float_speed"}},
   {"camdyn.PlotOptions", function(o) return h:plot(o) end, {"valve.z", text = true}, {"h:plot"}},
   {"camdyn.PlotOptions", function(o) return svaj:plot(o) end, {"s", text = true}, {"h:plot"}},

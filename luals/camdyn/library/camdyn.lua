@@ -927,6 +927,60 @@ function camdyn.overlap(intake, exhaust, opts) end
 ---@return number phi [rad]
 function camdyn.deviation(h, valve) end
 
+---@class (exact) camdyn.GasForceOptions
+---@field crank? number[] crank angles of the pressure table, increasing, within one cycle [rad]
+---@field pressure? number[]|string cylinder pressures at them [Pa]; with `file`: their unit, "bar", "Pa", "kPa", "MPa" or "psi"
+---@field area? number the valve head's area exposed to the gas, m² [SI]
+---@field back? number the port's pressure behind the valve, default 0 (gauge pressures) [Pa]
+---@field tdc? number the cam angle where the table's crank angle is 0, default 0 [rad]
+---@field four_stroke? boolean crank angle = 2 cam angle (true, default) or = cam angle
+---@field file? string a pressure table file (CSV or whitespace, header, comments)
+---@field angle? "deg"|"rad" with `file`: the unit of its crank angles
+---@field columns? integer[]|string[] with `file`: the angle's and the pressure's columns
+---@field crank_force? fun(theta: number): number the force as a function of the crank angle [N]
+
+---The gas force on a valve as a function of the cam angle, for a train's gas_force.
+---@param opts camdyn.GasForceOptions
+---@return fun(phi: number): number force closing the valve [N]
+function camdyn.gas_force(opts) end
+
+---@alias camdyn.Constraint string|{[1]: fun(h: camdyn.History|table): number, [2]: ">="|"<=", [3]: number}
+
+---@class (exact) camdyn.OptimizeOptions
+---@field model? camdyn.Train|camdyn.Compliant|fun(p: table<string, number>): (camdyn.Train|camdyn.Compliant) none: a closed-form problem in p
+---@field vary table<string, number[]> each variable's bounds {lo, hi} [SI]
+---@field run? table|fun(p: table<string, number>): table the run's options
+---@field minimize? string|fun(h: camdyn.History|table<string, number>): number a measure, or a function of the history (of p without a model)
+---@field maximize? string|fun(h: camdyn.History|table<string, number>): number
+---@field subject_to? camdyn.Constraint[] "measure >= number", "measure <= number", or {function, ">=", number}
+---@field start? table<string, number> a start that meets every constraint
+---@field grid? integer points per variable of the first stage, 0 for none [count]
+---@field max_evals? integer default 200 [count]
+---@field xtol? number the step, a fraction of each range, below which the search stops, default 1e-4 [ratio]
+---@field threads? integer the grid's, default every core [count]
+---@field progress? boolean a progress line on a terminal, default true
+
+---@class camdyn.OptimizeResult
+---@field x table<string, number> the optimum
+---@field f number its objective [SI]
+---@field feasible boolean
+---@field constraints {text: string, value: number, bound: number, margin: number}[]
+---@field evals integer evaluations made [count]
+---@field grid_evals integer of them on the grid [count]
+---@field history table[] each evaluation: p, f, values, feasible, error
+---@field failed integer runs that failed [count]
+---@field first_error? string
+---@field stop "converged"|"max_evals"|"stopped"|"failed"
+---@field interrupted boolean Ctrl-C: the best so far
+---@field plot fun(self: camdyn.OptimizeResult, opts?: table) the objective and the best so far against the evaluation
+---@field series fun(self: camdyn.OptimizeResult): camdyn.Series the evaluations as a series
+---@field csv fun(self: camdyn.OptimizeResult, path: string): string every evaluation, written atomically
+
+---The best design within bounds and constraints: a grid on every core, then NLopt's COBYLA.
+---@param opts camdyn.OptimizeOptions
+---@return camdyn.OptimizeResult
+function camdyn.optimize(opts) end
+
 ---n evenly spaced values from a to b, both included.
 ---@param a number [SI]
 ---@param b number [SI]
