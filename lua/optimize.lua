@@ -181,6 +181,7 @@ function camdyn.optimize(def)
     end
   end
   local show = def.progress ~= false and internal.isatty(2)
+  local t0, shown_at, drawn = internal.now(), 0, false
 
   -- one evaluation's values: objective, then each constraint (as measured)
   local measures, mindex = {}, {}
@@ -334,9 +335,14 @@ function camdyn.optimize(def)
       max_evals = math.max(1, max_evals - #history), step = 0.5 / math.max(per - 1, 2),
       eval = function(x)
         local e = evaluate({point(x)}, 1)[1]
-        if show then
-          io.stderr:write(string.format("\r  optimize: %d evaluations, best %s%s ", #history,
-            best and fmtv(sense == "max" and -best.f or best.f) or "-", best and best.feasible and "" or " (infeasible)"))
+        -- like a study's bar: on a terminal, once the search has taken a second, five times a second
+        local now = internal.now()
+        if show and now - t0 >= 1 and now - shown_at >= 0.2 then
+          shown_at = now
+          io.stderr:write(string.format("\r  optimize: %d evaluations, best %s%s, %.1f s ", #history,
+            best and fmtv(sense == "max" and -best.f or best.f) or "-", best and best.feasible and "" or " (infeasible)",
+            now - t0))
+          drawn = true
         end
         if better(e, best) then best = e end
         if e.error then return nil end
@@ -347,7 +353,7 @@ function camdyn.optimize(def)
         end
         return e.f, c
       end}
-    if show then io.stderr:write("\n") end
+    if drawn then io.stderr:write("\n") end
     if stop_err then
       if is_interrupt(stop_err) then result.interrupted = true else error(stop_err, 0) end
     end
