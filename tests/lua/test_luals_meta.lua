@@ -221,6 +221,13 @@ local options = {
   {"camdyn.FnOptions", function(o) return camdyn.cam.fn(o) end, {lift = function() return 0 end, base_radius = 20 * mm},
     {"camdyn.cam.fn"}},
   {"camdyn.SvajOptions", function(o) return cam:svaj(o) end, {speed = 100}, {"cam:svaj"}},
+  {"camdyn.CheckOptions", function(o) return cam:check(o) end, {}, {"cam:check"}},
+  {"camdyn.TimingOptions", function(o) return cam:timing(o) end, {}, {"cam:timing"}},
+  {"camdyn.TimingOptions", function(o) return camdyn.overlap(cam, cam, o) end, {}, {"cam:timing"}},
+  {"camdyn.ValveTimingOptions", function(o) return train:timing(o) end, {}, {"train:timing", "cam:timing"}},
+  {"camdyn.ValveTimingOptions", function(o) return ct:timing(o) end, {}, {"train:timing", "cam:timing"}},
+  {"camdyn.PolydyneOptions", function(o) return camdyn.cam.polydyne(o) end, {train = ct, speed = 100},
+    {"camdyn.cam.polydyne"}},
   {"camdyn.DrawOptions", function(o) return cam:plot(o) end, {text = true}, {"cam:plot"}},
   {"camdyn.ValvetrainOptions", function(o) return camdyn.valvetrain(o) end, p, {"camdyn.valvetrain"}},
   {"camdyn.ValvetrainOptions", function(o) return train:with(o) end, {}, {"camdyn.valvetrain"}},
@@ -327,7 +334,7 @@ for _, d in ipairs(typed) do
   -- a number (not a list of them, not inside a function's signature) says its unit
   local plain = d.type:gsub("fun%b()", ""):gsub(":%s*[%w_.|]+", "")
   if plain:match("%f[%w_]number%f[^%w_]") or plain:match("%f[%w_]integer%f[^%w_]") then
-    if not plain:match("number%[%]") and not plain:match("integer%[%]") and not plain:match("^table<")
+    if not plain:match("number%[%]") and not plain:match("integer%[%]") and not plain:match("%[%]$") and not plain:match("^table<")
         and not plain:match("^{") then
       local u = d.text:match("%[([^%]]+)%]")
       T.ok(u and units[u] or d.text:match("in the channel's") or d.text:match("in the measure's"),

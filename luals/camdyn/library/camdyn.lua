@@ -112,14 +112,18 @@ camdyn.cam = {}
 ---@return camdyn.Cam
 function camdyn.cam.eccentric(opts) end
 
----@alias camdyn.SegmentKind "rise"|"dwell"|"return"
+---@alias camdyn.SegmentKind "rise"|"dwell"|"return"|"ramp"
+---@alias camdyn.RampLaw "constant_velocity"|"cosine"|"poly"
 
----{"rise", beta, lift = h, law = "cycloidal"}, {"dwell", beta}, {"return", beta [, lift = h]}.
+---{"rise", beta, lift = h, law = "cycloidal"}, {"dwell", beta}, {"return", beta [, lift = h]},
+---{"ramp", beta, height = h, velocity = v, law = "constant_velocity"} right before a rise or after a return.
 ---@class (exact) camdyn.Segment
 ---@field [1] camdyn.SegmentKind
 ---@field [2] number the segment's angle beta [rad]
----@field lift? number a rise's lift, a return's fall (default: all the lift) [m]
----@field law? camdyn.LawName|camdyn.Law default "cycloidal"
+---@field lift? number a rise's lift (above its ramp), a return's fall (default: all the lift) [m]
+---@field law? camdyn.LawName|camdyn.Law|camdyn.RampLaw default "cycloidal" ("constant_velocity" for a ramp)
+---@field height? number a ramp's height above the base circle [m]
+---@field velocity? number a ramp's velocity where it meets the flank, lift per cam angle [m/rad]
 
 ---@class (exact) camdyn.SegmentsOptions
 ---@field base_radius number the base circle's radius Rb [m]
@@ -132,12 +136,14 @@ function camdyn.cam.eccentric(opts) end
 function camdyn.cam.segments(opts) end
 
 ---@class (exact) camdyn.TableOptions
----@field angle number[] the angles, strictly increasing in [0, 2π), at least 4 [rad]
----@field lift number[] the lift at each angle [m]
+---@field angle number[]|string|number the angles [rad], strictly increasing; with `file`, their column's unit ("deg", "rad" or a factor to SI)
+---@field lift number[]|string|number the lift at each angle [m]; with `file`, its column's unit ("mm", "m", "cm", "um", "in" or a factor)
 ---@field base_radius number the base circle's radius Rb [m]
 ---@field follower? camdyn.Follower default "flat"
+---@field file? string read the points from this text file (CSV, tabs or spaces; a header or none; # comments)
+---@field columns? (integer|string)[] the file's two columns, by number or by the header's names, default {1, 2}
 
----Measured lift through a periodic cubic spline.
+---Measured lift through a periodic cubic spline (the points given, or read from a file).
 ---@param opts camdyn.TableOptions
 ---@return camdyn.Cam
 function camdyn.cam.table(opts) end
@@ -185,9 +191,14 @@ function Cam:surface(n) end
 ---@return string path
 function Cam:write_profile(path, n) end
 
----The cam's geometry over the revolution: pressure angle, curvature, undercut, jumps.
+---@class (exact) camdyn.CheckOptions
+---@field lash? number the lash at the follower, for where each ramp takes it up [m]
+---@field speed? number the cam's speed, for the speed the lash closes at [rad/s]
+
+---The cam's geometry over the revolution: pressure angle, curvature, undercut, jumps, ramps.
+---@param opts? camdyn.CheckOptions
 ---@return camdyn.CamCheck
-function Cam:check() end
+function Cam:check(opts) end
 
 ---@class camdyn.CamCheck
 ---@field max_pressure_angle number [rad]
@@ -209,7 +220,21 @@ function Cam:check() end
 ---@field face_max? number [m]
 ---@field jumps {angle: number, what: string, left: number, right: number}[] lift, velocity or acceleration jumps at segment boundaries
 ---@field infinite_jerk boolean a jump exists
+---@field ramps? camdyn.Ramp[] a program's ramps
 ---@field note? string
+
+---@class camdyn.Ramp
+---@field segment integer the ramp's segment [count]
+---@field kind "opening"|"closing"
+---@field law camdyn.RampLaw
+---@field from number [rad]
+---@field to number [rad]
+---@field height number [m]
+---@field velocity number [m/rad]
+---@field lash_at? number where the lift reaches the lash (cam:check{lash = l}) [rad]
+---@field lash_velocity? number y' there [m/rad]
+---@field lash_on_ramp? boolean false when the lash closes on the flank
+---@field meet_speed? number y' ω there, with `speed` [m/s]
 
 ---@class (exact) camdyn.SvajOptions
 ---@field speed number the cam's constant speed [rad/s]
@@ -252,6 +277,84 @@ function Cam:info() end
 ---The table the cam was built from.
 ---@return table
 function Cam:params() end
+
+---@class (exact) camdyn.TimingOptions
+---@field check? number the check lift the timing is measured at, default 0 (the base circle) [m]
+---@field four_stroke? boolean crank angles twice the cam's (default true)
+---@field tdc? number the cam angle at the cycle's top dead centre: crank angles measured from it [rad]
+
+---@class (exact) camdyn.ValveTimingOptions
+---@field check? number the check lift at the valve, default 0 [m]
+---@field lash? number the lash at the valve (a compliant train: its link.lash) [m]
+---@field four_stroke? boolean crank angles twice the cam's (default true)
+---@field tdc? number the cam angle at top dead centre [rad]
+
+---@class camdyn.Timing
+---@field open number where the lift rises through the check lift [rad]
+---@field close number where it falls back through it [rad]
+---@field duration number from opening to closing, with the rotation [rad]
+---@field centre number the lobe's centre [rad]
+---@field max_lift number [m]
+---@field max_lift_at number [rad]
+---@field open_velocity number y' at opening [m/rad]
+---@field close_velocity number y' at closing [m/rad]
+---@field open_ca number in crank angle [rad]
+---@field close_ca number [rad]
+---@field duration_ca number [rad]
+---@field centre_ca number [rad]
+---@field max_lift_at_ca number [rad]
+---@field crank_factor number crank angle per cam angle (2 in a four-stroke engine) [ratio]
+---@field check number the check lift [m]
+
+---Valve timing as engines quote it, at a check lift.
+---@param opts? camdyn.TimingOptions
+---@return camdyn.Timing
+function Cam:timing(opts) end
+
+---@class camdyn.Overlap
+---@field overlap number the crank angle while both valves are open above the check lift [rad]
+---@field overlap_cam number the same in cam angle [rad]
+---@field separation number the lobe separation angle, exhaust centre to intake centre [rad]
+---@field check number [m]
+---@field intake camdyn.Timing
+---@field exhaust camdyn.Timing
+
+---Two cams (or trains, timed at the valve) on one crank: their overlap and lobe separation.
+---@param intake camdyn.Cam|camdyn.Train|camdyn.Compliant
+---@param exhaust camdyn.Cam|camdyn.Train|camdyn.Compliant
+---@param opts? camdyn.TimingOptions
+---@return camdyn.Overlap
+function camdyn.overlap(intake, exhaust, opts) end
+
+---@class (exact) camdyn.PolydyneOptions
+---@field train camdyn.Compliant|camdyn.Train the train it is designed for (its link, lash, valve mass, spring, ratio)
+---@field speed number the design speed [rad/s]
+---@field valve camdyn.Segment[]|camdyn.Cam the valve's wanted lift z_w(φ), a program at the valve
+---@field take_up? number the dwell taken to take up the lash and the link's deflection, default 30° [rad]
+
+---@class camdyn.PolydyneDesign
+---@field train camdyn.Compliant the compliant train on the new cam
+---@field valve camdyn.Cam the wanted valve lift as a cam
+---@field deviation fun(h: camdyn.History): number, number the largest |z − z_w| of a run (m) and where (rad)
+---@field take_up_lift number y0, the lift that takes up lash and deflection [m]
+---@field take_up number [rad]
+---@field speed number [rad/s]
+---@field link number the link's stiffness [N/m]
+---@field lash number [m]
+---@field ratio number l2/l1 [ratio]
+
+---A cam designed for one speed (polydyne): at `speed` the valve follows `valve` despite the elastic link.
+---@param opts camdyn.PolydyneOptions
+---@return camdyn.Cam cam
+---@return camdyn.PolydyneDesign design
+function camdyn.cam.polydyne(opts) end
+
+---The largest |z − z_w| of a run's valve.z from a wanted valve lift, and where.
+---@param h camdyn.History
+---@param valve camdyn.Cam a cam whose lift is the valve's
+---@return number deviation [m]
+---@return number phi [rad]
+function camdyn.deviation(h, valve) end
 
 ---------------------------------------------------------------- trains
 
@@ -301,6 +404,7 @@ function camdyn.valvetrain(opts) end
 ---@field step? number the output spacing [s]
 ---@field step_angle? number the output spacing as a cam angle [rad]
 ---@field max_samples? integer default 10000000 [count]
+---@field max_bytes? integer the bytes its history may take, default a quarter of the memory [count]
 
 ---@class camdyn.Train
 local Train = {}
@@ -420,6 +524,11 @@ function Train:gas_force(phi) end
 ---@return camdyn.Cam
 function Train:cam() end
 
+---The timing at the valve: the cam's lift crosses (check + lash)/r.
+---@param opts? camdyn.ValveTimingOptions
+---@return camdyn.Timing
+function Train:timing(opts) end
+
 ---------------------------------------------------------------- compliant trains
 
 ---The compliant valve train built from a rigid one: masses apart on contacts that can open (float, seat bounce, lash, surge).
@@ -522,6 +631,11 @@ function Compliant:params() end
 ---The rigid train it was built from.
 ---@return camdyn.Train
 function Compliant:train() end
+
+---The timing at the valve with the train's own link.lash.
+---@param opts? camdyn.ValveTimingOptions
+---@return camdyn.Timing
+function Compliant:timing(opts) end
 
 ---------------------------------------------------------------- histories
 
