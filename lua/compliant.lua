@@ -1,7 +1,7 @@
 -- camdyn.compliant: the Lua side of the compliant valve train: its summary
 -- (print(ct)), the units of its channels, the story a compliant run's summary
 -- tells in words (float, seating, bounces, lash knocks, coil bind:
--- internal.compliant_story, which history.lua's summary calls) and ct:modes()
+-- internal.compliant_story, which history.lua's summary calls) and ct:modes{}
 -- as a table. ct:draw is in draw.lua.
 local camdyn, internal = ...
 local T = internal.types
@@ -41,11 +41,21 @@ ct_mt.__tostring = function(ct)
     string.format("  %s, preload %s%s", spring, mm(p.spring.preload or 0),
       s.coil_bind > 0 and (", coil bind at " .. mm(s.coil_bind)) or ""),
   }
+  -- the natural frequencies: with the valve open first (those ring during
+  -- a lift, where float happens), then on its seat
   local ok, modes = pcall(ct.modes, ct)
   if ok then
-    local f = {}
-    for i = 1, math.min(#modes, 4) do f[i] = fmt.num(modes[i].f, 4) end
-    lines[#lines + 1] = "  natural frequencies " .. table.concat(f, ", ") .. " Hz" .. (#modes > 4 and ", ..." or "")
+    local f = {open = {}, closed = {}}
+    for _, m in ipairs(modes) do table.insert(f[m.seat], m.f) end
+    for _, seat in ipairs{"open", "closed"} do
+      local list = {}
+      for i = 1, math.min(#f[seat], 4) do list[i] = fmt.num(f[seat][i], 4) end
+      if #list > 0 then
+        lines[#lines + 1] = fmt.wrap((seat == "open" and "  natural frequencies, valve open (these ring during a lift): "
+          or "  natural frequencies, valve on its seat: ") .. table.concat(list, ", ") .. " Hz" ..
+          (#f[seat] > 4 and ", ..." or ""), 80, "    ")
+      end
+    end
   end
   return table.concat(lines, "\n")
 end
@@ -90,7 +100,8 @@ local function compliant_story(h)
     -- the valve moves, not a coil of a finely divided spring; no modes, as
     -- for a Hertzian link with lash, or a closed model: nothing said)
     local ok, modes = false, nil
-    if knock and terms then ok, modes = pcall(function() return h:model():modes() end) end
+    -- (the take-up's knock rings the valve on its seat, where it is then)
+    if knock and terms then ok, modes = pcall(function() return h:model():modes{seat = "closed"} end) end
     if ok then
       local fmax = 0
       for _, m in ipairs(modes) do
@@ -136,20 +147,21 @@ end
 internal.compliant_story = compliant_story
 
 ---------------------------------------------------------------- modes
--- ct:modes(): a list of {f, shape}; printed in the REPL as a table.
+-- ct:modes{seat = ...}: a list of {f, seat, shape}; printed in the REPL as a
+-- table, each mode labelled with where the valve is.
 local Modes = {__name = "camdyn.Modes"}
 Modes.__tostring = function(list)
-  local lines = {"  mode      f [Hz]   tappet    valve   spring (coils from the retainer)"}
+  local lines = {"  mode    f [Hz]  valve   tappet   valve  spring (coils from the retainer)"}
   for i, m in ipairs(list) do
     local sp = {}
     for j = 1, math.min(#m.shape.spring, 6) do sp[j] = string.format("%5.2f", m.shape.spring[j]) end
     if #m.shape.spring > 6 then sp[#sp + 1] = "…" end
-    lines[#lines + 1] = string.format("  %4d  %10s  %7.3f  %7.3f   %s", i, fmt.num(m.f, 5), m.shape.tappet,
-      m.shape.valve, table.concat(sp, " "))
+    lines[#lines + 1] = string.format("  %4d  %8s  %-6s  %6.3f  %6.3f  %s", i, fmt.num(m.f, 5),
+      m.seat == "open" and "open" or "seated", m.shape.tappet, m.shape.valve, table.concat(sp, " "))
   end
   return table.concat(lines, "\n")
 end
 local c_modes = ct_mt.__index.modes
-function ct_mt.__index.modes(ct)
-  return setmetatable(c_modes(ct), Modes)
+function ct_mt.__index.modes(ct, opts)
+  return setmetatable(c_modes(ct, opts), Modes)
 end

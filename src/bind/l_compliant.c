@@ -92,7 +92,7 @@ static void read_law(lua_State *L, int opts, const char *fn, const char *name, c
  * camdyn.compliant(train, {...}) is the same function. */
 static int l_compliant(lua_State *L) {
   static const char *const keys[] = {"contact", "link", "seat", "spring", NULL};
-  static const char *const spring_keys[] = {"mass", "elements", "damping_ratio", "coil_bind", NULL};
+  static const char *const spring_keys[] = {"mass", "elements", "damping_ratio", "travel_to_solid", "coil_bind", NULL};
   const char *fn = "train:compliant";
   cdL_checktrain(L, 1);
   if (lua_isnoneornil(L, 2)) {
@@ -114,7 +114,17 @@ static int l_compliant(lua_State *L) {
       cdL_error(L, fn, "spring.elements must be a whole number from 0 to 100 (got %f)", e);
     d.elements = (int)e;
     d.spring_damping_ratio = field(L, s, fn, "spring", "damping_ratio", d.spring_damping_ratio);
+    /* coil bind as engineers give it: the travel to solid from the installed
+       (valve closed) height, the valve lift at which the coils close up;
+       coil_bind is its older name, the same length */
+    int given = (lua_getfield(L, s, "travel_to_solid") != LUA_TNIL) + (lua_getfield(L, s, "coil_bind") != LUA_TNIL);
+    lua_pop(L, 2);
+    if (given == 2) cdL_error(L, fn, "give spring.travel_to_solid or spring.coil_bind (its older name), not both");
     d.coil_bind = field(L, s, fn, "spring", "coil_bind", 0.0);
+    d.coil_bind = field(L, s, fn, "spring", "travel_to_solid", d.coil_bind);
+    if (given && !(d.coil_bind > 0))
+      cdL_error(L, fn, "spring.travel_to_solid must be > 0 m: the valve's lift from its seat at which the coils bind "
+                "(installed height minus solid height) (got %f)", d.coil_bind);
     lua_pop(L, 1);
   }
   cdL_handle *h = cdL_handle_new(L, CD_COMPLIANT_MT, 2, compliant_free);
@@ -157,10 +167,12 @@ static void read_solver(lua_State *L, int idx, const char *fn, cd_run_def *r) {
 }
 
 /* ct:float_speed{from = w0, to = w1, scan = 12, tolerance = 1*rpm,
- * revolutions = 2, rtol, atol, method} -> speed (rad/s), phi */
+ * revolutions = 2, step_angle = 0.5*deg, rtol, atol, method, max_steps}
+ * -> speed (rad/s), phi (unwrapped), {{speed, floats, phi}, ...} */
 static int ct_float_speed(lua_State *L) {
-  static const char *const keys[] = {"from", "to", "scan", "tolerance", "revolutions", "rtol", "atol", "method",
-                                     "max_steps", NULL};
+  static const char *const keys[] = {"from", "to", "scan", "tolerance", "revolutions", "step_angle", "rtol", "atol",
+                                     "method", "max_steps", NULL};
+  enum { MAXSW = 64 };
   const char *fn = "ct:float_speed";
   const cd_compliant *ct = checkct(L, 1);
   if (lua_isnoneornil(L, 2)) {
@@ -171,26 +183,47 @@ static int ct_float_speed(lua_State *L) {
   cdL_check_keys(L, 2, fn, "", keys);
   double at, wj = cd_train_jump_speed(cd_compliant_get_def(ct)->train, &at);
   if (!isfinite(wj) || !(wj > 0)) wj = 1000.0;
-  double lo = cdL_opt_number(L, 2, fn, "from", 0.5 * wj, 0);
-  double hi = cdL_opt_number(L, 2, fn, "to", 1.5 * wj, 0);
+  cd_float_def d;
+  memset(&d, 0, sizeof d);
+  d.from = cdL_opt_number(L, 2, fn, "from", 0.5 * wj, 0);
+  d.to = cdL_opt_number(L, 2, fn, "to", 1.5 * wj, 0);
   double scan = cdL_opt_number(L, 2, fn, "scan", 12, 0);
-  double tol = cdL_opt_number(L, 2, fn, "tolerance", 2.0 * CD_PI / 60.0, 0);
-  double revs = cdL_opt_number(L, 2, fn, "revolutions", 2, 0);
-  if (!(lo > 0 && hi > lo)) return cdL_error(L, fn, "needs 0 < from < to (got %f, %f rad/s)", lo, hi);
+  d.tolerance = cdL_opt_number(L, 2, fn, "tolerance", 2.0 * CD_PI / 60.0, 0);
+  d.revolutions = cdL_opt_number(L, 2, fn, "revolutions", 2, 0);
+  d.step_angle = cdL_opt_number(L, 2, fn, "step_angle", 0.5 * CD_PI / 180.0, 0);
+  if (!(d.from > 0 && d.to > d.from && d.to <= CD_MAX_SPEED))
+    return cdL_error(L, fn, "needs 0 < from < to <= %f rad/s (got %f, %f rad/s)", CD_MAX_SPEED, d.from, d.to);
   if (!(scan >= 2 && scan <= 1000 && scan == floor(scan)))
     return cdL_error(L, fn, "scan must be a whole number from 2 to 1000 (got %f)", scan);
-  if (!(tol > 0)) return cdL_error(L, fn, "tolerance must be > 0 rad/s (got %f)", tol);
-  if (!(revs > 0 && revs <= 100)) return cdL_error(L, fn, "revolutions must be in (0, 100] (got %f)", revs);
-  cd_run_def r = cd_run_def_default();
-  read_solver(L, 2, fn, &r);
-  ct = checkct(L, 1);
+  d.scan = (int)scan;
+  if (!(d.tolerance > 0)) return cdL_error(L, fn, "tolerance must be > 0 rad/s (got %f)", d.tolerance);
+  if (!(d.revolutions > 0 && d.revolutions <= 100))
+    return cdL_error(L, fn, "revolutions must be in (0, 100] (got %f)", d.revolutions);
+  if (!(d.step_angle > 0 && d.step_angle <= CD_PI / 6.0))
+    return cdL_error(L, fn, "step_angle must be in (0, 30] deg (got %f rad)", d.step_angle);
+  d.run = cd_run_def_default();
+  read_solver(L, 2, fn, &d.run);
+  cd_float_switch *sw = lua_newuserdatauv(L, sizeof(cd_float_switch) * MAXSW, 0);
+  ct = checkct(L, 1);   /* after allocating: a finalizer may have closed it */
   cd_error err;
   double phi;
-  double w = cd_compliant_float_speed(ct, lo, hi, (int)scan, tol, revs, &r, &phi, &err);
+  int nsw = 0;
+  double w = cd_compliant_float_speed(ct, &d, &phi, sw, MAXSW, &nsw, &err);
   if (w != w) return cdL_error(L, fn, "%s", err.msg);
   lua_pushnumber(L, w);
   lua_pushnumber(L, phi);
-  return 2;
+  lua_createtable(L, nsw, 0);
+  for (int i = 0; i < nsw; i++) {
+    lua_createtable(L, 0, 3);
+    lua_pushnumber(L, sw[i].speed);
+    lua_setfield(L, -2, "speed");
+    lua_pushboolean(L, sw[i].floats);
+    lua_setfield(L, -2, "floats");
+    lua_pushnumber(L, sw[i].phi);
+    lua_setfield(L, -2, "phi");
+    lua_rawseti(L, -2, i + 1);
+  }
+  return 3;
 }
 
 /* ct:drop{height = h, t_end = T, step = dt, rtol, atol, method}: the valve
@@ -204,7 +237,7 @@ static int ct_drop(lua_State *L) {
   double height = cdL_opt_number(L, 2, fn, "height", 0, 1);
   double t_end = cdL_opt_number(L, 2, fn, "t_end", 0.02, 0);
   double step = cdL_opt_number(L, 2, fn, "step", t_end / 2000.0, 0);
-  if (!(t_end > 0 && t_end <= 100)) return cdL_error(L, fn, "t_end must be in (0, 100] s (got %f)", t_end);
+  if (!(t_end >= 1e-6 && t_end <= 100)) return cdL_error(L, fn, "t_end must be from 1e-6 to 100 s (got %f)", t_end);
   cd_run_def r = cd_run_def_default();
   read_solver(L, 2, fn, &r);
   cdL_new_history(L, 1);
@@ -218,20 +251,27 @@ static int ct_drop(lua_State *L) {
   return 1;
 }
 
-/* ct:modes() -> {{f = Hz, shape = {tappet = .., valve = .., spring = {...}}}, ...} */
-static int ct_modes(lua_State *L) {
+/* Appends one set of modes (seat open or closed) to the list at the top:
+ * {f = Hz, seat = "open", shape = {tappet, valve, spring = {...}}}. Returns
+ * 0, or the kernel's status with err filled. */
+static int push_modes(lua_State *L, int seat_open, cd_error *err) {
   int n = cd_compliant_get_def(checkct(L, 1))->elements, m = 2 + n;
   double *freq = lua_newuserdatauv(L, sizeof(double) * (size_t)m, 0);
   double *shape = lua_newuserdatauv(L, sizeof(double) * (size_t)m * (size_t)m, 0);
   const cd_compliant *ct = checkct(L, 1);   /* after allocating: a finalizer may have closed it */
-  cd_error err;
-  int got = cd_compliant_modes(ct, freq, shape, m, &err);
-  if (got < 0) return cdL_error(L, "ct:modes", "%s", err.msg);
-  lua_createtable(L, m, 0);
-  for (int k = 0; k < m; k++) {
-    lua_createtable(L, 0, 2);
+  int got = cd_compliant_modes(ct, seat_open, freq, shape, m, err);
+  if (got < 0) {
+    lua_pop(L, 2);
+    return got;
+  }
+  int list = lua_gettop(L) - 2;
+  lua_Integer at = (lua_Integer)luaL_len(L, list);
+  for (int k = 0; k < got; k++) {
+    lua_createtable(L, 0, 3);
     lua_pushnumber(L, freq[k]);
     lua_setfield(L, -2, "f");
+    lua_pushstring(L, seat_open ? "open" : "closed");
+    lua_setfield(L, -2, "seat");
     lua_createtable(L, 0, 3);
     lua_pushnumber(L, shape[k * m + 0]);
     lua_setfield(L, -2, "tappet");
@@ -244,7 +284,42 @@ static int ct_modes(lua_State *L) {
     }
     lua_setfield(L, -2, "spring");
     lua_setfield(L, -2, "shape");
-    lua_rawseti(L, -2, k + 1);
+    lua_rawseti(L, list, at + k + 1);
+  }
+  lua_pop(L, 2);
+  return 0;
+}
+
+/* ct:modes{seat = "open" | "closed"} -> {{f = Hz, seat = ..., shape = {...}},
+ * ...}: with the valve off its seat (the modes that ring during a lift) or on
+ * it; both by default, the valve-open ones first, each labelled. */
+static int ct_modes(lua_State *L) {
+  static const char *const keys[] = {"seat", NULL};
+  static const char *const seats[] = {"both", "open", "closed", NULL};
+  const char *fn = "ct:modes";
+  checkct(L, 1);
+  int which = 0;
+  if (!lua_isnoneornil(L, 2)) {
+    if (!lua_istable(L, 2)) return cdL_error(L, fn, "takes {seat = \"open\" | \"closed\"} (got %s)", luaL_typename(L, 2));
+    cdL_check_keys(L, 2, fn, "", keys);
+    lua_getfield(L, 2, "seat");
+    if (!lua_isnil(L, -1)) {
+      const char *v = lua_type(L, -1) == LUA_TSTRING ? lua_tostring(L, -1) : NULL;
+      for (which = 0; v && seats[which] && strcmp(seats[which], v); which++) {}
+      if (!v || !seats[which])
+        return cdL_error(L, fn, "seat must be \"open\" (the valve off its seat, as during a lift) or \"closed\" "
+                         "(on it) (got %s)", v ? v : luaL_typename(L, -1));
+    }
+    lua_pop(L, 1);
+  }
+  lua_settop(L, 1);
+  lua_newtable(L);
+  cd_error err;
+  for (int open = 1; open >= 0; open--) {
+    if (which == (open ? 2 : 1)) continue;
+    /* both: a set that cannot be had (a Hertzian link open at rest) is left
+       out, the other kept */
+    if (push_modes(L, open, &err) < 0 && which != 0) return cdL_error(L, fn, "%s", err.msg);
   }
   return 1;
 }
@@ -281,10 +356,12 @@ static int ct_terms(lua_State *L) {
     lua_setfield(L, -2, laws[i].name);
   }
   setnum(L, "lash", d->lash);
+  setnum(L, "ramp", T.ramp);
   lua_createtable(L, 0, 4);
   setnum(L, "mass", d->spring_mass);
   setnum(L, "elements", d->elements);
   setnum(L, "damping_ratio", d->spring_damping_ratio);
+  setnum(L, "travel_to_solid", d->coil_bind);
   setnum(L, "coil_bind", d->coil_bind);
   lua_setfield(L, -2, "spring");
   return 1;

@@ -256,6 +256,15 @@ void cdL_read_run_model(lua_State *L, int idx, const char *fn, cd_run_def *out, 
       if (!(a > 0)) cdL_error(L, fn, "step_angle must be > 0 rad (got %f)", a);
       r.step = a / r.speed;
     }
+    /* what the user gave, when a speed too slow makes the times it sets
+       overflow (speed = 5e-324 said "t_end must be > 0 (got inf)") */
+    if (!has_t && !isfinite(r.t_end))
+      cdL_error(L, fn, "speed = %f rad/s is too slow for revolutions = %f: the run would last longer than any time "
+                "a double holds", r.speed, cdL_opt_number(L, idx, fn, "revolutions", 1.0, 0));
+    if (!isfinite(r.step))
+      cdL_error(L, fn, "speed = %f rad/s is too slow for the samples %s: each would be longer than any time a "
+                "double holds; give step in s", r.speed, opt_present(L, idx, "step_angle") ? "step_angle sets"
+                                                                                          : "half a degree apart");
   } else {
     if (opt_present(L, idx, "revolutions"))
       cdL_error(L, fn, "revolutions needs speed = ...; a dynamic run takes t_end");

@@ -39,6 +39,7 @@ struct cd_compliant {
   law cam, link, seat;
   int n;
   double inv_m1, inv_m2, inv_me;   /* 1/kg, for the right-hand side */
+  double ramp;          /* m of cam lift: the top of the cam's ramps (ramp_height) */
 };
 
 static const cd_model_type compliant_type;
@@ -230,6 +231,38 @@ static int check_law(const cd_contact_def *c, const char *name, int hc_ok, cd_er
   return CD_OK;
 }
 
+/* The top of a valve cam's ramps, m of cam lift: where the flank begins.
+ * A ramp is the lift's gentle start and end (0.2 to 0.4 mm at the valve, at
+ * a low, nearly constant velocity) that takes the lash up and sets the
+ * seating speed; the flank's acceleration pulse follows. Walking from the
+ * lowest lift forwards (the opening) and backwards (the closing), the ramp
+ * ends where the acceleration first reaches half its largest value: 0 for an
+ * eccentric cam (its largest acceleration is at its lowest point), a few
+ * hundredths of a millimetre for a cam without ramps, the ramp's height for
+ * one with them. The higher of the two sides. */
+static double ramp_height(const cd_cam *cam) {
+  enum { N = 7200 };
+  double c[4], ymin = HUGE_VAL, amax = -HUGE_VAL;
+  int imin = 0;
+  for (int i = 0; i < N; i++) {
+    cd_cam_eval(cam, CD_TWO_PI * i / N, c);
+    if (c[0] < ymin) { ymin = c[0]; imin = i; }
+    if (c[2] > amax) amax = c[2];
+  }
+  if (!(amax > 0.0)) return ymin;
+  double top = ymin;
+  for (int dir = -1; dir <= 1; dir += 2) {
+    for (int j = 0; j < N; j++) {
+      cd_cam_eval(cam, CD_TWO_PI * (imin + dir * j) / N, c);
+      if (c[2] >= 0.5 * amax) {
+        if (c[0] > top) top = c[0];
+        break;
+      }
+    }
+  }
+  return top;
+}
+
 static law make_law(const cd_contact_def *c) {
   law L = {c->stiffness, c->exponent, c->damping, 0.0};
   if (c->restitution > 0.0) {
@@ -274,10 +307,9 @@ cd_compliant *cd_compliant_create(const cd_compliant_def *def, cd_error *err) {
             "open it (lash is in m: 0.2*mm)", def->lash, zmax);
     return NULL;
   }
-  if (!(def->coil_bind >= 0.0 && isfinite(def->coil_bind)) ||
-      (def->coil_bind > 0.0 && !(def->coil_bind > td->preload))) {
-    cd_fail(err, CD_EINVAL, "spring.coil_bind must be a compression larger than the preload %g m (got %g)",
-            td->preload, def->coil_bind);
+  if (!(def->coil_bind >= 0.0 && isfinite(def->coil_bind))) {
+    cd_fail(err, CD_EINVAL, "spring.travel_to_solid must be > 0 m: the valve's lift from its seat at which the coils "
+            "bind (installed height minus solid height) (got %g)", def->coil_bind);
     return NULL;
   }
   cd_compliant *ct = cd_calloc(1, sizeof *ct);
@@ -337,6 +369,8 @@ cd_compliant *cd_compliant_create(const cd_compliant_def *def, cd_error *err) {
   T->alpha_cam = ct->cam.alpha;
   T->alpha_link = ct->link.alpha;
   T->alpha_seat = ct->seat.alpha;
+  ct->ramp = ramp_height(td->cam);
+  T->ramp = ct->ramp;
   return ct;
 }
 
@@ -426,7 +460,7 @@ static void evaluate(const cd_compliant *ct, const cd_run_def *r, const layout *
   f->dc = f->c[0] - x1;
   f->dl = kr * x1 - x2 - ct->def.lash;
   f->ds = -x2;
-  f->dcb = ct->def.coil_bind > 0.0 ? x2 + td->preload - ct->def.coil_bind : -1.0;
+  f->dcb = ct->def.coil_bind > 0.0 ? x2 - ct->def.coil_bind : -1.0;
   if (held) {
     f->Fc = contact_force_held(&ct->cam, f->dc, f->c[1] * f->omega - v1, held_vi(L, Y, 0), &P);
     Pd += P;
@@ -820,8 +854,9 @@ static void c_channels(const cd_history *h, double t, const double *Y, const dou
   {
     const law *laws[4] = {&ct->cam, &ct->link, &ct->seat, &ct->seat};
     double pen[4] = {fo.dc, fo.dl, fo.ds, fo.dcb};
+    int dropping = r->drive == CD_DRIVE_SPEED && r->speed == 0.0;   /* (the link lifted clear) */
     for (int k = 0; k < 4; k++) {
-      double E = contact_energy(laws[k], pen[k]);
+      double E = dropping && k == 1 ? 0.0 : contact_energy(laws[k], pen[k]);
       ep += E;
       if (!(held_vi(&L, Y, k) > 0.0)) ediss -= E;
     }
@@ -897,20 +932,30 @@ static double m_bounce_height(const cd_history *h) {
   return best;
 }
 
-/* Float: the follower leaves the cam while the cam is lifting the valve,
- * between the link lifting it off its seat and its landing. The jolt of a
- * landing can throw the follower off the cam too: not float. */
-static const cd_event_record *first_float(const cd_history *h) {
+/* Separations with the valve off its seat, as valve-train engineers tell
+ * them apart. Float (no-follow): the follower leaves the cam on a flank or
+ * the nose, above the ramps, while the cam is lifting the valve (between the
+ * link lifting it off its seat and its landing). On a ramp it is a ramp hop:
+ * the lash's knock throwing the follower off as the valve starts to open,
+ * harmless at a tenth of a millimetre. The jolt of a landing can throw the
+ * follower off the cam too: neither. want: 1 float, 0 a ramp hop. */
+static const cd_event_record *first_separation(const cd_history *h, int want) {
+  const cd_compliant *ct = model_of(h);
   double out[C_N];
   int lifted = cd_history_at(h, cd_history_t0(h), out, NULL) == CD_OK && out[C_VALVE_Z] > 0.0;
   for (size_t i = 0; i < cd_history_event_count(h); i++) {
     const cd_event_record *e = cd_history_event(h, i);
     if (e->kind == CD_CEV_SEAT_LIFT) lifted = lifted || !bounce_lift(h, e);
-    else if (e->kind == CD_CEV_SEAT_IMPACT) lifted = 0;
-    else if (e->kind == CD_CEV_CAM_SEPARATION && lifted && after(h, e, C_VALVE_Z) > 0.0) return e;
+    else if (landing(e)) lifted = 0;
+    else if (e->kind == CD_CEV_CAM_SEPARATION && lifted && after(h, e, C_VALVE_Z) > 0.0) {
+      double c[4];
+      cd_cam_eval(ct->td->cam, e->phi, c);
+      if ((c[0] > ct->ramp) == want) return e;
+    }
   }
   return NULL;
 }
+static const cd_event_record *first_float(const cd_history *h) { return first_separation(h, 1); }
 
 static double m_float(const cd_history *h) { return first_float(h) ? 1.0 : 0.0; }
 static double m_sep_phi(const cd_history *h) {
@@ -921,12 +966,27 @@ static double m_sep_t(const cd_history *h) {
   const cd_event_record *e = first_float(h);
   return e ? e->t : NAN;
 }
+static double m_hop(const cd_history *h) { return first_separation(h, 0) ? 1.0 : 0.0; }
+static double m_hop_phi(const cd_history *h) {
+  const cd_event_record *e = first_separation(h, 0);
+  return e ? e->phi : NAN;
+}
+/* contact_lost as the rigid train's: any separation of the follower from
+ * the cam, and where the first was */
 static double m_lost(const cd_history *h) { return cd_history_find_event(h, CD_CEV_CAM_SEPARATION, -HUGE_VAL) ? 1 : 0; }
-
+static double m_lost_t(const cd_history *h) {
+  const cd_event_record *e = cd_history_find_event(h, CD_CEV_CAM_SEPARATION, -HUGE_VAL);
+  return e ? e->t : NAN;
+}
+static double m_lost_phi(const cd_history *h) {
+  const cd_event_record *e = cd_history_find_event(h, CD_CEV_CAM_SEPARATION, -HUGE_VAL);
+  return e ? e->phi : NAN;
+}
 static const cd_named_measure c_measures[] = {
   {"seating_velocity", "m/s", m_seating_velocity}, {"bounces", "", m_bounces},
   {"bounce_height", "m", m_bounce_height}, {"float", "", m_float}, {"separation.phi", "rad", m_sep_phi},
-  {"separation.t", "s", m_sep_t}, {"contact_lost", "", m_lost},
+  {"separation.t", "s", m_sep_t}, {"ramp_hop", "", m_hop}, {"ramp_hop.phi", "rad", m_hop_phi},
+  {"contact_lost", "", m_lost}, {"contact_lost.t", "s", m_lost_t}, {"contact_lost.phi", "rad", m_lost_phi},
 };
 
 /* ------------------------------------------------------------ runs */
@@ -941,6 +1001,7 @@ typedef struct run_ctx {
   double last_t, last_M, last_y0;
   double pen_tiny;   /* m: a penetration no event leaves but by rounding */
   int seat_early;    /* the seat let go with the valve still pressed in, and it has not left the seat's plane */
+  int drop;          /* ct:drop: the valve alone, the link held open */
 } run_ctx;
 
 static double run_torque(run_ctx *c, double t, const double *Y, int *failed) {
@@ -1006,7 +1067,7 @@ static void indicators(const run_ctx *c, double t, const double *Y, double *g, d
   g[1] = contact_indicator(&ct->link, kr * Y[0] - Y[1] - ct->def.lash, kr * Y[nq] - Y[nq + 1], fabs(held_vi(L, Y, 1)));
   g[2] = contact_indicator(&ct->seat, -Y[1], -Y[nq + 1], fabs(held_vi(L, Y, 2)));
   g[3] = ct->def.coil_bind > 0.0
-           ? contact_indicator(&ct->seat, Y[1] + ct->td->preload - ct->def.coil_bind, Y[nq + 1], fabs(held_vi(L, Y, 3)))
+           ? contact_indicator(&ct->seat, Y[1] - ct->def.coil_bind, Y[nq + 1], fabs(held_vi(L, Y, 3)))
            : -1.0;
   if (rate) {
     rate[0] = cc[1] * w - Y[nq];
@@ -1025,7 +1086,7 @@ static void penetrations(const run_ctx *c, double t, const double *Y, double *d)
   d[0] = cc[0] - Y[0];
   d[1] = ct->terms.ratio * Y[0] - Y[1] - ct->def.lash;
   d[2] = -Y[1];
-  d[3] = ct->def.coil_bind > 0.0 ? Y[1] + ct->td->preload - ct->def.coil_bind : -1.0;
+  d[3] = ct->def.coil_bind > 0.0 ? Y[1] - ct->def.coil_bind : -1.0;
 }
 
 /* The event functions: the indicators, except that an indicator of exactly 0
@@ -1035,6 +1096,7 @@ static void c_events_fn(double t, const double *Y, const double *F, double *g, v
   run_ctx *c = p;
   (void)F;
   indicators(c, t, Y, g, NULL);
+  if (c->drop) g[1] = -1.0;   /* the rocker lifted clear of the dropped valve */
   for (int k = 0; k < 4; k++)
     if (g[k] == 0.0) g[k] = held_vi(&c->L, Y, k) > 0.0 ? DBL_MIN : -DBL_MIN;
   /* the valve's own crossing of its seat's plane, rising (direction -1):
@@ -1082,6 +1144,7 @@ static int c_on_event(int k, int dir, double t, double *Y, const double *F, void
   double pen[4];
   penetrations(c, t, Y, pen);
   for (int j = 0; j < 4; j++) {
+    if (c->drop && j == 1) continue;   /* (the rocker lifted clear of a dropped valve) */
     int closed = held_vi(L, Y, j) > 0.0;
     int closes = j == k ? dir > 0 : g[j] > 0.0;
     if (j != k && (g[j] == 0.0 || closes == closed)) continue;
@@ -1163,17 +1226,43 @@ cd_history *cd_compliant_drop(const cd_compliant *ct, double height, double t_en
     cd_fail(err, CD_EINVAL, "height must be in (0, 1) m (got %g)", height);
     return NULL;
   }
+  if (!(t_end >= 1e-6 && t_end <= 100.0)) {
+    cd_fail(err, CD_EINVAL, "t_end must be from 1e-6 to 100 s (got %g)", t_end);
+    return NULL;
+  }
   cd_run_def r = *opt;
   r.drive = CD_DRIVE_SPEED;
-  r.speed = 1e-9 / t_end;   /* the cam stands still: a billionth of a radian over the run */
+  r.speed = 0.0;   /* the cam stands still: a drop (the only run at speed 0) */
+  r.phi0 = 0.0;
   r.t_end = t_end;
   r.step = step;
   return run_from(ct, &r, height, err);
 }
 
+/* What a compliant run can be computed with, beyond what every model's run
+ * needs (cd_run_check): absurd but finite values refused with the reason. */
+static int check_compliant_run(const cd_compliant *ct, const cd_run_def *r, int drop, cd_error *err) {
+  double w = r->drive == CD_DRIVE_SPEED ? r->speed : r->omega0;
+  const char *name = r->drive == CD_DRIVE_SPEED ? "speed" : "omega0";
+  if (!drop && !(fabs(w) <= CD_MAX_SPEED))
+    return cd_fail(err, CD_EINVAL, "%s must be at most %g rad/s, about 10 million rpm (got %g): beyond it the cam's "
+                   "inertia forces outgrow what the contacts' laws can be computed with", name, CD_MAX_SPEED, w);
+  if (!(fabs(r->phi0) <= 1e6))
+    return cd_fail(err, CD_EINVAL, "phi0 must be within +-1e6 rad (got %g): there a double's rounding of the angle "
+                   "(%g rad) hides the cam's turning; give it modulo 2 pi", r->phi0, fabs(r->phi0) * DBL_EPSILON);
+  double zmax = ct->terms.ratio * cd_cam_max_lift(ct->td->cam);
+  if (!(r->atol <= 0.01 * zmax))
+    return cd_fail(err, CD_EINVAL, "atol must be at most %g, a hundredth of the valve's lift (got %g): it bounds "
+                   "each step's error in the positions (m) and speeds (m/s)", 0.01 * zmax, r->atol);
+  return CD_OK;
+}
+
 static cd_history *run_from(const cd_compliant *ct, const cd_run_def *r, double drop, cd_error *err) {
   size_t n;
-  if (cd_run_check(r, &n, err)) return NULL;
+  /* (a drop's cam stands still, at speed 0: checked as a run at any speed) */
+  cd_run_def rc = *r;
+  if (drop > 0.0) rc.speed = 1.0;
+  if (cd_run_check(&rc, &n, err) || check_compliant_run(ct, r, drop > 0.0, err)) return NULL;
   if (r->drive != CD_DRIVE_SPEED && !(ct->tt.A > 0.0)) {
     cd_fail(err, CD_EINVAL, "a torque-driven run of the compliant train needs the cam's inertia: cam_inertia > 0");
     return NULL;
@@ -1204,10 +1293,20 @@ static cd_history *run_from(const cd_compliant *ct, const cd_run_def *r, double 
     cd_history_destroy(h);
     return NULL;
   }
+  c.drop = drop > 0.0;
   if (drop > 0.0) {
-    /* the valve held at this height and let go, the spring's coils in line */
+    /* the valve held at this height and let go, the spring's coils in line;
+       the rocker lifted clear (its link held open), so that the seat alone
+       stops it: with no lash the rocker met the valve as it met the seat,
+       and the drop measured the two together */
     Y0[1] = drop;
     Y0[c.L.nq + 1] = 0.0;
+    /* the tappet on the cam under its weight alone, the rocker no longer
+       pressing it */
+    double cc[4];
+    cd_cam_eval(ct->td->cam, r->phi0, cc);
+    Y0[0] = cc[0] - pow(fmax(ct->tt.G3, 0.0) / ct->cam.k, 1.0 / ct->cam.e);
+    Y0[c.L.nq] = 0.0;
     for (int i = 0; i < c.L.n; i++) {
       Y0[2 + i] = drop * (1.0 - (double)(i + 1) / (c.L.n + 1));
       Y0[c.L.nq + 2 + i] = 0.0;
@@ -1219,12 +1318,13 @@ static cd_history *run_from(const cd_compliant *ct, const cd_run_def *r, double 
   indicators(&c, 0.0, Y0, g0, rate0);
   penetrations(&c, 0.0, Y0, pen0);
   const law *laws0[4] = {&ct->cam, &ct->link, &ct->seat, &ct->seat};
+  if (c.drop) g0[1] = -1.0;
   for (int k = 0; k < 4; k++) {
     int closed = g0[k] > 0.0 || (g0[k] == 0.0 && rate0[k] > 0.0);
     set_held(&c.L, Y0, k, closed, V_FLOOR);
     /* a contact pressed but already let go by its damper (a start in motion)
        holds energy the dissipated state must carry, as after a release */
-    if (!closed) Y0[c.L.diss] += contact_energy(laws0[k], pen0[k]);
+    if (!closed && !(c.drop && k == 1)) Y0[c.L.diss] += contact_energy(laws0[k], pen0[k]);
   }
   static const int dir[5] = {0, 0, 0, 0, -1};
   cd_ode ode = {.dim = c.L.dim, .rhs = c_rhs, .nevent = 5, .direction = dir, .events = c_events_fn,
@@ -1259,32 +1359,45 @@ static const cd_model_type compliant_type = {
 
 /* ------------------------------------------------------------ modes */
 
-int cd_compliant_modes(const cd_compliant *ct, double *freq, double *shape, int max, cd_error *err) {
+int cd_compliant_modes(const cd_compliant *ct, int seat_open, double *freq, double *shape, int max, cd_error *err) {
   cd_init();
   int n = ct->n, m = 2 + n;
-  cd_run_def r = cd_run_def_default();
-  r.speed = 1.0;
-  r.t_end = 1.0;
-  r.step = 0.1;
-  layout L = layout_of(ct, &r);
-  double Y[2 * (2 + MAXEL + 1) + NX];
-  if (cd_compliant_rest(ct, &r, Y, err)) return err ? err->status : CD_EINTEGRATION;
   const cd_compliant_terms *T = &ct->terms;
   double kr = T->ratio;
-  /* every contact closed, linearized at its penetration at rest */
-  double c[4];
-  cd_cam_eval(ct->td->cam, r.phi0, c);
-  double dcam = c[0] - Y[0], dlink = kr * Y[0] - Y[1] - ct->def.lash, dseat = -Y[1];
   const law *laws[3] = {&ct->cam, &ct->link, &ct->seat};
-  double dpen[3] = {dcam, dlink, dseat}, klin[3];
-  for (int j = 0; j < 3; j++) {
-    const law *Lw = laws[j];
-    if (Lw->e == 1.0) klin[j] = Lw->k;
-    else if (dpen[j] > 0.0) klin[j] = Lw->e * Lw->k * pow(dpen[j], Lw->e - 1.0);
-    else return cd_fail(err, CD_EINVAL, "modes: a Hertzian contact (exponent > 1) open at rest has no stiffness to "
-                                        "linearize (the link's lash?)");
+  double klin[3];
+  if (seat_open) {
+    /* the valve off its seat, held open by the link: the cam contact and the
+       link carry the spring, linearized at its preload (through the rocker
+       for the cam) */
+    double Fp = ct->td->stiffness * ct->td->preload + fmax(ct->tt.G3, 0.0) + 1.0;
+    double load[2] = {kr * Fp, Fp};
+    for (int j = 0; j < 2; j++) {
+      const law *Lw = laws[j];
+      klin[j] = Lw->e == 1.0 ? Lw->k : Lw->e * pow(Lw->k, 1.0 / Lw->e) * pow(load[j], 1.0 - 1.0 / Lw->e);
+    }
+    klin[2] = 0.0;
+  } else {
+    /* at rest on the base circle, every contact closed at its penetration */
+    cd_run_def r = cd_run_def_default();
+    r.speed = 1.0;
+    r.t_end = 1.0;
+    r.step = 0.1;
+    double Y[2 * (2 + MAXEL + 1) + NX];
+    if (cd_compliant_rest(ct, &r, Y, err)) return err ? err->status : CD_EINTEGRATION;
+    double c[4];
+    cd_cam_eval(ct->td->cam, r.phi0, c);
+    double dpen[3] = {c[0] - Y[0], kr * Y[0] - Y[1] - ct->def.lash, -Y[1]};
+    for (int j = 0; j < 3; j++) {
+      const law *Lw = laws[j];
+      if (Lw->e == 1.0) klin[j] = Lw->k;
+      else if (dpen[j] > 0.0) klin[j] = Lw->e * Lw->k * pow(dpen[j], Lw->e - 1.0);
+      else return cd_fail(err, CD_EINVAL, "modes: the %s, Hertzian (exponent > 1), is open at rest with the valve "
+                                          "seated and has no stiffness to linearize (the link's lash?): "
+                                          "seat = \"open\" gives the modes of the lift",
+                          j == 0 ? "cam contact" : j == 1 ? "link" : "seat");
+    }
   }
-  (void)L;
   gsl_matrix *K = gsl_matrix_calloc((size_t)m, (size_t)m), *M = gsl_matrix_calloc((size_t)m, (size_t)m);
   gsl_matrix *V = gsl_matrix_alloc((size_t)m, (size_t)m);
   gsl_vector *ev = gsl_vector_alloc((size_t)m);
@@ -1301,7 +1414,7 @@ int cd_compliant_modes(const cd_compliant *ct, double *freq, double *shape, int 
   ADD(0, 0, klin[0] + klin[1] * kr * kr);
   ADD(0, 1, -klin[1] * kr);
   ADD(1, 0, -klin[1] * kr);
-  ADD(1, 1, klin[1] + klin[2]);
+  ADD(1, 1, klin[1] + klin[2]);   /* (no seat when it is open) */
   gsl_matrix_set(M, 0, 0, T->m1);
   gsl_matrix_set(M, 1, 1, T->m2);
   if (n == 0) {
@@ -1348,21 +1461,21 @@ int cd_compliant_modes(const cd_compliant *ct, double *freq, double *shape, int 
 
 typedef struct float_ctx {
   const cd_compliant *ct;
-  cd_run_def run;
-  double revs;
+  const cd_float_def *d;
   int status;
   cd_error *err;
   double phi;
 } float_ctx;
 
-/* Does the valve float at speed w? 1 or 0; -1 and ctx->status on failure. */
+/* Does the valve float at speed w (above the ramps: first_float)? 1 or 0,
+ * and where (unwrapped) in ctx->phi; -1 and ctx->status on failure. */
 static int floats_at(float_ctx *c, double w) {
   if (c->status) return -1;
-  cd_run_def r = c->run;
+  cd_run_def r = c->d->run;
   r.drive = CD_DRIVE_SPEED;
   r.speed = w;
-  r.t_end = c->revs * CD_TWO_PI / w;
-  r.step = 0.5 * CD_PI / 180.0 / w;
+  r.t_end = c->d->revolutions * CD_TWO_PI / w;
+  r.step = c->d->step_angle / w;
   cd_history *h = cd_compliant_run(c->ct, &r, c->err);
   if (!h) {
     c->status = c->err ? c->err->status : CD_EINTEGRATION;
@@ -1370,7 +1483,7 @@ static int floats_at(float_ctx *c, double w) {
   }
   const cd_event_record *e = first_float(h);
   int f = e != NULL;
-  if (e) c->phi = cd_wrap_angle(e->phi);
+  c->phi = e ? e->phi : NAN;
   cd_history_destroy(h);
   return f;
 }
@@ -1380,21 +1493,62 @@ static double float_fn(double w, void *p) {
   return f < 0 ? 0.0 : f - 0.5;
 }
 
-double cd_compliant_float_speed(const cd_compliant *ct, double lo, double hi, int scan, double tol, double revs,
-                                const cd_run_def *run, double *phi, cd_error *err) {
+/* Narrows a change of state between speeds a < b to the tolerance
+ * by bisection (GSL); the end with b's state in *b, and where a run there
+ * first floats in *phi. 0, or -1 with c->status. */
+static int refine(float_ctx *c, double a, double *b, double *phi) {
+  gsl_function F = {float_fn, c};
+  gsl_root_fsolver *s = gsl_root_fsolver_alloc(gsl_root_fsolver_bisection);
+  if (!s) {
+    c->status = cd_fail(c->err, CD_ENOMEM, "out of memory");
+    return -1;
+  }
+  double lo = a, hi = *b;
+  if (gsl_root_fsolver_set(s, &F, lo, hi) == GSL_SUCCESS) {
+    for (int it = 0; it < 60 && !c->status; it++) {
+      if (gsl_root_fsolver_iterate(s) != GSL_SUCCESS) break;
+      lo = gsl_root_fsolver_x_lower(s);
+      hi = gsl_root_fsolver_x_upper(s);
+      if (hi - lo <= c->d->tolerance) break;
+      if (cd_interrupt_pending()) {
+        c->status = cd_fail(c->err, CD_EINTERRUPTED, "interrupted");
+        break;
+      }
+    }
+  }
+  gsl_root_fsolver_free(s);
+  if (c->status) return -1;
+  /* the bracket's end with the new state: bisection keeps [lo, hi] with lo
+     on a's side (a < b) */
+  double end = hi;
+  int f = floats_at(c, end);
+  if (f < 0) return -1;
+  *b = end;
+  *phi = f ? c->phi : NAN;
+  return 0;
+}
+
+double cd_compliant_float_speed(const cd_compliant *ct, const cd_float_def *d, double *phi, cd_float_switch *sw,
+                                int max, int *nsw, cd_error *err) {
   cd_init();
+  if (nsw) *nsw = 0;
+  if (phi) *phi = NAN;
+  double lo = d->from, hi = d->to;
   if (!(lo > 0 && hi > lo && isfinite(hi))) {
     cd_fail(err, CD_EINVAL, "the speed range must have 0 < from < to (got %g, %g rad/s)", lo, hi);
     return NAN;
   }
-  if (scan < 2) scan = 2;
-  float_ctx c = {ct, *run, revs, 0, err, NAN};
+  if (!(d->revolutions > 0 && d->step_angle > 0 && d->tolerance > 0)) {
+    cd_fail(err, CD_EINVAL, "revolutions, step_angle and tolerance must be > 0");
+    return NAN;
+  }
+  int scan = d->scan < 2 ? 2 : d->scan;
+  float_ctx c = {ct, d, 0, err, NAN};
   int f = floats_at(&c, lo);
   if (f < 0) return NAN;
   /* floating already at the bottom of the range: look lower, halving, so
      the answer is never just the range's end */
   for (int k = 0; f && k < 6; k++) {
-    hi = lo;
     lo *= 0.5;
     f = floats_at(&c, lo);
     if (f < 0) return NAN;
@@ -1404,7 +1558,11 @@ double cd_compliant_float_speed(const cd_compliant *ct, double lo, double hi, in
             "the lash", lo, lo * 30.0 / CD_PI);
     return NAN;
   }
-  double prev = lo;
+  /* float need not switch on once and for all: a train can float in a band
+     of speeds, hold above it and float again (a lash's knock, a surge in
+     resonance). Every change the scan finds is narrowed down. */
+  double prev = lo, first = HUGE_VAL;
+  int fprev = 0, count = 0;
   for (int i = 1; i < scan; i++) {
     if (cd_interrupt_pending()) {
       cd_fail(err, CD_EINTERRUPTED, "interrupted");
@@ -1413,28 +1571,19 @@ double cd_compliant_float_speed(const cd_compliant *ct, double lo, double hi, in
     double w = lo + (hi - lo) * i / (scan - 1);
     f = floats_at(&c, w);
     if (f < 0) return NAN;
-    if (f) {
-      /* bisection between the last speed that held and the first that floats */
-      gsl_function F = {float_fn, &c};
-      gsl_root_fsolver *s = gsl_root_fsolver_alloc(gsl_root_fsolver_bisection);
-      double a = prev, b = w;
-      if (s && gsl_root_fsolver_set(s, &F, a, b) == GSL_SUCCESS) {
-        for (int it = 0; it < 60 && !c.status; it++) {
-          if (gsl_root_fsolver_iterate(s) != GSL_SUCCESS) break;
-          a = gsl_root_fsolver_x_lower(s);
-          b = gsl_root_fsolver_x_upper(s);
-          if (b - a <= tol || cd_interrupt_pending()) break;
-        }
+    if (f != fprev) {
+      double at = w, where = NAN;
+      if (refine(&c, prev, &at, &where)) return NAN;
+      if (f && first == HUGE_VAL) {
+        first = at;
+        if (phi) *phi = where;
       }
-      if (s) gsl_root_fsolver_free(s);
-      if (c.status) return NAN;
-      /* the upper end floats: report where */
-      if (floats_at(&c, b) < 0) return NAN;
-      if (phi) *phi = c.phi;
-      return b;
+      if (sw && count < max) sw[count] = (cd_float_switch){at, f, where};
+      count++;
     }
     prev = w;
+    fprev = f;
   }
-  if (phi) *phi = NAN;
-  return HUGE_VAL;
+  if (nsw) *nsw = count < max ? count : max;
+  return first;
 }

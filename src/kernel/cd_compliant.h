@@ -12,7 +12,8 @@
  *   a valve seat at x2 = 0 (penetration ds = -x2);
  *   the valve spring: massless, force c (x2 + b), or n interior masses m_s/n
  *     joined by n + 1 springs of (n + 1) c, one end on the retainer (x2), the
- *     other fixed, damped in proportion to their stiffness;
+ *     other fixed, damped in proportion to their stiffness; optionally
+ *     solid (coil bind, a stop with the seat's law) at x2 = travel to solid;
  *   gravity and the gas force as in the rigid model; the cam at a prescribed
  *     speed, or driven by a torque with the cam's inertia, the contact force's
  *     reaction loading it.
@@ -50,7 +51,7 @@ typedef struct cd_compliant_def {
   double spring_mass;           /* m_s, kg */
   int elements;                 /* n interior spring masses, 0..100 (0: massless) */
   double spring_damping_ratio;  /* of the chain's first mode (stiffness-proportional damping) */
-  double coil_bind;             /* spring compression at coil bind, m (0: none) */
+  double coil_bind;             /* travel to solid: the valve's lift at which the coils bind, m (0: never) */
 } cd_compliant_def;
 
 /* Defaults, with their reasons in docs/reference.md. */
@@ -70,6 +71,7 @@ typedef struct cd_compliant_terms {
   double ratio;             /* l2 / l1 */
   double kseg, cseg;        /* a chain segment's stiffness N/m and damping N s/m */
   double alpha_cam, alpha_link, alpha_seat;   /* Hunt-Crossley's lambda v_impact (0: dashpot) */
+  double ramp;              /* the top of the cam's ramps, m of cam lift: a separation above it is float */
 } cd_compliant_terms;
 cd_compliant_terms cd_compliant_get_terms(const cd_compliant *ct);
 
@@ -84,16 +86,25 @@ double cd_hunt_crossley_alpha(double r);
  * of its speed: plastic; its damping, 1/r, would outgrow any step). */
 #define CD_MIN_RESTITUTION 1e-9
 
+/* The fastest cam a compliant run takes, rad/s (about 10 million rpm, a
+ * thousand times a racing engine's camshaft): beyond it the cam's inertia
+ * forces (e w^2 times the masses) outgrow what the contacts' laws and the
+ * energy balance can be computed with. */
+#define CD_MAX_SPEED 1e6
+
 /* The state at rest at t = 0 (every force in balance, velocities zero) for a
  * run: dim values as the history stores them. */
 int cd_compliant_rest(const cd_compliant *ct, const cd_run_def *r, double *y, cd_error *err);
 
-/* Natural frequencies of the model linearized at rest with every contact
- * closed (the cam held still): up to `max` modes, Hz, ascending, and their
- * shapes (shape[k * ndof + j], each scaled to a largest |component| of 1,
- * over the dofs tappet, valve, spring elements). Returns the number of dofs
+/* Natural frequencies of the model linearized about a state and the cam
+ * held still: up to `max` modes, Hz, ascending, and their shapes
+ * (shape[k * ndof + j], each scaled to a largest |component| of 1, over the
+ * dofs tappet, valve, spring elements). seat_open = 0: at rest on the base
+ * circle, every contact closed, the valve on its seat; 1: the valve off its
+ * seat, the cam contact and the link closed and carrying the spring's
+ * preload (the modes that ring during a lift). Returns the number of dofs
  * (2 + elements), or a negative status. */
-int cd_compliant_modes(const cd_compliant *ct, double *freq, double *shape, int max, cd_error *err);
+int cd_compliant_modes(const cd_compliant *ct, int seat_open, double *freq, double *shape, int max, cd_error *err);
 
 /* Event kinds (h:events()). */
 enum {
@@ -109,13 +120,35 @@ cd_history *cd_compliant_run(const cd_compliant *ct, const cd_run_def *r, cd_err
 cd_history *cd_compliant_drop(const cd_compliant *ct, double height, double t_end, double step, const cd_run_def *opt,
                               cd_error *err);
 
-/* The lowest cam speed at which the valve floats (the follower leaves the cam
- * while the cam holds the valve open), rad/s, searched between lo and hi:
- * `scan` kinematic runs at evenly spaced speeds find the first that floats,
- * then bisection (GSL) narrows it to tol. run gives the runs' options
- * (revolutions as t_end at each speed: revs). *phi: where it first floats.
- * HUGE_VAL if it does not float up to hi, lo if it floats already there. */
-double cd_compliant_float_speed(const cd_compliant *ct, double lo, double hi, int scan, double tol, double revs,
-                                const cd_run_def *run, double *phi, cd_error *err);
+/* The search for float speeds (ct:float_speed): kinematic runs of the
+ * compliant train from rest at phi0 = 0. */
+typedef struct cd_float_def {
+  double from, to;          /* the speeds searched, rad/s */
+  int scan;                 /* evenly spaced speeds run first (>= 2) */
+  double tolerance;         /* each change of state narrowed to this, rad/s */
+  double revolutions;       /* each run's length */
+  double step_angle;        /* each run's output spacing, rad */
+  cd_run_def run;           /* the runs' rtol, atol, method, max_steps */
+} cd_float_def;
+
+/* A change of state between two speeds: at `speed` (within the tolerance)
+ * the valve floats (floats = 1) or holds again (0); phi: where a run at that
+ * speed first floats, unwrapped (rad from phi0 = 0: 535 deg is in the second
+ * revolution), NAN when it holds. */
+typedef struct cd_float_switch {
+  double speed;
+  int floats;
+  double phi;
+} cd_float_switch;
+
+/* The lowest cam speed at which the valve floats (no-follow above the cam's
+ * ramps, as the measure "float"), rad/s: `scan` runs at evenly spaced speeds
+ * find every change between floating and holding, each narrowed by bisection
+ * (GSL) to the tolerance; every change in sw (up to max, the count in *nsw).
+ * *phi: where a run at the returned speed first floats (unwrapped). HUGE_VAL
+ * if it does not float up to `to`; when it floats at `from` already the search
+ * halves `from` (six times at most) first; NAN on failure. */
+double cd_compliant_float_speed(const cd_compliant *ct, const cd_float_def *d, double *phi, cd_float_switch *sw,
+                                int max, int *nsw, cd_error *err);
 
 #endif

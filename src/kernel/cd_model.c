@@ -81,7 +81,7 @@ int cd_run_check(const cd_run_def *r, size_t *n, cd_error *err) {
   double need = floor(r->t_end / r->step * (1.0 + 1e-12)) + 2.0;
   if (!(need <= (double)r->max_samples) || need > 1e15)
     return cd_fail(err, CD_ELIMIT,
-                   "t_end / step needs %.0f samples, more than the limit of %zu: use a larger step or a shorter run",
+                   "t_end / step needs %.3g samples, more than the limit of %zu: use a larger step or a shorter run",
                    need, r->max_samples);
   size_t m = (size_t)floor(r->t_end / r->step * (1.0 + 1e-12));
   double last = (double)m * r->step;

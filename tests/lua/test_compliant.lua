@@ -44,7 +44,12 @@ do
   T.ok(ez[3] < 1e-6, "rigid limit: valve.z within a micrometre at 1e10 N/m: " .. ez[3])
   T.ok(eN[2] < eN[1] / 3 and eN[3] < eN[2] / 3, "rigid limit: the open valve's cam force converges: " ..
     table.concat(eN, ", "))
-  T.ok(eN[3] < 0.01 * 862, "rigid limit: cam force within 1 % of the peak at 1e10 N/m: " .. eN[3])
+  -- the rigid contact force's peak, at the nose (phi = pi, y'' = -e):
+  -- N = -B e w^2 + G3 + r (c (2 r e + b) - G5), 862.0 N at 3000 rpm
+  local B, kr, e, g = 0.08 + 4e-5 / (30*mm)^2 + 0.1 * 1.5^2, 1.5, 5*mm, 9.81
+  local Npeak = -B * e * w^2 + 0.08 * g + kr * (30e3 * (2 * kr * e + 8*mm) - 0.1 * g)
+  T.near(r:max("contact.force"), Npeak, 1e-9 * Npeak, "the rigid run's peak contact force is the closed form's")
+  T.ok(eN[3] < 0.01 * Npeak, "rigid limit: cam force within 1 % of the peak at 1e10 N/m: " .. eN[3])
 end
 
 -- Float begins at the rigid jump speed as the contacts stiffen.
@@ -66,21 +71,49 @@ end
 
 ---------------------------------------------------------------- natural frequencies
 -- The two-mass model (massless spring) against the closed-form 2x2
--- generalized eigenproblem det(K - w^2 M) = 0.
+-- generalized eigenproblem det(K - w^2 M) = 0: on its seat (k_s + c on the
+-- valve) and off it, as during a lift (c alone): issue 19.2, float rings at
+-- the valve-open modes (1817 and 5593 Hz for this train, not 3824 and 5712).
 do
   local ct = train:compliant{}
   local k = ct:terms()
   local kc, kl, ks, c, kr = k.contact.stiffness, k.link.stiffness, k.seat.stiffness, 30e3, k.ratio
-  local a, b, off = (kc + kl * kr * kr) / k.m1, (kl + ks + c) / k.m2, (kl * kr)^2 / (k.m1 * k.m2)
-  local l1 = ((a + b) - sqrt((a - b)^2 + 4 * off)) / 2
-  local l2 = ((a + b) + sqrt((a - b)^2 + 4 * off)) / 2
-  local modes = ct:modes()
-  T.eq(#modes, 2, "two masses, two modes")
-  T.near(modes[1].f, sqrt(l1) / (2 * pi), 1e-9 * modes[1].f, "first frequency of the two-mass model")
-  T.near(modes[2].f, sqrt(l2) / (2 * pi), 1e-9 * modes[2].f, "second frequency of the two-mass model")
-  -- its shape: (K11 - w^2 m1) v1 + K12 v2 = 0
-  local v = modes[1].shape
-  T.near((kc + kl * kr * kr - l1 * k.m1) * v.tappet - kl * kr * v.valve, 0, 1e-6 * kc, "first mode shape")
+  local function two_mass(kv)
+    local a, b, off = (kc + kl * kr * kr) / k.m1, (kl + kv) / k.m2, (kl * kr)^2 / (k.m1 * k.m2)
+    return ((a + b) - sqrt((a - b)^2 + 4 * off)) / 2, ((a + b) + sqrt((a - b)^2 + 4 * off)) / 2
+  end
+  for _, seat in ipairs{"closed", "open"} do
+    local l1, l2 = two_mass(seat == "closed" and ks + c or c)
+    local modes = ct:modes{seat = seat}
+    T.eq(#modes, 2, seat .. ": two masses, two modes")
+    T.eq(modes[1].seat, seat, "each mode says where the valve is")
+    T.near(modes[1].f, sqrt(l1) / (2 * pi), 1e-9 * modes[1].f, seat .. ": first frequency of the two-mass model")
+    T.near(modes[2].f, sqrt(l2) / (2 * pi), 1e-9 * modes[2].f, seat .. ": second frequency of the two-mass model")
+    -- its shape: (K11 - w^2 m1) v1 + K12 v2 = 0
+    local v = modes[1].shape
+    T.near((kc + kl * kr * kr - l1 * k.m1) * v.tappet - kl * kr * v.valve, 0, 1e-6 * kc, seat .. ": first mode shape")
+  end
+  T.near(ct:modes{seat = "open"}[1].f, 1817.5, 0.05, "the valve-open modes of the paper's train: 1817.5 Hz")
+  -- both by default, the valve-open ones first
+  local both = ct:modes()
+  T.eq(#both, 4, "both sets by default")
+  T.ok(both[1].seat == "open" and both[2].seat == "open" and both[3].seat == "closed", "the valve-open ones first")
+  T.eq(both[3].f, ct:modes{seat = "closed"}[1].f, "the same modes")
+  T.raises(function() ct:modes{seat = "up"} end, "ct:modes", 'seat must be "open"')
+  T.raises(function() ct:modes{sea = "open"} end, "ct:modes", "unknown option 'sea'")
+  -- a soft link: the valve-open mode is the link's, about sqrt((k_l + c) / m2)
+  local soft = train:compliant{link = {stiffness = 1e6}}:modes{seat = "open"}
+  T.near(soft[1].f, sqrt((1e6 + c) / 0.1) / (2 * pi), 0.03 * soft[1].f, "a soft link rings at its own ~510 Hz open")
+  -- the valve's ringing in a 6000 rpm run: its deviation from the rigid lift
+  -- crosses its mean at the valve-open mode's rate, not the seated one's
+  local h = ct:run{speed = 6000*rpm, revolutions = 1, step = 2e-6}
+  local d = h:slice(0.0015, 0.0035)
+  local z = d:get("valve.deviation")
+  local mean = 0
+  for i = 1, #z do mean = mean + z[i] / #z end
+  local cross = 0
+  for i = 2, #z do if (z[i - 1] - mean) * (z[i] - mean) < 0 then cross = cross + 1 end end
+  T.near(cross / 2 / 0.002, 1817.5, 250, "the open valve rings near 1817 Hz: " .. cross / 2 / 0.002 .. " Hz")
 end
 
 -- The spring chain between (nearly) fixed ends: a uniform chain of n masses
@@ -89,7 +122,7 @@ do
   local heavy = paper{valve_mass = 1e3, tappet_mass = 1e3, gravity = 0}   -- (its weight would hang it open)
   local n, ms, c = 8, 0.05, 30e3
   local ct = heavy:compliant{spring = {mass = ms, elements = n}}
-  local modes = ct:modes()
+  local modes = ct:modes{seat = "closed"}
   local kseg, me = (n + 1) * c, ms / n
   local chain = {}
   for _, m in ipairs(modes) do if math.abs(m.shape.valve) < 1e-3 and math.abs(m.shape.tappet) < 1e-3 then chain[#chain + 1] = m.f end end
@@ -104,7 +137,7 @@ do
   local f_cont = 0.5 * sqrt(c / ms)
   local err = {}
   for i, ne in ipairs{4, 8, 16} do
-    local m = heavy:compliant{spring = {mass = ms, elements = ne}}:modes()
+    local m = heavy:compliant{spring = {mass = ms, elements = ne}}:modes{seat = "closed"}
     local f1
     for _, x in ipairs(m) do if math.abs(x.shape.valve) < 1e-3 and math.abs(x.shape.tappet) < 1e-3 then f1 = x.f break end end
     err[i] = math.abs(f1 - f_cont)
@@ -144,7 +177,9 @@ do
     local w = sqrt(ks / m2)
     local e = math.exp(-z * th / q) * math.abs(math.cos(th) - z / q * math.sin(th))
     T.near(ev[2].speed / ev[1].speed, e, 2e-5, "clamped dashpot rebound, damping ratio " .. z)
-    T.ok(w > 0, "")
+    -- and the contact lasts t* = th / w_d, where the clamp lets go (to the
+    -- valve spring's share of the stiffness, c / k_s = 6e-6)
+    T.near(ev[2].t - ev[1].t, th / (w * q), 1e-5 * th / (w * q), "the clamped contact's duration, ratio " .. z)
   end
   -- bounces counted, and their height
   local ct = free:compliant{seat = {stiffness = 5e9, restitution = 0.5}, link = {lash = 2*mm}}
@@ -202,7 +237,15 @@ do
   -- the spring surges
   T.ok(h:max("spring.surge") > 1e-6, "a massive spring surges")
   T.ok(#h:channels() > 25, "the compliant channels")
-  T.ok(h:max("valve.z_rigid") == h:max("valve.z_rigid"), "valve.z_rigid is a channel")
+  -- the rigid model's lift at the same angle, and the valve's departure from it
+  local wz, wd = 0, 0
+  for i = 1, #h, 5 do
+    local s = h[i]
+    wz = math.max(wz, math.abs(s["valve.z_rigid"] - 1.5 * 5*mm * (1 - math.cos(s.phi))))
+    wd = math.max(wd, math.abs(s["valve.deviation"] - (s["valve.z"] - s["valve.z_rigid"])))
+  end
+  T.ok(wz < 1e-12, "valve.z_rigid = (l2/l1) e (1 - cos phi): " .. wz)
+  T.ok(wd == 0, "valve.deviation = valve.z - valve.z_rigid: " .. wd)
 end
 
 -- A motor drives the cam, loaded by the contact force's reaction: the speed
@@ -256,6 +299,36 @@ do
     "follower.nu must be in [0, 0.5)")
 end
 
+---------------------------------------------------------------- coil bind
+-- The coils close up when the valve has travelled spring.travel_to_solid from
+-- its seat (installed height minus solid height; coil_bind is its older
+-- name): a stop with the seat's law. 12 mm on the 15 mm eccentric lift binds
+-- where 1.5 e (1 - cos phi) = 12 mm, phi = 126.9 deg (a little later: the
+-- members give), and the stop's force is k_s (z - 12 mm) with an undamped
+-- seat law. (The code once took it as the spring's whole compression, a stop
+-- at 12 - 8 = 4 mm of lift: issue 19.6d.)
+do
+  local ct = train:compliant{spring = {travel_to_solid = 12*mm}, seat = {damping = 0}}
+  T.eq(ct:terms().spring.travel_to_solid, 12*mm, "ct:terms() gives the travel to solid")
+  local h = ct:run{speed = 1000*rpm, revolutions = 1}
+  local bind
+  for _, e in ipairs(h:events()) do if e.kind == "coil_bind" then bind = bind or e end end
+  T.ok(bind ~= nil, "the run reaches coil bind")
+  T.near(bind.phi, math.acos(1 - 12 / 7.5), 1.5*deg, "where the valve reaches 12 mm: " .. bind.phi / deg .. " deg")
+  T.near(h:at(bind.t)["valve.z"], 12*mm, 1e-12, "at the valve's 12 mm")
+  local worst, n = 0, 0
+  for i = 1, #h do
+    local s = h[i]
+    local want = math.max(0, 5e7 * (s["valve.z"] - 12*mm))
+    worst = math.max(worst, math.abs(s["coil_bind.force"] - want))
+    if want > 0 then n = n + 1 end
+  end
+  T.ok(n > 10, "bound over " .. n .. " samples")
+  T.ok(worst < 1e-6, "coil_bind.force = k_s (z - travel to solid): " .. worst .. " N")
+  T.near(h:max("valve.z"), 12*mm + h:max("coil_bind.force") / 5e7, 1e-9, "the valve stops at the stop's deflection")
+  T.eq(train:compliant{spring = {coil_bind = 12*mm}}:terms().spring.travel_to_solid, 12*mm, "coil_bind is the same length")
+end
+
 ---------------------------------------------------------------- bad input
 T.raises(function() train:compliant{contact = {stiffness = -1}} end, "train:compliant", "contact.stiffness must be > 0")
 T.raises(function() train:compliant{contact = {stiffness = 0 / 0}} end, "train:compliant", "contact.stiffness")
@@ -269,7 +342,9 @@ T.raises(function() train:compliant{seat = {restitution = 1.5}} end, "seat.resti
 T.raises(function() train:compliant{seat = {restitution = 0.5, damping = 3}} end, "give one of damping")
 T.raises(function() train:compliant{contact = {damping = -2}} end, "contact.damping must be >= 0")
 T.raises(function() train:compliant{contact = {exponent = 0.5}} end, "contact.exponent must be from 1")
-T.raises(function() train:compliant{spring = {coil_bind = 1*mm}} end, "coil_bind must be a compression larger than the preload")
+T.raises(function() train:compliant{spring = {travel_to_solid = -1*mm}} end, "spring.travel_to_solid must be > 0 m")
+T.raises(function() train:compliant{spring = {coil_bind = 0}} end, "spring.travel_to_solid must be > 0 m")
+T.raises(function() train:compliant{spring = {coil_bind = 1*mm, travel_to_solid = 1*mm}} end, "not both")
 T.raises(function() train:compliant{springs = {}} end, "unknown option 'springs'")
 T.raises(function() train:compliant{link = {lash = 0.2}} end, "link.lash (0.2 m) is not smaller than the valve's whole lift")
 -- a spring far too stiff for its contacts (400 kN of preload on a 3e4 N/m
