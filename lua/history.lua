@@ -23,8 +23,9 @@ hist_mt.__tostring = function(h)
   local head
   local nch = #h:channels()
   local ranges = h:ranges()
-  if i.drive == "speed" and dur * i.speed < 1e-6 then
-    -- ct:drop: the cam stood still
+  if i.drive == "speed" and i.speed == 0 then
+    -- ct:drop: the cam stands still, at speed 0 (no run has it: a short
+    -- slice or a very slow run is no drop)
     head = string.format("history  the valve let go above its seat, the cam at rest, %s s, %d samples, %d channels",
       fmt.num(dur, 3), i.samples, nch)
   elseif i.drive == "speed" then

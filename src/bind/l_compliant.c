@@ -192,7 +192,7 @@ static int ct_float_speed(lua_State *L) {
   d.revolutions = cdL_opt_number(L, 2, fn, "revolutions", 2, 0);
   d.step_angle = cdL_opt_number(L, 2, fn, "step_angle", 0.5 * CD_PI / 180.0, 0);
   if (!(d.from > 0 && d.to > d.from && d.to <= CD_MAX_SPEED))
-    return cdL_error(L, fn, "needs 0 < from < to <= %f rad/s (got %f, %f rad/s)", CD_MAX_SPEED, d.from, d.to);
+    return cdL_error(L, fn, "needs 0 < from < to <= 1e6 rad/s (got %f, %f rad/s)", d.from, d.to);
   if (!(scan >= 2 && scan <= 1000 && scan == floor(scan)))
     return cdL_error(L, fn, "scan must be a whole number from 2 to 1000 (got %f)", scan);
   d.scan = (int)scan;

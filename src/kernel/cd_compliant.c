@@ -1262,7 +1262,7 @@ static cd_history *run_from(const cd_compliant *ct, const cd_run_def *r, double 
   /* (a drop's cam stands still, at speed 0: checked as a run at any speed) */
   cd_run_def rc = *r;
   if (drop > 0.0) rc.speed = 1.0;
-  if (cd_run_check(&rc, &n, err) || check_compliant_run(ct, r, drop > 0.0, err)) return NULL;
+  if (check_compliant_run(ct, r, drop > 0.0, err) || cd_run_check(&rc, &n, err)) return NULL;
   if (r->drive != CD_DRIVE_SPEED && !(ct->tt.A > 0.0)) {
     cd_fail(err, CD_EINVAL, "a torque-driven run of the compliant train needs the cam's inertia: cam_inertia > 0");
     return NULL;
