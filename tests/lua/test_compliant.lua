@@ -329,6 +329,134 @@ do
   T.eq(train:compliant{spring = {coil_bind = 12*mm}}:terms().spring.travel_to_solid, 12*mm, "coil_bind is the same length")
 end
 
+---------------------------------------------------------------- value checks (issue 20's audit)
+-- The spring's damping from its free decay: a valve dropped on a stiff,
+-- well-damped seat stays there, and the coils ring on between fixed ends in
+-- their first mode (the higher ones, damped in proportion to their
+-- frequency, die first): successive peaks of the middle coil fall by
+-- e^(2 pi zeta), the period is the first mode's.
+do
+  local free = paper{gravity = 0}
+  local ct = free:compliant{spring = {mass = 0.04, elements = 6, damping_ratio = 0.02},
+    seat = {stiffness = 5e9, damping_ratio = 1}}
+  local d = ct:drop{height = 1*mm, t_end = 0.03, step = 2e-6}
+  local ev = d:events()
+  local s = d:slice(ev[#ev].t + 0.01, 0.03)
+  local t, z = s:get("t"), s:get("spring.surge")
+  local peaks = {}
+  for i = 2, #z - 1 do if z[i] > z[i - 1] and z[i] >= z[i + 1] and z[i] > 0 then peaks[#peaks + 1] = {t[i], z[i]} end end
+  local N = #peaks
+  T.ok(N >= 5, "the coils ring: " .. N .. " peaks")
+  local zeta = math.log(peaks[1][2] / peaks[N][2]) / (2 * pi * (N - 1))
+  T.near(zeta, 0.02, 0.0006, "spring.damping_ratio from the coils' free decay: " .. zeta)
+  T.near((peaks[N][1] - peaks[1][1]) / (N - 1), 1 / ct:modes{seat = "closed"}[1].f, 5e-6, "at the first mode's period")
+end
+
+-- spring.base_force: for a massless spring it is the retainer's c (z + b);
+-- for a chain compressed slowly (its inertia negligible) every segment is
+-- compressed at v / (n + 1), so both ends feel c (z + b) plus the segments'
+-- dampers c_seg v / (n + 1), the same sign as the compression rate.
+do
+  local h = train:compliant{}:run{speed = 3000*rpm, revolutions = 1}
+  local worst = 0
+  for i = 1, #h, 7 do
+    local s = h[i]
+    worst = math.max(worst, math.abs(s["spring.base_force"] - 30e3 * (s["valve.z"] + 8*mm)),
+      math.abs(s["spring.force"] - s["spring.base_force"]))
+  end
+  T.ok(worst < 1e-9, "massless: base force = retainer force = c (z + b): " .. worst)
+  local n = 6
+  local ct = paper{gravity = 0}:compliant{spring = {mass = 0.04, elements = n, damping_ratio = 0.9}}
+  local k = ct:terms()
+  local hq = ct:run{speed = 100*rpm, revolutions = 1}
+  local wb, wr, damp = 0, 0, 0
+  for i = 1, #hq, 5 do
+    local s = hq[i]
+    if s["valve.z"] < 0.2*mm then goto next end   -- (away from the lift-off's and the landing's jolts)
+    local want = 30e3 * (s["valve.z"] + 8*mm) + k.cseg * s["valve.v"] / (n + 1)
+    wb = math.max(wb, math.abs(s["spring.base_force"] - want))
+    wr = math.max(wr, math.abs(s["spring.force"] - want))
+    damp = math.max(damp, math.abs(k.cseg * s["valve.v"] / (n + 1)))
+    ::next::
+  end
+  T.ok(damp > 0.5, "the dampers' share is felt: up to " .. damp .. " N")
+  T.ok(wb < 0.02 * damp, "quasi-static chain: base force = c (z + b) + c_seg v / (n + 1): off by " .. wb .. " N")
+  T.ok(wr < 0.02 * damp, "and the retainer's: off by " .. wr .. " N")
+end
+
+-- The contacts' laws on a run's own channels: a dashpot from damping_ratio
+-- is c = 2 zeta sqrt(k m); a Hunt-Crossley contact closed since its last
+-- touch-down at speed v_i (1 mm/s from rest) presses k d (1 + alpha d' / v_i),
+-- alpha the root for its restitution; the link's the same with lash.
+do
+  local hc = debug.getregistry()["camdyn.internal"].hunt_crossley
+  local ct = train:compliant{contact = {damping_ratio = 0.1}, link = {damping_ratio = 0.07}, seat = {damping_ratio = 0.2}}
+  local k = ct:terms()
+  T.near(k.contact.damping, 2 * 0.1 * sqrt(1e8 * k.m1), 1e-9, "contact.damping_ratio: c = 2 zeta sqrt(k m1)")
+  T.near(k.link.damping, 2 * 0.07 * sqrt(2e7 * k.m2), 1e-9, "link.damping_ratio: c = 2 zeta sqrt(k m2)")
+  T.near(k.seat.damping, 2 * 0.2 * sqrt(5e7 * k.m2), 1e-9, "seat.damping_ratio: c = 2 zeta sqrt(k m2)")
+  local hd = ct:run{speed = 3000*rpm, revolutions = 1}
+  local wd = 0
+  for i = 1, #hd, 3 do
+    local s = hd[i]
+    local dc, rate = s["cam.lift"] - s["tappet.y"], 5*mm * math.sin(s.phi) * 3000*rpm - s["tappet.v"]
+    if s["cam.force"] > 0 then wd = math.max(wd, math.abs(s["cam.force"] - (1e8 * dc + k.contact.damping * rate))) end
+  end
+  T.ok(wd < 1e-6, "the cam contact's dashpot force k d + c d': " .. wd .. " N")
+  local lash = 0.1*mm
+  local ch = train:compliant{contact = {restitution = 0.6}, link = {restitution = 0.4, lash = lash}}
+  local kh = ch:terms()
+  T.eq(kh.contact.alpha, hc(0.6), "contact.restitution: alpha for 0.6")
+  T.eq(kh.link.alpha, hc(0.4), "link.restitution: alpha for 0.4")
+  local h = ch:run{speed = 4000*rpm, revolutions = 1}
+  local vc, vl, ev, j = 1e-3, 1e-3, h:events(), 1
+  local worst_c, worst_l, nc, nl = 0, 0, 0, 0
+  for i = 1, #h do
+    local s = h[i]
+    while ev[j] and ev[j].t <= s.t do
+      if ev[j].kind == "cam.contact" and not ev[j].value then vc = ev[j].speed end
+      if ev[j].kind == "lash.close" and not ev[j].value then vl = ev[j].speed end
+      j = j + 1
+    end
+    local dc = s["cam.lift"] - s["tappet.y"]
+    local rc = 5*mm * math.sin(s.phi) * 4000*rpm - s["tappet.v"]
+    if s["cam.force"] > 0 then
+      nc = nc + 1
+      worst_c = math.max(worst_c, math.abs(s["cam.force"] - 1e8 * dc * (1 + kh.contact.alpha * rc / vc)) / s["cam.force"])
+    end
+    local dl = 1.5 * s["tappet.y"] - s["valve.z"] - lash
+    local rl = 1.5 * s["tappet.v"] - s["valve.v"]
+    if s["link.force"] > 0 then
+      nl = nl + 1
+      worst_l = math.max(worst_l, math.abs(s["link.force"] - 2e7 * dl * (1 + kh.link.alpha * rl / vl)) / s["link.force"])
+    end
+  end
+  T.ok(nc > 100 and nl > 100, "samples pressed: " .. nc .. ", " .. nl)
+  T.ok(worst_c < 1e-6, "the cam contact's Hunt-Crossley force, relative: " .. worst_c)
+  T.ok(worst_l < 1e-6, "the link's Hunt-Crossley force, relative: " .. worst_l)
+end
+
+-- energy.kinetic and energy.potential apart: 1/2 m1 v1^2 + 1/2 m2 v2^2, and
+-- the weights, the spring and each pressed contact's k d^2 / 2
+do
+  local ct = train:compliant{link = {lash = 0.1*mm}}
+  local k = ct:terms()
+  local h = ct:run{speed = 7000*rpm, revolutions = 1}
+  local wk, wp = 0, 0
+  for i = 1, #h, 3 do
+    local s = h[i]
+    local ek = 0.5 * k.m1 * s["tappet.v"]^2 + 0.5 * k.m2 * s["valve.v"]^2
+    local function pe(kk, d) return d > 0 and 0.5 * kk * d * d or 0 end
+    local ep = 0.08 * 9.81 * s["tappet.y"] - 0.1 * 9.81 * s["valve.z"] + 0.5 * 30e3 * (s["valve.z"] + 8*mm)^2
+      + pe(1e8, s["cam.lift"] - s["tappet.y"]) + pe(2e7, 1.5 * s["tappet.y"] - s["valve.z"] - 0.1*mm)
+      + pe(5e7, -s["valve.z"])
+    wk = math.max(wk, math.abs(s["energy.kinetic"] - ek))
+    wp = math.max(wp, math.abs(s["energy.potential"] - ep))
+  end
+  T.ok(wk < 1e-12, "energy.kinetic = 1/2 m1 v1^2 + 1/2 m2 v2^2: " .. wk)
+  T.ok(wp < 1e-12, "energy.potential = weights + spring + pressed contacts: " .. wp)
+end
+
 ---------------------------------------------------------------- bad input
 T.raises(function() train:compliant{contact = {stiffness = -1}} end, "train:compliant", "contact.stiffness must be > 0")
 T.raises(function() train:compliant{contact = {stiffness = 0 / 0}} end, "train:compliant", "contact.stiffness")
