@@ -105,15 +105,15 @@ local function valve_timing(cam, ratio, lash, opts, fname)
   return setmetatable(add_crank(t, four, tdc), Timing)
 end
 
-local function lash_opt(opts, fname)
-  local lash = type(opts) == "table" and opts.lash or 0
+local function lash_opt(opts, fname, default)
+  local lash = type(opts) == "table" and opts.lash or default or 0
   if type(lash) ~= "number" or not (lash >= 0) then fail(fname, "lash must be >= 0 m, at the valve (got %s)", tostring(lash)) end
   return lash
 end
 
 T.Train.__index.timing = function(tr, opts)
   local t = tr:terms()
-  return valve_timing(tr:cam(), t.ratio, lash_opt(opts, "train:timing"), opts, "train:timing")
+  return valve_timing(tr:cam(), t.ratio, lash_opt(opts, "train:timing", tr:params().lash), opts, "train:timing")
 end
 T.Compliant.__index.timing = function(ct, opts)
   if type(opts) == "table" and opts.lash ~= nil then fail("ct:timing", "a compliant train has its own lash (link.lash)") end

@@ -103,6 +103,7 @@ static int l_compliant(lua_State *L) {
   lua_settop(L, 2);
   cdL_check_keys(L, 2, fn, "", keys);
   cd_compliant_def d = cd_compliant_def_default();
+  d.lash = cd_train_get_def(cdL_checktrain(L, 1))->lash;   /* the rigid train's lash, unless link.lash says */
   read_law(L, 2, fn, "contact", &d.cam, 0, NULL);
   read_law(L, 2, fn, "link", &d.link, 1, &d.lash);
   read_law(L, 2, fn, "seat", &d.seat, 0, NULL);

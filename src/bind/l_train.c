@@ -49,10 +49,10 @@ static int sub_table(lua_State *L, int idx, const char *fn, const char *name, co
 
 /* camdyn.valvetrain{cam = ..., cam_inertia = I20, tappet_mass = m3,
  *   rocker = {inertia = I40, l1 = .., l2 = ..}, valve_mass = m5,
- *   spring = {stiffness = c, preload = b}, gas_force = F | function(phi), gravity = g} */
+ *   spring = {stiffness = c, preload = b}, gas_force = F | function(phi), gravity = g, lash = l} */
 static int l_valvetrain(lua_State *L) {
   static const char *const keys[] = {"cam", "cam_inertia", "tappet_mass", "rocker", "valve_mass",
-                                     "spring", "gas_force", "gravity", NULL};
+                                     "spring", "gas_force", "gravity", "lash", NULL};
   static const char *const rocker_keys[] = {"inertia", "l1", "l2", "small_angle", NULL};
   static const char *const spring_keys[] = {"stiffness", "preload", NULL};
   const char *fn = "camdyn.valvetrain";
@@ -72,6 +72,7 @@ static int l_valvetrain(lua_State *L) {
   d.tappet_mass = cdL_opt_number(L, 1, fn, "tappet_mass", 0.0, 0);
   d.valve_mass = cdL_opt_number(L, 1, fn, "valve_mass", 0.0, 0);
   d.gravity = cdL_opt_number(L, 1, fn, "gravity", 9.81, 0);
+  d.lash = cdL_opt_number(L, 1, fn, "lash", 0.0, 0);   /* valve lash at the valve, m (issue 23.2) */
   int ri = sub_table(L, 1, fn, "rocker", rocker_keys);
   d.rocker_inertia = sub_number(L, ri, fn, "rocker", "inertia", 0.0, 0);
   d.l1 = sub_number(L, ri, fn, "rocker", "l1", 0.0, 1);

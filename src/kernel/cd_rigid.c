@@ -94,6 +94,11 @@ cd_train *cd_train_create(const cd_train_def *def, cd_error *err) {
     return NULL;
   }
   double ymax = cd_cam_max_lift(def->cam);
+  if (!(def->lash >= 0.0 && isfinite(def->lash)) || def->lash >= def->l2 / def->l1 * ymax) {
+    cd_fail(err, CD_EINVAL, "lash must be >= 0 m and below the valve's lift (l2/l1) y_max = %g m (got %g)",
+            def->l2 / def->l1 * ymax, def->lash);
+    return NULL;
+  }
   if (!(ymax < def->l1)) {
     cd_fail(err, CD_EINVAL,
             "the cam's lift (%g m) must stay below rocker.l1 (%g m): l1 sin(psi) = y has no solution",
@@ -162,11 +167,23 @@ double cd_train_gas_force(const cd_train *tr, double phi) {
   return f[0];
 }
 
+/* With lash the valve moves only once the rocker has taken it up: its lift
+ * is (l2/l1) y - lash from there on, and until then the seat carries it. */
+static int valve_lifted(const cd_train *tr, double y) {
+  return !(tr->def.lash > 0.0) || tr->terms.ratio * y > tr->def.lash;
+}
+
+static double valve_lift(const cd_train *tr, double y) {
+  return valve_lifted(tr, y) ? tr->terms.ratio * y - tr->def.lash : 0.0;
+}
+
 /* The follower chain's load reduced to the tappet, apart from inertia:
- * G3 - (l2/l1)(G5 - c (z + b) - F). */
+ * G3 - (l2/l1)(G5 - c (z + b) - F); the tappet's weight alone while the
+ * valve sits on its seat behind the lash. */
 static double static_load(const cd_train *tr, double phi, double y) {
   const cd_train_terms *T = &tr->terms;
-  double z = T->ratio * y;
+  if (!valve_lifted(tr, y)) return T->G3;
+  double z = valve_lift(tr, y);
   double F = cd_train_gas_force(tr, phi);
   return T->G3 - T->ratio * (T->G5 - tr->def.stiffness * (z + tr->def.preload) - F);
 }
@@ -174,14 +191,16 @@ static double static_load(const cd_train *tr, double phi, double y) {
 /* B(y) = m3 + m5 (l2/l1)^2 + I40 / (l1^2 cos^2 psi), sin psi = y / l1. */
 void cd_train_reduced_mass(const cd_train *tr, double y, double *B, double *dB) {
   const cd_train_terms *T = &tr->terms;
+  int lifted = valve_lifted(tr, y);   /* behind the lash the valve does not move yet */
+  double valve = lifted ? T->B_valve : 0.0;
   if (!tr->def.rocker_exact) {
-    *B = T->B;
+    *B = lifted ? T->B : T->B_tappet + T->B_rocker;
     *dB = 0.0;
     return;
   }
   double l1 = tr->def.l1, u = y / l1;
   double g = 1.0 / (1.0 - u * u);                 /* 1 / cos^2 psi */
-  *B = T->B_tappet + T->B_valve + T->B_rocker * g;
+  *B = T->B_tappet + valve + T->B_rocker * g;
   *dB = T->B_rocker * 2.0 * u / l1 * g * g;
 }
 
@@ -229,7 +248,7 @@ static void fill_channels(const cd_train *tr, const double c[4], double t, doubl
   double v = c[1] * omega;
   double a = c[2] * w2 + c[1] * alpha;
   double j = c[3] * w2 * omega + 3.0 * c[2] * omega * alpha + c[1] * alpha_dot;
-  double z = k * c[0];
+  double z = valve_lift(tr, c[0]), kv = valve_lifted(tr, c[0]) ? k : 0.0;   /* kv: the valve's share */
   double F = cd_train_gas_force(tr, phi);
   out[CD_CH_T] = t;
   out[CD_CH_PHI] = phi;
@@ -241,14 +260,15 @@ static void fill_channels(const cd_train *tr, const double c[4], double t, doubl
   out[CD_CH_TAPPET_J] = j;
   out[CD_CH_ROCKER_PSI] = asin(c[0] / d->l1);
   out[CD_CH_VALVE_Z] = z;
-  out[CD_CH_VALVE_V] = k * v;
-  out[CD_CH_VALVE_A] = k * a;
+  out[CD_CH_VALVE_V] = kv * v;
+  out[CD_CH_VALVE_A] = kv * a;
   out[CD_CH_SPRING_DEF] = z + d->preload;
   out[CD_CH_SPRING_FORCE] = d->stiffness * (z + d->preload);
-  out[CD_CH_SPRING_VEL] = k * v;
+  out[CD_CH_SPRING_VEL] = kv * v;
   double B, dB;
   cd_train_reduced_mass(tr, c[0], &B, &dB);
-  out[CD_CH_CONTACT] = B * a + 0.5 * dB * v * v + T->G3 - k * (T->G5 - d->stiffness * (z + d->preload) - F);
+  out[CD_CH_CONTACT] = B * a + 0.5 * dB * v * v +
+                       (kv > 0.0 ? T->G3 - k * (T->G5 - d->stiffness * (z + d->preload) - F) : T->G3);
   out[CD_CH_TORQUE] = torque;
   cd_contact_forces(d->cam, phi, out[CD_CH_CONTACT], &out[CD_CH_NORMAL], &out[CD_CH_SIDE], &out[CD_CH_STRESS]);
   double ek = 0.5 * w2 * (T->A + B * c[1] * c[1]);
@@ -265,6 +285,11 @@ static double one_channel(const cd_train *tr, const double c[4], double t, doubl
   const cd_train_terms *T = &tr->terms;
   const cd_train_def *d = &tr->def;
   double k = T->ratio;
+  if (d->lash > 0.0 && ch >= CD_CH_VALVE_Z) {   /* the valve's channels, and what depends on them */
+    double out[CD_NCHANNEL];
+    fill_channels(tr, c, t, phi, omega, alpha, alpha_dot, torque, out);
+    return out[ch];
+  }
   switch (ch) {
     case CD_CH_T: return t;
     case CD_CH_PHI: return phi;
@@ -397,6 +422,7 @@ static void rigid_states(const cd_history *h, size_t n, const double *t, const d
       default: general = 1;
     }
   }
+  general |= tr->def.lash > 0.0;   /* with lash every channel by the general path */
   if (general) {
     double out[CD_NCHANNEL];
     for (size_t j = 0; j < n; j++) {
@@ -657,7 +683,7 @@ typedef struct rigid_ctx {
 static double alpha_and_contact(const cd_train *tr, double phi, double omega, double torque, double *N) {
   double y[4], B = tr->terms.B, dB = 0.0;
   cd_cam_eval(tr->def.cam, phi, y);
-  if (tr->def.rocker_exact) cd_train_reduced_mass(tr, y[0], &B, &dB);
+  if (tr->def.rocker_exact || tr->def.lash > 0.0) cd_train_reduced_mass(tr, y[0], &B, &dB);
   double L = static_load(tr, phi, y[0]);
   double J = tr->terms.A + B * y[1] * y[1];
   double Jp2 = y[1] * (B * y[2] + 0.5 * dB * y[1] * y[1]);

@@ -39,6 +39,10 @@ typedef struct cd_train_def {
   const double *gas_value;  /* ... and forces, N; replaces gas_force when given */
   int gas_n;
   double gravity;           /* g, m/s^2 */
+  double lash;              /* valve lash at the valve, m (0: none): the valve's lift is
+                               max(0, (l2/l1) y - lash); until the rocker takes it up the seat
+                               holds the valve and the spring, and the take-up's impact is not
+                               modelled (the compliant model has it) */
 } cd_train_def;
 
 cd_train_def cd_train_def_default(void);

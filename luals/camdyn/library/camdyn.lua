@@ -377,6 +377,7 @@ function camdyn.deviation(h, valve) end
 ---@field spring camdyn.SpringOptions
 ---@field gas_force? number|fun(phi: number): number F on the valve, a number or a function of the cam angle [N]
 ---@field gravity? number g, default 9.81 [m/s²]
+---@field lash? number valve lash at the valve: its lift is max(0, (l2/l1) y − lash), default 0 [m]
 
 ---The paper's one-degree-of-freedom cam–tappet–rocker–valve mechanism.
 ---@param opts camdyn.ValvetrainOptions
