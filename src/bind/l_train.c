@@ -204,13 +204,17 @@ void cdL_read_run_model(lua_State *L, int idx, const char *fn, cd_run_def *out, 
                         int speed_integrates) {
   static const char *const keys[] = {"speed", "revolutions", "t_end", "step", "step_angle", "torque", "omega0",
                                      "phi0", "rtol", "atol", "method", "h", "max_samples", "max_steps",
-                                     "max_bytes", NULL};
+                                     "max_bytes", "crank_speed", NULL};
   idx = lua_absindex(L, idx);
   if (!lua_istable(L, idx)) cdL_error(L, fn, "run options must be a table such as {speed = 3000*rpm} (got %s)",
                                       luaL_typename(L, idx));
   cdL_check_keys(L, idx, fn, "", keys);
   cd_run_def r = cd_run_def_default();
-  int has_speed = opt_present(L, idx, "speed"), has_torque = opt_present(L, idx, "torque");
+  /* crank_speed: the engine's speed, the cam turning at half of it (a four-stroke engine, issue 23.2) */
+  int has_crank = opt_present(L, idx, "crank_speed");
+  if (has_crank && opt_present(L, idx, "speed"))
+    cdL_error(L, fn, "give speed (the cam's) or crank_speed (the engine's, twice the cam's), not both");
+  int has_speed = opt_present(L, idx, "speed") || has_crank, has_torque = opt_present(L, idx, "torque");
   if (has_speed == has_torque)
     cdL_error(L, fn, has_speed ? "give speed (kinematic drive) or torque (dynamic drive), not both"
                                       : "give speed = omega (kinematic drive) or torque = M (dynamic drive)");
@@ -235,8 +239,14 @@ void cdL_read_run_model(lua_State *L, int idx, const char *fn, cd_run_def *out, 
   cb->errref = LUA_NOREF;
   if (has_speed) {
     r.drive = CD_DRIVE_SPEED;
-    r.speed = cdL_opt_number(L, idx, fn, "speed", 0, 1);
-    if (!(r.speed > 0)) cdL_error(L, fn, "speed must be > 0 rad/s (got %f)", r.speed);
+    if (has_crank) {
+      double wc = cdL_opt_number(L, idx, fn, "crank_speed", 0, 1);
+      if (!(wc > 0)) cdL_error(L, fn, "crank_speed must be > 0 rad/s (got %f)", wc);
+      r.speed = 0.5 * wc;
+    } else {
+      r.speed = cdL_opt_number(L, idx, fn, "speed", 0, 1);
+      if (!(r.speed > 0)) cdL_error(L, fn, "speed must be > 0 rad/s (got %f)", r.speed);
+    }
     static const char *const dyn_only[] = {"omega0", "rtol", "atol", "method", "h", "max_steps", NULL};
     /* the rigid model's motion under a prescribed speed is exact from the cam;
        a model that integrates it takes the integrator's options (not omega0) */

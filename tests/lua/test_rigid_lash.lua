@@ -54,6 +54,17 @@ T.ok(hd:max("valve.z") > 14 * mm, "a dynamic run with lash lifts the valve")
 -- the compliant train keeps the lash unless told otherwise
 T.near(train:compliant{}:terms().lash, lash, 1e-15, "train:compliant{} keeps the rigid lash")
 T.near(train:compliant{link = {lash = 0.1 * mm}}:terms().lash, 0.1 * mm, 1e-15, "link.lash overrides it")
+-- an engine speed: the cam at half of it
+local hc = train:run{crank_speed = 2 * w, revolutions = 1}
+T.eq(hc:max("contact.force"), (h:max("contact.force")), "crank_speed = 2 w is speed = w")
+T.near(hc:info().speed or hc:get("omega")[1], w, 1e-9, "the cam turns at half the crank's speed")
+local hcc = train:compliant{}:run{crank_speed = 2 * w, revolutions = 1}
+T.near(hcc:get("omega")[1], w, 1e-9, "a compliant run too")
+local rs = camdyn.sweep{model = train, vary = {n = {6000 * rpm}}, run = function(p) return {crank_speed = p.n} end,
+  measure = {"max:valve.v"}}
+T.eq(rs.rows[1]["max:valve.v"], (h:max("valve.v")), "and a sweep's runs")
+T.raises(function() train:run{speed = w, crank_speed = w} end, "train:run", "not both")
+T.raises(function() train:run{crank_speed = -1} end, "train:run", "crank_speed must be > 0")
 -- bad input
 def.lash = -1
 T.raises(function() camdyn.valvetrain(def) end, "camdyn.valvetrain", "lash must be >= 0 m")

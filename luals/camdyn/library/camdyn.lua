@@ -392,6 +392,7 @@ function camdyn.valvetrain(opts) end
 
 ---@class (exact) camdyn.RunOptions
 ---@field speed? number kinematic drive: the cam's constant speed [rad/s]
+---@field crank_speed? number kinematic drive by the engine's speed: the cam turns at half of it (four-stroke) [rad/s]
 ---@field revolutions? number the run's length in revolutions of the cam [rev]
 ---@field t_end? number the run's length [s]
 ---@field torque? number|camdyn.Motor|fun(t: number, phi: number, omega: number): number dynamic drive: the torque on the cam shaft [N m]
