@@ -518,6 +518,11 @@ end
 
 -- The x channel: phi in degrees, t in ms (unless unit says otherwise).
 local function x_channel(src, name, unit_opt, fname)
+  if name == "crank" then   -- crank degrees: twice the cam angle, a four-stroke engine (issue 23.2)
+    local xs = src:get("phi")
+    for i, v in ipairs(xs) do xs[i] = 2 * v / units.deg end
+    return xs, "crank angle, CA [deg]"
+  end
   local xs = src:get(name)
   local si = src:unit(name)
   local f, shown = P.scale(si, unit_opt, fname)
@@ -542,7 +547,7 @@ function P.plot_sources(sources, spec, fname, default_x)
   local data = {panels = {}}
   local xs = {}
   for k, so in ipairs(sources) do
-    check(so.src, xname)
+    check(so.src, xname == "crank" and "phi" or xname)
     xs[k], data.xlabel = x_channel(so.src, xname, opts.unit, fname)
   end
   data.x = xs[1]

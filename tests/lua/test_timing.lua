@@ -46,6 +46,10 @@ T.near(tv.open, tc.open, 1e-12, "train:timing applies the ratio and the lash")
 T.near(tv.max_lift, 1.5 * 8 * mm - 0.2 * mm, 1e-12, "valve lift at the valve")
 local ct = train:compliant{link = {lash = 0.2 * mm}}
 T.near(ct:timing{check = 1 * mm}.open, tc.open, 1e-12, "a compliant train uses its own lash")
+-- plots against crank degrees
+local hp = train:run{speed = 300, revolutions = 1}
+local txt = hp:plot{"valve.z", x = "crank", text = true, height = 5}
+T.ok(txt:find("crank angle, CA [deg]", 1, true) and txt:find("720", 1, true), "x = \"crank\": 0 to 720 °CA")
 T.raises(function() ct:timing{check = 1 * mm, lash = 1} end, "ct:timing", "its own lash")
 T.raises(function() ecc:timing{check = 20 * mm} end, "cam:timing", "not below the cam's largest lift")
 T.raises(function() ecc:timing{chek = 1} end, "cam:timing", "unknown option 'chek'")
