@@ -33,8 +33,9 @@ Result.__index = Result
 local function fmtv(v) return type(v) == "number" and string.format("%.6g", v) or tostring(v) end
 
 Result.__tostring = function(r)
-  local L = {string.format("optimum after %d evaluations (%d on the grid, %d by COBYLA): %s%s", r.evals, r.grid_evals,
-    r.evals - r.grid_evals, r.stop, r.interrupted and ", INTERRUPTED: the best so far" or "")}
+  local L = {string.format("optimum after %d evaluations (%d on the grid, %d by COBYLA): %s", r.evals, r.grid_evals,
+    r.evals - r.grid_evals, r.stop)}
+  if r.interrupted then L[#L + 1] = "  ! INTERRUPTED (Ctrl-C): the best so far" end
   local rows = {}
   for _, n in ipairs(r.names) do rows[#rows + 1] = {n, fmtv(r.x[n])} end
   rows[#rows + 1] = {(r.sense == "max" and "maximum " or "minimum ") .. r.objective, fmtv(r.f)}
@@ -196,6 +197,7 @@ function camdyn.optimize(def)
   local obj_k = has_model and add_measure(obj) or nil
   for _, c in ipairs(cons) do if has_model then c.k = add_measure(c.measure or c.fn) end end
   local history, failed, first_error = {}, 0, nil
+  local best_so_far   -- the best evaluation yet, for the progress line
   local function record(p, f, values, err)
     local e = {p = p, error = err}
     if not err then
@@ -212,6 +214,19 @@ function camdyn.optimize(def)
       first_error = first_error or err
     end
     history[#history + 1] = e
+    if not e.error and (not best_so_far or (e.feasible and (not best_so_far.feasible or e.f < best_so_far.f))) then
+      best_so_far = e
+    end
+    -- like a study's bar: on a terminal, once the search has taken a second, five times a second
+    local now = internal.now()
+    if show and now - t0 >= 1 and now - shown_at >= 0.2 then
+      shown_at = now
+      local b = best_so_far and best_so_far.f
+      io.stderr:write(string.format("\r  optimize: %d evaluations, best %s%s, %.1f s ", #history,
+        b and fmtv(sense == "max" and -b or b) or "-", best_so_far and best_so_far.feasible and "" or " (infeasible)",
+        now - t0))
+      drawn = true
+    end
     return e
   end
   local function point(x)
@@ -335,15 +350,6 @@ function camdyn.optimize(def)
       max_evals = math.max(1, max_evals - #history), step = 0.5 / math.max(per - 1, 2),
       eval = function(x)
         local e = evaluate({point(x)}, 1)[1]
-        -- like a study's bar: on a terminal, once the search has taken a second, five times a second
-        local now = internal.now()
-        if show and now - t0 >= 1 and now - shown_at >= 0.2 then
-          shown_at = now
-          io.stderr:write(string.format("\r  optimize: %d evaluations, best %s%s, %.1f s ", #history,
-            best and fmtv(sense == "max" and -best.f or best.f) or "-", best and best.feasible and "" or " (infeasible)",
-            now - t0))
-          drawn = true
-        end
         if better(e, best) then best = e end
         if e.error then return nil end
         local c = {}
@@ -353,13 +359,14 @@ function camdyn.optimize(def)
         end
         return e.f, c
       end}
-    if drawn then io.stderr:write("\n") end
+    if drawn then io.stderr:write("\n") drawn = false end
     if stop_err then
       if is_interrupt(stop_err) then result.interrupted = true else error(stop_err, 0) end
     end
     result.stop = r and r.stop or "stopped"
     result.reason = r and r.reason
   end)
+  if drawn then io.stderr:write("\n") end
   if not ok then
     if is_interrupt(err) then
       result.interrupted = true
