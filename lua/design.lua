@@ -157,6 +157,32 @@ function camdyn.overlap(intake, exhaust, opts)
     separation = wrap(i.centre - e.centre), check = i.check, intake = i, exhaust = e}, Overlap)
 end
 
+---------------------------------------------------------------- crank-angle columns
+-- h:csv(path, {"crank", "valve.z", ...}): "crank" is the crank angle of a
+-- four-stroke engine in degrees (°CA, twice the cam's); other names as the
+-- history writes them. Without "crank", the history's own writer.
+local hist_methods = T.History.methods
+local c_csv = hist_methods.csv
+function hist_methods.csv(h, path, names)
+  local wants = false
+  if type(names) == "table" then for _, n in ipairs(names) do if n == "crank" then wants = true end end end
+  if not wants then return c_csv(h, path, names) end
+  local cols, order, units = {t = h:get("t")}, {"t"}, {t = "s"}
+  for _, n in ipairs(names) do
+    if n == "crank" then
+      local phi = h:get("phi")
+      for i, v in ipairs(phi) do phi[i] = 2 * v / deg end
+      cols.crank, units.crank = phi, "deg CA"
+    elseif n ~= "t" then
+      local ok, v = pcall(h.get, h, n)
+      if not ok then internal.raise((tostring(v):gsub("^h:get", "h:csv"))) end
+      cols[n], units[n] = v, h:unit(n)
+    end
+    if n ~= "t" then order[#order + 1] = n end
+  end
+  return camdyn.series{columns = cols, order = order, units = units}:csv(path, names)
+end
+
 ---------------------------------------------------------------- gas force
 -- camdyn.gas_force{crank = {...}, pressure = {...}, area = A, back = p0,
 -- tdc = phi, four_stroke = true} or {file = "p.csv", angle = "deg", pressure =

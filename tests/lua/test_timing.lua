@@ -50,6 +50,19 @@ T.near(ct:timing{check = 1 * mm}.open, tc.open, 1e-12, "a compliant train uses i
 local hp = train:run{speed = 300, revolutions = 1}
 local txt = hp:plot{"valve.z", x = "crank", text = true, height = 5}
 T.ok(txt:find("crank angle, CA [deg]", 1, true) and txt:find("720", 1, true), "x = \"crank\": 0 to 720 °CA")
+-- and CSV columns in crank degrees
+local csvp = os.tmpname()
+hp:csv(csvp, {"crank", "valve.z"})
+local fh = io.open(csvp)
+local head, first = fh:read("l"), fh:read("l")
+local rows = 1
+for _ in fh:lines() do rows = rows + 1 end
+fh:close()
+os.remove(csvp)
+T.eq(head, "crank [deg CA],valve.z [m]", "h:csv with a crank column")
+T.eq(first, "0,0", "it starts at 0 °CA")
+T.eq(rows, #hp, "a row a sample")
+T.raises(function() hp:csv(csvp, {"crank", "valve.zz"}) end, "h:csv", "valve.zz")
 T.raises(function() ct:timing{check = 1 * mm, lash = 1} end, "ct:timing", "its own lash")
 T.raises(function() ecc:timing{check = 20 * mm} end, "cam:timing", "not below the cam's largest lift")
 T.raises(function() ecc:timing{chek = 1} end, "cam:timing", "unknown option 'chek'")
