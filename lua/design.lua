@@ -488,6 +488,7 @@ end
 
 -- the wanted motion's deviation for any run: camdyn.deviation(h, valve)
 function camdyn.deviation(h, valve)
+  if getmetatable(h) ~= T.History then fail("camdyn.deviation", "h must be a run's history (got %s)", type(h)) end
   if getmetatable(valve) ~= T.Cam then fail("camdyn.deviation", "valve must be a cam whose lift is the valve's wanted lift") end
   local phis, zs = h:get("phi"), h:get("valve.z")
   local worst, at = 0, 0
