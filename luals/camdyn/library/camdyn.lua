@@ -473,6 +473,7 @@ function Train:animate(opts) end
 ---@field elements? integer interior masses, 0 to 100 (0: massless) [count]
 ---@field damping_ratio? number the first surge mode's damping ratio, default 0.02 [ratio]
 ---@field coil_bind? number the compression at coil bind, beyond the preload [m]
+---@field travel_to_solid? number the valve lift at which the coils bind [m]
 
 ---@class (exact) camdyn.CompliantOptions
 ---@field contact? camdyn.ContactOptions the cam–tappet contact (stiffness 1e8, damping_ratio 0.05)
@@ -580,6 +581,7 @@ function Compliant:draw(opts) end
 ---@field to? number its highest, default one and a half times it [rad/s]
 ---@field scan? integer the speeds run before bisecting, default 12 [count]
 ---@field tolerance? number default 1 rpm [rad/s]
+---@field step_angle? number each run's output spacing, at most 30° [rad]
 ---@field revolutions? number each run's length, default 2 [rev]
 ---@field rtol? number [ratio]
 ---@field atol? number [SI]
@@ -590,15 +592,21 @@ function Compliant:draw(opts) end
 ---@param opts? camdyn.FloatSpeedOptions
 ---@return number speed math.huge if it does not float up to `to` [rad/s]
 ---@return number phi [rad]
+---@return {speed: number, phi: number, floats: boolean}[] switches where floating and holding change (rad/s, rad)
 function Compliant:float_speed(opts) end
 
 ---@class camdyn.Mode
 ---@field f number the natural frequency [Hz]
+---@field seat "open"|"closed" the valve off its seat or on it
 ---@field shape {tappet: number, valve: number, spring: number[]} the mode shape, largest component 1
 
+---@class (exact) camdyn.ModesOptions
+---@field seat? "open"|"closed" one set: the valve off its seat (as during a lift) or on it; both by default
+
 ---The natural frequencies, ascending, and mode shapes at rest.
+---@param opts? camdyn.ModesOptions
 ---@return camdyn.Mode[]
-function Compliant:modes() end
+function Compliant:modes(opts) end
 
 ---@class camdyn.ContactTerms
 ---@field stiffness number [N/m^e]
