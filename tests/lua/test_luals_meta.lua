@@ -257,6 +257,7 @@ local options = {
   {"camdyn.GasForceOptions", function(o) return camdyn.gas_force(o) end, {}, {"camdyn.gas_force"}},
   {"camdyn.OptimizeOptions", function(o) return camdyn.optimize(o) end, {}, {"camdyn.optimize"}},
   {"camdyn.FloatSpeedOptions", function(o) return ct:float_speed(o) end, {}, {"ct:float_speed"}},
+  {"camdyn.ModesOptions", function(o) return ct:modes(o) end, {}, {"ct:modes"}},
   {"camdyn.PlotOptions", function(o) return h:plot(o) end, {"valve.z", text = true}, {"h:plot"}},
   {"camdyn.PlotOptions", function(o) return svaj:plot(o) end, {"s", text = true}, {"h:plot"}},
   {"camdyn.CompareOptions", function(o) return camdyn.plot(o) end, {a = h, text = true}, {"camdyn.plot", "h:plot"}},

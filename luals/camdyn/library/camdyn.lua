@@ -592,15 +592,21 @@ function Compliant:draw(opts) end
 ---@param opts? camdyn.FloatSpeedOptions
 ---@return number speed math.huge if it does not float up to `to` [rad/s]
 ---@return number phi [rad]
+---@return {speed: number, phi: number, floats: boolean}[] switches where floating and holding change (rad/s, rad)
 function Compliant:float_speed(opts) end
 
 ---@class camdyn.Mode
 ---@field f number the natural frequency [Hz]
+---@field seat "open"|"closed" the valve off its seat or on it
 ---@field shape {tappet: number, valve: number, spring: number[]} the mode shape, largest component 1
 
+---@class (exact) camdyn.ModesOptions
+---@field seat? "open"|"closed" one set: the valve off its seat (as during a lift) or on it; both by default
+
 ---The natural frequencies, ascending, and mode shapes at rest.
+---@param opts? camdyn.ModesOptions
 ---@return camdyn.Mode[]
-function Compliant:modes() end
+function Compliant:modes(opts) end
 
 ---@class camdyn.ContactTerms
 ---@field stiffness number [N/m^e]
