@@ -97,6 +97,9 @@ target_link_libraries(bench_handc PRIVATE PkgConfig::GSL m)
 # the run engine against the per-sample loop it replaced (kept here as the baseline)
 add_executable(bench_engine EXCLUDE_FROM_ALL bench/bench_engine.c)
 target_link_libraries(bench_engine PRIVATE cdkernel)
+# work-precision of the engine against GSL's rk8pd driven straight to T (issue 21)
+add_executable(bench_work EXCLUDE_FROM_ALL bench/bench_work.c)
+target_link_libraries(bench_work PRIVATE cdkernel)
 
 # --- install ---------------------------------------------------------------------
 include(GNUInstallDirs)

@@ -92,8 +92,9 @@ coverage: deps
 	@echo "report: $(COV_BUILD)/html/index.html"
 
 bench: build
-	$(CMAKE) --build $(BUILD) --target bench_handc bench_engine
+	$(CMAKE) --build $(BUILD) --target bench_handc bench_engine bench_work
 	./$(BUILD)/bench_engine
+	./$(BUILD)/bench_work
 	./$(BUILD)/camdyn bench/bench_dynamic.lua ./$(BUILD)/bench_handc
 	./$(BUILD)/camdyn bench/bench_sweep.lua
 	$(CMAKE) --build $(BUILD) --target bench_compliant

@@ -40,6 +40,8 @@ cd_engine_def cd_engine_def_of_run(const cd_run_def *r) {
 
 /* ------------------------------------------------------------- workspace */
 
+enum { NBUF = 64 };   /* samples handed to ode->points at a time */
+
 typedef struct engine {
   const cd_ode *ode;
   const cd_engine_def *def;
@@ -49,6 +51,7 @@ typedef struct engine {
   int rhs_status;        /* the model's failure, kept for the message */
   /* the step being interpolated */
   double ta, tb, hstep;
+  double hnow;           /* the step GSL proposes after it */
   double *ya, *fa, *pa;  /* start: y, f, f' */
   double *yb, *fb, *pb;  /* end */
   double *yt, *ft, *ft2; /* scratch */
@@ -64,7 +67,32 @@ typedef struct engine {
   double *jf0, *jf1, *jy; /* finite-difference Jacobian scratch */
   double *cf;            /* the step's interpolant: 6 coefficients a component */
   double *tbuf, *ybuf;   /* grid samples gathered for ode->points */
+  double *yl, *fl;       /* an event's left limit */
+  double *gp, *gs;       /* events at the start and end of the piece being scanned */
+  double *mem;           /* all of the above */
+  /* the integrator */
+  gsl_odeiv2_system sys;
+  gsl_odeiv2_driver *drv;
+  int fixed, multistep;
+  double order;          /* the method's */
+  double h;              /* the next step to try, s */
+  double hcap;           /* the longest step dense output allows, s */
+  double hfloor;         /* steps may not shrink below this, s */
+  /* the output grid */
+  size_t nsamp, next;    /* samples, and the next to emit */
+  /* the work limit's last look */
+  double t_window, pace_total;
+  int pace_over;
+  size_t paced;
 } engine;
+
+/* A restarting or stopping event found in a step. */
+typedef struct event_hit {
+  int k;                 /* the event, or -1 */
+  int dir;               /* +1 rising, -1 falling */
+  double t;              /* s (HUGE_VAL when none) */
+  int action;            /* the model's cd_event_action */
+} event_hit;
 
 static int eval_rhs(engine *E, double t, const double *y, double *f) {
   E->evals++;
@@ -292,6 +320,11 @@ static double locate_event(engine *E, int k, double a, double b) {
 
 /* ------------------------------------------------------------- the loop */
 
+/* The run is a loop of a few parts, each a function below: the work limit,
+ * the step (GSL's), the dense output (the step's interpolant and whether it
+ * is good enough), the event search on the interpolant, the samples the step
+ * holds, and the restart at an event that switched the model. */
+
 static int emit(engine *E, double t, const double *y, const double *f, cd_engine_stats *st) {
   st->points++;
   return E->ode->point(t, y, f, E->ode->ctx);
@@ -341,107 +374,447 @@ static double sample_t(const cd_engine_def *d, size_t i, size_t nsamp) {
   return i + 1 == nsamp ? d->t_end : d->t0 + (double)i * d->dt;
 }
 
+/* The workspace: every array in one allocation, the GSL driver, the first
+ * step, the output grid. */
+static int engine_open(engine *E, const cd_ode *ode, const cd_engine_def *d, cd_error *err) {
+  memset(E, 0, sizeof *E);
+  int n = ode->dim, ne = ode->nevent;
+  E->ode = ode;
+  E->def = d;
+  E->n = n;
+  E->ne = ne;
+  E->skip_event = -1;
+  size_t ng = (size_t)(ne > 0 ? ne : 1);
+  size_t nd = (size_t)n * (22 + NBUF) + NBUF + ng * 5 + (size_t)(d->burst_count > 0 ? d->burst_count : 1);
+  double *m = E->mem = cd_calloc(nd, sizeof(double));
+  if (!m) return cd_fail(err, CD_ENOMEM, "out of memory for the integrator");
+  E->ya = m; m += n; E->fa = m; m += n; E->pa = m; m += n;
+  E->yb = m; m += n; E->fb = m; m += n; E->pb = m; m += n;
+  E->yt = m; m += n; E->ft = m; m += n; E->ft2 = m; m += n;
+  E->ys = m; m += n; E->fs = m; m += n;
+  E->jf0 = m; m += n; E->jf1 = m; m += n; E->jy = m; m += n;
+  E->cf = m; m += 6 * (size_t)n;
+  E->tbuf = m; m += NBUF;
+  E->ybuf = m; m += NBUF * (size_t)n;
+  E->yl = m; m += n;
+  E->fl = m; m += n;
+  E->ga = m; m += ng;            /* at the step's start */
+  E->gb = m; m += ng;            /* at its end */
+  E->gt = m; m += ng;            /* probes of the root finder */
+  E->gp = m; m += ng;            /* at the start of the piece being scanned */
+  E->gs = m; m += ng;            /* at its end */
+  E->burst = m;
+
+  E->sys = (gsl_odeiv2_system){gsl_rhs, gsl_jac, (size_t)n, E};
+  E->fixed = d->method == CD_METHOD_RK4;
+  E->multistep = d->method == CD_METHOD_MSADAMS || d->method == CD_METHOD_MSBDF;
+  double span = d->t_end - d->t0;
+  double h = E->fixed ? (d->fixed_h > 0 ? d->fixed_h : d->dt) : fmin(0.1 * d->dt, 0.01 * span);
+  if (!E->fixed && d->hmax > 0 && h > d->hmax) h = d->hmax;
+  /* times so short that the first step (or the floor below which steps may
+     not shrink) is no normal double: GSL cannot start, nothing could be said */
+  if (!(h >= DBL_MIN * 1e20 && isfinite(h) && span <= DBL_MAX / 4))
+    return cd_fail(err, CD_EINVAL,
+                   "the run's times are out of range for the integrator (t_end = %g s, output step = %g s: a first "
+                   "step of %g s): give t_end and step between 1e-280 and 1e300 s", d->t_end, d->dt, h);
+  if (E->fixed && (double)d->max_steps < span / h)
+    return cd_fail(err, CD_ELIMIT, "rk4 with h = %g s needs %.0f steps, more than the limit of %zu: use a larger h",
+                   h, ceil(span / h), d->max_steps);
+  /* GSL's multistep methods control the local error of each step, and over a
+     run their global error grows to a hundred or more times the tolerance
+     (the paper's train: 120 to 300x at 1e-9): they get a tenth of it, so
+     that what they deliver is within the tolerance asked for, like the
+     Runge-Kutta methods' */
+  double tolk = E->multistep ? 0.1 : 1.0;
+  E->drv = gsl_odeiv2_driver_alloc_y_new(&E->sys, step_type(d->method), h, tolk * d->atol, tolk * d->rtol);
+  if (!E->drv) return cd_fail(err, CD_ENOMEM, "out of memory for the integrator");
+  E->order = (double)gsl_odeiv2_step_order(E->drv->s);
+  E->h = h;
+  E->hcap = HUGE_VAL;
+  E->hfloor = 1e-13 * fmax(span, fabs(d->t0));
+  double q = span / d->dt;
+  size_t m2 = (size_t)floor(q * (1.0 + 1e-12));
+  E->nsamp = (span - (double)m2 * d->dt > 1e-9 * d->dt) ? m2 + 2 : m2 + 1;
+  E->t_window = d->t0;
+  return CD_OK;
+}
+
+static void engine_close(engine *E) {
+  if (E->drv) gsl_odeiv2_driver_free(E->drv);
+  cd_free(E->mem);
+}
+
+/* The work limit. A run stops when it has taken max_steps steps, or earlier
+ * when its pace foresees a hundred times that many: every 1000 steps the
+ * steps still to come are estimated from the pace so far and from the pace
+ * of the last 1000 (a run that speeds up needs ever more steps a second: the
+ * pace so far underestimates it), and both must say so, the second twice in
+ * a row. A pace alone is no promise: a run that starts with a stiff
+ * transient (a lash knock at rest, a hundred thousand short steps) and then
+ * steps freely is foreseen at 20 to 30 times the steps it takes; a
+ * hundredfold only a hopeless one (an exploding speed, a run far beyond the
+ * model's time scale). */
+static int work_limit(engine *E, double t, const cd_engine_stats *st, cd_error *err) {
+  const cd_engine_def *d = E->def;
+  int over = st->steps >= d->max_steps, foreseen = 0;
+  /* (once a thousand steps: the loop comes round again at the same count
+     after a step taken again or a restart, and a second look at the same
+     instant would see an infinite pace) */
+  if (!over && st->steps >= 1000 && st->steps % 1000 == 0 && st->steps != E->paced && t > d->t0) {
+    E->paced = st->steps;
+    double left = d->t_end - t, total = (double)st->steps * (1.0 + left / (t - d->t0));
+    double recent = t > E->t_window ? (double)st->steps + 1000.0 * left / (t - E->t_window) : HUGE_VAL;
+    double hopeless = 100.0 * (double)d->max_steps;
+    E->pace_over = recent > hopeless ? E->pace_over + 1 : 0;
+    foreseen = over = total > hopeless && E->pace_over >= 2;
+    E->t_window = t;
+    E->pace_total = total > recent ? total : recent;
+  }
+  if (!over) return CD_OK;
+  if (foreseen)
+    return cd_fail(err, CD_ELIMIT,
+                   "the run would need about %.3g integrator steps, more than a hundred times max_steps = %zu (at "
+                   "t = %.9g s the step is %.3g s): loosen rtol/atol, shorten t_end, check the drive (an exploding "
+                   "speed?)", E->pace_total, d->max_steps, t, E->hstep);
+  /* a value that works, if the pace so far holds: the steps taken times the
+     run over the part done, with a margin */
+  double want = (double)st->steps * (d->t_end - d->t0) / fmax(t - d->t0, 1e-300) * 1.5;
+  return cd_fail(err, CD_ELIMIT,
+                 "the run needed more than %zu integrator steps (max_steps): at t = %.9g s of its t_end = %.9g s "
+                 "the step is %.3g s; raise max_steps (at the pace so far max_steps = %.0f would do), loosen "
+                 "rtol/atol, or shorten t_end",
+                 d->max_steps, t, d->t_end, E->hstep, want > 1e12 ? 1e12 : ceil(want / 1e3) * 1e3);
+}
+
+/* One step of GSL's from (*t, ya) into (yb, fb): free under its error
+ * control (shorter where dense output capped it, *capped), fixed for rk4;
+ * the step's span in ta, tb, hstep. */
+static int take_step(engine *E, double *t, int *capped, cd_error *err) {
+  const cd_engine_def *d = E->def;
+  gsl_odeiv2_driver *drv = E->drv;
+  int n = E->n;
+  double t0 = *t, hnow = E->h;
+  *capped = 0;
+  if (!E->fixed && hnow > E->hcap) { hnow = E->hcap; *capped = 1; }
+  if (!E->fixed && d->hmax > 0 && hnow > d->hmax) { hnow = d->hmax; *capped = 1; }
+  memcpy(E->yb, E->ya, sizeof(double) * n);
+  int gst;
+  if (E->fixed) {
+    double hh = hnow;
+    if (t0 + hh >= d->t_end - 1e-9 * hh) hh = d->t_end - t0;
+    gst = gsl_odeiv2_evolve_apply_fixed_step(drv->e, NULL, drv->s, &E->sys, t, hh, E->yb);
+    if (gst == GSL_SUCCESS && hh == d->t_end - t0) *t = d->t_end;
+  } else {
+    gst = gsl_odeiv2_evolve_apply(drv->e, drv->c, drv->s, &E->sys, t, d->t_end, &hnow, E->yb);
+  }
+  if (gst != GSL_SUCCESS) {
+    if (E->rhs_status) return model_failure(E, err, t0);
+    return cd_fail(err, CD_EINTEGRATION,
+                   "integration failed at t = %.9g s (%s; the step had shrunk to %.3g s): try a looser rtol or "
+                   "atol, or method = \"msbdf\" for a stiff problem",
+                   t0, gsl_strerror(gst), hnow);
+  }
+  E->ta = t0;
+  E->tb = *t;
+  E->hstep = *t - t0;
+  E->hnow = hnow;
+  if (!(E->hstep > 0.0))
+    return cd_fail(err, CD_EINTEGRATION, "integration stalled at t = %.9g s: the step underflowed", t0);
+  if (!E->fixed && E->hstep < E->hfloor && *t < d->t_end)
+    return cd_fail(err, CD_EINTEGRATION,
+                   "integration failed at t = %.9g s: the step shrank to %.3g s, below the engine's floor (state "
+                   "y[0] = %.9g, y[1] = %.9g); the motion is too violent for rtol = %g, atol = %g: try a looser "
+                   "rtol or atol, or method = \"msbdf\" for a stiff problem",
+                   t0, E->hstep, E->yb[0], n > 1 ? E->yb[1] : 0.0, d->rtol, d->atol);
+  if (drv->s->type->gives_exact_dydt_out) memcpy(E->fb, drv->e->dydt_out, sizeof(double) * n);
+  else if (eval_rhs(E, *t, E->yb, E->fb)) return model_failure(E, err, *t);
+  for (int k = 0; k < n; k++)
+    if (!isfinite(E->yb[k]) || !isfinite(E->fb[k]))
+      return cd_fail(err, CD_EINTEGRATION,
+                     "integration failed at t = %.9g s: the motion diverged (a non-finite state); check the drive "
+                     "and the masses", *t);
+  return CD_OK;
+}
+
+/* The step's interpolant (f' at its end, the quintic), and whether it is as
+ * good as the step: *retake when it is not (the step is taken again from
+ * its start, shorter). Also proposes the next step. */
+static int dense_output(engine *E, int capped, int *retake, cd_engine_stats *st, cd_error *err) {
+  const cd_engine_def *d = E->def;
+  gsl_odeiv2_driver *drv = E->drv;
+  int n = E->n;
+  *retake = 0;
+  if (rate_of_rates(E, E->tb, E->yb, E->fb, E->hstep, E->pb, 0)) return model_failure(E, err, E->tb);
+  interp_setup(E);
+  if (E->fixed) return CD_OK;
+  double ratio;
+  if (interp_error(E, &ratio)) return model_failure(E, err, E->tb);
+  double grow = ratio > 0 ? 0.8 * pow(ratio, -1.0 / 6.0) : 5.0;
+  if (!(grow <= 5.0)) grow = 5.0;
+  if (grow < 0.2) grow = 0.2;
+  E->hcap = E->hstep * grow;
+  if (!(ratio <= 1.0)) {
+    st->rejected++;
+    E->h = E->hcap;
+    /* GSL would take the last step's end rates as this step's start */
+    st->rejected += drv->e->failed_steps;
+    gsl_odeiv2_step_reset(drv->s);
+    gsl_odeiv2_evolve_reset(drv->e);
+    *retake = 1;
+    return CD_OK;
+  }
+  if (E->multistep) {
+    E->h = E->hnow;
+    return CD_OK;
+  }
+  /* the next step GSL's error control would accept, from this step's error
+     estimate, not GSL's proposal (which, after a step shortened for dense
+     output, is 5x that short step: too much, or too little) */
+  double r = 0.0;
+  for (int k = 0; k < n; k++) {
+    double D = d->atol + d->rtol * fabs(E->yb[k]);
+    double q = fabs(drv->e->yerr[k]) / D;
+    if (q > r) r = q;
+  }
+  double g = r > 0 ? 0.9 * pow(r, -1.0 / (E->order + 1.0)) : 10.0;
+  if (!(g <= 10.0)) g = 10.0;
+  if (g < 0.2) g = 0.2;
+  double hfree = E->hstep * g;
+  E->h = capped ? hfree : fmin(E->hnow, hfree);
+  return CD_OK;
+}
+
+/* The event functions at a probe tj inside the step, into g: on the
+ * interpolant, with the model's rates there (`exact`) or the interpolant's
+ * derivative as the rates (no right-hand side). */
+static int probe_events(engine *E, double tj, int exact, double *g, cd_error *err) {
+  const cd_ode *ode = E->ode;
+  if (ode->events_without_rates) {
+    interp(E, tj, E->ys, NULL);
+    ode->events(tj, E->ys, NULL, g, ode->ctx);
+    return CD_OK;
+  }
+  interp(E, tj, E->ys, exact ? NULL : E->fs);
+  if (exact && eval_rhs(E, tj, E->ys, E->fs)) return model_failure(E, err, tj);
+  ode->events(tj, E->ys, E->fs, g, ode->ctx);
+  return CD_OK;
+}
+
+/* Could an event change sign in this step? Its functions at the quarters,
+ * read with the interpolant's derivative as the rates, and at both ends:
+ * the scan proper (with the model's rates) runs only where one might. A
+ * single change of sign is always seen (the ends are exact); a dip across
+ * zero and back between probes only as deep as the interpolant's error in
+ * the rates could be missed, as any dip between probes is. */
+static int events_possible(engine *E, int restarted, cd_error *err, int *possible) {
+  int ne = E->ne;
+  *possible = 1;
+  if (E->ode->events_without_rates || restarted) return CD_OK;
+  const double *prev = E->ga;
+  for (int j = 1; j <= 4; j++) {
+    double *cur = j < 4 ? (j % 2 ? E->gs : E->gt) : E->gb;
+    if (j < 4) {
+      int status = probe_events(E, E->ta + 0.25 * j * E->hstep, 0, cur, err);
+      if (status) return status;
+    }
+    for (int k = 0; k < ne; k++)
+      if (prev[k] == 0.0 || crossing(E, k, prev[k], cur[k])) return CD_OK;
+    prev = cur;
+  }
+  *possible = 0;
+  return CD_OK;
+}
+
+/* The first change of sign in [tprev, tj] of any event (gp at tprev, gs at
+ * tj), located on the interpolant: its event, direction and instant. */
+static int first_crossing(engine *E, double tprev, double tj, int from_event, int *kbest, int *dbest,
+                          double *tbest) {
+  *kbest = -1;
+  *dbest = 0;
+  *tbest = HUGE_VAL;
+  for (int k = 0; k < E->ne; k++) {
+    double ga = E->gp[k], lo = tprev;
+    if (from_event && k == E->skip_event && ga == 0.0) ga = side_after_event(E, k, tprev, tj, E->gs[k], &lo);
+    int dir = crossing(E, k, ga, E->gs[k]);
+    if (!dir) continue;
+    double tk = locate_event(E, k, lo, tj);
+    if (tk < *tbest) { *tbest = tk; *kbest = k; *dbest = dir; }
+  }
+  return *kbest >= 0;
+}
+
+/* Events in the step: the event functions at a quarter, half and three
+ * quarters of it (on the interpolant) and at its end; the first change of
+ * sign, in an event's direction, is located on the interpolant and handed
+ * to the model. One it only records lets the scan go on from there; one that
+ * restarts or stops the run is returned in *hit (its left limit in yl, fl,
+ * the model's new state in ys). */
+static int event_search(engine *E, int restarted, event_hit *hit, cd_engine_stats *st, cd_error *err) {
+  const cd_ode *ode = E->ode;
+  int n = E->n, ne = E->ne;
+  hit->k = -1;
+  hit->dir = 0;
+  hit->t = HUGE_VAL;
+  hit->action = CD_EVENT_CONTINUE;
+  if (ne == 0) return CD_OK;
+  int possible, status;
+  if ((status = events_possible(E, restarted, err, &possible)) != CD_OK || !possible) return status;
+  double t0 = E->ta, t = E->tb;
+  memcpy(E->gp, E->ga, sizeof(double) * ne);
+  double tprev = t0;
+  int from_event = restarted;  /* the piece starts at an event instant */
+  for (int j = 1; j <= 4;) {
+    double tj = j < 4 ? t0 + 0.25 * j * E->hstep : t;
+    if (j < 4) {
+      if ((status = probe_events(E, tj, 1, E->gs, err)) != CD_OK) return status;
+    } else {
+      memcpy(E->gs, E->gb, sizeof(double) * ne);
+    }
+    int kbest, dbest;
+    double tbest;
+    if (!first_crossing(E, tprev, tj, from_event, &kbest, &dbest, &tbest)) {
+      memcpy(E->gp, E->gs, sizeof(double) * ne);
+      tprev = tj;
+      from_event = 0;
+      j++;
+      continue;
+    }
+    if ((status = event_count_check(E, tbest, kbest, err)) != CD_OK) return status;
+    st->events++;
+    if (tbest == t) memcpy(E->yl, E->yb, sizeof(double) * n);
+    else interp(E, tbest, E->yl, NULL);
+    if (eval_rhs(E, tbest, E->yl, E->fl)) return model_failure(E, err, tbest);
+    memcpy(E->ys, E->yl, sizeof(double) * n);
+    int action = ode->on_event(kbest, dbest, tbest, E->ys, E->fl, ode->ctx);
+    if (action < 0) return model_failure(E, err, tbest);
+    if ((status = burst_check(E, tbest, kbest, action != CD_EVENT_CONTINUE, err)) != CD_OK) return status;
+    if (action != CD_EVENT_CONTINUE) {
+      *hit = (event_hit){kbest, dbest, tbest, action};
+      return CD_OK;
+    }
+    /* recorded; scan on from it (its crossing is behind us) */
+    ode->events(tbest, E->yl, E->fl, E->gp, ode->ctx);
+    E->skip_event = kbest;
+    E->skip_sign = dbest;
+    from_event = 1;
+    tprev = tbest;
+  }
+  return CD_OK;
+}
+
+/* The grid samples the step holds, before te (an event that stops or
+ * restarts the run there). */
+static int emit_samples(engine *E, double te, cd_engine_stats *st) {
+  const cd_ode *ode = E->ode;
+  const cd_engine_def *d = E->def;
+  int n = E->n, status = CD_OK;
+  double t = E->tb;
+  size_t last = E->next;
+  while (last < E->nsamp && sample_t(d, last, E->nsamp) <= t) last++;
+  if (ode->points && ode->point_rates == 0) {
+    /* gathered and handed over together: the interpolant read in place */
+    size_t nb = 0;
+    double h = E->hstep;
+    while (E->next < last) {
+      double ts = sample_t(d, E->next, E->nsamp);
+      if (ts >= te) break;
+      double *yy = E->ybuf + nb * (size_t)n;
+      if (ts == t) {
+        memcpy(yy, E->yb, sizeof(double) * n);
+      } else {
+        double u = (ts - E->ta) / h;
+        if (u < 0.0) u = 0.0;
+        if (u > 1.0) u = 1.0;
+        const double *c = E->cf;
+        for (int k = 0; k < n; k++, c += 6)
+          yy[k] = c[0] + u * (c[1] + u * (c[2] + u * (c[3] + u * (c[4] + u * c[5]))));
+      }
+      E->tbuf[nb++] = ts;
+      E->next++;
+      if (nb == NBUF) {
+        st->points += nb;
+        if ((status = ode->points(nb, E->tbuf, E->ybuf, ode->ctx)) != CD_OK) return status;
+        nb = 0;
+      }
+    }
+    if (nb > 0) {
+      st->points += nb;
+      if ((status = ode->points(nb, E->tbuf, E->ybuf, ode->ctx)) != CD_OK) return status;
+    }
+  }
+  while (E->next < last) {
+    double ts = sample_t(d, E->next, E->nsamp);
+    if (ts >= te) break;
+    if (ts == t) {
+      memcpy(E->yt, E->yb, sizeof(double) * n);
+      memcpy(E->ft, E->fb, sizeof(double) * n);
+    } else if (ode->point_rates == 2) {
+      interp(E, ts, E->yt, NULL);
+      if (eval_rhs(E, ts, E->yt, E->ft)) return CD_ECALLBACK;
+    } else {
+      interp(E, ts, E->yt, ode->point_rates ? E->ft : NULL);
+    }
+    if ((status = emit(E, ts, E->yt, E->ft, st)) != CD_OK) return status;
+    E->next++;
+  }
+  return CD_OK;
+}
+
+/* The model switched at the event: its left limit, then (unless it stops)
+ * the right one, where the integration starts afresh (*fresh). */
+static int restart(engine *E, const event_hit *hit, double *t, int *fresh, cd_engine_stats *st, cd_error *err) {
+  const cd_engine_def *d = E->def;
+  int n = E->n, status;
+  double te = hit->t;
+  if ((status = emit(E, te, E->yl, E->fl, st)) != CD_OK) return status;
+  while (E->next < E->nsamp && sample_t(d, E->next, E->nsamp) <= te) E->next++;
+  *t = te;
+  if (hit->action == CD_EVENT_STOP) return CD_OK;
+  if (eval_rhs(E, te, E->ys, E->fs)) return model_failure(E, err, te);
+  if ((status = emit(E, te, E->ys, E->fs, st)) != CD_OK) return status;
+  memcpy(E->ya, E->ys, sizeof(double) * n);
+  E->skip_event = hit->k;
+  E->skip_sign = hit->dir;
+  *fresh = 1;
+  return CD_OK;
+}
+
+/* A (re)start at (t, ya): f, f' and the events there, the first sample,
+ * the integrator's memory of the last step cleared. */
+static int start_at(engine *E, double t, cd_engine_stats *st, cd_error *err) {
+  const cd_ode *ode = E->ode;
+  int status;
+  if (eval_rhs(E, t, E->ya, E->fa)) return model_failure(E, err, t);
+  if (rate_of_rates(E, t, E->ya, E->fa, E->h, E->pa, 1)) return model_failure(E, err, t);
+  if (E->ne > 0) ode->events(t, E->ya, E->fa, E->ga, ode->ctx);
+  if (E->next == 0) {
+    if ((status = emit(E, t, E->ya, E->fa, st)) != CD_OK) return status;
+    E->next = 1;
+  }
+  st->rejected += E->drv->e->failed_steps;
+  gsl_odeiv2_driver_reset(E->drv);
+  return CD_OK;
+}
+
 int cd_engine_run(const cd_ode *ode, const cd_engine_def *d, const double *y0, cd_engine_stats *st,
                   cd_error *err) {
   cd_init();
   memset(st, 0, sizeof *st);
   if (!(d->t_end > d->t0) || !(d->dt > 0.0))
     return cd_fail(err, CD_EINVAL, "the run needs t_end > t0 and a positive output spacing");
-  int n = ode->dim, ne = ode->nevent;
   engine E;
-  memset(&E, 0, sizeof E);
-  E.ode = ode;
-  E.def = d;
-  E.n = n;
-  E.ne = ne;
-  E.skip_event = -1;
-  size_t ng = (size_t)(ne > 0 ? ne : 1);
-  enum { NBUF = 64 };   /* samples handed to ode->points at a time */
-  size_t nd = (size_t)n * (22 + NBUF) + NBUF + ng * 5 + (size_t)(d->burst_count > 0 ? d->burst_count : 1);
-  double *mem = cd_calloc(nd, sizeof(double));
-  if (!mem) return cd_fail(err, CD_ENOMEM, "out of memory for the integrator");
-  double *m = mem;
-  E.ya = m; m += n; E.fa = m; m += n; E.pa = m; m += n;
-  E.yb = m; m += n; E.fb = m; m += n; E.pb = m; m += n;
-  E.yt = m; m += n; E.ft = m; m += n; E.ft2 = m; m += n;
-  E.ys = m; m += n; E.fs = m; m += n;
-  E.jf0 = m; m += n; E.jf1 = m; m += n; E.jy = m; m += n;
-  E.cf = m; m += 6 * (size_t)n;
-  E.tbuf = m; m += NBUF;
-  E.ybuf = m; m += NBUF * (size_t)n;
-  double *yl = m; m += n;       /* an event's left limit */
-  double *fl = m; m += n;
-  E.ga = m; m += ng;            /* at the step's start */
-  E.gb = m; m += ng;            /* at its end */
-  E.gt = m; m += ng;            /* probes of the root finder */
-  double *gp = m; m += ng;      /* at the start of the piece being scanned */
-  double *gs = m; m += ng;      /* at its end */
-  E.burst = m;
-
-  gsl_odeiv2_system sys = {gsl_rhs, gsl_jac, (size_t)n, &E};
-  int fixed = d->method == CD_METHOD_RK4;
-  int multistep = d->method == CD_METHOD_MSADAMS || d->method == CD_METHOD_MSBDF;
-  double span = d->t_end - d->t0;
-  double h = fixed ? (d->fixed_h > 0 ? d->fixed_h : d->dt) : fmin(0.1 * d->dt, 0.01 * span);
-  if (!fixed && d->hmax > 0 && h > d->hmax) h = d->hmax;
-  /* times so short that the first step (or the floor below which steps may
-     not shrink) is no normal double: GSL cannot start, nothing could be said */
-  if (!(h >= DBL_MIN * 1e20 && isfinite(h) && span <= DBL_MAX / 4)) {
-    cd_free(mem);
-    return cd_fail(err, CD_EINVAL,
-                   "the run's times are out of range for the integrator (t_end = %g s, output step = %g s: a first "
-                   "step of %g s): give t_end and step between 1e-280 and 1e300 s", d->t_end, d->dt, h);
+  int status = engine_open(&E, ode, d, err);
+  if (status) {
+    engine_close(&E);
+    return status;
   }
-  if (fixed && (double)d->max_steps < span / h) {
-    cd_free(mem);
-    return cd_fail(err, CD_ELIMIT, "rk4 with h = %g s needs %.0f steps, more than the limit of %zu: use a larger h",
-                   h, ceil(span / h), d->max_steps);
-  }
-  /* GSL's multistep methods control the local error of each step, and over a
-     run their global error grows to a hundred or more times the tolerance
-     (the paper's train: 120 to 300x at 1e-9): they get a tenth of it, so
-     that what they deliver is within the tolerance asked for, like the
-     Runge-Kutta methods' */
-  double tolk = multistep ? 0.1 : 1.0;
-  gsl_odeiv2_driver *drv =
-    gsl_odeiv2_driver_alloc_y_new(&sys, step_type(d->method), h, tolk * d->atol, tolk * d->rtol);
-  if (!drv) {
-    cd_free(mem);
-    return cd_fail(err, CD_ENOMEM, "out of memory for the integrator");
-  }
-  size_t nsamp;
-  {
-    double q = span / d->dt;
-    size_t m2 = (size_t)floor(q * (1.0 + 1e-12));
-    nsamp = (span - (double)m2 * d->dt > 1e-9 * d->dt) ? m2 + 2 : m2 + 1;
-  }
-  const double hfloor = 1e-13 * fmax(span, fabs(d->t0));
-  double hcap = HUGE_VAL;        /* the longest step dense output allows */
-  /* GSL's proposal after a step it chose freely: after a step shortened for
-     dense output its next proposal (up to 5x that short step) is no guide to
-     what its error control accepts, and trying it would fail over and over */
-  double hfree = h;
-  const double order = (double)gsl_odeiv2_step_order(drv->s);
+  int n = E.n;
   double t = d->t0;
   memcpy(E.ya, y0, sizeof(double) * n);
-  size_t next = 0;               /* the next grid sample to emit */
-  int status = CD_OK, restarted = 0;
-  int fresh = 1;                 /* (re)start: f, f' and g at ya need computing */
-  double t_window = d->t0;       /* the work limit's last look, and how often */
-  int pace_over = 0;             /* in a row the recent pace foresaw too many steps */
-  size_t paced = 0;              /* the step count it last looked at */
-  double pace_total = 0.0;       /* the steps it foresaw there */
+  int restarted = 0, fresh = 1;
   while (status == CD_OK) {
     if (fresh) {
-      if (eval_rhs(&E, t, E.ya, E.fa)) { status = model_failure(&E, err, t); break; }
-      if (rate_of_rates(&E, t, E.ya, E.fa, h, E.pa, 1)) { status = model_failure(&E, err, t); break; }
-      if (ne > 0) ode->events(t, E.ya, E.fa, E.ga, ode->ctx);
-      if (next == 0) {
-        if ((status = emit(&E, t, E.ya, E.fa, st)) != CD_OK) break;
-        next = 1;
-      }
-      st->rejected += drv->e->failed_steps;
-      gsl_odeiv2_driver_reset(drv);
+      if ((status = start_at(&E, t, st, err)) != CD_OK) break;
       fresh = 0;
     }
     if (t >= d->t_end) break;
@@ -449,278 +822,32 @@ int cd_engine_run(const cd_ode *ode, const cd_engine_def *d, const double *y0, c
       status = cd_fail(err, CD_EINTERRUPTED, "interrupted at t = %g s", t);
       break;
     }
-    /* The work limit. A run stops when it has taken max_steps steps, or
-       earlier when its pace foresees a hundred times that many: every 1000
-       steps the steps still to come are estimated from the pace so far and
-       from the pace of the last 1000 (a run that speeds up needs ever more
-       steps a second: the pace so far underestimates it), and both must say
-       so, the second twice in a row. A pace alone is no promise: a run that
-       starts with a stiff transient (a lash knock at rest, a hundred
-       thousand short steps) and then steps freely is foreseen at 20 to 30
-       times the steps it takes; a hundredfold only a hopeless one (an
-       exploding speed, a run far beyond the model's time scale). */
-    int over = st->steps >= d->max_steps, foreseen = 0;
-    /* (once a thousand steps: the loop comes round again at the same count
-       after a step taken again or a restart, and a second look at the same
-       instant would see an infinite pace) */
-    if (!over && st->steps >= 1000 && st->steps % 1000 == 0 && st->steps != paced && t > d->t0) {
-      paced = st->steps;
-      double left = d->t_end - t, total = (double)st->steps * (1.0 + left / (t - d->t0));
-      double recent = t > t_window ? (double)st->steps + 1000.0 * left / (t - t_window) : HUGE_VAL;
-      double hopeless = 100.0 * (double)d->max_steps;
-      pace_over = recent > hopeless ? pace_over + 1 : 0;
-      foreseen = over = total > hopeless && pace_over >= 2;
-      t_window = t;
-      pace_total = total > recent ? total : recent;
-    }
-    if (over) {
-      if (foreseen)
-        status = cd_fail(err, CD_ELIMIT,
-                         "the run would need about %.3g integrator steps, more than a hundred times max_steps = "
-                         "%zu (at t = %.9g s the step is %.3g s): loosen rtol/atol, shorten t_end, check the drive "
-                         "(an exploding speed?)", pace_total, d->max_steps, t, E.hstep);
-      else {
-        /* a value that works, if the pace so far holds: the steps taken
-           times the run over the part done, with a margin */
-        double want = (double)st->steps * (d->t_end - d->t0) / fmax(t - d->t0, 1e-300) * 1.5;
-        status = cd_fail(err, CD_ELIMIT,
-                         "the run needed more than %zu integrator steps (max_steps): at t = %.9g s of its t_end = "
-                         "%.9g s the step is %.3g s; raise max_steps (at the pace so far max_steps = %.0f would "
-                         "do), loosen rtol/atol, or shorten t_end",
-                         d->max_steps, t, d->t_end, E.hstep, want > 1e12 ? 1e12 : ceil(want / 1e3) * 1e3);
-      }
-      break;
-    }
-    /* one step from (t, ya) into yb */
-    double t0 = t, hnow = h;
-    int capped = 0;
-    if (!fixed && hnow > hcap) { hnow = hcap; capped = 1; }
-    if (!fixed && d->hmax > 0 && hnow > d->hmax) { hnow = d->hmax; capped = 1; }
-    memcpy(E.yb, E.ya, sizeof(double) * n);
-    int gst;
-    if (fixed) {
-      double hh = hnow;
-      if (t0 + hh >= d->t_end - 1e-9 * hh) hh = d->t_end - t0;
-      gst = gsl_odeiv2_evolve_apply_fixed_step(drv->e, NULL, drv->s, &sys, &t, hh, E.yb);
-      if (gst == GSL_SUCCESS && hh == d->t_end - t0) t = d->t_end;
-    } else {
-      gst = gsl_odeiv2_evolve_apply(drv->e, drv->c, drv->s, &sys, &t, d->t_end, &hnow, E.yb);
-    }
-    if (gst != GSL_SUCCESS) {
-      if (E.rhs_status) status = model_failure(&E, err, t0);
-      else
-        status = cd_fail(err, CD_EINTEGRATION,
-                         "integration failed at t = %.9g s (%s; the step had shrunk to %.3g s): try a looser "
-                         "rtol or atol, or method = \"msbdf\" for a stiff problem",
-                         t0, gsl_strerror(gst), hnow);
-      break;
-    }
-    E.ta = t0;
-    E.tb = t;
-    E.hstep = t - t0;
-    if (!(E.hstep > 0.0)) {
-      status = cd_fail(err, CD_EINTEGRATION, "integration stalled at t = %.9g s: the step underflowed", t0);
-      break;
-    }
-    if (!fixed && E.hstep < hfloor && t < d->t_end) {
-      status = cd_fail(err, CD_EINTEGRATION,
-                       "integration failed at t = %.9g s: the step shrank to %.3g s, below the engine's floor "
-                       "(state y[0] = %.9g, y[1] = %.9g); the motion is too violent for rtol = %g, atol = %g: "
-                       "try a looser rtol or atol, or method = \"msbdf\" for a stiff problem",
-                       t0, E.hstep, E.yb[0], n > 1 ? E.yb[1] : 0.0, d->rtol, d->atol);
-      break;
-    }
-    if (drv->s->type->gives_exact_dydt_out) {
-      memcpy(E.fb, drv->e->dydt_out, sizeof(double) * n);
-    } else if (eval_rhs(&E, t, E.yb, E.fb)) {
-      status = model_failure(&E, err, t);
-      break;
-    }
-    int finite = 1;
-    for (int k = 0; k < n; k++)
-      if (!isfinite(E.yb[k]) || !isfinite(E.fb[k])) finite = 0;
-    if (!finite) {
-      status = cd_fail(err, CD_EINTEGRATION,
-                       "integration failed at t = %.9g s: the motion diverged (a non-finite state); check the "
-                       "drive and the masses", t);
-      break;
-    }
-    if (rate_of_rates(&E, t, E.yb, E.fb, E.hstep, E.pb, 0)) { status = model_failure(&E, err, t); break; }
-    interp_setup(&E);
-    if (!fixed) {
-      /* is the step's interpolant as good as the step? */
-      double ratio;
-      if (interp_error(&E, &ratio)) { status = model_failure(&E, err, t); break; }
-      double grow = ratio > 0 ? 0.8 * pow(ratio, -1.0 / 6.0) : 5.0;
-      if (!(grow <= 5.0)) grow = 5.0;
-      if (grow < 0.2) grow = 0.2;
-      hcap = E.hstep * grow;
-      if (!(ratio <= 1.0)) {
-        st->rejected++;
-        t = t0;
-        h = hcap;
-        /* GSL would take the last step's end rates as this step's start */
-        st->rejected += drv->e->failed_steps;
-        gsl_odeiv2_step_reset(drv->s);
-        gsl_odeiv2_evolve_reset(drv->e);
-        continue;
-      }
-      if (!multistep) {
-        /* the next step GSL's error control would accept, from this step's
-           error estimate, not GSL's proposal (which, after a step shortened
-           for dense output, is 5x that short step: too much, or too little) */
-        double r = 0.0;
-        for (int k = 0; k < n; k++) {
-          double D = d->atol + d->rtol * fabs(E.yb[k]);
-          double q = fabs(drv->e->yerr[k]) / D;
-          if (q > r) r = q;
-        }
-        double g = r > 0 ? 0.9 * pow(r, -1.0 / (order + 1.0)) : 10.0;
-        if (!(g <= 10.0)) g = 10.0;
-        if (g < 0.2) g = 0.2;
-        hfree = E.hstep * g;
-        h = capped ? hfree : fmin(hnow, hfree);
-      } else {
-        h = hnow;
-      }
+    if ((status = work_limit(&E, t, st, err)) != CD_OK) break;
+    double t0 = t;
+    int capped, retake;
+    if ((status = take_step(&E, &t, &capped, err)) != CD_OK) break;
+    if ((status = dense_output(&E, capped, &retake, st, err)) != CD_OK) break;
+    if (retake) {
+      t = t0;
+      continue;
     }
     st->steps++;
-    if (ne > 0) ode->events(t, E.yb, E.fb, E.gb, ode->ctx);
-
-    /* Events: the event functions at a quarter, half and three quarters of
-     * the step and at its end; the first change of sign (in an event's
-     * direction) is located on the interpolant. A model that only records the
-     * event lets the scan go on from there. */
-    size_t last = next;
-    while (last < nsamp && sample_t(d, last, nsamp) <= t) last++;
-    double te = HUGE_VAL;          /* a restarting or stopping event, if any */
-    int kstop = -1, dstop = 0, action = CD_EVENT_CONTINUE;
-    if (ne > 0) {
-      memcpy(gp, E.ga, sizeof(double) * ne);
-      double tprev = t0;
-      int from_event = restarted;  /* the piece starts at an event instant */
-      for (int j = 1; j <= 4 && status == CD_OK;) {
-        double tj = j < 4 ? t0 + 0.25 * j * E.hstep : t;
-        if (j < 4) {
-          interp(&E, tj, E.ys, NULL);
-          if (ode->events_without_rates) {
-            ode->events(tj, E.ys, NULL, gs, ode->ctx);
-          } else {
-            if (eval_rhs(&E, tj, E.ys, E.fs)) { status = model_failure(&E, err, tj); break; }
-            ode->events(tj, E.ys, E.fs, gs, ode->ctx);
-          }
-        } else {
-          memcpy(gs, E.gb, sizeof(double) * ne);
-        }
-        int kbest = -1, dbest = 0;
-        double tbest = HUGE_VAL;
-        for (int k = 0; k < ne; k++) {
-          double ga = gp[k], lo = tprev;
-          if (from_event && k == E.skip_event && ga == 0.0) ga = side_after_event(&E, k, tprev, tj, gs[k], &lo);
-          int dir = crossing(&E, k, ga, gs[k]);
-          if (!dir) continue;
-          double tk = locate_event(&E, k, lo, tj);
-          if (tk < tbest) { tbest = tk; kbest = k; dbest = dir; }
-        }
-        if (kbest < 0) {
-          memcpy(gp, gs, sizeof(double) * ne);
-          tprev = tj;
-          from_event = 0;
-          j++;
-          continue;
-        }
-        if ((status = event_count_check(&E, tbest, kbest, err)) != CD_OK) break;
-        st->events++;
-        if (tbest == t) memcpy(yl, E.yb, sizeof(double) * n);
-        else interp(&E, tbest, yl, NULL);
-        if (eval_rhs(&E, tbest, yl, fl)) { status = model_failure(&E, err, tbest); break; }
-        memcpy(E.ys, yl, sizeof(double) * n);
-        action = ode->on_event(kbest, dbest, tbest, E.ys, fl, ode->ctx);
-        if (action < 0) { status = model_failure(&E, err, tbest); break; }
-        if ((status = burst_check(&E, tbest, kbest, action != CD_EVENT_CONTINUE, err)) != CD_OK) break;
-        if (action != CD_EVENT_CONTINUE) {
-          te = tbest;
-          kstop = kbest;
-          dstop = dbest;
-          break;
-        }
-        /* recorded; scan on from it (its crossing is behind us) */
-        ode->events(tbest, yl, fl, gp, ode->ctx);
-        E.skip_event = kbest;
-        E.skip_sign = dbest;
-        from_event = 1;
-        tprev = tbest;
-      }
+    if (E.ne > 0) ode->events(t, E.yb, E.fb, E.gb, ode->ctx);
+    event_hit hit;
+    if ((status = event_search(&E, restarted, &hit, st, err)) != CD_OK) break;
+    if ((status = emit_samples(&E, hit.t, st)) != CD_OK) {
+      if (status == CD_ECALLBACK) status = model_failure(&E, err, t);
+      break;
     }
-    if (status) break;
-    /* the grid samples of this step, up to the event if one stops it */
-    if (ode->points && ode->point_rates == 0) {
-      /* gathered and handed over together: the interpolant read in place */
-      size_t nb = 0;
-      double h = E.hstep;
-      while (next < last) {
-        double ts = sample_t(d, next, nsamp);
-        if (ts >= te) break;
-        double *yy = E.ybuf + nb * (size_t)n;
-        if (ts == t) {
-          memcpy(yy, E.yb, sizeof(double) * n);
-        } else {
-          double u = (ts - E.ta) / h;
-          if (u < 0.0) u = 0.0;
-          if (u > 1.0) u = 1.0;
-          const double *c = E.cf;
-          for (int k = 0; k < n; k++, c += 6)
-            yy[k] = c[0] + u * (c[1] + u * (c[2] + u * (c[3] + u * (c[4] + u * c[5]))));
-        }
-        E.tbuf[nb++] = ts;
-        next++;
-        if (nb == NBUF) {
-          st->points += nb;
-          if ((status = ode->points(nb, E.tbuf, E.ybuf, ode->ctx)) != CD_OK) break;
-          nb = 0;
-        }
-      }
-      if (status == CD_OK && nb > 0) {
-        st->points += nb;
-        status = ode->points(nb, E.tbuf, E.ybuf, ode->ctx);
-      }
-    }
-    while (next < last && status == CD_OK) {
-      double ts = sample_t(d, next, nsamp);
-      if (ts >= te) break;
-      if (ts == t) {
-        memcpy(E.yt, E.yb, sizeof(double) * n);
-        memcpy(E.ft, E.fb, sizeof(double) * n);
-      } else if (ode->point_rates == 2) {
-        interp(&E, ts, E.yt, NULL);
-        if (eval_rhs(&E, ts, E.yt, E.ft)) { status = model_failure(&E, err, ts); break; }
-      } else {
-        interp(&E, ts, E.yt, ode->point_rates ? E.ft : NULL);
-      }
-      status = emit(&E, ts, E.yt, E.ft, st);
-      next++;
-    }
-    if (status) break;
-    if (ode->piece && (status = ode->piece(E.ta, E.hstep, kstop >= 0 ? te : t, E.cf, ode->piece_ctx)) != CD_OK) {
+    if (ode->piece && (status = ode->piece(E.ta, E.hstep, hit.k >= 0 ? hit.t : t, E.cf, ode->piece_ctx)) != CD_OK) {
       status = status == CD_ELIMIT
                  ? cd_fail(err, status, "at t = %.9g s the run's history would take more than max_bytes: raise "
                            "max_bytes, or shorten t_end", t)
                  : cd_fail(err, status, "out of memory for the run's steps");
       break;
     }
-    if (kstop >= 0) {
-      /* the model switched at te: its left limit, then (unless it stops) the
-         right one, where the integration starts afresh */
-      if ((status = emit(&E, te, yl, fl, st)) != CD_OK) break;
-      while (next < nsamp && sample_t(d, next, nsamp) <= te) next++;
-      t = te;
-      if (action == CD_EVENT_STOP) break;
-      if (eval_rhs(&E, te, E.ys, E.fs)) { status = model_failure(&E, err, te); break; }
-      if ((status = emit(&E, te, E.ys, E.fs, st)) != CD_OK) break;
-      memcpy(E.ya, E.ys, sizeof(double) * n);
-      E.skip_event = kstop;
-      E.skip_sign = dstop;
-      fresh = 1;
+    if (hit.k >= 0) {
+      if ((status = restart(&E, &hit, &t, &fresh, st, err)) != CD_OK || hit.action == CD_EVENT_STOP) break;
       restarted = 1;
       continue;
     }
@@ -729,12 +856,11 @@ int cd_engine_run(const cd_ode *ode, const cd_engine_def *d, const double *y0, c
     memcpy(E.ya, E.yb, sizeof(double) * n);
     memcpy(E.fa, E.fb, sizeof(double) * n);
     memcpy(E.pa, E.pb, sizeof(double) * n);
-    if (ne > 0) memcpy(E.ga, E.gb, sizeof(double) * ne);
+    if (E.ne > 0) memcpy(E.ga, E.gb, sizeof(double) * E.ne);
   }
   st->rhs_evals = E.evals;
-  st->rejected += drv->e->failed_steps;
+  st->rejected += E.drv ? E.drv->e->failed_steps : 0;
   st->t_stop = t;
-  gsl_odeiv2_driver_free(drv);
-  cd_free(mem);
+  engine_close(&E);
   return status;
 }
