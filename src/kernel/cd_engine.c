@@ -41,6 +41,7 @@ cd_engine_def cd_engine_def_of_run(const cd_run_def *r) {
 /* ------------------------------------------------------------- workspace */
 
 enum { NBUF = 64 };   /* samples handed to ode->points at a time */
+enum { NSTAGE = 13 }; /* rk8pd's evaluations a step after its first */
 
 typedef struct engine {
   const cd_ode *ode;
@@ -69,6 +70,10 @@ typedef struct engine {
   double *tbuf, *ybuf;   /* grid samples gathered for ode->points */
   double *yl, *fl;       /* an event's left limit */
   double *gp, *gs;       /* events at the start and end of the piece being scanned */
+  double *kring;         /* rk8pd: the rates of GSL's last NSTAGE calls (ring), or NULL */
+  double ktime[NSTAGE];  /* their times */
+  int kpos;              /* the oldest */
+  int pa_known;          /* pa holds f' at ta */
   double *mem;           /* all of the above */
   /* the integrator */
   gsl_odeiv2_system sys;
@@ -101,8 +106,18 @@ static int eval_rhs(engine *E, double t, const double *y, double *f) {
   return st;
 }
 
+/* The right-hand side as GSL calls it. For rk8pd its calls are the stages
+ * of the step it takes: the last 13 are kept (times and rates), so the
+ * step's f' at both ends comes from them (stage_rates). */
 static int gsl_rhs(double t, const double y[], double f[], void *p) {
-  return eval_rhs(p, t, y, f) ? GSL_EBADFUNC : GSL_SUCCESS;
+  engine *E = p;
+  if (eval_rhs(E, t, y, f)) return GSL_EBADFUNC;
+  if (E->kring) {
+    memcpy(E->kring + (size_t)E->kpos * (size_t)E->n, f, sizeof(double) * E->n);
+    E->ktime[E->kpos] = t;
+    E->kpos = (E->kpos + 1) % NSTAGE;
+  }
+  return GSL_SUCCESS;
 }
 
 /* Forward differences for the implicit methods when the model gives no
@@ -185,6 +200,54 @@ static int rate_of_rates(engine *E, double t, const double *y, const double *f, 
   return CD_OK;
 }
 
+/* f' at both ends of an rk8pd step from its own stages, with no evaluation
+ * of its own. GSL's rk8pd (Prince and Dormand's RK8(7)13M) evaluates f at
+ * t0 + c_i h, i = 2 .. 13, then at the step's end for dydt_out: with k1 =
+ * f(t0, y0), those 14 rates carry the step's derivatives. The weights give
+ * h f'(t0) = sum w0_i k_i and h f'(t0 + h) = sum w1_i k_i, each exact to
+ * fifth order (the order conditions of every rooted tree up to order 5,
+ * the highest 14 stages admit, with the terms of orders 6 and 7
+ * least-squares small): bench/rk8pd_weights.py derives them from the
+ * tableau GSL itself integrates with (bench/rk8pd_tableau.c reads it out of
+ * GSL). On a harmonic oscillator at h w = 0.5 the quintic Hermite through
+ * them is off by 2.2e-7 of the amplitude, against 3.3e-7 with exact f'.
+ * The stages are recognised by their times; where those are not what
+ * rk8pd's nodes say (another GSL), the step falls back to differences. */
+static const double rk8pd_c[NSTAGE] = {1.0 / 18, 1.0 / 12, 1.0 / 8, 5.0 / 16, 3.0 / 8, 59.0 / 400, 93.0 / 200,
+                                       5490023248.0 / 9719169821.0, 13.0 / 20, 1201146811.0 / 1299019798.0,
+                                       1.0, 1.0, 1.0};
+static const double rk8pd_w0[NSTAGE + 1] = {
+  -1.20718347097544392e+01, 0.0, 0.0, 0.0, 0.0, -7.90508003480265931e+00, 1.73040837431415966e+01,
+  1.27481818693237692e+00, 5.82381755831844372e-01, 8.76309243353268097e-01, 2.47239614198443092e-01,
+  -4.00879720182646282e-01, 3.98175404978617531e-01, -3.05213483696282595e-01};
+static const double rk8pd_w1[NSTAGE + 1] = {
+  5.28345061049586384e+00, 0.0, 0.0, 0.0, 0.0, 3.59567306379010247e+01, -1.64876806563437128e+01,
+  -2.99917182751962059e+01, 1.91130839530164423e+01, -1.93048520869355187e+01, -2.85564800682258735e+00,
+  4.74160248903197523e+00, -4.74258290327708476e+00, 8.28761423812967379e+00};
+
+/* f' at ta (into pa) and tb (into pb) from the step's stages; 0 when the
+ * last calls were not that step's stages. */
+static int stage_rates(engine *E) {
+  if (!E->kring) return 0;
+  double h = E->hstep, tol = 8.0 * DBL_EPSILON * fmax(fabs(E->ta), fabs(E->tb)) + 4.0 * DBL_EPSILON * h;
+  for (int m = 0; m < NSTAGE; m++) {
+    double want = m + 1 < NSTAGE ? E->ta + rk8pd_c[m] * h : E->tb;
+    if (!(fabs(E->ktime[(E->kpos + m) % NSTAGE] - want) <= tol)) return 0;
+  }
+  int n = E->n;
+  for (int k = 0; k < n; k++) {
+    double s0 = rk8pd_w0[0] * E->fa[k], s1 = rk8pd_w1[0] * E->fa[k];
+    for (int m = 0; m < NSTAGE; m++) {
+      double km = E->kring[(size_t)((E->kpos + m) % NSTAGE) * (size_t)n + (size_t)k];
+      s0 += rk8pd_w0[m + 1] * km;
+      s1 += rk8pd_w1[m + 1] * km;
+    }
+    E->pa[k] = s0 / h;
+    E->pb[k] = s1 / h;
+  }
+  return 1;
+}
+
 /* The quintic Hermite interpolant of the current step, through y, h f and
  * h^2 f' at both ends, in powers of u = (t - ta) / h: worked out once a step
  * (interp_setup), it costs five multiply-adds a component wherever it is
@@ -224,10 +287,14 @@ static void interp(const engine *E, double t, double *y, double *yd) {
 }
 
 /* The interpolant's error, relative to the tolerance, estimated from the
- * defect at u = 0.2: for the leading error term K u^3 (1-u)^3 the largest
- * error is 0.34 h times the defect there. */
+ * defect at u = 0.8: for the leading error term K u^3 (1-u)^3 the largest
+ * error is 0.34 h times the defect there (as at u = 0.2, by symmetry). The
+ * end of the step it favours is the one whose f' is the less certain: the
+ * stage estimate of f'(t0 + h) is off by 1e-4 where f'(t0)'s is by 1.5e-5
+ * (h w = 0.5), and f' at the far end barely moves the defect at u = 0.2
+ * (the paper's run interpolated omega to 1e-5 at rtol 1e-9 so). */
 static int interp_error(engine *E, double *ratio) {
-  double t = E->ta + 0.2 * E->hstep;
+  double t = E->ta + 0.8 * E->hstep;
   interp(E, t, E->yt, E->ft2);
   if (eval_rhs(E, t, E->yt, E->ft)) return CD_ECALLBACK;
   double worst = 0.0;
@@ -385,7 +452,7 @@ static int engine_open(engine *E, const cd_ode *ode, const cd_engine_def *d, cd_
   E->ne = ne;
   E->skip_event = -1;
   size_t ng = (size_t)(ne > 0 ? ne : 1);
-  size_t nd = (size_t)n * (22 + NBUF) + NBUF + ng * 5 + (size_t)(d->burst_count > 0 ? d->burst_count : 1);
+  size_t nd = (size_t)n * (22 + NBUF + NSTAGE) + NBUF + ng * 5 + (size_t)(d->burst_count > 0 ? d->burst_count : 1);
   double *m = E->mem = cd_calloc(nd, sizeof(double));
   if (!m) return cd_fail(err, CD_ENOMEM, "out of memory for the integrator");
   E->ya = m; m += n; E->fa = m; m += n; E->pa = m; m += n;
@@ -403,6 +470,8 @@ static int engine_open(engine *E, const cd_ode *ode, const cd_engine_def *d, cd_
   E->gt = m; m += ng;            /* probes of the root finder */
   E->gp = m; m += ng;            /* at the start of the piece being scanned */
   E->gs = m; m += ng;            /* at its end */
+  if (d->method == CD_METHOD_RK8PD) E->kring = m;
+  m += NSTAGE * (size_t)n;
   E->burst = m;
 
   E->sys = (gsl_odeiv2_system){gsl_rhs, gsl_jac, (size_t)n, E};
@@ -544,7 +613,10 @@ static int dense_output(engine *E, int capped, int *retake, cd_engine_stats *st,
   gsl_odeiv2_driver *drv = E->drv;
   int n = E->n;
   *retake = 0;
-  if (rate_of_rates(E, E->tb, E->yb, E->fb, E->hstep, E->pb, 0)) return model_failure(E, err, E->tb);
+  if (!stage_rates(E)) {
+    if (!E->pa_known && rate_of_rates(E, E->ta, E->ya, E->fa, E->hstep, E->pa, 1)) return model_failure(E, err, E->ta);
+    if (rate_of_rates(E, E->tb, E->yb, E->fb, E->hstep, E->pb, 0)) return model_failure(E, err, E->tb);
+  }
   interp_setup(E);
   if (E->fixed) return CD_OK;
   double ratio;
@@ -785,7 +857,13 @@ static int start_at(engine *E, double t, cd_engine_stats *st, cd_error *err) {
   const cd_ode *ode = E->ode;
   int status;
   if (eval_rhs(E, t, E->ya, E->fa)) return model_failure(E, err, t);
-  if (rate_of_rates(E, t, E->ya, E->fa, E->h, E->pa, 1)) return model_failure(E, err, t);
+  /* rk8pd takes f' at the start from the step's stages; the others by
+     differences, ahead of the restart (behind it the rates may be others) */
+  E->pa_known = 0;
+  if (!E->kring) {
+    if (rate_of_rates(E, t, E->ya, E->fa, E->h, E->pa, 1)) return model_failure(E, err, t);
+    E->pa_known = 1;
+  }
   if (E->ne > 0) ode->events(t, E->ya, E->fa, E->ga, ode->ctx);
   if (E->next == 0) {
     if ((status = emit(E, t, E->ya, E->fa, st)) != CD_OK) return status;
@@ -856,6 +934,7 @@ int cd_engine_run(const cd_ode *ode, const cd_engine_def *d, const double *y0, c
     memcpy(E.ya, E.yb, sizeof(double) * n);
     memcpy(E.fa, E.fb, sizeof(double) * n);
     memcpy(E.pa, E.pb, sizeof(double) * n);
+    E.pa_known = 1;
     if (E.ne > 0) memcpy(E.ga, E.gb, sizeof(double) * E.ne);
   }
   st->rhs_evals = E.evals;

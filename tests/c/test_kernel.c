@@ -789,7 +789,11 @@ static void restarts_at_a_force_jump_and_probes_events_without_rates(void) {
   CHECK(b2.n == 2 && b2.v[0] == b.v[0] && b2.v[1] == b.v[1]);
   CHECK(st2.steps == st.steps);
   CHECK(b2.without_f > 3 * (int)st.steps);   /* three probes a step, and the root finder's */
-  CHECK(st2.rhs_evals + (size_t)b2.without_f == st.rhs_evals);
+  /* events that read rates are probed on the interpolant and its
+     derivative too: the model's rates are asked only in the steps where an
+     event may change sign (the two impacts': three probes and the root
+     finder's), not at three probes in each of the hundred steps */
+  CHECK(st.rhs_evals >= st2.rhs_evals && st.rhs_evals - st2.rhs_evals <= 60 * (size_t)b.n);
 }
 
 /* ------------------------------------------------------------ runner */

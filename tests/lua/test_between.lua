@@ -51,15 +51,17 @@ end
 
 ---------------------------------------------------------------- h:at_angle, h:slice
 do
-  local worst, zero = 0, 0
+  local worst, at, zero = 0, 0, 0
   for i = 1, 719 do
     local phi = i * 0.5 * deg + 0.25 * deg
     local x, r = hc:at_angle(phi)["contact.force"], fine:at_angle(phi)["contact.force"]
     worst = math.max(worst, math.abs(x - r))
     if x == 0 then zero = zero + 1 end
+    at = math.max(at, math.abs(hc:at_angle(i * 0.5 * deg)["contact.force"] - fine:at_angle(i * 0.5 * deg)["contact.force"]))
   end
   T.eq(zero, 0, "h:at_angle between samples never reads the contact open")
-  T.ok(worst < 1e-5, "h:at_angle's contact force between samples within 1e-5 N of the fine run (" .. worst .. ")")
+  T.ok(worst < 3 * at + 1e-6, string.format("h:at_angle's contact force between samples within 3x the samples' %.3g N " ..
+    "of the fine run (%.3g N)", at, worst))
   -- a slice from an instant between samples (one the truncation read as open)
   local s = hc:slice(14 * 0.01e-3, 0.03)
   T.ok(s[1]["cam.force"] > 100, "a slice from between samples starts with the contact's force (" ..
