@@ -207,7 +207,8 @@ static int rate_of_rates(engine *E, double t, const double *y, const double *f, 
  * h f'(t0) = sum w0_i k_i and h f'(t0 + h) = sum w1_i k_i, each exact to
  * fifth order (the order conditions of every rooted tree up to order 5,
  * the highest 14 stages admit, with the terms of orders 6 and 7
- * least-squares small): bench/rk8pd_weights.py derives them from the
+ * least-squares small; stages 2 to 5, which rk8pd weights 0, get 0, their
+ * derived weights being 1e-14): bench/rk8pd_weights.py derives them from the
  * tableau GSL itself integrates with (bench/rk8pd_tableau.c reads it out of
  * GSL). On a harmonic oscillator at h w = 0.5 the quintic Hermite through
  * them is off by 2.2e-7 of the amplitude, against 3.3e-7 with exact f'.
