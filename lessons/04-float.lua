@@ -40,7 +40,8 @@ return {
       ok = [[
         A 124 g tappet side (the tappet and the rocker's inertia) on a
         1e8 N/m cam contact, the 100 g valve on a 2e7 N/m link, a seat, and
-        the natural frequencies of the pair, 3824 and 5712 Hz.]]},
+        the natural frequencies of the pair: 1817 and 5593 Hz with the
+        valve open, 3824 and 5712 Hz on its seat.]]},
     {text = [[
       The rigid model lumps both sides into B, reduced to the tappet. Put
       the valve's 100 g back through the lever (l2/l1 = 1.5) onto the
@@ -71,10 +72,10 @@ return {
       wrong = "train:jump_speed() / ct:float_speed{}",
       hint = "Float speed over jump speed: ct:float_speed{} / train:jump_speed()",
       ok = [[
-        0.90: the compliant train floats 10 % earlier. Its members ring at
-        their natural frequencies, lightly damped, after the start and each
-        seating; the ringing contact force reaches zero before its mean
-        does. The jump speed is an upper bound.]]},
+        0.90: the compliant train floats 10 % earlier. While the cam lifts
+        the valve its members ring at the valve-open frequencies (1817 and
+        5593 Hz), lightly damped; the ringing contact force reaches zero
+        before its mean does. The jump speed is an upper bound.]]},
     {text = [[
       Run it above the float speed: 8000 rpm, two revolutions, kept as h.
     ]],

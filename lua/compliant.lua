@@ -77,6 +77,31 @@ local function times(n, one, many)
   return string.format("%d %s", n, n == 1 and one or (many or one .. "s"))
 end
 
+-- A summary line at most 80 columns wide: broken at ", " as every summary
+-- is, and a piece still too long between words (never inside one).
+local function wrap(line)
+  local out = {}
+  for piece in (fmt.wrap(line, 80, "    ") .. "\n"):gmatch("(.-)\n") do
+    while utf8.len(piece) > 80 do
+      local cut
+      for i in piece:gmatch("() ") do
+        if utf8.len(piece:sub(1, i - 1)) <= 80 and i > 5 then cut = i end
+      end
+      if not cut then break end
+      out[#out + 1] = piece:sub(1, cut - 1)
+      piece = "    " .. piece:sub(cut + 1)
+    end
+    out[#out + 1] = piece
+  end
+  return table.concat(out, "\n")
+end
+
+-- A separation with the valve off its seat: is the valve open just after it?
+local function valve_open_at(h, e)
+  local ok, s = pcall(h.at, h, e.t)
+  return ok and s["valve.z"] > 0
+end
+
 local function compliant_story(h)
   local ev = h:events()
   local lines = {}
@@ -85,11 +110,40 @@ local function compliant_story(h)
     by[e.kind] = by[e.kind] or {}
     table.insert(by[e.kind], e)
   end
-  local function add(s) lines[#lines + 1] = fmt.wrap(s, 80, "    ") end
+  local function add(s) lines[#lines + 1] = wrap(s) end
   -- (the model's terms: nil if it was closed by hand, and then less is said)
   local okt, terms = pcall(function() return h:model():terms() end)
   if not okt then terms = nil end
   local lash = terms and terms.lash
+  local first, last = h[1], h[#h]
+  -- unusual trains run, with a note: a contact pressed at rest by more than
+  -- a twentieth of the valve's lift (a soft link, the lecture's follower of
+  -- low natural frequency) makes the valve lag the cam by that much
+  if terms and h:info().speed ~= 0 then
+    local zl = h:max("valve.z_rigid")
+    local pressed = {
+      {"the cam contact", first["cam.lift"] - first["tappet.y"], terms.ratio},
+      {"the link", terms.ratio * first["tappet.y"] - first["valve.z"] - lash, 1},
+      {"the seat", -first["valve.z"], 1}}
+    for _, p in ipairs(pressed) do
+      if zl > 0 and p[2] * p[3] > zl / 20 then
+        add(string.format("  note: at rest %s is pressed %s deep, %s %% of the valve's lift: the valve lags the cam by "
+          .. "it (a soft %s)", p[1], mm(p[2]), fmt.num(100 * p[2] * p[3] / zl, 2),
+          p[1] == "the seat" and "seat" or p[1] == "the link" and "link" or "contact"))
+      end
+    end
+  end
+  -- the follower and the cam: float (above the ramps, while the cam lifts
+  -- the valve), a hop on a ramp after the lash's knock, and separations with
+  -- the valve shut (a landing's jolt): each told as what it is
+  local seps = by["cam.separation"] or {}
+  local shut, first_shut = 0, nil
+  for _, e in ipairs(seps) do
+    if not valve_open_at(h, e) then
+      shut = shut + 1
+      first_shut = first_shut or e
+    end
+  end
   if h:measure("float") == 1 then
     -- a separation within a few periods of the stiffest mode after the lash
     -- closed is the knock's rebound, not the inertia of the nose: say which
@@ -116,20 +170,47 @@ local function compliant_story(h)
       end
     end
     add(string.format("  ! the valve floats: the follower left the cam at t = %s ms, φ = %s%s, %s in all",
-      fmt.num(ts * 1e3, 4), deg(h:measure("separation.phi")), cause,
-      times(#by["cam.separation"], "separation")))
-  elseif by["cam.separation"] then
-    add(string.format("  the follower left the cam %s, only while the valve was shut, first at φ = %s",
-      times(#by["cam.separation"], "time"), deg(by["cam.separation"][1].phi)))
-  else
-    add("  the follower stayed on the cam (cam force > 0 throughout)")
+      fmt.num(ts * 1e3, 4), deg(h:measure("separation.phi")), cause, times(#seps, "separation")))
   end
-  local imp = by["seat.impact"]
-  if imp then
+  if h:measure("ramp_hop") == 1 then
+    add(string.format("  the follower hopped off the cam on a ramp (the lash's knock as the valve opened), first at "
+      .. "φ = %s: no float, which is a separation above the ramps", deg(h:measure("ramp_hop.phi"))))
+  end
+  if h:measure("float") ~= 1 and h:measure("ramp_hop") ~= 1 then
+    if #seps == 0 then
+      add("  the follower stayed on the cam (cam force > 0 throughout)")
+    elseif shut == #seps then
+      add(string.format("  the follower left the cam %s, only while the valve was shut, first at φ = %s",
+        times(#seps, "time"), deg(seps[1].phi)))
+    else
+      add(string.format("  the follower left the cam %s, first at φ = %s (with the valve open but no float: "
+        .. "the cam was not lifting it)", times(#seps, "time"), deg(seps[1].phi)))
+    end
+  end
+  -- the valve on its seat: landings (a seat's damper taking hold again of a
+  -- valve still pressed in is none), bounces, and whether it reseated
+  local landings = {}
+  for _, e in ipairs(by["seat.impact"] or {}) do if not e.value then landings[#landings + 1] = e end end
+  if #landings > 0 then
     local b = h:measure("bounces")
-    add(string.format("  the valve seated %s, at up to %s m/s, first at φ = %s%s", times(#imp, "time"),
-      fmt.num(h:measure("seating_velocity"), 3), deg(imp[1].phi),
+    add(string.format("  the valve seated %s, at up to %s m/s, first at φ = %s%s", times(#landings, "time"),
+      fmt.num(h:measure("seating_velocity"), 3), deg(landings[1].phi),
       b > 0 and string.format(", %s, up to %s", times(b, "bounce"), mm(h:measure("bounce_height"))) or ", no bounce"))
+  end
+  -- (a run ending with the cam still lifting the valve ends mid-lift: the
+  -- valve is open at the end only when the cam has closed it)
+  local open_at_end = last["valve.z"] > 0 and last["seat.force"] == 0 and last["valve.z_rigid"] <= 0
+  if open_at_end and h:info().speed ~= 0 then
+    -- where it last left the seat, after its last landing
+    local lift
+    for _, e in ipairs(by["seat.lift"] or {}) do
+      if not landings[#landings] or e.t > landings[#landings].t then lift = lift or e end
+    end
+    if lift then
+      add(string.format("  ! the valve did not reseat after φ = %s: still %s open where the run ends (φ = %s) "
+        .. "with the cam closed%s", deg(lift.phi), mm(last["valve.z"]), deg(last.phi),
+        #landings == 0 and "; it never landed: no seating_velocity (nan)" or ""))
+    end
   end
   local lc = by["lash.close"]
   if lc then
