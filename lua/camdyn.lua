@@ -17,6 +17,7 @@
 --   labels.lua     results labelled with units at the REPL (h:max, h:at, ...)
 --   help.lua       camdyn.help, from the docs/ pages
 --   lesson.lua     camdyn.lesson, the guided lessons of lessons/
+--   design.lua     valve timing (cam:timing, camdyn.overlap), polydyne cams
 --   repl.lua, pretty.lua   the program's REPL: printing and completion
 --
 -- Every file receives (camdyn, internal): `internal` is the private table the
@@ -38,6 +39,7 @@ require("camdyn.sweep")
 require("camdyn.labels")
 require("camdyn.help")
 require("camdyn.lesson")
+require("camdyn.design")
 
 -- last, once every file has added its methods
 internal.guard_entry_points()

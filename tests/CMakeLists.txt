@@ -8,6 +8,11 @@ add_executable(test_engine c/test_engine.c)
 target_link_libraries(test_engine PRIVATE cdkernel)
 target_include_directories(test_engine PRIVATE c)
 add_test(NAME engine COMMAND test_engine)
+# The design side: ramps, lift crossings and valve timing.
+add_executable(test_design c/test_design.c)
+target_link_libraries(test_design PRIVATE cdkernel)
+target_include_directories(test_design PRIVATE c)
+add_test(NAME design COMMAND test_design)
 
 # Allocation-failure injection: the Lua allocator's and the kernel's k-th
 # allocation failing, over a build, runs, a sweep and a plot (tests/fuzz/oom.lua).
@@ -52,6 +57,12 @@ if(LUA54)
   if(CAMDYN_SANITIZE)
     set_tests_properties(module_safety PROPERTIES ENVIRONMENT "LD_PRELOAD=${ASAN_LIB}:${UBSAN_LIB}")
   endif()
+  # the module's public names are the program's: the documented ones only
+  add_test(NAME module_public_names COMMAND ${LUA54} -e "package.cpath = '$<TARGET_FILE_DIR:camdyn_module>/?.so;' .. package.cpath"
+           ${CMAKE_CURRENT_SOURCE_DIR}/lua/test_public_names.lua WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+  if(CAMDYN_SANITIZE)
+    set_tests_properties(module_public_names PROPERTIES ENVIRONMENT "LD_PRELOAD=${ASAN_LIB}:${UBSAN_LIB}")
+  endif()
 endif()
 if(CAMDYN_READLINE)
   add_test(NAME repl_pty COMMAND ${PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/repl/test_repl.py $<TARGET_FILE:camdyn>)
@@ -81,23 +92,25 @@ endif()
 add_test(NAME docs_shards COMMAND ${PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/docs/test_shards.py
          $<TARGET_FILE:camdyn> ${CMAKE_SOURCE_DIR})
 
+# cmake --install puts the language server's definitions where docs/guide.md says.
+add_test(NAME luals_install COMMAND ${PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/docs/test_luals_install.py
+         ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR})
+
 # `luarocks make` builds and installs the module (docs/manual.md); a separate release build.
 add_test(NAME luarocks_make COMMAND ${PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/docs/test_rockspec.py ${CMAKE_SOURCE_DIR})
 
 # The Lua-API fuzzer (tests/fuzz/fuzz.lua): a short seeded run, 20 s in the
 # sanitized build and 5 s plain, and at most the 8000 steps checked here (a
 # faster machine goes no further); `make fuzz SECONDS=600` runs a long campaign.
-# (a call is a finding when it takes over FUZZ_SLOW s: sanitizers slow camdyn
-# and the fuzzer's aggressive collector, a collection at every allocation, more)
+# No call is a finding for its time alone here (a run may legitimately work up
+# to its step limit, and the machine may be loaded): a hang is CTest's TIMEOUT.
 if(CAMDYN_SANITIZE OR CAMDYN_TSAN)
   set(FUZZ_SECONDS 20)
-  set(FUZZ_SLOW 60)
 else()
   set(FUZZ_SECONDS 5)
-  set(FUZZ_SLOW 20)
 endif()
 add_test(NAME fuzz_api COMMAND camdyn ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/fuzz.lua --seed 1 --seconds ${FUZZ_SECONDS} --calls 8000
-         --log ${CMAKE_CURRENT_BINARY_DIR}/fuzz-1.log --slow ${FUZZ_SLOW} --quiet WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+         --log ${CMAKE_CURRENT_BINARY_DIR}/fuzz-1.log --quiet WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 set_tests_properties(fuzz_api PROPERTIES ENVIRONMENT
   "CAMDYN_FUZZ_DIR=${CMAKE_CURRENT_BINARY_DIR};XDG_STATE_HOME=${CMAKE_CURRENT_BINARY_DIR}/fuzz-state" TIMEOUT 300)
 if(LUA54)

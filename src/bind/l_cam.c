@@ -6,6 +6,8 @@
 #include <string.h>
 
 #include "cd_cam.h"
+#include "cd_table.h"
+#include "cd_timing.h"
 #include "cdlua.h"
 
 /* A cam is a cdL_handle (cdlua.h) on a cd_cam. User values: 1 = the table
@@ -132,10 +134,101 @@ static int l_eccentric(lua_State *L) {
   return finish(L, c, cd_cam_eccentric_create(R, e, &f, &err), &err, fn);
 }
 
-/* camdyn.cam.segments{base_radius = Rb, follower = ..., {"rise", beta, lift = h, law = ...}, ...} */
+/* A ramp's own fields: height (required), velocity, and a ramp law by name. */
+static void read_ramp(lua_State *L, int si, int i, const char *fn, cd_segment *seg) {
+  lua_getfield(L, si, "lift");
+  if (!lua_isnil(L, -1))
+    cdL_error(L, fn, "segment %d: a ramp takes height = h (its lift from the base circle, m), not lift", i + 1);
+  lua_pop(L, 1);
+  lua_getfield(L, si, "height");
+  if (lua_isnil(L, -1))
+    cdL_error(L, fn, "segment %d: a ramp needs height = h (m, > 0: its lift from the base circle where it meets "
+                     "its flank, e.g. 0.3*mm)", i + 1);
+  lua_pop(L, 1);
+  seg->height = cdL_opt_number(L, si, fn, "height", 0, 1);
+  if (!(seg->height > 0.0)) cdL_error(L, fn, "segment %d: a ramp's height must be > 0 m (got %f)", i + 1, seg->height);
+  lua_getfield(L, si, "velocity");
+  int has_v = !lua_isnil(L, -1);
+  lua_pop(L, 1);
+  seg->velocity = has_v ? cdL_opt_number(L, si, fn, "velocity", 0, 1) : 0.0;
+  if (has_v && !(seg->velocity > 0.0))
+    cdL_error(L, fn, "segment %d: a ramp's velocity must be > 0 m/rad (lift per cam angle, e.g. 0.01*mm/deg; got %f)",
+              i + 1, seg->velocity);
+  lua_getfield(L, si, "law");
+  seg->ramp_law = CD_RAMP_CONSTANT_VELOCITY;
+  if (!lua_isnil(L, -1)) {
+    cd_error err;
+    if (lua_type(L, -1) != LUA_TSTRING)
+      cdL_error(L, fn, "segment %d: a ramp's law must be \"constant_velocity\", \"cosine\" or \"poly\" (got %s)", i + 1,
+                luaL_typename(L, -1));
+    if (cd_ramp_law_named(lua_tostring(L, -1), &seg->ramp_law, &err))
+      cdL_error(L, fn, "segment %d: %s", i + 1, err.msg);
+  }
+  lua_pop(L, 1);
+}
+
+/* One segment {"rise", beta, lift = h, law = ...}: its kind, angle and fields. */
+static void read_segment(lua_State *L, int si, int i, const char *fn, cd_segment *seg) {
+  static const char *const seg_keys[] = {"lift", "law", "height", "velocity", NULL};
+  if (!lua_istable(L, si))
+    cdL_error(L, fn, "segment %d must be a table like {\"rise\", beta, lift = h} (got %s)", i + 1, luaL_typename(L, si));
+  cdL_check_keys(L, si, fn, "segment.", seg_keys);
+  lua_rawgeti(L, si, 1);
+  const char *kind = lua_tostring(L, -1);
+  if (lua_type(L, -1) != LUA_TSTRING)
+    cdL_error(L, fn, "segment %d: first entry must be \"rise\", \"dwell\", \"return\" or \"ramp\" (got %s)", i + 1,
+              luaL_typename(L, -1));
+  if (strcmp(kind, "rise") == 0) seg->kind = CD_SEG_RISE;
+  else if (strcmp(kind, "dwell") == 0) seg->kind = CD_SEG_DWELL;
+  else if (strcmp(kind, "return") == 0) seg->kind = CD_SEG_RETURN;
+  else if (strcmp(kind, "ramp") == 0) seg->kind = CD_SEG_RAMP;
+  else cdL_error(L, fn, "segment %d: unknown kind '%s' (allowed: rise, dwell, return, ramp)", i + 1, kind);
+  lua_pop(L, 1);
+  lua_rawgeti(L, si, 2);
+  if (lua_type(L, -1) != LUA_TNUMBER)
+    cdL_error(L, fn, "segment %d: second entry must be its angle in rad (got %s)", i + 1, luaL_typename(L, -1));
+  seg->beta = lua_tonumber(L, -1);
+  lua_pop(L, 1);
+  if (seg->kind == CD_SEG_RAMP) {
+    read_ramp(L, si, i, fn, seg);
+    return;
+  }
+  lua_getfield(L, si, "height");
+  lua_getfield(L, si, "velocity");
+  if (!lua_isnil(L, -1) || !lua_isnil(L, -2))
+    cdL_error(L, fn, "segment %d: height and velocity belong to a ramp ({\"ramp\", beta, height = h, velocity = v})",
+              i + 1);
+  lua_pop(L, 2);
+  lua_getfield(L, si, "lift");
+  int has_lift = !lua_isnil(L, -1);
+  lua_pop(L, 1);
+  if (seg->kind == CD_SEG_RISE && !has_lift) cdL_error(L, fn, "segment %d: a rise needs lift = h (m, > 0)", i + 1);
+  if (seg->kind == CD_SEG_DWELL && has_lift) cdL_error(L, fn, "segment %d: a dwell takes no lift", i + 1);
+  seg->lift = has_lift ? cdL_opt_number(L, si, fn, "lift", 0, 1) : -1.0;
+  if (seg->kind == CD_SEG_RETURN && has_lift && !(seg->lift > 0.0))
+    cdL_error(L, fn, "segment %d: a return's lift must be > 0 (got %f)", i + 1, seg->lift);
+  lua_getfield(L, si, "law");
+  if (seg->kind == CD_SEG_DWELL) {
+    if (!lua_isnil(L, -1)) cdL_error(L, fn, "segment %d: a dwell takes no law", i + 1);
+  } else {
+    cd_error err;
+    if (lua_isnil(L, -1)) {
+      cd_law_named(&seg->law, "cycloidal", &err);
+    } else if (lua_type(L, -1) == LUA_TSTRING) {
+      if (cd_law_named(&seg->law, lua_tostring(L, -1), &err)) cdL_error(L, fn, "segment %d: %s", i + 1, err.msg);
+    } else if (cdL_tolaw(L, -1)) {
+      seg->law = *cdL_tolaw(L, -1);
+    } else {
+      cdL_error(L, fn, "segment %d: law must be a name or a camdyn.law (got %s)", i + 1, luaL_typename(L, -1));
+    }
+  }
+  lua_pop(L, 1);
+}
+
+/* camdyn.cam.segments{base_radius = Rb, follower = ..., {"rise", beta, lift = h, law = ...},
+ * {"ramp", beta, height = h, velocity = v, law = ...}, ...} */
 static int l_segments(lua_State *L) {
   static const char *const keys[] = {"base_radius", "follower", NULL};
-  static const char *const seg_keys[] = {"lift", "law", NULL};
   const char *fn = "camdyn.cam.segments";
   double rb;
   cd_follower f;
@@ -146,59 +239,7 @@ static int l_segments(lua_State *L) {
   memset(seg, 0, sizeof(cd_segment) * n);
   for (int i = 0; i < n; i++) {
     lua_rawgeti(L, 1, i + 1);
-    int si = lua_gettop(L);
-    if (!lua_istable(L, si))
-      return cdL_error(L, fn, "segment %d must be a table like {\"rise\", beta, lift = h} (got %s)", i + 1,
-                       luaL_typename(L, si));
-    cdL_check_keys(L, si, fn, "segment.", seg_keys);
-    lua_rawgeti(L, si, 1);
-    const char *kind = lua_tostring(L, -1);
-    if (lua_type(L, -1) != LUA_TSTRING)
-      return cdL_error(L, fn, "segment %d: first entry must be \"rise\", \"dwell\" or \"return\" (got %s)", i + 1,
-                       luaL_typename(L, -1));
-    if (strcmp(kind, "rise") == 0) seg[i].kind = CD_SEG_RISE;
-    else if (strcmp(kind, "dwell") == 0) seg[i].kind = CD_SEG_DWELL;
-    else if (strcmp(kind, "return") == 0) seg[i].kind = CD_SEG_RETURN;
-    else return cdL_error(L, fn, "segment %d: unknown kind '%s' (allowed: rise, dwell, return)", i + 1, kind);
-    lua_pop(L, 1);
-    lua_rawgeti(L, si, 2);
-    if (lua_type(L, -1) != LUA_TNUMBER)
-      return cdL_error(L, fn, "segment %d: second entry must be its angle in rad (got %s)", i + 1,
-                       luaL_typename(L, -1));
-    seg[i].beta = lua_tonumber(L, -1);
-    lua_pop(L, 1);
-    char what[48];
-    snprintf(what, sizeof what, "segment %d: lift", i + 1);
-    lua_getfield(L, si, "lift");
-    int has_lift = !lua_isnil(L, -1);
-    lua_pop(L, 1);
-    if (seg[i].kind == CD_SEG_RISE && !has_lift)
-      return cdL_error(L, fn, "segment %d: a rise needs lift = h (m, > 0)", i + 1);
-    if (seg[i].kind == CD_SEG_DWELL && has_lift)
-      return cdL_error(L, fn, "segment %d: a dwell takes no lift", i + 1);
-    seg[i].lift = has_lift ? cdL_opt_number(L, si, fn, "lift", 0, 1) : -1.0;
-    if (seg[i].kind == CD_SEG_RETURN && has_lift && !(seg[i].lift > 0.0))
-      return cdL_error(L, fn, "segment %d: a return's lift must be > 0 (got %f)", i + 1, seg[i].lift);
-    if (seg[i].kind != CD_SEG_DWELL) {
-      lua_getfield(L, si, "law");
-      cd_error err;
-      if (lua_isnil(L, -1)) {
-        cd_law_named(&seg[i].law, "cycloidal", &err);
-      } else if (lua_type(L, -1) == LUA_TSTRING) {
-        if (cd_law_named(&seg[i].law, lua_tostring(L, -1), &err))
-          return cdL_error(L, fn, "segment %d: %s", i + 1, err.msg);
-      } else if (cdL_tolaw(L, -1)) {
-        seg[i].law = *cdL_tolaw(L, -1);
-      } else {
-        return cdL_error(L, fn, "segment %d: law must be a name or a camdyn.law (got %s)", i + 1,
-                         luaL_typename(L, -1));
-      }
-      lua_pop(L, 1);
-    } else {
-      lua_getfield(L, si, "law");
-      if (!lua_isnil(L, -1)) return cdL_error(L, fn, "segment %d: a dwell takes no law", i + 1);
-      lua_pop(L, 1);
-    }
+    read_segment(L, lua_gettop(L), i, fn, &seg[i]);
     lua_pop(L, 1);
   }
   cdL_handle *c = newcam(L);
@@ -227,13 +268,163 @@ static double *read_list(lua_State *L, int tbl, const char *fname, const char *f
   return v;
 }
 
-/* camdyn.cam.table{angle = {...}, lift = {...}, base_radius = Rb, follower = ...} */
+/* ------------------------------------------------------- measured tables */
+
+/* A parsed table held by a userdata, so a Lua error (or a failed
+ * allocation) before it is copied out frees it. */
+static int table_tmp_gc(lua_State *L) {
+  cd_table_free(lua_touserdata(L, 1));
+  return 0;
+}
+
+static cd_table *new_table_tmp(lua_State *L) {
+  cd_table *t = lua_newuserdatauv(L, sizeof *t, 0);
+  memset(t, 0, sizeof *t);
+  if (luaL_newmetatable(L, "camdyn.TableParse")) {
+    lua_pushcfunction(L, table_tmp_gc);
+    lua_setfield(L, -2, "__gc");
+  }
+  lua_setmetatable(L, -2);
+  return t;
+}
+
+/* A unit for the file's columns: a name, or a factor to SI. */
+static double column_unit(lua_State *L, const char *fn, const char *field, int angle, int osc) {
+  static const char *const lengths[] = {"m", "cm", "mm", "um", "in", NULL};
+  static const double lfac[] = {1.0, 1e-2, 1e-3, 1e-6, 25.4e-3};
+  static const char *const angles[] = {"deg", "rad", NULL};
+  static const double afac[] = {CD_PI / 180.0, 1.0};
+  lua_getfield(L, 1, field);
+  double f = 0.0;
+  if (lua_type(L, -1) == LUA_TNUMBER) {
+    f = lua_tonumber(L, -1);
+    if (!(f > 0.0 && isfinite(f)))
+      cdL_error(L, fn, "%s must be a unit name or a factor > 0 to SI (got %f)", field, f);
+  } else if (lua_type(L, -1) == LUA_TSTRING) {
+    const char *u = lua_tostring(L, -1);
+    int use_angle = angle || osc;
+    const char *const *names = use_angle ? angles : lengths;
+    const double *fac = use_angle ? afac : lfac;
+    for (int i = 0; names[i]; i++)
+      if (strcmp(u, names[i]) == 0) f = fac[i];
+    if (f == 0.0)
+      cdL_error(L, fn, "%s = '%s' is not a unit of its column (allowed: %s)", field, u,
+                use_angle ? "\"deg\", \"rad\"" : "\"mm\", \"m\", \"cm\", \"um\", \"in\"");
+  } else if (lua_isnil(L, -1)) {
+    cdL_error(L, fn, "with file = ..., give %s = the unit of its column (%s)", field,
+              angle ? "\"deg\" or \"rad\"" : (osc ? "\"deg\" or \"rad\": a swing" : "\"mm\", \"m\", \"um\" or \"in\""));
+  } else {
+    cdL_error(L, fn, "%s must be a unit name such as \"%s\" (got %s)", field, angle || osc ? "deg" : "mm",
+              luaL_typename(L, -1));
+  }
+  lua_pop(L, 1);
+  return f;
+}
+
+/* columns = {angle, lift}: two numbers (1-based) or two header names. */
+static void read_columns(lua_State *L, const char *fn, cd_table_spec *spec) {
+  lua_getfield(L, 1, "columns");
+  spec->col_angle = 0;
+  spec->col_lift = 0;
+  spec->name_angle = spec->name_lift = NULL;
+  if (lua_isnil(L, -1)) {
+    lua_pop(L, 1);
+    return;
+  }
+  if (!lua_istable(L, -1) || lua_rawlen(L, -1) != 2)
+    cdL_error(L, fn, "columns must be {angle, lift}: two column numbers or header names (got %s)", luaL_typename(L, -1));
+  for (int k = 1; k <= 2; k++) {
+    lua_rawgeti(L, -1, k);
+    if (lua_type(L, -1) == LUA_TNUMBER) {
+      lua_Number c = lua_tonumber(L, -1);
+      if (!(c >= 1 && c <= 64 && c == floor(c)))
+        cdL_error(L, fn, "columns[%d] must be a column number from 1 to 64 (got %f)", k, c);
+      if (k == 1) spec->col_angle = (int)c; else spec->col_lift = (int)c;
+    } else if (lua_type(L, -1) == LUA_TSTRING) {
+      if (k == 1) spec->name_angle = lua_tostring(L, -1); else spec->name_lift = lua_tostring(L, -1);
+    } else {
+      cdL_error(L, fn, "columns[%d] must be a column number or a header name (got %s)", k, luaL_typename(L, -1));
+    }
+    lua_pop(L, 1);   /* the names stay alive in the options table */
+  }
+  lua_pop(L, 1);
+}
+
+/* The file's text, as a Lua string on the stack (bounded: a table of a
+ * million lines is some 30 MB). */
+static const char *read_text(lua_State *L, const char *fn, const char *path, size_t *len) {
+  FILE *fp = fopen(path, "rb");
+  if (!fp) cdL_error(L, fn, "cannot read '%s': %s", path, strerror(errno));
+  luaL_Buffer b;
+  luaL_buffinit(L, &b);
+  size_t total = 0, n;
+  do {
+    char *p = luaL_prepbuffsize(&b, 65536);
+    n = fread(p, 1, 65536, fp);
+    luaL_addsize(&b, n);
+    total += n;
+  } while (n == 65536 && total <= (size_t)256 << 20);
+  int bad = ferror(fp);
+  fclose(fp);
+  if (bad) cdL_error(L, fn, "cannot read '%s': a read error", path);
+  if (total > (size_t)256 << 20) cdL_error(L, fn, "'%s' is larger than 256 MB: not a lift table", path);
+  luaL_pushresult(&b);
+  return lua_tolstring(L, -1, len);
+}
+
+/* camdyn.cam.table{file = "lift.csv", angle = "deg", lift = "mm", columns = {1, 2}, ...}:
+ * the points converted to SI and turned into [0, 2 pi) in increasing order
+ * (a table may start anywhere, e.g. at -180 deg). */
+static int table_from_file(lua_State *L, const char *fn, double rb, const cd_follower *f) {
+  lua_getfield(L, 1, "file");
+  const char *path = cdL_checkpath(L, -1, fn);
+  int osc = f->kind == CD_FOLLOWER_OSCILLATING;
+  double fa = column_unit(L, fn, "angle", 1, 0), fl = column_unit(L, fn, "lift", 0, osc);
+  cd_table_spec spec;
+  read_columns(L, fn, &spec);
+  spec.period = CD_TWO_PI / fa;
+  size_t len;
+  const char *text = read_text(L, fn, path, &len);
+  cd_table *t = new_table_tmp(L);
+  cd_error err;
+  if (cd_table_parse(text, len, &spec, t, &err)) return cdL_error(L, fn, "%s: %s", path, err.msg);
+  int n = t->n;
+  double *a = lua_newuserdatauv(L, sizeof(double) * n, 0);
+  double *y = lua_newuserdatauv(L, sizeof(double) * n, 0);
+  int k0 = 0;
+  for (int i = 0; i < n; i++) {
+    a[i] = cd_wrap_angle(t->angle[i] * fa);
+    y[i] = t->lift[i] * fl;
+    if (i > 0 && a[i] < a[i - 1]) k0 = i;   /* where the wrap starts the revolution again */
+  }
+  double *ra = lua_newuserdatauv(L, sizeof(double) * n, 0);
+  double *ry = lua_newuserdatauv(L, sizeof(double) * n, 0);
+  for (int i = 0; i < n; i++) {
+    ra[i] = a[(k0 + i) % n];
+    ry[i] = y[(k0 + i) % n];
+  }
+  cdL_handle *c = newcam(L);
+  keep_params(L, -1, 1);
+  cd_cam *cam = cd_cam_spline_create(rb, f, ra, ry, n, &err);
+  if (!cam) return cdL_error(L, fn, "%s: %s", path, err.msg);
+  return finish(L, c, cam, &err, fn);
+}
+
+/* camdyn.cam.table{angle = {...}, lift = {...}, base_radius = Rb, follower = ...}, or
+ * {file = path, angle = unit, lift = unit, ...} */
 static int l_table(lua_State *L) {
-  static const char *const keys[] = {"angle", "lift", "base_radius", "follower", NULL};
+  static const char *const keys[] = {"angle", "lift", "base_radius", "follower", "file", "columns", NULL};
   const char *fn = "camdyn.cam.table";
   double rb;
   cd_follower f;
   read_profile(L, fn, keys, &rb, &f);
+  lua_getfield(L, 1, "file");
+  int from_file = !lua_isnil(L, -1);
+  lua_pop(L, 1);
+  if (from_file) return table_from_file(L, fn, rb, &f);
+  lua_getfield(L, 1, "columns");
+  if (!lua_isnil(L, -1)) return cdL_error(L, fn, "columns belongs to a table read from a file (file = \"lift.csv\")");
+  lua_pop(L, 1);
   int na, nl;
   double *a = read_list(L, 1, fn, "angle", &na);
   double *y = read_list(L, 1, fn, "lift", &nl);
@@ -383,10 +574,88 @@ static void push_spans(lua_State *L, const cd_span *s, int n, int radius) {
   }
 }
 
+#define MAX_RAMPS 16
+
+/* Each ramp of a program as cam:check() lists it; with a lash (at the
+ * follower, m) where the lift reaches it and how fast: on an opening ramp the
+ * follower takes the lash up there and meets the valve at y' omega, on a
+ * closing ramp the valve seats there at that speed. */
+typedef struct ramp_report {
+  cd_ramp_info info;
+  int has_lash, on_ramp;
+  double at, slope;   /* rad, m/rad */
+} ramp_report;
+
+static int ramp_reports(const cd_cam *cam, double lash, ramp_report *out) {
+  cd_ramp_info info[MAX_RAMPS];
+  int n = cd_cam_ramps(cam, info, MAX_RAMPS);
+  if (n > MAX_RAMPS) n = MAX_RAMPS;
+  for (int i = 0; i < n; i++) {
+    ramp_report *r = &out[i];
+    r->info = info[i];
+    r->has_lash = 0;
+    if (!(lash > 0.0)) continue;
+    /* opening: from the ramp's foot up; closing: from its foot back */
+    int st = info[i].dir > 0 ? cd_cam_lift_crossing(cam, lash, info[i].from, 1, &r->at, &r->slope)
+                             : cd_cam_lift_crossing(cam, lash, info[i].to, -1, &r->at, &r->slope);
+    if (st) continue;
+    r->has_lash = 1;
+    double off = cd_wrap_angle(r->at - info[i].from);
+    r->on_ramp = off <= info[i].to - info[i].from + 1e-12;
+  }
+  return n;
+}
+
+/* cam:check{lash = l, speed = w}: both optional; lash at the follower, m. */
+static void check_options(lua_State *L, double *lash, double *speed) {
+  static const char *const keys[] = {"lash", "speed", NULL};
+  *lash = 0.0;
+  *speed = 0.0;
+  if (lua_isnoneornil(L, 2)) return;
+  if (!lua_istable(L, 2))
+    cdL_error(L, "cam:check", "takes an option table {lash = l, speed = w} (got %s)", luaL_typename(L, 2));
+  cdL_check_keys(L, 2, "cam:check", "", keys);
+  *lash = cdL_opt_number(L, 2, "cam:check", "lash", 0.0, 0);
+  *speed = cdL_opt_number(L, 2, "cam:check", "speed", 0.0, 0);
+  if (!(*lash >= 0.0)) cdL_error(L, "cam:check", "lash must be >= 0 m, at the follower (got %f)", *lash);
+  if (!(*speed >= 0.0)) cdL_error(L, "cam:check", "speed must be > 0 rad/s (got %f)", *speed);
+}
+
+static void push_ramps(lua_State *L, const ramp_report *rr, int n, double lash, double speed) {
+  lua_createtable(L, n, 0);
+  for (int i = 0; i < n; i++) {
+    const ramp_report *r = &rr[i];
+    lua_createtable(L, 0, 10);
+    lua_pushinteger(L, r->info.segment + 1);
+    lua_setfield(L, -2, "segment");
+    lua_pushstring(L, r->info.dir > 0 ? "opening" : "closing");
+    lua_setfield(L, -2, "kind");
+    lua_pushstring(L, cd_ramp_law_name(r->info.law));
+    lua_setfield(L, -2, "law");
+    setnum(L, "from", r->info.from);
+    setnum(L, "to", r->info.to);
+    setnum(L, "height", r->info.height);
+    setnum(L, "velocity", r->info.velocity);
+    if (r->has_lash) {
+      setnum(L, "lash", lash);
+      setnum(L, "lash_at", r->at);
+      setnum(L, "lash_velocity", fabs(r->slope));
+      lua_pushboolean(L, r->on_ramp);
+      lua_setfield(L, -2, "lash_on_ramp");
+      if (speed > 0.0) setnum(L, "meet_speed", fabs(r->slope) * speed);
+    }
+    lua_rawseti(L, -2, i + 1);
+  }
+}
+
 static int cam_check(lua_State *L) {
+  double lash, speed;
+  check_options(L, &lash, &speed);
   const cd_cam *cam = cdL_checkcam(L, 1);
   cd_cam_report r;
   cd_cam_check(cam, 7200, &r);
+  ramp_report rr[MAX_RAMPS];
+  int nramp = ramp_reports(cam, lash, rr);
   int flat = cd_cam_follower(cam)->kind == CD_FOLLOWER_FLAT;   /* read before allocating */
   lua_newtable(L);
   setnum(L, "max_pressure_angle", r.max_pressure_angle);
@@ -439,6 +708,40 @@ static int cam_check(lua_State *L) {
   lua_setfield(L, -2, "jumps");
   lua_pushboolean(L, infinite_jerk);
   lua_setfield(L, -2, "infinite_jerk");
+  if (nramp > 0) {
+    push_ramps(L, rr, nramp, lash, speed);
+    lua_setfield(L, -2, "ramps");
+  }
+  if (lash > 0.0) setnum(L, "lash", lash);
+  if (speed > 0.0) setnum(L, "speed", speed);
+  return 1;
+}
+
+/* cam:timing{check = c}: where the lift rises through and falls back through
+ * the check lift (m), in cam angles (rad); the Lua side adds crank angles. */
+static int cam_timing(lua_State *L) {
+  static const char *const keys[] = {"check", "crank", "tdc", NULL};
+  double check = 0.0;
+  if (!lua_isnoneornil(L, 2)) {
+    if (!lua_istable(L, 2))
+      return cdL_error(L, "cam:timing", "takes an option table {check = 1*mm} (got %s)", luaL_typename(L, 2));
+    cdL_check_keys(L, 2, "cam:timing", "", keys);
+    check = cdL_opt_number(L, 2, "cam:timing", "check", 0.0, 0);
+  }
+  const cd_cam *cam = cdL_checkcam(L, 1);
+  cd_timing t;
+  cd_error err;
+  if (cd_cam_timing(cam, check, &t, &err)) return cdL_error(L, "cam:timing", "%s", err.msg);
+  lua_createtable(L, 0, 10);
+  setnum(L, "check", t.check);
+  setnum(L, "open", t.open);
+  setnum(L, "close", t.close);
+  setnum(L, "duration", t.duration);
+  setnum(L, "centre", t.centre);
+  setnum(L, "max_lift", t.max_lift);
+  setnum(L, "max_lift_at", t.max_lift_at);
+  setnum(L, "open_velocity", t.open_slope);
+  setnum(L, "close_velocity", t.close_slope);
   return 1;
 }
 
@@ -481,7 +784,7 @@ static int cam_info(lua_State *L) {
     setnum(L, "radius", R);
     setnum(L, "eccentricity", e);
   } else if (kind == CD_CAM_SEGMENTS) {
-    static const char *const sk[] = {"rise", "dwell", "return"};
+    static const char *const sk[] = {"rise", "dwell", "return", "ramp"};
     lua_createtable(L, nseg, 0);
     for (int i = 0; i < nseg; i++) {
       cd_segment sc = *cd_cam_segment(cdL_checkcam(L, 1), i);   /* after each allocation */
@@ -493,7 +796,14 @@ static int cam_info(lua_State *L) {
       setnum(L, "beta", s->beta);
       setnum(L, "lift0", s->y0);
       setnum(L, "dlift", s->dy);
-      if (s->kind != CD_SEG_DWELL) {
+      if (s->kind == CD_SEG_RAMP) {
+        lua_pushstring(L, cd_ramp_law_name(s->ramp_law));
+        lua_setfield(L, -2, "law");
+        lua_pushstring(L, s->dir > 0 ? "opening" : "closing");
+        lua_setfield(L, -2, "ramp");
+        setnum(L, "height", s->height);
+        setnum(L, "velocity", s->velocity);
+      } else if (s->kind != CD_SEG_DWELL) {
         lua_pushstring(L, s->law.name);
         lua_setfield(L, -2, "law");
       }
@@ -532,7 +842,7 @@ void cdL_open_cam(lua_State *L, int camdyn) {
     {"eval", cam_eval}, {"pressure_angle", cam_pressure_angle},
     {"curvature_radius", cam_curvature_radius}, {"surface", cam_surface},
     {"write_profile", cam_write_profile}, {"check", cam_check}, {"info", cam_info},
-    {"params", cam_params}, {NULL, NULL}
+    {"params", cam_params}, {"timing", cam_timing}, {NULL, NULL}
   };
   static const luaL_Reg meta[] = {
     {"__gc", cam_gc}, {"__close", cam_gc}, {"__tostring", cam_tostring}, {NULL, NULL}
