@@ -332,6 +332,15 @@ function M.explain(tr, opts)
   if opts.speed ~= nil and not (opts.speed > 0) then
     error("train:explain: speed must be > 0, rad/s (got " .. tostring(opts.speed) .. ")", 2)
   end
+  -- the hand computation must stay a number: at 1e160 rad/s the inertia
+  -- force overflowed to N = -inf, and train:state "agreed"
+  if opts.speed ~= nil and opts.speed > 1e6 then
+    error("train:explain: speed must be at most 1e6 rad/s, about ten million rpm (got " .. tostring(opts.speed)
+      .. "): beyond it the inertia forces of the worked instant are no longer numbers one can check by hand", 2)
+  end
+  if opts.alpha ~= nil and math.abs(opts.alpha) > 1e12 then
+    error("train:explain: alpha must be within +-1e12 rad/s² (got " .. tostring(opts.alpha) .. ")", 2)
+  end
   local only = opts.step
   if only ~= nil and (math.type(only) == nil or only ~= math.floor(only) or only < 1 or only > 6) then
     error("train:explain: step must be a whole number from 1 to 6 (got " .. tostring(only) .. ")", 2)

@@ -168,6 +168,8 @@ do
   T.raises(function() ct:run{torque = 1, omega0 = 1e18, t_end = 1e-3} end, "ct:run", "omega0 must be at most")
   T.raises(function() ct:run{speed = 5e-324, revolutions = 1} end, "ct:run", "speed = 4.94", "too slow for revolutions = 1")
   T.raises(function() ct:run{speed = 5e-324, t_end = 0.01} end, "ct:run", "too slow for the samples", "give step")
+  -- (the rigid train's worked instant: N = -inf at 1e160 rad/s, and train:state "agreed")
+  T.raises(function() train:explain{speed = 1e160, text = true} end, "train:explain", "speed must be at most 1e6 rad/s")
   local ok, msg = pcall(ct.run, ct, {speed = 3000*rpm, revolutions = 1e300})
   T.ok(not ok and #msg < 200 and msg:find("7.2e+302 samples", 1, true), "revolutions = 1e300: a short number: " .. msg)
 end
