@@ -157,6 +157,32 @@ do
   T.ok(not tostring(sl):find("let go above its seat", 1, true), "nor a short slice of a run")
 end
 
+---------------------------------------------------------------- the summary's story
+-- It says what the events say: a valve that did not reseat (issue 19.7), a
+-- hop on a ramp told as one, separations "only while the valve was shut"
+-- only when they were, an unusual train noted (19.6).
+do
+  local h = train:compliant{spring = {mass = 0.04, elements = 6}}:run{speed = 8000*rpm, revolutions = 2}
+  local s = tostring(h)
+  T.ok(h[#h]["valve.z"] > 0.2*mm and h[#h]["valve.z_rigid"] == 0, "at 720 deg the valve is open, the cam closed")
+  T.ok(s:find("the valve did not reseat after φ = ", 1, true), "the summary says it did not reseat:\n" .. s)
+  T.ok(s:find("it never landed: no seating_velocity", 1, true), "and why seating_velocity is nan")
+  T.ok(h:measure("seating_velocity") ~= h:measure("seating_velocity"), "(it is nan)")
+  -- a run that ends with the cam still lifting the valve ends mid-lift
+  local mid = tostring(train:compliant{}:run{speed = 3000*rpm, revolutions = 1, phi0 = 90*deg})
+  T.ok(not mid:find("did not reseat", 1, true), "a run ending mid-lift is no valve left open:\n" .. mid)
+  local hop = tostring(ctl:run{speed = 5000*rpm, revolutions = 3, step_angle = 0.125*deg})
+  T.ok(hop:find("hopped off the cam on a ramp", 1, true) and not hop:find("the valve floats", 1, true)
+    and not hop:find("only while the valve was shut", 1, true), "a ramp hop is told as one:\n" .. hop)
+  local shut = tostring(train:compliant{}:run{speed = 6000*rpm, revolutions = 2})
+  T.ok(shut:find("only while the valve was shut", 1, true), "the landing's jolt is told so:\n" .. shut)
+  -- the lecture's soft link started where the valve is open: pressed 2.9 mm
+  local soft = paper{spring = {stiffness = 30e3, preload = 200 / 30e3}}:compliant{link = {stiffness = 127.9e3}}
+  local ss = tostring(soft:run{speed = 1000*rpm, revolutions = 1, phi0 = 180*deg})
+  T.ok(ss:find("note: at rest the link is pressed", 1, true) and ss:find("a soft link", 1, true),
+    "a soft link runs, with a note:\n" .. ss)
+end
+
 ---------------------------------------------------------------- absurd inputs
 do
   local ct = train:compliant{}
