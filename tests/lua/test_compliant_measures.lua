@@ -91,6 +91,21 @@ do
   T.ok(sw[2].phi ~= sw[2].phi, "a change to holding has no angle")
 end
 
+-- a rigid study's measure list runs on a compliant train ("unknown measure"
+-- before): each row as the same run alone gives it
+do
+  local list = {"contact_lost", "contact_lost.t", "contact_lost.phi", "min:contact.force"}
+  local ct = train:compliant{}
+  for _, model in ipairs{train, ct} do
+    local res = camdyn.sweep{model = model, vary = {speed = {8000*rpm}}, threads = 1,
+      run = function(p) return {speed = p.speed, revolutions = 1} end, measure = list}
+    T.eq(res.rows[1].contact_lost, true, model == ct and "compliant: contact_lost" or "rigid: contact_lost")
+    local h = model:run{speed = 8000*rpm, revolutions = 1}
+    T.eq(res.rows[1]["contact_lost.phi"], h:measure("contact_lost.phi"), "contact_lost.phi as the run's")
+    T.eq(res.rows[1]["contact_lost.t"], h:measure("contact_lost.t"), "contact_lost.t as the run's")
+  end
+end
+
 ---------------------------------------------------------------- the float speed's angle, unwrapped
 -- The paper's train floats from 6614.7 rpm, first in its second revolution:
 -- the angle was wrapped to 175.3 deg, where a run at that speed does not

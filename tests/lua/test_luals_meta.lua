@@ -255,6 +255,7 @@ local options = {
   {"camdyn.ValveTimingOptions", function(o) return ct:timing(o) end, {}, {"train:timing", "ct:timing"}},
   {"camdyn.PolydyneOptions", function(o) return camdyn.cam.polydyne(o) end, {}, {"camdyn.cam.polydyne"}},
   {"camdyn.FloatSpeedOptions", function(o) return ct:float_speed(o) end, {}, {"ct:float_speed"}},
+  {"camdyn.ModesOptions", function(o) return ct:modes(o) end, {}, {"ct:modes"}},
   {"camdyn.PlotOptions", function(o) return h:plot(o) end, {"valve.z", text = true}, {"h:plot"}},
   {"camdyn.PlotOptions", function(o) return svaj:plot(o) end, {"s", text = true}, {"h:plot"}},
   {"camdyn.CompareOptions", function(o) return camdyn.plot(o) end, {a = h, text = true}, {"camdyn.plot", "h:plot"}},

@@ -472,7 +472,8 @@ function Train:animate(opts) end
 ---@field mass? number m_s, the spring's mass, default 0 [kg]
 ---@field elements? integer interior masses, 0 to 100 (0: massless) [count]
 ---@field damping_ratio? number the first surge mode's damping ratio, default 0.02 [ratio]
----@field coil_bind? number the compression at coil bind, beyond the preload [m]
+---@field travel_to_solid? number the valve's lift from its seat at which the coils bind (installed minus solid height) [m]
+---@field coil_bind? number travel_to_solid's older name, the same length [m]
 
 ---@class (exact) camdyn.CompliantOptions
 ---@field contact? camdyn.ContactOptions the cam–tappet contact (stiffness 1e8, damping_ratio 0.05)
@@ -581,24 +582,37 @@ function Compliant:draw(opts) end
 ---@field scan? integer the speeds run before bisecting, default 12 [count]
 ---@field tolerance? number default 1 rpm [rad/s]
 ---@field revolutions? number each run's length, default 2 [rev]
+---@field step_angle? number each run's output spacing, default 0.5 deg [rad]
 ---@field rtol? number [ratio]
 ---@field atol? number [SI]
 ---@field method? camdyn.Method
 ---@field max_steps? integer [count]
 
----The lowest cam speed at which the valve floats, and where it first does.
+---@class camdyn.FloatChange
+---@field speed number where the state changes, to the tolerance [rad/s]
+---@field floats boolean the state from that speed up
+---@field phi number where a run at that speed first floats, unwrapped (nan when it holds) [rad]
+
+---The lowest cam speed at which the valve floats (above the cam's ramps),
+---where a run at that speed first floats, and every change the scan found.
 ---@param opts? camdyn.FloatSpeedOptions
 ---@return number speed math.huge if it does not float up to `to` [rad/s]
----@return number phi [rad]
+---@return number phi unwrapped: 535 deg is in the second revolution [rad]
+---@return camdyn.FloatChange[] changes
 function Compliant:float_speed(opts) end
 
 ---@class camdyn.Mode
 ---@field f number the natural frequency [Hz]
+---@field seat "open"|"closed" the valve off its seat (as during a lift) or on it
 ---@field shape {tappet: number, valve: number, spring: number[]} the mode shape, largest component 1
 
----The natural frequencies, ascending, and mode shapes at rest.
+---@class (exact) camdyn.ModesOptions
+---@field seat? "open"|"closed" one set: the valve off its seat (the modes of a lift) or on it; both by default
+
+---The natural frequencies, ascending, and mode shapes: valve open, then seated.
+---@param opts? camdyn.ModesOptions
 ---@return camdyn.Mode[]
-function Compliant:modes() end
+function Compliant:modes(opts) end
 
 ---@class camdyn.ContactTerms
 ---@field stiffness number [N/m^e]
@@ -618,7 +632,8 @@ function Compliant:modes() end
 ---@field contact camdyn.ContactTerms
 ---@field link camdyn.ContactTerms
 ---@field seat camdyn.ContactTerms
----@field spring {mass: number, elements: integer, damping_ratio: number, coil_bind: number} the spring (kg, count, ratio, m)
+---@field ramp number the top of the cam's ramps, of cam lift: a separation above it is float [m]
+---@field spring {mass: number, elements: integer, damping_ratio: number, travel_to_solid: number, coil_bind: number} the spring (kg, count, ratio, m, m)
 
 ---The model's constants.
 ---@return camdyn.CompliantTerms
