@@ -91,6 +91,21 @@ do
   T.ok(sw[2].phi ~= sw[2].phi, "a change to holding has no angle")
 end
 
+-- a rigid study's measure list runs on a compliant train ("unknown measure"
+-- before): each row as the same run alone gives it
+do
+  local list = {"contact_lost", "contact_lost.t", "contact_lost.phi", "min:contact.force"}
+  local ct = train:compliant{}
+  for _, model in ipairs{train, ct} do
+    local res = camdyn.sweep{model = model, vary = {speed = {8000*rpm}}, threads = 1,
+      run = function(p) return {speed = p.speed, revolutions = 1} end, measure = list}
+    T.eq(res.rows[1].contact_lost, true, model == ct and "compliant: contact_lost" or "rigid: contact_lost")
+    local h = model:run{speed = 8000*rpm, revolutions = 1}
+    T.eq(res.rows[1]["contact_lost.phi"], h:measure("contact_lost.phi"), "contact_lost.phi as the run's")
+    T.eq(res.rows[1]["contact_lost.t"], h:measure("contact_lost.t"), "contact_lost.t as the run's")
+  end
+end
+
 ---------------------------------------------------------------- the float speed's angle, unwrapped
 -- The paper's train floats from 6614.7 rpm, first in its second revolution:
 -- the angle was wrapped to 175.3 deg, where a run at that speed does not
@@ -157,6 +172,32 @@ do
   T.ok(not tostring(sl):find("let go above its seat", 1, true), "nor a short slice of a run")
 end
 
+---------------------------------------------------------------- the summary's story
+-- It says what the events say: a valve that did not reseat (issue 19.7), a
+-- hop on a ramp told as one, separations "only while the valve was shut"
+-- only when they were, an unusual train noted (19.6).
+do
+  local h = train:compliant{spring = {mass = 0.04, elements = 6}}:run{speed = 8000*rpm, revolutions = 2}
+  local s = tostring(h)
+  T.ok(h[#h]["valve.z"] > 0.2*mm and h[#h]["valve.z_rigid"] == 0, "at 720 deg the valve is open, the cam closed")
+  T.ok(s:find("the valve did not reseat after φ = ", 1, true), "the summary says it did not reseat:\n" .. s)
+  T.ok(s:find("it never landed: no seating_velocity", 1, true), "and why seating_velocity is nan")
+  T.ok(h:measure("seating_velocity") ~= h:measure("seating_velocity"), "(it is nan)")
+  -- a run that ends with the cam still lifting the valve ends mid-lift
+  local mid = tostring(train:compliant{}:run{speed = 3000*rpm, revolutions = 1, phi0 = 90*deg})
+  T.ok(not mid:find("did not reseat", 1, true), "a run ending mid-lift is no valve left open:\n" .. mid)
+  local hop = tostring(ctl:run{speed = 5000*rpm, revolutions = 3, step_angle = 0.125*deg})
+  T.ok(hop:find("hopped off the cam on a ramp", 1, true) and not hop:find("the valve floats", 1, true)
+    and not hop:find("only while the valve was shut", 1, true), "a ramp hop is told as one:\n" .. hop)
+  local shut = tostring(train:compliant{}:run{speed = 6000*rpm, revolutions = 2})
+  T.ok(shut:find("only while the valve was shut", 1, true), "the landing's jolt is told so:\n" .. shut)
+  -- the lecture's soft link started where the valve is open: pressed 2.9 mm
+  local soft = paper{spring = {stiffness = 30e3, preload = 200 / 30e3}}:compliant{link = {stiffness = 127.9e3}}
+  local ss = tostring(soft:run{speed = 1000*rpm, revolutions = 1, phi0 = 180*deg})
+  T.ok(ss:find("note: at rest the link is pressed", 1, true) and ss:find("a soft link", 1, true),
+    "a soft link runs, with a note:\n" .. ss)
+end
+
 ---------------------------------------------------------------- absurd inputs
 do
   local ct = train:compliant{}
@@ -168,6 +209,8 @@ do
   T.raises(function() ct:run{torque = 1, omega0 = 1e18, t_end = 1e-3} end, "ct:run", "omega0 must be at most")
   T.raises(function() ct:run{speed = 5e-324, revolutions = 1} end, "ct:run", "speed = 4.94", "too slow for revolutions = 1")
   T.raises(function() ct:run{speed = 5e-324, t_end = 0.01} end, "ct:run", "too slow for the samples", "give step")
+  -- (the rigid train's worked instant: N = -inf at 1e160 rad/s, and train:state "agreed")
+  T.raises(function() train:explain{speed = 1e160, text = true} end, "train:explain", "speed must be at most 1e6 rad/s")
   local ok, msg = pcall(ct.run, ct, {speed = 3000*rpm, revolutions = 1e300})
   T.ok(not ok and #msg < 200 and msg:find("7.2e+302 samples", 1, true), "revolutions = 1e300: a short number: " .. msg)
 end
