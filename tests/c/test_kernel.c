@@ -302,6 +302,19 @@ static void segments_must_add_up_to_a_revolution(void) {
   CHECK(strstr(err.msg, "270") != NULL);
 }
 
+/* The root of rho(u) = Rb + y + y'' of a cycloidal rise of h over beta (a flat
+ * follower's radius) between u0 and u1, where it changes sign: bisection. */
+static double flat_rho_root(double rb, double h, double beta, double u0, double u1) {
+  double f0 = 0;
+  for (int i = 0; i < 200; i++) {
+    double u = 0.5 * (u0 + u1);
+    double f = rb + h * (u - sin(2 * PI * u) / (2 * PI)) + 2 * PI * h / (beta * beta) * sin(2 * PI * u);
+    if (i == 0) f0 = rb + h * (u0 - sin(2 * PI * u0) / (2 * PI)) + 2 * PI * h / (beta * beta) * sin(2 * PI * u0);
+    if ((f < 0) == (f0 < 0)) u0 = u; else u1 = u;
+  }
+  return 0.5 * (u0 + u1);
+}
+
 /* A small base circle under a big fast rise: the roller's pitch curve bends
  * tighter than the roller, so the cam is undercut; a big base circle is not. */
 static void undercut_is_found_on_a_cam_built_to_be_undercut(void) {
@@ -324,7 +337,20 @@ static void undercut_is_found_on_a_cam_built_to_be_undercut(void) {
   cd_cam *flat = rdrd_cam("cycloidal", "cycloidal", ff, 5 * MM, 25 * MM);
   cd_cam_check(flat, 3600, &r);
   CHECK(r.undercut);
-  CHECK(r.min_curvature_radius > 0);
+  /* the undercut stretches end where rho = Rb + y + y'' of the cycloid is 0,
+     y = h (u - sin(2 pi u) / (2 pi)), y'' = 2 pi h / beta^2 sin(2 pi u): its
+     roots in the rise's deceleration, by bisection, and their mirror images
+     in the return (it starts at 150 deg), the one pair of stretches */
+  double lo = flat_rho_root(5 * MM, 25 * MM, PI / 2, 0.5, 0.75), hi = flat_rho_root(5 * MM, 25 * MM, PI / 2, 0.75, 1.0);
+  CHECK_NEAR(r.undercut_from, lo * PI / 2, 1e-9);
+  CHECK_NEAR(r.undercut_to, hi * PI / 2, 1e-9);
+  CHECK(r.nundercut == 2);
+  CHECK_NEAR(r.undercut_span[1].from, 5 * PI / 6 + (1 - hi) * PI / 2, 1e-9);
+  CHECK_NEAR(r.undercut_span[1].to, 5 * PI / 6 + (1 - lo) * PI / 2, 1e-9);
+  /* outside them the radius is convex and goes to 0 at their ends: the
+     smallest convex radius is next to one (within about a sample, 2 pi / 3600) */
+  CHECK(r.min_curvature_radius >= 0 && r.min_curvature_radius < 0.1 * MM);
+  CHECK(fmin(fabs(r.min_curvature_radius_at - r.undercut_from), fabs(r.min_curvature_radius_at - r.undercut_to)) < 2e-3);
   cd_cam_destroy(bad);
   cd_cam_destroy(good);
   cd_cam_destroy(flat);

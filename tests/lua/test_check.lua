@@ -37,7 +37,11 @@ end
 -- flat follower: rho = Rb + y + y''; closed form of the minimum at the ends of the rise and return
 local flat = program("flat"):check()
 local want = Rb + h / 2 - h / 2 * ((pi / beta) ^ 2 - 1)
-T.near(want, 8.80 * mm, 0.005 * mm, "hand value: 8.80 mm")
+-- the closed form is the law's own: the sampled minimum of Rb + y + y'' (Lua's
+-- harmonic law above) and the cam's lift just inside the end of the rise
+T.near(true_min(function(y, _, y2) return Rb + y + y2 end), want, 1e-12, "flat: Rb + y + y'' is smallest where the closed form says")
+local ye, _, y2e = program("flat"):eval(beta - 1e-9)
+T.near(Rb + ye + y2e, want, 1e-9, "flat: the cam's y + y'' at the end of the rise (1e-9 rad before it)")
 T.near(flat.min_curvature_radius, want, 1e-12, "flat: the true minimum radius, a one-sided limit at a boundary")
 T.ok(math.abs(flat.min_curvature_radius_at - 100 * deg) < 1e-9 or math.abs(flat.min_curvature_radius_at - 160 * deg) < 1e-9,
   "flat: at 100° (end of the rise) or 160° (start of the return), got " .. flat.min_curvature_radius_at / deg)

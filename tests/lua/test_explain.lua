@@ -33,7 +33,9 @@ local y, y1, y2 = e * (1 - math.cos(phi)), e * math.sin(phi), e * math.cos(phi)
 local ydd = y2 * w ^ 2
 local N = B * ydd + m3 * g - (l2 / l1) * (m5 * g - c * ((l2 / l1) * y + b))
 local M2 = y1 * N
-T.near(N, 779.3413, 1e-3, "hand computation of N at 120 deg, 3000 rpm")
+local st = train:state(phi, w)
+T.near(st["contact.force"], N, 1e-9 * N, "train:state's N at 120 deg, 3000 rpm is the hand computation's")
+T.near(st["cam.torque"], M2, 1e-9, "and its torque y' N (alpha = 0)")
 
 local steps = train:explain{steps = true, text = true}
 fits(steps, "explain{steps = true}")
@@ -59,6 +61,7 @@ local ydd2 = y2b * w2 ^ 2 + y1b * a2
 local N2 = B * ydd2 + m3 * g - 1.5 * (m5 * g - c * (1.5 * yb + b))
 local M22 = 1e-3 * a2 + y1b * N2
 T.near(train:state(p2, w2, a2)["contact.force"], N2, 1e-9, "state agrees with the hand N")
+T.near(train:state(p2, w2, a2)["cam.torque"], M22, 1e-9, "state's torque is A alpha + y' N at alpha = 100")
 has(s2, string.format("= %s N ", internal.fmt.num(N2, 4)), "N at 60 deg " .. N2)
 has(s2, string.format("= %s N m", internal.fmt.num(M22, 4)), "M2 at 60 deg " .. M22)
 fits(s2, "explain{phi, speed, alpha}")

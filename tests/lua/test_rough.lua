@@ -66,8 +66,8 @@ for name, text in pairs{train = tostring(train), exact = tostring(exact), explai
   T.ok(widest(text) <= 80, name .. " fits 80 columns (widest " .. widest(text) .. "):\n" .. text)
 end
 T.ok(tostring(hd):find("dynamic (torque 2.000 N m,", 1, true), "the constant torque is named: " .. tostring(hd))
-T.ok(tostring(hm):find("motor 10.00 N m stall, no-load 3200 rpm", 1, true) or tostring(hm):find("motor", 1, true),
-  "a motor drive says motor")
+T.ok(tostring(hm):find("dynamic (motor 10.00 N m stall, no-load 3200 rpm,", 1, true),
+  "a motor drive names its stall torque and no-load speed: " .. tostring(hm))
 T.ok(not tostring(hd):find("torque torque", 1, true), "not 'torque torque'")
 T.ok(tostring(exact):find("exact", 1, true), "the summary says the exact rocker is used")
 T.ok(tostring(train):find("small-angle", 1, true), "and the paper's small-angle rocker")
