@@ -34,7 +34,11 @@ cam_mt.__tostring = function(c)
   elseif i.kind == "segments" then
     local s = {}
     for _, g in ipairs(i.segments) do
-      s[#s + 1] = string.format("%s %s%s", g.kind, deg(g.beta), g.law and (" " .. g.law) or "")
+      if g.kind == "ramp" then   -- "opening ramp 30.0° 0.300 mm"
+        s[#s + 1] = string.format("%s ramp %s %s", g.ramp, deg(g.beta), mm(g.height))
+      else
+        s[#s + 1] = string.format("%s %s%s", g.kind, deg(g.beta), g.law and (" " .. g.law) or "")
+      end
     end
     local lift = i.follower.kind == "oscillating" and ("swing " .. deg(i.max_lift)) or ("lift " .. mm(i.max_lift))
     return fmt.wrap(string.format("cam  %d segments (%s), base radius %s, %s follower, %s",

@@ -75,6 +75,8 @@ T.eq(cam:check().ramps[1].lash_at, nil, "no lash, no crossing")
 T.eq(program():check().ramps, nil, "no ramps, no list")
 T.raises(function() cam:check{lash = -1} end, "cam:check", "lash must be >= 0")
 T.raises(function() cam:check{lsh = 1} end, "cam:check", "lsh")
+T.ok(tostring(cam):find("opening ramp 30.0° 0.300 mm", 1, true) and tostring(cam):find("closing ramp", 1, true),
+  "print(cam) names its ramps: " .. tostring(cam))
 local info = cam:info().segments[1]
 T.eq(info.kind, "ramp", "info: a ramp")
 T.eq(info.ramp, "opening", "info: opening")
