@@ -269,8 +269,9 @@ function camdyn.gas_force(def)
 end
 
 -- What a story says when the gas force is what takes the tappet off the cam:
--- at the angle and speed where it left, the rigid train's contact force with
--- the gas force is not positive, and without it it would be. nil otherwise.
+-- it pulls the valve open (F < 0) and at the angle and speed where the tappet
+-- left, the rigid train's contact force with the gas force is not positive
+-- (~0: the loss's root), and without it it would be. nil otherwise.
 function internal.gas_lift_note(train, phi, omega, alpha)
   local F = train:gas_force(phi)
   if F == 0 then return nil end
@@ -278,7 +279,8 @@ function internal.gas_lift_note(train, phi, omega, alpha)
   local ok, bare = pcall(function() return train:with{gas_force = 0} end)
   if not ok then return nil end
   local without = bare:state(phi, omega, alpha or 0)["contact.force"]
-  if with <= 0 and without > 0 then
+  -- at the angle of the loss the contact force with the gas force is ~0 (the event's root)
+  if F < 0 and with <= 1e-6 * math.abs(without) and without > 0 then
     return string.format("the gas force is what lifts the tappet off the cam, %s N on the valve, without which " ..
       "the contact force there would be %s N", fmt.num(F, 4), fmt.num(without, 4))
   end
