@@ -567,7 +567,10 @@ static size_t search_grid(const cd_history *h, double *fine) {
   *fine = 0.0;
   if (!h->type->scan_step || !(h->exact || h->npiece)) return h->n;
   double s = h->type->scan_step(h);
-  if (!(s > 0 && (t1 - t0) / s > (double)h->n && (t1 - t0) / s < 1e8)) return h->n;
+  /* an exact history: the grid, or its points' spacing where that is finer
+     (the grid is evaluated a block at a time, and over one period) */
+  if (h->exact && h->n > 1 && s > 0 && (t1 - t0) / (double)(h->n - 1) < s) s = (t1 - t0) / (double)(h->n - 1);
+  if (!(s > 0 && (t1 - t0) / s >= (double)h->n - 1 && (t1 - t0) / s < 1e8)) return h->n;
   if (!h->exact) {
     /* an integrated run's points do for any spacing up to four scan steps
        (a quarter of the cam's shortest feature); coarser ones, the grid */
@@ -602,7 +605,16 @@ static void extreme_finish(const cd_history *h, int ch, int sign, double best, d
 
 /* The extreme over the search grid, then Brent's method between the best
  * grid point's neighbours. */
+static int extremes_on_blocks(const cd_history *h, const int *ch, int nch, double *vmax, double *tmax, double *vmin,
+                              double *tmin);
+
 void cd_history_extreme(const cd_history *h, int ch, int sign, double *value, double *t) {
+  double vmax, tmax, vmin, tmin;
+  if (extremes_on_blocks(h, &ch, 1, &vmax, &tmax, &vmin, &tmin)) {
+    *value = sign > 0 ? vmax : vmin;
+    *t = sign > 0 ? tmax : tmin;
+    return;
+  }
   double out[MAXCH], best = -HUGE_VAL, fine;
   double tb = cd_history_t0(h), ta = tb, tc = tb;
   size_t ngrid = search_grid(h, &fine);
@@ -633,15 +645,38 @@ void cd_history_extreme(const cd_history *h, int ch, int sign, double *value, do
 
 void cd_history_extremes(const cd_history *h, const int *ch, int nch, double *vmax, double *tmax, double *vmin,
                          double *tmin) {
+  if (extremes_on_blocks(h, ch, nch, vmax, tmax, vmin, tmin)) return;
+  for (int k = 0; k < nch; k++) {
+    cd_history_extreme(h, ch[k], +1, &vmax[k], &tmax[k]);
+    cd_history_extreme(h, ch[k], -1, &vmin[k], &tmin[k]);
+  }
+}
+
+/* The extremes of an exact history's channels on its fine grid, the model
+ * evaluating a block of states at a time; over one period when every
+ * channel asked repeats (a kinematic run of several revolutions). Returns 0
+ * when this way does not apply (the caller searches channel by channel). */
+static int extremes_on_blocks(const cd_history *h, const int *ch, int nch, double *vmax, double *tmax, double *vmin,
+                              double *tmin) {
   double fine;
-  size_t ngrid = search_grid(h, &fine);
+  size_t nfull = search_grid(h, &fine), ngrid = nfull;
   if (fine <= 0 || !h->exact || !h->type->channel_states || nch > 64 || (size_t)h->dim * CD_STATE_BLOCK > STATE_VALUES ||
-      (size_t)h->naux * CD_STATE_BLOCK > STATE_VALUES) {
-    for (int k = 0; k < nch; k++) {
-      cd_history_extreme(h, ch[k], +1, &vmax[k], &tmax[k]);
-      cd_history_extreme(h, ch[k], -1, &vmin[k], &tmin[k]);
+      (size_t)h->naux * CD_STATE_BLOCK > STATE_VALUES)
+    return 0;
+  /* one period (and the grid points either side of its end) holds every
+     extreme, when every channel asked repeats */
+  double period = 0.0;
+  for (int k = 0; k < nch && h->type->scan_period; k++) {
+    double p = h->type->scan_period(h, ch[k]);
+    if (!(p > 0.0)) {
+      period = 0.0;
+      break;
     }
-    return;
+    period = fmax(period, p);
+  }
+  if (period > 0.0 && cd_history_t1(h) - cd_history_t0(h) > period) {
+    double per = ceil(period / fine) + 2.0;
+    if (per < (double)ngrid) ngrid = (size_t)per;
   }
   /* the fine grid of an exact history, a block of states at a time */
   double hi[64], lo[64], tah[64], tbh[64], tch[64], tal[64], tbl[64], tcl[64];
@@ -654,21 +689,15 @@ void cd_history_extremes(const cd_history *h, const int *ch, int nch, double *vm
   }
   double tg[CD_STATE_BLOCK + 1], y[STATE_VALUES], aux[STATE_VALUES];
   double *v = cd_malloc(sizeof(double) * CD_STATE_BLOCK * (size_t)nch);
-  if (!v) {
-    for (int k = 0; k < nch; k++) {
-      cd_history_extreme(h, ch[k], +1, &vmax[k], &tmax[k]);
-      cd_history_extreme(h, ch[k], -1, &vmin[k], &tmin[k]);
-    }
-    return;
-  }
+  if (!v) return 0;
   double prev_t = t0;
   for (size_t i0 = 0; i0 < ngrid; i0 += CD_STATE_BLOCK) {
     size_t m = ngrid - i0 < CD_STATE_BLOCK ? ngrid - i0 : CD_STATE_BLOCK;
     for (size_t j = 0; j < m; j++) {
-      tg[j] = grid_t(h, fine, i0 + j, ngrid);
+      tg[j] = grid_t(h, fine, i0 + j, nfull);
       h->type->exact(h, tg[j], y + j * (size_t)h->dim, h->naux ? aux + j * (size_t)h->naux : NULL);
     }
-    tg[m] = i0 + m < ngrid ? grid_t(h, fine, i0 + m, ngrid) : tg[m - 1];
+    tg[m] = i0 + m < ngrid ? grid_t(h, fine, i0 + m, nfull) : tg[m - 1];
     h->type->channel_states(h, m, tg, y, h->naux ? aux : NULL, ch, nch, v, m);
     for (int k = 0; k < nch; k++) {
       const double *x = v + (size_t)k * m;
@@ -684,16 +713,14 @@ void cd_history_extremes(const cd_history *h, const int *ch, int nch, double *vm
     prev_t = tg[m - 1];
   }
   cd_free(v);
+  /* a NaN anywhere: the caller's channel-by-channel search says where */
+  for (int k = 0; k < nch; k++)
+    if (nan[k]) return 0;
   for (int k = 0; k < nch; k++) {
-    if (nan[k]) {
-      /* as cd_history_extreme says it: NaN, where the first NaN is */
-      cd_history_extreme(h, ch[k], +1, &vmax[k], &tmax[k]);
-      cd_history_extreme(h, ch[k], -1, &vmin[k], &tmin[k]);
-      continue;
-    }
     extreme_finish(h, ch[k], +1, hi[k], tah[k], tbh[k], tch[k], &vmax[k], &tmax[k]);
     extreme_finish(h, ch[k], -1, lo[k], tal[k], tbl[k], tcl[k], &vmin[k], &tmin[k]);
   }
+  return 1;
 }
 
 /* The extreme's polish evaluates the channel between three points many

@@ -128,6 +128,10 @@ typedef struct cd_model_type {
    * every feature of the motion (extremes are searched on it, whatever the
    * output spacing). */
   double (*scan_step)(const cd_history *h);
+  /* Optional, for exact histories: the period in t of channel ch (0: none),
+   * so its extremes are searched over one period of a longer run (a
+   * kinematic run's channels of the cam angle mod 2 pi). */
+  double (*scan_period)(const cd_history *h, int ch);
   /* Optional: channels ch[0..nch-1] at n states (t[j], y[j * dim ...],
    * aux[j * naux ...]; aux NULL when naux is 0) into values[k * stride + j].
    * A sweep's measures read every point of every run (or, for an exact

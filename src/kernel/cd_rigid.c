@@ -503,11 +503,12 @@ static void rigid_channel_set(const cd_history *h, double t, const double *y, co
   rigid_states(h, 1, &t, y, aux, ch, n, values, 1);
 }
 
-/* Fine enough for every feature: a quarter degree, or a sixteenth of the
- * cam's shortest feature. */
+/* Fine enough for every feature, for extremes (each polished by Brent's
+ * method between its grid neighbours): half a degree, or a sixteenth of the
+ * cam's shortest feature. The contact check scans twice as fine. */
 static double rigid_scan_step(const cd_history *h) {
   const cd_run_def *r = cd_history_run_def(h);
-  double a = fmin(0.25 * CD_PI / 180.0, cd_cam_feature_angle(train_of(h)->def.cam) / 16.0);
+  double a = fmin(0.5 * CD_PI / 180.0, cd_cam_feature_angle(train_of(h)->def.cam) / 16.0);
   if (r->drive == CD_DRIVE_SPEED) return a / r->speed;
   /* a dynamic run: at its fastest */
   double w = 0.0, t, y[2], aux[1];
@@ -516,6 +517,15 @@ static double rigid_scan_step(const cd_history *h) {
     if (fabs(y[1]) > w) w = fabs(y[1]);
   }
   return w > 0.0 ? a / w : 0.0;
+}
+
+/* At constant speed every channel but t and phi is a function of phi mod
+ * 2 pi (the cam and a tabulated gas force are periodic): one revolution
+ * holds its extremes. */
+static double rigid_scan_period(const cd_history *h, int ch) {
+  const cd_run_def *r = cd_history_run_def(h);
+  if (r->drive != CD_DRIVE_SPEED || ch == CD_CH_T || ch == CD_CH_PHI) return 0.0;
+  return CD_TWO_PI / r->speed;
 }
 
 static double m_lost(const cd_history *h) {
@@ -546,6 +556,7 @@ static const cd_model_type rigid_type = {
   .nmeasure = 3, .measure = rigid_measures,
   .layout = rigid_layout, .run = rigid_run, .rates = rigid_rates, .channels = rigid_channels,
   .channel_set = rigid_channel_set, .exact = rigid_exact, .scan_step = rigid_scan_step,
+  .scan_period = rigid_scan_period,
   .channel_states = rigid_states,
 };
 
@@ -617,7 +628,7 @@ static double kin_contact(double t, void *ctx) {
  * the cam's features (not the output samples), each polished by Brent. */
 static int kinematic_contact(cd_history *h, cd_error *err) {
   const cd_run_def *r = cd_history_run_def(h);
-  double s = rigid_scan_step(h);
+  double s = fmin(0.25 * CD_PI / 180.0, cd_cam_feature_angle(train_of(h)->def.cam) / 16.0) / r->speed;
   double n = ceil(r->t_end / s);
   if (n > 5e7) n = 5e7;
   size_t m = (size_t)n;
