@@ -8,6 +8,14 @@
  *   driver  TOL : gsl_odeiv2_driver_apply (rk8pd) to each output sample; the
  *                 contacts are kinks of the right-hand side, which the error
  *                 control steps through by shrinking the step;
+ *   free    TOL : the fair peer of ct:run (issue 21): rk8pd's own steps to
+ *                 t_end, never stopped at a sample, each contact held closed
+ *                 or open between its switches as camdyn holds it (the law's
+ *                 smooth continuation while closed), each switch located by
+ *                 Brent's method on re-integrated partial steps and the
+ *                 integration restarted there; only the end state is kept
+ *                 (the error printed is then the end's, |x1|, |x2| against
+ *                 REF's last line);
  *   events  TOL : gsl_odeiv2_evolve_apply (rk8pd) free steps clipped at the
  *                 samples; after each step the contacts' indicators (the same
  *                 as cd_compliant.c's: force over stiffness while pressing,
@@ -53,6 +61,8 @@ typedef struct model {
   double ecc, w, phi0;         /* cam eccentricity m, speed rad/s, start rad */
   double t_end, dt;            /* s */
   size_t evals;
+  int held;                    /* free mode: the contacts held closed (bit k) between their switches */
+  int use_held;                /* 1: forces from the held contacts (free mode) */
 } model;
 
 /* d^e, d > 0: linear and Hertz's point contact without pow, as camdyn. */
@@ -63,6 +73,14 @@ static double force(double k, double e, double c, double d, double dd) {
   if (!(d > 0.0)) return 0.0;
   double F = k * power(d, e) + c * dd;
   return F > 0.0 ? F : 0.0;
+}
+
+/* Contact k as the free mode holds it: closed, the law's smooth continuation
+ * k sign(d) |d|^e + c dd (it may pull past the instant it lets go, which is
+ * a located switch); open, nothing: no step straddles a kink, as camdyn's. */
+static double held_force(const model *M, int k, double kk, double e, double c, double d, double dd) {
+  if (!((M->held >> k) & 1)) return 0.0;
+  return kk * (d > 0.0 ? power(d, e) : -power(-d, e)) + c * dd;
 }
 
 /* Positive while the contact presses (force / k), the gap (< 0) while open. */
@@ -81,9 +99,16 @@ static int rhs(double t, const double Y[], double F[], void *p) {
   double y = M->ecc * (1.0 - cs), y1 = M->ecc * sn;
   double x1 = Y[0], x2 = Y[1], v1 = Y[nq], v2 = Y[nq + 1];
   const double *s = Y + 2, *u = Y + nq + 2;
-  double Fc = force(M->kc, M->ec, M->cc, y - x1, y1 * M->w - v1);
-  double Fl = force(M->kl, M->el, M->cl, M->kr * x1 - x2 - M->lash, M->kr * v1 - v2);
-  double Fs = force(M->kz, M->ez, M->cz, -x2, -v2);
+  double Fc, Fl, Fs;
+  if (M->use_held) {
+    Fc = held_force(M, 0, M->kc, M->ec, M->cc, y - x1, y1 * M->w - v1);
+    Fl = held_force(M, 1, M->kl, M->el, M->cl, M->kr * x1 - x2 - M->lash, M->kr * v1 - v2);
+    Fs = held_force(M, 2, M->kz, M->ez, M->cz, -x2, -v2);
+  } else {
+    Fc = force(M->kc, M->ec, M->cc, y - x1, y1 * M->w - v1);
+    Fl = force(M->kl, M->el, M->cl, M->kr * x1 - x2 - M->lash, M->kr * v1 - v2);
+    Fs = force(M->kz, M->ez, M->cz, -x2, -v2);
+  }
   double b1 = M->b / (n + 1);
   double Fsp = M->ks * (b1 + x2 - s[0]) + M->cs * (v2 - u[0]);
   for (int k = 0; k < nq; k++) F[k] = Y[nq + k];
@@ -199,7 +224,76 @@ static result run_once(model *M, int events, double tol, size_t nsamp, double *S
   gsl_odeiv2_system sys = {rhs, NULL, (size_t)dim, M};
   double h = 0.1 * M->dt;
 #define TIME_OF(i) ((i) + 1 == nsamp ? M->t_end : (double)(i) * M->dt)
-  if (!events) {
+  M->use_held = 0;
+  if (events == 2) {
+    /* free: rk8pd's own steps to t_end, never stopped at a sample; each
+       contact held closed or open between its switches (camdyn's law); after
+       each step a change of an indicator's sign is located by Brent's method
+       on re-integrated partial steps and the integration restarts there with
+       the contact switched. Only the end state is kept (its error is the
+       measure): a fair peer of ct:run, which also fills 0.5 deg samples. */
+    gsl_odeiv2_step *s = gsl_odeiv2_step_alloc(gsl_odeiv2_step_rk8pd, dim);
+    gsl_odeiv2_step *ps = gsl_odeiv2_step_alloc(gsl_odeiv2_step_rk8pd, dim);
+    gsl_odeiv2_control *c = gsl_odeiv2_control_y_new(tol, tol);
+    gsl_odeiv2_evolve *e = gsl_odeiv2_evolve_alloc(dim);
+    gsl_root_fsolver *rs = gsl_root_fsolver_alloc(gsl_root_fsolver_brent);
+    double Y0[2 * (MAXN + 2)], Yp[2 * (MAXN + 2)], Yerr[2 * (MAXN + 2)], g[3];
+    indicators(M, t, Y, g);
+    M->held = 0;
+    for (int k = 0; k < 3; k++) M->held |= (g[k] > 0.0) << k;
+    M->use_held = 1;
+    while (t < M->t_end) {
+      double ta = t;
+      memcpy(Y0, Y, sizeof(double) * dim);
+      if (gsl_odeiv2_evolve_apply(e, c, s, &sys, &t, M->t_end, &h, Y) != GSL_SUCCESS) {
+        fprintf(stderr, "bench_compliant: evolve failed at t = %g\n", t);
+        exit(1);
+      }
+      indicators(M, t, Y, g);
+      int first = -1;
+      double tfirst = t;
+      for (int k = 0; k < 3; k++) {
+        int closed = (M->held >> k) & 1;
+        if ((g[k] > 0.0) == closed) continue;
+        probe q = {M, ps, &sys, ta, Y0, Yp, Yerr, k};
+        gsl_function fn = {probe_at, &q};
+        double lo = ta, hi = t;
+        if (gsl_root_fsolver_set(rs, &fn, lo, hi) == GSL_SUCCESS) {
+          for (int it = 0; it < 100; it++) {
+            if (gsl_root_fsolver_iterate(rs) != GSL_SUCCESS) break;
+            lo = gsl_root_fsolver_x_lower(rs);
+            hi = gsl_root_fsolver_x_upper(rs);
+            if (gsl_root_test_interval(lo, hi, 1e-15, 4.0 * 2.2e-16) == GSL_SUCCESS) break;
+          }
+        }
+        if (hi < tfirst || first < 0) {
+          tfirst = hi;
+          first = k;
+        }
+      }
+      if (first >= 0) {
+        R.events++;
+        probe q = {M, ps, &sys, ta, Y0, Yp, Yerr, first};
+        probe_at(tfirst, &q);
+        memcpy(Y, Yp, sizeof(double) * dim);
+        t = tfirst;
+        M->held ^= 1 << first;
+        R.steps += e->count - e->failed_steps;
+        R.rejected += e->failed_steps;
+        gsl_odeiv2_evolve_reset(e);
+        gsl_odeiv2_step_reset(s);
+      }
+    }
+    memcpy(S + (nsamp - 1) * dim, Y, sizeof(double) * dim);
+    R.steps += e->count - e->failed_steps;
+    R.rejected += e->failed_steps;
+    gsl_root_fsolver_free(rs);
+    gsl_odeiv2_evolve_free(e);
+    gsl_odeiv2_control_free(c);
+    gsl_odeiv2_step_free(ps);
+    gsl_odeiv2_step_free(s);
+    M->use_held = 0;
+  } else if (!events) {
     gsl_odeiv2_driver *d = gsl_odeiv2_driver_alloc_y_new(&sys, gsl_odeiv2_step_rk8pd, h, tol, tol);
     for (size_t i = 1; i < nsamp; i++) {
       if (gsl_odeiv2_driver_apply(d, &t, TIME_OF(i), Y) != GSL_SUCCESS) {
@@ -312,7 +406,7 @@ static int read_params(const char *path, model *M) {
 
 int main(int argc, char **argv) {
   if (argc < 5) {
-    fprintf(stderr, "usage: bench_compliant PARAMS driver|events TOL REPEATS [REF|- [OUT]]\n");
+    fprintf(stderr, "usage: bench_compliant PARAMS driver|events|free TOL REPEATS [REF|- [OUT]]\n");
     return 2;
   }
   model M;
@@ -321,7 +415,7 @@ int main(int argc, char **argv) {
     fprintf(stderr, "bench_compliant: cannot read every parameter from %s\n", argv[1]);
     return 2;
   }
-  int events = strcmp(argv[2], "events") == 0;
+  int events = strcmp(argv[2], "free") == 0 ? 2 : strcmp(argv[2], "events") == 0;
   double tol = atof(argv[3]);
   int reps = atoi(argv[4]);
   gsl_set_error_handler_off();
@@ -352,7 +446,8 @@ int main(int argc, char **argv) {
     size_t i = 0;
     err = 0.0;
     while (fscanf(f, "%lf %lf %lf", &t, &a, &b) == 3 && i < nsamp) {
-      err = fmax(err, fmax(fabs(S[i * dim] - a), fabs(S[i * dim + 1] - b)));
+      /* the free mode keeps the end state alone */
+      if (events != 2 || i + 1 == nsamp) err = fmax(err, fmax(fabs(S[i * dim] - a), fabs(S[i * dim + 1] - b)));
       i++;
     }
     fclose(f);

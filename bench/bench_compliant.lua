@@ -217,5 +217,35 @@ if duel then
     end
   end
 end
+-- The fair peer (issue 21, goal 2): the hand C's free mode takes rk8pd's own
+-- steps to the end, holds each contact closed or open between its switches
+-- as camdyn does, restarts at each switch and stops at no sample. Its
+-- accuracy is its end state's; camdyn's too (its history's last point).
+local function end_error(h)
+  local s, r = h[#h], ref[#ref]
+  return math.max(math.abs(s["tappet.y"] - r[2]), math.abs(s["valve.z"] - r[3]))
+end
+local fair = {camdyn = {}, free = {}}
+print(string.format("\nthe fair peer: error = max |tappet.y - ref|, |valve.z - ref| at the end, m\n%9s | %-32s | %-32s",
+  "rtol=atol", "camdyn ct:run (0.5 deg samples)", "hand C: free steps, held contacts"))
+for _, tol in ipairs(tols) do
+  local c = camdyn_side(tol)
+  c.err, c.tol = end_error(run(tol)), tol
+  local fr = hand("free", tol, reps, reffile)
+  fr.tol = tol
+  table.insert(fair.camdyn, c)
+  table.insert(fair.free, fr)
+  local function cols(x) return string.format("%8.3f %6d %6d %9.2e", x.time * 1e3, x.steps, x.evals, x.err) end
+  print(string.format("%9.2e | %s | %s", tol, cols(c), cols(fr)))
+end
+print(string.format("\n%10s | %-26s | %-26s | %s", "error <=", "camdyn", "hand C free", "camdyn / hand C (evaluations, time)"))
+for _, err in ipairs{1e-8, 1e-9, 1e-10, 1e-11} do
+  local c, fr = cheapest(fair.camdyn, err), cheapest(fair.free, err)
+  local function col(x)
+    return x and string.format("%7.3f ms %5d ev (%.1e)", x.time * 1e3, x.evals, x.tol) or string.format("%26s", "-")
+  end
+  print(string.format("%10.2e | %s | %s | %s", err, col(c), col(fr),
+    (c and fr) and string.format("%.2f, %.2f   (goal <= 1.0)", c.evals / fr.evals, c.time / fr.time) or "-"))
+end
 os.remove(params)
 os.remove(reffile)
