@@ -68,14 +68,14 @@ cd_history *cd_history_new(const cd_model *m, const cd_run_def *r, size_t hint, 
   if (hint > 0) {
     double bytes = (double)hint * (double)h->rec * (double)sizeof(double);
     if (r->max_bytes > 0 && bytes > (double)r->max_bytes) {
-      size_t per = (size_t)h->rec * sizeof(double);
+      size_t per = (size_t)h->rec * sizeof(double), step_bytes = (3 + 6 * (size_t)h->dim) * sizeof(double);
       char a[32], b[32];
       cd_free(h);
       cd_fail(err, CD_ELIMIT,
               "the run's samples would take %s (%zu samples of %zu bytes), more than max_bytes = %s: use a larger "
               "step (step_angle), a shorter run, or raise max_bytes above %.0f (each integrator step keeps %zu "
               "bytes more)", bytes_text(bytes, a), hint, per, bytes_text((double)r->max_bytes, b), bytes,
-              (3 + 6 * (size_t)h->dim) * sizeof(double));
+              step_bytes);
       return NULL;
     }
     if (hint > SIZE_MAX / sizeof(double) / (size_t)h->rec) {
