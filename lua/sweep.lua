@@ -7,6 +7,19 @@ local M = {}
 
 local function fail(fmt, ...) internal.raise("camdyn.sweep: " .. string.format(fmt, ...)) end
 
+---------------------------------------------------------------- Ctrl-C
+
+-- A Ctrl-C is told by the kernel's interrupt flag, never by an error's text
+-- (a model's "the oil film is interrupted at this speed" is that row's
+-- error, not a stop). The camdyn program's SIGINT handler raises the flag
+-- before its hook raises any error in Lua code, and the flag stays up until
+-- the call ends or a study that stopped cleanly lowers it; a run in C that
+-- saw it returns its own "interrupted" status. STOP is the value this file
+-- raises to end a study's loop: private, so nothing else can raise it.
+local STOP = setmetatable({}, {__name = "camdyn.sweep's stop", __tostring = function() return "interrupted" end})
+local function is_interrupt(e) return rawequal(e, STOP) or internal.interrupt_pending() end
+M.is_interrupt = is_interrupt
+
 ---------------------------------------------------------------- ranges
 
 -- camdyn.range(a, b, n): n evenly spaced values from a to b, both included.
@@ -56,14 +69,32 @@ end
 
 ---------------------------------------------------------------- shards
 
--- "k/n" -> k, n (1 <= k <= n).
+-- The most shards a study is cut into: a study has at most MAX_POINTS
+-- points, so more shards than that would all be empty; it also keeps
+-- (k - 1) N in shard_bounds far inside the integers (1e7 x 1e7 < 2^63).
+local MAX_POINTS = 10000000
+M.MAX_SHARDS = MAX_POINTS
+
+-- "k/n" -> k, n (1 <= k <= n <= MAX_SHARDS), as integers. Digits are read as
+-- digits: a 20-digit k or n is refused with the limit, never rounded to a
+-- float that no longer says which part it was.
 function M.parse_shard(spec, fname)
-  local k, n = tostring(spec):match("^%s*(%d+)%s*/%s*(%d+)%s*$")
-  k, n = tonumber(k), tonumber(n)
-  if not k or n < 1 or k < 1 or k > n then
-    internal.raise(string.format("%s: shard must be \"k/n\" with 1 <= k <= n, e.g. \"3/16\" (got %s)", fname, tostring(spec)))
+  local ks, ns = tostring(spec):match("^%s*(%d+)%s*/%s*(%d+)%s*$")
+  local function usage(why)
+    internal.raise(string.format("%s: shard must be \"k/n\" with 1 <= k <= n, e.g. \"3/16\"%s (got %s)", fname,
+      why or "", tostring(spec)))
   end
-  return math.tointeger(k), math.tointeger(n)
+  if not ks then usage() end
+  for _, d in ipairs{ks, ns} do
+    local digits = d:gsub("^0+", "")
+    if #digits > #tostring(MAX_POINTS) or (tonumber(digits) or 0) > MAX_POINTS then
+      usage(string.format(": n is at most %d, the most points a study has (more shards would all be empty)",
+        MAX_POINTS))
+    end
+  end
+  local k, n = math.tointeger(tonumber(ks)), math.tointeger(tonumber(ns))
+  if not k or not n or n < 1 or k < 1 or k > n then usage() end
+  return k, n
 end
 
 -- The shard this sweep runs and where it came from: the sweep's own shard
@@ -95,8 +126,11 @@ function M.shard_of(def)
   return nil
 end
 
--- The k-th of n contiguous blocks of 1..N: concatenated in order they give 1..N.
+-- The k-th of n contiguous blocks of 1..N: concatenated in order they give
+-- 1..N. Integers only (N <= MAX_POINTS and n <= MAX_SHARDS: no product wraps).
 function M.shard_bounds(N, k, n)
+  assert(math.type(N) == "integer" and math.type(k) == "integer" and math.type(n) == "integer"
+    and N <= MAX_POINTS and n <= MAX_POINTS, "shard_bounds: integers within the limits")
   return (k - 1) * N // n + 1, k * N // n
 end
 
@@ -135,7 +169,8 @@ local function points_of(def)
     table.sort(axes, function(x, y) return x[1] < y[1] end)
   end
   if #axes == 0 then fail("vary names no parameter") end
-  local total = 1
+  local total, product = 1, 1.0   -- (the float product says how many, if too many)
+  for _, a in ipairs(axes) do product = product * (type(a[2]) == "table" and #a[2] or 1) end
   for _, a in ipairs(axes) do
     if type(a[2]) ~= "table" or #a[2] == 0 then fail("vary.%s is empty (use camdyn.range(a, b, n) with n >= 1)", a[1]) end
     for i, v in ipairs(a[2]) do
@@ -144,8 +179,11 @@ local function points_of(def)
       end
     end
     total = total * #a[2]
+    if total > MAX_POINTS then   -- before the next product can wrap
+      fail("the study has %.0f points, more than %d: make it coarser, or run it as several studies", product,
+        MAX_POINTS)
+    end
   end
-  if total > 10000000 then fail("the study has %d points, more than 10000000: split it with shards", total) end
   -- full factorial, the last axis varying fastest
   local pts, names = {}, {}
   for i, a in ipairs(axes) do names[i] = a[1] end
@@ -438,7 +476,7 @@ Results.__tostring = function(r)
   end
   local foot = string.format("sweep  %d rows", n)
   if r.shard then foot = foot .. string.format(" (shard %s of a study of %d points)", r.shard, r.total) end
-  if r.partial then foot = foot .. string.format(", PARTIAL: interrupted after %d of %d", n, r.planned) end
+  if r.partial then foot = foot .. string.format(", PARTIAL: interrupted after %d of %d runs (res.partial)", n, r.planned) end
   if r.failed > 0 then foot = foot .. string.format(", %d failed", r.failed) end
   if r.note then foot = foot .. "\n  note: " .. r.note end
   lines[#lines + 1] = foot
@@ -540,9 +578,9 @@ function M.sweep(def)
         if okr and type(opts) ~= "table" then okr, opts = false, "run returned " .. type(opts) .. ", not an options table" end
       end
       if not okm or not okr then
-        local msg = tostring(okm and opts or train)
-        if msg:find("interrupted") then error("interrupted", 0) end
-        row.error = (okm and "run: " or "model: ") .. msg
+        local e = okm and opts or train
+        if is_interrupt(e) then error(STOP, 0) end
+        row.error = (okm and "run: " or "model: ") .. tostring(e)
       else
         jobs[#jobs + 1] = {train = train, run = opts}
         jrow[#jobs] = row
@@ -550,12 +588,17 @@ function M.sweep(def)
     end
     return b
   end
+  -- Inside a coroutine the model and run functions may yield (to a
+  -- scheduler, say): they are then called only from Lua, never from inside
+  -- run_batch (a C call, across which nothing yields), so each batch is built
+  -- after the last one ran instead of while it runs.
+  local yieldable = coroutine.isyieldable()
   local ok, err = pcall(function()
     local cur = first <= last and build(first) or nil
     while cur do
       -- the next batch is built (in Lua, on this thread) while the workers run this one
       local nxt
-      local prepare = cur.after <= last and function() nxt = build(cur.after) end or nil
+      local prepare = cur.after <= last and not yieldable and function() nxt = build(cur.after) end or nil
       local results, stopped, serial, perr = internal.run_batch(cur.jobs, cnames,
         {threads = threads, keep = #lua_ms > 0, base = done, total = res.planned, t0 = t0}, prepare)
       if serial then
@@ -573,7 +616,7 @@ function M.sweep(def)
             if okf and (type(v) == "number" or type(v) == "boolean") then row[m.name] = v
             elseif okf then row.error = string.format("measure %s returned %s, not a number", m.name, type(v))
             else
-              if tostring(v):find("interrupted") then error("interrupted", 0) end
+              if is_interrupt(v) then error(STOP, 0) end
               row.error = "measure " .. m.name .. ": " .. tostring(v)
             end
           end
@@ -591,17 +634,22 @@ function M.sweep(def)
         if row.error then res.failed = res.failed + 1 end
       end
       done = done + #cur.rows
-      if stopped then error("interrupted", 0) end
+      if stopped then error(STOP, 0) end
       if perr ~= nil then error(perr, 0) end
+      if yieldable and cur.after <= last then nxt = build(cur.after) end
       cur = nxt
     end
   end)
   internal.progress_done()
   if not ok then
-    if tostring(err):find("interrupted") then
+    if is_interrupt(err) then
+      -- a clean stop: the flag lowered (the program's hook raises only while
+      -- it is up), every hook left as it is (the user's own included)
       res.partial = true
       internal.clear_interrupt()
-      debug.sethook()
+      io.stderr:write(string.format("camdyn.sweep: interrupted after %d of %d runs (res.partial)\n", #res.rows,
+        res.planned))
+      io.stderr:flush()
     else
       error(err, 0)
     end
@@ -621,6 +669,7 @@ camdyn.sweep = M.sweep
 camdyn.range = M.range
 internal.types.SweepResult = Results
 internal.sweep_unit_factor = M.unit_factor
+internal.is_interrupt = is_interrupt   -- for the other loops over runs (optimize.lua)
 internal.sweep_csv_text = csv_text
 internal.sweep_parse_shard = function(spec, source) M.parse_shard(spec, source or "camdyn --shard") end
 

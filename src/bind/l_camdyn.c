@@ -17,9 +17,13 @@
 #include "embedded.h"
 
 /* internal.interrupt(): raises the kernel's interrupt flag (tests use it);
- * internal.clear_interrupt() lowers it. */
+ * internal.clear_interrupt() lowers it; internal.interrupt_pending() reads it.
+ * The flag, not an error's text, is what tells a Ctrl-C: the program's SIGINT
+ * handler raises it before its hook raises any error, and it stays up until
+ * the call ends or a study that stopped cleanly lowers it (lua/sweep.lua). */
 static int l_interrupt(lua_State *L) { (void)L; cd_interrupt_request(); return 0; }
 static int l_clear_interrupt(lua_State *L) { (void)L; cd_interrupt_clear(); return 0; }
+static int l_interrupt_pending(lua_State *L) { lua_pushboolean(L, cd_interrupt_pending()); return 1; }
 
 /* internal.minimize(f, a, m, b) -> x, f(x): Brent's method (GSL) on a Lua
  * function, from an interior point m with f(m) <= f(a), f(b). For the Lua
@@ -322,7 +326,8 @@ int cd_luaopen_camdyn(lua_State *L) {
   cdL_open_compliant(L, cd);
   cdL_open_sweep(L, cd);
   static const luaL_Reg internal_fns[] = {
-    {"interrupt", l_interrupt}, {"clear_interrupt", l_clear_interrupt}, {"minimize", l_minimize},
+    {"interrupt", l_interrupt}, {"clear_interrupt", l_clear_interrupt},
+    {"interrupt_pending", l_interrupt_pending}, {"minimize", l_minimize},
     {"isatty", l_isatty}, {"term_columns", l_term_columns}, {"term_rows", l_term_rows},
     {"wait_key", l_wait_key}, {"mkdirs", l_mkdirs}, {"write_atomic", l_write_atomic},
     {"tempfile", l_tempfile}, {NULL, NULL}

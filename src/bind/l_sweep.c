@@ -329,8 +329,9 @@ static int l_run_batch(lua_State *L) {
     }
   }
   if (interrupted) {
-    /* a clean stop: return what was finished, and let the caller go on */
-    lua_sethook(L, NULL, 0, 0);
+    /* a clean stop: return what was finished, and let the caller go on. The
+       flag is lowered (the program's hook raises only while it is up); hooks
+       are left alone: one the user set is theirs, the program's is its own */
     cd_interrupt_clear();
   }
 

@@ -281,4 +281,128 @@ do
   T.raises(function() camdyn.sweep{model = train, vary = {speed = {100}}, run = function(p) return {speed = p.speed} end,
     measure = {"max:valve.z"}, units = {sped = "rpm"}} end, "units.sped: no such column")
 end
+-- issue 20.3: a Ctrl-C is the kernel's flag, never an error's text. A model
+-- that says "interrupted" in its own words fails its row; the study goes on,
+-- whole, and the user's own debug hook stays.
+do
+  local hook = function() end
+  debug.sethook(hook, "", 1000000)
+  local res = camdyn.sweep{model = function(p)
+      if p.speed == 200 then error("the oil film is interrupted at this speed", 0) end
+      return train
+    end, vary = {speed = {100, 200, 300, 400}}, run = function(p) return {speed = p.speed, revolutions = 0.5} end,
+    measure = {"max:valve.z", oil = function(h)
+      if h:info().speed == 300 then error("film interrupted!", 0) end
+      return 1
+    end}, threads = 2, batch = 2}
+  T.eq(res.partial, false, "a model's own 'interrupted' is no Ctrl-C")
+  T.eq(#res, 4, "every row of the study")
+  T.eq(res.failed, 2, "the two rows whose functions failed")
+  T.ok(tostring(res[2].error):find("oil film is interrupted", 1, true), "row 2 says why: " .. tostring(res[2].error))
+  T.ok(tostring(res[3].error):find("film interrupted!", 1, true), "row 3's measure says why: " .. tostring(res[3].error))
+  T.ok(res[4]["max:valve.z"] > 0, "and the rows after it ran")
+  T.eq(debug.gethook(), hook, "the user's debug hook is still set")
+  -- a real stop (the flag Ctrl-C raises) still stops it, partial, and keeps the hook too
+  local n = 0
+  local part = camdyn.sweep{model = function(p)
+      n = n + 1
+      if n == 3 then internal.interrupt() end
+      return train
+    end, vary = {speed = camdyn.range(100, 400, 40)}, run = function(p) return {speed = p.speed, revolutions = 0.5} end,
+    measure = {"max:valve.z"}, threads = 2, batch = 2}
+  T.ok(part.partial and #part < 40, "the flag stops the study: " .. #part .. " rows")
+  T.eq(internal.interrupt_pending(), false, "and is lowered once the study stopped")
+  T.eq(debug.gethook(), hook, "a stopped study leaves the user's hook alone")
+  debug.sethook()
+  -- issue 19.14: it says so, on the summary's last line
+  T.ok(tostring(part):find(string.format("PARTIAL: interrupted after %d of 40 runs (res.partial)", #part), 1, true),
+    "the summary says how far it got: " .. tostring(part):match("[^\n]*$"))
+  -- an error raised while the flag is up (a Ctrl-C landing in the model) stops it too, whatever its words
+  local m = 0
+  local part2 = camdyn.sweep{model = function(p)
+      m = m + 1
+      if m == 2 then internal.interrupt(); error("stdin:1: interrupted!", 0) end
+      return train
+    end, vary = {speed = {100, 200, 300, 400}}, run = {speed = 100, revolutions = 0.5}, measure = {"max:valve.z"},
+    threads = 1, batch = 4}
+  T.ok(part2.partial, "a Ctrl-C inside the model stops the study")
+  T.eq(#part2, 0, "before the batch it was building ran")
+end
+
+-- issue 19.14, in the program: a stopped study says so on stderr
+do
+  local exe = arg[-1]
+  local script = os.tmpname()
+  local f = io.open(script, "w")
+  f:write([[
+local internal = debug.getregistry()["camdyn.internal"]
+local cam = camdyn.cam.eccentric{radius = 0.02, eccentricity = 0.005}
+local tr = camdyn.valvetrain{cam = cam, rocker = {l1 = 0.03, l2 = 0.045}, valve_mass = 0.1,
+  spring = {stiffness = 30e3, preload = 0.008}}
+local n = 0
+local res = camdyn.sweep{model = function(p) n = n + 1; if n == 5 then internal.interrupt() end return tr end,
+  vary = {speed = camdyn.range(100, 1000, 12)}, run = function(p) return {speed = p.speed, revolutions = 0.25} end,
+  measure = {"max:valve.z"}, threads = 1, batch = 4}
+print(#res, res.partial)
+]])
+  f:close()
+  local p = io.popen(string.format("%s %s 2>&1", exe, script))
+  local out = p:read("a")
+  p:close()
+  os.remove(script)
+  local rows = tonumber(out:match("\n(%d+)\ttrue\n$") or out:match("^(%d+)\ttrue\n"))
+  T.ok(out:find("camdyn.sweep: interrupted after %d+ of 12 runs %(res.partial%)\n"), "stderr says so: " .. out)
+  T.ok(rows and out:find("interrupted after " .. rows .. " of 12", 1, true), "with the rows it kept: " .. out)
+end
+
+-- issue 20's coroutine item: a model or run function that yields inside a
+-- coroutine works for every batch, not the first only
+do
+  local yields = 0
+  local co = coroutine.wrap(function()
+    local res = camdyn.sweep{model = function(p) coroutine.yield("model"); return train end,
+      vary = {speed = camdyn.range(100, 400, 7)},
+      run = function(p) coroutine.yield("run"); return {speed = p.speed, revolutions = 0.25} end,
+      measure = {"max:valve.z"}, threads = 2, batch = 2}
+    return "done", res
+  end)
+  local what, res
+  repeat
+    what, res = co()
+    if what ~= "done" then yields = yields + 1 end
+  until what == "done" or yields > 100
+  T.eq(what, "done", "the study ends")
+  T.eq(#res, 7, "with every row")
+  for _, r in ipairs(res) do T.ok(not r.error, "row " .. r.index .. ": " .. tostring(r.error)) end
+  T.eq(yields, 2 * 7 + 1, "each point's model and run yielded (and the first model once more, for the probe)")
+end
+
+-- issue 20.11: shards past the integer range are refused with the reason
+T.raises(function() study{shard = "1/99999999999999999999"} end, "shard must be \"k/n\"", "n is at most 10000000",
+  "got 1/99999999999999999999")
+T.raises(function() study{shard = "99999999999999999999/99999999999999999999"} end, "n is at most 10000000")
+T.raises(function() study{shard = "2305843009213693952/2305843009213693952"} end, "n is at most 10000000")
+T.raises(function() study{shard = "10000001/10000001"} end, "n is at most 10000000")
+do
+  local last = study{shard = "10000000/10000000"}
+  T.eq(#last, 1, "the last of 1e7 shards of a 35-point study holds its last point")
+  T.eq(last[1] and last[1].index, 35, "point 35")
+  local whole = 0
+  for k = 1, 7 do whole = whole + #study{shard = k .. "/7"} end
+  T.eq(whole, 35, "7 shards still cover the study")
+  local lo, hi = require("camdyn.sweep").shard_bounds(10000000, 10000000, 10000000)
+  T.eq(lo, 10000000, "the last shard's first point at the limits")
+  T.eq(hi, 10000000, "and its last")
+  T.eq(math.type(lo), "integer", "integers, no float rounding")
+end
+T.raises(function() camdyn.sweep{model = train, vary = {a = camdyn.range(1, 2, 10000), b = camdyn.range(1, 2, 10000)},
+  run = {speed = 1}, measure = {"max:valve.z"}} end, "100000000 points, more than 10000000")
+do
+  local exe = arg[-1]
+  local p = io.popen(exe .. " --shard 1/99999999999999999999 -e '' 2>&1; echo \"rc=$?\"")
+  local out = p:read("a")
+  p:close()
+  T.ok(out:find("n is at most 10000000", 1, true) and not out:find("rc=0", 1, true),
+    "camdyn --shard 1/99999999999999999999 fails with the reason: " .. out)
+end
 T.done()
