@@ -21,6 +21,21 @@ local function out(...)
 end
 
 local function columns() return math.min(plot.columns(), 80) - 1 end
+
+-- Text as it can be shown and measured: bytes that are not UTF-8 (a
+-- teacher's title or file name in Latin-1, say) become "?", so utf8.len and
+-- the terminal never meet them.
+local function text_of(s)
+  s = tostring(s)
+  local out, pos = {}, 1
+  while pos <= #s do
+    local n, bad = utf8.len(s, pos)
+    if n then out[#out + 1] = s:sub(pos) break end
+    out[#out + 1] = s:sub(pos, bad - 1) .. "?"
+    pos = bad + 1
+  end
+  return table.concat(out)
+end
 local function rule_char() return plot.utf8_locale() and "─" or "-" end
 
 -- Removes the indentation every line shares, and blank lines at both ends.
@@ -45,9 +60,9 @@ end
 
 ---------------------------------------------------------------- the catalogue
 
--- "01-basics.lua" -> "basics"
+-- "01-basics.lua" -> "basics" (as text that can be shown: see text_of)
 local function name_of_file(file)
-  return (file:gsub("%.lua$", ""):gsub("^%d+[-_]", ""))
+  return text_of((file:gsub("%.lua$", ""):gsub("^%d+[-_]", "")))
 end
 
 -- The embedded lessons in their files' order: {{name, file, source}, ...}.
@@ -84,6 +99,7 @@ local function validate(def, where)
   local function bad(msg, ...) error(string.format("lesson %s: " .. msg, where, ...), 0) end
   if type(def) ~= "table" then bad("the file must return a table {title = ..., steps = {...}} (got %s)", type(def)) end
   if type(def.title) ~= "string" then bad("title must be a string") end
+  def.title = text_of(def.title)
   if def.setup ~= nil and type(def.setup) ~= "string" and type(def.setup) ~= "function" then
     bad("setup must be Lua code (a string) or a function")
   end
@@ -139,7 +155,7 @@ local function load_def(name)
   end
   if name:find("/") or name:match("%.lua$") then
     local chunk, err = loadfile(name, "t")
-    if not chunk then error("lesson: cannot load '" .. name .. "': " .. err, 0) end
+    if not chunk then error("lesson: cannot load '" .. text_of(name) .. "': " .. text_of(err), 0) end
     local short = name_of_file(name:match("[^/]*$"))
     local full = name
     if name:sub(1, 1) ~= "/" and os.getenv("PWD") then full = os.getenv("PWD") .. "/" .. name end
@@ -147,7 +163,7 @@ local function load_def(name)
   end
   local names = {}
   for _, e in ipairs(catalogue()) do names[#names + 1] = e.name end
-  error(string.format("lesson: no lesson '%s' (lessons: %s; or a file: lesson(\"my.lua\"))", name,
+  error(string.format("lesson: no lesson '%s' (lessons: %s; or a file: lesson(\"my.lua\"))", text_of(name),
     table.concat(names, ", ")), 0)
 end
 
@@ -166,20 +182,45 @@ local function progress_file()
   return d and (d .. "/lessons")
 end
 
--- {name = {step = k, total = n, done = bool, time = t, path = p}}
+-- A field of the progress file as a whole number from lo to hi, or nil:
+-- digits only, never a float (a 20-digit step is damage, not a step).
+local function whole(digits, lo, hi)
+  local v = #digits <= 15 and math.tointeger(tonumber(digits)) or nil
+  return v and v >= lo and v <= hi and v or nil
+end
+
+local warned = {}   -- damaged progress files already reported, by path and content
+
+-- {name = {step = k, total = n, done = bool, time = t, path = p}}. Read
+-- leniently: a line that is not a lesson's progress (hand-edited, cut short,
+-- a step past its lesson's end, a name that is not UTF-8) is skipped and reported once; the
+-- next save writes the file without it. Never an error.
 local function read_progress()
   local t = {}
   local path = progress_file()
   local f = path and io.open(path)
   if not f then return t end
-  for line in f:lines() do
+  local text = f:read("a") or ""
+  f:close()
+  local bad = {}
+  local n = 0
+  for line in text:gmatch("[^\n]+") do
+    n = n + 1
     local name, step, total, done, time, file = line:match("^([^\t]+)\t(%d+)\t(%d+)\t(%a+)\t(%d+)\t?(.*)$")
-    if name then
-      t[name] = {step = tonumber(step), total = tonumber(total), done = done == "done", time = tonumber(time),
-        path = file ~= "" and file or nil}
+    step, total, time = step and whole(step, 1, 1e6), total and whole(total, 1, 1e6), time and whole(time, 0, 1e13)
+    if name and step and total and time and step <= total and (done == "done" or done == "open")
+        and utf8.len(name) then
+      t[name] = {step = step, total = total, done = done == "done", time = time, path = file ~= "" and file or nil}
+    else
+      bad[#bad + 1] = n
     end
   end
-  f:close()
+  if #bad > 0 and not warned[path .. "\0" .. text] then
+    warned[path .. "\0" .. text] = true
+    out(string.format("  (lesson progress: %s %s of %s %s damaged and skipped; the rest is kept)\n",
+      #bad == 1 and "line" or "lines", table.concat(bad, ", ", 1, math.min(#bad, 8)) .. (#bad > 8 and ", ..." or ""),
+      text_of(path), #bad == 1 and "is" or "are"))
+  end
   return t
 end
 
@@ -567,9 +608,9 @@ function M.list()
     local where = not p and "not started" or p.done and "done"
       or string.format("at step %d of %d", p.step, p.total)
     if cur and cur.name == name then where = string.format("now: step %d of %d", cur.step, #cur.def.steps) end
-    local t = title
+    local t = text_of(title)
     if utf8.len(t) > 38 then t = t:sub(1, utf8.offset(t, 37) - 1) .. "…" end
-    out(string.format("    %-12s %s%s %6s  %s\n", name, t, string.rep(" ", 38 - utf8.len(t)),
+    out(string.format("    %-12s %s%s %6s  %s\n", text_of(name), t, string.rep(" ", 38 - utf8.len(t)),
       minutes and (minutes .. " min") or "", where))
   end
   local shown = {}
@@ -581,7 +622,7 @@ function M.list()
   for name, p in pairs(progress) do
     if not shown[name] and p.path then
       local ok, def = pcall(load_def, p.path)
-      row(name, ok and def.title or p.path, ok and def.minutes, p)
+      row(name, ok and def.title or ("(does not load: " .. text_of(p.path) .. ")"), ok and def.minutes, p)
     end
   end
   local file = progress_file()

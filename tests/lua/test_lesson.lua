@@ -227,5 +227,55 @@ do
   T.ok(out2:find("springs%s+" .. def.title:sub(1, 20):gsub("%p", "%%%0") .. "[^\n]*done"), "a lesson file appears in the list\n" .. out2)
 end
 
+---------------------------------------------------------------- damaged progress, names that are not UTF-8
+
+-- issue 20.12: a damaged progress file (a 20-digit number, a cut line, junk)
+-- is read leniently: the bad lines are skipped and reported once, the rest
+-- kept; lesson.list() and lesson starts work, and the next save drops them.
+do
+  local state = tmp .. "/state-damaged"
+  T.ok(internal.mkdirs(state .. "/camdyn"), "state folder")
+  local f = io.open(state .. "/camdyn/lessons", "w")
+  f:write("basics\t99999999999999999999\t16\topen\t1700000000\t\n",
+    "laws\t3\t99999999999999999999\topen\t1700000000\t\n",
+    "derivation\t2\t11\topen\t1700000000\t\n",
+    "float\t2\t17\topen\t99999999999999999999\t\n",
+    "garbage line\n", "basi")
+  f:close()
+  local out = play("-i", {"lesson.list()", "lesson.list()"}, state)
+  T.ok(not out:find("lua/lesson.lua", 1, true) and not out:find("error", 1, true), "no error\n" .. out)
+  T.ok(out:find("derivation%s+Derivation[^\n]*at step 2 of 11"), "the good line is kept\n" .. out)
+  T.ok(out:find("basics%s+First steps[^\n]*not started"), "the damaged one is skipped\n" .. out)
+  local _, reports = out:gsub("lesson progress: lines 1, 2, 4, 5, 6 of [^\n]* are damaged and skipped", "")
+  T.eq(reports, 1, "reported once, with the lines\n" .. out)
+  local out2 = play("--lesson basics", {"", "train", "lesson.stop()"}, state)
+  T.ok(out2:find("basics · step 1 of 16", 1, true) and out2:find("Stopped at step 3 of 16", 1, true),
+    "a lesson starts and saves\n" .. out2)
+  local g = io.open(state .. "/camdyn/lessons")
+  local saved = g:read("a")
+  g:close()
+  T.ok(saved:find("^basics\t3\t16\topen\t%d+\t\nderivation\t2\t11\topen\t1700000000\t\n$"),
+    "the next save writes only good lines: " .. saved)
+  T.eq(internal.lesson.read_progress == nil, false, "read_progress is there for tests")
+end
+
+-- issue 20.13: a teacher's lesson whose title is not UTF-8, in a file whose
+-- name is not UTF-8: it starts, lesson.list() lists it, no error points into lua/
+do
+  local state = tmp .. "/state-latin1"
+  local name = "le\xe7on.lua"   -- "leçon" in Latin-1
+  local f = io.open(tmp .. "/work/" .. name, "w")
+  f:write('return {title = "Une le\xe7on de ressorts", steps = {{text = "Deux et deux ?", try = "2 + 2", '
+    .. 'check = {value = 4, tol = 0}}}}\n')
+  f:close()
+  local out = play("-i", {"lesson('le\\231on.lua')", "lesson.list()", "2 + 2", "lesson.list()"}, state)
+  T.ok(not out:find("lua/lesson.lua", 1, true) and not out:find("error", 1, true), "no error\n" .. out)
+  T.ok(out:find("camdyn lesson: Une le?on de ressorts", 1, true), "the title shown, its bad byte as ?\n" .. out)
+  T.ok(out:find("le?on · step 1 of 1", 1, true), "the lesson's name too\n" .. out)
+  T.ok(out:find("le%?on%s+Une le%?on de ressorts[^\n]*now: step 1 of 1"), "lesson.list() lists it\n" .. out)
+  T.ok(out:find("le?on · done", 1, true), "and it can be finished\n" .. out)
+  T.ok(out:find("le%?on%s+Une le%?on de ressorts[^\n]*done"), "the list says so\n" .. out)
+end
+
 os.execute("rm -rf " .. q(tmp))
 T.done()
