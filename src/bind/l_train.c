@@ -47,6 +47,69 @@ static int sub_table(lua_State *L, int idx, const char *fn, const char *name, co
   return lua_gettop(L);
 }
 
+/* A copy of the table at idx, its tables copied too (raw: what pairs sees,
+ * without metatables; a table met twice is copied once, so cycles and shared
+ * subtables keep their shape); other values (cams, functions) are shared.
+ * `seen` (an absolute index) maps originals to copies. Leaves the copy on top. */
+static void copy_table(lua_State *L, int idx, int seen, int depth) {
+  idx = lua_absindex(L, idx);
+  if (depth > 64) luaL_error(L, "the train's options nest more than 64 tables deep");
+  luaL_checkstack(L, 6, "the train's options");
+  lua_pushvalue(L, idx);
+  if (lua_rawget(L, seen) == LUA_TTABLE) return;
+  lua_pop(L, 1);
+  lua_newtable(L);
+  int copy = lua_gettop(L);
+  lua_pushvalue(L, idx);
+  lua_pushvalue(L, copy);
+  lua_rawset(L, seen);
+  lua_pushnil(L);
+  while (lua_next(L, idx)) {
+    if (lua_type(L, -1) == LUA_TTABLE) {
+      copy_table(L, -1, seen, depth + 1);
+      lua_replace(L, -2);
+    }
+    lua_pushvalue(L, -2);
+    lua_insert(L, -2);
+    lua_rawset(L, copy);
+  }
+}
+
+/* Pushes a copy of the table at idx (see copy_table). */
+static void push_copy(lua_State *L, int idx) {
+  idx = lua_absindex(L, idx);
+  lua_newtable(L);
+  int seen = lua_gettop(L);
+  copy_table(L, idx, seen, 0);
+  lua_remove(L, seen);
+}
+
+/* The options as the constructor read them, into a new plain table: each
+ * known key read as lua_getfield reads it (so an options table that answers
+ * through __index is kept whole), the sub-tables rocker and spring likewise
+ * with their own keys; values shared (the cam, a gas-force function). */
+static void push_read_options(lua_State *L, int idx, const char *const keys[], const char *const rocker_keys[],
+                              const char *const spring_keys[]) {
+  idx = lua_absindex(L, idx);
+  lua_newtable(L);
+  int out = lua_gettop(L);
+  for (int i = 0; keys[i]; i++) {
+    lua_getfield(L, idx, keys[i]);
+    const char *const *sub = strcmp(keys[i], "rocker") == 0 ? rocker_keys
+                             : strcmp(keys[i], "spring") == 0 ? spring_keys : NULL;
+    if (sub && lua_istable(L, -1)) {
+      int from = lua_gettop(L);
+      lua_newtable(L);
+      for (int j = 0; sub[j]; j++) {
+        lua_getfield(L, from, sub[j]);
+        lua_setfield(L, -2, sub[j]);
+      }
+      lua_replace(L, from);
+    }
+    lua_setfield(L, out, keys[i]);
+  }
+}
+
 /* camdyn.valvetrain{cam = ..., cam_inertia = I20, tappet_mass = m3,
  *   rocker = {inertia = I40, l1 = .., l2 = ..}, valve_mass = m5,
  *   spring = {stiffness = c, preload = b}, gas_force = F | function(phi), gravity = g} */
@@ -111,8 +174,12 @@ static int l_valvetrain(lua_State *L) {
   } else if (!lua_isnil(L, -1)) {
     d.gas_force = cdL_opt_number(L, 1, fn, "gas_force", 0.0, 0);
   }
+  /* the options as they were read: a copy, so changing the caller's table
+     later changes nothing here */
+  push_read_options(L, 1, keys, rocker_keys, spring_keys);
+  int opts = lua_gettop(L);
   cdL_handle *t = cdL_handle_new(L, CD_TRAIN_MT, 2, train_free);
-  lua_pushvalue(L, 1);
+  lua_pushvalue(L, opts);
   lua_setiuservalue(L, -2, 1);
   lua_pushvalue(L, cam_idx);
   lua_setiuservalue(L, -2, 2);
@@ -365,9 +432,13 @@ static int train_gas_force(lua_State *L) {
   return 1;
 }
 
+/* train:params(): the options it was built from, as a fresh copy each call:
+ * a train is immutable, so what a caller changes in the table it got shows
+ * nowhere else (not in later calls, nor in train:with). */
 static int train_params(lua_State *L) {
   cdL_checktrain(L, 1);
   lua_getiuservalue(L, 1, 1);
+  push_copy(L, -1);
   return 1;
 }
 

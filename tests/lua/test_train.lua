@@ -163,4 +163,23 @@ end
 T.near(exact:jump_speed(), 0.5 * (lo + hi), 1e-6 * hi, "exact rocker: jump speed by bisection over runs")
 T.ok(exact:jump_speed() < train:jump_speed(), "the exact rocker's larger inertia at lift floats earlier")
 T.raises(function() train:with{rocker = {small_angle = "no"}} end, "rocker.small_angle must be true")
+-- train:params() is a fresh copy each call (lualib's finding): a train is
+-- immutable, so a change to the table it gave shows in no later call, nor in
+-- train:with; and a change to the constructor's table after the fact neither
+do
+  local opts = {cam = train:cam(), tappet_mass = 0.08, rocker = {inertia = 4e-5, l1 = 30e-3, l2 = 45e-3},
+    valve_mass = 0.1, spring = {stiffness = 30e3, preload = 8e-3}}
+  local tr = camdyn.valvetrain(opts)
+  local p = tr:params()
+  p.rocker.zz = 1
+  p.spring.stiffness = 1
+  T.eq(tr:params().rocker.zz, nil, "a change to params() does not show in the next call")
+  T.eq(tr:params().spring.stiffness, 30e3, "nor changes the train's options")
+  T.eq(tr:with{}:params().spring.stiffness, 30e3, "nor train:with's copy")
+  T.ok(tr:params() ~= tr:params(), "each call a new table")
+  T.eq(tr:params().cam, train:cam(), "the cam itself is shared (it is immutable)")
+  opts.rocker.l2 = 90e-3
+  T.eq(tr:params().rocker.l2, 45e-3, "the constructor's table changed later: the train keeps what it was built from")
+  T.near(tr:jump_speed(), train:jump_speed(), 1e-9 * train:jump_speed(), "and runs as built")
+end
 T.done()
