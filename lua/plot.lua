@@ -388,7 +388,11 @@ end
 local function gp_string(s) return "'" .. tostring(s):gsub("'", "''") .. "'" end
 
 -- Writes base.dat and base.gp beside the figure, runs gnuplot into a
--- temporary file, and renames it into place.
+-- temporary file, and renames it into place. Labels are literal text
+-- (noenhanced: valve.z_rigid keeps its underscore, never a subscript). The
+-- script names its data and figure by the paths as given, so `gnuplot
+-- base.gp` re-runs it from the folder camdyn ran in, and from anywhere when
+-- the path was absolute; gnuplot runs here, not in the figure's folder.
 function P.gnuplot(data, opts, fname)
   local file, window = opts.file, opts.window
   if not P.have_gnuplot() then
@@ -400,11 +404,11 @@ function P.gnuplot(data, opts, fname)
     ext = ext and ext:lower()
     local w, h = opts.width or 900, opts.height or math.max(300, 260 * #data.panels)
     if ext == "svg" then
-      term = string.format("svg size %d,%d dynamic enhanced font 'Sans,11' background '#ffffff'", w, h)
+      term = string.format("svg size %d,%d dynamic noenhanced font 'Sans,11' background '#ffffff'", w, h)
     elseif ext == "png" then
-      term = string.format("pngcairo size %d,%d enhanced font 'Sans,10' background '#ffffff'", w, h)
+      term = string.format("pngcairo size %d,%d noenhanced font 'Sans,10' background '#ffffff'", w, h)
     elseif ext == "pdf" then
-      term = string.format("pdfcairo size %.2fin,%.2fin enhanced font 'Sans,10'", w / 100, h / 100)
+      term = string.format("pdfcairo size %.2fin,%.2fin noenhanced font 'Sans,10'", w / 100, h / 100)
     else
       internal.raise(string.format("%s: file must end in .svg, .png or .pdf (got '%s')", fname, file))
     end
@@ -453,9 +457,10 @@ function P.gnuplot(data, opts, fname)
     rows[#rows + 1] = table.concat(r, "\t")
   end
   write_atomic(dat, table.concat(rows, "\n") .. "\n", fname)
-  local s = {"# written by camdyn; restyle and run: gnuplot " .. gp:match("[^/]*$"),
-    "if (!exists('outfile')) outfile = " .. gp_string(file and file:match("[^/]*$") or ""),
-    "set terminal " .. term, file and "set output outfile" or "",
+  local s = {"# written by camdyn; restyle and run: gnuplot " .. gp
+      .. (gp:sub(1, 1) ~= "/" and " (from the folder camdyn ran in)" or ""),
+    "if (!exists('outfile')) outfile = " .. gp_string(file or ""),
+    "set terminal " .. term, "set termoption noenhanced", file and "set output outfile" or "",
     "set datafile separator '\\t'", "set grid", "set key top right",
     -- the x axis ends where the data ends (0 to 360 deg, not 400), and every
     -- panel's plot area starts at the same place, so the panels align
@@ -465,8 +470,7 @@ function P.gnuplot(data, opts, fname)
     string.format("set multiplot layout %d,1%s", #data.panels,
       opts.title and (" title " .. gp_string(opts.title)) or "")}
   local col = 2
-  local datname = dat:match("[^/]*$")
-  if not file then datname = dat end
+  local datname = dat
   for i, pan in ipairs(data.panels) do
     s[#s + 1] = "set ylabel " .. gp_string(pan.label)
     s[#s + 1] = (i == #data.panels) and ("set xlabel " .. gp_string(data.xlabel)) or "unset xlabel"
@@ -482,14 +486,13 @@ function P.gnuplot(data, opts, fname)
   s[#s + 1] = "unset multiplot"
   if not file then s[#s + 1] = "pause mouse close" end
   write_atomic(gp, table.concat(s, "\n") .. "\n", fname)
-  local dir = file and (file:match("^(.*)/[^/]*$") or ".") or "."
   if file then
     -- gnuplot writes into a file made exclusively beside the figure (a
     -- planted link at a fixed name would be followed), checked, then renamed
     local okt, tmppath, target = pcall(internal.tempfile, file, fname)
     if not okt then internal.raise(tostring(tmppath)) end
-    local cmd = string.format("cd %s && gnuplot -e %s %s 2>&1", shell_quote(dir),
-      shell_quote("outfile=" .. gp_string(tmppath:match("[^/]*$"))), shell_quote(gp:match("[^/]*$")))
+    local cmd = string.format("gnuplot -e %s %s 2>&1", shell_quote("outfile=" .. gp_string(tmppath)),
+      shell_quote(gp:sub(1, 1) == "-" and ("./" .. gp) or gp))   -- (a name that starts with - is no option)
     local p = io.popen(cmd)
     local out = p:read("a")
     local ok = p:close()

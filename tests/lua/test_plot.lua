@@ -6,6 +6,7 @@ local plot = require("camdyn.plot")   -- camdyn's plotting internals
 local U = camdyn.units
 local mm, deg, rpm, pi = U.mm, U.deg, U.rpm, math.pi
 local exe = arg[-1]
+if exe and exe:find("/") and exe:sub(1, 1) ~= "/" and os.getenv("PWD") then exe = os.getenv("PWD") .. "/" .. exe end
 
 -- a sine over one period, 201 samples
 local t, y = {}, {}
@@ -119,6 +120,34 @@ if plot.have_gnuplot() then
   local pdf = dir .. "/lift.pdf"
   h:plot{"valve.z", file = pdf}
   T.eq(io.open(pdf, "rb"):read(5), "%PDF-", "PDF signature")
+  -- issue 19.11: labels are literal (an underscore is no subscript), and the
+  -- script names its data and figure as given: absolute stays absolute, so it
+  -- re-runs from anywhere; relative, from the folder camdyn ran in
+  local sr = camdyn.series{columns = {t = {0, 1, 2}, ["spring.base_force"] = {0, 1, 0}, ["max:cam.gap"] = {1, 0, 1}},
+    order = {"t", "spring.base_force", "max:cam.gap"}, units = {t = "s", ["spring.base_force"] = "N", ["max:cam.gap"] = "N"}}
+  local lit = dir .. "/lit.svg"
+  sr:plot{{"spring.base_force", "max:cam.gap"}, file = lit}
+  local text = io.open(lit):read("a")
+  T.ok(text:find(">spring.base_force<", 1, true) and text:find(">max:cam.gap<", 1, true),
+    "the legend's names are literal in the SVG (no subscript tspans)")
+  T.ok(not text:find("baseline%-shift") and not text:find("dy=", 1, true), "no subscript in the SVG")
+  local gp = io.open(dir .. "/lit.gp"):read("a")
+  T.ok(gp:find("'" .. dir .. "/lit.dat'", 1, true) and gp:find("outfile = '" .. lit .. "'", 1, true),
+    "the script names its data and figure by their absolute paths:\n" .. gp)
+  os.remove(lit)
+  T.ok(os.execute("cd / && gnuplot " .. dir .. "/lit.gp 2>/dev/null"), "the script re-runs from another folder")
+  T.ok(io.open(lit) ~= nil, "and writes the figure where it was")
+  -- a relative path: as given, from the folder camdyn ran in
+  local out = run("cd " .. dir .. " && mkdir -p rel && LANG=C", [[
+local s = camdyn.series{columns = {t = {0, 1, 2}, y_z = {0, 1, 0}}, order = {"t", "y_z"}}
+print(s:plot{"y_z", file = "rel/r.svg"})
+]])
+  T.ok(out:find("rel/r.svg", 1, true), "a relative figure: " .. out)
+  local rgp = io.open(dir .. "/rel/r.gp"):read("a")
+  T.ok(rgp:find("'rel/r.dat'", 1, true) and rgp:find("outfile = 'rel/r.svg'", 1, true), "named as given:\n" .. rgp)
+  os.remove(dir .. "/rel/r.svg")
+  T.ok(os.execute("cd " .. dir .. " && gnuplot rel/r.gp 2>/dev/null") and io.open(dir .. "/rel/r.svg") ~= nil,
+    "the script re-runs from the folder camdyn ran in")
 else
   print("gnuplot not installed: file plots not tested")
 end
