@@ -24,6 +24,14 @@ function P.columns()
   return internal.term_columns() or 80
 end
 
+-- LINES first, then the terminal's own height, then 24: the smallest
+-- terminal a class has (80x24), so a plot's default height fits it.
+function P.rows()
+  local r = tonumber(os.getenv("LINES"))
+  if r and r >= 8 then return math.floor(r) end
+  return internal.term_rows() or 24
+end
+
 -- Colour only on a terminal and when NO_COLOR is not set (https://no-color.org).
 function P.colour_ok()
   return internal.isatty(1) and os.getenv("NO_COLOR") == nil
@@ -84,7 +92,9 @@ end
 local braille_bit = {[0] = {[0] = 0x01, 0x02, 0x04, 0x40}, {[0] = 0x08, 0x10, 0x20, 0x80}}
 
 -- Sets the dot (x, y), 0-based from the top left; ignores dots outside.
-function Canvas:set(x, y, colour, mark)
+-- trace, if given, notes the first character row a curve reaches in each
+-- character column (where its marks go: Canvas:mark_curve).
+function Canvas:set(x, y, colour, mark, trace)
   x, y = math.floor(x + 0.5), math.floor(y + 0.5)
   if not (x >= 0 and y >= 0 and x < self.w and y < self.h) then return end   -- NaN too
   local cx, cy = x // self.dx, y // self.dy
@@ -93,14 +103,27 @@ function Canvas:set(x, y, colour, mark)
   self.cells[k] = (self.cells[k] or 0) | bit
   if colour then self.colour[k] = colour end
   if mark then self.mark[k] = mark end
+  if trace and not trace[cx] then trace[cx] = cy end
 end
 
-function Canvas:line(x0, y0, x1, y1, colour, mark)
+function Canvas:line(x0, y0, x1, y1, colour, mark, trace)
   local n = math.max(math.abs(x1 - x0), math.abs(y1 - y0), 1)
   n = math.min(math.ceil(n), 4 * (self.w + self.h))
   for i = 0, n do
     local u = i / n
-    self:set(x0 + u * (x1 - x0), y0 + u * (y1 - y0), colour, mark)
+    self:set(x0 + u * (x1 - x0), y0 + u * (y1 - y0), colour, mark, trace)
+  end
+end
+
+-- A braille curve's own mark every `every` columns from column `first`
+-- (the curve's character there instead of its dots), so curves that share a
+-- panel are told apart by shape as well as by colour, as gnuplot's
+-- linespoints are: in print, on a monochrome screen, to a colour-blind eye.
+function Canvas:mark_curve(trace, mark, colour, first, every)
+  self.over = self.over or {}
+  for cx = first, self.cols - 1, every do
+    local cy = trace[cx]
+    if cy then self.over[cy * self.cols + cx] = {mark, colour} end
   end
 end
 
@@ -120,23 +143,29 @@ function Canvas:dots()
 end
 
 local palette = {"\27[34m", "\27[31m", "\27[32m", "\27[35m", "\27[36m", "\27[33m"}
-local ascii_marks = {"*", "o", "+", "x", "#", "@"}
+-- one mark a curve: a panel draws at most 8 (a study's plot) and most 2 or 3
+local ascii_marks = {"*", "o", "+", "x", "#", "@", "%", "&", "=", "$", "~", "^"}
+P.marks = ascii_marks
 
 function Canvas:row(r, colour)
   local out = {}
   for cx = 0, self.cols - 1 do
     local k = r * self.cols + cx
     local v = self.cells[k]
+    local over = self.over and self.over[k]
     local ch
     if not v then
       ch = " "
+    elseif over then
+      ch = over[1]
     elseif self.braille then
       ch = utf8.char(0x2800 + v)
     else
       ch = self.mark[k] or "*"
     end
-    if v and colour and self.colour[k] then
-      ch = palette[(self.colour[k] - 1) % #palette + 1] .. ch .. "\27[0m"
+    local c = over and over[2] or self.colour[k]
+    if v and colour and c then
+      ch = palette[(c - 1) % #palette + 1] .. ch .. "\27[0m"
     end
     out[#out + 1] = ch
   end
@@ -221,15 +250,48 @@ end
 
 ---------------------------------------------------------------- terminal plot
 
+-- A panel's head: its label, then a key naming every curve by its mark (and
+-- its colour, when there is colour), on as many lines as the width needs;
+-- never "(+N more)". Returns the lines (without the left margin).
+local function head_lines(pan, width, margin, colour, txt)
+  local items = {}
+  if #pan.curves > 1 then
+    for _, c in ipairs(pan.curves) do
+      local sym = c.mark
+      if colour then sym = palette[(c.colour - 1) % #palette + 1] .. sym .. "\27[0m" end
+      items[#items + 1] = {sym .. " " .. txt(c.name), 2 + utf8.len(txt(c.name))}
+    end
+  end
+  if (pan.hidden or 0) > 0 then
+    local t = string.format("(%d curves not drawn)", pan.hidden)
+    items[#items + 1] = {t, #t}
+  end
+  local label = txt(pan.label)
+  local lines, cur, used = {}, label, utf8.len(label)
+  local room = width - margin
+  for i, it in ipairs(items) do
+    local sep = (i == 1 and cur == label) and 3 or 2
+    if used + sep + it[2] > room and used > 2 then
+      lines[#lines + 1] = cur
+      cur, used = "  " .. it[1], 2 + it[2]
+    else
+      cur, used = cur .. string.rep(" ", sep) .. it[1], used + sep + it[2]
+    end
+  end
+  lines[#lines + 1] = cur
+  return lines
+end
+
 -- data = {x = {...}, xlabel = "phi [deg]", panels = {{label = "...", curves =
 -- {{y = {...}, name = "..."}, ...}}, ...}}; returns the lines of the plot.
+-- Without a height, the panels share the terminal's rows (P.rows, less the
+-- prompt's two), from 4 to 14 rows a panel, so a plot fits an 80x24 screen.
 function P.render(data, opts)
   local braille = not opts.ascii and P.utf8_locale()
   local colour = opts.colour
   if colour == nil then colour = P.colour_ok() end
   local width = opts.width or P.columns()
   local npan = #data.panels
-  local ph = opts.height or (npan == 1 and 14 or math.max(5, math.floor(24 / npan)))
   local margin = 10
   local cols = math.max(10, width - margin - 1)
   local x = data.x
@@ -253,10 +315,26 @@ function P.render(data, opts)
     if braille then return str end
     return (str:gsub("²", "^2"):gsub("³", "^3"):gsub("°", " deg"):gsub("…", "..."))
   end
+  -- every curve its colour (counted over the plot) and its mark (in its panel)
+  local ci = 0
+  local heads = {}
+  for p, pan in ipairs(data.panels) do
+    for k, c in ipairs(pan.curves) do
+      ci = ci + 1
+      c.colour = ci
+      c.mark = ascii_marks[(k - 1) % #ascii_marks + 1]
+    end
+    heads[p] = head_lines(pan, width, margin, colour, txt)
+  end
+  local ph = opts.height
+  if not ph then
+    local used = 3 + (opts.title and 1 or 0)
+    for _, hl in ipairs(heads) do used = used + #hl end
+    ph = math.max(4, math.min(14, (P.rows() - 2 - used) // npan))
+  end
   local lines = {}
   if opts.title then lines[#lines + 1] = string.rep(" ", margin) .. opts.title end
-  local ci = 0
-  for _, pan in ipairs(data.panels) do
+  for p, pan in ipairs(data.panels) do
     local ylo, yhi = math.huge, -math.huge
     for _, c in ipairs(pan.curves) do
       for _, v in ipairs(c.y) do
@@ -268,50 +346,39 @@ function P.render(data, opts)
     end
     if ylo == math.huge then ylo, yhi = 0, 1 end
     local ya, yb, yticks, ystep = P.axis(ylo, yhi, math.max(2, ph // 3))
-    -- without colour, curves sharing a panel are told apart by their marks
-    -- (one character a cell), not by braille dots that all look alike
+    -- without colour, curves sharing a panel are drawn in their marks (one
+    -- character a cell), not in braille dots that all look alike; with
+    -- colour, in braille with their marks along them
     local marks = not colour and #pan.curves > 1
     local pbraille = braille and not marks
     local cv = P.canvas(cols, ph, pbraille)
-    local head, left_out = {}, 0
+    local every = math.max(8, 4 * #pan.curves)
     for k, c in ipairs(pan.curves) do
-      ci = ci + 1
-      c.colour = ci
-      c.mark = ascii_marks[(k - 1) % #ascii_marks + 1]
       local prevx, prevy
       local cx = c.x or x
+      local trace = {}
       for i = 1, #cx do
         local v = c.y[i]
         if v == v and math.abs(v) ~= math.huge then
           local px = (cx[i] - xa) / (xb - xa) * (cv.w - 1)
           local py = (yb - v) / (yb - ya) * (cv.h - 1)
-          if prevx then cv:line(prevx, prevy, px, py, ci, c.mark) else cv:set(px, py, ci, c.mark) end
+          if prevx then cv:line(prevx, prevy, px, py, c.colour, c.mark, trace)
+          else cv:set(px, py, c.colour, c.mark, trace) end
           prevx, prevy = px, py
         else
           prevx = nil
         end
       end
-      if #pan.curves > 1 then
-        local sym = pbraille and "━" or c.mark
-        local used = utf8.len(pan.label) + 3
-        for _, hd in ipairs(head) do used = used + hd[2] + 2 end
-        local item_len = 2 + utf8.len(c.name)
-        if colour then sym = palette[(ci - 1) % #palette + 1] .. sym .. "\27[0m" end
-        local reserve = k < #pan.curves and 11 or 0   -- room for "(+N more)"
-        if left_out == 0 and margin + used + item_len + reserve <= width then
-          head[#head + 1] = {sym .. " " .. c.name, item_len}
-        else
-          left_out = left_out + 1
-        end
+      c.trace = trace
+    end
+    if pbraille and #pan.curves > 1 then
+      -- the marks after every curve is drawn, so no later curve covers them
+      for k, c in ipairs(pan.curves) do
+        cv:mark_curve(c.trace, c.mark, c.colour, 2 + (k - 1) * (every // #pan.curves), every)
       end
     end
-    local items = {}
-    for k, hd in ipairs(head) do items[k] = hd[1] end
-    -- a legend that cannot name every curve says how many it leaves out
-    if left_out > 0 then items[#items + 1] = string.format("(+%d more)", left_out) end
-    if (pan.hidden or 0) > 0 then items[#items + 1] = string.format("(%d curves not drawn)", pan.hidden) end
-    local head_line = txt(pan.label) .. (#items > 0 and ("   " .. txt(table.concat(items, "  "))) or "")
-    lines[#lines + 1] = string.rep(" ", margin) .. head_line
+    for _, c in ipairs(pan.curves) do c.trace = nil end
+    for _, hl in ipairs(heads[p]) do lines[#lines + 1] = string.rep(" ", margin) .. hl end
     local labels = {}
     for _, t in ipairs(yticks) do
       local r = math.floor(math.floor((yb - t) / (yb - ya) * (cv.h - 1) + 0.5) / cv.dy)

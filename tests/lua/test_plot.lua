@@ -258,9 +258,10 @@ do
   T.ok(two:find("o", 1, true) and select(2, two:gsub("%*", "")) > 20, "and on the curves")
   T.ok(two:find("[N]", 1, true) and not two:find("N, N", 1, true), "one unit in the y label")
   T.raises(function() h9:plot{{"valve.z", "valve.v"}} end, "h:plot: the curves of one panel share one unit")
-  -- a legend too wide for the plot says how many it leaves out
+  -- a legend too wide for one line goes on the next: it names every curve (issue 19.9)
   local narrow = h9:plot{{"spring.force", "contact.force"}, width = 40, text = true, colour = false}
-  T.ok(narrow:find("(+1 more)", 1, true) or narrow:find("(+2 more)", 1, true), "the legend says curves are left out:\n" .. narrow)
+  T.ok(narrow:find("* spring.force", 1, true) and narrow:find("\n            o contact.force\n", 1, true)
+    and not narrow:find("more)", 1, true), "the legend names both curves, on two lines:\n" .. narrow)
   -- rpm as a plot unit
   local om = h9:plot{"omega", unit = "rpm", text = true, ascii = true, width = 80}
   T.ok(om:find("omega [rpm]", 1, true) and om:find("3000", 1, true), "omega in rpm")
@@ -301,5 +302,65 @@ do
   end
 end
 
+-- issue 19.9: legends never rely on colour alone, and the key names every curve
+do
+  local cam9 = camdyn.cam.eccentric{radius = 20 * mm, eccentricity = 5 * mm}
+  local tr9 = camdyn.valvetrain{cam = cam9, cam_inertia = 1e-3, tappet_mass = 0.08,
+    rocker = {inertia = 4e-5, l1 = 30 * mm, l2 = 45 * mm}, valve_mass = 0.1, spring = {stiffness = 30e3, preload = 8 * mm}}
+  local h9 = tr9:run{speed = 3000 * rpm, revolutions = 1}
+  local function plain(t) return (t:gsub("\27%[%d*m", "")) end
+  -- with colour: braille curves, each with its own mark along it, the key by mark and colour
+  local col = h9:plot{{"spring.force", "contact.force"}, x = "phi", width = 80, height = 10, text = true, colour = true}
+  local pc = plain(col)
+  T.ok(pc:find("* spring.force", 1, true) and pc:find("o contact.force", 1, true), "the key shows each curve's mark:\n" .. pc)
+  local body = pc:match("\n(.*)\n[^\n]*\n[^\n]*phi %[deg%]")
+  local _, stars = body:gsub("%*", "")
+  local _, os_ = body:gsub("o", "")
+  T.ok(stars >= 4 and os_ >= 4, "both marks stand along the curves (" .. stars .. " *, " .. os_ .. " o):\n" .. pc)
+  T.ok(pc:find("[\226][\160-\163]"), "and the curves are still braille")
+  T.ok(col:find("\27%[34m%*\27%[0m") and col:find("\27%[31mo\27%[0m"), "each mark in its curve's colour")
+  -- a study's plot with 7 curves names all 7 (it said "(+6 more)")
+  local res = camdyn.sweep{model = function(p) return tr9:with{spring = {stiffness = p.stiffness}} end,
+    vary = {{"stiffness", camdyn.range(20e3, 50e3, 7)}, {"speed", camdyn.range(1000 * rpm, 3000 * rpm, 3)}},
+    run = function(p) return {speed = p.speed, revolutions = 0.5} end, measure = {"min:contact.force"},
+    units = {stiffness = "kN/m", speed = "rpm"}}
+  for _, colour in ipairs{false, true} do
+    local pl = plain(res:plot("speed", "min:contact.force", {text = true, width = 80, colour = colour}))
+    T.ok(not pl:find("more)", 1, true), "no curve left out of the key")
+    local marks = {}
+    for i, k in ipairs{"20", "25", "30", "35", "40", "45", "50"} do
+      local m = pl:match("(%S) stiffness=" .. k .. " kN/m")
+      T.ok(m ~= nil, "the key names stiffness=" .. k .. " kN/m (colour " .. tostring(colour) .. "):\n" .. pl)
+      if m then
+        T.ok(not marks[m], "a mark of its own: " .. m)
+        marks[m] = true
+      end
+    end
+    local widest = 0
+    for l in pl:gmatch("[^\n]+") do widest = math.max(widest, utf8.len(l)) end
+    T.ok(widest <= 80, "the key fits 80 columns (" .. widest .. ")")
+  end
+end
+
+-- issue 19.9: default heights fit the terminal: the tutorial's three panels
+-- (step 5) in 80x24 and in 120x40, with the prompt's two lines to spare
+for _, size in ipairs{{80, 24}, {120, 40}, {100, 60}} do
+  local out = run(string.format("COLUMNS=%d LINES=%d LANG=C.UTF-8 NO_COLOR=1", size[1], size[2]), [[
+local cam = camdyn.cam.eccentric{radius = 0.02, eccentricity = 0.005}
+local tr = camdyn.valvetrain{cam = cam, tappet_mass = 0.08, rocker = {inertia = 4e-5, l1 = 0.03, l2 = 0.045},
+  valve_mass = 0.1, spring = {stiffness = 30e3, preload = 0.008}}
+local h = tr:run{speed = 3000*camdyn.units.rpm, revolutions = 2}
+h:plot{"spring.force", "spring.deformation", "spring.velocity", unit = "mm"}
+h:plot{"valve.z"}
+h:plot{{"valve.z", "tappet.y"}, "valve.v", unit = "mm"}]])
+  local plots = {}
+  for p in (out .. "\n"):gmatch("(.-%[ms%]\n)") do plots[#plots + 1] = p end
+  T.eq(#plots, 3, "three plots")
+  for i, p in ipairs(plots) do
+    local _, n = p:gsub("\n", "")
+    T.ok(n <= size[2] - 2, string.format("plot %d: %d rows fit %dx%d:\n%s", i, n, size[1], size[2], p))
+    T.ok(n >= math.min(size[2] - 2, 3 * 4 + 6) - 8, string.format("plot %d uses the room (%d rows)", i, n))
+  end
+end
 T.done()
 
