@@ -198,12 +198,20 @@ local function derivation(tr, o)
   -- one instant, by hand
   local phi, w, al = o.phi or 120 * units.deg, o.speed or 3000 * units.rpm, o.alpha or 0
   local y, y1, y2 = tr:cam():eval(phi)
+  -- round-off as 0 (fmt.clean), against each derivative's largest value
+  -- over the turn: at 90 deg an eccentric cam's y'' is e cos(pi/2) = 3e-19 m
+  local sc = {0, 0, 0}
+  for i = 0, 359 do
+    local v = table.pack(tr:cam():eval(i * 2 * math.pi / 360))
+    for j = 1, 3 do if v[j] == v[j] then sc[j] = math.max(sc[j], math.abs(v[j])) end end
+  end
+  y, y1, y2 = fmt.clean(y, sc[1]), fmt.clean(y1, sc[2]), fmt.clean(y2, sc[3])
   local st = tr:state(phi, w, al)
   local F = tr:gas_force(phi)
   local z = k.ratio * y
   local Bh = k.B
   if exact then Bh = k.B_tappet + k.B_valve + k.B_rocker / (1 - (y / l1) ^ 2) end
-  local ydd = y2 * w * w + y1 * al
+  local ydd = fmt.clean(y2 * w * w + y1 * al, sc[3] * w * w + sc[2] * math.abs(al))
   local load = k.G3 - k.ratio * (k.G5 - c * (z + b) - F)
   local N = Bh * ydd + load
   local extra = 0

@@ -1,5 +1,5 @@
 -- camdyn.format: how numbers, angles, lengths and units read in summaries,
--- labels, plots and explain(): internal.fmt (num, sci, pair, deg, mm, wrap),
+-- labels, plots and explain(): internal.fmt (num, clean, sci, pair, deg, mm, wrap),
 -- internal.display (each channel's engineering unit), internal.unit_text.
 local camdyn, internal = ...
 
@@ -21,6 +21,19 @@ function fmt.num(v, digits)
     return s
   end
   return string.format("%." .. (digits - 1) .. "e", v)
+end
+
+-- Round-off as 0: a value whose magnitude is below ROUNDOFF times its
+-- quantity's scale (the largest magnitude the quantity takes: a channel's
+-- over the run, a cam derivative's over the turn) is floating-point noise,
+-- not a value (cam:eval(90*deg)'s y'' = e cos(pi/2) = 3e-19 m of a 5 mm
+-- cam), and prints as 0. Without a scale the value is kept.
+fmt.ROUNDOFF = 1e-12
+function fmt.clean(v, scale)
+  if type(v) == "number" and scale and scale == scale and scale > 0 and math.abs(v) < fmt.ROUNDOFF * scale then
+    return 0
+  end
+  return v
 end
 
 -- A number in e-notation with a short exponent: 4.00e-5.

@@ -14,8 +14,10 @@ local cam_mt, hist_mt = T.Cam, T.History
 local tmethods = T.Train.__index
 local deg = fmt.deg
 
--- A channel's value for a person: engineering unit where known.
-local function shown(name, v, si_unit)
+-- A channel's value for a person: engineering unit where known; round-off
+-- (below fmt.ROUNDOFF of the channel's scale, if known) as 0.
+local function shown(name, v, si_unit, scale)
+  v = fmt.clean(v, scale)
   local d = display[name]
   if d then return fmt.num(v / d[1], 4) .. " " .. d[2] end
   return fmt.num(v, 4) .. (si_unit and si_unit ~= "" and (" " .. unit_text(si_unit)) or "")
@@ -24,7 +26,7 @@ end
 local source_of = setmetatable({}, {__mode = "k"})   -- labelled table -> what made it
 
 -- "name value unit" in two columns that fit 80 characters.
-local function channel_table(t, title, unit_of)
+local function channel_table(t, title, unit_of, scale_of)
   local order = {}
   for _, name in ipairs(internal.channels) do if t[name] ~= nil then order[#order + 1] = name end end
   for name in pairs(t) do
@@ -35,10 +37,12 @@ local function channel_table(t, title, unit_of)
     end
   end
   local cells = {}
+  local wide = 18   -- the names' column: as wide as the longest (contact.normal_force)
+  for _, name in ipairs(order) do if type(t[name]) == "number" then wide = math.max(wide, #name) end end
   for _, name in ipairs(order) do
     if type(t[name]) == "number" then
-      local v = shown(name, t[name], unit_of(name))
-      cells[#cells + 1] = string.format("%-18s ", name) .. v .. string.rep(" ", math.max(0, 17 - utf8.len(v)))
+      local v = shown(name, t[name], unit_of(name), scale_of and scale_of(name))
+      cells[#cells + 1] = string.format("%-" .. wide .. "s ", name) .. v .. string.rep(" ", math.max(0, 17 - utf8.len(v)))
     end
   end
   local lines = {title}
@@ -51,27 +55,65 @@ end
 local State = {__name = "camdyn.State"}
 State.__tostring = function(t)
   local src = source_of[t] or {}
-  return channel_table(t, src.title or "state", function(name) return src.unit and src.unit(name) or "" end)
+  local scales = src.scales and src.scales() or {}
+  return channel_table(t, src.title or "state", function(name) return src.unit and src.unit(name) or "" end,
+    function(name) return scales[name] end)
 end
 
-local function labelled_state(t, title, unit)
+-- scales: a function giving {channel = its scale}, called only when the
+-- table is printed.
+local function labelled_state(t, title, unit, scales)
   setmetatable(t, State)
-  source_of[t] = {title = title, unit = unit}
+  source_of[t] = {title = title, unit = unit, scales = scales}
   return t
+end
+
+-- Each channel's scale in a history: its largest magnitude over the run.
+local function history_scales(h)
+  return function()
+    local ok, r = pcall(h.ranges, h)
+    local out = {}
+    if ok then
+      for name, lr in pairs(r) do out[name] = math.max(math.abs(lr[1]), math.abs(lr[2])) end
+    end
+    return out
+  end
+end
+
+-- Each channel's scale in a train's state at (omega, alpha): its largest
+-- magnitude over a turn of the cam at that speed.
+local function state_scales(tr, state, omega, alpha)
+  return function()
+    local out = {}
+    for i = 0, 71 do
+      local ok, st = pcall(state, tr, i * 2 * math.pi / 72, omega, alpha)
+      if ok then
+        for name, v in pairs(st) do
+          if type(v) == "number" and v == v then out[name] = math.max(out[name] or 0, math.abs(v)) end
+        end
+      end
+    end
+    return out
+  end
 end
 
 local hm = hist_mt.methods
 do
   local function hunit(h) return function(name) local ok, u = pcall(h.unit, h, name) return ok and u or "" end end
   local at, at_angle = hm.at, hm.at_angle
-  hm.at = function(h, t) return labelled_state(at(h, t), "at t = " .. fmt.num(t * 1e3, 4) .. " ms", hunit(h)) end
-  hm.at_angle = function(h, phi) return labelled_state(at_angle(h, phi), "at φ = " .. deg(phi), hunit(h)) end
+  hm.at = function(h, t)
+    return labelled_state(at(h, t), "at t = " .. fmt.num(t * 1e3, 4) .. " ms", hunit(h), history_scales(h))
+  end
+  hm.at_angle = function(h, phi)
+    return labelled_state(at_angle(h, phi), "at φ = " .. deg(phi), hunit(h), history_scales(h))
+  end
   local state = tmethods.state
   tmethods.state = function(tr, phi, ...)
     local st = state(tr, phi, ...)
-    local omega = ...
+    local omega, alpha = ...
     return labelled_state(st, string.format("state at φ = %s%s", deg(phi),
-      omega and (", " .. fmt.num(omega / units.rpm, 4) .. " rpm") or " (at rest)"), function() return "" end)
+      omega and (", " .. fmt.num(omega / units.rpm, 4) .. " rpm") or " (at rest)"), function() return "" end,
+      state_scales(tr, state, omega, alpha))
   end
 end
 
@@ -99,7 +141,10 @@ end
 do
   local function extreme_label(kind, src, name)
     return function(v, t)
-      return string.format("%s %s = %s at t = %s ms", kind, name, shown(name, v, src:unit(name)), fmt.num(t * 1e3, 4))
+      local ok, lo, hi = pcall(src.range, src, name)
+      local scale = ok and type(lo) == "number" and type(hi) == "number" and math.max(math.abs(lo), math.abs(hi)) or nil
+      return string.format("%s %s = %s at t = %s ms", kind, name, shown(name, v, src:unit(name), scale),
+        fmt.num(t * 1e3, 4))
     end
   end
   for _, kind in ipairs{"max", "min"} do
@@ -118,13 +163,27 @@ do
     end, js(tr))
   end
   local ev = cam_mt.__index.eval
+  -- y and each derivative's scale: its largest magnitude over a turn
+  local function cam_scales(c)
+    local sc = {0, 0, 0, 0}
+    for i = 0, 359 do
+      local v = table.pack(ev(c, i * 2 * math.pi / 360))
+      for k = 1, 4 do
+        local x = v[k]
+        if type(x) == "number" and x == x and math.abs(x) ~= math.huge then sc[k] = math.max(sc[k], math.abs(x)) end
+      end
+    end
+    return sc
+  end
   cam_mt.__index.eval = function(c, phi)
     local osc = c:info().follower.kind == "oscillating"
     return note(function(y, y1, y2, y3)
       local u = osc and "rad" or "mm"
       local f = osc and 1 or 1e3
+      local sc = cam_scales(c)
+      local function n(v, k) return fmt.num(fmt.clean(v, sc[k]) * f, 4) end
       return string.format("φ = %s:  y = %s %s,  y' = %s %s/rad,  y'' = %s %s/rad²,  y''' = %s %s/rad³",
-        deg(phi), fmt.num(y * f, 4), u, fmt.num(y1 * f, 4), u, fmt.num(y2 * f, 4), u, fmt.num(y3 * f, 4), u)
+        deg(phi), n(y, 1), u, n(y1, 2), u, n(y2, 3), u, n(y3, 4), u)
     end, ev(c, phi))
   end
 end
