@@ -211,22 +211,122 @@ function Series:slice(t0, t1)
     _n = #cols.t, title = self.title}, Series)
 end
 
--- Written to path.tmp and renamed, so a failure leaves no half-written file.
-function Series:csv(path, names)
-  names = names or self._order
-  for _, k in ipairs(names) do check_channel(self, k, "series:csv") end
-  if type(path) ~= "string" or path == "" then internal.raise("series:csv: path must be a file name") end
-  local lines = {}
-  local head = {}
-  for i, k in ipairs(names) do head[i] = string.format("%s [%s]", k, self._units[k] or "") end
-  lines[1] = table.concat(head, ",")
+---------------------------------------------------------------- CSV files: series:csv and h:csv
+
+-- The CSV's arguments, checked: (path [, names [, {units = ...}]]), nothing
+-- more. units as a sweep's: {["valve.z"] = "mm", phi = "deg"}, and names
+-- alone in the list part ({"mm", "deg"}) for every channel whose SI unit
+-- they measure, as h:plot's unit. Returns names (or nil) and, per channel,
+-- {factor, unit shown} where a unit applies.
+local function csv_args(fname, src, nargs, path, names, opts)
+  if nargs > 3 then
+    internal.raise(string.format("%s: takes (path [, names [, {units = ...}]]) (got %d arguments)", fname, nargs))
+  end
+  if type(path) ~= "string" or path == "" then internal.raise(fname .. ": path must be a file name") end
+  if names ~= nil and type(names) ~= "table" then
+    internal.raise(string.format("%s: names must be a list of channels such as {\"t\", \"valve.z\"} (got %s)", fname,
+      type(names)))
+  end
+  if opts == nil then return names, nil end
+  if type(opts) ~= "table" then
+    internal.raise(string.format("%s: options must be a table such as {units = {[\"valve.z\"] = \"mm\"}} (got %s)",
+      fname, type(opts)))
+  end
+  for k in pairs(opts) do
+    if k ~= "units" then internal.raise(string.format("%s: unknown option '%s' (allowed: units)", fname, tostring(k))) end
+  end
+  local u = opts.units
+  if u == nil then return names, nil end
+  if type(u) ~= "table" then
+    internal.raise(string.format("%s: units must be a table such as {[\"valve.z\"] = \"mm\", phi = \"deg\"} (got %s)",
+      fname, type(u)))
+  end
+  local plot = require("camdyn.plot")
+  local channels = {}
+  for _, c in ipairs(src:channels()) do channels[c] = true end
+  local function factor(ch, unit)
+    local f = internal.sweep_unit_factor(unit)
+    if not f then
+      internal.raise(string.format("%s: units.%s: unknown unit '%s' (use camdyn.units' names, e.g. \"mm\", \"deg\", \"rpm\")",
+        fname, ch, tostring(unit)))
+    end
+    local si = src:unit(ch)
+    if si ~= "" and plot.dimension_of[unit] and plot.dimension_of[unit] ~= si then
+      internal.raise(string.format("%s: units.%s: '%s' does not measure %s's unit %s", fname, ch, unit, ch, si))
+    end
+    return f
+  end
+  local out = {}
+  for k, unit in pairs(u) do
+    if type(k) == "string" then
+      if not channels[k] then
+        internal.raise(string.format("%s: units.%s: no such channel (channels: %s)", fname, k,
+          table.concat(src:channels(), ", ")))
+      end
+      out[k] = {factor(k, unit), unit}
+    end
+  end
+  for _, unit in ipairs(u) do   -- {"mm", "deg"}: every channel of that dimension
+    if type(unit) ~= "string" or not plot.dimension_of[unit] then
+      internal.raise(string.format("%s: units[%s]: a unit for every channel of its kind must be one of h:plot's "
+        .. "(mm, deg, ms, rpm, kN, ...) (got %s)", fname, tostring(_), tostring(unit)))
+    end
+    for _, c in ipairs(src:channels()) do
+      if not out[c] and src:unit(c) == plot.dimension_of[unit] then out[c] = {factor(c, unit), unit} end
+    end
+  end
+  return names, out
+end
+
+-- The CSV text: "name [unit]" headers, values in the units shown.
+local function csv_text(src, names, shown)
+  local cols, head = {}, {}
+  for i, k in ipairs(names) do
+    local d = shown and shown[k]
+    head[i] = string.format("%s [%s]", k, d and d[2] or src:unit(k))
+    cols[i] = src:get(k)
+    if d then for j, v in ipairs(cols[i]) do cols[i][j] = v / d[1] end end
+  end
+  local lines = {table.concat(head, ",")}
   local row = {}
-  for i = 1, self._n do
-    for j, k in ipairs(names) do row[j] = string.format("%.10g", self._c[k][i]) end
+  for r = 1, #cols[1] do
+    for j = 1, #names do row[j] = string.format("%.10g", cols[j][r]) end
     lines[#lines + 1] = table.concat(row, ",")
   end
-  require("camdyn.plot").write_atomic(path, table.concat(lines, "\n") .. "\n", "series:csv")
+  return table.concat(lines, "\n") .. "\n"
+end
+
+-- Written to path.tmp and renamed, so a failure leaves no half-written file.
+function Series:csv(...)
+  local path, names, shown = ...
+  names, shown = csv_args("series:csv", self, select("#", ...), ...)
+  names = names or self._order
+  for _, k in ipairs(names) do check_channel(self, k, "series:csv") end
+  require("camdyn.plot").write_atomic(path, csv_text(self, names, shown), "series:csv")
   return path
+end
+
+-- h:csv(path [, names [, {units = ...}]]): the C writer (fast, SI) unless
+-- units are given; more arguments, or options it does not know, are errors.
+do
+  local hm = internal.types.History.methods
+  local c_csv = hm.csv
+  hm.csv = function(h, ...)
+    local path = ...
+    local names, shown = csv_args("h:csv", h, select("#", ...), ...)
+    if not shown then return c_csv(h, path, names) end
+    names = names or h:channels()
+    local have = {}
+    for _, c in ipairs(h:channels()) do have[c] = true end
+    for _, k in ipairs(names) do
+      if not have[k] then
+        internal.raise(string.format("h:csv: unknown channel '%s' (channels: %s)", tostring(k),
+          table.concat(h:channels(), ", ")))
+      end
+    end
+    require("camdyn.plot").write_atomic(path, csv_text(h, names, shown), "h:csv")
+    return path
+  end
 end
 
 Series.__tostring = function(self)

@@ -67,6 +67,52 @@ function M.unit_factor(text)
   return a / b
 end
 
+---------------------------------------------------------------- parameters' units
+
+-- The SI unit of the options a run and a model take, by where they stand.
+-- A swept parameter passed on as one of them under its own name (speed =
+-- p.speed, spring = {stiffness = p.stiffness}) has that unit in the table,
+-- the CSV and the plots, as a measure has its channel's.
+local run_units = {speed = "rad/s", revolutions = "rev", t_end = "s", step = "s", step_angle = "rad",
+  omega0 = "rad/s", phi0 = "rad", torque = "N m", atol = "", rtol = ""}
+local model_units = {cam_inertia = "kg m^2", tappet_mass = "kg", valve_mass = "kg", gravity = "m/s^2",
+  gas_force = "N", ["rocker.inertia"] = "kg m^2", ["rocker.l1"] = "m", ["rocker.l2"] = "m",
+  ["spring.stiffness"] = "N/m", ["spring.preload"] = "m", ["spring.mass"] = "kg", ["spring.elements"] = "",
+  ["spring.damping_ratio"] = "", ["spring.travel_to_solid"] = "m", ["spring.coil_bind"] = "m",
+  ["link.stiffness"] = "N/m", ["link.lash"] = "m", ["link.damping"] = "N s/m", ["link.damping_ratio"] = "",
+  ["link.restitution"] = "", ["contact.damping_ratio"] = "", ["contact.restitution"] = "",
+  ["contact.damping"] = "N s/m", ["contact.exponent"] = "", ["seat.restitution"] = "", ["seat.damping_ratio"] = "",
+  ["seat.damping"] = "N s/m", ["seat.exponent"] = ""}
+
+-- A parameter's unit from the first point's model and run options: the
+-- option of the parameter's name holding the parameter's value, or nil.
+-- (A contact's or seat's stiffness is N/m^e: N/m only when e is 1.)
+local function param_unit(name, value, train, opts)
+  if type(value) ~= "number" then return nil end
+  if type(opts) == "table" and rawequal(rawget(opts, name), value) and run_units[name] then return run_units[name] end
+  local sources = {}
+  local okp, p = pcall(function() return train:params() end)
+  if okp and type(p) == "table" then sources[#sources + 1] = p end
+  if getmetatable(train) == internal.types.Compliant then
+    local okt, tp = pcall(function() return train:train():params() end)
+    if okt and type(tp) == "table" then sources[#sources + 1] = tp end
+  end
+  for _, src in ipairs(sources) do
+    if rawequal(rawget(src, name), value) and model_units[name] then return model_units[name] end
+    for sub, t in pairs(src) do
+      if type(sub) == "string" and type(t) == "table" and rawequal(rawget(t, name), value) then
+        local key = sub .. "." .. name
+        if model_units[key] then return model_units[key] end
+        if name == "stiffness" and (sub == "contact" or sub == "seat") then
+          local e = rawget(t, "exponent")
+          if e == nil or e == 1 then return "N/m" end
+        end
+      end
+    end
+  end
+  return nil
+end
+
 ---------------------------------------------------------------- shards
 
 -- The most shards a study is cut into: a study has at most MAX_POINTS
@@ -531,6 +577,14 @@ function M.sweep(def)
     if m.fn then lua_ms[#lua_ms + 1] = m else cnames[#cnames + 1] = m.name end
   end
   for _, n in ipairs(names) do units[n] = units[n] or "" ; is[n] = true end
+  -- each parameter's SI unit, from the first point built (see param_unit)
+  local param_units_known = false
+  local function learn_units(p, train, opts)
+    param_units_known = true
+    for _, n in ipairs(names) do
+      if units[n] == "" then units[n] = param_unit(n, p[n], train, opts) or "" end
+    end
+  end
   -- units = {speed = "rpm", stiffness = "kN/m"}: how columns are shown (tables,
   -- CSV, plots); the rows keep SI values
   local display = {}
@@ -582,6 +636,7 @@ function M.sweep(def)
         if is_interrupt(e) then error(STOP, 0) end
         row.error = (okm and "run: " or "model: ") .. tostring(e)
       else
+        if not param_units_known then learn_units(p, train, opts) end
         jobs[#jobs + 1] = {train = train, run = opts}
         jrow[#jobs] = row
       end

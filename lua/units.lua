@@ -17,6 +17,7 @@ camdyn.units = units
 
 -- The units made global in the camdyn program (not by require "camdyn"):
 -- one- and two-letter names such as m, s, g are left to the user.
-internal.global_units = {"mm", "cm", "um", "deg", "rad", "rpm", "ms", "us", "kg", "gram", "N", "kN", "Nm", "Nmm"}
+internal.global_units = {"mm", "cm", "um", "deg", "rad", "rev", "rpm", "hz", "ms", "us", "kg", "gram", "N", "kN",
+  "Nm", "Nmm", "N_per_mm", "kN_per_m", "g0"}
 
 return units

@@ -269,6 +269,7 @@ local options = {
   {"camdyn.SweepOptions", function(o) return camdyn.sweep(o) end, {model = train}, {"camdyn.sweep"}},
   {"camdyn.ResultPlotOptions", function(o) return res:plot("speed", "max:valve.z", o) end, {text = true},
     {"res:plot", "h:plot"}},
+  {"camdyn.CsvOptions", function(o) return h:csv("/nonexistent/x.csv", {"t"}, o) end, {}, {"h:csv", "series:csv"}},
 }
 
 local covered = {}

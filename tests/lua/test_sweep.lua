@@ -84,8 +84,8 @@ local dir = os.tmpname(); os.remove(dir); os.execute("mkdir -p " .. dir)
 local full = dir .. "/full.csv"
 res:csv(full)
 local text = io.open(full):read("a")
-T.ok(text:match("^index,speed,stiffness,max:valve.z %[m%],min:contact.force %[N%],contact_lost,contact_lost.phi %[rad%],error\n"),
-  "CSV header with units")
+T.ok(text:match("^index,speed %[rad/s%],stiffness %[N/m%],max:valve.z %[m%],min:contact.force %[N%],contact_lost,contact_lost.phi %[rad%],error\n"),
+  "CSV header with units, the parameters' too (issue 19.17): " .. text:match("^[^\n]*"))
 local parts, seen, count = {}, {}, 0
 for k = 1, 4 do
   local part = study{shard = k .. "/4", threads = 2}

@@ -776,11 +776,15 @@ function History:ranges() end
 ---@return camdyn.History
 function History:slice(t0, t1) end
 
+---@class (exact) camdyn.CsvOptions
+---@field units? table<string|integer, string> a channel's unit in the file, as a study's (`{["valve.z"] = "mm", phi = "deg"}`), or units for every channel of their kind (`{"mm", "deg"}`)
+
 ---Writes channels (all, or those named) as CSV with a `name [unit]` header, atomically; returns the path.
 ---@param path string
 ---@param names? camdyn.Channel[]
+---@param opts? camdyn.CsvOptions
 ---@return string path
-function History:csv(path, names) end
+function History:csv(path, names, opts) end
 
 ---@class (exact) camdyn.PlotOptions
 ---@field [integer] camdyn.Channel|camdyn.Channel[] a panel: a channel, or channels sharing it
@@ -959,8 +963,9 @@ function Series:plot(spec, ...) end
 ---Writes the channels as CSV with a `name [unit]` header, atomically; returns the path.
 ---@param path string
 ---@param names? string[]
+---@param opts? camdyn.CsvOptions
 ---@return string path
-function Series:csv(path, names) end
+function Series:csv(path, names, opts) end
 
 ---------------------------------------------------------------- studies
 

@@ -28,6 +28,26 @@ deg = math.pi / 180
 ---@type number
 rad = 1
 
+---one revolution, 2π [rad]
+---@type number
+rev = 2 * math.pi
+
+---one revolution a second, 2π [rad/s]
+---@type number
+hz = 2 * math.pi
+
+---one newton a millimetre [N/m]
+---@type number
+N_per_mm = 1e3
+
+---one kilonewton a metre [N/m]
+---@type number
+kN_per_m = 1e3
+
+---standard gravity [m/s²]
+---@type number
+g0 = 9.80665
+
 ---one revolution a minute [rad/s]
 ---@type number
 rpm = 2 * math.pi / 60
