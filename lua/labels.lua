@@ -187,3 +187,59 @@ do
     end, ev(c, phi))
   end
 end
+
+---------------------------------------------------------------- a speed that forgot its rpm
+-- train:run{speed = 3000} runs at 3000 rad/s = 28648 rpm. A speed far
+-- beyond the train's jump speed that would be an ordinary one read as rpm
+-- gets a note, in the run's summary and, at a terminal, as a line when it
+-- runs; never an error (a study may mean it).
+local function speed_note(model, speed)
+  if type(speed) ~= "number" or not (speed > 0) then return nil end
+  local tr = model
+  if getmetatable(model) == T.Compliant then
+    local ok, t = pcall(model.train, model)
+    if not ok then return nil end
+    tr = t
+  end
+  local ok, wj = pcall(tmethods.jump_speed, tr)
+  if not ok or type(wj) ~= "number" or not (wj > 0) or wj == math.huge then return nil end
+  if speed > 2 * wj and speed * units.rpm < 2 * wj then
+    return string.format("note: %.6g rad/s = %.0f rpm, %.2g times the jump speed (%.0f rpm):\n  did you mean %.6g*rpm?",
+      speed, speed / units.rpm, speed / wj, wj / units.rpm, speed)
+  end
+  return nil
+end
+internal.speed_note = speed_note
+
+do
+  local function warn(model, opts)
+    if type(opts) == "table" and internal.isatty(2) then
+      local note = speed_note(model, rawget(opts, "speed"))
+      if note then io.stderr:write(note, "\n") io.stderr:flush() end
+    end
+  end
+  local run = tmethods.run
+  tmethods.run = function(tr, opts, ...)
+    local h = run(tr, opts, ...)
+    warn(tr, opts)
+    return h
+  end
+  local cmethods = T.Compliant.__index
+  local crun = cmethods.run
+  cmethods.run = function(ct, opts, ...)
+    local h = crun(ct, opts, ...)
+    warn(ct, opts)
+    return h
+  end
+  local summary = hist_mt.__tostring
+  hist_mt.__tostring = function(h)
+    local text = summary(h)
+    local oki, info = pcall(h.info, h)
+    if oki and info.drive == "speed" and info.speed and info.speed > 0 then
+      local okm, model = pcall(h.model, h)
+      local note = okm and speed_note(model, info.speed)
+      if note then text = text .. "\n  " .. note:gsub("\n", "\n  ") end
+    end
+    return text
+  end
+end

@@ -47,4 +47,18 @@ T.eq(fmt.clean(3e-19, 5e-3), 0, "3e-19 of 5e-3 is round-off")
 T.eq(fmt.clean(1e-14, 5e-3), 1e-14, "1e-14 of 5e-3 (2e-12) is a value")
 T.eq(fmt.clean(1e-30, nil), 1e-30, "no scale: kept")
 T.eq(fmt.clean(1e-30, 0), 1e-30, "scale 0: kept")
+-- issue 19.16: a speed in rad/s that was meant in rpm gets a note, never an error
+do
+  local fast = train:run{speed = 3000, revolutions = 0.25}
+  local text = tostring(fast)
+  T.ok(text:find("note: 3000 rad/s = 28648 rpm, 3.9 times the jump speed (7347 rpm):\n    did you mean 3000*rpm?", 1, true),
+    "the summary says what 3000 rad/s is (3000 x 60 / 2 pi = 28648 rpm; jump speed 7347 rpm):\n" .. text)
+  for line in text:gmatch("[^\n]+") do T.ok(utf8.len(line) <= 80, "fits 80: " .. line) end
+  T.ok(not tostring(train:run{speed = 3000 * rpm, revolutions = 0.25}):find("note:", 1, true), "3000*rpm: no note")
+  T.ok(not tostring(train:run{speed = 1200, revolutions = 0.25}):find("note:", 1, true),
+    "1200 rad/s (1.6 times the jump speed): no note")
+  local ct = train:compliant{}
+  T.ok(tostring(ct:run{speed = 3000, revolutions = 0.05}):find("did you mean 3000*rpm?", 1, true), "a compliant run too")
+  T.ok(not tostring(train:run{torque = 0.5, t_end = 0.01, omega0 = 10}):find("note:", 1, true), "a torque-driven run: none")
+end
 T.done()
