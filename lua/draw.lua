@@ -390,8 +390,9 @@ local function play(frame, n, bounds, opts, fps, title_lines)
   if tty then out:write("\27[?25h") end
   out:flush()
   if not ok then
-    -- Ctrl-C is how a lecturer stops it: not an error
-    if tostring(err):find("interrupted") then
+    -- Ctrl-C is how a lecturer stops it: not an error (told by the kernel's
+    -- flag, not by the words of an error: see lua/sweep.lua)
+    if internal.interrupt_pending() then
       internal.clear_interrupt()
       return
     end
@@ -534,12 +535,29 @@ function hist_mt.methods.animate(h, opts)
   end
   local n = opts.frames or math.max(2, math.floor(dur * fps + 0.5))
   local s = is_compliant(h) and gap_scale_of(h, opts, "h:animate") or 1
-  local shapes, titles = {}, {}
-  for k = 0, n - 1 do
-    local t = n == 1 and t0 or t0 + (t1 - t0) * k / (n - 1)
-    shapes[k + 1], titles[k + 1] = history_frame(h, h:at(t), s)
+  local function time_of(k)   -- (clamped: t0 + (t1 - t0) k/(n - 1) can round one ulp past t1)
+    return n == 1 and t0 or math.max(t0, math.min(t1, t0 + (t1 - t0) * k / (n - 1)))
   end
-  play(function(k) return shapes[k + 1], titles[k + 1] end, n, bounds_of(shapes), opts, fps,
+  -- Frames are made as they are shown (10,000 frames built first took 7.7 s
+  -- and 850 MB before the first one showed). One fixed scale for all of them
+  -- from a probe: up to 48 instants evenly spaced, and those where a part
+  -- reaches its extreme (the lift, the rocker, the valve, the gaps, the coils).
+  local probe = {}
+  local m = math.min(n, 48)
+  for k = 0, m - 1 do
+    probe[#probe + 1] = history_frame(h, h:at(time_of(m == 1 and 0 or math.floor(k * (n - 1) / (m - 1) + 0.5))), s)
+  end
+  local have = {}
+  for _, c in ipairs(h:channels()) do have[c] = true end
+  for _, c in ipairs{"tappet.y", "rocker.psi", "valve.z", "cam.gap", "lash.gap", "spring.surge", "cam.lift"} do
+    if have[c] then
+      for _, f in ipairs{h.max, h.min} do
+        local okx, _, t = pcall(f, h, c)
+        if okx and type(t) == "number" and t >= t0 and t <= t1 then probe[#probe + 1] = history_frame(h, h:at(t), s) end
+      end
+    end
+  end
+  play(function(k) return history_frame(h, h:at(time_of(k)), s) end, n, bounds_of(probe), opts, fps,
     is_compliant(h) and 2 or 1)
 end
 

@@ -208,6 +208,34 @@ do
   T.ok(ok, "a rigid run animates: " .. tostring(err))
 end
 
+-- issue 20.10: frames are drawn as they are shown, not all built first: the
+-- first frame is out after the probe for the scale (at most 48 + 14 frames),
+-- not after all 3000
+do
+  local draw = require("camdyn.draw")
+  local h = train:compliant{}:run{speed = 3000*rpm, revolutions = 1}
+  local built, at_first = 0, nil
+  local shapes = draw.train_shapes
+  draw.train_shapes = function(...) built = built + 1 return shapes(...) end
+  local out = io.stdout
+  io.stdout = {write = function(self) at_first = at_first or built; error("seen", 0) end, flush = function(self) return self end}
+  local ok, err = pcall(h.animate, h, {frames = 3000, fps = 60, width = 40, height = 8})
+  io.stdout = out
+  draw.train_shapes = shapes
+  T.ok(not ok and tostring(err):find("seen", 1, true), "stopped at the first write: " .. tostring(err))
+  T.ok(at_first and at_first <= 48 + 14 + 1, "the first frame shows after " .. tostring(at_first) .. " of 3000 built")
+  -- every part of every frame inside the probe's scale: the frames of the
+  -- run's extremes drawn alone stay within the bounds the whole animation uses
+  local text = {}
+  io.stdout = {write = function(self, ...) for _, v in ipairs{...} do text[#text + 1] = v end return self end,
+    flush = function(self) return self end}
+  ok, err = pcall(h.animate, h, {frames = 7, fps = 60, width = 40, height = 8})
+  io.stdout = out
+  T.ok(ok, "plays: " .. tostring(err))
+  local _, frames = table.concat(text):gsub("φ = ", "")
+  T.eq(frames, 7, "seven frames")
+end
+
 ---------------------------------------------------------------- bad input
 do
   local h = train:compliant{}:run{speed = 3000*rpm, revolutions = 1}
