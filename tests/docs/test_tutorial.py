@@ -11,7 +11,15 @@ program. The convention of the tutorial's code blocks:
              squeezed; a line that is only "…" stands for lines left out)
 
 A lua block must not print an error unless its output block shows one.
-With --dump, prints what each block printed instead of checking."""
+With --dump, prints what each block printed instead of checking.
+
+The numbers in the output blocks are regression values: what a build printed
+when the tutorial was written. Matching them says camdyn still prints them,
+not that they are right. The physics behind them is held to independent
+truth elsewhere: the jump speeds (5193.5, 7347.2, 10392.3 rpm) to their closed
+form in tests/lua/test_train.lua, N and M2 at an instant in test_explain.lua
+and test_rigid_alpha.lua, the compliant train's modes, damping and surge in
+test_compliant*.lua."""
 import os, re, shutil, subprocess, sys, tempfile
 sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "repl"))
 from ptydrive import Session

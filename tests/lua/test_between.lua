@@ -30,6 +30,7 @@ end
 local hc = ct:run{speed = 3000 * rpm, revolutions = 2}
 local fine = ct:run{speed = 3000 * rpm, revolutions = 2, rtol = 1e-12, atol = 1e-12, step_angle = 0.02 * deg}
 local truth, t_truth = fine:min("contact.force")
+-- (39.19 N is a regression value, issue 19.1's printout: the fine run is the truth here)
 T.near(truth, 39.19, 0.01, "the fine run's minimum contact force (issue 19.1: 39.19 N)")
 local v, tv = hc:min("contact.force")
 T.near(v, truth, 1e-6 * truth, "h:min of the contact force")

@@ -10,8 +10,24 @@ local cyc = camdyn.law("cycloidal")
 local s, v, a, j = cyc:eval(0.25)
 T.near(s, 0.25 - 1 / (2 * pi), 1e-15, "cycloidal s(1/4)")
 T.near(a, 2 * pi, 1e-12, "cycloidal s''(1/4)")
-local cv, ca, cj = camdyn.law("poly345"):peaks()
-T.near(ca, 5.7735, 1e-4, "poly345 Ca")
+-- the peak coefficients (the largest |s'|, |s''|, |s'''|) in closed form:
+-- harmonic pi^k / 2; cycloidal 2, 2 pi, 4 pi^2; modified trapezoid 2,
+-- 8 pi / (pi + 2) and 4 pi times that; modified sine 4 pi / (pi + 4),
+-- 4 pi^2 / (pi + 4), 16 pi^3 / (pi + 4); 3-4-5: 15/8, 10/sqrt(3), 60;
+-- 4-5-6-7: 35/16, s'' where 5 u^2 - 5 u + 1 = 0, and |s'''(1/2)| = 52.5
+local u7 = (5 - math.sqrt(5)) / 10
+local peaks = {harmonic = {pi / 2, pi ^ 2 / 2, pi ^ 3 / 2}, cycloidal = {2, 2 * pi, 4 * pi ^ 2},
+  modtrap = {2, 8 * pi / (pi + 2), 32 * pi ^ 2 / (pi + 2)},
+  modsine = {4 * pi / (pi + 4), 4 * pi ^ 2 / (pi + 4), 16 * pi ^ 3 / (pi + 4)},
+  poly345 = {15 / 8, 10 / math.sqrt(3), 60},
+  poly4567 = {35 / 16, 420 * u7 ^ 2 - 1680 * u7 ^ 3 + 2100 * u7 ^ 4 - 840 * u7 ^ 5, 52.5}}
+for name, want in pairs(peaks) do
+  local got = {camdyn.law(name):peaks()}
+  for i, what in ipairs{"Cv", "Ca", "Cj"} do
+    -- (the kernel samples 20001 points: a peak inside is found within 1e-7)
+    T.near(got[i], want[i], 1e-7 * want[i], name .. " " .. what .. " in closed form")
+  end
+end
 local p = camdyn.law("poly", {0, 0, 0}, {1, 0, 0})
 local c = p:coefficients()
 T.near(c[4], 10, 1e-9, "poly from conditions: 10 u^3")

@@ -114,15 +114,61 @@ for _, method in ipairs{"msadams", "msbdf"} do
 end
 
 ---------------------------------------------------------------- contact loss as an event
--- The soft spring above its jump speed: contact lost where the per-sample loop
--- of commit 0dae89c found it (those numbers were printed by a build of that
--- commit, `git worktree add /tmp/old 0dae89c`, with this train and these runs).
+-- The soft spring above its jump speed. Kinematic: N(phi) = cos(phi) (B e w^2
+-- - k^2 c e) + G3 - k G5 + k c (k e + b) for the eccentric cam, first 0 at the
+-- closed form's angle. Motor-driven: the first N = 0 of the equation of motion
+-- integrated here by classical RK4 (1 us steps, the crossing by bisection on
+-- the last step's cubic Hermite interpolant; RK4's error at w h = 6e-4 rad is
+-- far below the 1e-9 s asked).
 local soft = train:with{spring = {stiffness = 15e3}}
 local kin = soft:run{speed = 6000 * rpm, revolutions = 2}
-T.near(kin.contact_lost.t, 0.00366432144088307, 1e-9, "kinematic contact loss: t as in 0dae89c")
-T.near(kin.contact_lost.phi, 2.30236106381396, 1e-9 * 6000 * rpm, "kinematic contact loss: phi as in 0dae89c")
+do
+  local e, kk, c, b, w = 5 * mm, 1.5, 15e3, 8 * mm, 6000 * rpm
+  local phi_loss = math.acos(-(k.G3 - kk * k.G5 + kk * c * (kk * e + b)) / (k.B * e * w ^ 2 - kk ^ 2 * c * e))
+  T.near(kin.contact_lost.phi, phi_loss, 1e-9, "kinematic contact loss where N = 0 by the closed form")
+  T.near(kin.contact_lost.t, phi_loss / w, 1e-12, "and at that instant, phi / w")
+end
 local dyn = soft:run{torque = {stall = 20, no_load_speed = 6500 * rpm}, omega0 = 6000 * rpm, t_end = 0.02}
-T.near(dyn.contact_lost.t, 0.00367484044402111, 1e-9, "motor-driven contact loss: t as in 0dae89c")
+do
+  local e, kk, c, b, A, B = 5 * mm, 1.5, 15e3, 8 * mm, k.A, k.B
+  local function L(phi) return k.G3 - kk * (k.G5 - c * (kk * e * (1 - math.cos(phi)) + b)) end
+  local function f(phi, w)   -- (phi', phi'') of J phi'' + B y' y'' phi'^2 = M - y' L
+    local y1, y2 = e * math.sin(phi), e * math.cos(phi)
+    return w, (20 * (1 - w / (6500 * rpm)) - y1 * L(phi) - B * y1 * y2 * w * w) / (A + B * y1 * y1)
+  end
+  local function N(phi, w, a) return B * (e * math.cos(phi) * w * w + e * math.sin(phi) * a) + L(phi) end
+  local dt, t, phi, w = 1e-6, 0, 0, 6000 * rpm
+  local _, a = f(phi, w)
+  local t_loss
+  while t < 0.01 do
+    local k1p, k1w = f(phi, w)
+    local k2p, k2w = f(phi + dt / 2 * k1p, w + dt / 2 * k1w)
+    local k3p, k3w = f(phi + dt / 2 * k2p, w + dt / 2 * k2w)
+    local k4p, k4w = f(phi + dt * k3p, w + dt * k3w)
+    local p1, w1 = phi + dt / 6 * (k1p + 2 * k2p + 2 * k3p + k4p), w + dt / 6 * (k1w + 2 * k2w + 2 * k3w + k4w)
+    local _, a1 = f(p1, w1)
+    if N(p1, w1, a1) < 0 then
+      -- Hermite cubics of phi and w on the step, N = 0 by bisection
+      local function at(s)
+        local h00, h10, h01, h11 = 2 * s ^ 3 - 3 * s ^ 2 + 1, s ^ 3 - 2 * s ^ 2 + s, -2 * s ^ 3 + 3 * s ^ 2, s ^ 3 - s ^ 2
+        local pp = h00 * phi + h10 * dt * w + h01 * p1 + h11 * dt * w1
+        local ww = h00 * w + h10 * dt * a + h01 * w1 + h11 * dt * a1
+        local _, aa = f(pp, ww)
+        return N(pp, ww, aa)
+      end
+      local lo, hi = 0, 1
+      for _ = 1, 60 do
+        local mid = (lo + hi) / 2
+        if at(mid) > 0 then lo = mid else hi = mid end
+      end
+      t_loss = t + lo * dt
+      break
+    end
+    t, phi, w, a = t + dt, p1, w1, a1
+  end
+  T.ok(t_loss ~= nil, "the hand integration loses contact")
+  T.near(dyn.contact_lost.t, t_loss or 0, 1e-10, "motor-driven contact loss at the first N = 0 of an RK4 integration by hand")
+end
 local ev = dyn:events()
 T.eq(ev[1].kind, "contact_lost", "the first event: contact lost")
 T.eq(ev[2].kind, "contact_regained", "then regained")

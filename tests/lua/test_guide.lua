@@ -45,7 +45,7 @@ do
     "contact force N = B",                     -- train:explain()
     "contact held",                            -- h
     "max valve.z = 15.00 mm",                  -- h:max
-    "\n7347.2",                                -- train:jump_speed() / rpm
+    "\n7347.2",                                -- train:jump_speed() / rpm (a regression value: the closed form is test_train's)
     "cam check",                               -- cam:check()
     "valve.z_rigid",                           -- the compliant plot's legend
     "! the valve floats",                      -- hc, in words

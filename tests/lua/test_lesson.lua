@@ -104,6 +104,48 @@ local function check_steps(name, def, out, lines, meta)
   end
 end
 
+---------------------------------------------------------------- the lessons' numbers
+-- A lesson's check value (lessons/*.lua, check = {value, tol}) is a regression
+-- value: the number a build printed when the lesson was written; a lesson that
+-- plays through above says camdyn still prints it, not that it is right. Those
+-- with a closed form are held to it here, within the lesson's own tolerance
+-- (the paper's train: e = 5 mm, k = l2/l1 = 1.5, c = 30 kN/m, b = 8 mm). The
+-- compliant lesson's float speed, seating velocity and drop rebound have none
+-- and stay regression values (test_compliant*.lua checks their physics).
+do
+  local U = camdyn.units
+  local e, kk, c, b, g = 5 * U.mm, 1.5, 30e3, 8 * U.mm, 9.81
+  local B = 0.08 + 4e-5 / 0.03 ^ 2 + 0.1 * kk ^ 2
+  local w3 = 3000 * U.rpm
+  local function C0(cs) return 0.08 * g - kk * 0.1 * g + kk * cs * (kk * e + b) end
+  local function jump(cs) return math.sqrt((C0(cs) + kk ^ 2 * cs * e) / (B * e)) / U.rpm end
+  local truth = {
+    {"basics", "h:max(\"valve.z\")", 2 * kk * e / U.mm},                    -- the valve's lift, mm
+    {"basics", "h:max(\"spring.force\")", c * (2 * kk * e + b)},            -- the spring at full lift
+    {"basics", "h:min(\"contact.force\")", B * e * w3 ^ 2 - kk ^ 2 * c * e + C0(c)},   -- N at phi = 0
+    {"basics", "train:jump_speed()", jump(c)},
+    {"basics", "soft:jump_speed()", jump(15e3)},
+    {"derivation", "0.080 + 4.0e-5", B},
+    {"derivation", "0.225 / 0.3494", 0.1 * kk ^ 2 / B},
+    {"derivation", "0.3494*(-5*mm)", -B * e * w3 ^ 2 + kk ^ 2 * c * e + C0(c)},   -- N at phi = pi
+    {"derivation", "train:state(180*deg", -B * e * w3 ^ 2 + kk ^ 2 * c * e + C0(c)},
+    {"derivation", "math.sqrt(", jump(c)},
+    {"derivation", "train:jump_speed()", jump(c)},
+    {"laws", "cyc:svaj", 2 * math.pi * 8 * U.mm / (110 * U.deg) ^ 2 * w3 ^ 2},   -- cycloidal: 2 pi h w^2 / beta^2
+    {"float", "0.1244 + 0.100", B},
+  }
+  for _, tr in ipairs(truth) do
+    local def, found = lesson.load(tr[1]), false
+    for i, st in ipairs(def.steps) do
+      if st.try and st.try:find(tr[2], 1, true) and type(st.check) == "table" and st.check.value then
+        found = true
+        T.near(st.check.value, tr[3], st.check.tol, string.format("%s step %d (%s): the lesson's number is the closed form's", tr[1], i, st.try))
+      end
+    end
+    T.ok(found, tr[1] .. ": a step checking " .. tr[2] .. " (renamed? update this table)")
+  end
+end
+
 ---------------------------------------------------------------- each lesson
 
 local names = lesson.names()

@@ -25,8 +25,32 @@ end
 local v = 0.012 * mm / deg
 local plain, ramped = train_on(program()), train_on(program(v))
 
--- the rigid jump speed of the flank: 3828 rpm (the issue's number)
-T.near(plain:jump_speed() / rpm, 3828.1, 0.5, "plain cam's rigid jump speed")
+-- the rigid jump speed of the flank (the issue's 3828 rpm): the smallest
+-- w = sqrt(L(y) / (-B y'')) over the poly4567 rise's deceleration, y = h s(u),
+-- y'' = h s''(u) / beta^2, L = G3 - k (G5 - c (k y + b)); the return mirrors it.
+-- Sampled here on the law's polynomial, then narrowed by golden sections.
+do
+  local kt, h, beta, kk = plain:terms(), 10 * mm, 120 * deg, 1.5
+  local function w(u)
+    local y = h * (35 * u ^ 4 - 84 * u ^ 5 + 70 * u ^ 6 - 20 * u ^ 7)
+    local y2 = h * (420 * u ^ 2 - 1680 * u ^ 3 + 2100 * u ^ 4 - 840 * u ^ 5) / beta ^ 2
+    return math.sqrt((kt.G3 - kk * (kt.G5 - 30e3 * (kk * y + 8 * mm))) / (-kt.B * y2))
+  end
+  local best, ub = math.huge, nil
+  for i = 1, 9999 do
+    local u = 0.5 + 0.5 * i / 10000
+    if w(u) < best then best, ub = w(u), u end
+  end
+  local a, b = ub - 1e-4, ub + 1e-4
+  for _ = 1, 80 do
+    local m1, m2 = b - 0.618034 * (b - a), a + 0.618034 * (b - a)
+    if w(m1) < w(m2) then b = m2 else a = m1 end
+  end
+  local wj, at = plain:jump_speed()
+  T.near(wj, w((a + b) / 2), 1e-9 * wj, "plain cam's rigid jump speed: the law's closed form (" .. wj / rpm .. " rpm)")
+  T.ok(math.abs(at - (a + b) / 2 * beta) < 1e-5 or math.abs(at - (240 * deg - (a + b) / 2 * beta)) < 1e-5,
+    "where: in the rise's deceleration or its mirror in the return (" .. at / deg .. " deg)")
+end
 
 -- below the jump speed, 0.2 mm lash at the valve: the ramp seats the valve
 -- at least twice as gently, at the speed the ramp promises (r y' omega)

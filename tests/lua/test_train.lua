@@ -23,7 +23,16 @@ local soft = train:with{spring = {stiffness = 15e3}}
 T.eq(soft:params().spring.preload, 8 * mm, "with{} keeps the preload")
 T.eq(soft:params().spring.stiffness, 15e3, "with{} changes the stiffness")
 T.eq(train:params().spring.stiffness, 30e3, "the original is unchanged")
-T.near(soft:jump_speed() / rpm, 5193.5, 0.5, "soft spring's jump speed (SESSIONS.md's figure)")
+-- the jump speed of the eccentric cam in closed form: N = B e cos(phi) w^2 + C0 -
+-- k^2 c e cos(phi), C0 = G3 - k G5 + k c (k e + b), is first 0 at phi = pi,
+-- w^2 = (C0 + k^2 c e) / (B e) (SESSIONS.md's 5193.5 rpm for the soft spring)
+for _, case in ipairs{{soft, 15e3}, {train, 30e3}, {train:with{spring = {stiffness = 60e3}}, 60e3}} do
+  local e, kk, c, b = 5 * mm, 1.5, case[2], 8 * mm
+  local C0 = k.G3 - kk * k.G5 + kk * c * (kk * e + b)
+  local wj, at = case[1]:jump_speed()
+  T.near(wj, math.sqrt((C0 + kk ^ 2 * c * e) / (k.B * e)), 1e-9 * wj, "jump speed in closed form, c = " .. c)
+  T.near(at, pi, 1e-6, "at phi = pi, where y'' is most negative, c = " .. c)
+end
 
 -- the paper's measures at 3000 rpm
 local h = train:run{speed = 3000 * rpm, revolutions = 2}
