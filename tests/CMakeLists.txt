@@ -99,24 +99,19 @@ add_test(NAME luals_install COMMAND ${PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/docs/
 # `luarocks make` builds and installs the module (docs/manual.md); a separate release build.
 add_test(NAME luarocks_make COMMAND ${PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/docs/test_rockspec.py ${CMAKE_SOURCE_DIR})
 
-# The Lua-API fuzzer (tests/fuzz/fuzz.lua): a short seeded run, 20 s in the
-# sanitized build and 5 s plain, and at most the 8000 steps checked here (a
-# faster machine goes no further); `make fuzz SECONDS=600` runs a long campaign.
+# The Lua-API fuzzer (tests/fuzz/fuzz.lua): a short seeded run of a fixed
+# number of steps (the same work on any machine, plain or sanitized: a count,
+# not a time box); `make fuzz SECONDS=600` runs a long, time-boxed campaign.
 # No call is a finding for its time alone here (a run may legitimately work up
 # to its step limit, and the machine may be loaded): a hang is CTest's TIMEOUT.
-if(CAMDYN_SANITIZE OR CAMDYN_TSAN)
-  set(FUZZ_SECONDS 20)
-else()
-  set(FUZZ_SECONDS 5)
-endif()
-add_test(NAME fuzz_api COMMAND camdyn ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/fuzz.lua --seed 1 --seconds ${FUZZ_SECONDS} --calls 8000
+add_test(NAME fuzz_api COMMAND camdyn ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/fuzz.lua --seed 1 --calls 3000
          --log ${CMAKE_CURRENT_BINARY_DIR}/fuzz-1.log --quiet WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 set_tests_properties(fuzz_api PROPERTIES ENVIRONMENT
   "CAMDYN_FUZZ_DIR=${CMAKE_CURRENT_BINARY_DIR};XDG_STATE_HOME=${CMAKE_CURRENT_BINARY_DIR}/fuzz-state" TIMEOUT 300)
 if(LUA54)
   # the same in a stock lua5.4 with the module, briefly
   add_test(NAME fuzz_module COMMAND ${LUA54} -e "package.cpath = '$<TARGET_FILE_DIR:camdyn_module>/?.so;' .. package.cpath"
-           ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/fuzz.lua --seed 2 --seconds 3 --log ${CMAKE_CURRENT_BINARY_DIR}/fuzz-2.log --quiet
+           ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/fuzz.lua --seed 2 --calls 1500 --log ${CMAKE_CURRENT_BINARY_DIR}/fuzz-2.log --quiet
            WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
   set(fuzz_module_env "CAMDYN_FUZZ_DIR=${CMAKE_CURRENT_BINARY_DIR}")
   if(CAMDYN_SANITIZE)

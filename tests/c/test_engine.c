@@ -6,11 +6,10 @@
  * Usage: test_engine [name-filter]
  */
 #include <math.h>
-#include <pthread.h>
+#include <stdatomic.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <time.h>
 
 #include "cd_cam.h"
 #include "cd_engine.h"
@@ -337,20 +336,24 @@ static void rk4_takes_fixed_steps_of_two_classical_half_steps(void) {
 
 /* ------------------------------------------------------------ sweeps */
 
-typedef struct { int delay_ms; } raiser;
+/* A zero torque that raises the interrupt flag (as Ctrl-C's handler does)
+ * inside one chosen run, after some of its calls: no clock involved. */
+typedef struct { int job, raise_in; atomic_int *calls; } raiser;
 
-static void *raise_later(void *p) {
-  const raiser *r = p;
-  struct timespec ts = {r->delay_ms / 1000, (long)(r->delay_ms % 1000) * 1000000L};
-  nanosleep(&ts, NULL);
-  cd_interrupt_request();
-  return NULL;
+static double torque_raising(void *ud, double t, double phi, double omega, int *failed) {
+  const raiser *r = ud;
+  (void)t; (void)phi; (void)omega; (void)failed;
+  if (r->job == r->raise_in && atomic_fetch_add(r->calls, 1) == 100) cd_interrupt_request();
+  return 0.0;
 }
 
 /* Ctrl-C raises the interrupt flag from a signal handler while the workers
- * run: here a thread raises it mid-study. The study stops (the workers stop
- * between runs and inside them), reports the interruption, and the runs
- * not started say so. */
+ * run: here the torque of run 5 of 400 raises it inside that run, on one of
+ * two worker threads. The study stops (the workers stop between runs and
+ * inside them), reports the interruption, and the runs not started say so.
+ * Jobs are taken in order, so when run 5 starts the runs before it are done
+ * but for the one the other worker may hold, and the other worker can have
+ * taken at most run 6 besides: runs 7 on are never started. */
 static void sweep_threads_stop_on_an_interrupt(void) {
   cd_follower f = {.kind = CD_FOLLOWER_FLAT, .radius = 0, .offset = 0};
   cd_cam *cam = cd_cam_eccentric_create(20e-3, 5e-3, &f, NULL);
@@ -370,10 +373,15 @@ static void sweep_threads_stop_on_an_interrupt(void) {
   double *values = calloc(NJOB, sizeof(double));
   cd_measure m;
   CHECK(cd_measure_parse("range:omega", cd_rigid_type(), &m, NULL) == CD_OK);
+  raiser rz[NJOB];
+  atomic_int calls;
+  atomic_init(&calls, 0);
   for (int i = 0; i < NJOB; i++) {
     cd_run_def r = cd_run_def_default();
-    r.drive = CD_DRIVE_TORQUE;
-    r.torque = 0.0;
+    rz[i] = (raiser){i, 5, &calls};
+    r.drive = CD_DRIVE_FUNCTION;
+    r.torque_fn = torque_raising;
+    r.torque_ud = &rz[i];
     r.omega0 = 300.0;
     r.t_end = 0.5;   /* some 24 revolutions: milliseconds a run */
     r.step = 1e-4;
@@ -382,11 +390,7 @@ static void sweep_threads_stop_on_an_interrupt(void) {
     jobs[i].values = &values[i];
   }
   cd_interrupt_clear();
-  raiser rz = {30};
-  pthread_t th;
-  pthread_create(&th, NULL, raise_later, &rz);
   int status = cd_sweep_run(jobs, NJOB, &m, 1, 2, 0, NULL, NULL);
-  pthread_join(th, NULL);
   CHECK(status == CD_EINTERRUPTED);
   int ok = 0, stopped = 0;
   for (int i = 0; i < NJOB; i++) {
@@ -394,8 +398,16 @@ static void sweep_threads_stop_on_an_interrupt(void) {
     if (jobs[i].status == CD_EINTERRUPTED) stopped++;
   }
   if (getenv("CD_DEBUG")) printf("sweep: %d done, %d stopped\n", ok, stopped);
-  CHECK(stopped > 0);
+  CHECK(jobs[5].status == CD_EINTERRUPTED);               /* stopped inside the run */
+  CHECK(strstr(jobs[5].err.msg, "not run") == NULL);
+  CHECK(ok >= 4 && ok <= 6);                              /* the runs before it, but one */
+  for (int i = 7; i < NJOB; i++)
+    if (jobs[i].status != CD_EINTERRUPTED || !strstr(jobs[i].err.msg, "not run")) {
+      CHECK(!"every run from 7 on says it was not run");
+      break;
+    }
   CHECK(ok + stopped == NJOB);
+  for (int i = 0; i < NJOB; i++) rz[i].raise_in = -1;     /* the next study is not interrupted */
   cd_interrupt_clear();
   /* and the next study runs to the end */
   CHECK(cd_sweep_run(jobs, 4, &m, 1, 2, 0, NULL, NULL) == CD_OK);

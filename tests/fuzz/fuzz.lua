@@ -18,6 +18,8 @@
 -- runs the same steps again (and then triage.lua, with the pool P in scope). The same seed gives the same steps.
 --
 --   camdyn tests/fuzz/fuzz.lua [--seed N] [--seconds S] [--calls N] [--log FILE] [--slow S]
+--   (--calls N alone: exactly N steps, however long they take -- what the
+--   suite runs, deterministic for a seed; --seconds S: a campaign's time box)
 --   (--slow S: a call over S seconds is a finding; off unless given, for campaigns on a quiet machine)
 --   lua5.4 tests/fuzz/fuzz.lua ...   (with the camdyn module on package.cpath)
 -- Exit status: 0 no finding, 1 findings (each printed with the seed, the step
@@ -26,7 +28,7 @@ local camdyn = camdyn or require("camdyn")
 local internal = debug.getregistry()["camdyn.internal"]   -- camdyn's private table (src/bind/cdlua.h)
 
 ---------------------------------------------------------------- options
-local opt = {seed = nil, seconds = 20, calls = math.huge, log = nil, replay = nil, slow = math.huge, quiet = false}
+local opt = {seed = nil, seconds = nil, calls = nil, log = nil, replay = nil, slow = math.huge, quiet = false}
 do
   local a = arg or {}
   local i = 1
@@ -44,6 +46,10 @@ do
     else io.stderr:write("fuzz.lua: unknown argument '", tostring(k), "'\n"); os.exit(2) end
   end
   opt.seed = opt.seed or (os.time() % 1000000)
+  -- --calls alone is a fixed amount of work, the same on any machine (the
+  -- suite's runs); --seconds bounds a campaign's; neither: 20 s
+  if not opt.seconds then opt.seconds = opt.calls and math.huge or 20 end
+  opt.calls = opt.calls or math.huge
 end
 local SEED = opt.seed
 

@@ -361,10 +361,13 @@ end
 -- samples wanted 16.7 GB), or when its steps grow past it; raised by max_bytes
 do
   local big = train:compliant{spring = {mass = 0.04, elements = 100}}
-  local t0 = os.clock()
   T.raises(function() big:run{speed = 3000 * rpm, t_end = 1e4, step = 1e-3, max_samples = 1e12} end,
     "would take 16.7 GB (10000065 samples of 1672 bytes), more than max_bytes")
-  T.ok(os.clock() - t0 < 1, "refused before running or allocating")
+  -- refused before running: a driving torque function is never called
+  local calls = 0
+  T.raises(function() big:run{torque = function() calls = calls + 1 return 0 end, omega0 = 300, t_end = 1e4,
+    step = 1e-3, max_samples = 1e12} end, "(10000065 samples of", "more than max_bytes")
+  T.eq(calls, 0, "refused before the model ran (its torque function never called)")
   T.raises(function() train:run(paper{max_bytes = 1e4}) end, "samples would take 34.6 kB", "raise max_bytes above 34584")
   T.ok(pcall(train.run, train, paper{max_bytes = 34584 + 64 * 120}), "and above it by 64 steps, it runs")
   local ctb = train:compliant{}
