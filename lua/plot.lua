@@ -391,6 +391,12 @@ local function gp_string(s) return "'" .. tostring(s):gsub("'", "''") .. "'" end
 -- temporary file, and renames it into place.
 function P.gnuplot(data, opts, fname)
   local file, window = opts.file, opts.window
+  -- a bad file name is named as such, whether or not gnuplot is installed
+  if file and file:find("\0", 1, true) then internal.raise(fname .. ": the file name must not contain a NUL byte") end
+  local ext0 = file and (file:match("%.(%w+)$") or ""):lower()
+  if file and ext0 ~= "svg" and ext0 ~= "png" and ext0 ~= "pdf" then
+    internal.raise(string.format("%s: file must end in .svg, .png or .pdf (got '%s')", fname, file))
+  end
   if not P.have_gnuplot() then
     internal.raise(fname .. ": gnuplot is not installed: apt-get install gnuplot-nox (terminal plots work without it)")
   end

@@ -26,6 +26,8 @@ file(GLOB LUA_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/lua/test_*.lua
 foreach(t ${LUA_TESTS})
   get_filename_component(name ${t} NAME_WE)
   add_test(NAME lua_${name} COMMAND camdyn ${t} WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+  # a part that needs what the machine lacks (gnuplot, root) ends the script with 77 (check.lua's T.skip)
+  set_tests_properties(lua_${name} PROPERTIES SKIP_RETURN_CODE 77)
 endforeach()
 
 # Every example keeps working.
@@ -80,6 +82,7 @@ endif()
 # The man page renders cleanly, covers every option, and is installed.
 add_test(NAME man_page COMMAND ${PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/docs/test_man.py
          $<TARGET_FILE:camdyn> ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR})
+set_tests_properties(man_page PROPERTIES SKIP_RETURN_CODE 77)   # man not installed
 
 # docs/tutorial.md typed into camdyn on an 80-column pseudo-terminal: every
 # command runs, every output shown is what camdyn prints.
@@ -118,4 +121,19 @@ if(LUA54)
     list(APPEND fuzz_module_env "LD_PRELOAD=${ASAN_LIB}:${UBSAN_LIB}")
   endif()
   set_tests_properties(fuzz_module PROPERTIES ENVIRONMENT "${fuzz_module_env}" TIMEOUT 120)
+endif()
+
+# A test the machine cannot run is reported as skipped, never left out
+# silently: these stand in for the ones above when what they need is missing.
+function(camdyn_skipped_test name why)
+  add_test(NAME ${name} COMMAND ${PYTHON3} -c "print('SKIP: ${why}'); raise SystemExit(77)")
+  set_tests_properties(${name} PROPERTIES SKIP_RETURN_CODE 77)
+endfunction()
+if(NOT LUA54)
+  foreach(name module_safety module_public_names fuzz_module)
+    camdyn_skipped_test(${name} "lua5.4 not installed: the module in a stock Lua not tested")
+  endforeach()
+endif()
+if(NOT CAMDYN_READLINE)
+  camdyn_skipped_test(tutorial "built without readline: the tutorial on a pseudo-terminal not tested")
 endif()

@@ -34,7 +34,11 @@ if groff:
                  "Ctrl-C", "Tab", "lesson.list()", "NO_COLOR", "COLUMNS"):
         check(word in text, "the page mentions " + word)
 man = shutil.which("man")
-if man:
+skipped = []
+if not man:
+    skipped.append("man not installed: man -l not tried")
+    print("SKIP " + skipped[-1])
+else:
     r = subprocess.run([man, "--warnings", "-l", PAGE], capture_output=True, text=True,
                        env=dict(os.environ, MANWIDTH="80", MANPAGER="cat", PAGER="cat"))
     check(r.returncode == 0 and "warning" not in r.stderr, "man -l renders it: " + r.stderr[:300])
@@ -44,5 +48,6 @@ r = subprocess.run(["cmake", "--install", BUILD, "--prefix", prefix], capture_ou
 installed = os.path.join(prefix, "share", "man", "man1", "camdyn.1")
 check(r.returncode == 0 and os.path.isfile(installed), "cmake --install puts share/man/man1/camdyn.1: " + r.stderr)
 shutil.rmtree(prefix, ignore_errors=True)
-print("%d failed" % failed)
-sys.exit(1 if failed else 0)
+print("%d failed%s" % (failed, "".join(", skipped: " + s for s in skipped)))
+# a missing optional program is a skip for CTest (SKIP_RETURN_CODE 77), never a pass
+sys.exit(1 if failed else 77 if skipped else 0)

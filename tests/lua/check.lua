@@ -1,6 +1,6 @@
 -- check.lua: assertions for the Lua test scripts. Each failure names the
 -- check and the values; the script exits non-zero if anything failed.
-local M = {failures = 0, count = 0}
+local M = {failures = 0, count = 0, skipped = {}}
 
 local function fail(msg, level)
   M.failures = M.failures + 1
@@ -40,9 +40,28 @@ function M.raises(fn, ...)
   end
 end
 
+-- A part of the test that needs what this machine lacks (gnuplot, root, ...):
+-- named, and the script then ends as skipped (CTest's SKIP_RETURN_CODE 77)
+-- unless a check failed; a missing feature is never reported as a pass.
+M.SKIP_CODE = 77
+function M.skip(what)
+  M.skipped[#M.skipped + 1] = what
+  print("SKIP " .. what)
+end
+
+-- Whether a program is on the PATH.
+function M.have(program)
+  local p = io.popen("command -v " .. program .. " 2>/dev/null")
+  local found = p:read("l")
+  p:close()
+  return found ~= nil and found ~= ""
+end
+
 function M.done()
-  print(string.format("%d passed, %d failed", M.count - M.failures, M.failures))
-  os.exit(M.failures == 0 and 0 or 1)
+  print(string.format("%d passed, %d failed%s", M.count - M.failures, M.failures,
+    #M.skipped > 0 and string.format(", %d skipped: %s", #M.skipped, table.concat(M.skipped, "; ")) or ""))
+  if M.failures > 0 then os.exit(1) end
+  os.exit(#M.skipped > 0 and M.SKIP_CODE or 0)
 end
 
 return M

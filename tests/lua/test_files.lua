@@ -108,6 +108,8 @@ io.write(tostring(ok), "\n", tostring(err), "\n")
   if plot.have_gnuplot() then
     T.eq(h:plot{file = path("real.svg")}, path("real.svg"), "a whole figure from the real gnuplot is kept")
     T.ok((read(path("real.svg")) or ""):find("</svg>%s*$"), "and it is whole")
+  else
+    T.skip("gnuplot not installed: a whole figure from the real gnuplot not tested")
   end
 end
 
@@ -160,7 +162,7 @@ do   -- a character device is written in place. Tested on a private null
     T.eq(kind(dev), "character special file", "20.2: the device is still a device")
     os.remove(dev)
   else
-    print("SKIP 20.2 device case: mknod needs root")
+    T.skip("20.2 device case: mknod needs root")
   end
 end
 do   -- a FIFO is written in place when a program reads it, refused when none does
@@ -185,6 +187,8 @@ do   -- a FIFO is written in place when a program reads it, refused when none do
     T.raises(function() h:plot{file = fig} end, "h:plot", "a figure is written to a regular file")
     T.eq(kind(fig), "fifo", "20.2: a figure refused onto a FIFO leaves it a FIFO")
     os.remove(fig)
+  else
+    T.skip("gnuplot not installed: a figure onto a FIFO not tested")
   end
 end
 

@@ -29,33 +29,38 @@ for line in out:gmatch("[^\n]+") do
 end
 T.ok(not out:find("J(φ)", 1, true), "the example's own printout is not repeated")
 
-local files = {
-  {"fig6_cam_angular_velocity", "Fig. 6", {"omega"}},
-  {"fig7_valve_position_velocity_acceleration", "Fig. 7", {"valve.z", "valve.v", "valve.a"}},
-  {"fig8_spring_force_deformation_velocity", "Fig. 8", {"spring.force", "spring.deformation", "spring.velocity"}},
-  {"fig9_valve_position", "Fig. 9", {"valve.z"}},
-}
-for _, f in ipairs(files) do
-  local base = dir .. "/figs/" .. f[1]
-  local svg, pdf = slurp(base .. ".svg"), slurp(base .. ".pdf")
-  T.ok(svg and #svg > 1000, base .. ".svg exists and is not empty")
-  T.ok(svg and svg:find("<svg", 1, true) and svg:find("</svg>", 1, true), base .. ".svg is a whole SVG")
-  T.ok(svg and svg:find(f[2] .. ":", 1, true), base .. ".svg's caption names " .. f[2])
-  for _, c in ipairs(f[3]) do T.ok(svg and svg:find(c, 1, true), base .. ".svg shows " .. c) end
-  T.ok(pdf and #pdf > 1000 and pdf:sub(1, 5) == "%PDF-", base .. ".pdf exists and is a PDF")
-  T.ok(pdf and pdf:find("%%EOF%s*$"), base .. ".pdf is complete")
-  T.eq(slurp(base .. ".svg.tmp"), nil, "no temporary file left")
+-- the files: SVG and PDF need gnuplot (the terminal figures above do not)
+if T.have("gnuplot") then
+  local files = {
+    {"fig6_cam_angular_velocity", "Fig. 6", {"omega"}},
+    {"fig7_valve_position_velocity_acceleration", "Fig. 7", {"valve.z", "valve.v", "valve.a"}},
+    {"fig8_spring_force_deformation_velocity", "Fig. 8", {"spring.force", "spring.deformation", "spring.velocity"}},
+    {"fig9_valve_position", "Fig. 9", {"valve.z"}},
+  }
+  for _, f in ipairs(files) do
+    local base = dir .. "/figs/" .. f[1]
+    local svg, pdf = slurp(base .. ".svg"), slurp(base .. ".pdf")
+    T.ok(svg and #svg > 1000, base .. ".svg exists and is not empty")
+    T.ok(svg and svg:find("<svg", 1, true) and svg:find("</svg>", 1, true), base .. ".svg is a whole SVG")
+    T.ok(svg and svg:find(f[2] .. ":", 1, true), base .. ".svg's caption names " .. f[2])
+    for _, c in ipairs(f[3]) do T.ok(svg and svg:find(c, 1, true), base .. ".svg shows " .. c) end
+    T.ok(pdf and #pdf > 1000 and pdf:sub(1, 5) == "%PDF-", base .. ".pdf exists and is a PDF")
+    T.ok(pdf and pdf:find("%%EOF%s*$"), base .. ".pdf is complete")
+    T.eq(slurp(base .. ".svg.tmp"), nil, "no temporary file left")
+  end
+  local caps = slurp(dir .. "/figs/captions.txt")
+  T.ok(caps and caps:find("Fig. 6: angular velocity of the cam", 1, true) and caps:find("Fig. 9", 1, true),
+    "captions.txt names the figures")
+  -- the cam's speed breathes under the motor: Fig. 6 is not a flat line
+  local dat = slurp(dir .. "/figs/fig6_cam_angular_velocity.dat")
+  local lo, hi = math.huge, -math.huge
+  for w in (dat or ""):gmatch("\n[%d.e+-]+\t([%d.e+-]+)") do
+    local v = tonumber(w)
+    lo, hi = math.min(lo, v), math.max(hi, v)
+  end
+  T.ok(hi - lo > 10 and lo > 300 and hi < 400, string.format("omega %g ... %g rad/s", lo, hi))
+else
+  T.skip("gnuplot not installed: the figures' SVG and PDF files not tested")
 end
-local caps = slurp(dir .. "/figs/captions.txt")
-T.ok(caps and caps:find("Fig. 6: angular velocity of the cam", 1, true) and caps:find("Fig. 9", 1, true),
-  "captions.txt names the figures")
--- the cam's speed breathes under the motor: Fig. 6 is not a flat line
-local dat = slurp(dir .. "/figs/fig6_cam_angular_velocity.dat")
-local lo, hi = math.huge, -math.huge
-for w in (dat or ""):gmatch("\n[%d.e+-]+\t([%d.e+-]+)") do
-  local v = tonumber(w)
-  lo, hi = math.min(lo, v), math.max(hi, v)
-end
-T.ok(hi - lo > 10 and lo > 300 and hi < 400, string.format("omega %g ... %g rad/s", lo, hi))
 os.execute("rm -rf " .. q(dir))
 T.done()

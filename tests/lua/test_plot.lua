@@ -120,16 +120,23 @@ if plot.have_gnuplot() then
   h:plot{"valve.z", file = pdf}
   T.eq(io.open(pdf, "rb"):read(5), "%PDF-", "PDF signature")
 else
-  print("gnuplot not installed: file plots not tested")
+  T.skip("gnuplot not installed: file plots (SVG, PNG, PDF) not tested")
 end
 
 -- without gnuplot on the PATH: a clear error, and terminal plots still work
 out = run("PATH=/nonexistent LANG=C", [[
 local s = camdyn.series{columns = {t = {0, 1, 2}, y = {0, 1, 0}}, order = {"t", "y"}, units = {t = "s", y = "m"}}
 print(pcall(s.plot, s, {"y", file = "/tmp/never.svg"}))
+print(pcall(s.plot, s, {"y", file = "/tmp/never.bmp"}))
+print(pcall(s.plot, s, {"y", file = "/tmp/p\0.svg"}))
 s:plot{"y", width = 40, height = 4}
 ]])
 T.ok(out:find("gnuplot is not installed: apt-get install gnuplot-nox", 1, true), "without gnuplot: says how to install it")
+-- a bad name is named as such with or without gnuplot (the test of the
+-- extension, and test_files' of a NUL, failed on a machine without it)
+T.ok(out:find("series:plot: file must end in .svg, .png or .pdf (got '/tmp/never.bmp')", 1, true),
+  "without gnuplot: a bad extension is still named: " .. out)
+T.ok(out:find("series:plot: the file name must not contain a NUL byte", 1, true), "without gnuplot: a NUL is still named")
 T.ok(out:find("y [m]", 1, true), "and terminal plots still work")
 
 -- the cam drawing at phi and phi + pi is the same picture turned half a turn
@@ -257,6 +264,8 @@ do
     T.ok(gp:find("using 2:3", 1, true) and gp:find("using 4:5", 1, true), "each overlaid history has its own x column")
     T.ok(io.open(d .. "/ov.svg") ~= nil, "the figure is written")
     os.execute("rm -rf " .. d)
+  else
+    T.skip("gnuplot not installed: the overlay's figure not tested")
   end
 end
 -- a last tick label wider than the space after the axis's end ends at the axis
