@@ -2,6 +2,12 @@
 -- check and the values; the script exits non-zero if anything failed.
 local M = {failures = 0, count = 0, skipped = {}}
 
+-- tests/lint/untested_names.py's survey of the names the tests use (off in the suite)
+if os.getenv("CAMDYN_NAMES_LOG") then
+  local here = debug.getinfo(1, "S").source:match("^@(.*)/[^/]*$") or "."
+  dofile(here .. "/../lint/names_log.lua")
+end
+
 local function fail(msg, level)
   M.failures = M.failures + 1
   local info = debug.getinfo(level or 3, "Sl")
