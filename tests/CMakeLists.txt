@@ -53,29 +53,75 @@ if(LUA54)
     set_tests_properties(module_safety PROPERTIES ENVIRONMENT "LD_PRELOAD=${ASAN_LIB}:${UBSAN_LIB}")
   endif()
 endif()
-if(CAMDYN_READLINE)
-  add_test(NAME repl_pty COMMAND ${PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/repl/test_repl.py $<TARGET_FILE:camdyn>)
-  add_test(NAME lesson_pty COMMAND ${PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/repl/test_lesson_pty.py $<TARGET_FILE:camdyn>)
-  add_test(NAME repl_trust COMMAND ${PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/repl/test_trust.py $<TARGET_FILE:camdyn>)
-  foreach(group ctrl_c exit history oom)
-    add_test(NAME repl_safety_${group} COMMAND ${PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/repl/test_repl_safety.py
-             $<TARGET_FILE:camdyn> ${group})
+# The REPL on a pseudo-terminal, for each line editor the suite builds:
+# camdyn's own (CAMDYN_LINE_EDITOR) and, beside a readline build, a second
+# program on libedit (camdyn_libedit) when libedit-dev is there. The oom group
+# needs the test hooks (camdyn._fail_allocations), which only test programs
+# have (camdyn_hooks; CAMDYN_TEST_HOOKS=ON puts them in camdyn itself). A
+# test a backend cannot run (readline's vi mode, its bracketed paste) says
+# SKIP and exits 77.
+set(REPL_EDITORS "")
+if(NOT CAMDYN_LINE_EDITOR STREQUAL "none")
+  list(APPEND REPL_EDITORS ${CAMDYN_LINE_EDITOR})
+  set(REPL_EXE_${CAMDYN_LINE_EDITOR} $<TARGET_FILE:camdyn>)
+  if(CAMDYN_TEST_HOOKS)
+    set(REPL_HOOKS_${CAMDYN_LINE_EDITOR} $<TARGET_FILE:camdyn>)
+  else()
+    camdyn_program(camdyn_hooks EDITOR ${CAMDYN_LINE_EDITOR} TEST_HOOKS)
+    set(REPL_HOOKS_${CAMDYN_LINE_EDITOR} $<TARGET_FILE:camdyn_hooks>)
+  endif()
+endif()
+pkg_check_modules(LIBEDIT_FOR_TESTS QUIET libedit)
+if(CAMDYN_LINE_EDITOR STREQUAL "readline" AND LIBEDIT_FOR_TESTS_FOUND)
+  camdyn_program(camdyn_libedit EDITOR libedit TEST_HOOKS)
+  list(APPEND REPL_EDITORS libedit)
+  set(REPL_EXE_libedit $<TARGET_FILE:camdyn_libedit>)
+  set(REPL_HOOKS_libedit $<TARGET_FILE:camdyn_libedit>)
+endif()
+foreach(ed ${REPL_EDITORS})
+  if(ed STREQUAL CAMDYN_LINE_EDITOR)
+    set(sfx "")
+  else()
+    set(sfx "_${ed}")
+  endif()
+  set(exe ${REPL_EXE_${ed}})
+  set(tests "")
+  add_test(NAME repl_pty${sfx} COMMAND ${PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/repl/test_repl.py ${exe})
+  add_test(NAME lesson_pty${sfx} COMMAND ${PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/repl/test_lesson_pty.py ${exe})
+  add_test(NAME repl_trust${sfx} COMMAND ${PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/repl/test_trust.py ${exe})
+  list(APPEND tests repl_pty${sfx} lesson_pty${sfx} repl_trust${sfx})
+  foreach(group ctrl_c exit history readline)
+    add_test(NAME repl_safety_${group}${sfx} COMMAND ${PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/repl/test_repl_safety.py
+             ${exe} ${group})
+    list(APPEND tests repl_safety_${group}${sfx})
   endforeach()
-  # a short, seeded run of the REPL input fuzzer (make fuzz runs it long, with fresh seeds)
-  add_test(NAME repl_fuzz COMMAND ${PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/repl/test_repl_fuzz.py $<TARGET_FILE:camdyn>
-           --seconds 8 --seed 1)
+  add_test(NAME repl_safety_oom${sfx} COMMAND ${PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/repl/test_repl_safety.py
+           ${REPL_HOOKS_${ed}} oom)
+  list(APPEND tests repl_safety_oom${sfx})
+  # docs/tutorial.md typed into camdyn on an 80-column pseudo-terminal: every
+  # command runs, every output shown is what camdyn prints.
+  add_test(NAME tutorial${sfx} COMMAND ${PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/docs/test_tutorial.py
+           ${exe} ${CMAKE_SOURCE_DIR})
+  list(APPEND tests tutorial${sfx})
+  if(ed STREQUAL CAMDYN_LINE_EDITOR)
+    # a short, seeded run of the REPL input fuzzer (make fuzz-repl runs it long, with fresh seeds)
+    add_test(NAME repl_fuzz COMMAND ${PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/repl/test_repl_fuzz.py ${exe}
+             --seconds 8 --seed 1)
+    list(APPEND tests repl_fuzz)
+  endif()
+  set_tests_properties(${tests} PROPERTIES SKIP_RETURN_CODE 77)
+endforeach()
+# The plain line editor (no library): one program, a few REPL cases.
+if(CAMDYN_LINE_EDITOR STREQUAL "none")
+  add_test(NAME repl_plain COMMAND ${PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/repl/test_plain.py $<TARGET_FILE:camdyn>)
+else()
+  camdyn_program(camdyn_plain EDITOR none)
+  add_test(NAME repl_plain COMMAND ${PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/repl/test_plain.py $<TARGET_FILE:camdyn_plain>)
 endif()
 
 # The man page renders cleanly, covers every option, and is installed.
 add_test(NAME man_page COMMAND ${PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/docs/test_man.py
          $<TARGET_FILE:camdyn> ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR})
-
-# docs/tutorial.md typed into camdyn on an 80-column pseudo-terminal: every
-# command runs, every output shown is what camdyn prints.
-if(CAMDYN_READLINE)
-  add_test(NAME tutorial COMMAND ${PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/docs/test_tutorial.py
-           $<TARGET_FILE:camdyn> ${CMAKE_SOURCE_DIR})
-endif()
 
 # The documented shard commands (GNU parallel, Slurm, CAMDYN_SHARD, the merge), run as written.
 add_test(NAME docs_shards COMMAND ${PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/docs/test_shards.py

@@ -1,11 +1,10 @@
 /*
  * main.c — the camdyn program: `camdyn [options] [script [args]]`, with the
  * habits of the lua5.4 program (-e, -l, -i, -v, -h, -, --, the global `arg`),
- * camdyn preloaded as a global, and the REPL when stdin is a terminal.
+ * camdyn preloaded as a global, and the REPL when stdin is a terminal. As in
+ * lua.c: the command line is read once (collect_args), then pmain runs what
+ * it asked for in a protected call.
  */
-#include <errno.h>
-#include <signal.h>
-#include <stdatomic.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -18,103 +17,14 @@
 #include "app.h"
 #include "cd_base.h"
 #include "cdlua.h"
+#include "lineedit.h"
 
 static const char *progname = "camdyn";
-static lua_State *globalL = NULL;
 
-/* ------------------------------------------------------------ Ctrl-C */
+/* ------------------------------------------------------------ running code */
 
-/* As lua.c: the signal handler only sets a hook; the hook raises the error at
- * a safe point. The kernel polls its own flag. A hook belongs to one Lua
- * thread, so the handler sets it on the main thread and on the coroutine
- * running now (`running`, kept by coroutine.resume and the functions of
- * coroutine.wrap: track_coroutines). The hook raises only while the flag is
- * up: a sweep that stops cleanly lowers it. */
-static _Atomic(lua_State *) running = NULL;
-
-/* How many cd_app_docall calls are under way. Only inside one may the hook
- * raise: a Ctrl-C that lands while the REPL works between entries (its own
- * protected calls, or pmain returning after Ctrl-D) has nothing to stop, and
- * an error there would end the session (the REPL fuzzer's "camdyn:
- * interrupted!", exit 1). */
-static int docall_depth = 0;
-
-static void lstop(lua_State *L, lua_Debug *ar) {
-  (void)ar;
-  lua_sethook(L, NULL, 0, 0);
-  if (docall_depth > 0 && cd_interrupt_pending()) luaL_error(L, "interrupted!");
-}
-
-/* Async-signal-safe: a lock-free atomic, lua_sethook (as lua.c), errno kept. */
-void cd_app_sigint(int sig) {
-  (void)sig;
-  int saved = errno;
-  int flag = LUA_MASKCALL | LUA_MASKRET | LUA_MASKLINE | LUA_MASKCOUNT;
-  cd_interrupt_request();
-  lua_State *co = atomic_load(&running);
-  if (co) lua_sethook(co, lstop, flag, 1);
-  if (globalL) lua_sethook(globalL, lstop, flag, 1);
-  errno = saved;
-}
-
-void cd_app_interrupt_done(lua_State *L) {
-  cd_interrupt_clear();
-  if (lua_gethook(L) == lstop) lua_sethook(L, NULL, 0, 0);
-}
-
-/* Calls the function at fidx (coroutine.resume, or coroutine.wrap's function
- * for co) with the arguments on the stack, with co as the running coroutine;
- * errors pass through unchanged. */
-static int call_running(lua_State *L, lua_State *co, int fidx) {
-  lua_State *prev = atomic_load(&running);
-  lua_pushvalue(L, fidx);
-  lua_insert(L, 1);
-  atomic_store(&running, co);
-  int st = lua_pcall(L, lua_gettop(L) - 1, LUA_MULTRET, 0);
-  atomic_store(&running, prev);
-  if (st != LUA_OK) return lua_error(L);
-  return lua_gettop(L);
-}
-
-/* coroutine.resume; upvalue: the original. */
-static int tracked_resume(lua_State *L) {
-  luaL_checktype(L, 1, LUA_TTHREAD);
-  return call_running(L, lua_tothread(L, 1), lua_upvalueindex(1));
-}
-
-/* A function of coroutine.wrap; upvalues: the original's function, its coroutine. */
-static int tracked_wrapped(lua_State *L) {
-  return call_running(L, lua_tothread(L, lua_upvalueindex(2)), lua_upvalueindex(1));
-}
-
-/* coroutine.wrap; upvalue: the original. */
-static int tracked_wrap(lua_State *L) {
-  luaL_checktype(L, 1, LUA_TFUNCTION);
-  lua_settop(L, 1);
-  lua_pushvalue(L, lua_upvalueindex(1));
-  lua_insert(L, 1);
-  lua_call(L, 1, 1);
-  if (!lua_getupvalue(L, 1, 1) || !lua_isthread(L, -1)) {   /* not lcorolib's: leave it */
-    lua_settop(L, 1);
-    return 1;
-  }
-  lua_pushcclosure(L, tracked_wrapped, 2);
-  return 1;
-}
-
-static void track_coroutines(lua_State *L) {
-  lua_getglobal(L, "coroutine");
-  if (lua_istable(L, -1)) {
-    lua_getfield(L, -1, "resume");
-    lua_pushcclosure(L, tracked_resume, 1);
-    lua_setfield(L, -2, "resume");
-    lua_getfield(L, -1, "wrap");
-    lua_pushcclosure(L, tracked_wrap, 1);
-    lua_setfield(L, -2, "wrap");
-  }
-  lua_pop(L, 1);
-}
-
+/* The traceback, without the frames of camdyn's own lua/ files: they are not
+ * where the user's mistake is. */
 static int msghandler(lua_State *L) {
   const char *msg = lua_tostring(L, 1);
   if (msg == NULL) {
@@ -140,27 +50,17 @@ int cd_app_docall(lua_State *L, int nargs, int nres) {
   int base = lua_gettop(L) - nargs;
   lua_pushcfunction(L, msghandler);
   lua_insert(L, base);
-  globalL = L;
-  cd_interrupt_clear();
-  struct sigaction sa, old;
-  memset(&sa, 0, sizeof sa);
-  sa.sa_handler = cd_app_sigint;
-  sigemptyset(&sa.sa_mask);
-  sigaction(SIGINT, &sa, &old);
-  docall_depth++;
+  cd_sigint_enter();
   int status = lua_pcall(L, nargs, nres, base);
-  docall_depth--;
-  sigaction(SIGINT, &old, NULL);   /* the REPL's own handler, or the default for a script */
-  lua_sethook(L, NULL, 0, 0);
-  cd_interrupt_clear();
+  cd_sigint_leave();
   lua_remove(L, base);
   return status;
 }
 
 int cd_app_pcall(lua_State *L, int nargs, int nres) {
-  docall_depth++;
+  cd_sigint_enter();
   int status = lua_pcall(L, nargs, nres, 0);
-  docall_depth--;
+  cd_sigint_leave();
   return status;
 }
 
@@ -193,7 +93,7 @@ void cd_app_report(lua_State *L, const char *name) {
   lua_pop(L, 1);
 }
 
-/* ------------------------------------------------------------ options */
+/* ------------------------------------------------------------ the command line */
 
 static void print_usage(FILE *f) {
   fprintf(f,
@@ -216,217 +116,118 @@ static void print_usage(FILE *f) {
 
 static void print_version(void) {
   printf("camdyn %s — cam and valve-train dynamics (%s)\n", CAMDYN_VERSION, LUA_RELEASE);
+  printf("line editor: %s\n", cd_le_name());
 }
 
-enum { HAS_I = 1, HAS_V = 2, HAS_E = 4, HAS_H = 8, HAS_LESSON = 16 };
+/* What the command line asks for, read once by collect_args. */
+struct args {
+  int interactive, version, help, lesson, has_e;
+  const char *lesson_name;   /* --lesson's name (or lesson file); NULL resumes the last */
+  const char *shard;         /* --shard's value, before or after the script */
+  int script;                /* argv's index of the script; argc if none */
+  int script_stdin;          /* the script is "-", not after "--": stdin */
+  int nrun;                  /* -e and -l, in order: run[i] is "-e" or "-l" with value */
+  struct { char opt; const char *value; } *run;
+  char **sargv;              /* argv without a --shard after the script: the global arg */
+  int sargc;
+};
 
-/* --lesson [name]: the lesson to start in the REPL; NULL resumes the last. */
-static const char *lesson_name = NULL;
-
-/* --lesson takes the next argument as the lesson's name (or a lesson file)
- * unless it is an option; --lesson=name too. Returns how many extra
- * arguments it used. */
-static int lesson_option(char **argv, int i, int *flags) {
-  *flags |= HAS_LESSON;
-  const char *a = argv[i];
-  if (strncmp(a, "--lesson=", 9) == 0) { lesson_name = a + 9; return 0; }
-  if (argv[i + 1] != NULL && argv[i + 1][0] != '-') { lesson_name = argv[i + 1]; return 1; }
-  return 0;
+/* An option's value: the rest of the word (-estat) or the next word, which
+ * must not be an option (as lua5.4 has it). */
+static const char *option_value(char **argv, int *i, size_t len) {
+  if (argv[*i][len] != '\0') return argv[*i] + len;
+  if (argv[*i + 1] == NULL || argv[*i + 1][0] == '-') return NULL;
+  return argv[++*i];
 }
 
-/* camdyn.lesson.start(name), found through the registry (a script's
- * `camdyn = 1` cannot break it); argument: the name or nil. */
-static int lesson_start_fn(lua_State *L) {
-  cd_app_push_module(L, "camdyn");
-  lua_getfield(L, -1, "lesson");
-  lua_getfield(L, -1, "start");
-  lua_pushvalue(L, 1);
-  lua_call(L, 1, 0);
-  return 0;
-}
-
-/* Starts the lesson; 0 if it could not start. */
-static int start_lesson(lua_State *L) {
-  lua_pushcfunction(L, lesson_start_fn);
-  if (lesson_name) lua_pushstring(L, lesson_name); else lua_pushnil(L);
-  if (cd_app_docall(L, 1, 0) != LUA_OK) { cd_app_report(L, NULL); return 0; }
-  return 1;
-}
-
-/* Returns the index of the script argument (argc if none), or -1 on a bad
- * option (*bad is its index). */
-static int collect_args(char **argv, int *flags, int *bad) {
-  int i;
-  for (i = 1; argv[i] != NULL; i++) {
-    const char *a = argv[i];
-    if (a[0] != '-') return i;
-    if (strcmp(a, "--") == 0) return i + 1;
-    if (strcmp(a, "-") == 0) return i;
-    if (strcmp(a, "-i") == 0) { *flags |= HAS_I | HAS_V; continue; }
-    if (strcmp(a, "-v") == 0 || strcmp(a, "--version") == 0) { *flags |= HAS_V; continue; }
-    if (strcmp(a, "-h") == 0 || strcmp(a, "--help") == 0) { *flags |= HAS_H; continue; }
-    if (strcmp(a, "--lesson") == 0 || strncmp(a, "--lesson=", 9) == 0) {
-      i += lesson_option(argv, i, flags);
-      continue;
-    }
-    if (strcmp(a, "--shard") == 0) {
-      if (argv[i + 1] == NULL) { *bad = i; return -1; }
-      i++;
-      continue;
-    }
-    if (strncmp(a, "--shard=", 8) == 0) continue;
-    if (strcmp(a, "-e") == 0 || strcmp(a, "-l") == 0) {
-      if (a[1] == 'e') *flags |= HAS_E;
-      if (argv[i + 1] == NULL || argv[i + 1][0] == '-') { *bad = i; return -1; }
-      i++;
-      continue;
-    }
-    if ((a[1] == 'e' || a[1] == 'l') && a[2] != '\0') {  /* -estat, -lmod */
-      if (a[1] == 'e') *flags |= HAS_E;
-      continue;
-    }
-    *bad = i;
+/* --shard k/n or --shard=k/n at argv[*i] (*i moves past its value): 1 if it
+ * is one, 0 if not, -1 if it is a second, different one. */
+static int shard_option(char **argv, int *i, struct args *a) {
+  const char *w = argv[*i], *v;
+  if (strncmp(w, "--shard=", 8) == 0) v = w + 8;
+  else if (strcmp(w, "--shard") == 0 && argv[*i + 1]) v = argv[++*i];
+  else return 0;
+  if (a->shard && strcmp(a->shard, v) != 0) {
+    fprintf(stderr, "%s: --shard given twice (%s and %s); give one\n", progname, a->shard, v);
     return -1;
   }
-  return i;
-}
-
-static int run_chunk_status(lua_State *L, int status) {
-  if (status == LUA_OK) status = cd_app_docall(L, 0, 0);
-  if (status != LUA_OK) cd_app_report(L, NULL);
-  return status;
-}
-
-/* Sets camdyn._shard (every camdyn.sweep then runs only that part), after
- * checking the spec; `source` names where it came from in the error. */
-static int set_shard(lua_State *L, const char *spec, const char *source) {
-  lua_getglobal(L, "camdyn");
-  lua_getfield(L, -1, "_sweep_parse_shard");
-  lua_pushstring(L, spec);
-  lua_pushstring(L, source);
-  if (lua_pcall(L, 2, 0, 0) != LUA_OK) {
-    cd_app_report(L, NULL);
-    lua_pop(L, 1);
-    return 0;
-  }
-  lua_pushstring(L, spec);
-  lua_setfield(L, -2, "_shard");
-  lua_pop(L, 1);
+  a->shard = v;
   return 1;
 }
 
-/* "--shard k/n" or "--shard=k/n" at argv[i]: its value (and *used, the
- * words it takes), or NULL. */
-static const char *shard_option(char **argv, int i, int *used) {
-  if (strcmp(argv[i], "--shard") == 0 && argv[i + 1]) { *used = 2; return argv[i + 1]; }
-  if (strncmp(argv[i], "--shard=", 8) == 0) { *used = 1; return argv[i] + 8; }
-  return NULL;
-}
+enum { ARGS_OK, ARGS_USAGE, ARGS_BAD };
 
-/* The shard a job runs: --shard before or after the script (the documented
- * `camdyn study.lua --shard 3/16`), else CAMDYN_SHARD from the environment.
- * After the script the option is taken out of the script's arguments (up to a
- * "--", after which everything is the script's); *nargv receives the rest.
- * Two different shards on one command line are refused. */
-static int find_shard(lua_State *L, char **argv, int argc, int script, char **nargv, int *nargc) {
-  const char *spec = NULL;
-  int n = 0, script_dashes = 0;
-  for (int i = 0; i < argc; i++) {
-    int used = 0;
-    const char *v = NULL;
-    if (i > 0 && i < script) {
-      if ((strcmp(argv[i], "-e") == 0 || strcmp(argv[i], "-l") == 0) && argv[i + 1]) {
-        nargv[n++] = argv[i++];   /* its value is code or a module name, never an option */
-      } else {
-        v = shard_option(argv, i, &used);
+/* The options up to the script, then the script's arguments, from which a
+ * --shard is taken out (up to a "--", after which all is the script's; a
+ * last "--shard" without a value stays too). Prints what is wrong. */
+static int collect_args(int argc, char **argv, struct args *a) {
+  int i;
+  for (i = 1; i < argc; i++) {
+    const char *w = argv[i];
+    int s;
+    if (w[0] != '-') break;                                   /* the script */
+    if (strcmp(w, "-") == 0) { a->script_stdin = 1; break; }  /* stdin as the script */
+    if (strcmp(w, "--") == 0) { i++; break; }                 /* then the script */
+    if ((s = shard_option(argv, &i, a)) != 0) {
+      if (s < 0) return ARGS_BAD;
+    } else if (strcmp(w, "--shard") == 0) {
+      fprintf(stderr, "%s: '%s' needs an argument\n", progname, w);
+      return ARGS_USAGE;
+    } else if (strcmp(w, "-i") == 0) {
+      a->interactive = 1;
+    } else if (strcmp(w, "-v") == 0 || strcmp(w, "--version") == 0) {
+      a->version = 1;
+    } else if (strcmp(w, "-h") == 0 || strcmp(w, "--help") == 0) {
+      a->help = 1;
+    } else if (strcmp(w, "--lesson") == 0) {
+      a->lesson = 1;
+      if (argv[i + 1] && argv[i + 1][0] != '-') a->lesson_name = argv[++i];
+    } else if (strncmp(w, "--lesson=", 9) == 0) {
+      a->lesson = 1;
+      a->lesson_name = w + 9;
+    } else if (w[1] == 'e' || w[1] == 'l') {
+      const char *v = option_value(argv, &i, 2);
+      if (!v) {
+        fprintf(stderr, "%s: '%s' needs an argument\n", progname, w);
+        return ARGS_USAGE;
       }
-    } else if (i > script && !script_dashes) {
-      script_dashes = strcmp(argv[i], "--") == 0;
-      v = shard_option(argv, i, &used);
-    }
-    if (v) {
-      if (spec && strcmp(spec, v) != 0) {
-        fprintf(stderr, "%s: --shard given twice (%s and %s); give one\n", progname, spec, v);
-        return 0;
-      }
-      spec = v;
-      if (i > script) { i += used - 1; continue; }   /* taken out of the script's arguments */
-    }
-    nargv[n++] = argv[i];
-  }
-  nargv[n] = NULL;
-  *nargc = n;
-  if (spec) return set_shard(L, spec, "camdyn --shard");
-  const char *env = getenv("CAMDYN_SHARD");
-  if (env && env[0]) return set_shard(L, env, "CAMDYN_SHARD");
-  return 1;
-}
-
-static int run_options(lua_State *L, char **argv, int script) {
-  for (int i = 1; i < script; i++) {
-    const char *a = argv[i];
-    if (strcmp(a, "--") == 0) break;
-    if (strcmp(a, "--lesson") == 0) {   /* handled by collect_args; skip its name */
-      if (argv[i + 1] == lesson_name && lesson_name) i++;
-      continue;
-    }
-    if (strncmp(a, "--lesson=", 9) == 0) continue;
-    if (strcmp(a, "--shard") == 0) { i++; continue; }   /* read by find_shard */
-    if (a[0] == '-' && (a[1] == 'e' || a[1] == 'l')) {
-      const char *extra = a[2] ? a + 2 : argv[++i];
-      int st;
-      if (a[1] == 'e') {
-        st = run_chunk_status(L, luaL_loadbuffer(L, extra, strlen(extra), "=(command line)"));
-      } else {
-        lua_getglobal(L, "require");
-        lua_pushstring(L, extra);
-        st = cd_app_docall(L, 1, 1);
-        if (st == LUA_OK) lua_setglobal(L, extra);
-        else cd_app_report(L, NULL);
-      }
-      if (st != LUA_OK) return 0;
+      a->run[a->nrun].opt = w[1];
+      a->run[a->nrun++].value = v;
+      a->has_e |= w[1] == 'e';
+    } else {
+      fprintf(stderr, "%s: unrecognized option '%s'\n", progname, w);
+      return ARGS_USAGE;
     }
   }
-  return 1;
-}
-
-/* The global `arg`, as lua5.4 builds it: arg[0] the script, options below. */
-static void create_arg_table(lua_State *L, char **argv, int argc, int script) {
-  int narg = argc - (script + 1);
-  lua_createtable(L, narg, script + 1);
-  for (int i = 0; i < argc; i++) {
-    lua_pushstring(L, argv[i]);
-    lua_rawseti(L, -2, i - script);
+  a->script = i;
+  for (int k = 0; k <= i && k < argc; k++) a->sargv[a->sargc++] = argv[k];
+  int dashes = 0;
+  for (int k = i + 1; k < argc; k++) {
+    int s = dashes ? 0 : shard_option(argv, &k, a);
+    if (s < 0) return ARGS_BAD;
+    if (s == 0) {
+      dashes |= strcmp(argv[k], "--") == 0;
+      a->sargv[a->sargc++] = argv[k];
+    }
   }
-  lua_setglobal(L, "arg");
+  a->sargv[a->sargc] = NULL;
+  return ARGS_OK;
 }
 
-static int run_script(lua_State *L, char **argv, int argc, int script) {
-  const char *fname = argv[script];
-  if (strcmp(fname, "-") == 0 && strcmp(argv[script - 1], "--") != 0) fname = NULL;
-  int status = luaL_loadfile(L, fname);
-  if (status == LUA_OK) {
-    int n = 0;
-    for (int i = script + 1; i < argc; i++, n++) lua_pushstring(L, argv[i]);
-    status = cd_app_docall(L, n, LUA_MULTRET);
-  }
-  if (status != LUA_OK) cd_app_report(L, NULL);
-  return status == LUA_OK;
-}
+/* ------------------------------------------------------------ the state */
 
-/* camdyn as a global, its common units as globals, help(). */
-/* ------------------------------------------------------------ memory */
-
-/* The program's allocator: Lua's own, except that
- * camdyn._fail_allocations(skip [, n]) lets `skip` more allocations that grow
- * memory through and fails the n (default 1) after them, so the suite can
- * show the REPL and everything under it surviving "not enough memory" at any
- * point (issue 13). A shrink or a free always goes through, as Lua needs. */
+#ifdef CAMDYN_TEST_HOOKS
+/* The test build's allocator (CAMDYN_TEST_HOOKS, never in a production
+ * build): Lua's own, except that camdyn._fail_allocations(skip [, n]) lets
+ * `skip` more allocations that grow memory through and fails the n (default
+ * 1) after them, so the suite can show the REPL and everything under it
+ * surviving "not enough memory" at any point (issue 13). A shrink or a free
+ * always goes through, as Lua needs. */
 static lua_Alloc base_alloc;
 static void *base_ud;
 static long fail_skip = 0, fail_left = 0;
 
-static void *app_alloc(void *ud, void *ptr, size_t osize, size_t nsize) {
+static void *test_alloc(void *ud, void *ptr, size_t osize, size_t nsize) {
   (void)ud;
   if (fail_left > 0 && nsize > 0 && (ptr == NULL || nsize > osize)) {
     if (fail_skip > 0) {
@@ -446,10 +247,19 @@ static int l_fail_allocations(lua_State *L) {
   return 0;
 }
 
-static void open_camdyn(lua_State *L) {
-  luaL_requiref(L, "camdyn", cd_luaopen_camdyn, 1);
+static void test_hooks(lua_State *L) {
+  base_alloc = lua_getallocf(L, &base_ud);
+  lua_setallocf(L, test_alloc, NULL);
+  lua_getglobal(L, "camdyn");
   lua_pushcfunction(L, l_fail_allocations);
   lua_setfield(L, -2, "_fail_allocations");
+  lua_pop(L, 1);
+}
+#endif
+
+/* camdyn as a global, its common units as globals, help() and lesson. */
+static void open_camdyn(lua_State *L) {
+  luaL_requiref(L, "camdyn", cd_luaopen_camdyn, 1);
   lua_pop(L, 1);
   static const char setup[] =
     "for _, k in ipairs(camdyn._global_units) do _G[k] = camdyn.units[k] end\n"
@@ -458,72 +268,150 @@ static void open_camdyn(lua_State *L) {
   if (luaL_dostring(L, setup) != LUA_OK) cd_app_report(L, NULL);
 }
 
-/* camdyn.repl.<fn>(arg); arguments: fn as a light userdata, arg. */
-static int repl_call_fn(lua_State *L) {
+/* camdyn._sweep_parse_shard(spec, source), then camdyn._shard = spec (every
+ * camdyn.sweep then runs only that part); argument: the spec and source as
+ * light userdata. Through the registry, as everything the program calls. */
+static int shard_fn(lua_State *L) {
+  const char *spec = lua_touserdata(L, 1), *source = lua_touserdata(L, 2);
+  cd_app_push_module(L, "camdyn");
+  lua_getfield(L, -1, "_sweep_parse_shard");
+  lua_pushstring(L, spec);
+  lua_pushstring(L, source);
+  lua_call(L, 2, 0);
+  lua_pushstring(L, spec);
+  lua_setfield(L, -2, "_shard");
+  return 0;
+}
+
+/* The shard every camdyn.sweep runs: --shard, else CAMDYN_SHARD. */
+static int set_shard(lua_State *L, const char *spec) {
+  const char *source = "camdyn --shard";
+  if (!spec) {
+    spec = getenv("CAMDYN_SHARD");
+    source = "CAMDYN_SHARD";
+  }
+  if (!spec || !spec[0]) return 1;
+  lua_pushcfunction(L, shard_fn);
+  lua_pushlightuserdata(L, (void *)spec);
+  lua_pushlightuserdata(L, (void *)source);
+  if (lua_pcall(L, 2, 0, 0) == LUA_OK) return 1;
+  cd_app_report(L, NULL);
+  return 0;
+}
+
+/* The global `arg`, as lua5.4 builds it: arg[0] the script, options below. */
+static void create_arg_table(lua_State *L, char **argv, int argc, int script) {
+  int narg = argc - (script + 1);
+  lua_createtable(L, narg > 0 ? narg : 0, script + 1);
+  for (int i = 0; i < argc; i++) {
+    lua_pushstring(L, argv[i]);
+    lua_rawseti(L, -2, i - script);
+  }
+  lua_setglobal(L, "arg");
+}
+
+/* ------------------------------------------------------------ what to run */
+
+static int report_status(lua_State *L, int status) {
+  if (status != LUA_OK) cd_app_report(L, NULL);
+  return status == LUA_OK;
+}
+
+static int dochunk(lua_State *L, int status) {
+  if (status == LUA_OK) status = cd_app_docall(L, 0, 0);
+  return report_status(L, status);
+}
+
+/* -e and -l, in the order given. */
+static int run_options(lua_State *L, const struct args *a) {
+  for (int i = 0; i < a->nrun; i++) {
+    const char *v = a->run[i].value;
+    if (a->run[i].opt == 'e') {
+      if (!dochunk(L, luaL_loadbuffer(L, v, strlen(v), "=(command line)"))) return 0;
+    } else {
+      lua_getglobal(L, "require");
+      lua_pushstring(L, v);
+      if (!report_status(L, cd_app_docall(L, 1, 1))) return 0;
+      lua_setglobal(L, v);
+    }
+  }
+  return 1;
+}
+
+static int run_script(lua_State *L, const struct args *a) {
+  int status = luaL_loadfile(L, a->script_stdin ? NULL : a->sargv[a->script]);
+  if (status == LUA_OK) {
+    int n = 0;
+    for (int i = a->script + 1; i < a->sargc; i++, n++) lua_pushstring(L, a->sargv[i]);
+    status = cd_app_docall(L, n, LUA_MULTRET);
+  }
+  return report_status(L, status);
+}
+
+/* camdyn.repl.<fn>(arg) (snapshot, loaded) or camdyn.lesson.start(arg);
+ * arguments: fn as a light userdata, arg. */
+static int app_call_fn(lua_State *L) {
   const char *fn = lua_touserdata(L, 1);
-  cd_app_push_module(L, "camdyn.repl");
-  lua_getfield(L, -1, fn);
+  if (strcmp(fn, "lesson") == 0) {
+    cd_app_push_module(L, "camdyn");
+    lua_getfield(L, -1, "lesson");
+    lua_getfield(L, -1, "start");
+  } else {
+    cd_app_push_module(L, "camdyn.repl");
+    lua_getfield(L, -1, fn);
+  }
   lua_pushvalue(L, 2);
   lua_call(L, 1, 0);
   return 0;
 }
 
-/* Calls camdyn.repl.<fn>(arg); failures are reported, never fatal. */
-static void repl_call(lua_State *L, const char *fn, const char *arg) {
-  lua_pushcfunction(L, repl_call_fn);
+/* Calls it like an entry; failures are reported. */
+static int app_call(lua_State *L, const char *fn, const char *arg) {
+  lua_pushcfunction(L, app_call_fn);
   lua_pushlightuserdata(L, (void *)fn);
   if (arg) lua_pushstring(L, arg); else lua_pushnil(L);
-  if (cd_app_docall(L, 2, 0) != LUA_OK) cd_app_report(L, NULL);
+  return report_status(L, cd_app_docall(L, 2, 0));
 }
 
 static int pmain(lua_State *L) {
   int argc = (int)lua_tointeger(L, 1);
   char **argv = lua_touserdata(L, 2);
-  int flags = 0, bad = 0;
-  int script = collect_args(argv, &flags, &bad);
-  if (script < 0) {
-    const char *a = argv[bad];
-    if (((a[1] == 'e' || a[1] == 'l') && a[2] == '\0') || strcmp(a, "--shard") == 0)
-      fprintf(stderr, "%s: '%s' needs an argument\n", progname, a);
-    else
-      fprintf(stderr, "%s: unrecognized option '%s'\n", progname, a);
-    print_usage(stderr);
-    lua_pushboolean(L, 0);
-    return 1;
+  struct args a;
+  memset(&a, 0, sizeof a);
+  a.run = lua_newuserdatauv(L, sizeof *a.run * (size_t)argc, 0);
+  a.sargv = lua_newuserdatauv(L, sizeof(char *) * ((size_t)argc + 1), 0);
+  int st = collect_args(argc, argv, &a);
+  if (st != ARGS_OK) {
+    if (st == ARGS_USAGE) print_usage(stderr);
+    return 0;
   }
-  if (flags & HAS_H) {
+  if (a.help) {
     print_usage(stdout);
     lua_pushboolean(L, 1);
     return 1;
   }
+  int has_script = a.script < argc;
   luaL_checkversion(L);
   luaL_openlibs(L);
-  track_coroutines(L);
+  cd_sigint_init(L);   /* before any user code: its coroutines inherit the hook */
   open_camdyn(L);
-  /* the script's arguments without a --shard after the script's name */
-  char **sargv = lua_newuserdatauv(L, sizeof(char *) * ((size_t)argc + 1), 0);
-  int sargc;
-  if (!find_shard(L, argv, argc, script, sargv, &sargc)) { lua_pushboolean(L, 0); return 1; }
-  create_arg_table(L, sargv, sargc, script < argc ? script : 0);
-  if ((flags & HAS_V) && !(flags & HAS_I)) print_version();
-  if (!run_options(L, argv, script)) { lua_pushboolean(L, 0); return 1; }
-  int announce = (flags & HAS_I) && script < argc;
-  if (announce) repl_call(L, "snapshot", NULL);
-  if (script < argc && !run_script(L, sargv, sargc, script)) { lua_pushboolean(L, 0); return 1; }
-  if (flags & HAS_LESSON) {   /* a lesson: the REPL, even on a pipe (scripted answers) */
-    if (announce) repl_call(L, "loaded", argv[script]);
-    if (!start_lesson(L)) { lua_pushboolean(L, 0); return 1; }
+#ifdef CAMDYN_TEST_HOOKS
+  test_hooks(L);
+#endif
+  if (!set_shard(L, a.shard)) return 0;
+  create_arg_table(L, a.sargv, a.sargc, has_script ? a.script : 0);
+  if (a.version && !a.interactive) print_version();
+  if (!run_options(L, &a)) return 0;
+  int announce = a.interactive && has_script;
+  if (announce && !app_call(L, "snapshot", NULL)) return 0;
+  if (has_script && !run_script(L, &a)) return 0;
+  if (a.lesson || a.interactive) {   /* a lesson: the REPL, even on a pipe (scripted answers) */
+    if (announce && !app_call(L, "loaded", argv[a.script])) return 0;
+    if (a.lesson && !app_call(L, "lesson", a.lesson_name)) return 0;
     cd_repl(L);
-  } else if (flags & HAS_I) {
-    if (announce) repl_call(L, "loaded", argv[script]);
-    cd_repl(L);
-  } else if (script >= argc && !(flags & (HAS_E | HAS_V))) {
-    if (isatty(0)) {
-      cd_repl(L);
-    } else {
-      int st = luaL_loadfile(L, NULL);
-      if (run_chunk_status(L, st) != LUA_OK) { lua_pushboolean(L, 0); return 1; }
-    }
+  } else if (!has_script && !a.has_e && !a.version) {
+    if (isatty(0)) cd_repl(L);
+    else if (!dochunk(L, luaL_loadfile(L, NULL))) return 0;
   }
   lua_pushboolean(L, 1);
   return 1;
@@ -536,10 +424,6 @@ int main(int argc, char **argv) {
   }
   cd_init();   /* before anything can reach GSL, whose default error handler aborts */
   lua_State *L = luaL_newstate();
-  if (L) {
-    base_alloc = lua_getallocf(L, &base_ud);
-    lua_setallocf(L, app_alloc, NULL);
-  }
   if (!L) {
     fprintf(stderr, "%s: cannot create state: not enough memory\n", progname);
     return EXIT_FAILURE;
@@ -548,8 +432,8 @@ int main(int argc, char **argv) {
   lua_pushinteger(L, argc);
   lua_pushlightuserdata(L, argv);
   int status = lua_pcall(L, 2, 1, 0);
-  int ok = lua_toboolean(L, -1);
+  int ok = status == LUA_OK && lua_toboolean(L, -1);
   if (status != LUA_OK) cd_app_report(L, NULL);
   lua_close(L);
-  return (ok && status == LUA_OK) ? EXIT_SUCCESS : EXIT_FAILURE;
+  return ok ? EXIT_SUCCESS : EXIT_FAILURE;
 }

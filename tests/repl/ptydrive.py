@@ -1,8 +1,8 @@
 """ptydrive: runs camdyn on a real pseudo-terminal and talks to it, for the
 REPL tests. send() types, expect() waits for a pattern (ANSI escapes removed)."""
-import os, pty, re, select, signal, sys, time
+import os, pty, re, select, signal, subprocess, sys, time
 
-ANSI = re.compile(r"\x1b\[[0-9;?]*[A-Za-z]|\x1b[()][A-Z0-9]|\x1b[=>]|\r")
+ANSI = re.compile(r"\x1b\[[0-9;?]*[A-Za-z]|\x1b[()][A-Z0-9]|\x1b[=>]|\r|\x07")
 
 
 class Session:
@@ -79,9 +79,29 @@ class Session:
                 self._read(0.1)
             os.kill(self.pid, signal.SIGKILL)
             os.waitpid(self.pid, 0)
-            raise AssertionError("camdyn did not exit on Ctrl-D")
+            raise AssertionError("camdyn did not exit on Ctrl-D; the screen ends %r" % self.buf[-160:])
         finally:
             os.close(self.fd)
+
+
+def line_editor(exe):
+    """The program's line editor, as `camdyn -v` names it ("GNU readline 8.2",
+    "libedit (readline compatibility)", "plain line input")."""
+    out = subprocess.run([exe, "-v"], capture_output=True, text=True, timeout=30).stdout
+    m = re.search(r"^line editor: (.*)$", out, re.M)
+    return m.group(1) if m else "?"
+
+
+def readline_version(exe):
+    """(major, minor) of GNU readline, or None for another line editor."""
+    m = re.match(r"GNU readline (\d+)\.(\d+)", line_editor(exe))
+    return (int(m.group(1)), int(m.group(2))) if m else None
+
+
+def skip(reason):
+    """Ends the test program as skipped (CTest's SKIP_RETURN_CODE 77)."""
+    print("SKIP: " + reason)
+    sys.exit(77)
 
 
 class Tests:

@@ -3,10 +3,12 @@ results print, while an error is reported, in a __len of auto-print, in a
 storm after an interrupted run), Ctrl-C typed ahead of more keys and inside a
 bracketed paste, Ctrl-C in coroutines, history entries with "#<digits>"
 lines, running out of memory. Each of these killed, hung or cut the session
-before its fix."""
+before its fix. The "readline" group holds what only GNU readline has (vi
+mode from an inputrc, bracketed paste, its Page Up/Down): on another line
+editor it is skipped."""
 import os, signal, sys, tempfile, time
 sys.path.insert(0, os.path.dirname(__file__))
-from ptydrive import Session, Tests
+from ptydrive import Session, Tests, line_editor, readline_version, skip
 
 EXE = sys.argv[1]
 STATE = tempfile.mkdtemp(prefix="camdyn-replsafety-")
@@ -298,22 +300,108 @@ def the_repl_survives_running_out_of_memory():
     still_alive(s, "completion out of memory", tries=3)
     s.close()
 
+def browsing_edits_keep_the_history_right():
+    # issue 22: readline 8.3.1 with camdyn's old wrappers of readline's
+    # internals overwrote b2 = 22 in memory (Up, Up showed a1 = 11) and the
+    # file lacked the b2 = 2 that was run. Whatever an editor does with edits
+    # over recalled lines, Up walks back through what was run and the file
+    # says what was run. " --mark" shows which line Up, Up recalled.
+    up, down, bs = "\x1b[A", "\x1b[B", "\x7f"
+    state = tempfile.mkdtemp(prefix="camdyn-browse-")
+    env = {"XDG_STATE_HOME": state, "HOME": state, "NO_COLOR": "1"}
+    s = Session(EXE, env=env); s.expect(r"> $")
+    s.send("a1 = 11\n"); s.expect(P); s.send("b2 = 22\n"); s.expect(P)
+    for k in (up, bs, up, down):
+        s.send(k); time.sleep(0.1)
+    s.send("\r"); s.expect(P)
+    for k in (up, up):
+        s.send(k); time.sleep(0.1)
+    s.send("\x05 --mark\r"); s.expect(P)
+    s.close()
+    with open(os.path.join(state, "camdyn", "history")) as f:
+        got = [l for l in f.read().split("\n")[1:] if l]
+    assert got[:2] == ["a1 = 11", "b2 = 22"] and len(got) in (3, 4), got
+    ran = got[:-1]          # what Enter ran after Up, Backspace, Up, Down: "b2 = 2", or nothing new
+    assert ran[2:] in ([], ["b2 = 2"]), got
+    assert got[-1] == ran[-2] + " --mark", ("Up, Up recalled %r, not %r" % (got[-1], ran[-2]), got)
+    if readline_version(EXE):   # readline keeps the edit through Up, Down: the issue's case exactly
+        assert got == ["a1 = 11", "b2 = 22", "b2 = 2", "b2 = 22 --mark"], got
+
+
+def ctrl_c_stops_code_in_coroutines_of_every_kind():
+    # the standard library's coroutine.resume and coroutine.wrap, not
+    # camdyn's replacements (issue 22): every coroutine inherits the main
+    # thread's hook, whether it loops at once, after a yield, inside another
+    # coroutine, or runs a simulation
+    s = session()
+    s.send("print(debug.getupvalue(coroutine.resume, 1), debug.getupvalue(coroutine.wrap, 1))\n")
+    out = s.expect(P)
+    assert "\nnil\n" in out.replace("\r", "").replace("\t", ""), out
+    s.send("co = coroutine.create(function() coroutine.yield(1) while true do end end)\n"); s.expect(P)
+    s.send("coroutine.resume(co)\n"); s.expect(P)
+    for code in ("coroutine.resume(co)",                                              # loops after a yield
+                 "coroutine.wrap(function() coroutine.wrap(function() while true do end end)() end)()",
+                 "coroutine.wrap(function() local t = {} for i = 1, 1e12 do t[i % 7] = i end end)()"):
+        s.send(code + "\n")
+        s.drain(0.5)
+        s.send("\x03"); out = s.expect(P, timeout=10)
+        assert "interrupted" in out, (code, out)
+    s.send("cam = camdyn.cam.eccentric{radius = 20*mm, eccentricity = 5*mm}\n"); s.expect(P)
+    s.send("train = camdyn.valvetrain{cam = cam, cam_inertia = 1e-3, tappet_mass = 0.08, "
+           "rocker = {l1 = 30*mm, l2 = 45*mm}, valve_mass = 0.1, spring = {stiffness = 3e4, preload = 8*mm}}\n")
+    s.expect(P)
+    s.send("coroutine.wrap(function() return train:run{torque = 0, omega0 = 300, t_end = 2000, step = 1e-3, "
+           "rtol = 1e-12, atol = 1e-12, max_steps = 1e9} end)()\n")
+    s.drain(0.8)
+    s.send("\x03"); out = s.expect(P, timeout=20)
+    assert "interrupted" in out, out
+    s.send("coroutine.wrap(function() return camdyn.sweep{model = train, vary = {speed = camdyn.range(100, 300, 4000)}, "
+           "run = {revolutions = 200}, measure = {'max:valve.z'}} end)()\n")
+    s.drain(1.0)
+    s.send("\x03"); out = s.expect(P, timeout=20)
+    still_alive(s, "after Ctrl-C in coroutines")
+    s.close()
+
+
+def a_users_inputrc_binding_of_ctrl_caret_wins():
+    # camdyn once bound C-^ in every keymap at every line (its Ctrl-C key);
+    # now its cancel key lives in a keymap of its own, set for that one key
+    state = tempfile.mkdtemp(prefix="camdyn-inputrc-")
+    with open(os.path.join(state, "inputrc"), "w") as f:
+        f.write('"\\C-^": " -- hat"\n')
+    env = {"XDG_STATE_HOME": state, "HOME": state, "NO_COLOR": "1", "INPUTRC": os.path.join(state, "inputrc")}
+    s = Session(EXE, env=env); s.expect(r"> $")
+    s.send("print(1)\x1e\n"); s.expect(P)
+    s.send("junk junk"); time.sleep(0.2); s.send("\x03"); s.expect(r"> $")   # Ctrl-C still cancels
+    s.send("print(2)\x1e\n"); out = s.expect(P)
+    assert "\n2\n" in out.replace("\r", "") and "syntax" not in out, out
+    s.close()
+    with open(os.path.join(state, "camdyn", "history")) as f:
+        got = [l for l in f.read().split("\n")[1:] if l]
+    assert got == ["print(1) -- hat", "print(2) -- hat"], got
+
 
 # Groups, each its own CTest entry so that none runs long (test_repl_safety.py
 # EXE [group ...]; no group: all of them).
 GROUPS = {
     "ctrl_c": (ctrl_c_while_results_print, ctrl_c_while_an_error_is_reported,
                a_ctrl_c_storm_after_an_interrupted_run, ctrl_c_typed_before_more_keys_is_taken_first,
-               ctrl_c_ends_a_bracketed_paste, ctrl_c_stops_a_loop_in_a_coroutine),
+               ctrl_c_stops_a_loop_in_a_coroutine, ctrl_c_stops_code_in_coroutines_of_every_kind),
     "exit": (a_ctrl_c_storm_as_the_session_ends,),
-    "history": (a_script_that_replaces_require_and_camdyn, browsing_history_while_editing,
-                recalled_lines_edit_undo_and_keep_history, an_incremental_search_that_runs_off_the_history,
-                vi_motions_over_a_cut_multibyte_character,
+    "history": (a_script_that_replaces_require_and_camdyn, browsing_edits_keep_the_history_right,
                 history_keeps_lines_that_look_like_timestamps),
+    "readline": (browsing_history_while_editing, recalled_lines_edit_undo_and_keep_history,
+                 an_incremental_search_that_runs_off_the_history, vi_motions_over_a_cut_multibyte_character,
+                 ctrl_c_ends_a_bracketed_paste, a_users_inputrc_binding_of_ctrl_caret_wins),
     "oom": (the_repl_survives_running_out_of_memory,),
 }
+groups = sys.argv[2:] or list(GROUPS)
+if groups == ["readline"] and not readline_version(EXE):
+    skip("GNU readline's keys, vi mode and bracketed paste: this camdyn has %s" % line_editor(EXE))
 t = Tests()
-for group in sys.argv[2:] or list(GROUPS):
+for group in groups:
+    if group == "readline" and not readline_version(EXE):
+        continue
     for fn in GROUPS[group]:
         t.run(fn)
 t.done()
