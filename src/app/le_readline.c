@@ -286,7 +286,9 @@ static char **attempt_completion(const char *text, int start, int end) {
   rl_attempted_completion_over = 1;
   rl_completion_append_character = '\0';
   free_candidates();
-  char *before = rl_copy_text(0, start);   /* (libedit's rl_line_buffer may lag behind its line) */
+  /* (libedit's rl_copy_text copies a byte short; both keep rl_line_buffer) */
+  size_t n = rl_line_buffer ? strlen(rl_line_buffer) : 0;
+  char *before = strndup(rl_line_buffer ? rl_line_buffer : "", start < 0 ? 0 : (size_t)start < n ? (size_t)start : n);
   (void)end;
   if (before) candidates = completer(before, text);
   free(before);

@@ -1,6 +1,6 @@
 """ptydrive: runs camdyn on a real pseudo-terminal and talks to it, for the
 REPL tests. send() types, expect() waits for a pattern (ANSI escapes removed)."""
-import os, pty, re, select, signal, subprocess, sys, time
+import os, pty, re, select, signal, subprocess, sys, termios, time
 
 ANSI = re.compile(r"\x1b\[[0-9;?]*[A-Za-z]|\x1b[()][A-Z0-9]|\x1b[=>]|\r|\x07")
 
@@ -43,6 +43,8 @@ class Session:
             if m:
                 text = self.buf[self.seen:m.end()]
                 self.seen = m.end()
+                if text.endswith("> "):
+                    self._editing()
                 return text
             left = end - time.time()
             if left <= 0 or self._read(min(left, 0.2)) is None:
@@ -50,6 +52,21 @@ class Session:
                 if m:
                     continue
                 raise AssertionError("timed out waiting for %r; got:\n%s" % (pattern, self.buf[self.seen:]))
+
+    def _editing(self, wait=0.2):
+        """At a prompt: waits (a little) until the line editor has taken the
+        terminal out of canonical mode, as a person never types in the
+        moment between (libedit shows its prompt just before: keys typed
+        then are echoed twice and a Ctrl-D becomes a NUL). The plain line
+        editor never does: it waits the whole 0.2 s."""
+        end = time.time() + wait
+        while time.time() < end:
+            try:
+                if not termios.tcgetattr(self.fd)[3] & termios.ICANON:
+                    return
+            except termios.error:
+                return
+            time.sleep(0.002)
 
     def drain(self, quiet=0.3):
         """Reads until nothing arrives for `quiet` seconds; returns the new text."""
