@@ -305,7 +305,9 @@ def browsing_edits_keep_the_history_right():
     # internals overwrote b2 = 22 in memory (Up, Up showed a1 = 11) and the
     # file lacked the b2 = 2 that was run. Whatever an editor does with edits
     # over recalled lines, Up walks back through what was run and the file
-    # says what was run. " --mark" shows which line Up, Up recalled.
+    # says what was run. The line Up, Up recalls is made a comment ("--"
+    # before it) so that it runs nothing and the file shows which it was;
+    # print(b2) then shows what the Enter ran.
     up, down, bs = "\x1b[A", "\x1b[B", "\x7f"
     state = tempfile.mkdtemp(prefix="camdyn-browse-")
     env = {"XDG_STATE_HOME": state, "HOME": state, "NO_COLOR": "1"}
@@ -316,16 +318,18 @@ def browsing_edits_keep_the_history_right():
     s.send("\r"); s.expect(P)
     for k in (up, up):
         s.send(k); time.sleep(0.1)
-    s.send("\x05 --mark\r"); s.expect(P)
+    s.send("\x01--\r"); s.expect(P)
+    s.send("print(b2)\n"); out = s.expect(P).replace("\r", "")
     s.close()
+    ran_b2_2 = "\n2\n" in out
+    assert ran_b2_2 or "\n22\n" in out, out
     with open(os.path.join(state, "camdyn", "history")) as f:
         got = [l for l in f.read().split("\n")[1:] if l]
-    assert got[:2] == ["a1 = 11", "b2 = 22"] and len(got) in (3, 4), got
-    ran = got[:-1]          # what Enter ran after Up, Backspace, Up, Down: "b2 = 2", or nothing new
-    assert ran[2:] in ([], ["b2 = 2"]), got
-    assert got[-1] == ran[-2] + " --mark", ("Up, Up recalled %r, not %r" % (got[-1], ran[-2]), got)
+    ran = ["a1 = 11", "b2 = 22"] + (["b2 = 2"] if ran_b2_2 else [])
+    assert got == ran + ["--" + ran[-2], "print(b2)"], \
+        "ran %r; the file says %r (Up, Up must recall %r)" % (ran, got, ran[-2])
     if readline_version(EXE):   # readline keeps the edit through Up, Down: the case exactly
-        assert got == ["a1 = 11", "b2 = 22", "b2 = 2", "b2 = 22 --mark"], got
+        assert ran_b2_2, "readline ran b2 = 22, not the edited b2 = 2: %r" % got
 
 
 def ctrl_c_stops_code_in_coroutines_of_every_kind():
