@@ -19,6 +19,7 @@
 #include <errno.h>
 #include <fcntl.h>
 #include <limits.h>
+#include <locale.h>
 #include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -147,6 +148,26 @@ static int read_char(void) {
     out_wc = L'?';
     return 0;
   }
+}
+
+/* The editor's copy of a history entry: each byte of a sequence that is not
+ * a character (an entry of an old history file) as '?', as read_char does. */
+static char *whole_chars(const char *s) {
+  char *out = strdup(s);
+  if (!out || MB_CUR_MAX == 1) return out;
+  size_t n = strlen(out);
+  mbstate_t st;
+  memset(&st, 0, sizeof st);
+  for (size_t i = 0; i < n;) {
+    size_t r = mbrtowc(NULL, out + i, n - i, &st);
+    if (r == (size_t)-1 || r == (size_t)-2) {
+      out[i++] = '?';
+      memset(&st, 0, sizeof st);
+    } else {
+      i += r ? r : 1;
+    }
+  }
+  return out;
 }
 
 /* ------------------------------------------------------------ Ctrl-C */
@@ -302,6 +323,7 @@ static char **attempt_completion(const char *text, int start, int end) {
 #define WORD_BREAKS " \t\n\"\\'><=;+-*/%^~#{}()[],&|"
 
 void cd_le_open(cd_le_completer complete) {
+  setlocale(LC_CTYPE, "");   /* as readline sets it at its first line; libedit reads characters by it */
   rl_readline_name = "camdyn";
   rl_catch_signals = 0;      /* interrupt.c has SIGINT */
   rl_catch_sigwinch = 0;     /* on_sigwinch below */
@@ -349,7 +371,11 @@ void cd_le_close(void) {
   sigaction(SIGWINCH, &old_winch, NULL);
 }
 
-void cd_le_history_add(const char *entry) { add_history(entry); }
+void cd_le_history_add(const char *entry) {
+  char *e = whole_chars(entry);
+  if (e) add_history(e);
+  free(e);
+}
 
 const char *cd_le_name(void) {
 #ifdef CAMDYN_LIBEDIT

@@ -160,8 +160,8 @@ def vi_session(history=()):
     """A session in vi mode (an inputrc of its own), on a history of its own."""
     state = tempfile.mkdtemp(prefix="camdyn-vi-")
     os.makedirs(os.path.join(state, "camdyn"))
-    with open(os.path.join(state, "camdyn", "history"), "w") as f:
-        f.write("#camdyn history 2\n" + "".join(h + "\n" for h in history))
+    with open(os.path.join(state, "camdyn", "history"), "wb") as f:
+        f.write(b"#camdyn history 2\n" + b"".join((h if isinstance(h, bytes) else h.encode()) + b"\n" for h in history))
     with open(os.path.join(state, "inputrc"), "w") as f:
         f.write("set editing-mode vi\n")
     env = {"XDG_STATE_HOME": state, "HOME": state, "NO_COLOR": "1", "INPUTRC": os.path.join(state, "inputrc")}
@@ -188,11 +188,17 @@ def an_incremental_search_that_runs_off_the_history():
 
 
 def vi_motions_over_a_cut_multibyte_character():
-    # readline 8.2's vi word motions looped for ever (SIGINT blocked: the REPL
-    # hung for good) on a line ending in a cut UTF-8 sequence: a forward move
-    # stepped back to the last character's start (src/app/repl.c,
-    # _rl_forward_char_internal). Found by make fuzz-repl, seed 8088.
-    s = vi_session()
+    # readline 8.2's and 8.3's vi word motions loop for ever (SIGINT blocked:
+    # the REPL hung for good) on a line ending in a cut UTF-8 sequence: a
+    # forward move steps back to the last character's start. Found by make
+    # fuzz-repl, seed 8088. camdyn hands readline whole characters only (a
+    # cut sequence's bytes become '?'), typed or recalled from an old file.
+    s = vi_session([b"++\xf0\xb3"])
+    os.write(s.fd, b"\x1bk")   # the entry from the file (ESC alone: not a meta key)
+    time.sleep(0.3)
+    os.write(s.fd, b"0e")
+    time.sleep(0.3)
+    s.send("\x1bSprint('ok' .. 2)\n"); s.expect(r"ok2\n> $", timeout=10)
     for motion in (b"0e", b"0ee", b"0w", b"0dw", b"0E", b"0cwx"):
         os.write(s.fd, b"\x1b[200~++\xf0\xb3\x1b[201~\x1b" + motion)
         time.sleep(0.2)
