@@ -8,9 +8,9 @@ CMAKE      ?= cmake
 PYTHON3    ?= python3
 JOBS       ?= $(shell nproc 2>/dev/null || echo 2)
 # Debian 12 packages the build, the tests and the plots need.
-DEB_PKGS   := cmake gcc make pkg-config liblua5.4-dev lua5.4 libreadline-dev libgsl-dev gnuplot-nox python3 groff-base parallel luarocks lcov valgrind
+DEB_PKGS   := cmake gcc make pkg-config liblua5.4-dev lua5.4 libreadline-dev libedit-dev libgsl-dev gnuplot-nox python3 groff-base parallel luarocks lcov valgrind
 
-.PHONY: all deps build run test asan fuzz fuzz-repl tsan valgrind coverage install clean bench
+.PHONY: all deps build run test asan fuzz fuzz-repl repl-readline tsan valgrind coverage install clean bench
 
 all: build
 
@@ -56,12 +56,25 @@ fuzz: deps
 
 # The REPL's input fuzzer (tests/repl/test_repl_fuzz.py) for SECONDS (default
 # 600) under ASan + UBSan through a pseudo-terminal: random keys, Ctrl-C
-# storms during runs and sweeps, pasted megabytes; SEED=n replays a stream.
+# storms during runs and sweeps, pasted megabytes; SEED=n replays a stream;
+# EDITOR=libedit fuzzes the libedit program instead of readline's.
+FUZZ_EXE = $(if $(filter libedit,$(EDITOR)),$(ASAN_BUILD)/tests/camdyn_libedit,$(ASAN_BUILD)/camdyn)
 fuzz-repl: deps
 	$(CMAKE) -S . -B $(ASAN_BUILD) -DCMAKE_BUILD_TYPE=Debug -DCAMDYN_SANITIZE=ON
 	$(CMAKE) --build $(ASAN_BUILD) -j$(JOBS)
-	ASAN_OPTIONS=detect_leaks=1 $(PYTHON3) tests/repl/test_repl_fuzz.py ./$(ASAN_BUILD)/camdyn \
+	ASAN_OPTIONS=detect_leaks=1 $(PYTHON3) tests/repl/test_repl_fuzz.py ./$(FUZZ_EXE) \
 	  --seconds $(or $(SECONDS),600) $(if $(SEED),--seed $(SEED),)
+
+# The REPL's pty tests against another GNU readline built from its sources
+# into READLINE_PREFIX (./configure --prefix=...; make install), in build-rl/:
+# make repl-readline READLINE_PREFIX=$$HOME/rl/8.3 (docs/manual.md, "The line editor").
+repl-readline: deps
+	@test -n "$(READLINE_PREFIX)" || { echo "make repl-readline READLINE_PREFIX=<readline's install prefix>"; exit 1; }
+	$(CMAKE) -S . -B build-rl -DCMAKE_BUILD_TYPE=RelWithDebInfo -DREADLINE_INCLUDE_DIR=$(READLINE_PREFIX)/include \
+	  -DREADLINE_LIB=$(READLINE_PREFIX)/lib/libreadline.so -DCMAKE_BUILD_RPATH=$(READLINE_PREFIX)/lib
+	$(CMAKE) --build build-rl -j$(JOBS)
+	./build-rl/camdyn -v
+	ctest --test-dir build-rl -j$(JOBS) --output-on-failure -R 'repl|lesson|tutorial|program' -E libedit
 
 # ThreadSanitizer: the sweep tests (threads, Ctrl-C in the middle, failing points).
 tsan: deps
@@ -104,4 +117,4 @@ install: build
 	$(CMAKE) --install $(BUILD)
 
 clean:
-	rm -rf $(BUILD) $(ASAN_BUILD) $(TSAN_BUILD) $(COV_BUILD)
+	rm -rf $(BUILD) $(ASAN_BUILD) $(TSAN_BUILD) $(COV_BUILD) build-rl

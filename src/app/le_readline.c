@@ -176,9 +176,15 @@ static char *whole_chars(const char *s) {
 /* libedit's el_gets returns at once when its input function reports the
  * end of input, whatever it was reading (a search, an argument): the line
  * is over and the next one starts clean. */
+static wint_t keys_out[2];   /* the last two characters handed out: the Tab and the one before (line_before) */
+
 static int getc_fn(FILE *stream) {
   (void)stream;
-  return read_char() < 0 ? EOF : (int)out_wc;
+  keys_out[0] = keys_out[1];
+  keys_out[1] = 0;
+  if (read_char() < 0) return EOF;
+  keys_out[1] = (wint_t)out_wc;
+  return (int)out_wc;
 }
 
 static void line_begin(void) { out_n = out_i = 0; }
@@ -302,15 +308,45 @@ static char *generator(const char *text, int state) {
   return strdup(candidates[next_candidate++]);
 }
 
+/* The line up to the word being completed, malloc'ed. libedit 3.1's
+ * rl_line_buffer can point into a buffer libedit has reallocated (ASan:
+ * heap-use-after-free, make fuzz-repl EDITOR=libedit), and its
+ * rl_copy_text(from, to) gives one byte less than asked (strlcpy with the
+ * length; nothing at all, unterminated, for an empty copy): the whole line
+ * is asked for and cut at the word, right with or without that bug except
+ * for an empty word at the end of the line (a Tab right after a quote),
+ * whose last byte it misses: a word-break character, so the key typed just
+ * before the Tab if that is one. */
+#define WORD_BREAKS " \t\n\"\\'><=;+-*/%^~#{}()[],&|"
+static char *line_before(int start) {
+  if (start < 0) start = 0;
+#ifdef CAMDYN_LIBEDIT
+  if (rl_end <= 0) return strdup("");
+  char *line = rl_copy_text(0, rl_end);
+  size_t n = line ? strlen(line) : 0;
+  if (line && (size_t)start < n) line[start] = '\0';
+  wint_t k = keys_out[0];
+  if (line && start == rl_end && n + 1 == (size_t)rl_end && k > 0 && k < 128 && strchr(WORD_BREAKS, (int)k)) {
+    char *p = realloc(line, n + 2);
+    if (p) {
+      p[n] = (char)k;
+      p[n + 1] = '\0';
+      line = p;
+    }
+  }
+  return line;
+#else
+  return rl_copy_text(0, start);
+#endif
+}
+
 /* Never falls back to file names; appends nothing after a match. */
 static char **attempt_completion(const char *text, int start, int end) {
+  (void)end;
   rl_attempted_completion_over = 1;
   rl_completion_append_character = '\0';
   free_candidates();
-  /* (libedit's rl_copy_text copies a byte short; both keep rl_line_buffer) */
-  size_t n = rl_line_buffer ? strlen(rl_line_buffer) : 0;
-  char *before = strndup(rl_line_buffer ? rl_line_buffer : "", start < 0 ? 0 : (size_t)start < n ? (size_t)start : n);
-  (void)end;
+  char *before = line_before(start);
   if (before) candidates = completer(before, text);
   free(before);
   char **m = candidates ? rl_completion_matches(text, generator) : NULL;
@@ -320,7 +356,6 @@ static char **attempt_completion(const char *text, int start, int end) {
 
 /* ------------------------------------------------------------ the interface */
 
-#define WORD_BREAKS " \t\n\"\\'><=;+-*/%^~#{}()[],&|"
 
 void cd_le_open(cd_le_completer complete) {
   setlocale(LC_CTYPE, "");   /* as readline sets it at its first line; libedit reads characters by it */

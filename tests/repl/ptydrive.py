@@ -5,11 +5,41 @@ import os, pty, re, select, signal, subprocess, sys, termios, time
 ANSI = re.compile(r"\x1b\[[0-9;?]*[A-Za-z]|\x1b[()][A-Z0-9]|\x1b[=>]|\r|\x07")
 
 
+SUPP = os.path.join(os.path.dirname(os.path.abspath(__file__)), "supp")
+
+
+def sanitizer_env(program, env=None):
+    """ASAN_OPTIONS and LSAN_OPTIONS (from env or os.environ) with the
+    suppressions of the program's line editor, tests/repl/supp/<name>.asan
+    and .lsan: the bugs of that library and version, each with its reason
+    (a build without sanitizers ignores them)."""
+    env = dict(os.environ if env is None else env)
+    name = line_editor(program)
+    m = re.match(r"GNU readline (\d+\.\d+)", name)
+    base = "readline-" + m.group(1) if m else "libedit" if name.startswith("libedit") else None
+    out = {}
+    for var, ext in (("ASAN_OPTIONS", "asan"), ("LSAN_OPTIONS", "lsan")):
+        path = os.path.join(SUPP, "%s.%s" % (base, ext)) if base else None
+        if path and os.path.exists(path):
+            out[var] = env.get(var, "") + ":suppressions=" + path
+    return out
+
+
+_supp_cache = {}
+
+
 class Session:
-    def __init__(self, exe, args=(), env=None, cols=100):
+    def __init__(self, exe, args=(), env=None, cols=100, program=None):
+        """Runs exe on a new pseudo-terminal; program (default exe) is the
+        camdyn it runs, whose line editor's suppressions apply."""
+        program = program or exe
+        if program not in _supp_cache:
+            _supp_cache[program] = sanitizer_env(program)
+        supp = _supp_cache[program]
         self.pid, self.fd = pty.fork()
         if self.pid == 0:
             e = dict(os.environ)
+            e.update(supp)
             e.update(env or {})
             e["TERM"] = "xterm"
             e["COLUMNS"] = str(cols)

@@ -13,7 +13,7 @@ terminals send a paste, bracketed) at a fresh prompt and run (paste_megabyte). A
 the last bytes sent, so `--seed S` replays it."""
 import argparse, os, random, re, signal, sys, tempfile, time
 sys.path.insert(0, os.path.dirname(__file__))
-from ptydrive import Session
+from ptydrive import Session, line_editor, sanitizer_env
 
 ap = argparse.ArgumentParser()
 ap.add_argument("exe")
@@ -24,15 +24,15 @@ args = ap.parse_args()
 SEED = args.seed if args.seed is not None else random.SystemRandom().randrange(1 << 31)
 rng = random.Random(SEED)
 STATE = tempfile.mkdtemp(prefix="camdyn-replfuzz-")
+# the line editor's own bugs, per library and version (tests/repl/supp/, each with its reason)
+SUPP_ENV = sanitizer_env(args.exe)
 ENV = {"XDG_STATE_HOME": STATE, "HOME": STATE, "NO_COLOR": "1",
        # a sanitizer's report goes to a file too: the terminal's copy may scroll away
        # (whole allocation stacks, so that a suppression sees readline's frames)
-       "ASAN_OPTIONS": os.environ.get("ASAN_OPTIONS", "") + ":fast_unwind_on_malloc=0:log_path=" +
-                       os.path.join(STATE, "asan"),
+       "ASAN_OPTIONS": SUPP_ENV.get("ASAN_OPTIONS", os.environ.get("ASAN_OPTIONS", "")) +
+                       ":fast_unwind_on_malloc=0:log_path=" + os.path.join(STATE, "asan"),
        "UBSAN_OPTIONS": os.environ.get("UBSAN_OPTIONS", "") + ":log_path=" + os.path.join(STATE, "ubsan"),
-       # readline's own leak on an aborted completion (readline.supp says which)
-       "LSAN_OPTIONS": os.environ.get("LSAN_OPTIONS", "") + ":suppressions=" +
-                       os.path.join(os.path.dirname(os.path.abspath(__file__)), "readline.supp")}
+       "LSAN_OPTIONS": SUPP_ENV.get("LSAN_OPTIONS", os.environ.get("LSAN_OPTIONS", ""))}
 
 
 def sanitizer_reports():
@@ -42,7 +42,7 @@ def sanitizer_reports():
             with open(os.path.join(STATE, name), errors="replace") as f:
                 text = f.read()
             # LeakSanitizer lists the suppressions it used (readline's own
-            # leaks, tests/repl/readline.supp) in the log even when nothing
+            # leaks, tests/repl/supp/*.lsan) in the log even when nothing
             # else is wrong: that alone is no report
             if "ERROR:" in text or "runtime error" in text or "WARNING:" in text:
                 out.append(text)
@@ -102,7 +102,14 @@ def raw_chunk():
                  for _ in range(rng.randint(1, 8)))
 
 
-MEGABYTE = b"\x1b[200~x = '" + b"y" * (1 << 20) + b"'\x1b[201~\n#x\n"
+PASTE_LEN = 1 << 20
+MEGABYTE = b"\x1b[200~x = '" + b"y" * PASTE_LEN + b"'\x1b[201~\n#x\n"
+if line_editor(args.exe).startswith("libedit"):
+    # libedit never turns bracketed paste on (a terminal sends a paste as
+    # keys) and redraws the whole line at each character: 16 KB take half a
+    # second, 64 KB over a minute (docs/manual.md, "Known line-editor bugs")
+    PASTE_LEN = 12000
+    MEGABYTE = b"x = '" + b"y" * PASTE_LEN + b"'\n#x\n"
 
 
 def paste_megabyte(s, log):
@@ -143,7 +150,7 @@ def paste_megabyte(s, log):
                 raise AssertionError("after Ctrl-C the REPL did not come back; the screen ends %r" % s.buf[-600:])
     send(s, MEGABYTE, log)
     try:
-        s.expect(r"\n%d\n" % ((1 << 20) + 0), timeout=120)
+        s.expect(r"\n%d\n" % PASTE_LEN, timeout=120)
     except AssertionError:
         if ended():
             return

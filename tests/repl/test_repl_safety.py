@@ -166,7 +166,7 @@ def vi_session(history=()):
         f.write("set editing-mode vi\n")
     env = {"XDG_STATE_HOME": state, "HOME": state, "NO_COLOR": "1", "INPUTRC": os.path.join(state, "inputrc")}
     # (through a shell with the tty's XON/XOFF off, so that C-s reaches readline)
-    s = Session("/bin/sh", ["-c", "stty -ixon; exec \"$0\"", EXE], env=env)
+    s = Session("/bin/sh", ["-c", "stty -ixon; exec \"$0\"", EXE], env=env, program=EXE)
     s.expect(r"> $")
     return s
 
