@@ -59,7 +59,10 @@ endif()
 # needs the test hooks (camdyn._fail_allocations), which only test programs
 # have (camdyn_hooks; CAMDYN_TEST_HOOKS=ON puts them in camdyn itself). A
 # test a backend cannot run (readline's vi mode, its bracketed paste) says
-# SKIP and exits 77.
+# SKIP and exits 77. To keep the suite quick the second editor runs the
+# tests that exercise the editor; CAMDYN_TEST_ALL_EDITORS=ON runs the rest
+# (the lessons, the tutorial, out of memory) on it too.
+option(CAMDYN_TEST_ALL_EDITORS "Run every REPL test on each line editor the suite builds" OFF)
 set(REPL_EDITORS "")
 if(NOT CAMDYN_LINE_EDITOR STREQUAL "none")
   list(APPEND REPL_EDITORS ${CAMDYN_LINE_EDITOR})
@@ -85,24 +88,29 @@ foreach(ed ${REPL_EDITORS})
     set(sfx "_${ed}")
   endif()
   set(exe ${REPL_EXE_${ed}})
+  set(all ${CAMDYN_TEST_ALL_EDITORS})
+  if(ed STREQUAL CAMDYN_LINE_EDITOR)
+    set(all ON)
+  endif()
   set(tests "")
   add_test(NAME repl_pty${sfx} COMMAND ${PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/repl/test_repl.py ${exe})
-  add_test(NAME lesson_pty${sfx} COMMAND ${PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/repl/test_lesson_pty.py ${exe})
   add_test(NAME repl_trust${sfx} COMMAND ${PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/repl/test_trust.py ${exe})
-  list(APPEND tests repl_pty${sfx} lesson_pty${sfx} repl_trust${sfx})
+  list(APPEND tests repl_pty${sfx} repl_trust${sfx})
   foreach(group ctrl_c exit history readline)
     add_test(NAME repl_safety_${group}${sfx} COMMAND ${PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/repl/test_repl_safety.py
              ${exe} ${group})
     list(APPEND tests repl_safety_${group}${sfx})
   endforeach()
-  add_test(NAME repl_safety_oom${sfx} COMMAND ${PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/repl/test_repl_safety.py
-           ${REPL_HOOKS_${ed}} oom)
-  list(APPEND tests repl_safety_oom${sfx})
-  # docs/tutorial.md typed into camdyn on an 80-column pseudo-terminal: every
-  # command runs, every output shown is what camdyn prints.
-  add_test(NAME tutorial${sfx} COMMAND ${PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/docs/test_tutorial.py
-           ${exe} ${CMAKE_SOURCE_DIR})
-  list(APPEND tests tutorial${sfx})
+  if(all)
+    add_test(NAME lesson_pty${sfx} COMMAND ${PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/repl/test_lesson_pty.py ${exe})
+    add_test(NAME repl_safety_oom${sfx} COMMAND ${PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/repl/test_repl_safety.py
+             ${REPL_HOOKS_${ed}} oom)
+    # docs/tutorial.md typed into camdyn on an 80-column pseudo-terminal: every
+    # command runs, every output shown is what camdyn prints.
+    add_test(NAME tutorial${sfx} COMMAND ${PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/docs/test_tutorial.py
+             ${exe} ${CMAKE_SOURCE_DIR})
+    list(APPEND tests lesson_pty${sfx} repl_safety_oom${sfx} tutorial${sfx})
+  endif()
   if(ed STREQUAL CAMDYN_LINE_EDITOR)
     # a short, seeded run of the REPL input fuzzer (make fuzz-repl runs it long, with fresh seeds)
     add_test(NAME repl_fuzz COMMAND ${PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/repl/test_repl_fuzz.py ${exe}
