@@ -24,6 +24,8 @@ option(CAMDYN_SANITIZE "Build with -fsanitize=address,undefined" OFF)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(LUA REQUIRED IMPORTED_TARGET lua5.4)
 pkg_check_modules(GSL REQUIRED IMPORTED_TARGET gsl)
+# NLopt (Debian libnlopt-dev): COBYLA for camdyn.optimize, bounds and constraints (cd_optimize.h says why)
+pkg_check_modules(NLOPT REQUIRED IMPORTED_TARGET nlopt)
 find_package(Threads REQUIRED)
 
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)
@@ -61,11 +63,11 @@ add_custom_command(
   DEPENDS ${CAMDYN_LUA_FILES} ${CAMDYN_DOC_FILES} ${CAMDYN_LESSON_FILES} ${CMAKE_SOURCE_DIR}/cmake/embed.cmake
   COMMENT "Embedding lua/, docs/ and lessons/" VERBATIM)
 
-# --- kernel: pure C11 + libm + GSL, knows nothing of Lua -------------------------
+# --- kernel: pure C11 + libm + GSL (+ NLopt), knows nothing of Lua -------------------------
 file(GLOB KERNEL_SRC CONFIGURE_DEPENDS src/kernel/*.c)
 add_library(cdkernel STATIC ${KERNEL_SRC})
 target_include_directories(cdkernel PUBLIC src/kernel)
-target_link_libraries(cdkernel PUBLIC PkgConfig::GSL Threads::Threads m)
+target_link_libraries(cdkernel PUBLIC PkgConfig::GSL PkgConfig::NLOPT Threads::Threads m)
 set_target_properties(cdkernel PROPERTIES POSITION_INDEPENDENT_CODE ON)
 # The integration loop crosses kernel files (train -> cam -> law): let the
 # optimizer inline across them in optimized builds.
@@ -132,6 +134,9 @@ target_link_libraries(bench_handc PRIVATE PkgConfig::GSL m)
 # the run engine against the per-sample loop it replaced (kept here as the baseline)
 add_executable(bench_engine EXCLUDE_FROM_ALL bench/bench_engine.c)
 target_link_libraries(bench_engine PRIVATE cdkernel)
+# work-precision of the engine against GSL's rk8pd driven straight to T (issue 21)
+add_executable(bench_work EXCLUDE_FROM_ALL bench/bench_work.c)
+target_link_libraries(bench_work PRIVATE cdkernel)
 
 # --- install ---------------------------------------------------------------------
 include(GNUInstallDirs)
@@ -143,6 +148,9 @@ install(TARGETS camdyn_module LIBRARY DESTINATION ${LUA_CMOD_DIR})
 install(FILES ${CAMDYN_DOC_FILES} README.md LICENSE DESTINATION ${CMAKE_INSTALL_DOCDIR})
 install(FILES camdyn.1 DESTINATION ${CMAKE_INSTALL_MANDIR}/man1)
 install(DIRECTORY examples/ DESTINATION ${CMAKE_INSTALL_DOCDIR}/examples)
+# the Lua language server's definitions of the module (an addon: config.json and
+# library/, the ---@meta files; docs/guide.md says how to point an editor at it)
+install(DIRECTORY luals/camdyn DESTINATION ${CMAKE_INSTALL_DATADIR}/camdyn/luals)
 
 # --- tests -----------------------------------------------------------------------
 include(CTest)

@@ -8,7 +8,7 @@ CMAKE      ?= cmake
 PYTHON3    ?= python3
 JOBS       ?= $(shell nproc 2>/dev/null || echo 2)
 # Debian 12 packages the build, the tests and the plots need.
-DEB_PKGS   := cmake gcc make pkg-config liblua5.4-dev lua5.4 libreadline-dev libedit-dev libgsl-dev gnuplot-nox python3 groff-base parallel luarocks lcov valgrind
+DEB_PKGS   := cmake gcc make pkg-config liblua5.4-dev lua5.4 libreadline-dev libedit-dev libgsl-dev libnlopt-dev gnuplot-nox python3 groff-base parallel luarocks lcov valgrind
 
 .PHONY: all deps build run test asan fuzz fuzz-repl repl-readline tsan valgrind coverage install clean bench
 
@@ -105,8 +105,9 @@ coverage: deps
 	@echo "report: $(COV_BUILD)/html/index.html"
 
 bench: build
-	$(CMAKE) --build $(BUILD) --target bench_handc bench_engine
+	$(CMAKE) --build $(BUILD) --target bench_handc bench_engine bench_work
 	./$(BUILD)/bench_engine
+	./$(BUILD)/bench_work
 	./$(BUILD)/camdyn bench/bench_dynamic.lua ./$(BUILD)/bench_handc
 	./$(BUILD)/camdyn bench/bench_sweep.lua
 	$(CMAKE) --build $(BUILD) --target bench_compliant

@@ -5,8 +5,8 @@
 -- equation of motion, the contact force) and end with one instant worked out
 -- by hand, as text for the terminal or as LaTeX (beamer frames) for slides.
 -- Every line of text fits 80 columns.
-local camdyn = ...
-local fmt = camdyn._fmt
+local camdyn, internal = ...
+local fmt = internal.fmt
 local units = camdyn.units
 local M = {}
 
@@ -332,6 +332,15 @@ function M.explain(tr, opts)
   if opts.speed ~= nil and not (opts.speed > 0) then
     error("train:explain: speed must be > 0, rad/s (got " .. tostring(opts.speed) .. ")", 2)
   end
+  -- the hand computation must stay a number: at 1e160 rad/s the inertia
+  -- force overflowed to N = -inf, and train:state "agreed"
+  if opts.speed ~= nil and opts.speed > 1e6 then
+    error("train:explain: speed must be at most 1e6 rad/s, about ten million rpm (got " .. tostring(opts.speed)
+      .. "): beyond it the inertia forces of the worked instant are no longer numbers one can check by hand", 2)
+  end
+  if opts.alpha ~= nil and math.abs(opts.alpha) > 1e12 then
+    error("train:explain: alpha must be within +-1e12 rad/s² (got " .. tostring(opts.alpha) .. ")", 2)
+  end
   local only = opts.step
   if only ~= nil and (math.type(only) == nil or only ~= math.floor(only) or only < 1 or only > 6) then
     error("train:explain: step must be a whole number from 1 to 6 (got " .. tostring(only) .. ")", 2)
@@ -348,7 +357,7 @@ function M.explain(tr, opts)
     text = short(tr)
   end
   if opts.file then
-    camdyn._plot.write_atomic(opts.file, text .. "\n", "train:explain")
+    require("camdyn.plot").write_atomic(opts.file, text .. "\n", "train:explain")
     return opts.file
   end
   if opts.text then return text end

@@ -54,7 +54,7 @@ static int *raised_for(lua_State *L) { return (int *)lua_getextraspace(L); }
 
 /* Raises only for a Ctrl-C, inside a call that may be stopped, while the
  * kernel's flag is still up: a sweep that stopped cleanly lowered it, and
- * camdyn._interrupt (the tests' flag, raised from Lua) is the kernel's
+ * internal.interrupt (the tests' flag, raised from Lua) is the kernel's
  * business, not a reason to stop Lua code. */
 static void poll_hook(lua_State *L, lua_Debug *ar) {
   (void)ar;

@@ -218,9 +218,9 @@ static int collect_args(int argc, char **argv, struct args *a) {
 
 #ifdef CAMDYN_TEST_HOOKS
 /* The test build's allocator (CAMDYN_TEST_HOOKS, never in a production
- * build): Lua's own, except that camdyn._fail_allocations(skip [, n]) lets
- * `skip` more allocations that grow memory through and fails the n (default
- * 1) after them, so the suite can show the REPL and everything under it
+ * build): Lua's own, except that fail_allocations(skip [, n]) in camdyn's
+ * private table (debug.getregistry()["camdyn.internal"]) lets `skip` more
+ * allocations that grow memory through and fails the n (default 1) after them, so the suite can show the REPL and everything under it
  * surviving "not enough memory" at any point (issue 13). A shrink or a free
  * always goes through, as Lua needs. */
 static lua_Alloc base_alloc;
@@ -250,36 +250,41 @@ static int l_fail_allocations(lua_State *L) {
 static void test_hooks(lua_State *L) {
   base_alloc = lua_getallocf(L, &base_ud);
   lua_setallocf(L, test_alloc, NULL);
-  lua_getglobal(L, "camdyn");
   lua_pushcfunction(L, l_fail_allocations);
-  lua_setfield(L, -2, "_fail_allocations");
-  lua_pop(L, 1);
+  cdL_set_internal(L, "fail_allocations");
 }
 #endif
 
 /* camdyn as a global, its common units as globals, help() and lesson. */
 static void open_camdyn(lua_State *L) {
   luaL_requiref(L, "camdyn", cd_luaopen_camdyn, 1);
-  lua_pop(L, 1);
   static const char setup[] =
-    "for _, k in ipairs(camdyn._global_units) do _G[k] = camdyn.units[k] end\n"
+    "local camdyn, internal = ...\n"
+    "for _, k in ipairs(internal.global_units) do _G[k] = camdyn.units[k] end\n"
     "help = camdyn.help\n"
     "lesson = camdyn.lesson\n";
-  if (luaL_dostring(L, setup) != LUA_OK) cd_app_report(L, NULL);
+  if (luaL_loadstring(L, setup) == LUA_OK) {
+    lua_pushvalue(L, -2);
+    cdL_push_internal(L);
+    if (lua_pcall(L, 2, 0, 0) != LUA_OK) cd_app_report(L, NULL);
+  } else {
+    cd_app_report(L, NULL);
+  }
+  lua_pop(L, 1);
 }
 
-/* camdyn._sweep_parse_shard(spec, source), then camdyn._shard = spec (every
- * camdyn.sweep then runs only that part); argument: the spec and source as
- * light userdata. Through the registry, as everything the program calls. */
+/* internal.sweep_parse_shard(spec, source), then internal.shard = spec
+ * (every camdyn.sweep then runs only that part), in camdyn's private table;
+ * arguments: the spec and source as light userdata. */
 static int shard_fn(lua_State *L) {
   const char *spec = lua_touserdata(L, 1), *source = lua_touserdata(L, 2);
-  cd_app_push_module(L, "camdyn");
-  lua_getfield(L, -1, "_sweep_parse_shard");
+  cdL_push_internal(L);
+  lua_getfield(L, -1, "sweep_parse_shard");
   lua_pushstring(L, spec);
   lua_pushstring(L, source);
   lua_call(L, 2, 0);
   lua_pushstring(L, spec);
-  lua_setfield(L, -2, "_shard");
+  lua_setfield(L, -2, "shard");
   return 0;
 }
 

@@ -51,10 +51,15 @@ typedef struct cd_run_def {
   cd_method method;
   double h;              /* rk4's fixed step, s (0: the output spacing) */
   size_t max_samples;    /* refuse runs that need more samples than this */
+  size_t max_bytes;      /* the most a run's history may take, bytes (default: cd_default_max_bytes) */
   size_t max_steps;      /* refuse runs that need more integrator steps than this */
 } cd_run_def;
 
 cd_run_def cd_run_def_default(void);
+
+/* A quarter of the machine's memory (4 GiB where it cannot be asked),
+ * bytes: the default bound on one history. */
+size_t cd_default_max_bytes(void);
 
 /* Checks what every model's run needs (finite, positive, within limits) and
  * returns the number of output samples in *n: 0, step, 2 step, ..., t_end. */
@@ -99,6 +104,13 @@ typedef struct cd_model_type {
    * run's state is known exactly at any t (exact() below): then nothing but
    * t is stored. */
   int (*layout)(const cd_model *m, const cd_run_def *r, int *dim, int *nq, int *naux);
+  /* Optional: the stored state's discrete part, y[*first .. *first + *count
+   * - 1]: a mode (which contacts are held closed, an impact speed) that
+   * changes only at events, its rates 0. A history never interpolates it:
+   * between two points it is the earlier one's, the mode in force since the
+   * last event (a history keeps both sides of every event that switched the
+   * model). NULL: no discrete part. */
+  void (*discrete)(const cd_model *m, const cd_run_def *r, int *first, int *count);
   cd_history *(*run)(const cd_model *m, const cd_run_def *r, cd_error *err);
   /* The rates f = dy/dt at a stored state (for interpolation). */
   void (*rates)(const cd_history *h, double t, const double *y, const double *aux, double *f);

@@ -14,6 +14,7 @@
 #include "cd_engine.h"
 #include "cd_law.h"
 #include "cd_rigid.h"
+#include "cd_util.h"
 #include "check.h"
 
 int check_failures = 0;
@@ -301,6 +302,19 @@ static void segments_must_add_up_to_a_revolution(void) {
   CHECK(strstr(err.msg, "270") != NULL);
 }
 
+/* The root of rho(u) = Rb + y + y'' of a cycloidal rise of h over beta (a flat
+ * follower's radius) between u0 and u1, where it changes sign: bisection. */
+static double flat_rho_root(double rb, double h, double beta, double u0, double u1) {
+  double f0 = 0;
+  for (int i = 0; i < 200; i++) {
+    double u = 0.5 * (u0 + u1);
+    double f = rb + h * (u - sin(2 * PI * u) / (2 * PI)) + 2 * PI * h / (beta * beta) * sin(2 * PI * u);
+    if (i == 0) f0 = rb + h * (u0 - sin(2 * PI * u0) / (2 * PI)) + 2 * PI * h / (beta * beta) * sin(2 * PI * u0);
+    if ((f < 0) == (f0 < 0)) u0 = u; else u1 = u;
+  }
+  return 0.5 * (u0 + u1);
+}
+
 /* A small base circle under a big fast rise: the roller's pitch curve bends
  * tighter than the roller, so the cam is undercut; a big base circle is not. */
 static void undercut_is_found_on_a_cam_built_to_be_undercut(void) {
@@ -323,7 +337,20 @@ static void undercut_is_found_on_a_cam_built_to_be_undercut(void) {
   cd_cam *flat = rdrd_cam("cycloidal", "cycloidal", ff, 5 * MM, 25 * MM);
   cd_cam_check(flat, 3600, &r);
   CHECK(r.undercut);
-  CHECK(r.min_curvature_radius > 0);
+  /* the undercut stretches end where rho = Rb + y + y'' of the cycloid is 0,
+     y = h (u - sin(2 pi u) / (2 pi)), y'' = 2 pi h / beta^2 sin(2 pi u): its
+     roots in the rise's deceleration, by bisection, and their mirror images
+     in the return (it starts at 150 deg), the one pair of stretches */
+  double lo = flat_rho_root(5 * MM, 25 * MM, PI / 2, 0.5, 0.75), hi = flat_rho_root(5 * MM, 25 * MM, PI / 2, 0.75, 1.0);
+  CHECK_NEAR(r.undercut_from, lo * PI / 2, 1e-9);
+  CHECK_NEAR(r.undercut_to, hi * PI / 2, 1e-9);
+  CHECK(r.nundercut == 2);
+  CHECK_NEAR(r.undercut_span[1].from, 5 * PI / 6 + (1 - hi) * PI / 2, 1e-9);
+  CHECK_NEAR(r.undercut_span[1].to, 5 * PI / 6 + (1 - lo) * PI / 2, 1e-9);
+  /* outside them the radius is convex and goes to 0 at their ends: the
+     smallest convex radius is next to one (within about a sample, 2 pi / 3600) */
+  CHECK(r.min_curvature_radius >= 0 && r.min_curvature_radius < 0.1 * MM);
+  CHECK(fmin(fabs(r.min_curvature_radius_at - r.undercut_from), fabs(r.min_curvature_radius_at - r.undercut_to)) < 2e-3);
   cd_cam_destroy(bad);
   cd_cam_destroy(good);
   cd_cam_destroy(flat);
@@ -648,6 +675,25 @@ static void jump_speed_matches_closed_form(void) {
   cd_cam_destroy(cam);
 }
 
+static double cubic_minus_2(double x, void *ctx) { (void)ctx; return x * x * x - 2.0; }
+static double always_positive(double x, void *ctx) { (void)ctx; return 1.0 + x * x; }
+static double nan_inside(double x, void *ctx) { (void)ctx; return x < 0.4 ? -1.0 : x > 0.6 ? 1.0 : NAN; }
+
+/* cd_find_root: Brent to the last bits on a bracket, and a bracket that holds
+ * no root reported, never answered with a guess (it once returned a secant
+ * guess for the Hunt-Crossley root its bracket missed). */
+static void root_finder_reports_a_bracket_without_a_root(void) {
+  double x = -7.0;
+  CHECK(cd_find_root(cubic_minus_2, NULL, 0.0, 2.0, &x) == CD_OK);
+  CHECK_REL(x, cbrt(2.0), 1e-14);
+  x = -7.0;
+  CHECK(cd_find_root(always_positive, NULL, -1.0, 3.0, &x) == CD_EINVAL);
+  CHECK(x == -7.0);
+  CHECK(cd_find_root(cubic_minus_2, NULL, 2.0, 3.0, &x) == CD_EINVAL);
+  CHECK(cd_find_root(nan_inside, NULL, 0.0, 1.0, &x) == CD_EINTEGRATION);
+  CHECK(x == -7.0);
+}
+
 static void history_extremes_lie_between_samples(void) {
   cd_cam *cam = paper_cam();
   cd_train_def d = paper_def(cam);
@@ -769,7 +815,11 @@ static void restarts_at_a_force_jump_and_probes_events_without_rates(void) {
   CHECK(b2.n == 2 && b2.v[0] == b.v[0] && b2.v[1] == b.v[1]);
   CHECK(st2.steps == st.steps);
   CHECK(b2.without_f > 3 * (int)st.steps);   /* three probes a step, and the root finder's */
-  CHECK(st2.rhs_evals + (size_t)b2.without_f == st.rhs_evals);
+  /* events that read rates are probed on the interpolant and its
+     derivative too: the model's rates are asked only in the steps where an
+     event may change sign (the two impacts': three probes and the root
+     finder's), not at three probes in each of the hundred steps */
+  CHECK(st.rhs_evals >= st2.rhs_evals && st.rhs_evals - st2.rhs_evals <= 60 * (size_t)b.n);
 }
 
 /* ------------------------------------------------------------ runner */
@@ -795,6 +845,7 @@ static const test_case tests[] = {
   T(rk4_converges_at_fourth_order),
   T(jump_speed_matches_closed_form),
   T(history_extremes_lie_between_samples),
+  T(root_finder_reports_a_bracket_without_a_root),
   T(runs_refuse_bad_input),
   T(restarts_at_a_force_jump_and_probes_events_without_rates),
 #undef T

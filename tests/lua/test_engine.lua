@@ -3,6 +3,7 @@
 -- angle, exact kinematic extremes, history sequences and slices, and the
 -- limits that keep bad runs from hanging or overflowing.
 local T = dofile((arg[0]:match("^(.*)/") or ".") .. "/check.lua")
+local internal = debug.getregistry()["camdyn.internal"]   -- camdyn's private table (src/bind/cdlua.h)
 local U = camdyn.units
 local mm, deg, rpm, pi = U.mm, U.deg, U.rpm, math.pi
 
@@ -142,16 +143,89 @@ T.near(da[2].t - da[1].t, 0.5 * deg / (3000 * rpm), 1e-15, "every 0.5 degrees of
 T.raises(function() train:run{speed = 7400 * rpm, revolutions = 1, step = 1 * deg} end,
   "train:run", "must be smaller than the run", "step_angle")
 T.raises(function() train:run{torque = 0, omega0 = 300, t_end = 0.01, step = 0.01} end, "must be smaller than the run")
--- coarser than the cam's features: the eccentric cam allows 22.5 deg, a
--- segment cam a quarter of its shortest segment (here 60 deg: 15 deg)
-T.raises(function() train:run{speed = 3000 * rpm, revolutions = 1, step_angle = 23 * deg} end,
-  "coarser than the cam allows", "22.5 deg")
-T.raises(function() train:run{torque = 0, omega0 = 300, t_end = 0.2, step_angle = 30 * deg} end,
-  "coarser than the cam allows")
+-- Samples coarser than the cam's features (a quarter of its shortest: 22.5 deg
+-- for the eccentric cam, 15 deg for a segment cam whose shortest is 60 deg)
+-- no longer limit a run's accuracy (issue 19.6b): the engine steps freely and
+-- extremes are searched on a grid fine for the cam. Only rk4's fixed step
+-- does, and its refusal advises an h that runs.
 local seg = train:with{cam = camdyn.cam.segments{base_radius = 15 * mm, {"rise", 100 * deg, lift = 10 * mm, law = "cycloidal"},
   {"dwell", 60 * deg}, {"return", 100 * deg, law = "cycloidal"}, {"dwell", 100 * deg}}}
-T.raises(function() seg:run{speed = 3000 * rpm, revolutions = 1, step_angle = 16 * deg} end, "(15 deg")
-T.ok(seg:run{speed = 3000 * rpm, revolutions = 1, step_angle = 14 * deg} ~= nil, "14 deg is allowed there")
+for _, case in ipairs{{train, 23}, {seg, 16}, {seg, 40}} do
+  local tr, sa = case[1], case[2]
+  local dyn = {torque = motor, omega0 = 3000 * rpm, t_end = 0.04}
+  local fine, coarse = tr:run(dyn), tr:run{torque = motor, omega0 = 3000 * rpm, t_end = 0.04, step_angle = sa * deg}
+  for _, c in ipairs{"contact.force", "valve.a", "cam.torque"} do
+    local size = math.max(math.abs(fine:max(c)), math.abs(fine:min(c)))
+    T.near(coarse:max(c), fine:max(c), 1e-7 * size, sa .. " deg samples: max " .. c .. " as at 0.5 deg")
+    T.near(coarse:min(c), fine:min(c), 1e-7 * size, sa .. " deg samples: min " .. c .. " as at 0.5 deg")
+  end
+  local N = fine:at(0.0123)["contact.force"]
+  T.near(coarse:at(0.0123)["contact.force"], N, 1e-8 * N, sa .. " deg: h:at between samples")
+  local kc = tr:run{speed = 3000 * rpm, revolutions = 1, step_angle = sa * deg}
+  T.near(kc:min("contact.force"), tr:run{speed = 3000 * rpm, revolutions = 1}:min("contact.force"), 1e-9,
+    sa .. " deg samples, kinematic: the same min contact.force")
+end
+T.raises(function() train:run{torque = 0, omega0 = 300, t_end = 0.2, step_angle = 30 * deg, method = "rk4"} end,
+  "coarser than the cam allows", "22.5 deg", "give h = ")
+do
+  local _, e = pcall(seg.run, seg, {torque = 0, omega0 = 300, t_end = 0.2, method = "rk4", h = 16 * deg / 300})
+  T.ok(tostring(e):find("(15 deg", 1, true), "a segment cam: a quarter of 60 deg (" .. tostring(e) .. ")")
+  local hv = tonumber(tostring(e):match("give h = (%S+) s"))
+  T.ok(hv and pcall(seg.run, seg, {torque = 0, omega0 = 300, t_end = 0.2, method = "rk4", h = hv}),
+    "the h it advises runs (" .. tostring(hv) .. ")")
+end
+-- a measured cam at 1 deg and a Lua-function cam at its default sampling run
+-- at the default step (0.5 deg): before, "coarser than the cam allows (0.25 deg)"
+do
+  local ang, lift = {}, {}
+  for i = 0, 359 do
+    ang[i + 1] = i * deg
+    lift[i + 1] = 5 * mm * (1 - math.cos(i * deg))
+  end
+  local tab = train:with{cam = camdyn.cam.table{angle = ang, lift = lift, base_radius = 15 * mm}}
+  local fn = train:with{cam = camdyn.cam.fn{lift = function(p) return 5 * mm * (1 - math.cos(p)) end, base_radius = 15 * mm}}
+  for name, tr in pairs{table = tab, fn = fn} do
+    local ok, hk = pcall(tr.run, tr, {speed = 3000 * rpm, revolutions = 1})
+    T.ok(ok, name .. " cam, kinematic, default step: " .. tostring(hk))
+    local okd, hd = pcall(tr.run, tr, {torque = motor, omega0 = 3000 * rpm, t_end = 0.02})
+    T.ok(okd, name .. " cam, dynamic, default step: " .. tostring(hd))
+    local ct = tr:compliant{}
+    local okc, hc = pcall(ct.run, ct, {speed = 3000 * rpm, revolutions = 1})
+    T.ok(okc, name .. " cam, compliant, default step: " .. tostring(hc))
+    -- the spline through 1 deg points of e (1 - cos): its extremes are the cosine's
+    if ok then T.near(hk:max("valve.z"), 2 * 5 * mm * k.ratio, 1e-9, name .. " cam: max valve.z = 2 k e") end
+  end
+end
+
+---------------------------------------------------------------- the ends, within rounding
+-- (issues 19.13, 20.6, 20.7) h:at accepts t a few rounding errors past the
+-- ends (t0 + (t1 - t0) k / n rounds an ulp past t1), and h:at_angle(2 pi n)
+-- the end of an n-revolution run whose angle lands an ulp short of it (at
+-- 1053 rad/s, 2 pi n / speed * speed < 2 pi n); what is refused prints digits
+-- enough to show why
+do
+  local ct = train:compliant{}
+  for _, hist in ipairs{train:run{speed = 1053, revolutions = 2}, ct:run{speed = 1053, revolutions = 2},
+                        train:run{torque = motor, omega0 = 3000 * rpm, t_end = 0.01}} do
+    local t1 = hist[#hist].t
+    local ok, x = pcall(hist.at, hist, t1 * (1 + 4e-16))
+    T.ok(ok and x.t == t1, "h:at one ulp past the end is the end: " .. tostring(ok and x.t or x))
+    local frames = 0
+    for kf = 0, 79 do if pcall(hist.at, hist, t1 * kf / 79) then frames = frames + 1 end end
+    T.eq(frames, 80, "80 evenly spaced frames t1 k / 79, the last included")
+    local ok0 = pcall(hist.at, hist, -1e-300)
+    T.ok(ok0, "h:at a hair before 0")
+  end
+  local h2 = train:run{speed = 1053, revolutions = 2}
+  T.ok(h2[#h2].phi < 4 * pi, "1053 rad/s: the run's last angle is an ulp short of 4 pi")
+  local ok, x = pcall(h2.at_angle, h2, 4 * pi)
+  T.ok(ok and x.t == h2[#h2].t, "h:at_angle(4 pi) is the run's end: " .. tostring(ok and x.t or x))
+  local hc2 = ct:run{speed = 1053, revolutions = 2}
+  T.ok(pcall(hc2.at_angle, hc2, 4 * pi), "and a compliant run's")
+  T.ok(pcall(h2.draw, h2, {phi = 4 * pi, width = 40, height = 10, text = true}), "h:draw{phi = 4 pi}")
+  T.raises(function() h2:at(1) end, "[0, 0.011933875227311654]", "(got 1)")
+  T.raises(function() h2:at_angle(13) end, "never reaches 13 rad", "12.56637061435917")
+end
 
 ---------------------------------------------------------------- exact kinematic extremes
 -- Whatever the sampling, the extremes and the contact check of a kinematic run
@@ -220,6 +294,39 @@ local tfail = tonumber(tostring(err):match("at t = (%S+) s"))
 T.ok(tfail and tfail < 0.05 * 1e-7, "it fails in the first twentieth of the run (t = " .. tostring(tfail) .. ")")
 T.raises(function() train:run{torque = 0, omega0 = 300, t_end = 1, max_steps = 100} end,
   "more than 100 integrator steps", "raise max_steps")
+-- the advice is a value that works: the pace so far holds on this run
+do
+  local _, e = pcall(train.run, train, {torque = 0, omega0 = 300, t_end = 1, max_steps = 100})
+  local want = tonumber(tostring(e):match("max_steps = (%d+) would do"))
+  T.ok(want and pcall(train.run, train, {torque = 0, omega0 = 300, t_end = 1, max_steps = want}),
+    "the max_steps the message advises runs (" .. tostring(want) .. ")")
+end
+-- a run with a stiff start is not refused by its pace (issue 19.6e): the
+-- README's train with lash at 100 cam rpm takes 32,000 short steps in its
+-- first 22 ms, a pace that foresaw 1.7 million, and 58,902 in all
+do
+  local ctl = train:compliant{link = {lash = 0.2 * mm}}
+  local ok, hl = pcall(ctl.run, ctl, {speed = 100 * rpm, revolutions = 2})
+  T.ok(ok, "lash at 100 rpm, 2 revolutions, runs: " .. tostring(hl))
+  T.ok(ok and hl:info().steps < 1e6, "within the default max_steps (" .. (ok and hl:info().steps or 0) .. ")")
+end
+-- the bytes a history may take (issue 20.9): refused with the number before
+-- anything is allocated (a compliant run with 100 spring elements and 1e7
+-- samples wanted 16.7 GB), or when its steps grow past it; raised by max_bytes
+do
+  local big = train:compliant{spring = {mass = 0.04, elements = 100}}
+  local t0 = os.clock()
+  T.raises(function() big:run{speed = 3000 * rpm, t_end = 1e4, step = 1e-3, max_samples = 1e12} end,
+    "would take 16.7 GB (10000065 samples of 1672 bytes), more than max_bytes")
+  T.ok(os.clock() - t0 < 1, "refused before running or allocating")
+  T.raises(function() train:run(paper{max_bytes = 1e4}) end, "samples would take 34.6 kB", "raise max_bytes above 34584")
+  T.ok(pcall(train.run, train, paper{max_bytes = 34584 + 64 * 120}), "and above it by 64 steps, it runs")
+  local ctb = train:compliant{}
+  T.raises(function() ctb:run{speed = 3000 * rpm, revolutions = 2, max_bytes = 200e3} end,
+    "history would take more than max_bytes")
+  T.ok(pcall(ctb.run, ctb, {speed = 3000 * rpm, revolutions = 2, max_bytes = 3e6}), "3 MB hold it")
+  T.raises(function() train:run(paper{max_bytes = 12.5}) end, "max_bytes must be a whole number of bytes")
+end
 -- limits that do not fit a size_t, and runs too long for any memory
 T.raises(function() train:run{speed = 1, t_end = 2 ^ 61, step = 1, max_samples = 3e18} end,
   "max_samples must be a whole number from 2 to 1e12")
@@ -233,8 +340,8 @@ T.raises(function() train:run{torque = 0, t_end = 0.01, omega0 = 100, rtol = 1e-
 local jobs, ms = {}, {}
 for i = 1, 65536 do jobs[i] = true end
 for i = 1, 32769 do ms[i] = "max:t" end
-T.raises(function() camdyn._run_batch(jobs, ms, {}) end, "camdyn.sweep", "too large")
-T.raises(function() camdyn._run_batch({}, ms, {}) end, "4096 measures")
+T.raises(function() internal.run_batch(jobs, ms, {}) end, "camdyn.sweep", "too large")
+T.raises(function() internal.run_batch({}, ms, {}) end, "4096 measures")
 
 ---------------------------------------------------------------- measures
 -- A sweep computes its measures of a run together in one pass (channels
@@ -264,7 +371,7 @@ end
 local bjobs = {{train = train, run = {speed = 3000 * rpm, revolutions = 1}},
   {train = train, run = {torque = motor, omega0 = 3000 * rpm, t_end = 0.02}}}
 local called, inner
-local br, bstop, bserial, berr = camdyn._run_batch(bjobs, {"max:valve.z"}, {threads = 2}, function()
+local br, bstop, bserial, berr = internal.run_batch(bjobs, {"max:valve.z"}, {threads = 2}, function()
   called = true
   inner = camdyn.sweep{model = train, points = {{x = 1}, {x = 2}}, run = {speed = 1000 * rpm, revolutions = 1},
     measure = {"max:valve.z"}, threads = 2}
@@ -272,9 +379,9 @@ end)
 T.ok(called and berr == nil and not bstop and not bserial, "the batch's prepare ran, without error")
 T.near(br[1].values[1], 15 * mm, 1e-12, "the batch's runs are right")
 T.near(inner[2]["max:valve.z"], 15 * mm, 1e-12, "and so is a sweep run inside its prepare")
-local _, _, _, perr = camdyn._run_batch(bjobs, {"max:valve.z"}, {threads = 2}, function() error("prepare failed") end)
+local _, _, _, perr = internal.run_batch(bjobs, {"max:valve.z"}, {threads = 2}, function() error("prepare failed") end)
 T.ok(perr and tostring(perr):find("prepare failed", 1, true), "prepare's error is the fourth result")
-T.raises(function() camdyn._run_batch(bjobs, {"max:valve.z"}, {}, 42) end, "function expected")
+T.raises(function() internal.run_batch(bjobs, {"max:valve.z"}, {}, 42) end, "function expected")
 -- an error the next batch's points raise ends the study, after the rows before it
 local bad_points = {}
 for i = 1, 6 do bad_points[i] = {x = i, y = i} end

@@ -1,6 +1,7 @@
 -- The rough edges of issue 9 a new user meets: sequences, summaries, units,
 -- help, small API gaps. Each check states the behaviour a user relies on.
 local T = dofile((arg[0]:match("^(.*)/") or ".") .. "/check.lua")
+local internal = debug.getregistry()["camdyn.internal"]   -- camdyn's private table (src/bind/cdlua.h)
 local U = camdyn.units
 local mm, deg, rpm, pi = U.mm, U.deg, U.rpm, math.pi
 local cam = camdyn.cam.eccentric{radius = 20 * mm, eccentricity = 5 * mm}
@@ -65,15 +66,15 @@ for name, text in pairs{train = tostring(train), exact = tostring(exact), explai
   T.ok(widest(text) <= 80, name .. " fits 80 columns (widest " .. widest(text) .. "):\n" .. text)
 end
 T.ok(tostring(hd):find("dynamic (torque 2.000 N m,", 1, true), "the constant torque is named: " .. tostring(hd))
-T.ok(tostring(hm):find("motor 10.00 N m stall, no-load 3200 rpm", 1, true) or tostring(hm):find("motor", 1, true),
-  "a motor drive says motor")
+T.ok(tostring(hm):find("dynamic (motor 10.00 N m stall, no-load 3200 rpm,", 1, true),
+  "a motor drive names its stall torque and no-load speed: " .. tostring(hm))
 T.ok(not tostring(hd):find("torque torque", 1, true), "not 'torque torque'")
 T.ok(tostring(exact):find("exact", 1, true), "the summary says the exact rocker is used")
 T.ok(tostring(train):find("small-angle", 1, true), "and the paper's small-angle rocker")
 T.ok(tostring(prog):find("dwell 60.0°", 1, true) and tostring(prog):find("rise 100.0°", 1, true),
   "one precision for angles in a summary")
 -- round-off noise next to a real value prints as 0
-local a, b = camdyn._fmt.pair(1.9e-16, 1.571, 4)
+local a, b = internal.fmt.pair(1.9e-16, 1.571, 4)
 T.eq(a, "0", "1.9e-16 next to 1.571 is 0")
 T.eq(b, "1.571", "and the other end stays")
 T.done()
