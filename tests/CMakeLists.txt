@@ -47,6 +47,9 @@ if(CAMDYN_SANITIZE)
                   OUTPUT_STRIP_TRAILING_WHITESPACE)
   set_tests_properties(program_cli PROPERTIES ENVIRONMENT "CAMDYN_MODULE_PRELOAD=${ASAN_LIB}:${UBSAN_LIB}")
 endif()
+if(CAMDYN_TEST_HOOKS)   # (camdyn itself built with the test hooks)
+  set_property(TEST program_cli APPEND PROPERTY ENVIRONMENT "CAMDYN_TEST_HOOKS=1")
+endif()
 # Every lua_pushfstring-style format in the sources is one Lua understands.
 add_test(NAME lint_fstring COMMAND ${PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/lint/check_fstring.py ${CMAKE_SOURCE_DIR}/src)
 # The safety checks again in a stock lua5.4 that loads the module.

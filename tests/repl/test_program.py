@@ -82,6 +82,14 @@ def dash_i_enters_the_repl_after_the_script():
     s.close()
 
 
+def a_production_build_has_no_test_hooks():
+    # the suite's allocation-failure hook lives only in test programs
+    # (CAMDYN_TEST_HOOKS: camdyn_hooks, camdyn_libedit), never in camdyn's tables
+    rc, out, _ = run(["-e", "print(camdyn._fail_allocations, debug.getregistry()['camdyn.internal'].fail_allocations)"])
+    hooks = os.environ.get("CAMDYN_TEST_HOOKS") == "1"
+    assert rc == 0 and out.startswith("nil\t") and (out.strip().endswith("nil") != hooks), out
+
+
 def module_loads_in_a_stock_lua():
     code = ("package.cpath = '%s/?.so;' .. package.cpath\n"
             "local c = require 'camdyn'\n"
@@ -99,6 +107,7 @@ def module_loads_in_a_stock_lua():
 t = Tests()
 for fn in (version_and_help, e_and_l_run_in_order, scripts_get_arg_like_lua,
            script_errors_exit_nonzero_with_a_traceback, stdin_runs_as_a_script_when_not_a_terminal,
-           dash_i_enters_the_repl_after_the_script, module_loads_in_a_stock_lua):
+           dash_i_enters_the_repl_after_the_script, a_production_build_has_no_test_hooks,
+           module_loads_in_a_stock_lua):
     t.run(fn)
 t.done()
