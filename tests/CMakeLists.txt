@@ -133,6 +133,15 @@ foreach(ed ${REPL_EDITORS})
   endif()
   set_tests_properties(${tests} PROPERTIES SKIP_RETURN_CODE 77)
 endforeach()
+# camdyn defines none of the line-editing libraries' names (its own objects).
+add_test(NAME repl_no_editor_symbols COMMAND ${PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/repl/test_no_editor_symbols.py
+         "$<TARGET_OBJECTS:camdyn>")
+set_tests_properties(repl_no_editor_symbols PROPERTIES SKIP_RETURN_CODE 77)
+if(TARGET camdyn_libedit)
+  add_test(NAME repl_no_editor_symbols_libedit COMMAND ${PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/repl/test_no_editor_symbols.py
+           "$<TARGET_OBJECTS:camdyn_libedit>")
+  set_tests_properties(repl_no_editor_symbols_libedit PROPERTIES SKIP_RETURN_CODE 77)
+endif()
 # The plain line editor (no library): one program, a few REPL cases.
 if(CAMDYN_LINE_EDITOR STREQUAL "none")
   add_test(NAME repl_plain COMMAND ${PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/repl/test_plain.py $<TARGET_FILE:camdyn>)
