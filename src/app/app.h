@@ -58,6 +58,8 @@ void cd_repl(lua_State *L);
 
 /* ------------------------------------------------------------ history.c */
 
+#define CD_HISTORY_KEEP 2000   /* entries kept, in the file and in the line editor */
+
 /* Opens the history file ($XDG_STATE_HOME/camdyn/history) and hands its
  * entries to the line editor. */
 void cd_history_open(void);

@@ -29,7 +29,7 @@
  * line "#123" was taken for (issue 14.9); a file in that format (camdyn
  * before 0.1) is read once and rewritten in this one. */
 #define HISTORY_HEADER "#camdyn history 2"
-#define HISTORY_KEEP 2000            /* entries kept */
+#define HISTORY_KEEP CD_HISTORY_KEEP   /* entries kept (app.h) */
 #define HISTORY_ENTRY_MAX 65536      /* longer entries (a pasted megabyte) are not kept */
 
 static char history_path[4096] = "";

@@ -39,8 +39,7 @@
 #include "app.h"
 #include "lineedit.h"
 
-#define HISTORY_KEEP 2000   /* as history.c keeps */
-enum { KEY_END = -1, KEY_INTERRUPT = -2 };
+enum { KEY_END = -1, KEY_INTERRUPT = -2, NO_BYTE = -3 };
 
 /* ------------------------------------------------------------ the terminal */
 
@@ -107,13 +106,13 @@ static int read_byte(void) {
  * that showed a sequence cut is read again as the start of the next. */
 static unsigned char out[MB_LEN_MAX];   /* the bytes of the character being handed out */
 static int out_n = 0, out_i = 0;
-static int ahead = KEY_END - 10;        /* a byte read too far, or none */
+static int ahead = NO_BYTE;             /* a byte read too far, or none */
 static wchar_t out_wc = 0;              /* the character they make */
 
 static int next_byte(void) {
   if (ahead >= 0) {
     int c = ahead;
-    ahead = KEY_END - 10;
+    ahead = NO_BYTE;
     return c;
   }
   return read_byte();
@@ -187,7 +186,10 @@ static int getc_fn(FILE *stream) {
   return (int)out_wc;
 }
 
-static void line_begin(void) { out_n = out_i = 0; }
+static void line_begin(void) {
+  out_n = out_i = 0;
+  ahead = NO_BYTE;
+}
 static void line_end(void) {
   if (cd_prompt_interrupted()) {   /* libedit leaves the cursor on the cancelled line */
     fputs("\n", rl_outstream ? rl_outstream : stdout);
@@ -268,15 +270,13 @@ static int getc_fn(FILE *stream) {
   if (out_i < out_n) return hand_out(out[out_i++]);
   int c = read_char();
   if (c == KEY_INTERRUPT) return interrupt_key();
-  if (c == KEY_END) {   /* the terminal is gone */
-    int k = more_input_key();
-    return k != EOF ? k : EOF;
-  }
+  if (c == KEY_END) return more_input_key();   /* the terminal is gone: a paste's end, then EOF */
   return hand_out(out[out_i++]);
 }
 
 static void line_begin(void) {
   out_n = out_i = 0;
+  ahead = NO_BYTE;
   paste_matched = cancel_sent = markers_sent = 0;
 }
 
@@ -397,7 +397,7 @@ void cd_le_open(cd_le_completer complete) {
   sa.sa_handler = on_sigwinch;
   sa.sa_flags = SA_RESTART;
   sigaction(SIGWINCH, &sa, &old_winch);
-  stifle_history(HISTORY_KEEP);
+  stifle_history(CD_HISTORY_KEEP);
 }
 
 void cd_le_close(void) {
