@@ -163,10 +163,11 @@ end
 -- history writes them. Without "crank", the history's own writer.
 local hist_methods = T.History.methods
 local c_csv = hist_methods.csv
-function hist_methods.csv(h, path, names)
+function hist_methods.csv(h, ...)
+  local path, names = ...
   local wants = false
   if type(names) == "table" then for _, n in ipairs(names) do if n == "crank" then wants = true end end end
-  if not wants then return c_csv(h, path, names) end
+  if not wants then return c_csv(h, ...) end   -- every argument, as given (opts.units, and its checks)
   local cols, order, units = {t = h:get("t")}, {"t"}, {t = "s"}
   for _, n in ipairs(names) do
     if n == "crank" then
@@ -180,7 +181,7 @@ function hist_methods.csv(h, path, names)
     end
     if n ~= "t" then order[#order + 1] = n end
   end
-  return camdyn.series{columns = cols, order = order, units = units}:csv(path, names)
+  return camdyn.series{columns = cols, order = order, units = units}:csv(path, names, select(3, ...))
 end
 
 ---------------------------------------------------------------- gas force
