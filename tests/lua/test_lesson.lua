@@ -104,6 +104,48 @@ local function check_steps(name, def, out, lines, meta)
   end
 end
 
+---------------------------------------------------------------- the lessons' numbers
+-- A lesson's check value (lessons/*.lua, check = {value, tol}) is a regression
+-- value: the number a build printed when the lesson was written; a lesson that
+-- plays through above says camdyn still prints it, not that it is right. Those
+-- with a closed form are held to it here, within the lesson's own tolerance
+-- (the paper's train: e = 5 mm, k = l2/l1 = 1.5, c = 30 kN/m, b = 8 mm). The
+-- compliant lesson's float speed, seating velocity and drop rebound have none
+-- and stay regression values (test_compliant*.lua checks their physics).
+do
+  local U = camdyn.units
+  local e, kk, c, b, g = 5 * U.mm, 1.5, 30e3, 8 * U.mm, 9.81
+  local B = 0.08 + 4e-5 / 0.03 ^ 2 + 0.1 * kk ^ 2
+  local w3 = 3000 * U.rpm
+  local function C0(cs) return 0.08 * g - kk * 0.1 * g + kk * cs * (kk * e + b) end
+  local function jump(cs) return math.sqrt((C0(cs) + kk ^ 2 * cs * e) / (B * e)) / U.rpm end
+  local truth = {
+    {"basics", "h:max(\"valve.z\")", 2 * kk * e / U.mm},                    -- the valve's lift, mm
+    {"basics", "h:max(\"spring.force\")", c * (2 * kk * e + b)},            -- the spring at full lift
+    {"basics", "h:min(\"contact.force\")", B * e * w3 ^ 2 - kk ^ 2 * c * e + C0(c)},   -- N at phi = 0
+    {"basics", "train:jump_speed()", jump(c)},
+    {"basics", "soft:jump_speed()", jump(15e3)},
+    {"derivation", "0.080 + 4.0e-5", B},
+    {"derivation", "0.225 / 0.3494", 0.1 * kk ^ 2 / B},
+    {"derivation", "0.3494*(-5*mm)", -B * e * w3 ^ 2 + kk ^ 2 * c * e + C0(c)},   -- N at phi = pi
+    {"derivation", "train:state(180*deg", -B * e * w3 ^ 2 + kk ^ 2 * c * e + C0(c)},
+    {"derivation", "math.sqrt(", jump(c)},
+    {"derivation", "train:jump_speed()", jump(c)},
+    {"laws", "cyc:svaj", 2 * math.pi * 8 * U.mm / (110 * U.deg) ^ 2 * w3 ^ 2},   -- cycloidal: 2 pi h w^2 / beta^2
+    {"float", "0.1244 + 0.100", B},
+  }
+  for _, tr in ipairs(truth) do
+    local def, found = lesson.load(tr[1]), false
+    for i, st in ipairs(def.steps) do
+      if st.try and st.try:find(tr[2], 1, true) and type(st.check) == "table" and st.check.value then
+        found = true
+        T.near(st.check.value, tr[3], st.check.tol, string.format("%s step %d (%s): the lesson's number is the closed form's", tr[1], i, st.try))
+      end
+    end
+    T.ok(found, tr[1] .. ": a step checking " .. tr[2] .. " (renamed? update this table)")
+  end
+end
+
 ---------------------------------------------------------------- each lesson
 
 local names = lesson.names()
@@ -225,6 +267,56 @@ do
   check_steps("springs", def, out, lines, meta)
   local out2 = play("-i", {"lesson.list()"}, state)
   T.ok(out2:find("springs%s+" .. def.title:sub(1, 20):gsub("%p", "%%%0") .. "[^\n]*done"), "a lesson file appears in the list\n" .. out2)
+end
+
+---------------------------------------------------------------- damaged progress, names that are not UTF-8
+
+-- issue 20.12: a damaged progress file (a 20-digit number, a cut line, junk)
+-- is read leniently: the bad lines are skipped and reported once, the rest
+-- kept; lesson.list() and lesson starts work, and the next save drops them.
+do
+  local state = tmp .. "/state-damaged"
+  T.ok(internal.mkdirs(state .. "/camdyn"), "state folder")
+  local f = io.open(state .. "/camdyn/lessons", "w")
+  f:write("basics\t99999999999999999999\t16\topen\t1700000000\t\n",
+    "laws\t3\t99999999999999999999\topen\t1700000000\t\n",
+    "derivation\t2\t11\topen\t1700000000\t\n",
+    "float\t2\t17\topen\t99999999999999999999\t\n",
+    "garbage line\n", "basi")
+  f:close()
+  local out = play("-i", {"lesson.list()", "lesson.list()"}, state)
+  T.ok(not out:find("lua/lesson.lua", 1, true) and not out:find("error", 1, true), "no error\n" .. out)
+  T.ok(out:find("derivation%s+Derivation[^\n]*at step 2 of 11"), "the good line is kept\n" .. out)
+  T.ok(out:find("basics%s+First steps[^\n]*not started"), "the damaged one is skipped\n" .. out)
+  local _, reports = out:gsub("lesson progress: lines 1, 2, 4, 5, 6 of [^\n]* are damaged and skipped", "")
+  T.eq(reports, 1, "reported once, with the lines\n" .. out)
+  local out2 = play("--lesson basics", {"", "train", "lesson.stop()"}, state)
+  T.ok(out2:find("basics · step 1 of 16", 1, true) and out2:find("Stopped at step 3 of 16", 1, true),
+    "a lesson starts and saves\n" .. out2)
+  local g = io.open(state .. "/camdyn/lessons")
+  local saved = g:read("a")
+  g:close()
+  T.ok(saved:find("^basics\t3\t16\topen\t%d+\t\nderivation\t2\t11\topen\t1700000000\t\n$"),
+    "the next save writes only good lines: " .. saved)
+  T.eq(internal.lesson.read_progress == nil, false, "read_progress is there for tests")
+end
+
+-- issue 20.13: a teacher's lesson whose title is not UTF-8, in a file whose
+-- name is not UTF-8: it starts, lesson.list() lists it, no error points into lua/
+do
+  local state = tmp .. "/state-latin1"
+  local name = "le\xe7on.lua"   -- "leçon" in Latin-1
+  local f = io.open(tmp .. "/work/" .. name, "w")
+  f:write('return {title = "Une le\xe7on de ressorts", steps = {{text = "Deux et deux ?", try = "2 + 2", '
+    .. 'check = {value = 4, tol = 0}}}}\n')
+  f:close()
+  local out = play("-i", {"lesson('le\\231on.lua')", "lesson.list()", "2 + 2", "lesson.list()"}, state)
+  T.ok(not out:find("lua/lesson.lua", 1, true) and not out:find("error", 1, true), "no error\n" .. out)
+  T.ok(out:find("camdyn lesson: Une le?on de ressorts", 1, true), "the title shown, its bad byte as ?\n" .. out)
+  T.ok(out:find("le?on · step 1 of 1", 1, true), "the lesson's name too\n" .. out)
+  T.ok(out:find("le%?on%s+Une le%?on de ressorts[^\n]*now: step 1 of 1"), "lesson.list() lists it\n" .. out)
+  T.ok(out:find("le?on · done", 1, true), "and it can be finished\n" .. out)
+  T.ok(out:find("le%?on%s+Une le%?on de ressorts[^\n]*done"), "the list says so\n" .. out)
 end
 
 os.execute("rm -rf " .. q(tmp))

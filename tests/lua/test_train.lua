@@ -23,7 +23,16 @@ local soft = train:with{spring = {stiffness = 15e3}}
 T.eq(soft:params().spring.preload, 8 * mm, "with{} keeps the preload")
 T.eq(soft:params().spring.stiffness, 15e3, "with{} changes the stiffness")
 T.eq(train:params().spring.stiffness, 30e3, "the original is unchanged")
-T.near(soft:jump_speed() / rpm, 5193.5, 0.5, "soft spring's jump speed (SESSIONS.md's figure)")
+-- the jump speed of the eccentric cam in closed form: N = B e cos(phi) w^2 + C0 -
+-- k^2 c e cos(phi), C0 = G3 - k G5 + k c (k e + b), is first 0 at phi = pi,
+-- w^2 = (C0 + k^2 c e) / (B e) (SESSIONS.md's 5193.5 rpm for the soft spring)
+for _, case in ipairs{{soft, 15e3}, {train, 30e3}, {train:with{spring = {stiffness = 60e3}}, 60e3}} do
+  local e, kk, c, b = 5 * mm, 1.5, case[2], 8 * mm
+  local C0 = k.G3 - kk * k.G5 + kk * c * (kk * e + b)
+  local wj, at = case[1]:jump_speed()
+  T.near(wj, math.sqrt((C0 + kk ^ 2 * c * e) / (k.B * e)), 1e-9 * wj, "jump speed in closed form, c = " .. c)
+  T.near(at, pi, 1e-6, "at phi = pi, where y'' is most negative, c = " .. c)
+end
 
 -- the paper's measures at 3000 rpm
 local h = train:run{speed = 3000 * rpm, revolutions = 2}
@@ -163,4 +172,23 @@ end
 T.near(exact:jump_speed(), 0.5 * (lo + hi), 1e-6 * hi, "exact rocker: jump speed by bisection over runs")
 T.ok(exact:jump_speed() < train:jump_speed(), "the exact rocker's larger inertia at lift floats earlier")
 T.raises(function() train:with{rocker = {small_angle = "no"}} end, "rocker.small_angle must be true")
+-- train:params() is a fresh copy each call (lualib's finding): a train is
+-- immutable, so a change to the table it gave shows in no later call, nor in
+-- train:with; and a change to the constructor's table after the fact neither
+do
+  local opts = {cam = train:cam(), tappet_mass = 0.08, rocker = {inertia = 4e-5, l1 = 30e-3, l2 = 45e-3},
+    valve_mass = 0.1, spring = {stiffness = 30e3, preload = 8e-3}}
+  local tr = camdyn.valvetrain(opts)
+  local p = tr:params()
+  p.rocker.zz = 1
+  p.spring.stiffness = 1
+  T.eq(tr:params().rocker.zz, nil, "a change to params() does not show in the next call")
+  T.eq(tr:params().spring.stiffness, 30e3, "nor changes the train's options")
+  T.eq(tr:with{}:params().spring.stiffness, 30e3, "nor train:with's copy")
+  T.ok(tr:params() ~= tr:params(), "each call a new table")
+  T.eq(tr:params().cam, train:cam(), "the cam itself is shared (it is immutable)")
+  opts.rocker.l2 = 90e-3
+  T.eq(tr:params().rocker.l2, 45e-3, "the constructor's table changed later: the train keeps what it was built from")
+  T.near(tr:jump_speed(), train:jump_speed(), 1e-9 * train:jump_speed(), "and runs as built")
+end
 T.done()
