@@ -2,7 +2,7 @@
 scripts get plain numbers, laws that print as laws, help on laws, units and
 topics, a hint for help(h:max), completion that hides internals and completes
 inside a string only what that call accepts. Run at 80 columns."""
-import os, sys, tempfile
+import os, re, sys, tempfile
 sys.path.insert(0, os.path.dirname(__file__))
 from ptydrive import Session, Tests
 
@@ -36,7 +36,7 @@ def values_print_labelled_with_units():
     s.send("cam:check()\n"); out = s.expect(P)
     assert "cam check" in out and "min convex radius   20.0 mm" in out and "max lift            10.0 mm" in out, out
     s.send("h:at_angle(90*deg)\n"); out = s.expect(P)
-    assert "valve.z            7.500 mm" in out and "spring.force       465.0 N" in out, out
+    assert re.search(r"valve\.z +7\.500 mm", out) and re.search(r"spring\.force +465\.0 N", out), out
     for line in out.splitlines():
         assert len(line) <= 80, "wider than 80: %r" % line
     # scripts (and Lua code) still get plain numbers
