@@ -266,12 +266,19 @@ local function derivation(tr, o)
   return steps, {N = N, M2 = M2, ydd = ydd}
 end
 
-local function render_text(steps, only)
+-- The text of the steps (or step `only`); with chunks, also each step's own
+-- text (the first with the introduction), for the pager.
+local function render_text(steps, only, chunks)
   local out = {"The paper's derivation with this train's numbers.  φ', φ'': the cam's speed",
     "and acceleration (d/dt); y', y'': dy/dφ, d²y/dφ² of the profile y(φ)."}
   if only then out = {} end
+  local from = 1
   for i, st in ipairs(steps) do
     if only and i ~= only then goto continue end
+    if chunks and i > 1 and not only then
+      chunks[#chunks + 1] = lines_out({table.unpack(out, from)})
+      from = #out + 1
+    end
     if #out > 0 then out[#out + 1] = "" end
     out[#out + 1] = string.format("Step %d of %d: %s%s", i, #steps, st.title,
       st.eqs ~= "" and ("   paper eqs. " .. st.eqs) or "")
@@ -280,6 +287,7 @@ local function render_text(steps, only)
     end
     ::continue::
   end
+  if chunks then chunks[#chunks + 1] = lines_out({table.unpack(out, from)}) end
   return lines_out(out)
 end
 
@@ -348,10 +356,11 @@ function M.explain(tr, opts)
   if opts.file ~= nil and type(opts.file) ~= "string" then
     error("train:explain: file must be a path (got " .. type(opts.file) .. ")", 2)
   end
-  local text
+  local text, steps
+  local chunks = {}
   if opts.steps or only or format == "latex" or opts.phi or opts.speed or opts.alpha then
-    local steps = derivation(tr, opts)
-    text = format == "latex" and render_latex(steps, only) or render_text(steps, only)
+    steps = derivation(tr, opts)
+    text = format == "latex" and render_latex(steps, only) or render_text(steps, only, chunks)
   else
     text = short(tr)
   end
@@ -360,6 +369,13 @@ function M.explain(tr, opts)
     return opts.file
   end
   if opts.text then return text end
+  -- at the REPL, on a terminal: the derivation one step at a time
+  local repl = require("camdyn.repl")
+  if steps and format == "text" and not only and repl.interactive() then
+    return repl.page(text, chunks, function(i)
+      return string.format("step %d of %d: %s", i, #steps, steps[i].title)
+    end)
+  end
   print(text)
 end
 

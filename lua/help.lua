@@ -156,8 +156,13 @@ function M.keys()
   return order
 end
 
+-- help(x) prints the text; at the REPL, on a terminal, a screen at a time,
+-- its lines broken between words at the terminal's width.
 function M.help(x)
-  print(M.text(x))
+  local text = M.text(x)
+  local repl = require("camdyn.repl")
+  if repl.interactive() then return repl.page(text) end
+  print(text)
 end
 
 camdyn.help = M.help

@@ -37,8 +37,7 @@ local function channel_table(t, title, unit_of, scale_of)
     end
   end
   local cells = {}
-  local wide = 18   -- the names' column: as wide as the longest (contact.normal_force)
-  for _, name in ipairs(order) do if type(t[name]) == "number" then wide = math.max(wide, #name) end end
+  local wide = 18
   for _, name in ipairs(order) do
     if type(t[name]) == "number" then
       local v = shown(name, t[name], unit_of(name), scale_of and scale_of(name))

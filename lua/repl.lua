@@ -208,6 +208,113 @@ function M.complete_string(text, before)
   return out
 end
 
+---------------------------------------------------------------- long output at the terminal
+
+-- Is this a person at the REPL? stdin and stdout are terminals whose height
+-- is known (a pseudo-terminal without a size is a program), and the REPL runs
+-- this (repl = true: the REPL's own printing). The program may say so
+-- (internal.in_repl, set while its REPL runs); else the call stack does: a
+-- REPL entry is a chunk named "=stdin", and its "return <line>" form
+-- tail-calls the function, so the chunk's frame is gone and the bottom Lua
+-- frame is a tail call. A script's main chunk ("@script.lua"), -e's and a
+-- module's are none of these.
+function M.interactive(repl)
+  if not (internal.isatty(0) and internal.isatty(1) and internal.term_rows()) then return false end
+  if repl then return true end
+  if internal.in_repl ~= nil then return internal.in_repl == true end
+  local main, bottom
+  for level = 2, 200 do
+    local info = debug.getinfo(level, "St")
+    if not info then break end
+    if info.what == "main" then main = info.source end
+    if info.what ~= "C" then bottom = info end
+  end
+  if main then return main == "=stdin" end
+  return bottom ~= nil and bottom.istailcall == true
+end
+
+-- Breaks lines wider than width at spaces, never inside a word (a terminal
+-- wraps mid-word: "h:r / anges"); the rest of a line is indented as it was
+-- (two more under a list item). A word wider than the width stays whole.
+function M.wrap(text, width)
+  local out = {}
+  for line in (text .. "\n"):gmatch("(.-)\n") do
+    if utf8.len(line) and utf8.len(line) > width then
+      local lead = line:match("^%s*")
+      local cont = lead .. (line:match("^%s*[-*] ") and "  " or "")
+      local cur = ""
+      for word in line:sub(#lead + 1):gmatch("%S+") do
+        local cand = cur == "" and (lead .. word) or (cur .. " " .. word)
+        if cur ~= "" and utf8.len(cand) > width then
+          out[#out + 1] = cur
+          cur = cont .. word
+        else
+          cur = cand
+        end
+      end
+      out[#out + 1] = cur
+    else
+      out[#out + 1] = line
+    end
+  end
+  return table.concat(out, "\n")
+end
+
+-- A key from the terminal (nil for Ctrl-D).
+local function key()
+  while true do
+    local got, c = internal.wait_key(10)
+    if got then return c ~= "\4" and c or nil end
+  end
+end
+
+-- Writes text a screen at a time (the terminal's height less one, for the
+-- prompt): Enter or space for the next, q to stop. chunks, if given, are
+-- shown one at a time instead (explain's steps), each paged the same way,
+-- with `label(i)` saying what comes next.
+function M.page(text, chunks, label)
+  local rows = internal.term_rows() or 24
+  local width = width()
+  local out = io.stdout
+  local function prompt(what)
+    out:write("\27[7m-- ", what, ": Enter, q to stop --\27[0m")
+    out:flush()
+    local k = key()
+    out:write("\r\27[K")
+    out:flush()
+    return k ~= nil and k ~= "q" and k ~= "Q" and k ~= "\27"
+  end
+  -- one chunk, a screen at a time; false if stopped
+  local function screens(t)
+    local lines = {}
+    for l in (M.wrap(t, width) .. "\n"):gmatch("(.-)\n") do lines[#lines + 1] = l end
+    local per = math.max(1, rows - 1)
+    local i = 1
+    while i <= #lines do
+      local last = math.min(#lines, i + per - 1)
+      out:write(table.concat(lines, "\n", i, last), "\n")
+      i = last + 1
+      if i <= #lines and not prompt(string.format("more (line %d of %d)", i, #lines)) then return false end
+    end
+    return true
+  end
+  chunks = chunks or {text}
+  local ok, err = pcall(function()
+    for i, c in ipairs(chunks) do
+      if not screens(c) then break end
+      if i < #chunks and not prompt(label and label(i + 1) or "more") then break end
+    end
+  end)
+  if not ok then
+    -- Ctrl-C (the kernel's flag, as lua/sweep.lua tells it) stops the
+    -- pager, not the session
+    if not internal.interrupt_pending() then error(err, 0) end
+    internal.clear_interrupt()
+    out:write("\r\27[K")
+  end
+  out:flush()
+end
+
 -- "loaded script.lua: cam, train": the globals a script run with -i defined.
 local before
 function M.snapshot()

@@ -68,6 +68,7 @@ if(CAMDYN_READLINE)
   add_test(NAME repl_pty COMMAND ${PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/repl/test_repl.py $<TARGET_FILE:camdyn>)
   add_test(NAME lesson_pty COMMAND ${PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/repl/test_lesson_pty.py $<TARGET_FILE:camdyn>)
   add_test(NAME repl_trust COMMAND ${PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/repl/test_trust.py $<TARGET_FILE:camdyn>)
+  add_test(NAME repl_pager COMMAND ${PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/repl/test_pager.py $<TARGET_FILE:camdyn>)
   foreach(group ctrl_c exit history oom)
     add_test(NAME repl_safety_${group} COMMAND ${PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/repl/test_repl_safety.py
              $<TARGET_FILE:camdyn> ${group})

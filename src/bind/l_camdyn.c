@@ -138,9 +138,9 @@ static int l_term_rows(lua_State *L) {
 }
 
 /* internal.wait_key(seconds): waits up to `seconds` (at most 10: it paces
- * animation frames) for a key on a terminal stdin (read without echo, the
- * terminal restored before returning); true if one was pressed. On a
- * non-terminal stdin it just sleeps. */
+ * animation frames and the pager's prompt) for a key on a terminal stdin
+ * (read without echo, the terminal restored before returning); true and the
+ * key's byte if one was pressed. On a non-terminal stdin it just sleeps. */
 static int l_wait_key(lua_State *L) {
   double sec = luaL_checknumber(L, 1);
   if (!(sec >= 0)) sec = 0;
@@ -163,13 +163,13 @@ static int l_wait_key(lua_State *L) {
   FD_SET(0, &fds);
   int r = select(1, &fds, NULL, NULL, &tv);
   int key = 0;
-  if (r > 0) {
-    char c;
-    key = read(0, &c, 1) == 1;
-  }
+  char c = 0;
+  if (r > 0) key = read(0, &c, 1) == 1;
   tcsetattr(0, TCSANOW, &old);
   lua_pushboolean(L, key);
-  return 1;
+  if (!key) return 1;
+  lua_pushlstring(L, &c, 1);
+  return 2;
 }
 
 /* internal.mkdirs(dir) -> true | nil, message: creates dir and its parents
