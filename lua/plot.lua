@@ -462,6 +462,12 @@ local function gp_string(s) return "'" .. tostring(s):gsub("'", "''") .. "'" end
 -- the path was absolute; gnuplot runs here, not in the figure's folder.
 function P.gnuplot(data, opts, fname)
   local file, window = opts.file, opts.window
+  -- a bad file name is named as such, whether or not gnuplot is installed
+  if file and file:find("\0", 1, true) then internal.raise(fname .. ": the file name must not contain a NUL byte") end
+  local ext0 = file and (file:match("%.(%w+)$") or ""):lower()
+  if file and ext0 ~= "svg" and ext0 ~= "png" and ext0 ~= "pdf" then
+    internal.raise(string.format("%s: file must end in .svg, .png or .pdf (got '%s')", fname, file))
+  end
   if not P.have_gnuplot() then
     internal.raise(fname .. ": gnuplot is not installed: apt-get install gnuplot-nox (terminal plots work without it)")
   end
@@ -588,6 +594,11 @@ end
 
 -- The x channel: phi in degrees, t in ms (unless unit says otherwise).
 local function x_channel(src, name, unit_opt, fname)
+  if name == "crank" then   -- crank degrees: twice the cam angle, a four-stroke engine (issue 23.2)
+    local xs = src:get("phi")
+    for i, v in ipairs(xs) do xs[i] = 2 * v / units.deg end
+    return xs, "crank angle, CA [deg]"
+  end
   local xs = src:get(name)
   local si = src:unit(name)
   local f, shown = P.scale(si, unit_opt, fname)
@@ -612,7 +623,7 @@ function P.plot_sources(sources, spec, fname, default_x)
   local data = {panels = {}}
   local xs = {}
   for k, so in ipairs(sources) do
-    check(so.src, xname)
+    check(so.src, xname == "crank" and "phi" or xname)
     xs[k], data.xlabel = x_channel(so.src, xname, opts.unit, fname)
   end
   data.x = xs[1]

@@ -377,6 +377,7 @@ function camdyn.deviation(h, valve) end
 ---@field spring camdyn.SpringOptions
 ---@field gas_force? number|fun(phi: number): number F on the valve, a number or a function of the cam angle [N]
 ---@field gravity? number g, default 9.81 [m/s²]
+---@field lash? number valve lash at the valve: its lift is max(0, (l2/l1) y − lash), default 0 [m]
 
 ---The paper's one-degree-of-freedom cam–tappet–rocker–valve mechanism.
 ---@param opts camdyn.ValvetrainOptions
@@ -391,6 +392,7 @@ function camdyn.valvetrain(opts) end
 
 ---@class (exact) camdyn.RunOptions
 ---@field speed? number kinematic drive: the cam's constant speed [rad/s]
+---@field crank_speed? number kinematic drive by the engine's speed: the cam turns at half of it (four-stroke) [rad/s]
 ---@field revolutions? number the run's length in revolutions of the cam [rev]
 ---@field t_end? number the run's length [s]
 ---@field torque? number|camdyn.Motor|fun(t: number, phi: number, omega: number): number dynamic drive: the torque on the cam shaft [N m]
@@ -472,8 +474,8 @@ function Train:animate(opts) end
 ---@field mass? number m_s, the spring's mass, default 0 [kg]
 ---@field elements? integer interior masses, 0 to 100 (0: massless) [count]
 ---@field damping_ratio? number the first surge mode's damping ratio, default 0.02 [ratio]
----@field travel_to_solid? number the valve lift at which the coils bind: installed height minus solid height [m]
----@field coil_bind? number travel_to_solid's older name [m]
+---@field travel_to_solid? number the valve's lift from its seat at which the coils bind (installed minus solid height) [m]
+---@field coil_bind? number travel_to_solid's older name, the same length [m]
 
 ---@class (exact) camdyn.CompliantOptions
 ---@field contact? camdyn.ContactOptions the cam–tappet contact (stiffness 1e8, damping_ratio 0.05)
@@ -582,28 +584,34 @@ function Compliant:draw(opts) end
 ---@field scan? integer the speeds run before bisecting, default 12 [count]
 ---@field tolerance? number default 1 rpm [rad/s]
 ---@field revolutions? number each run's length, default 2 [rev]
----@field step_angle? number each run's output spacing, default 0.5° [rad]
+---@field step_angle? number each run's output spacing, default 0.5 deg [rad]
 ---@field rtol? number [ratio]
 ---@field atol? number [SI]
 ---@field method? camdyn.Method
 ---@field max_steps? integer [count]
 
----The lowest cam speed at which the valve floats, and where it first does.
+---@class camdyn.FloatChange
+---@field speed number where the state changes, to the tolerance [rad/s]
+---@field floats boolean the state from that speed up
+---@field phi number where a run at that speed first floats, unwrapped (nan when it holds) [rad]
+
+---The lowest cam speed at which the valve floats (above the cam's ramps),
+---where a run at that speed first floats, and every change the scan found.
 ---@param opts? camdyn.FloatSpeedOptions
 ---@return number speed math.huge if it does not float up to `to` [rad/s]
----@return number phi [rad]
----@return {speed: number, phi: number, floats: boolean}[] switches where floating and holding change (rad/s, rad)
+---@return number phi unwrapped: 535 deg is in the second revolution [rad]
+---@return camdyn.FloatChange[] changes
 function Compliant:float_speed(opts) end
 
 ---@class camdyn.Mode
 ---@field f number the natural frequency [Hz]
----@field seat "open"|"closed" the valve off its seat or on it
+---@field seat "open"|"closed" the valve off its seat (as during a lift) or on it
 ---@field shape {tappet: number, valve: number, spring: number[]} the mode shape, largest component 1
 
 ---@class (exact) camdyn.ModesOptions
----@field seat? "open"|"closed" one set: the valve off its seat (as during a lift) or on it; both by default
+---@field seat? "open"|"closed" one set: the valve off its seat (the modes of a lift) or on it; both by default
 
----The natural frequencies, ascending, and mode shapes at rest.
+---The natural frequencies, ascending, and mode shapes: valve open, then seated.
 ---@param opts? camdyn.ModesOptions
 ---@return camdyn.Mode[]
 function Compliant:modes(opts) end
@@ -626,7 +634,8 @@ function Compliant:modes(opts) end
 ---@field contact camdyn.ContactTerms
 ---@field link camdyn.ContactTerms
 ---@field seat camdyn.ContactTerms
----@field spring {mass: number, elements: integer, damping_ratio: number, coil_bind: number} the spring (kg, count, ratio, m)
+---@field ramp number the top of the cam's ramps, of cam lift: a separation above it is float [m]
+---@field spring {mass: number, elements: integer, damping_ratio: number, travel_to_solid: number, coil_bind: number} the spring (kg, count, ratio, m, m)
 
 ---The model's constants.
 ---@return camdyn.CompliantTerms
