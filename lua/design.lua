@@ -163,10 +163,10 @@ end
 -- history writes them. Without "crank", the history's own writer.
 local hist_methods = T.History.methods
 local c_csv = hist_methods.csv
-function hist_methods.csv(h, path, names)
+function hist_methods.csv(h, path, names, ...)
   local wants = false
   if type(names) == "table" then for _, n in ipairs(names) do if n == "crank" then wants = true end end end
-  if not wants then return c_csv(h, path, names) end
+  if not wants then return c_csv(h, path, names, ...) end   -- (its options and checks: lua/series.lua)
   local cols, order, units = {t = h:get("t")}, {"t"}, {t = "s"}
   for _, n in ipairs(names) do
     if n == "crank" then
@@ -180,7 +180,7 @@ function hist_methods.csv(h, path, names)
     end
     if n ~= "t" then order[#order + 1] = n end
   end
-  return camdyn.series{columns = cols, order = order, units = units}:csv(path, names)
+  return camdyn.series{columns = cols, order = order, units = units}:csv(path, names, ...)
 end
 
 ---------------------------------------------------------------- gas force
