@@ -69,7 +69,14 @@ return {
       check = {global = "h", type = "history"},
       wrong = "train:run{speed = 3000*rpm, revolutions = 2}",
       hint = "Keep the result in the variable h: start the line with  h = ",
-      ok = "The run took a millisecond or so: the simulation runs in C."},
+      ok = "The run took a millisecond or so: the simulation runs in C.",
+      -- a run of the student's own: the steps after this one use it
+      note = function(G)
+        local w = G.h:info().speed
+        if w and math.abs(w / G.camdyn.units.rpm - 3000) > 0.5 then
+          return string.format("You ran at %s rpm, not 3000: the steps below use your run.", G.num(w / G.camdyn.units.rpm))
+        end
+      end},
     {text = [[
       Type h to see the history's summary: each channel's range, in
       engineering units, and whether the tappet stayed on the cam.
@@ -77,9 +84,16 @@ return {
       try = "h",
       check = {type = "history"},
       hint = "Type just h.",
-      ok = [[
-        valve.z goes from 0 to 15 mm, as computed. The contact force stays
-        positive: the spring keeps the tappet on the cam at 3000 rpm.]]},
+      ok = function(G)
+        local w = G.h:info().speed
+        local at = w and (" at " .. G.num(w / G.camdyn.units.rpm) .. " rpm") or ""
+        if G.h.contact_lost then
+          return "valve.z goes from 0 to 15 mm, as computed. The contact force crosses\n"
+            .. "zero" .. at .. ": the spring cannot hold the tappet on the cam."
+        end
+        return "valve.z goes from 0 to 15 mm, as computed. The contact force stays\n"
+          .. "positive: the spring keeps the tappet on the cam" .. at .. "."
+      end},
     {text = [[
       Ask for the largest valve lift. h:max returns the value (SI, so m)
       and when it happens; divide by mm to read it in mm.
@@ -111,15 +125,25 @@ return {
         curve, scaled by c. The eccentric cam gives a pure cosine.]]},
     {text = [[
       The contact force between cam and tappet must stay ≥ 0, or the
-      tappet leaves the cam. What is its smallest value at 3000 rpm, in N?
+      tappet leaves the cam. What is its smallest value in your run h
+      (at {{num(rpm_of(h))}} rpm), in N?
     ]],
       try = [[h:min("contact.force")]],
-      check = {value = 531.76, tol = 0.5},
+      -- the truth for the student's own speed: the contact force's formula
+      -- (train:state) at every degree; an eccentric cam's least is at 0 or 180°
+      check = {value = function(G)
+        local w, least = G.h:info().speed, math.huge
+        for d = 0, 359 do least = math.min(least, G.train:state(d * G.camdyn.units.deg, w)["contact.force"]) end
+        return least
+      end, tol = 0.5},
       wrong = [[h:max("contact.force")]],
       hint = "The smallest value: h:min(...)",
-      ok = [[
-        About 532 N, at φ = 0. Speed makes it smaller where the cam
-        decelerates the follower; at some speed it reaches zero.]]},
+      ok = function(G)
+        local v, t = G.h:min("contact.force")
+        local phi = G.h:at(t).phi / G.camdyn.units.deg % 360
+        return string.format("About %s N, at φ = %s°. Speed makes it smaller where the cam\n"
+          .. "decelerates the follower; at some speed it reaches zero.", G.num(v, 3), G.num(phi, 3))
+      end},
     {text = [[
       That speed is the jump speed: above it the spring cannot hold the
       tappet on the cam. camdyn finds it from the contact force's formula.

@@ -28,7 +28,15 @@ return {
       end},
       wrong = "ct = train",
       hint = "train:compliant{} builds it; keep it:  ct = train:compliant{}",
-      ok = "Its options (contact, link, seat, spring) all have defaults."},
+      ok = "Its options (contact, link, seat, spring) all have defaults.",
+      -- a train of the student's own is taken: say what follows from it
+      note = function(G)
+        if not G.default(G.ct) then
+          return "You gave ct options of your own: the numbers this lesson quotes are\n"
+            .. "for train:compliant{}, so yours will differ; the checks use your ct.\n"
+            .. "(ct = train:compliant{} gives the lesson's.)"
+        end
+      end},
     {text = [[
       Type ct to read it.
     ]],
@@ -37,11 +45,20 @@ return {
         return tostring(r.value):find("^compliant valvetrain") ~= nil, "type just ct"
       end,
       hint = "Type just ct and press Enter.",
-      ok = [[
-        A 124 g tappet side (the tappet and the rocker's inertia) on a
-        1e8 N/m cam contact, the 100 g valve on a 2e7 N/m link, a seat, and
-        the natural frequencies of the pair: 1817 and 5593 Hz with the
-        valve open, 3824 and 5712 Hz on its seat.]]},
+      ok = function(G)
+        local k = G.ct:terms()
+        local open, seated = {}, {}
+        for _, m in ipairs(G.ct:modes()) do
+          local list = m.seat == "open" and open or seated
+          if #list < 2 then list[#list + 1] = G.num(m.f, 4) end
+        end
+        return string.format("A %s g tappet side (the tappet and the rocker's inertia) on a\n"
+          .. "%s N/m cam contact, the %s g valve on a %s N/m link, a seat, and\n"
+          .. "the natural frequencies of the pair: %s Hz with the\n"
+          .. "valve open, %s Hz on its seat.", G.num(k.m1 * 1e3, 3),
+          G.sci(k.contact.stiffness), G.num(k.m2 * 1e3, 3), G.sci(k.link.stiffness),
+          table.concat(open, " and "), table.concat(seated, " and "))
+      end},
     {text = [[
       The rigid model lumps both sides into B, reduced to the tappet. Put
       the valve's 100 g back through the lever (l2/l1 = 1.5) onto the
@@ -59,23 +76,35 @@ return {
       is it in rpm?
     ]],
       try = "ct:float_speed{} / rpm",
-      check = {value = 6614.7, tol = 2},
+      -- the default train's 6614.7 rpm; a train of the student's own, its own
+      check = {value = function(G)
+        if G.default(G.ct) then return 6614.7 end
+        return G.ct:float_speed{} / G.camdyn.units.rpm
+      end, tol = 2},
       wrong = "ct:float_speed{}",
       hint = "It answers in rad/s: divide by rpm.",
-      ok = "About 6615 rpm."},
+      ok = "About {{num(ct:float_speed{} / camdyn.units.rpm)}} rpm."},
     {text = [[
       Compare it with the rigid model's jump speed: divide the float speed
       by train:jump_speed(). Above or below 1?
     ]],
       try = "ct:float_speed{} / train:jump_speed()",
-      check = {value = 0.9003, tol = 0.003},
+      check = {value = function(G)
+        if G.default(G.ct) then return 0.9003 end
+        return G.ct:float_speed{} / G.train:jump_speed()
+      end, tol = 0.003},
       wrong = "train:jump_speed() / ct:float_speed{}",
       hint = "Float speed over jump speed: ct:float_speed{} / train:jump_speed()",
-      ok = [[
-        0.90: the compliant train floats 10 % earlier. While the cam lifts
-        the valve its members ring at the valve-open frequencies (1817 and
-        5593 Hz), lightly damped; the ringing contact force reaches zero
-        before its mean does. The jump speed is an upper bound.]]},
+      ok = function(G)
+        local r = G.default(G.ct) and 0.9003 or G.ct:float_speed{} / G.train:jump_speed()
+        local f = {}
+        for _, m in ipairs(G.ct:modes{seat = "open"}) do if #f < 2 then f[#f + 1] = G.num(m.f, 4) end end
+        return string.format("%s: the compliant train floats %s %% %s. While the cam lifts\n"
+          .. "the valve its members ring at the valve-open frequencies (%s Hz),\n"
+          .. "lightly damped; the ringing contact force reaches zero before its\n"
+          .. "mean does. The jump speed is an upper bound.", G.num(r, 2), G.num(math.abs(1 - r) * 100, 2),
+          r < 1 and "earlier" or "later", table.concat(f, " and "))
+      end},
     {text = [[
       Run it above the float speed: 8000 rpm, two revolutions, kept as h.
     ]],
@@ -112,11 +141,15 @@ return {
       seating_velocity, its fastest seat impact (m/s).
     ]],
       try = [[h:measure("seating_velocity")]],
-      check = {value = 3.844, tol = 0.01},
+      -- 3.844 m/s for the default train at 8000 rpm; the student's own run, its own
+      check = {value = function(G)
+        if G.default(G.ct) and math.abs(G.h:info().speed / G.camdyn.units.rpm - 8000) < 0.5 then return 3.844 end
+        return G.h:measure("seating_velocity")
+      end, tol = 0.01},
       wrong = [[h:max("valve.v")]],
       hint = [[h:measure("seating_velocity")]],
       ok = [[
-        3.8 m/s. Below the float speed it is 0.49 m/s at 6000 rpm: the valve
+        {{num(h:measure("seating_velocity"), 2)}} m/s. Below the float speed it is 0.49 m/s at 6000 rpm: the valve
         lands where the cam puts it.]]},
     {text = [[
       Check that 0.49 m/s by hand. The disc has no closing ramp, so at

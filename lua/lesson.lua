@@ -58,6 +58,51 @@ local function indent(text, by)
   return (by .. text:gsub("\n", "\n" .. by)):gsub("\n" .. by .. "\n", "\n\n"):gsub(by .. "$", "")
 end
 
+---------------------------------------------------------------- what the student ran
+
+-- A lesson's texts and checks may use what the student actually built (the
+-- run they made at 4000 rpm, the train they changed): a text is a string
+-- whose {{expr}} are filled in from the student's globals, or a function of
+-- them; a check's value may be a function of them too. The helpers: num(v
+-- [, digits]) as summaries print numbers, rpm_of(h) a history's speed in rpm,
+-- default(ct) whether a compliant train has no options of its own, sci(v)
+-- a stiffness as 1e8.
+local helpers = {
+  num = function(v, d) return internal.fmt.num(v, d or 4) end,
+  rpm_of = function(h) local i = h:info() return i.speed and i.speed / camdyn.units.rpm end,
+  default = function(ct) local ok, p = pcall(ct.params, ct) return ok and type(p) == "table" and next(p) == nil end,
+  -- 1e8, 2e7, 2.5e7: a stiffness as the lessons write it
+  sci = function(v)
+    if not (v > 0) or v == math.huge then return tostring(v) end
+    local e = math.floor(math.log(v, 10) + 1e-12)
+    return (string.format("%.2g", v / 10 ^ e):gsub("%.0$", "")) .. "e" .. e
+  end,
+}
+local function student() return setmetatable({}, {__index = function(_, k)
+  local v = rawget(_G, k)
+  if v == nil then v = helpers[k] end
+  return v
+end}) end
+
+-- The text shown: t(student) for a function, else t with {{expr}} filled in
+-- (a number as summaries print it; "?" where the expression fails).
+local function render(t, env)
+  env = env or student()
+  if type(t) == "function" then
+    local ok, v = pcall(t, env)
+    return ok and type(v) == "string" and v or ""
+  end
+  if type(t) ~= "string" then return t end
+  return (t:gsub("{{(.-)}}", function(expr)
+    local f = load("return " .. expr, "=lesson text", "t", env)
+    local ok, v = false, nil
+    if f then ok, v = pcall(f) end
+    if not ok or v == nil then return "?" end
+    if type(v) == "number" then return internal.fmt.num(v, 4) end
+    return tostring(v)
+  end))
+end
+
 ---------------------------------------------------------------- the catalogue
 
 -- "01-basics.lua" -> "basics" (as text that can be shown: see text_of)
@@ -106,7 +151,9 @@ local function validate(def, where)
   if type(def.steps) ~= "table" or #def.steps == 0 then bad("steps must be a non-empty list") end
   for i, st in ipairs(def.steps) do
     if type(st) ~= "table" then bad("step %d must be a table", i) end
-    if type(st.text) ~= "string" then bad("step %d: text must be a string", i) end
+    if type(st.text) ~= "string" and type(st.text) ~= "function" then
+      bad("step %d: text must be a string (or a function of the student's globals)", i)
+    end
     if st.try ~= nil and type(st.try) ~= "string" then bad("step %d: try must be a command (a string)", i) end
     for _, f in ipairs{"hint", "wrong"} do
       local v = st[f]
@@ -114,7 +161,12 @@ local function validate(def, where)
         bad("step %d: %s must be a string or a list of strings", i, f)
       end
     end
-    if st.ok ~= nil and type(st.ok) ~= "string" then bad("step %d: ok must be a string", i) end
+    if st.ok ~= nil and type(st.ok) ~= "string" and type(st.ok) ~= "function" then
+      bad("step %d: ok must be a string (or a function of the student's globals)", i)
+    end
+    if st.note ~= nil and type(st.note) ~= "function" then
+      bad("step %d: note must be a function of the student's globals (giving a text or nil)", i)
+    end
     local c = st.check
     if c ~= nil and type(c) ~= "table" and type(c) ~= "function" then
       bad("step %d: check must be a table or a function", i)
@@ -126,7 +178,9 @@ local function validate(def, where)
           bad("step %d: unknown check '%s' (allowed: global, plot, rel, test, tol, type, value)", i, tostring(key))
         end
       end
-      if c.value ~= nil and type(c.value) ~= "number" then bad("step %d: check.value must be a number", i) end
+      if c.value ~= nil and type(c.value) ~= "number" and type(c.value) ~= "function" then
+        bad("step %d: check.value must be a number (or a function of the student's globals)", i)
+      end
       if c.value ~= nil and c.tol == nil and c.rel == nil then bad("step %d: check.value needs tol or rel", i) end
       if c.type ~= nil and not kind_set[c.type] then
         bad("step %d: check.type must be one of %s (got %s)", i, table.concat(kinds, ", "), tostring(c.type))
@@ -326,7 +380,7 @@ local function show_step()
   local def, i = cur.def, cur.step
   local st = def.steps[i]
   out("\n", header(string.format("%s · step %d of %d", cur.name, i, #def.steps)), "\n")
-  out(indent(dedent(st.text), "  "), "\n")
+  out(indent(dedent(render(st.text)), "  "), "\n")
   if st.try then
     out("\n  try:  ", (st.try:gsub("\n", "\n        ")), "\n")
   else
@@ -342,7 +396,7 @@ local function finish()
   local def, name = cur.def, cur.name
   save_progress(name, #def.steps, #def.steps, true, cur.path)
   out("\n", header(name .. " · done"), "\n")
-  if def.finish then out(indent(dedent(def.finish), "  "), "\n") end
+  if def.finish then out(indent(dedent(render(def.finish)), "  "), "\n") end
   local next_one
   local progress = read_progress()
   local after = false
@@ -422,8 +476,16 @@ local function passes(st, r)
       if v == nil and r.values.n == 0 and not name then return false, "that gave no value to look at" end
       return false, "that is " .. fmtv(v) .. ", not a number"
     end
-    local tol = c.tol or math.abs(c.value) * c.rel
-    if not (math.abs(v - c.value) <= tol) then return false, "you got " .. fmtv(v) end
+    local want = c.value
+    if type(want) == "function" then
+      local ok, w = pcall(want, student())
+      if not ok or type(w) ~= "number" then
+        return false, "the lesson cannot compute the answer for what you built (" .. tostring(w) .. ")"
+      end
+      want = w
+    end
+    local tol = c.tol or math.abs(want) * c.rel
+    if not (math.abs(v - want) <= tol) then return false, "you got " .. fmtv(v) end
   end
   if c.test then
     local ok, why = c.test(v, r)
@@ -455,7 +517,11 @@ local function on_entry(chunk, ok, res)
   local good, why = passes(st, r)
   cur.plots = {}
   if good then
-    out("  ✓ ", st.ok and dedent(st.ok):gsub("\n", "\n    ") or "Right.", "\n")
+    out("  ✓ ", st.ok and dedent(render(st.ok)):gsub("\n", "\n    ") or "Right.", "\n")
+    if st.note then
+      local note = render(st.note)
+      if note ~= "" then out("  note: ", (dedent(note):gsub("\n", "\n        ")), "\n") end
+    end
     return go_to(cur.step + 1)
   end
   cur.wrong = cur.wrong + 1
@@ -465,7 +531,7 @@ local function on_entry(chunk, ok, res)
   out("  ✗ Not yet", why and (": " .. why) or "", ".\n")
   if #hints > 0 then
     local h = hints[math.min(cur.wrong, #hints)]
-    out("  hint: ", (dedent(h):gsub("\n", "\n        ")), "\n")
+    out("  hint: ", (dedent(render(h)):gsub("\n", "\n        ")), "\n")
   end
   if cur.wrong >= 3 then
     out("  The proposed command is:  ", st.try, "\n  (lesson.skip() moves on)\n")
@@ -556,7 +622,7 @@ function M.hint()
     return
   end
   cur.wrong = cur.wrong + 1
-  out("  hint: ", (dedent(hints[math.min(cur.wrong, #hints)]):gsub("\n", "\n        ")), "\n")
+  out("  hint: ", (dedent(render(hints[math.min(cur.wrong, #hints)])):gsub("\n", "\n        ")), "\n")
 end
 
 function M.skip()
@@ -645,7 +711,7 @@ end
 -- For the tests: internal.lesson, never in camdyn.lesson.
 internal.lesson = {dedent = dedent, kind = kind, load = load_def, read_progress = read_progress,
   on_entry = on_entry, validate = validate, catalogue = catalogue, progress_file = progress_file,
-  status = status, names = names}
+  status = status, names = names, helpers = helpers, render = render}
 
 -- lesson(), lesson.list(): camdyn.lesson, the program's global `lesson`.
 camdyn.lesson = setmetatable(M, {__call = function(_, name) return M.start(name) end})

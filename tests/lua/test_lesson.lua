@@ -104,6 +104,25 @@ local function check_steps(name, def, out, lines, meta)
   end
 end
 
+-- a value that is a function of what the student built: evaluated in the
+-- world the lesson's own commands build (its setup and the earlier steps'
+-- proposed commands, as a resumed lesson replays them)
+local function world(def, upto)
+  local G = setmetatable({}, {__index = function(_, k) local v = rawget(_G, k) if v == nil then v = lesson.helpers[k] end return v end})
+  if def.setup then assert(load(def.setup, "=setup", "t", G))() end
+  for i = 1, upto - 1 do
+    local st = def.steps[i]
+    if st.try and not (type(st.check) == "table" and st.check.plot) then
+      local f = load("return " .. st.try, "=try", "t", G) or load(st.try, "=try", "t", G)
+      local p, w = print, io.write
+      print, io.write = function() end, function() end
+      pcall(f)
+      print, io.write = p, w
+    end
+  end
+  return G
+end
+
 ---------------------------------------------------------------- the lessons' numbers
 -- A lesson's check value (lessons/*.lua, check = {value, tol}) is a regression
 -- value: the number a build printed when the lesson was written; a lesson that
@@ -139,7 +158,9 @@ do
     for i, st in ipairs(def.steps) do
       if st.try and st.try:find(tr[2], 1, true) and type(st.check) == "table" and st.check.value then
         found = true
-        T.near(st.check.value, tr[3], st.check.tol, string.format("%s step %d (%s): the lesson's number is the closed form's", tr[1], i, st.try))
+        local v = st.check.value
+        if type(v) == "function" then v = v(world(def, i)) end
+        T.near(v, tr[3], st.check.tol, string.format("%s step %d (%s): the lesson's number is the closed form's", tr[1], i, st.try))
       end
     end
     T.ok(found, tr[1] .. ": a step checking " .. tr[2] .. " (renamed? update this table)")
@@ -154,11 +175,24 @@ T.eq(names[1], "basics", "the first lesson is basics")
 
 for _, name in ipairs(names) do
   local def = lesson.load(name)
-  -- the texts fit an 80-column terminal (with the two-space indent)
+  -- the texts fit an 80-column terminal (with the two-space indent), as
+  -- the student sees them (filled in from the lesson's own commands' world)
+  local G = world(def, 1)
   for i, st in ipairs(def.steps) do
     for _, field in ipairs{"text", "ok"} do
       if st[field] then
-        for line in (lesson.dedent(st[field]) .. "\n"):gmatch("(.-)\n") do
+        if field == "ok" and st.try then G = world(def, i + 1) end
+        local shown = lesson.render(st[field], G)
+        if type(st[field]) == "string" then
+          for expr in st[field]:gmatch("{{(.-)}}") do
+            local f = load("return " .. expr, "=lesson text", "t", G)
+            local ok, v = false, nil
+            if f then ok, v = pcall(f) end
+            T.ok(ok and v ~= nil, string.format("%s step %d %s: {{%s}} fills in (%s)", name, i, field, expr, tostring(v)))
+          end
+        end
+        T.ok(shown ~= "", string.format("%s step %d %s is text", name, i, field))
+        for line in (lesson.dedent(shown) .. "\n"):gmatch("(.-)\n") do
           T.ok(utf8.len(line) <= 76, string.format("%s step %d %s fits 80 columns: %s", name, i, field, line))
         end
       end
@@ -317,6 +351,50 @@ do
   T.ok(out:find("le%?on%s+Une le%?on de ressorts[^\n]*now: step 1 of 1"), "lesson.list() lists it\n" .. out)
   T.ok(out:find("le?on · done", 1, true), "and it can be finished\n" .. out)
   T.ok(out:find("le%?on%s+Une le%?on de ressorts[^\n]*done"), "the list says so\n" .. out)
+end
+
+---------------------------------------------------------------- what the student ran (issue 19.15)
+
+-- basics run at 4000 rpm instead of 3000: the later steps say 4000 and check
+-- the student's own run against the contact force's closed form at 4000 rpm
+do
+  local def = lesson.load("basics")
+  local lines = {}
+  for i = 1, 11 do
+    local st = def.steps[i]
+    local cmd = st.try or ""
+    if i == 6 then cmd = "h = train:run{speed = 4000*rpm, revolutions = 2}" end
+    lines[#lines + 1] = cmd
+  end
+  local out = play("--lesson basics", lines, tmp .. "/state-4000")
+  T.ok(out:find("note: You ran at 4000 rpm, not 3000: the steps below use your run.", 1, true), "step 6 notes it\n" .. out)
+  T.ok(out:find("keeps the tappet on the cam at 4000 rpm.", 1, true), "step 7 says 4000 rpm\n" .. out)
+  T.ok(not out:find("at 3000 rpm", 1, true), "nothing says 3000 rpm\n" .. out)
+  T.ok(out:find("smallest value in your run h\n  (at 4000 rpm)", 1, true), "step 11 asks about 4000 rpm\n" .. out)
+  -- N(0) = B e w^2 - k^2 c e + m3 g - k m5 g + k c (k e + b) = 665.9 N at 4000 rpm
+  local U = camdyn.units
+  local B, e, kk, c, b, g = 0.08 + 4e-5 / 0.03 ^ 2 + 0.1 * 1.5 ^ 2, 5 * U.mm, 1.5, 30e3, 8 * U.mm, 9.81
+  local w = 4000 * U.rpm
+  local N = B * e * w ^ 2 - kk ^ 2 * c * e + 0.08 * g - kk * 0.1 * g + kk * c * (kk * e + b)
+  T.near(N, 665.9, 0.05, "the closed form")
+  local seg = out:match("> h:min%(\"contact.force\"%)\n(.-)\n> ") or out:match("> h:min%(\"contact.force\"%)\n(.*)$") or ""
+  T.ok(seg:find("✓ About 666 N, at φ = 0°", 1, true), "the student's answer is right for their run:\n" .. seg)
+end
+
+-- the float lesson takes a train of the student's own (a soft link): it says
+-- the lesson's numbers will differ, then reads and checks the student's train
+do
+  local lines = {"", "ct = train:compliant{link = {stiffness = 1e6}}", "ct", "0.1244 + 0.100 * 1.5^2", "ct:float_speed{} / rpm"}
+  local out = play("--lesson float", lines, tmp .. "/state-soft")
+  T.ok(out:find("note: You gave ct options of your own: the numbers this lesson quotes are", 1, true),
+    "step 2 says the numbers will differ\n" .. out)
+  T.ok(out:find("100 g valve on a 1e6 N/m link", 1, true) and out:find("505.2", 1, true),
+    "step 3 reads the student's train: its link and its valve-open mode (505 Hz)\n" .. out)
+  local fs = out:match("> ct:float_speed{} / rpm\n([%d.]+)\n")
+  T.ok(fs ~= nil, "the student's float speed printed\n" .. out)
+  local seg = out:match("> ct:float_speed{} / rpm\n(.*)$") or ""
+  T.ok(seg:find("✓", 1, true) and not seg:find("✗", 1, true), "and accepted for their train\n" .. seg)
+  T.ok(fs and math.abs(tonumber(fs) - 6614.7) > 100, "it is not the default's 6614.7 rpm: " .. tostring(fs))
 end
 
 os.execute("rm -rf " .. q(tmp))
