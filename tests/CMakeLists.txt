@@ -119,13 +119,15 @@ foreach(ed ${REPL_EDITORS})
   endforeach()
   if(all)
     add_test(NAME lesson_pty${sfx} COMMAND ${PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/repl/test_lesson_pty.py ${exe})
+    # long output paged at the REPL on a sized terminal, never elsewhere
+    add_test(NAME repl_pager${sfx} COMMAND ${PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/repl/test_pager.py ${exe})
     add_test(NAME repl_safety_oom${sfx} COMMAND ${PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/repl/test_repl_safety.py
              ${REPL_HOOKS_${ed}} oom)
     # docs/tutorial.md typed into camdyn on an 80-column pseudo-terminal: every
     # command runs, every output shown is what camdyn prints.
     add_test(NAME tutorial${sfx} COMMAND ${PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/docs/test_tutorial.py
              ${exe} ${CMAKE_SOURCE_DIR})
-    list(APPEND tests lesson_pty${sfx} repl_safety_oom${sfx} tutorial${sfx})
+    list(APPEND tests lesson_pty${sfx} repl_pager${sfx} repl_safety_oom${sfx} tutorial${sfx})
   endif()
   if(ed STREQUAL CAMDYN_LINE_EDITOR)
     # a short, seeded run of the REPL input fuzzer (make fuzz-repl runs it long, with fresh seeds)
