@@ -213,8 +213,46 @@ function H.path(kind)
   if kind == 4 then return H.tmp .. ".svg" end
   if kind == 5 then return H.tmp .. "-nul\0b" end   -- in the scratch directory: a writer may cut it at the NUL
   if kind == 6 then return ("x"):rep(5000) end
+  if kind >= 8 and H.special_paths[kind - 7] then return H.special_dir .. "/" .. H.special_paths[kind - 7] end
   return H.tmp .. ".csv"
 end
+-- Special files in a scratch folder, for the writers (issue 20.2): a link to
+-- a regular file, a link to nothing, a FIFO nobody reads, a directory, a link
+-- to a directory, a FIFO and a link named like figures. Whatever a writer
+-- does to them (write through, in place, or refuse), each stays what it was:
+-- checked after every call that was given one (H.check_special).
+H.special_dir = H.tmp .. "-special"
+H.special = {
+  {"target.csv", "regular file", "echo old > target.csv"}, {"target.svg", "regular file", "echo old > target.svg"},
+  {"link.csv", "symbolic link", "ln -s target.csv link.csv"}, {"dangling.csv", "symbolic link", "ln -s missing.csv dangling.csv"},
+  {"fifo.csv", "fifo", "mkfifo fifo.csv"}, {"dir.csv", "directory", "mkdir dir.csv"},
+  {"linkdir.csv", "symbolic link", "ln -s dir.csv linkdir.csv"}, {"fifo.svg", "fifo", "mkfifo fifo.svg"},
+  {"link.svg", "symbolic link", "ln -s target.svg link.svg"},
+}
+local function sh_quote(x) return "'" .. tostring(x):gsub("'", "'\\''") .. "'" end
+function H.make_special()
+  local cmds = {"rm -rf " .. sh_quote(H.special_dir), "mkdir -p " .. sh_quote(H.special_dir), "cd " .. sh_quote(H.special_dir)}
+  for _, f in ipairs(H.special) do cmds[#cmds + 1] = f[3] end
+  os.execute(table.concat(cmds, " && "))
+end
+-- What is no longer what it was, or nil.
+function H.check_special()
+  local p = io.popen("cd " .. sh_quote(H.special_dir) .. " && stat -c '%n|%F' * 2>&1")
+  local out = p:read("a")
+  p:close()
+  local kind = {}
+  for name, k in out:gmatch("([^|\n]+)|([^\n]+)") do kind[name] = k:gsub("regular empty file", "regular file") end
+  for _, f in ipairs(H.special) do
+    if kind[f[1]] ~= f[2] then
+      H.make_special()
+      return string.format("%s was a %s, is now %s", f[1], f[2], tostring(kind[f[1]] or "gone"))
+    end
+  end
+  -- a link's target is written through: it must stay readable (whole or old)
+  return nil
+end
+H.special_paths = {"link.csv", "dangling.csv", "fifo.csv", "dir.csv", "linkdir.csv", "fifo.svg", "link.svg"}
+
 function H.lift(kind)
   local f = ({
     function(phi) return 0.004 * (1 - math.cos(phi)) end,
@@ -420,6 +458,27 @@ local function ct_opts()
     {"spring", function() return tbl{{"mass", function() return num("mass") end}, {"elements", function() return pick{"0", "2", "4", "101", "1.5"} end},
       {"damping_ratio", function() return num("ratio") end}, {"coil_bind", function() return pick{"0.01", "-1", "1e-3"} end}} end}}
 end
+-- The hostile campaign's compliant trains (issue 20): every option at the
+-- ends of its range -- contacts from 1e3 to 1e12 N/m, restitutions from 1e-9
+-- to 1, heavy damping, lash up to 2 mm, springs of up to 100 elements, a
+-- travel to solid the valve reaches -- built and run in one call so that the
+-- history's checks (finite channels, extremes, events, energy) see them.
+local function ct_extreme()
+  local function law(lash)
+    return function()
+      local f = {{"stiffness", function() return pick{"1e3", "1e5", "1e7", "1e8", "1e10", "1e12"} end},
+        {"exponent", function() return pick{"1", "1.5", "10/9"} end},
+        {pick{"damping", "damping_ratio", "restitution"}, function() return pick{"0", "1e-9", "1e-6", "0.01", "0.3", "0.999", "1", "2", "50"} end}}
+      if lash then f[#f + 1] = {"lash", function() return pick{"0", "1e-6", "1e-4", "5e-4", "2e-3"} end} end
+      return tbl(f, 0.02)
+    end
+  end
+  return tbl({{"contact", law()}, {"link", law(true)}, {"seat", law()},
+    {"spring", function() return tbl({{"mass", function() return pick{"0.001", "0.03", "0.2"} end},
+      {"elements", function() return pick{"1", "2", "8", "30", "100"} end},
+      {"damping_ratio", function() return pick{"0", "1e-4", "0.02", "0.5", "1"} end},
+      {"travel_to_solid", function() return pick{"0.002", "0.005", "0.008", "0.02"} end}}, 0.02) end}}, 0.02)
+end
 local function sweep_def()
   local model = weighted{{2, function() return objref("Train") end}, {1, function() return objref("Compliant") end},
     {2, function() local k = obj("Train")
@@ -513,7 +572,7 @@ T("cam:eval", "Cam", "eval", args(NUM("angle")), checks.nums(4, true), 2)
 T("cam:pressure_angle", "Cam", "pressure_angle", args(NUM("angle")), checks.nums(1, true))
 T("cam:curvature_radius", "Cam", "curvature_radius", args(NUM("angle")), checks.nums(1))
 T("cam:surface", "Cam", "surface", args(NUM("count")), checks.list)
-T("cam:write_profile", "Cam", "write_profile", function() return {"H.path(" .. rand(7) .. ")", num("count")} end, checks.strornil, 0.5)
+T("cam:write_profile", "Cam", "write_profile", function() return {"H.path(" .. rand(14) .. ")", num("count")} end, checks.strornil, 0.5)
 T("cam:check", "Cam", "check", args(), checks.type("table"))
 T("cam:svaj", "Cam", "svaj", function() return {svaj_opts()} end, checks.obj("Series"))
 T("cam:plot", "Cam", "plot", function() return {tbl{{"text", "true", "pin"}, {"phi", NUM("angle")}, {"width", function() return pick{"40", "4", "1e9", "0"} end},
@@ -526,6 +585,7 @@ T("train:run", "Train", "run", function() return {run_opts()} end, checks.obj("H
 T("train:jump_speed", "Train", "jump_speed", args(), checks.nums(2))
 T("train:explain", "Train", "explain", function() return {tbl{{"text", "true", "pin"}, {"steps", "true"}, {"step", function() return pick{"1", "6", "7", "0"} end},
   {"format", function() return str({"latex", "text"}) end}, {"phi", NUM("angle")}, {"speed", NUM("speed")}}} end, checks.type("string"))
+T("train:explain{file}", "Train", "explain", function() return {"{file = H.path(" .. (7 + rand(7)) .. ")}"} end, checks.strornil, 0.3)
 T("train:draw", "Train", "draw", function() return {chance(0.3) and num("angle") or tbl{{"text", "true", "pin"}, {"phi", NUM("angle")}, {"width", "30"}, {"ascii", "true"}}} end)
 T("train:animate", "Train", "animate", function() return {anim_opts{{"speed", "1000", "pin"}, {"revolutions", "0.01", "pin"}}} end, nil, 0.3)
 T("train:compliant", "Train", "compliant", function() return {ct_opts()} end, checks.obj("Compliant"), 2)
@@ -539,6 +599,11 @@ T("train:cam", "Train", "cam", args(), checks.obj("Cam"))
 
 -- ct:*
 T("ct:run", "Compliant", "run", function() return {run_opts(nil, true)} end, checks.obj("History"), 2)
+T("ct:run (extreme options)", nil, "function(tr, o, r) return M.Compliant.run(M.Train.compliant(tr, o), r) end",
+  function() return {objref("Train", 0), ct_extreme(), run_opts(nil, true)} end, checks.obj("History"), 3)
+T("ct:drop (extreme options)", nil, "function(tr, o, r) return M.Compliant.drop(M.Train.compliant(tr, o), r) end",
+  function() return {objref("Train", 0), ct_extreme(), tbl{{"height", function() return pick{"1e-4", "1e-3", "0.005"} end, true},
+    {"t_end", function() return pick{"0.005", "0.02"} end}, {"max_steps", "1e6", "pin"}}} end, checks.obj("History"), 1)
 T("ct:drop", "Compliant", "drop", function() return {tbl{{"height", NUM("small"), true}, {"t_end", NUM("time")}, {"step", NUM("time")}}} end, checks.obj("History"))
 T("ct:draw", "Compliant", "draw", function() return {tbl{{"text", "true", "pin"}, {"phi", NUM("angle")}, {"gaps", function() return pick{"1", "10", "0", "1e7"} end}}} end)
 T("ct:float_speed", "Compliant", "float_speed", function() return {tbl{{"from", NUM("speed")}, {"to", function() return pick{"1000", "2000", "5"} end},
@@ -559,8 +624,9 @@ T("h:min", "History", "min", args(channel), checks.nums(2))
 T("h:range", "History", "range", args(channel), checks.nums(2))
 T("h:ranges", "History", "ranges", args(), checks.type("table"))
 T("h:slice", "History", "slice", args(NUM("time"), NUM("time")), checks.obj("History"), 2)
-T("h:csv", "History", "csv", function() return {"H.path(" .. rand(7) .. ")", chance(0.5) and "nil" or ("{" .. channel() .. "}")} end, checks.strornil, 0.5)
+T("h:csv", "History", "csv", function() return {"H.path(" .. rand(14) .. ")", chance(0.5) and "nil" or ("{" .. channel() .. "}")} end, checks.strornil, 0.5)
 T("h:plot", "History", "plot", function() return {plot_opts()} end, checks.type("string"), 2)
+T("h:plot{file}", "History", "plot", function() return {"{'valve.z', file = H.path(" .. pick{13, 14, 9, 11, 12} .. ")}"} end, nil, 0.15)
 T("h:draw", "History", "draw", function() return {tbl{{"text", "true", "pin"}, {"phi", NUM("angle")}, {"gaps", function() return pick{"1", "10", "0"} end}}} end)
 T("h:animate", "History", "animate", function() return {anim_opts{{"duration", "0.01", "pin"}, {"from", NUM("angle")}, {"to", NUM("angle")}}} end, nil, 0.3)
 T("h:train", "History", "train", args())
@@ -585,11 +651,11 @@ T("series:ranges", "Series", "ranges", args())
 T("series:at_angle", "Series", "at_angle", args(NUM("angle")))
 T("series:slice", "Series", "slice", args(NUM("time"), NUM("time")), checks.obj("Series"))
 T("series:plot", "Series", "plot", function() return {plot_opts()} end, checks.type("string"))
-T("series:csv", "Series", "csv", function() return {"H.path(" .. rand(7) .. ")"} end, nil, 0.3)
+T("series:csv", "Series", "csv", function() return {"H.path(" .. rand(14) .. ")"} end, nil, 0.3)
 T("series[i]", "Series", "function(s, i) return s[i] end", args(function() return pick{"1", "0", "1e9", "'x'"} end))
 
 -- res:*
-T("res:csv", "SweepResult", "csv", function() return {"H.path(" .. rand(7) .. ")"} end, nil, 0.3)
+T("res:csv", "SweepResult", "csv", function() return {"H.path(" .. rand(14) .. ")"} end, nil, 0.3)
 T("res:plot", "SweepResult", "plot", function() return {str({"speed", "k", "index"}), str(MEASURES), plot_opts()} end, checks.type("string"))
 T("res:best", "SweepResult", "best", function() return {str(MEASURES), str({"min", "max", "mid"})} end)
 T("res:get", "SweepResult", "get", function() return {str({"speed", "k", "index", "max:valve.z", "error"})} end)
@@ -681,11 +747,131 @@ local function clean_error(e)
   return false, "the message names no camdyn function"
 end
 
+-- A history that came back is checked against what every history promises
+-- (issue 20's generators): every channel finite at its samples (but
+-- contact.stress, nan without the follower's width), the events in time
+-- order within the run, h:max/h:min at least the samples' extremes and the
+-- channel's own value where they say, and the energy balance where the model
+-- keeps one: a compliant run's energy.total - energy.input constant, a rigid
+-- run under a constant torque (and gas force) gaining M2 (phi - phi0).
+local MAY_BE_NAN = {["contact.stress"] = true}
+local function check_history(h)
+  local HM = M.History
+  local okn, n = pcall(function() return #h end)
+  if not okn or n == 0 then return nil end
+  local info = HM.info(h)
+  local chans = HM.channels(h)
+  local t0, t1 = info.t0, info.t1
+  local span = math.max(math.abs(t0), math.abs(t1), 1e-300)
+  -- finite channels, at up to 200 samples
+  local stride = math.max(1, n // 200)
+  for i = 1, n, stride do
+    local sm = h[i]
+    for _, c in ipairs(chans) do
+      if not MAY_BE_NAN[c] and not finite(sm[c]) then
+        return string.format("channel %s is %s at sample %d of %d (t = %.9g s)", c, tostring(sm[c]), i, n, sm.t or 0 / 0)
+      end
+    end
+  end
+  -- events in order, inside the run
+  local ev = HM.events(h)
+  local last = -math.huge
+  for i, e in ipairs(ev) do
+    if type(e.kind) ~= "string" or not finite(e.t) or not finite(e.phi) then
+      return string.format("event %d (%s) has t = %s, phi = %s", i, tostring(e.kind), tostring(e.t), tostring(e.phi))
+    end
+    if e.t < last then return string.format("event %d (%s at t = %.12g) before event %d (t = %.12g)", i, e.kind, e.t, i - 1, last) end
+    if e.t < t0 - 1e-12 * span or e.t > t1 + 1e-12 * span then
+      return string.format("event %d (%s) at t = %.12g outside the run [%.12g, %.12g]", i, e.kind, e.t, t0, t1)
+    end
+    last = e.t
+  end
+  -- extremes against the samples, for a few channels
+  for _ = 1, 3 do
+    local c = chans[rand(#chans)]
+    if not MAY_BE_NAN[c] then
+      local g = HM.get(h, c)
+      local lo, hi = math.huge, -math.huge
+      for i = 1, #g do lo, hi = math.min(lo, g[i]), math.max(hi, g[i]) end
+      local scale = math.max(math.abs(lo), math.abs(hi), 1e-300)
+      for _, which in ipairs{"max", "min"} do
+        local v, tv = HM[which](h, c)
+        local sample = which == "max" and hi or lo
+        if not finite(v) or not finite(tv) then return string.format("h:%s('%s') is %s at %s", which, c, tostring(v), tostring(tv)) end
+        if (which == "max" and v < hi - 1e-9 * scale) or (which == "min" and v > lo + 1e-9 * scale) then
+          return string.format("h:%s('%s') = %.15g, but a sample is %.15g", which, c, v, sample)
+        end
+        if tv < t0 - 1e-12 * span or tv > t1 + 1e-12 * span then
+          return string.format("h:%s('%s') at t = %.12g outside the run", which, c, tv)
+        end
+        -- the channel there, or its limit from either side: at an event
+        -- (a contact closing) an acceleration jumps, and the extreme may be
+        -- the one-sided limit
+        local function near_at(tt)
+          tt = math.min(math.max(tt, t0), t1)
+          return math.abs(HM.at(h, tt)[c] - v) <= 1e-6 * scale
+        end
+        local d = 1e-12 * math.max(t1 - t0, 1e-300)
+        if not (near_at(tv) or near_at(tv - d) or near_at(tv + d)) then
+          return string.format("h:%s('%s') = %.15g at t = %.12g, where h:at gives %.15g", which, c, v, tv,
+            HM.at(h, math.min(math.max(tv, t0), t1))[c])
+        end
+      end
+    end
+  end
+  -- the energy balance
+  if info.method == "rk4" or not info.rtol then return nil end
+  -- relative to the energies, plus what the positions' absolute tolerance
+  -- allows under the largest force (energy = force x position)
+  local tol_rel = 1e-6 + 1e3 * info.rtol
+  local E = HM.get(h, "energy.total")
+  local fmax = 0
+  for _, c in ipairs{"spring.force", "contact.force", "seat.force", "link.force"} do
+    local okf, g = pcall(HM.get, h, c)
+    if okf then for i = 1, #g do fmax = math.max(fmax, math.abs(g[i])) end end
+  end
+  local tol_abs = 1e3 * (info.atol or 0) * fmax
+  if info.model == "compliant" then
+    local I = HM.get(h, "energy.input")
+    local scale, worst, at = 0, 0, 1
+    for i = 1, #E do scale = math.max(scale, math.abs(E[i]), math.abs(I[i])) end
+    for i = 1, #E do
+      local d = math.abs((E[i] - I[i]) - (E[1] - I[1]))
+      if d > worst then worst, at = d, i end
+    end
+    if worst > tol_rel * scale + tol_abs then
+      return string.format("energy.total - energy.input drifts by %.3g J (at sample %d, t = %.9g s; energies up to %.3g J, rtol %g)",
+        worst, at, HM.get(h, "t")[at], scale, info.rtol)
+    end
+  elseif info.drive == "torque" and finite(info.torque) then
+    local okg, gas = pcall(function() return HM.train(h):params().gas_force end)   -- (the train may be closed)
+    if okg and (gas == nil or type(gas) == "number") then
+      local phi = HM.get(h, "phi")
+      local scale, worst, at = 0, 0, 1
+      for i = 1, #E do scale = math.max(scale, math.abs(E[i]), math.abs(info.torque * (phi[i] - phi[1]))) end
+      for i = 1, #E do
+        local d = math.abs(E[i] - E[1] - info.torque * (phi[i] - phi[1]))
+        if d > worst then worst, at = d, i end
+      end
+      if worst > tol_rel * scale + tol_abs then
+        return string.format("energy.total - M2 (phi - phi0) drifts by %.3g J (at sample %d; energies up to %.3g J, rtol %g)",
+          worst, at, scale, info.rtol)
+      end
+    end
+  end
+  return nil
+end
+
 local function sane(name, r, src)
   local t = target_of[name]
   if not t then return nil end
   local why = t.check(r)
   if why then return why end
+  if cdtype(r[1]) == "History" and not H.closed[r[1]] then
+    local ok, hwhy = pcall(check_history, r[1])
+    if not ok then return "checking the history raised: " .. tostring(hwhy) end
+    if hwhy then return hwhy end
+  end
   for i = 1, r.n do
     if cdtype(r[i]) then
       local ok, s = pcall(tostring, r[i])
@@ -779,10 +965,19 @@ local function write_log(step, mode, name, src)
   end
 end
 
+local function special_given(src)
+  local k = tonumber(src:match("H%.path%((%d+)%)") or "")
+  return k ~= nil and k >= 8
+end
+
 local function run_step(step, mode, name, src, nokeep)
   write_log(step, mode, name, src)
   local was_closed = (mode == "C") and closed_self(src) and not src:find("tostring", 1, true)
   local res = exec(step, mode, name, src)
+  if special_given(src) then
+    local why = H.check_special()
+    if why then report(step, name, src, "a writer changed a special file: " .. why) end
+  end
   if was_closed and res and not name:match("^tostring") then
     report(step, name, src, "a closed object's method succeeded")
   end
@@ -801,6 +996,7 @@ _G.print = function(...) for i = 1, select("#", ...) do tostring((select(i, ...)
 io.output("/dev/null")
 io.stdout = io.output()   -- plots write to io.stdout
 
+H.make_special()
 local t_start = internal.now()
 if opt.replay then
   local fh = assert(io.open(opt.replay))
@@ -814,6 +1010,10 @@ if opt.replay then
       local was_closed = (mode == "C") and closed_self(src) and not src:find("tostring", 1, true)
       local res = exec(step, mode, name, src)
       if was_closed and res and not name:match("^tostring") then report(step, name, src, "a closed object's method succeeded") end
+      if special_given(src) then
+        local why = H.check_special()
+        if why then report(step, name, src, "a writer changed a special file: " .. why) end
+      end
     end
   end
   fh:close()
@@ -854,6 +1054,7 @@ else
   end
   logf:close()
 end
+os.execute("rm -rf " .. sh_quote(H.special_dir))
 collectgarbage()
 collectgarbage("incremental", 200, 100)
 for k = 1, NPOOL do P[k] = nil end
