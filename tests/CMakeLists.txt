@@ -27,6 +27,11 @@ foreach(t ${LUA_TESTS})
   get_filename_component(name ${t} NAME_WE)
   add_test(NAME lua_${name} COMMAND camdyn ${t} WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 endforeach()
+# test_between's scans of 100,000 instants take some 170 s under a sanitizer
+# (4 s plain): the sanitized builds scan 2,000, the plain build all of them.
+if(CAMDYN_SANITIZE OR CAMDYN_TSAN)
+  set_tests_properties(lua_test_between PROPERTIES ENVIRONMENT "CAMDYN_TEST_INSTANTS=2000")
+endif()
 
 # Every example keeps working.
 file(GLOB EXAMPLES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/examples/*.lua)

@@ -71,8 +71,10 @@ typedef struct engine {
   double *yl, *fl;       /* an event's left limit */
   double *gp, *gs;       /* events at the start and end of the piece being scanned */
   double *kring;         /* rk8pd: the rates of GSL's last NSTAGE calls (ring), or NULL */
+  double *kg;            /* the events at those calls (ode->stage_events), or NULL */
   double ktime[NSTAGE];  /* their times */
   int kpos;              /* the oldest */
+  int stages_ok;         /* the last step's calls were its rk8pd stages (stage_rates) */
   int pa_known;          /* pa holds f' at ta */
   double *mem;           /* all of the above */
   /* the integrator */
@@ -108,14 +110,20 @@ static int eval_rhs(engine *E, double t, const double *y, double *f) {
 
 /* The right-hand side as GSL calls it. For rk8pd its calls are the stages
  * of the step it takes: the last 13 are kept (times and rates), so the
- * step's f' at both ends comes from them (stage_rates). */
+ * step's f' at both ends comes from them (stage_rates); with
+ * ode->stage_events also the events there, which screen the step for a
+ * change of sign (events_possible). This runs some fourteen times a step:
+ * a plain loop and a compare, no memcpy or division. */
 static int gsl_rhs(double t, const double y[], double f[], void *p) {
   engine *E = p;
   if (eval_rhs(E, t, y, f)) return GSL_EBADFUNC;
   if (E->kring) {
-    memcpy(E->kring + (size_t)E->kpos * (size_t)E->n, f, sizeof(double) * E->n);
-    E->ktime[E->kpos] = t;
-    E->kpos = (E->kpos + 1) % NSTAGE;
+    int pos = E->kpos, n = E->n;
+    double *dst = E->kring + (size_t)pos * (size_t)n;
+    for (int k = 0; k < n; k++) dst[k] = f[k];
+    E->ktime[pos] = t;
+    if (E->kg) E->ode->events(t, y, f, E->kg + (size_t)pos * (size_t)E->ne, E->ode->ctx);
+    E->kpos = pos + 1 == NSTAGE ? 0 : pos + 1;
   }
   return GSL_SUCCESS;
 }
@@ -229,23 +237,35 @@ static const double rk8pd_w1[NSTAGE + 1] = {
 /* f' at ta (into pa) and tb (into pb) from the step's stages; 0 when the
  * last calls were not that step's stages. */
 static int stage_rates(engine *E) {
+  E->stages_ok = 0;
   if (!E->kring) return 0;
   double h = E->hstep, tol = 8.0 * DBL_EPSILON * fmax(fabs(E->ta), fabs(E->tb)) + 4.0 * DBL_EPSILON * h;
-  for (int m = 0; m < NSTAGE; m++) {
+  int slot = E->kpos;   /* the oldest call: the stage at c_2 */
+  for (int m = 0; m < NSTAGE; m++, slot = slot + 1 == NSTAGE ? 0 : slot + 1) {
     double want = m + 1 < NSTAGE ? E->ta + rk8pd_c[m] * h : E->tb;
-    if (!(fabs(E->ktime[(E->kpos + m) % NSTAGE] - want) <= tol)) return 0;
+    if (!(fabs(E->ktime[slot] - want) <= tol)) return 0;
   }
   int n = E->n;
+  double ih = 1.0 / h;
   for (int k = 0; k < n; k++) {
-    double s0 = rk8pd_w0[0] * E->fa[k], s1 = rk8pd_w1[0] * E->fa[k];
-    for (int m = 0; m < NSTAGE; m++) {
-      double km = E->kring[(size_t)((E->kpos + m) % NSTAGE) * (size_t)n + (size_t)k];
-      s0 += rk8pd_w0[m + 1] * km;
-      s1 += rk8pd_w1[m + 1] * km;
-    }
-    E->pa[k] = s0 / h;
-    E->pb[k] = s1 / h;
+    E->pa[k] = rk8pd_w0[0] * E->fa[k];
+    E->pb[k] = rk8pd_w1[0] * E->fa[k];
   }
+  /* stages 2 to 5 have weight 0 */
+  slot = E->kpos + 4 >= NSTAGE ? E->kpos + 4 - NSTAGE : E->kpos + 4;
+  for (int m = 4; m < NSTAGE; m++, slot = slot + 1 == NSTAGE ? 0 : slot + 1) {
+    const double *km = E->kring + (size_t)slot * (size_t)n;
+    double w0 = rk8pd_w0[m + 1], w1 = rk8pd_w1[m + 1];
+    for (int k = 0; k < n; k++) {
+      E->pa[k] += w0 * km[k];
+      E->pb[k] += w1 * km[k];
+    }
+  }
+  for (int k = 0; k < n; k++) {
+    E->pa[k] *= ih;
+    E->pb[k] *= ih;
+  }
+  E->stages_ok = 1;
   return 1;
 }
 
@@ -453,7 +473,8 @@ static int engine_open(engine *E, const cd_ode *ode, const cd_engine_def *d, cd_
   E->ne = ne;
   E->skip_event = -1;
   size_t ng = (size_t)(ne > 0 ? ne : 1);
-  size_t nd = (size_t)n * (22 + NBUF + NSTAGE) + NBUF + ng * 5 + (size_t)(d->burst_count > 0 ? d->burst_count : 1);
+  size_t nd = (size_t)n * (22 + NBUF + NSTAGE) + NBUF + ng * (5 + NSTAGE) +
+              (size_t)(d->burst_count > 0 ? d->burst_count : 1);
   double *m = E->mem = cd_calloc(nd, sizeof(double));
   if (!m) return cd_fail(err, CD_ENOMEM, "out of memory for the integrator");
   E->ya = m; m += n; E->fa = m; m += n; E->pa = m; m += n;
@@ -473,6 +494,8 @@ static int engine_open(engine *E, const cd_ode *ode, const cd_engine_def *d, cd_
   E->gs = m; m += ng;            /* at its end */
   if (d->method == CD_METHOD_RK8PD) E->kring = m;
   m += NSTAGE * (size_t)n;
+  if (d->method == CD_METHOD_RK8PD && ode->stage_events && ne > 0) E->kg = m;
+  m += NSTAGE * ng;
   E->burst = m;
 
   E->sys = (gsl_odeiv2_system){gsl_rhs, gsl_jac, (size_t)n, E};
@@ -603,6 +626,9 @@ static int take_step(engine *E, double *t, int *capped, cd_error *err) {
       return cd_fail(err, CD_EINTEGRATION,
                      "integration failed at t = %.9g s: the motion diverged (a non-finite state); check the drive "
                      "and the masses", *t);
+  /* the events at the end, while the model's last evaluation is there (the
+     defect check moves it) */
+  if (E->ne > 0) E->ode->events(*t, E->yb, E->fb, E->gb, E->ode->ctx);
   return CD_OK;
 }
 
@@ -673,6 +699,35 @@ static int probe_events(engine *E, double tj, int exact, double *g, cd_error *er
   return CD_OK;
 }
 
+/* The screen from rk8pd's stages (ode->stage_events): event k at the step's
+ * start, its end and the 12 stage states between (at t0 + c_i h, c_i from
+ * 1/18 to 0.92, no gap wider than 0.28 h). The stage states are not on the
+ * solution, but close: on the paper's run their event values stay within
+ * 1.3e-3 of the event's spread over the step from its values on the
+ * interpolant (rtol 1e-4 to 1e-10, 345 to 3492 steps). A step is clear when
+ * every event keeps its sign at all 14 points and stays away from zero by a
+ * twentieth of its spread there, forty times that error: a change of sign
+ * and back between two of them would need a dip that steep, which the step
+ * control (following the solution's own time scale) does not allow, as
+ * between the quarter probes. */
+static int stages_clear(const engine *E) {
+  int ne = E->ne;
+  for (int k = 0; k < ne; k++) {
+    double ga = E->ga[k], gb = E->gb[k];
+    if (!(ga != 0.0) || !(gb != 0.0) || (ga > 0.0) != (gb > 0.0)) return 0;
+    double lo = fmin(ga, gb), hi = fmax(ga, gb);
+    for (int m = 0; m < NSTAGE; m++) {
+      double g = E->kg[(size_t)m * (size_t)ne + (size_t)k];
+      if (g < lo) lo = g;
+      if (g > hi) hi = g;
+      if (!(g == g)) return 0;
+    }
+    double margin = 0.05 * (hi - lo);
+    if (ga > 0.0 ? !(lo > margin) : !(hi < -margin)) return 0;
+  }
+  return 1;
+}
+
 /* Could an event change sign in this step? Its functions at the quarters,
  * read with the interpolant's derivative as the rates, and at both ends:
  * the scan proper (with the model's rates) runs only where one might. A
@@ -682,7 +737,12 @@ static int probe_events(engine *E, double tj, int exact, double *g, cd_error *er
 static int events_possible(engine *E, int restarted, cd_error *err, int *possible) {
   int ne = E->ne;
   *possible = 1;
-  if (E->ode->events_without_rates || restarted) return CD_OK;
+  if (restarted) return CD_OK;
+  if (E->kg && E->stages_ok) {
+    *possible = stages_clear(E) ? 0 : 1;
+    return CD_OK;
+  }
+  if (E->ode->events_without_rates) return CD_OK;
   const double *prev = E->ga;
   for (int j = 1; j <= 4; j++) {
     double *cur = j < 4 ? (j % 2 ? E->gs : E->gt) : E->gb;
@@ -911,7 +971,6 @@ int cd_engine_run(const cd_ode *ode, const cd_engine_def *d, const double *y0, c
       continue;
     }
     st->steps++;
-    if (E.ne > 0) ode->events(t, E.yb, E.fb, E.gb, ode->ctx);
     event_hit hit;
     if ((status = event_search(&E, restarted, &hit, st, err)) != CD_OK) break;
     if ((status = emit_samples(&E, hit.t, st)) != CD_OK) {

@@ -50,6 +50,12 @@ typedef struct cd_ode {
   /* 1: events() never reads f, so the engine probes a step's interpolant for
      them without a right-hand side (f is NULL there) */
   int events_without_rates;
+  /* 1: events() at the state of the last rhs() call costs next to nothing
+     (the model keeps what its rhs found there, as the rigid model keeps the
+     contact force): the engine then reads the events at each of rk8pd's
+     stages, and a step whose stage values all keep clear of zero is not
+     scanned further (see events_possible in cd_engine.c) */
+  int stage_events;
   /* at event k (dir = +1 rising, -1 falling) located at t: may change y and
      the model's mode; returns a cd_event_action or a negative cd_status */
   int (*on_event)(int k, int dir, double t, double *y, const double *f, void *ctx);

@@ -809,6 +809,7 @@ cd_history *cd_train_run(const cd_train *tr, const cd_run_def *r, cd_error *err)
   c.last_t = NAN;
   static const int dir[1] = {0};
   cd_ode ode = {.dim = 2, .rhs = rigid_rhs, .nevent = 1, .direction = dir, .events = rigid_events_fn,
+                .stage_events = 1,
                 .on_event = rigid_on_event, .point = rigid_point, .point_rates = r->drive == CD_DRIVE_FUNCTION ? 2 : 0,
                 .points = r->drive == CD_DRIVE_FUNCTION ? NULL : rigid_points,
                 .fail = rigid_fail, .event_name = rigid_event_name, .ctx = &c,

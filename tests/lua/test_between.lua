@@ -75,7 +75,12 @@ end
 -- Each channel at 100,000 instants between samples against a run at a 100x
 -- tighter tolerance: within a few times what the samples themselves differ
 -- by (the run's accuracy), with a floor of 1e-9 of the channel's size.
-local N = 100000
+-- The sanitized builds (ASan + UBSan, TSan) run the scans at 2,000 instants:
+-- their CMake sets CAMDYN_TEST_INSTANTS, since 100,000 instants of six
+-- histories take some 170 s there against 4 s plain; the plain build, which
+-- sets nothing, proves the 100,000.
+local N = math.tointeger(tonumber(os.getenv("CAMDYN_TEST_INSTANTS") or "")) or 100000
+assert(N >= 1000, "CAMDYN_TEST_INSTANTS must be an integer of at least 1000")
 local rigid_dyn = function(o) return train:run(o) end
 local function scan(name, run_fn, opts, channels)
   local h = run_fn(opts)
