@@ -999,6 +999,7 @@ typedef struct run_ctx {
   int failed;   /* 1 torque callback failed, 2 non-finite torque, 3 non-finite motion, 4 memory */
   double fail_t;
   double last_t, last_M, last_y0;
+  double cam_phi, cam_c[4];   /* the cam at the last right-hand side's angle (indicators reuse it) */
   double pen_tiny;   /* m: a penetration no event leaves but by rounding */
   int seat_early;    /* the seat let go with the valve still pressed in, and it has not left the seat's plane */
   int drop;          /* ct:drop: the valve alone, the link held open */
@@ -1023,6 +1024,8 @@ static int c_rhs(double t, const double *Y, double *F, void *p) {
   c->last_y0 = Y[0];
   forces fo;
   rates_of(c->ct, c->run, &c->L, t, Y, M, F, &fo, 1);
+  c->cam_phi = fo.phi;
+  memcpy(c->cam_c, fo.c, sizeof fo.c);
   /* a non-finite rate makes their sum non-finite (the velocities, the
      position's rates, are the state's: the engine checks it at each step) */
   if (!isfinite(fo.sum)) {
@@ -1061,7 +1064,10 @@ static void indicators(const run_ctx *c, double t, const double *Y, double *g, d
     phi = c->run->phi0 + c->run->speed * t;
     w = c->run->speed;
   }
-  cd_cam_eval(ct->td->cam, phi, cc);
+  /* the engine reads the events at the end of each step, where its last
+     right-hand side was: the cam is known there */
+  if (phi == c->cam_phi) memcpy(cc, c->cam_c, sizeof cc);
+  else cd_cam_eval(ct->td->cam, phi, cc);
   double kr = ct->terms.ratio;
   g[0] = contact_indicator(&ct->cam, cc[0] - Y[0], cc[1] * w - Y[nq], fabs(held_vi(L, Y, 0)));
   g[1] = contact_indicator(&ct->link, kr * Y[0] - Y[1] - ct->def.lash, kr * Y[nq] - Y[nq + 1], fabs(held_vi(L, Y, 1)));
@@ -1278,6 +1284,7 @@ static cd_history *run_from(const cd_compliant *ct, const cd_run_def *r, double 
   c.L = layout_of(ct, r);
   c.h = h;
   c.last_t = NAN;
+  c.cam_phi = NAN;   /* no cam known yet */
   c.pen_tiny = 1e-12 * ct->terms.ratio * cd_cam_max_lift(ct->td->cam) + 1e-15;
   double Y0[2 * (2 + MAXEL + 1) + NX];
   if (cd_compliant_rest(ct, r, Y0, err)) {

@@ -120,7 +120,8 @@ static int gsl_rhs(double t, const double y[], double f[], void *p) {
   if (E->kring) {
     int pos = E->kpos, n = E->n;
     double *dst = E->kring + (size_t)pos * (size_t)n;
-    for (int k = 0; k < n; k++) dst[k] = f[k];
+    if (n <= 4) for (int k = 0; k < n; k++) dst[k] = f[k];
+    else memcpy(dst, f, sizeof(double) * (size_t)n);
     E->ktime[pos] = t;
     if (E->kg) E->ode->events(t, y, f, E->kg + (size_t)pos * (size_t)E->ne, E->ode->ctx);
     E->kpos = pos + 1 == NSTAGE ? 0 : pos + 1;
@@ -247,23 +248,25 @@ static int stage_rates(engine *E) {
   }
   int n = E->n;
   double ih = 1.0 / h;
+  double *restrict pa = E->pa, *restrict pb = E->pb;
+  const double *restrict fa = E->fa;
   for (int k = 0; k < n; k++) {
-    E->pa[k] = rk8pd_w0[0] * E->fa[k];
-    E->pb[k] = rk8pd_w1[0] * E->fa[k];
+    pa[k] = rk8pd_w0[0] * fa[k];
+    pb[k] = rk8pd_w1[0] * fa[k];
   }
   /* stages 2 to 5 have weight 0 */
   slot = E->kpos + 4 >= NSTAGE ? E->kpos + 4 - NSTAGE : E->kpos + 4;
   for (int m = 4; m < NSTAGE; m++, slot = slot + 1 == NSTAGE ? 0 : slot + 1) {
-    const double *km = E->kring + (size_t)slot * (size_t)n;
+    const double *restrict km = E->kring + (size_t)slot * (size_t)n;
     double w0 = rk8pd_w0[m + 1], w1 = rk8pd_w1[m + 1];
     for (int k = 0; k < n; k++) {
-      E->pa[k] += w0 * km[k];
-      E->pb[k] += w1 * km[k];
+      pa[k] += w0 * km[k];
+      pb[k] += w1 * km[k];
     }
   }
   for (int k = 0; k < n; k++) {
-    E->pa[k] *= ih;
-    E->pb[k] *= ih;
+    pa[k] *= ih;
+    pb[k] *= ih;
   }
   E->stages_ok = 1;
   return 1;
@@ -280,11 +283,15 @@ static int stage_rates(engine *E) {
  * with v = h f and a = h^2 f' (the Hermite basis functions multiplied out). */
 static void interp_setup(engine *E) {
   double h = E->hstep, h2 = h * h;
-  for (int k = 0; k < E->n; k++) {
-    double d = E->yb[k] - E->ya[k], v0 = h * E->fa[k], v1 = h * E->fb[k];
-    double a0 = h2 * E->pa[k], a1 = h2 * E->pb[k];
-    double *c = E->cf + 6 * k;
-    c[0] = E->ya[k];
+  const double *restrict ya = E->ya, *restrict yb = E->yb, *restrict fa = E->fa, *restrict fb = E->fb;
+  const double *restrict pa = E->pa, *restrict pb = E->pb;
+  double *restrict cf = E->cf;
+  int n = E->n;
+  for (int k = 0; k < n; k++) {
+    double d = yb[k] - ya[k], v0 = h * fa[k], v1 = h * fb[k];
+    double a0 = h2 * pa[k], a1 = h2 * pb[k];
+    double *c = cf + 6 * k;
+    c[0] = ya[k];
     c[1] = v0;
     c[2] = 0.5 * a0;
     c[3] = 10.0 * d - 6.0 * v0 - 4.0 * v1 - 1.5 * a0 + 0.5 * a1;
@@ -294,17 +301,19 @@ static void interp_setup(engine *E) {
 }
 
 /* The interpolant at t: y (and y' if yd). */
-static void interp(const engine *E, double t, double *y, double *yd) {
+static void interp(const engine *E, double t, double *restrict y, double *restrict yd) {
   double h = E->hstep, u = (t - E->ta) / h;
   if (u < 0.0) u = 0.0;
   if (u > 1.0) u = 1.0;
-  const double *c = E->cf;
-  for (int k = 0; k < E->n; k++, c += 6)
+  const double *restrict c = E->cf;
+  int n = E->n;
+  for (int k = 0; k < n; k++, c += 6)
     y[k] = c[0] + u * (c[1] + u * (c[2] + u * (c[3] + u * (c[4] + u * c[5]))));
   if (!yd) return;
   c = E->cf;
-  for (int k = 0; k < E->n; k++, c += 6)
-    yd[k] = (c[1] + u * (2.0 * c[2] + u * (3.0 * c[3] + u * (4.0 * c[4] + u * 5.0 * c[5])))) / h;
+  double ih = 1.0 / h;
+  for (int k = 0; k < n; k++, c += 6)
+    yd[k] = (c[1] + u * (2.0 * c[2] + u * (3.0 * c[3] + u * (4.0 * c[4] + u * 5.0 * c[5])))) * ih;
 }
 
 /* The interpolant's error, relative to the tolerance, estimated from the
@@ -318,13 +327,15 @@ static int interp_error(engine *E, double *ratio) {
   double t = E->ta + 0.8 * E->hstep;
   interp(E, t, E->yt, E->ft2);
   if (eval_rhs(E, t, E->yt, E->ft)) return CD_ECALLBACK;
-  double worst = 0.0;
+  double worst = 0.0, atol = E->def->atol, rtol = E->def->rtol;
+  const double *restrict ya = E->ya, *restrict yb = E->yb, *restrict pd = E->ft2, *restrict fd = E->ft;
   for (int k = 0; k < E->n; k++) {
-    double scale = E->def->atol + E->def->rtol * fmax(fabs(E->ya[k]), fabs(E->yb[k]));
-    double e = 0.34 * fabs(E->hstep) * fabs(E->ft2[k] - E->ft[k]) / scale;
+    double a = fabs(ya[k]), b = fabs(yb[k]);
+    double scale = atol + rtol * (a > b ? a : b);
+    double e = fabs(pd[k] - fd[k]) / scale;
     if (e > worst || e != e) worst = e;
   }
-  *ratio = worst;
+  *ratio = 0.34 * fabs(E->hstep) * worst;
   return CD_OK;
 }
 

@@ -697,7 +697,10 @@ static int rigid_rhs(double t, const double *y, double *f, void *p) {
   c->last_phi = y[0];
   c->last_omega = y[1];
   c->last_M = M;
-  if (!isfinite(f[1]) || !isfinite(y[0]) || !isfinite(y[1])) {
+  /* one test for all three: a non-finite phi or omega makes alpha non-finite
+     (the cam at a non-finite angle, omega squared), and 0 * x is 0 only for
+     a finite x */
+  if (!(0.0 * (f[1] + y[0] + y[1]) == 0.0)) {
     c->failed = 3;
     c->fail_t = t;
     c->fail_phi = y[0];
