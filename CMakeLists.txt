@@ -102,6 +102,9 @@ target_link_libraries(bench_engine PRIVATE cdkernel)
 # work-precision of the engine against GSL's rk8pd driven straight to T (issue 21)
 add_executable(bench_work EXCLUDE_FROM_ALL bench/bench_work.c)
 target_link_libraries(bench_work PRIVATE cdkernel)
+# the plain C loop of GSL runs a sweep is measured against (bench_sweep.lua)
+add_executable(bench_sweep_peer EXCLUDE_FROM_ALL bench/bench_sweep_peer.c)
+target_link_libraries(bench_sweep_peer PRIVATE cdkernel Threads::Threads)
 
 # --- install ---------------------------------------------------------------------
 include(GNUInstallDirs)

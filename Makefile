@@ -96,7 +96,8 @@ bench: build
 	./$(BUILD)/bench_engine
 	./$(BUILD)/bench_work
 	./$(BUILD)/camdyn bench/bench_dynamic.lua ./$(BUILD)/bench_handc
-	./$(BUILD)/camdyn bench/bench_sweep.lua
+	$(CMAKE) --build $(BUILD) --target bench_sweep_peer
+	./$(BUILD)/camdyn bench/bench_sweep.lua ./$(BUILD)/bench_sweep_peer
 	$(CMAKE) --build $(BUILD) --target bench_compliant
 	./$(BUILD)/camdyn bench/bench_compliant.lua ./$(BUILD)/bench_compliant
 	./$(BUILD)/camdyn bench/bench_float_map.lua

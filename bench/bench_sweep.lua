@@ -1,5 +1,9 @@
 -- bench_sweep.lua: a sweep of a few hundred dynamic runs on 1 thread and on
--- every core: throughput (runs/s) and speedup. Run on demand: make bench
+-- every core: throughput (runs/s) and speedup; then issue 10's study of
+-- 100,000 runs against the plain C loop of bench/bench_sweep_peer.c (issue
+-- 21, goal 3). Run on demand: make bench
+--   camdyn bench/bench_sweep.lua [path/to/bench_sweep_peer] [big]
+-- ("big": the 100,000-run study alone; CAMDYN_BENCH_RUNS=n runs n of it)
 local internal = debug.getregistry()["camdyn.internal"]   -- camdyn's private table (src/bind/cdlua.h)
 local U = camdyn.units
 local mm, rpm = U.mm, U.rpm
@@ -21,9 +25,11 @@ local function study(threads, kinematic)
   }
 end
 
+local peer = arg[1] ~= "big" and arg[1] or nil
+local big_only = arg[1] == "big" or arg[2] == "big"
 local cores = internal.cpu_count()
 print(string.format("%d cores", cores))
-for _, kin in ipairs{false, true} do
+for _, kin in ipairs(big_only and {} or {false, true}) do
   local times = {}
   local n
   for _, th in ipairs{1, cores} do
@@ -69,3 +75,15 @@ print(string.format("  time for 100,000 runs on %d cores: %.2f s   (goal <= 10 s
 -- this over the cores
 print(string.format("  processor time: %.2f s, %.1f us a run (%.2f s over %d idle cores)", cpu, cpu / #res * 1e6,
   cpu / cores, cores))
+if peer then
+  -- the plain C loop of the same runs and measures on as many threads
+  local p = io.popen(string.format("%s %d %d", peer, #res, cores))
+  local line = p:read("a")
+  p:close()
+  io.write(line)
+  local wall_c, cpu_c = line:match("threads: (%S+) s wall.-processor (%S+) s")
+  if wall_c then
+    print(string.format("  camdyn's throughput / the C loop's: %.2f (wall), %.2f (processor time)   (goal >= 0.80)",
+      tonumber(wall_c) / el, tonumber(cpu_c) / cpu))
+  end
+end

@@ -23,6 +23,7 @@ struct cd_history {
   int rec;               /* doubles a point: t, y, rates of nq..dim-1, aux */
   size_t n, cap;
   double *data;
+  double widest;         /* the widest gap between neighbouring points, s (search_grid) */
   size_t nevent, evcap;
   cd_event_record *ev;
   /* the engine's interpolant of each step, when the run gave it: what the
@@ -115,6 +116,7 @@ static int over_bytes(const cd_history *h, size_t more) {
  * moves, not a call to memcpy. */
 static void store(cd_history *h, double t, const double *y, const double *aux) {
   double *p = h->data + h->n * (size_t)h->rec;
+  if (h->n > 0 && t - p[-h->rec] > h->widest) h->widest = t - p[-h->rec];
   p[0] = t;
   if (!h->exact) {
     int dim = h->dim, naux = h->naux;
@@ -170,10 +172,14 @@ int cd_history_append_points(cd_history *h, size_t n, const double *t, const dou
   /* the common case, room for all and the state alone: one pass of stores */
   double *p = h->data + h->n * (size_t)h->rec;
   size_t rec = (size_t)h->rec;
+  double prev = h->n > 0 ? p[-h->rec] : t[0], widest = h->widest;
   for (size_t j = 0; j < n; j++, p += rec, y += dim) {
     p[0] = t[j];
     for (int k = 0; k < dim; k++) p[1 + k] = y[k];
+    if (t[j] - prev > widest) widest = t[j] - prev;
+    prev = t[j];
   }
+  h->widest = widest;
   h->n += n;
   return CD_OK;
 }
@@ -256,6 +262,19 @@ const cd_event_record *cd_history_find_event(const cd_history *h, int kind, doub
 
 static double tpt(const cd_history *h, size_t i) { return h->data[i * (size_t)h->rec]; }
 double cd_history_time(const cd_history *h, size_t i) { return tpt(h, i); }
+
+/* A state component's largest magnitude, read in place: a dynamic run's
+ * scan step asks for its fastest speed on every search (a tight loop, not a
+ * point copied out at a time). */
+double cd_history_state_max_abs(const cd_history *h, int k) {
+  if (h->exact || k < 0 || k >= h->dim) return 0.0;
+  const double *p = h->data + 1 + k;
+  size_t rec = (size_t)h->rec;
+  double w = 0.0;
+  for (size_t i = 0; i < h->n; i++, p += rec)
+    if (fabs(*p) > w) w = fabs(*p);
+  return w;
+}
 
 void cd_history_point(const cd_history *h, size_t i, double *t, double *y, double *aux) {
   const double *p = h->data + i * (size_t)h->rec;
@@ -574,9 +593,7 @@ static size_t search_grid(const cd_history *h, double *fine) {
   if (!h->exact) {
     /* an integrated run's points do for any spacing up to four scan steps
        (a quarter of the cam's shortest feature); coarser ones, the grid */
-    double widest = 0.0;
-    for (size_t i = 1; i < h->n; i++) widest = fmax(widest, tpt(h, i) - tpt(h, i - 1));
-    if (!(widest > 4.0 * s * (1.0 + 1e-9))) return h->n;
+    if (!(h->widest > 4.0 * s * (1.0 + 1e-9))) return h->n;
   }
   *fine = s;
   return (size_t)ceil((t1 - t0) / s) + 1;

@@ -58,6 +58,8 @@ int cd_history_dim(const cd_history *h);
 
 void cd_history_destroy(cd_history *h);
 size_t cd_history_size(const cd_history *h);      /* points */
+/* The largest |y[k]| over the points (0 for an exact history or none). */
+double cd_history_state_max_abs(const cd_history *h, int k);
 size_t cd_history_bytes(const cd_history *h);
 const cd_model *cd_history_model(const cd_history *h);
 const cd_model_type *cd_history_type(const cd_history *h);

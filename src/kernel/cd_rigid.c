@@ -511,11 +511,7 @@ static double rigid_scan_step(const cd_history *h) {
   double a = fmin(0.5 * CD_PI / 180.0, cd_cam_feature_angle(train_of(h)->def.cam) / 16.0);
   if (r->drive == CD_DRIVE_SPEED) return a / r->speed;
   /* a dynamic run: at its fastest */
-  double w = 0.0, t, y[2], aux[1];
-  for (size_t i = 0; i < cd_history_size(h); i++) {
-    cd_history_point(h, i, &t, y, aux);
-    if (fabs(y[1]) > w) w = fabs(y[1]);
-  }
+  double w = cd_history_state_max_abs(h, 1);
   return w > 0.0 ? a / w : 0.0;
 }
 
