@@ -34,21 +34,24 @@ if command -v valgrind > /dev/null 2>&1; then
 fi
 grep -v '^curve' "$TMP/evals.txt" | sed 's/^/# /' > "$TMP/ratios.txt"
 gnuplot <<EOF
-set terminal svg size 960,420 dynamic font "sans,12"
+set terminal svg size 1000,440 dynamic enhanced font "sans,11"
 set output "$OUT"
-set multiplot layout 1,2 title "The paper's train, motor from rest, 2 s: camdyn train:run (2001 samples, contact-force event) vs GSL rk8pd straight to T"
+set multiplot layout 1,2 title "Work and precision: the paper's train, motor from rest, 2 s; camdyn train:run (2001 samples, contact-force event) and GSL rk8pd straight to T"
 set logscale xy
 set format x "10^{%L}"
 set format y "10^{%L}"
+# below 1e-11 the errors are the reference's own (the peer at 1e-14)
+set xrange [1e-11:1e-1]
+set key top right
 set xlabel "error |phi(2 s) - reference|, rad"
 set grid
 set key top right
 set ylabel "right-hand-side evaluations"
-plot "$TMP/cd.dat" using 2:3 with linespoints pt 7 ps 0.5 title "camdyn", \
-     "$TMP/gsl.dat" using 2:3 with linespoints pt 5 ps 0.5 title "GSL rk8pd to T"
+plot "$TMP/cd.dat" using 2:3 with points pt 7 ps 0.6 title "camdyn (61 tolerances)", \
+     "$TMP/gsl.dat" using 2:3 with points pt 4 ps 0.6 title "GSL rk8pd to T"
 set ylabel "instructions a run (callgrind)"
-plot "$TMP/cd_ir.dat" using 1:2 with linespoints pt 7 ps 0.5 title "camdyn", \
-     "$TMP/gsl_ir.dat" using 1:2 with linespoints pt 5 ps 0.5 title "GSL rk8pd to T"
+plot "$TMP/cd_ir.dat" using 1:2 with points pt 7 ps 0.6 title "camdyn (every third tolerance)", \
+     "$TMP/gsl_ir.dat" using 1:2 with points pt 4 ps 0.6 title "GSL rk8pd to T"
 unset multiplot
 EOF
 cat "$TMP/ratios.txt"

@@ -1325,8 +1325,23 @@ static cd_history *run_from(const cd_compliant *ct, const cd_run_def *r, double 
     if (!closed && !(c.drop && k == 1)) Y0[c.L.diss] += contact_energy(laws0[k], pen0[k]);
   }
   static const int dir[5] = {0, 0, 0, 0, -1};
+  /* what the events read (indicators, c_events_fn): the two masses'
+     positions and velocities, the cam's angle and speed when driven, the
+     held bits and the impact speeds */
+  int probe[12], np = 0;
+  probe[np++] = 0;
+  probe[np++] = 1;
+  probe[np++] = c.L.nq;
+  probe[np++] = c.L.nq + 1;
+  if (c.L.dyn) {
+    probe[np++] = 2 + c.L.n;
+    probe[np++] = c.L.nq + 2 + c.L.n;
+  }
+  probe[np++] = c.L.X;
+  for (int k = 0; k < 4; k++)
+    if (c.L.vi[k] >= 0) probe[np++] = c.L.vi[k];
   cd_ode ode = {.dim = c.L.dim, .rhs = c_rhs, .nevent = 5, .direction = dir, .events = c_events_fn,
-                .events_without_rates = 1,
+                .events_without_rates = 1, .probe_state = probe, .nprobe_state = np,
                 .on_event = c_on_event, .point = c_point, .point_rates = r->drive == CD_DRIVE_FUNCTION ? 2 : 0,
                 .fail = c_fail, .event_name = c_event_name, .ctx = &c,
                 .piece = cd_history_piece_sink, .piece_ctx = h};

@@ -250,23 +250,21 @@ static int stage_rates(engine *E) {
   double ih = 1.0 / h;
   double *restrict pa = E->pa, *restrict pb = E->pb;
   const double *restrict fa = E->fa;
-  for (int k = 0; k < n; k++) {
-    pa[k] = rk8pd_w0[0] * fa[k];
-    pb[k] = rk8pd_w1[0] * fa[k];
-  }
-  /* stages 2 to 5 have weight 0 */
+  /* stages 2 to 5 have weight 0: the nine others, each component's two sums
+     kept in registers */
+  const double *kp[NSTAGE - 4];
   slot = E->kpos + 4 >= NSTAGE ? E->kpos + 4 - NSTAGE : E->kpos + 4;
-  for (int m = 4; m < NSTAGE; m++, slot = slot + 1 == NSTAGE ? 0 : slot + 1) {
-    const double *restrict km = E->kring + (size_t)slot * (size_t)n;
-    double w0 = rk8pd_w0[m + 1], w1 = rk8pd_w1[m + 1];
-    for (int k = 0; k < n; k++) {
-      pa[k] += w0 * km[k];
-      pb[k] += w1 * km[k];
-    }
-  }
+  for (int m = 4; m < NSTAGE; m++, slot = slot + 1 == NSTAGE ? 0 : slot + 1)
+    kp[m - 4] = E->kring + (size_t)slot * (size_t)n;
   for (int k = 0; k < n; k++) {
-    pa[k] *= ih;
-    pb[k] *= ih;
+    double s0 = rk8pd_w0[0] * fa[k], s1 = rk8pd_w1[0] * fa[k];
+    for (int m = 0; m < NSTAGE - 4; m++) {
+      double km = kp[m][k];
+      s0 += rk8pd_w0[m + 5] * km;
+      s1 += rk8pd_w1[m + 5] * km;
+    }
+    pa[k] = s0 * ih;
+    pb[k] = s1 * ih;
   }
   E->stages_ok = 1;
   return 1;
@@ -341,17 +339,37 @@ static int interp_error(engine *E, double *ratio) {
 
 /* ------------------------------------------------------------- events */
 
+/* The state events() reads at a probe, for models whose events need no
+ * rates: only the components it names (ode->probe_state), when it names
+ * them; the others in y are stale, and no one else reads them. */
+static void interp_for_events(const engine *E, double t, double *restrict y) {
+  const cd_ode *ode = E->ode;
+  if (!ode->probe_state) {
+    interp(E, t, y, NULL);
+    return;
+  }
+  double u = (t - E->ta) / E->hstep;
+  if (u < 0.0) u = 0.0;
+  if (u > 1.0) u = 1.0;
+  for (int j = 0; j < ode->nprobe_state; j++) {
+    int k = ode->probe_state[j];
+    const double *c = E->cf + 6 * k;
+    y[k] = c[0] + u * (c[1] + u * (c[2] + u * (c[3] + u * (c[4] + u * c[5]))));
+  }
+}
+
 typedef struct { engine *E; int k; } event_probe;
 
 /* Event k along the interpolant; f from the model at the interpolated state. */
 static double event_at(double t, void *p) {
   event_probe *q = p;
   engine *E = q->E;
-  interp(E, t, E->yt, NULL);
   if (E->ode->events_without_rates) {
+    interp_for_events(E, t, E->yt);
     E->ode->events(t, E->yt, NULL, E->gt, E->ode->ctx);
     return E->gt[q->k];
   }
+  interp(E, t, E->yt, NULL);
   if (eval_rhs(E, t, E->yt, E->ft)) return NAN;
   E->ode->events(t, E->yt, E->ft, E->gt, E->ode->ctx);
   return E->gt[q->k];
@@ -700,7 +718,7 @@ static int dense_output(engine *E, int capped, int *retake, cd_engine_stats *st,
 static int probe_events(engine *E, double tj, int exact, double *g, cd_error *err) {
   const cd_ode *ode = E->ode;
   if (ode->events_without_rates) {
-    interp(E, tj, E->ys, NULL);
+    interp_for_events(E, tj, E->ys);
     ode->events(tj, E->ys, NULL, g, ode->ctx);
     return CD_OK;
   }

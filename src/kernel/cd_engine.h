@@ -50,6 +50,11 @@ typedef struct cd_ode {
   /* 1: events() never reads f, so the engine probes a step's interpolant for
      them without a right-hand side (f is NULL there) */
   int events_without_rates;
+  /* optional, with events_without_rates: the components events() reads
+     (nprobe_state indices); the engine interpolates only those at its probes
+     (the model's other components are not meaningful there) */
+  const int *probe_state;
+  int nprobe_state;
   /* 1: events() at the state of the last rhs() call costs next to nothing
      (the model keeps what its rhs found there, as the rigid model keeps the
      contact force): the engine then reads the events at each of rk8pd's
