@@ -537,11 +537,7 @@ static double rigid_scan_step(const cd_history *h) {
   double a = fmin(0.5 * CD_PI / 180.0, cd_cam_feature_angle(train_of(h)->def.cam) / 16.0);
   if (r->drive == CD_DRIVE_SPEED) return a / r->speed;
   /* a dynamic run: at its fastest */
-  double w = 0.0, t, y[2], aux[1];
-  for (size_t i = 0; i < cd_history_size(h); i++) {
-    cd_history_point(h, i, &t, y, aux);
-    if (fabs(y[1]) > w) w = fabs(y[1]);
-  }
+  double w = cd_history_state_max_abs(h, 1);
   return w > 0.0 ? a / w : 0.0;
 }
 
@@ -723,7 +719,10 @@ static int rigid_rhs(double t, const double *y, double *f, void *p) {
   c->last_phi = y[0];
   c->last_omega = y[1];
   c->last_M = M;
-  if (!isfinite(f[1]) || !isfinite(y[0]) || !isfinite(y[1])) {
+  /* one test for all three: a non-finite phi or omega makes alpha non-finite
+     (the cam at a non-finite angle, omega squared), and 0 * x is 0 only for
+     a finite x */
+  if (!(0.0 * (f[1] + y[0] + y[1]) == 0.0)) {
     c->failed = 3;
     c->fail_t = t;
     c->fail_phi = y[0];
@@ -835,6 +834,7 @@ cd_history *cd_train_run(const cd_train *tr, const cd_run_def *r, cd_error *err)
   c.last_t = NAN;
   static const int dir[1] = {0};
   cd_ode ode = {.dim = 2, .rhs = rigid_rhs, .nevent = 1, .direction = dir, .events = rigid_events_fn,
+                .stage_events = 1,
                 .on_event = rigid_on_event, .point = rigid_point, .point_rates = r->drive == CD_DRIVE_FUNCTION ? 2 : 0,
                 .points = r->drive == CD_DRIVE_FUNCTION ? NULL : rigid_points,
                 .fail = rigid_fail, .event_name = rigid_event_name, .ctx = &c,
