@@ -112,7 +112,8 @@ local function world(def, upto)
   if def.setup then assert(load(def.setup, "=setup", "t", G))() end
   for i = 1, upto - 1 do
     local st = def.steps[i]
-    if st.try and not (type(st.check) == "table" and st.check.plot) then
+    -- (not a plot's, nor one that writes a file: this runs in the test's own folder)
+    if st.try and not (type(st.check) == "table" and st.check.plot) and not st.try:find("file%s*=") then
       local f = load("return " .. st.try, "=try", "t", G) or load(st.try, "=try", "t", G)
       local p, w = print, io.write
       print, io.write = function() end, function() end
