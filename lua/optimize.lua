@@ -6,7 +6,11 @@
 local camdyn, internal = ...
 
 local function fail(f, ...) internal.raise("camdyn.optimize: " .. string.format(f, ...)) end
-local function is_interrupt(e) return tostring(e):find("interrupted", 1, true) ~= nil end
+-- A Ctrl-C is told by the kernel's flag (internal.is_interrupt, sweep.lua) or
+-- this loop's own marker, never by an error's text: a model may well say
+-- "the oil film is interrupted" (issue 20.3).
+local STOP = setmetatable({}, {__tostring = function() return "interrupted" end})
+local function is_interrupt(e) return rawequal(e, STOP) or internal.is_interrupt(e) end
 
 local allowed = {model = true, vary = true, run = true, minimize = true, maximize = true, subject_to = true,
   start = true, grid = true, max_evals = true, xtol = true, threads = true, progress = true}
@@ -264,7 +268,7 @@ function camdyn.optimize(def)
       if is_interrupt(res) then error(res, 0) end
       internal.raise((tostring(res):gsub("^camdyn%.sweep: ", "camdyn.optimize: ")))
     end
-    if res.partial then error("interrupted", 0) end
+    if res.partial then error(STOP, 0) end
     for i, row in ipairs(res.rows) do
       local values, err = {}, row.error
       local f

@@ -206,6 +206,44 @@ void cdL_guard_hold(lua_State *L, int gidx, int idx) {
   h->borrows++;
 }
 
+/* ----------------------------------------------------------- options */
+
+/* A copy of the table at idx, its tables copied too (raw: what pairs sees,
+ * without metatables; a table met twice is copied once, so cycles and shared
+ * subtables keep their shape); other values (cams, functions) are shared.
+ * `seen` (an absolute index) maps originals to copies. Leaves the copy on top. */
+static void copy_table(lua_State *L, int idx, int seen, int depth, const char *what) {
+  idx = lua_absindex(L, idx);
+  if (depth > 64) luaL_error(L, "%s nest more than 64 tables deep", what);
+  luaL_checkstack(L, 6, what);
+  lua_pushvalue(L, idx);
+  if (lua_rawget(L, seen) == LUA_TTABLE) return;
+  lua_pop(L, 1);
+  lua_newtable(L);
+  int copy = lua_gettop(L);
+  lua_pushvalue(L, idx);
+  lua_pushvalue(L, copy);
+  lua_rawset(L, seen);
+  lua_pushnil(L);
+  while (lua_next(L, idx)) {
+    if (lua_type(L, -1) == LUA_TTABLE) {
+      copy_table(L, -1, seen, depth + 1, what);
+      lua_replace(L, -2);
+    }
+    lua_pushvalue(L, -2);
+    lua_insert(L, -2);
+    lua_rawset(L, copy);
+  }
+}
+
+void cdL_push_copy(lua_State *L, int idx, const char *what) {
+  idx = lua_absindex(L, idx);
+  lua_newtable(L);
+  int seen = lua_gettop(L);
+  copy_table(L, idx, seen, 0, what);
+  lua_remove(L, seen);
+}
+
 /* ------------------------------------------------------------- files */
 
 int cdL_tempfile(const char *path, char *tmp, size_t n) {

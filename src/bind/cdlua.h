@@ -92,6 +92,12 @@ void cdL_guard_hold(lua_State *L, int guard, int idx);
 
 /* ------------------------------------------------------------- files */
 
+/* Pushes a deep copy of the table at idx (raw, cycles and shared subtables
+ * kept, non-table values shared): the options an immutable object keeps and
+ * hands out as params(), so no caller's change shows anywhere else. `what`
+ * names them in the error for tables nested over 64 deep. */
+void cdL_push_copy(lua_State *L, int idx, const char *what);
+
 /* Writes a file's contents to fp; returns 0, or non-zero with errno set. */
 typedef int (*cdL_writer)(FILE *fp, void *ud);
 

@@ -25,7 +25,7 @@ const struct cd_cam *cdL_checkcam(lua_State *L, int idx) {
 /* ud may be relative (-1 is the cam): make it absolute before pushing. */
 static void keep_params(lua_State *L, int ud, int params) {
   ud = lua_absindex(L, ud);
-  lua_pushvalue(L, params);
+  cdL_push_copy(L, params, "the cam's options");   /* kept apart from the caller's table */
   lua_setiuservalue(L, ud, 1);
 }
 
@@ -856,6 +856,7 @@ static int cam_info(lua_State *L) {
 static int cam_params(lua_State *L) {
   cdL_checkcam(L, 1);
   lua_getiuservalue(L, 1, 1);
+  cdL_push_copy(L, -1, "the cam's options");   /* a fresh copy: a cam is immutable */
   return 1;
 }
 

@@ -129,7 +129,7 @@ static int l_compliant(lua_State *L) {
     lua_pop(L, 1);
   }
   cdL_handle *h = cdL_handle_new(L, CD_COMPLIANT_MT, 2, compliant_free);
-  lua_pushvalue(L, 2);
+  cdL_push_copy(L, 2, "the compliant options");   /* kept apart from the caller's table */
   lua_setiuservalue(L, -2, 1);
   lua_pushvalue(L, 1);
   lua_setiuservalue(L, -2, 2);
@@ -368,10 +368,12 @@ static int ct_terms(lua_State *L) {
   return 1;
 }
 
-/* ct:params(): the options it was built from. */
+/* ct:params(): the options it was built from, a fresh copy each call (a
+ * compliant train is immutable: a change to what a caller got shows nowhere). */
 static int ct_params(lua_State *L) {
   checkct(L, 1);
   lua_getiuservalue(L, 1, 1);
+  cdL_push_copy(L, -1, "the compliant options");
   return 1;
 }
 

@@ -47,43 +47,6 @@ static int sub_table(lua_State *L, int idx, const char *fn, const char *name, co
   return lua_gettop(L);
 }
 
-/* A copy of the table at idx, its tables copied too (raw: what pairs sees,
- * without metatables; a table met twice is copied once, so cycles and shared
- * subtables keep their shape); other values (cams, functions) are shared.
- * `seen` (an absolute index) maps originals to copies. Leaves the copy on top. */
-static void copy_table(lua_State *L, int idx, int seen, int depth) {
-  idx = lua_absindex(L, idx);
-  if (depth > 64) luaL_error(L, "the train's options nest more than 64 tables deep");
-  luaL_checkstack(L, 6, "the train's options");
-  lua_pushvalue(L, idx);
-  if (lua_rawget(L, seen) == LUA_TTABLE) return;
-  lua_pop(L, 1);
-  lua_newtable(L);
-  int copy = lua_gettop(L);
-  lua_pushvalue(L, idx);
-  lua_pushvalue(L, copy);
-  lua_rawset(L, seen);
-  lua_pushnil(L);
-  while (lua_next(L, idx)) {
-    if (lua_type(L, -1) == LUA_TTABLE) {
-      copy_table(L, -1, seen, depth + 1);
-      lua_replace(L, -2);
-    }
-    lua_pushvalue(L, -2);
-    lua_insert(L, -2);
-    lua_rawset(L, copy);
-  }
-}
-
-/* Pushes a copy of the table at idx (see copy_table). */
-static void push_copy(lua_State *L, int idx) {
-  idx = lua_absindex(L, idx);
-  lua_newtable(L);
-  int seen = lua_gettop(L);
-  copy_table(L, idx, seen, 0);
-  lua_remove(L, seen);
-}
-
 /* The options as the constructor read them, into a new plain table: each
  * known key read as lua_getfield reads it (so an options table that answers
  * through __index is kept whole), the sub-tables rocker and spring likewise
@@ -449,7 +412,7 @@ static int train_gas_force(lua_State *L) {
 static int train_params(lua_State *L) {
   cdL_checktrain(L, 1);
   lua_getiuservalue(L, 1, 1);
-  push_copy(L, -1);
+  cdL_push_copy(L, -1, "the train's options");
   return 1;
 }
 

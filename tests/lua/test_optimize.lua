@@ -55,16 +55,27 @@ local flaky = camdyn.optimize{vary = {x = {-2, 2}},
 T.near(flaky.x.x, 0.5, 2e-3, "optimum despite failing runs")
 T.ok(flaky.failed > 0 and flaky.first_error:find("this run fails", 1, true), "the failures are counted, with the first error")
 T.ok(tostring(flaky):find("runs failed", 1, true), "and printed")
--- Ctrl-C (an interrupted error from a run) keeps the best so far
+-- Ctrl-C (the kernel's interrupt flag, which Ctrl-C raises) keeps the best so far
+local internal = debug.getregistry()["camdyn.internal"]
 local n = 0
 local cut = camdyn.optimize{vary = {x = {-2, 2}}, minimize = function(p)
   n = n + 1
-  if n > 12 then error("interrupted", 0) end
+  if n == 12 then internal.interrupt() end
   return (p.x - 0.5) ^ 2
 end}
 T.eq(cut.interrupted, true, "interrupted")
-T.ok(cut.evals == 12 and cut.x.x ~= nil, "the best of the first 12 evaluations is kept")
+T.ok(cut.evals >= 12 and cut.evals <= 13 and cut.x.x ~= nil, "the best of the first evaluations is kept: " .. cut.evals)
 T.ok(tostring(cut):find("INTERRUPTED", 1, true), "the result says so")
+internal.clear_interrupt()
+-- an objective that says "interrupted" in its own words is a failed run, not
+-- a Ctrl-C (issue 20.3: the text was taken for one)
+local said = camdyn.optimize{vary = {x = {-2, 2}}, minimize = function(p)
+  if p.x < -1 then error("the oil film is interrupted here", 0) end
+  return (p.x - 0.5) ^ 2
+end}
+T.eq(said.interrupted, false, "a run's own 'interrupted' does not stop the search")
+T.near(said.x.x, 0.5, 2e-3, "and the optimum is found past it")
+T.ok(said.failed > 0 and said.first_error:find("oil film", 1, true), "the run is counted as failed, with its words")
 
 -- the result prints, plots and writes its history
 local s = tostring(opt)

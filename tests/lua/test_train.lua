@@ -191,4 +191,23 @@ do
   T.eq(tr:params().rocker.l2, 45e-3, "the constructor's table changed later: the train keeps what it was built from")
   T.near(tr:jump_speed(), train:jump_speed(), 1e-9 * train:jump_speed(), "and runs as built")
 end
+-- ct:params() and cam:params() likewise: each call a fresh copy, kept apart
+-- from the caller's table (both handed out the constructor's own table)
+do
+  local copts = {link = {lash = 0.1e-3}, spring = {mass = 0.02, elements = 2}}
+  local ct = train:compliant(copts)
+  local p = ct:params()
+  p.link.lash = 1
+  T.eq(ct:params().link.lash, 0.1e-3, "ct:params(): a change to it does not show in the next call")
+  copts.spring.elements = 9
+  T.eq(ct:params().spring.elements, 2, "ct:params(): nor a later change to the constructor's table")
+  T.ok(ct:params() ~= ct:params(), "ct:params(): each call a new table")
+  local sopts = {base_radius = 15e-3, {"rise", math.pi / 2, lift = 5e-3}, {"dwell", math.pi / 2},
+    {"return", math.pi / 2}, {"dwell", math.pi / 2}}
+  local cam = camdyn.cam.segments(sopts)
+  cam:params()[1].lift = 1
+  sopts.base_radius = 1
+  T.eq(cam:params()[1].lift, 5e-3, "cam:params(): a change to it does not show in the next call")
+  T.eq(cam:params().base_radius, 15e-3, "cam:params(): nor a later change to the constructor's table")
+end
 T.done()
