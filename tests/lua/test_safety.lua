@@ -22,10 +22,13 @@ end
 do
   local opts = {radius = 20 * mm, eccentricity = 4 * mm}
   local c = camdyn.cam.eccentric(opts)
-  T.eq(c:params(), opts, "14.1: cam:params() is the options table")
+  T.ok(c:params() ~= opts and c:params().eccentricity == opts.eccentricity and c:params().radius == opts.radius,
+    "14.1: cam:params() gives the options (a copy of them)")
   T.eq(getmetatable(opts), nil, "14.1: the options table is left alone")
   local seg = {base_radius = 30 * mm, {"rise", math.pi, lift = 5 * mm}, {"return", math.pi}}
-  T.eq(camdyn.cam.segments(seg):params(), seg, "14.1: segments keep their table")
+  local sp = camdyn.cam.segments(seg):params()
+  T.ok(sp.base_radius == seg.base_radius and sp[1][1] == "rise" and sp[1].lift == seg[1].lift and sp[2][2] == math.pi,
+    "14.1: segments keep their options")
   -- re-used option tables with the collector running: crashed within a second
   for i = 1, 3000 do
     local cc = camdyn.cam.eccentric(opts)
