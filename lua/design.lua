@@ -297,30 +297,18 @@ end
 -- open (DESIGN.md, "Designing against float"; docs/theory.md):
 --   y = [z_w (1 + c/k) + m2 w^2 z_w'' / k + lash + (c b - G5) / k] / r.
 -- For a polynomial valve segment z_w = z0 + H s(u) over beta this is again a
--- polynomial segment: lift H (1 + c/k) / r and law s + kappa s'', kappa =
--- m2 w^2 / (k beta^2 (1 + c/k)), which is Norton's degree-7 polynomial with
--- conditions {0, 0, kappa s4(0), kappa s5(0)} and {1, 0, kappa s4(1),
--- kappa s5(1)} (s4, s5 the law's 4th and 5th derivatives) when s', s'', s'''
--- vanish at the ends. So the cam is an exact segment program. Before the
+-- polynomial segment: lift H (1 + c/k) / r and law p = s + kappa s'', kappa =
+-- m2 w^2 / (k beta^2 (1 + c/k)), of the law's degree: Norton's polynomial
+-- with conditions p^(j) = s^(j) + kappa s^(j+2) at both ends, j < 4 for a
+-- law of degree 7 ({0, 0, kappa s4(0), kappa s5(0)} and {1, 0, kappa s4(1),
+-- kappa s5(1)} when s', s'', s''' vanish at the ends), j < 5 for degree 9.
+-- So the cam is an exact segment program. Its acceleration at the ends is
+-- kappa s4: it jumps where the valve lifts off and seats unless s4 vanishes
+-- there too (poly456789, not poly4567). Before the
 -- valve lifts the cam takes up the lash and the link's deflection under the
 -- preload, y0 = (lash + (c b - G5) / k) / r, on a poly4567 rise over
 -- `take_up` at the end of the dwell before the event, and gives it back after
 -- the valve seats.
-
--- s', s'', s''' zero at both ends, and a polynomial (its higher derivatives)
-local function law_is_smooth(law)
-  for _, u in ipairs{0, 1} do
-    local _, v, a, j = law:eval(u)
-    if math.abs(v) > 1e-9 or math.abs(a) > 1e-9 or math.abs(j) > 1e-6 then return false end
-  end
-  return law:coefficients() ~= nil
-end
-
-local function smooth_laws()
-  local ok = {}
-  for _, n in ipairs(camdyn.laws()) do if law_is_smooth(camdyn.law(n)) then ok[#ok + 1] = n end end
-  return ok
-end
 
 -- The k-th derivative of sum c[i+1] u^i at u.
 local function poly_deriv(coef, k, u)
@@ -331,6 +319,40 @@ local function poly_deriv(coef, k, u)
     s = s + coef[i + 1] * f * u ^ (i - k)
   end
   return s
+end
+
+-- s', s'', s''' zero at both ends, and a polynomial (its higher derivatives)
+local function law_is_smooth(law)
+  for _, u in ipairs{0, 1} do
+    local _, v, a, j = law:eval(u)
+    if math.abs(v) > 1e-9 or math.abs(a) > 1e-9 or math.abs(j) > 1e-6 then return false end
+  end
+  return law:coefficients() ~= nil
+end
+
+-- and s'''' zero at both ends too: the cam's acceleration does not jump
+-- where the valve lifts off and seats
+local function law_is_smoother(law)
+  if not law_is_smooth(law) then return false end
+  local cf = law:coefficients()
+  return math.abs(poly_deriv(cf, 4, 0)) <= 1e-6 and math.abs(poly_deriv(cf, 4, 1)) <= 1e-6
+end
+
+-- the named laws that are smooth enough, the smoother first, each with what it gives
+local function smooth_laws()
+  local best, ok = {}, {}
+  for _, n in ipairs(camdyn.laws()) do
+    local L = camdyn.law(n)
+    if law_is_smoother(L) then
+      best[#best + 1] = n .. " (the cam's acceleration continuous where the valve lifts off and seats)"
+    elseif law_is_smooth(L) then
+      local q = poly_deriv(L:coefficients(), 4, 0)
+      ok[#ok + 1] = string.format("%s (its fourth derivative is %g at its ends: the cam's acceleration jumps " ..
+        "where the valve lifts off and seats)", n, q)
+    end
+  end
+  table.move(ok, 1, #ok, #best + 1, best)
+  return best
 end
 
 local function segment_list(valve, fname)
@@ -396,56 +418,69 @@ function camdyn.cam.polydyne(def)
   local gain = 1 + c / k
   local y0 = (lash + (c * b - tt.G5) / k) / r
   if y0 < 0 then fail(fname, "the valve's weight exceeds the spring's preload: it would hang open") end
-  local prog = {base_radius = ci.base_radius}
-  prog[#prog + 1] = {"dwell", angle(1) - tu}
-  prog[#prog + 1] = {"rise", tu, lift = y0, law = "poly4567"}
-  local z = 0
-  for i = 2, n - 1 do
-    local s = list[i]
-    if type(s) ~= "table" then fail(fname, "valve segment %d must be a table like {\"rise\", beta, lift = h}", i) end
-    local kd, beta = s[1], s[2]
-    if type(beta) ~= "number" or not (beta > 0) then fail(fname, "valve segment %d: angle must be > 0 rad", i) end
-    if kd == "dwell" then
-      prog[#prog + 1] = {"dwell", beta}
-    elseif kd == "rise" or kd == "return" then
-      local law = s.law or "cycloidal"
-      local ok, L = pcall(function() return type(law) == "string" and camdyn.law(law) or law end)
-      if not ok or getmetatable(L) ~= T.Law then
-        fail(fname, "valve segment %d: law must be a law name or a camdyn.law (%s)", i, tostring(L))
+  -- the cam for a speed wd (0: the slow cam, the valve's lift through the link's static gain)
+  local function program(wd)
+    local prog = {base_radius = ci.base_radius}
+    prog[#prog + 1] = {"dwell", angle(1) - tu}
+    prog[#prog + 1] = {"rise", tu, lift = y0, law = "poly4567"}
+    local z = 0
+    for i = 2, n - 1 do
+      local s = list[i]
+      if type(s) ~= "table" then fail(fname, "valve segment %d must be a table like {\"rise\", beta, lift = h}", i) end
+      local kd, beta = s[1], s[2]
+      if type(beta) ~= "number" or not (beta > 0) then fail(fname, "valve segment %d: angle must be > 0 rad", i) end
+      if kd == "dwell" then
+        prog[#prog + 1] = {"dwell", beta}
+      elseif kd == "rise" or kd == "return" then
+        local law = s.law or "cycloidal"
+        local ok, L = pcall(function() return type(law) == "string" and camdyn.law(law) or law end)
+        if not ok or getmetatable(L) ~= T.Law then
+          fail(fname, "valve segment %d: law must be a law name or a camdyn.law (%s)", i, tostring(L))
+        end
+        if not law_is_smooth(L) then
+          local _, _, a0, j0 = L:eval(0)
+          fail(fname, "valve segment %d (%s, law '%s') is not smooth enough: the cam's lift holds the valve's " ..
+            "acceleration, its velocity the valve's jerk and its acceleration the valve's fourth derivative, so the " ..
+            "valve law must be a polynomial with velocity, acceleration and jerk zero at both ends (this one starts " ..
+            "with acceleration %g and jerk %g, normalized): use %s; or a polynomial of your own, " ..
+            "camdyn.law(\"poly\", {0, 0, 0, 0, 0}, {1, 0, 0, 0, 0}) (degree 9, the fourth derivative zero at the " ..
+            "ends too) or camdyn.law(\"poly\", {0, 0, 0, 0}, {1, 0, 0, 0}) (degree 7)",
+            i, kd, L:name(), a0, j0, table.concat(smooth_laws(), ", or "))
+        end
+        local H = s.lift
+        if kd == "return" and H == nil then H = z end
+        if type(H) ~= "number" or not (H > 0) then fail(fname, "valve segment %d: lift must be > 0 m", i) end
+        if kd == "return" and H > z * (1 + 1e-9) then
+          fail(fname, "valve segment %d: the return's lift %.4g mm is more than the %.4g mm the valve has", i, H / mm, z / mm)
+        end
+        local kappa = m2 * wd * wd / (k * beta * beta * gain)
+        local cf = L:coefficients()
+        -- p = s + kappa s'' of the law's degree (7 or 9): p^(j) at both ends, j < 4 or 5;
+        -- p(0) = 0, p(1) = 1 and p'(0) = p'(1) = 0 exactly (s' and s''' vanish there)
+        local m = #cf > 8 and 5 or 4
+        local a0, a1 = {0, 0}, {1, 0}
+        for j = 2, m - 1 do
+          a0[j + 1] = poly_deriv(cf, j, 0) + kappa * poly_deriv(cf, j + 2, 0)
+          a1[j + 1] = poly_deriv(cf, j, 1) + kappa * poly_deriv(cf, j + 2, 1)
+        end
+        local okp, PL = pcall(camdyn.law, "poly", a0, a1)
+        if not okp then fail(fname, "valve segment %d: %s", i, tostring(PL)) end
+        prog[#prog + 1] = {kd, beta, lift = H * gain / r, law = PL}
+        z = z + (kd == "rise" and H or -H)
+      else
+        fail(fname, "valve segment %d: kind must be \"rise\", \"dwell\" or \"return\" (got %s)", i, tostring(kd))
       end
-      if not law_is_smooth(L) then
-        local _, _, a0, j0 = L:eval(0)
-        fail(fname, "valve segment %d (%s, law '%s') is not smooth enough: the cam's lift holds the valve's " ..
-          "acceleration, its velocity the valve's jerk and its acceleration the valve's fourth derivative, so the " ..
-          "valve law must be a polynomial with velocity, acceleration and jerk zero at both ends (this one starts " ..
-          "with acceleration %g and jerk %g, normalized): use %s, or camdyn.law(\"poly\", {0, 0, 0, 0}, {1, 0, 0, 0})",
-          i, kd, L:name(), a0, j0, table.concat(smooth_laws(), ", "))
-      end
-      local H = s.lift
-      if kd == "return" and H == nil then H = z end
-      if type(H) ~= "number" or not (H > 0) then fail(fname, "valve segment %d: lift must be > 0 m", i) end
-      if kd == "return" and H > z * (1 + 1e-9) then
-        fail(fname, "valve segment %d: the return's lift %.4g mm is more than the %.4g mm the valve has", i, H / mm, z / mm)
-      end
-      local kappa = m2 * w * w / (k * beta * beta * gain)
-      local cf = L:coefficients()
-      local a0 = {0, 0, kappa * poly_deriv(cf, 4, 0), kappa * poly_deriv(cf, 5, 0)}
-      local a1 = {1, 0, kappa * poly_deriv(cf, 4, 1), kappa * poly_deriv(cf, 5, 1)}
-      local okp, PL = pcall(camdyn.law, "poly", a0, a1)
-      if not okp then fail(fname, "valve segment %d: %s", i, tostring(PL)) end
-      prog[#prog + 1] = {kd, beta, lift = H * gain / r, law = PL}
-      z = z + (kd == "rise" and H or -H)
-    else
-      fail(fname, "valve segment %d: kind must be \"rise\", \"dwell\" or \"return\" (got %s)", i, tostring(kd))
     end
+    if math.abs(z) > 1e-9 * mm then
+      fail(fname, "the valve program leaves the valve %.4g mm open before its last dwell: it must seat", z / mm)
+    end
+    prog[#prog + 1] = {"return", tu, lift = y0, law = "poly4567"}
+    prog[#prog + 1] = {"dwell", angle(n) - tu}
+    if prog[1][2] <= 1e-12 then table.remove(prog, 1) end
+    if prog[#prog][2] <= 1e-12 then table.remove(prog, #prog) end
+    return prog
   end
-  if math.abs(z) > 1e-9 * mm then
-    fail(fname, "the valve program leaves the valve %.4g mm open before its last dwell: it must seat", z / mm)
-  end
-  prog[#prog + 1] = {"return", tu, lift = y0, law = "poly4567"}
-  prog[#prog + 1] = {"dwell", angle(n) - tu}
-  if prog[1][2] <= 1e-12 then table.remove(prog, 1) end
-  if prog[#prog][2] <= 1e-12 then table.remove(prog, #prog) end
+  local prog = program(w)
   local follower = ci.follower
   prog.follower = follower.kind == "flat" and "flat" or
     {kind = follower.kind, radius = follower.radius, offset = follower.offset}
@@ -461,10 +496,19 @@ function camdyn.cam.polydyne(def)
   local chk = cam:check()
   if chk.undercut then
     local sp = chk.undercut_intervals[1]
+    -- a lower speed helps only if the slow cam (the valve's lift alone) can be followed
+    local slow_prog = program(0)
+    slow_prog.follower = prog.follower
+    local oks, slow = pcall(camdyn.cam.segments, slow_prog)
+    local remedy = "design for a lower speed, a larger base circle or a longer valve event"
+    if oks and slow:check().undercut then
+      remedy = "a lower speed will not help: the cam the valve's lift needs at low speed, z (1 + c/k) / r, is " ..
+        "undercut too (the lift is too steep for this base circle); a larger base circle, a longer valve event or " ..
+        "a smaller lift"
+    end
     fail(fname, "at %.0f rpm the required cam is not a cam: it is undercut from %.1f° to %.1f° (its radius of " ..
-      "curvature falls below %s there); design for a lower speed, a larger base circle or a longer valve event",
-      w / (math.pi / 30), sp.from / deg, (sp.to % (2 * math.pi)) / deg,
-      follower.kind == "flat" and "zero: Rb + y + y'' < 0" or "the roller's radius")
+      "curvature falls below %s there); %s", w / (math.pi / 30), sp.from / deg, (sp.to % (2 * math.pi)) / deg,
+      follower.kind == "flat" and "zero: Rb + y + y'' < 0" or "the roller's radius", remedy)
   end
   -- the wanted valve lift as a cam of its own, and the design
   local vdef = {base_radius = ci.base_radius}

@@ -9,14 +9,14 @@
 struct cd_law *cdL_tolaw(lua_State *L, int idx) { return luaL_testudata(L, idx, CD_LAW_MT); }
 const struct cd_law *cdL_checklaw(lua_State *L, int idx) { return luaL_checkudata(L, idx, CD_LAW_MT); }
 
-/* Reads a list of 1..4 boundary values {s, s', s'', s'''}. */
-static int read_conditions(lua_State *L, int idx, const char *which, double out[4]) {
+/* Reads a list of 1..5 boundary values {s, s', s'', s''', s''''}. */
+static int read_conditions(lua_State *L, int idx, const char *which, double out[5]) {
   if (!lua_istable(L, idx))
-    cdL_error(L, "camdyn.law", "%s must be a list {s, s', s'', s'''} of 1 to 4 numbers (got %s)", which,
+    cdL_error(L, "camdyn.law", "%s must be a list {s, s', s'', s''', s''''} of 1 to 5 numbers (got %s)", which,
               luaL_typename(L, idx));
   int n = (int)luaL_len(L, idx);
-  if (n < 1 || n > 4)
-    cdL_error(L, "camdyn.law", "%s must hold 1 to 4 values (got %d)", which, n);
+  if (n < 1 || n > 5)
+    cdL_error(L, "camdyn.law", "%s must hold 1 to 5 values (got %d)", which, n);
   for (int i = 0; i < n; i++) {
     lua_geti(L, idx, i + 1);
     if (lua_type(L, -1) != LUA_TNUMBER)
@@ -27,7 +27,7 @@ static int read_conditions(lua_State *L, int idx, const char *which, double out[
   return n;
 }
 
-/* camdyn.law(name) or camdyn.law("poly", {s0, v0, a0, j0}, {s1, v1, a1, j1}) */
+/* camdyn.law(name) or camdyn.law("poly", {s0, v0, a0, j0, q0}, {s1, v1, a1, j1, q1}) */
 static int l_law(lua_State *L) {
   const char *name = luaL_checkstring(L, 1);
   cd_law *law = lua_newuserdatauv(L, sizeof *law, 0);
@@ -36,7 +36,7 @@ static int l_law(lua_State *L) {
   cd_error err;
   int st;
   if (strcmp(name, "poly") == 0) {
-    double a0[4], a1[4];
+    double a0[5], a1[5];
     int n0 = read_conditions(L, 2, "the conditions at u = 0", a0);
     int n1 = read_conditions(L, 3, "the conditions at u = 1", a1);
     st = cd_law_poly(law, a0, n0, a1, n1, &err);

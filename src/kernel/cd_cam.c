@@ -177,6 +177,18 @@ int cd_ramp_law_named(const char *name, cd_ramp_law *law, cd_error *err) {
  * g = u (1 - u)^4 (1 + 4 u + 10 u^2) = u - 20 u^4 + 45 u^5 - 36 u^6 + 10 u^7. */
 static const cd_law blend_law = {.kind = CD_LAW_POLY, .name = "blend", .ncoef = 8,
                                  .coef = {0, 1, 0, 0, -20, 45, -36, 10}};
+/* The same with the fourth derivative zero at both ends too, for flanks of
+ * degree 9 (poly456789), which keep theirs zero at the ends: the sum stays a
+ * polynomial of degree 9 whose fourth derivative meets the ramp's (zero):
+ * g = u (1 - u)^5 (1 + 5 u + 15 u^2 + 35 u^3)
+ *   = u - 70 u^5 + 224 u^6 - 280 u^7 + 160 u^8 - 35 u^9. */
+static const cd_law blend9_law = {.kind = CD_LAW_POLY, .name = "blend9", .ncoef = 10,
+                                  .coef = {0, 1, 0, 0, 0, -70, 224, -280, 160, -35}};
+
+/* A flank's blend: of its law's degree, so a poly4567 flank stays degree 7. */
+static const cd_law *blend_of(const cd_segment *s) {
+  return s->law.kind == CD_LAW_POLY && s->law.ncoef > 8 ? &blend9_law : &blend_law;
+}
 
 /* The opening ramp's lift r and its derivatives per unit u, in lift units,
  * at u in [0, 1] (0 on the base circle, 1 at the flank). */
@@ -295,7 +307,7 @@ static int check_flank(const cd_segment *s, int i, int ramp, const char *u, cd_e
     return cd_fail(err, CD_EINVAL,
                    "segment %d (%s, law '%s') cannot meet the ramp (segment %d) with finite acceleration: its law %s "
                    "at %g %s/rad of its own, on top of the ramp's; use a law that %s at rest (cycloidal, poly345, "
-                   "poly4567, modtrap, modsine, harmonic)", i + 1, seg_kind_name[s->kind], s->law.name, ramp + 1,
+                   "poly4567, poly456789, modtrap, modsine, harmonic)", i + 1, seg_kind_name[s->kind], s->law.name, ramp + 1,
                    rise ? "starts" : "ends", vend, u, rise ? "starts" : "ends");
   double v = rise ? s->v0 : -s->v1, vmax = HUGE_VAL;   /* the ramp's speed, > 0 */
   int bad = 0;
@@ -303,7 +315,7 @@ static int check_flank(const cd_segment *s, int i, int ramp, const char *u, cd_e
   for (int k = 1; k < 2048; k++) {
     double x = k / 2048.0;
     cd_law_eval(&s->law, x, f);
-    cd_law_eval(&blend_law, rise ? x : 1.0 - x, g);
+    cd_law_eval(blend_of(s), rise ? x : 1.0 - x, g);
     double own = fabs(s->dy) * f[1] / s->beta;   /* >= 0: the flank's own speed */
     if (g[1] < 0.0) vmax = fmin(vmax, own / -g[1]);
     if (!bad && own + v * g[1] < 0.0) {
@@ -608,7 +620,7 @@ static void segment_eval(const cd_segment *s, double phi, double y[4]) {
   y[3] = s->dy * f[3] / (b * b * b);
   if (s->v0 != 0.0) {   /* + beta v0 g(u) */
     double g[4];
-    cd_law_eval(&blend_law, u, g);
+    cd_law_eval(blend_of(s), u, g);
     y[0] += b * s->v0 * g[0];
     y[1] += s->v0 * g[1];
     y[2] += s->v0 * g[2] / b;
@@ -616,7 +628,7 @@ static void segment_eval(const cd_segment *s, double phi, double y[4]) {
   }
   if (s->v1 != 0.0) {   /* - beta v1 g(1 - u) */
     double g[4];
-    cd_law_eval(&blend_law, 1.0 - u, g);
+    cd_law_eval(blend_of(s), 1.0 - u, g);
     y[0] -= b * s->v1 * g[0];
     y[1] += s->v1 * g[1];
     y[2] -= s->v1 * g[2] / b;

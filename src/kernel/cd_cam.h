@@ -58,7 +58,9 @@ typedef enum cd_ramp_law {
  * 10 u^2), whose value and first three derivatives vanish at the far end, so
  * velocity, acceleration and jerk are continuous where the law's own are zero
  * at its ends (for poly4567 the result is Norton's polynomial with that end
- * velocity). */
+ * velocity). A flank of degree 9 (poly456789) gets g = u (1 - u)^5 (1 + 5 u +
+ * 15 u^2 + 35 u^3), whose fourth derivative vanishes at both ends as well, so
+ * it too stays Norton's polynomial of its degree. */
 typedef struct cd_segment {
   cd_segment_kind kind;
   double beta;     /* duration, rad (> 0) */

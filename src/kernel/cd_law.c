@@ -7,7 +7,7 @@
 #include <string.h>
 
 static const char *const law_names[] = {
-  "harmonic", "cycloidal", "modtrap", "modsine", "poly345", "poly4567", NULL
+  "harmonic", "cycloidal", "modtrap", "modsine", "poly345", "poly4567", "poly456789", NULL
 };
 
 const char *const *cd_law_names(void) { return law_names; }
@@ -23,9 +23,9 @@ static double factorial_ratio(int j, int k) { /* j! / (j - k)! */
 int cd_law_poly(cd_law *law, const double *at0, int n0, const double *at1, int n1,
                 cd_error *err) {
   cd_init();
-  if (n0 < 1 || n0 > 4 || n1 < 1 || n1 > 4)
+  if (n0 < 1 || n0 > 5 || n1 < 1 || n1 > 5)
     return cd_fail(err, CD_EINVAL,
-                   "each end takes 1 to 4 conditions (s, s', s'', s''') (got %d and %d)", n0, n1);
+                   "each end takes 1 to 5 conditions (s, s', s'', s''', s'''') (got %d and %d)", n0, n1);
   for (int k = 0; k < n0; k++)
     if (!isfinite(at0[k])) return cd_fail(err, CD_EINVAL, "condition %d at u = 0 is not finite", k + 1);
   for (int k = 0; k < n1; k++)
@@ -46,7 +46,7 @@ int cd_law_poly(cd_law *law, const double *at0, int n0, const double *at1, int n
   }
   /* The rest solve sum_j a_j j!/(j-k)! = s^(k)(1) - known part, k < n1. */
   int m = n1;
-  double A[16], b[4], x[4];
+  double A[25], b[5], x[5];
   for (int k = 0; k < m; k++) {
     double rhs = at1[k];
     for (int j = k; j < n0; j++) rhs -= law->coef[j] * factorial_ratio(j, k);
@@ -175,10 +175,17 @@ int cd_law_named(cd_law *law, const char *name, cd_error *err) {
     static const double a0[] = {0, 0, 0, 0}, a1[] = {1, 0, 0, 0};
     int st = cd_law_poly(law, a0, 4, a1, 4, err);
     if (st) return st;
+  } else if (strcmp(name, "poly456789") == 0) {
+    /* 126 u^5 - 420 u^6 + 540 u^7 - 315 u^8 + 70 u^9: its fourth derivative
+       vanishes at the ends too, so a polydyne cam, whose acceleration holds
+       the valve's fourth derivative, does not jump where the valve lifts */
+    static const double a0[] = {0, 0, 0, 0, 0}, a1[] = {1, 0, 0, 0, 0};
+    int st = cd_law_poly(law, a0, 5, a1, 5, err);
+    if (st) return st;
   } else {
     return cd_fail(err, CD_EINVAL,
                    "unknown law '%s' (known: harmonic, cycloidal, modtrap, modsine, poly345, "
-                   "poly4567, or a polynomial from boundary conditions)", name);
+                   "poly4567, poly456789, or a polynomial from boundary conditions)", name);
   }
   snprintf(law->name, sizeof law->name, "%s", name);
   return CD_OK;

@@ -12,7 +12,7 @@
 
 #include "cd_base.h"
 
-#define CD_LAW_MAX_COEF 8   /* up to degree 7: s, v, a, j given at both ends */
+#define CD_LAW_MAX_COEF 10  /* up to degree 9: s, v, a, j and s'''' given at both ends */
 #define CD_LAW_MAX_PIECE 8
 
 typedef enum cd_law_kind {
@@ -40,11 +40,13 @@ typedef struct cd_law {
 } cd_law;
 
 /* The named laws: "harmonic", "cycloidal", "modtrap", "modsine", "poly345",
- * "poly4567". Returns CD_EINVAL for an unknown name (the message lists them). */
+ * "poly4567", "poly456789" (degree 9: s', s'', s''' and s'''' zero at both
+ * ends, the polydyne's valve law). Returns CD_EINVAL for an unknown name (the
+ * message lists them). */
 int cd_law_named(cd_law *law, const char *name, cd_error *err);
 
 /* The polynomial meeting boundary conditions at u = 0 (at0[k] = k-th
- * derivative, k < n0) and u = 1 (at1[k], k < n1), 1 <= n0, n1 <= 4, of degree
+ * derivative, k < n0) and u = 1 (at1[k], k < n1), 1 <= n0, n1 <= 5, of degree
  * n0 + n1 - 1 (Norton's polynomial cam design). at0[0] must be 0 and at1[0]
  * must be 1 so the law is normalized. */
 int cd_law_poly(cd_law *law, const double *at0, int n0, const double *at1, int n1,

@@ -141,6 +141,43 @@ static void flank_with_ramp_is_nortons_polynomial(void) {
   cd_cam_destroy(cam);
 }
 
+/* A poly456789 flank starting at the ramp's velocity is Norton's polynomial of
+ * degree 9 with conditions {0, w, 0, 0, 0} and {1, 0, 0, 0, 0}: its blend (of
+ * degree 9) keeps the flank's fourth derivative zero at both ends, so the
+ * constant-velocity ramp (y'''' = 0 where it meets the flank) joins it to the
+ * fourth derivative. The check finds no jump. */
+static void degree_9_flank_with_ramp_is_nortons_polynomial(void) {
+  double v = 0.012 * MM / DEG, b = 120 * DEG, hf = 10 * MM;
+  cd_segment s[5] = {ramp(30 * DEG, 0.3 * MM, v, CD_RAMP_CONSTANT_VELOCITY), rise(120 * DEG, 10 * MM, "poly456789"),
+                     ret(120 * DEG, "poly456789"), ramp(30 * DEG, 0.3 * MM, v, CD_RAMP_CONSTANT_VELOCITY),
+                     dwell(60 * DEG)};
+  cd_error err;
+  cd_cam *cam = cd_cam_segments_create(15 * MM, &flat, s, 5, &err);
+  CHECK(cam != NULL);
+  if (!cam) { fprintf(stderr, "  %s\n", err.msg); return; }
+  double w = v * b / hf;
+  const double a0[5] = {0, w, 0, 0, 0}, a1[5] = {1, 0, 0, 0, 0};
+  cd_law ref;
+  CHECK(cd_law_poly(&ref, a0, 5, a1, 5, NULL) == CD_OK);
+  for (int k = 0; k <= 20; k++) {
+    double u = k / 20.0, y[4], z[4], sr[4];
+    cd_cam_eval(cam, 30 * DEG + u * b, y);
+    cd_cam_eval(cam, 270 * DEG - u * b, z);   /* the closing flank, mirrored */
+    cd_law_eval(&ref, u, sr);
+    /* the reference's own round-off (an LU solve of degree 9): 1e-12 of the lift */
+    CHECK_NEAR(y[0], 0.3 * MM + hf * sr[0], 1e-14);
+    CHECK_NEAR(y[1], hf * sr[1] / b, 1e-13);
+    CHECK_NEAR(y[2], hf * sr[2] / (b * b), 1e-12);
+    CHECK_NEAR(y[3], hf * sr[3] / (b * b * b), 1e-11);
+    CHECK_NEAR(z[0], y[0], 1e-14);
+    CHECK_NEAR(z[1], -y[1], 1e-14);
+  }
+  cd_cam_report r;
+  cd_cam_check(cam, 3600, &r);
+  CHECK(r.njump == 0);
+  cd_cam_destroy(cam);
+}
+
 /* Where ramp meets flank, lift, velocity, acceleration and (for the
  * constant-velocity and poly ramps with poly4567) jerk are continuous: the
  * check finds no jump. A cosine ramp's acceleration starts at once on the
@@ -410,6 +447,7 @@ static void cobyla_finds_the_constrained_minimum(void) {
 static const test_case tests[] = {
   T(constant_velocity_ramp_matches_closed_form),
   T(flank_with_ramp_is_nortons_polynomial),
+  T(degree_9_flank_with_ramp_is_nortons_polynomial),
   T(ramps_join_their_flanks_smoothly),
   T(a_program_without_ramps_is_unchanged),
   T(impossible_ramps_are_refused_naming_the_segment),

@@ -58,11 +58,52 @@ static void ref_poly4567(double u, double *r) {
   r[3] = 840 * u - 5040 * u * u + 8400 * pow(u, 3) - 4200 * pow(u, 4);
 }
 
+/* The 4-5-6-7-8-9 polynomial (s', s'', s''', s'''' zero at both ends):
+ * s = 126 u^5 - 420 u^6 + 540 u^7 - 315 u^8 + 70 u^9, s' = 630 u^4 (1 - u)^4. */
+static void ref_poly456789(double u, double *r) {
+  r[0] = 126 * pow(u, 5) - 420 * pow(u, 6) + 540 * pow(u, 7) - 315 * pow(u, 8) + 70 * pow(u, 9);
+  r[1] = 630 * pow(u, 4) * pow(1 - u, 4);
+  r[2] = 2520 * pow(u, 3) * pow(1 - u, 3) * (1 - 2 * u);
+  r[3] = 2520 * u * u * (1 - u) * (1 - u) * (3 * (1 - 2 * u) * (1 - 2 * u) - 2 * u * (1 - u));
+}
+
 static void laws_match_closed_forms(void) {
   law_closed_form("harmonic", ref_harmonic);
   law_closed_form("cycloidal", ref_cycloidal);
   law_closed_form("poly345", ref_poly345);
   law_closed_form("poly4567", ref_poly4567);
+  law_closed_form("poly456789", ref_poly456789);
+}
+
+/* The degree-9 law's coefficients are the closed form's, its fourth
+ * derivative sum a_j j!/(j-4)! u^(j-4) vanishes at both ends (poly4567's is
+ * 840 and -840 there), and its peaks are the closed form's: with t = u - 1/2,
+ * s' = 630 (1/4 - t^2)^4 peaks at t = 0 (630/256); s'' = -5040 t (1/4 - t^2)^3
+ * at t^2 = 1/28; s''' = -5040 (1/4 - t^2)^2 (1/4 - 7 t^2) at t = 0 (5040/64,
+ * against 5040/98 at t^2 = 3/28). */
+static void poly456789_has_closed_form_coefficients_and_peaks(void) {
+  check_current = "poly456789";
+  cd_law law;
+  CHECK(cd_law_named(&law, "poly456789", NULL) == CD_OK);
+  const double want[10] = {0, 0, 0, 0, 0, 126, -420, 540, -315, 70};
+  CHECK(law.ncoef == 10);
+  for (int k = 0; k < 10; k++) CHECK_NEAR(law.coef[k], want[k], 1e-9);
+  const cd_law *laws[2] = {&law, NULL};
+  cd_law l4567;
+  CHECK(cd_law_named(&l4567, "poly4567", NULL) == CD_OK);
+  laws[1] = &l4567;
+  for (int n = 0; n < 2; n++) {
+    double q0 = 24 * laws[n]->coef[4], q1 = 0;
+    for (int j = 4; j < laws[n]->ncoef; j++) q1 += laws[n]->coef[j] * j * (j - 1) * (j - 2) * (j - 3);
+    CHECK_NEAR(q0, n == 0 ? 0 : 840, 1e-9);
+    CHECK_NEAR(q1, n == 0 ? 0 : -840, 1e-8);
+  }
+  double cv, ca, cj, t = 1 / sqrt(28.0);
+  cd_law_peaks(&law, &cv, &ca, &cj);
+  CHECK_NEAR(cv, 630.0 / 256.0, 1e-9);
+  CHECK_NEAR(ca, 5040 * t * pow(0.25 - t * t, 3), 1e-6);
+  CHECK_NEAR(cj, 5040.0 / 64.0, 1e-9);
+  CHECK(cd_law_named(&law, "poly45678", NULL) == CD_EINVAL);
 }
 
 /* Norton, Design of Machinery, table of cam-law peak factors. */
@@ -138,6 +179,22 @@ static void poly_from_boundary_conditions_is_345(void) {
   double bad0[] = {0.1};
   CHECK(cd_law_poly(&law, bad0, 1, a1, 3, &err) == CD_EINVAL);
   CHECK(cd_law_named(&law, "sinusoid", &err) == CD_EINVAL && strstr(err.msg, "cycloidal"));
+  CHECK(strstr(err.msg, "poly456789") != NULL);
+  /* five conditions at an end: {0, 0, 0, 0, 0} and {1, 0, 0} is the degree-7
+     polynomial s = u^5 (21 - 35 u + 15 u^2) (Norton's with a fourth derivative
+     at u = 0), its conditions met at both ends */
+  double q0[] = {0, 0, 0, 0, 0}, q1[] = {1, 0, 0};
+  CHECK(cd_law_poly(&law, q0, 5, q1, 3, NULL) == CD_OK);
+  CHECK(law.ncoef == 8);
+  for (int i = 0; i <= 20; i++) {
+    double u = i / 20.0;
+    cd_law_eval(&law, u, s);
+    CHECK_NEAR(s[0], pow(u, 5) * (21 - 35 * u + 15 * u * u), 1e-12);
+    CHECK_NEAR(s[1], 105 * pow(u, 4) * (1 - u) * (1 - u), 1e-10);
+  }
+  CHECK_NEAR(law.coef[4], 0, 1e-12);
+  double six[] = {0, 0, 0, 0, 0, 0};
+  CHECK(cd_law_poly(&law, six, 6, q1, 3, &err) == CD_EINVAL && strstr(err.msg, "1 to 5 conditions"));
 }
 
 /* ------------------------------------------------------------ cams */
@@ -830,6 +887,7 @@ static const test_case tests[] = {
   T(laws_have_textbook_peak_factors),
   T(piecewise_laws_are_smooth_and_normalized),
   T(poly_from_boundary_conditions_is_345),
+  T(poly456789_has_closed_form_coefficients_and_peaks),
   T(eccentric_flat_follower_is_simple_harmonic),
   T(eccentric_knife_and_roller_match_circle_geometry),
   T(eccentric_rejects_bad_geometry),

@@ -5,7 +5,7 @@ local mm, deg, pi = camdyn.units.mm, camdyn.units.deg, math.pi
 
 -- laws
 local names = camdyn.laws()
-T.eq(#names, 6, "six named laws")
+T.eq(#names, 7, "seven named laws")
 local cyc = camdyn.law("cycloidal")
 local s, v, a, j = cyc:eval(0.25)
 T.near(s, 0.25 - 1 / (2 * pi), 1e-15, "cycloidal s(1/4)")
@@ -14,13 +14,17 @@ T.near(a, 2 * pi, 1e-12, "cycloidal s''(1/4)")
 -- harmonic pi^k / 2; cycloidal 2, 2 pi, 4 pi^2; modified trapezoid 2,
 -- 8 pi / (pi + 2) and 4 pi times that; modified sine 4 pi / (pi + 4),
 -- 4 pi^2 / (pi + 4), 16 pi^3 / (pi + 4); 3-4-5: 15/8, 10/sqrt(3), 60;
--- 4-5-6-7: 35/16, s'' where 5 u^2 - 5 u + 1 = 0, and |s'''(1/2)| = 52.5
+-- 4-5-6-7: 35/16, s'' where 5 u^2 - 5 u + 1 = 0, and |s'''(1/2)| = 52.5;
+-- 4-5-6-7-8-9 (s' = 630 u^4 (1 - u)^4, t = u - 1/2): 630/256, 5040 t (1/4 - t^2)^3
+-- at t^2 = 1/28, and |s'''(1/2)| = 5040/64
 local u7 = (5 - math.sqrt(5)) / 10
+local t9 = 1 / math.sqrt(28)
 local peaks = {harmonic = {pi / 2, pi ^ 2 / 2, pi ^ 3 / 2}, cycloidal = {2, 2 * pi, 4 * pi ^ 2},
   modtrap = {2, 8 * pi / (pi + 2), 32 * pi ^ 2 / (pi + 2)},
   modsine = {4 * pi / (pi + 4), 4 * pi ^ 2 / (pi + 4), 16 * pi ^ 3 / (pi + 4)},
   poly345 = {15 / 8, 10 / math.sqrt(3), 60},
-  poly4567 = {35 / 16, 420 * u7 ^ 2 - 1680 * u7 ^ 3 + 2100 * u7 ^ 4 - 840 * u7 ^ 5, 52.5}}
+  poly4567 = {35 / 16, 420 * u7 ^ 2 - 1680 * u7 ^ 3 + 2100 * u7 ^ 4 - 840 * u7 ^ 5, 52.5},
+  poly456789 = {630 / 256, 5040 * t9 * (0.25 - t9 ^ 2) ^ 3, 5040 / 64}}
 for name, want in pairs(peaks) do
   local got = {camdyn.law(name):peaks()}
   for i, what in ipairs{"Cv", "Ca", "Cj"} do
@@ -33,6 +37,13 @@ local c = p:coefficients()
 T.near(c[4], 10, 1e-9, "poly from conditions: 10 u^3")
 T.near(c[5], -15, 1e-9, "-15 u^4")
 T.near(c[6], 6, 1e-9, "6 u^5")
+-- five conditions at each end: the 4-5-6-7-8-9 polynomial, the named law
+local c9, n9 = camdyn.law("poly", {0, 0, 0, 0, 0}, {1, 0, 0, 0, 0}):coefficients(), camdyn.law("poly456789"):coefficients()
+for i, want in ipairs{0, 0, 0, 0, 0, 126, -420, 540, -315, 70} do
+  T.near(c9[i], want, 1e-9, "poly from five conditions: a" .. (i - 1))
+  T.near(n9[i], want, 1e-9, "poly456789: a" .. (i - 1))
+end
+T.raises(function() camdyn.law("poly", {0, 0, 0, 0, 0, 0}, {1}) end, "camdyn.law", "1 to 5 values (got 6)")
 T.raises(function() camdyn.law("sinus") end, "camdyn.law", "unknown law 'sinus'", "cycloidal")
 T.raises(function() camdyn.law("poly", {0.5}, {1}) end, "s(0) = 0")
 T.raises(function() cyc:eval(1.5) end, "law:eval", "[0, 1]")
@@ -87,7 +98,7 @@ T.near(hc.jumps[1].right - hc.jumps[1].left, 10 * mm * pi ^ 2 / 2 / (pi / 2) ^ 2
 T.eq(hc.infinite_jerk, true, "infinite jerk is flagged")
 -- laws that start and end at rest join dwells without jumps (round-off in a
 -- solved polynomial is not a jump)
-for _, law in ipairs{"poly345", "poly4567", "modtrap", "modsine"} do
+for _, law in ipairs{"poly345", "poly4567", "poly456789", "modtrap", "modsine"} do
   local c = camdyn.cam.segments{base_radius = 30 * mm, {"rise", 90 * deg, lift = 10 * mm, law = law},
     {"dwell", 90 * deg}, {"return", 90 * deg, law = law}, {"dwell", 90 * deg}}
   T.eq(#c:check().jumps, 0, law .. " has no jumps")

@@ -46,12 +46,12 @@ function camdyn.help(x) end
 
 ---------------------------------------------------------------- laws
 
----@alias camdyn.LawName "harmonic"|"cycloidal"|"modtrap"|"modsine"|"poly345"|"poly4567"|"poly"
+---@alias camdyn.LawName "harmonic"|"cycloidal"|"modtrap"|"modsine"|"poly345"|"poly4567"|"poly456789"|"poly"
 
----A normalized motion law s(u), u in [0, 1], s(0) = 0, s(1) = 1; `camdyn.law("poly", {s0, v0, a0, j0}, {s1, v1, a1, j1})` builds Norton's polynomial from boundary conditions.
+---A normalized motion law s(u), u in [0, 1], s(0) = 0, s(1) = 1; `camdyn.law("poly", {s0, v0, a0, j0, q0}, {s1, v1, a1, j1, q1})` builds Norton's polynomial from boundary conditions.
 ---@param name camdyn.LawName
----@param start? number[] for "poly": 1 to 4 conditions at u = 0 (lift, velocity, acceleration, jerk) [ratio]
----@param finish? number[] for "poly": 1 to 4 conditions at u = 1 [ratio]
+---@param start? number[] for "poly": 1 to 5 conditions at u = 0 (lift, velocity, acceleration, jerk, fourth derivative) [ratio]
+---@param finish? number[] for "poly": 1 to 5 conditions at u = 1 [ratio]
 ---@return camdyn.Law
 function camdyn.law(name, start, finish) end
 
@@ -329,7 +329,7 @@ function camdyn.overlap(intake, exhaust, opts) end
 ---@class (exact) camdyn.PolydyneOptions
 ---@field train camdyn.Compliant|camdyn.Train the train it is designed for (its link, lash, valve mass, spring, ratio)
 ---@field speed number the design speed [rad/s]
----@field valve camdyn.Segment[]|camdyn.Cam the valve's wanted lift z_w(φ), a program at the valve
+---@field valve camdyn.Segment[]|camdyn.Cam the valve's wanted lift z_w(φ), a program at the valve; laws "poly456789" (the cam's acceleration continuous) or "poly4567" (it jumps where the valve lifts off)
 ---@field take_up? number the dwell taken to take up the lash and the link's deflection, default 30° [rad]
 
 ---@class camdyn.PolydyneDesign
