@@ -347,8 +347,7 @@ local function smooth_laws()
       best[#best + 1] = n .. " (the cam's acceleration continuous where the valve lifts off and seats)"
     elseif law_is_smooth(L) then
       local q = poly_deriv(L:coefficients(), 4, 0)
-      ok[#ok + 1] = string.format("%s (its fourth derivative is %g at its ends: the cam's acceleration jumps " ..
-        "where the valve lifts off and seats)", n, q)
+      ok[#ok + 1] = string.format("%s (s'''' = %g at its ends: the cam's acceleration jumps there)", n, q)
     end
   end
   table.move(ok, 1, #ok, #best + 1, best)
@@ -439,12 +438,10 @@ function camdyn.cam.polydyne(def)
         end
         if not law_is_smooth(L) then
           local _, _, a0, j0 = L:eval(0)
-          fail(fname, "valve segment %d (%s, law '%s') is not smooth enough: the cam's lift holds the valve's " ..
-            "acceleration, its velocity the valve's jerk and its acceleration the valve's fourth derivative, so the " ..
-            "valve law must be a polynomial with velocity, acceleration and jerk zero at both ends (this one starts " ..
-            "with acceleration %g and jerk %g, normalized): use %s; or a polynomial of your own, " ..
-            "camdyn.law(\"poly\", {0, 0, 0, 0, 0}, {1, 0, 0, 0, 0}) (degree 9, the fourth derivative zero at the " ..
-            "ends too) or camdyn.law(\"poly\", {0, 0, 0, 0}, {1, 0, 0, 0}) (degree 7)",
+          fail(fname, "valve segment %d (%s, law '%s') is not smooth enough: the cam's acceleration holds the " ..
+            "valve's fourth derivative, so the valve law must be a polynomial with velocity, acceleration and jerk " ..
+            "zero at both ends (this one starts with acceleration %g and jerk %g, normalized); use %s; or a " ..
+            "polynomial of your own such as camdyn.law(\"poly\", {0, 0, 0, 0, 0}, {1, 0, 0, 0, 0})",
             i, kd, L:name(), a0, j0, table.concat(smooth_laws(), ", or "))
         end
         local H = s.lift

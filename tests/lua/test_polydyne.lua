@@ -116,8 +116,8 @@ end
 bad({valve = {{"dwell", 60 * deg}, {"rise", 120 * deg, lift = 15 * mm, law = "cycloidal"},
   {"return", 120 * deg, law = "poly4567"}, {"dwell", 60 * deg}}},
   "valve segment 2 (rise, law 'cycloidal') is not smooth enough", "fourth derivative",
-  "use poly456789 (the cam's acceleration continuous where the valve lifts off and seats), or poly4567 (its " ..
-  "fourth derivative is 840 at its ends: the cam's acceleration jumps")
+  "use poly456789 (the cam's acceleration continuous where the valve lifts off and seats), or poly4567 " ..
+  "(s'''' = 840 at its ends: the cam's acceleration jumps there)", "camdyn.law(\"poly\", {0, 0, 0, 0, 0}, {1, 0, 0, 0, 0})")
 -- at poly4567's top z'''' = -840 H / beta^4 bends the cam's nose inwards: on a soft
 -- link and a short event that undercuts it where poly456789 (z'''' = 0 there) is a cam
 local soft = train:compliant{link = {stiffness = 5e5}}
