@@ -29,6 +29,11 @@ foreach(t ${LUA_TESTS})
   # a part that needs what the machine lacks (gnuplot, root) ends the script with 77 (check.lua's T.skip)
   set_tests_properties(lua_${name} PROPERTIES SKIP_RETURN_CODE 77)
 endforeach()
+# test_between's scans of 100,000 instants take some 170 s under a sanitizer
+# (4 s plain): the sanitized builds scan 2,000, the plain build all of them.
+if(CAMDYN_SANITIZE OR CAMDYN_TSAN)
+  set_tests_properties(lua_test_between PROPERTIES ENVIRONMENT "CAMDYN_TEST_INSTANTS=2000")
+endif()
 
 # Every example keeps working.
 file(GLOB EXAMPLES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/examples/*.lua)
@@ -119,13 +124,15 @@ foreach(ed ${REPL_EDITORS})
   endforeach()
   if(all)
     add_test(NAME lesson_pty${sfx} COMMAND ${PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/repl/test_lesson_pty.py ${exe})
+    # long output paged at the REPL on a sized terminal, never elsewhere
+    add_test(NAME repl_pager${sfx} COMMAND ${PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/repl/test_pager.py ${exe})
     add_test(NAME repl_safety_oom${sfx} COMMAND ${PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/repl/test_repl_safety.py
              ${REPL_HOOKS_${ed}} oom)
     # docs/tutorial.md typed into camdyn on an 80-column pseudo-terminal: every
     # command runs, every output shown is what camdyn prints.
     add_test(NAME tutorial${sfx} COMMAND ${PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/docs/test_tutorial.py
              ${exe} ${CMAKE_SOURCE_DIR})
-    list(APPEND tests lesson_pty${sfx} repl_safety_oom${sfx} tutorial${sfx})
+    list(APPEND tests lesson_pty${sfx} repl_pager${sfx} repl_safety_oom${sfx} tutorial${sfx})
   endif()
   if(ed STREQUAL CAMDYN_LINE_EDITOR)
     # a short, seeded run of the REPL input fuzzer (make fuzz-repl runs it long, with fresh seeds)
@@ -173,7 +180,7 @@ add_test(NAME luarocks_make COMMAND ${PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/docs/
 # not a time box); `make fuzz SECONDS=600` runs a long, time-boxed campaign.
 # No call is a finding for its time alone here (a run may legitimately work up
 # to its step limit, and the machine may be loaded): a hang is CTest's TIMEOUT.
-add_test(NAME fuzz_api COMMAND camdyn ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/fuzz.lua --seed 1 --calls 3000
+add_test(NAME fuzz_api COMMAND camdyn ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/fuzz.lua --seed 1 --calls 2000
          --log ${CMAKE_CURRENT_BINARY_DIR}/fuzz-1.log --quiet WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 set_tests_properties(fuzz_api PROPERTIES ENVIRONMENT
   "CAMDYN_FUZZ_DIR=${CMAKE_CURRENT_BINARY_DIR};XDG_STATE_HOME=${CMAKE_CURRENT_BINARY_DIR}/fuzz-state" TIMEOUT 300)

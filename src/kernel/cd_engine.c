@@ -71,8 +71,10 @@ typedef struct engine {
   double *yl, *fl;       /* an event's left limit */
   double *gp, *gs;       /* events at the start and end of the piece being scanned */
   double *kring;         /* rk8pd: the rates of GSL's last NSTAGE calls (ring), or NULL */
+  double *kg;            /* the events at those calls (ode->stage_events), or NULL */
   double ktime[NSTAGE];  /* their times */
   int kpos;              /* the oldest */
+  int stages_ok;         /* the last step's calls were its rk8pd stages (stage_rates) */
   int pa_known;          /* pa holds f' at ta */
   double *mem;           /* all of the above */
   /* the integrator */
@@ -108,14 +110,21 @@ static int eval_rhs(engine *E, double t, const double *y, double *f) {
 
 /* The right-hand side as GSL calls it. For rk8pd its calls are the stages
  * of the step it takes: the last 13 are kept (times and rates), so the
- * step's f' at both ends comes from them (stage_rates). */
+ * step's f' at both ends comes from them (stage_rates); with
+ * ode->stage_events also the events there, which screen the step for a
+ * change of sign (events_possible). This runs some fourteen times a step:
+ * a plain loop and a compare, no memcpy or division. */
 static int gsl_rhs(double t, const double y[], double f[], void *p) {
   engine *E = p;
   if (eval_rhs(E, t, y, f)) return GSL_EBADFUNC;
   if (E->kring) {
-    memcpy(E->kring + (size_t)E->kpos * (size_t)E->n, f, sizeof(double) * E->n);
-    E->ktime[E->kpos] = t;
-    E->kpos = (E->kpos + 1) % NSTAGE;
+    int pos = E->kpos, n = E->n;
+    double *dst = E->kring + (size_t)pos * (size_t)n;
+    if (n <= 4) for (int k = 0; k < n; k++) dst[k] = f[k];
+    else memcpy(dst, f, sizeof(double) * (size_t)n);
+    E->ktime[pos] = t;
+    if (E->kg) E->ode->events(t, y, f, E->kg + (size_t)pos * (size_t)E->ne, E->ode->ctx);
+    E->kpos = pos + 1 == NSTAGE ? 0 : pos + 1;
   }
   return GSL_SUCCESS;
 }
@@ -229,23 +238,35 @@ static const double rk8pd_w1[NSTAGE + 1] = {
 /* f' at ta (into pa) and tb (into pb) from the step's stages; 0 when the
  * last calls were not that step's stages. */
 static int stage_rates(engine *E) {
+  E->stages_ok = 0;
   if (!E->kring) return 0;
   double h = E->hstep, tol = 8.0 * DBL_EPSILON * fmax(fabs(E->ta), fabs(E->tb)) + 4.0 * DBL_EPSILON * h;
-  for (int m = 0; m < NSTAGE; m++) {
+  int slot = E->kpos;   /* the oldest call: the stage at c_2 */
+  for (int m = 0; m < NSTAGE; m++, slot = slot + 1 == NSTAGE ? 0 : slot + 1) {
     double want = m + 1 < NSTAGE ? E->ta + rk8pd_c[m] * h : E->tb;
-    if (!(fabs(E->ktime[(E->kpos + m) % NSTAGE] - want) <= tol)) return 0;
+    if (!(fabs(E->ktime[slot] - want) <= tol)) return 0;
   }
   int n = E->n;
+  double ih = 1.0 / h;
+  double *restrict pa = E->pa, *restrict pb = E->pb;
+  const double *restrict fa = E->fa;
+  /* stages 2 to 5 have weight 0: the nine others, each component's two sums
+     kept in registers */
+  const double *kp[NSTAGE - 4];
+  slot = E->kpos + 4 >= NSTAGE ? E->kpos + 4 - NSTAGE : E->kpos + 4;
+  for (int m = 4; m < NSTAGE; m++, slot = slot + 1 == NSTAGE ? 0 : slot + 1)
+    kp[m - 4] = E->kring + (size_t)slot * (size_t)n;
   for (int k = 0; k < n; k++) {
-    double s0 = rk8pd_w0[0] * E->fa[k], s1 = rk8pd_w1[0] * E->fa[k];
-    for (int m = 0; m < NSTAGE; m++) {
-      double km = E->kring[(size_t)((E->kpos + m) % NSTAGE) * (size_t)n + (size_t)k];
-      s0 += rk8pd_w0[m + 1] * km;
-      s1 += rk8pd_w1[m + 1] * km;
+    double s0 = rk8pd_w0[0] * fa[k], s1 = rk8pd_w1[0] * fa[k];
+    for (int m = 0; m < NSTAGE - 4; m++) {
+      double km = kp[m][k];
+      s0 += rk8pd_w0[m + 5] * km;
+      s1 += rk8pd_w1[m + 5] * km;
     }
-    E->pa[k] = s0 / h;
-    E->pb[k] = s1 / h;
+    pa[k] = s0 * ih;
+    pb[k] = s1 * ih;
   }
+  E->stages_ok = 1;
   return 1;
 }
 
@@ -260,11 +281,15 @@ static int stage_rates(engine *E) {
  * with v = h f and a = h^2 f' (the Hermite basis functions multiplied out). */
 static void interp_setup(engine *E) {
   double h = E->hstep, h2 = h * h;
-  for (int k = 0; k < E->n; k++) {
-    double d = E->yb[k] - E->ya[k], v0 = h * E->fa[k], v1 = h * E->fb[k];
-    double a0 = h2 * E->pa[k], a1 = h2 * E->pb[k];
-    double *c = E->cf + 6 * k;
-    c[0] = E->ya[k];
+  const double *restrict ya = E->ya, *restrict yb = E->yb, *restrict fa = E->fa, *restrict fb = E->fb;
+  const double *restrict pa = E->pa, *restrict pb = E->pb;
+  double *restrict cf = E->cf;
+  int n = E->n;
+  for (int k = 0; k < n; k++) {
+    double d = yb[k] - ya[k], v0 = h * fa[k], v1 = h * fb[k];
+    double a0 = h2 * pa[k], a1 = h2 * pb[k];
+    double *c = cf + 6 * k;
+    c[0] = ya[k];
     c[1] = v0;
     c[2] = 0.5 * a0;
     c[3] = 10.0 * d - 6.0 * v0 - 4.0 * v1 - 1.5 * a0 + 0.5 * a1;
@@ -274,17 +299,19 @@ static void interp_setup(engine *E) {
 }
 
 /* The interpolant at t: y (and y' if yd). */
-static void interp(const engine *E, double t, double *y, double *yd) {
+static void interp(const engine *E, double t, double *restrict y, double *restrict yd) {
   double h = E->hstep, u = (t - E->ta) / h;
   if (u < 0.0) u = 0.0;
   if (u > 1.0) u = 1.0;
-  const double *c = E->cf;
-  for (int k = 0; k < E->n; k++, c += 6)
+  const double *restrict c = E->cf;
+  int n = E->n;
+  for (int k = 0; k < n; k++, c += 6)
     y[k] = c[0] + u * (c[1] + u * (c[2] + u * (c[3] + u * (c[4] + u * c[5]))));
   if (!yd) return;
   c = E->cf;
-  for (int k = 0; k < E->n; k++, c += 6)
-    yd[k] = (c[1] + u * (2.0 * c[2] + u * (3.0 * c[3] + u * (4.0 * c[4] + u * 5.0 * c[5])))) / h;
+  double ih = 1.0 / h;
+  for (int k = 0; k < n; k++, c += 6)
+    yd[k] = (c[1] + u * (2.0 * c[2] + u * (3.0 * c[3] + u * (4.0 * c[4] + u * 5.0 * c[5])))) * ih;
 }
 
 /* The interpolant's error, relative to the tolerance, estimated from the
@@ -298,17 +325,38 @@ static int interp_error(engine *E, double *ratio) {
   double t = E->ta + 0.8 * E->hstep;
   interp(E, t, E->yt, E->ft2);
   if (eval_rhs(E, t, E->yt, E->ft)) return CD_ECALLBACK;
-  double worst = 0.0;
+  double worst = 0.0, atol = E->def->atol, rtol = E->def->rtol;
+  const double *restrict ya = E->ya, *restrict yb = E->yb, *restrict pd = E->ft2, *restrict fd = E->ft;
   for (int k = 0; k < E->n; k++) {
-    double scale = E->def->atol + E->def->rtol * fmax(fabs(E->ya[k]), fabs(E->yb[k]));
-    double e = 0.34 * fabs(E->hstep) * fabs(E->ft2[k] - E->ft[k]) / scale;
+    double a = fabs(ya[k]), b = fabs(yb[k]);
+    double scale = atol + rtol * (a > b ? a : b);
+    double e = fabs(pd[k] - fd[k]) / scale;
     if (e > worst || e != e) worst = e;
   }
-  *ratio = worst;
+  *ratio = 0.34 * fabs(E->hstep) * worst;
   return CD_OK;
 }
 
 /* ------------------------------------------------------------- events */
+
+/* The state events() reads at a probe, for models whose events need no
+ * rates: only the components it names (ode->probe_state), when it names
+ * them; the others in y are stale, and no one else reads them. */
+static void interp_for_events(const engine *E, double t, double *restrict y) {
+  const cd_ode *ode = E->ode;
+  if (!ode->probe_state) {
+    interp(E, t, y, NULL);
+    return;
+  }
+  double u = (t - E->ta) / E->hstep;
+  if (u < 0.0) u = 0.0;
+  if (u > 1.0) u = 1.0;
+  for (int j = 0; j < ode->nprobe_state; j++) {
+    int k = ode->probe_state[j];
+    const double *c = E->cf + 6 * k;
+    y[k] = c[0] + u * (c[1] + u * (c[2] + u * (c[3] + u * (c[4] + u * c[5]))));
+  }
+}
 
 typedef struct { engine *E; int k; } event_probe;
 
@@ -316,11 +364,12 @@ typedef struct { engine *E; int k; } event_probe;
 static double event_at(double t, void *p) {
   event_probe *q = p;
   engine *E = q->E;
-  interp(E, t, E->yt, NULL);
   if (E->ode->events_without_rates) {
+    interp_for_events(E, t, E->yt);
     E->ode->events(t, E->yt, NULL, E->gt, E->ode->ctx);
     return E->gt[q->k];
   }
+  interp(E, t, E->yt, NULL);
   if (eval_rhs(E, t, E->yt, E->ft)) return NAN;
   E->ode->events(t, E->yt, E->ft, E->gt, E->ode->ctx);
   return E->gt[q->k];
@@ -453,7 +502,8 @@ static int engine_open(engine *E, const cd_ode *ode, const cd_engine_def *d, cd_
   E->ne = ne;
   E->skip_event = -1;
   size_t ng = (size_t)(ne > 0 ? ne : 1);
-  size_t nd = (size_t)n * (22 + NBUF + NSTAGE) + NBUF + ng * 5 + (size_t)(d->burst_count > 0 ? d->burst_count : 1);
+  size_t nd = (size_t)n * (22 + NBUF + NSTAGE) + NBUF + ng * (5 + NSTAGE) +
+              (size_t)(d->burst_count > 0 ? d->burst_count : 1);
   double *m = E->mem = cd_calloc(nd, sizeof(double));
   if (!m) return cd_fail(err, CD_ENOMEM, "out of memory for the integrator");
   E->ya = m; m += n; E->fa = m; m += n; E->pa = m; m += n;
@@ -473,6 +523,8 @@ static int engine_open(engine *E, const cd_ode *ode, const cd_engine_def *d, cd_
   E->gs = m; m += ng;            /* at its end */
   if (d->method == CD_METHOD_RK8PD) E->kring = m;
   m += NSTAGE * (size_t)n;
+  if (d->method == CD_METHOD_RK8PD && ode->stage_events && ne > 0) E->kg = m;
+  m += NSTAGE * ng;
   E->burst = m;
 
   E->sys = (gsl_odeiv2_system){gsl_rhs, gsl_jac, (size_t)n, E};
@@ -603,6 +655,9 @@ static int take_step(engine *E, double *t, int *capped, cd_error *err) {
       return cd_fail(err, CD_EINTEGRATION,
                      "integration failed at t = %.9g s: the motion diverged (a non-finite state); check the drive "
                      "and the masses", *t);
+  /* the events at the end, while the model's last evaluation is there (the
+     defect check moves it) */
+  if (E->ne > 0) E->ode->events(*t, E->yb, E->fb, E->gb, E->ode->ctx);
   return CD_OK;
 }
 
@@ -663,7 +718,7 @@ static int dense_output(engine *E, int capped, int *retake, cd_engine_stats *st,
 static int probe_events(engine *E, double tj, int exact, double *g, cd_error *err) {
   const cd_ode *ode = E->ode;
   if (ode->events_without_rates) {
-    interp(E, tj, E->ys, NULL);
+    interp_for_events(E, tj, E->ys);
     ode->events(tj, E->ys, NULL, g, ode->ctx);
     return CD_OK;
   }
@@ -671,6 +726,35 @@ static int probe_events(engine *E, double tj, int exact, double *g, cd_error *er
   if (exact && eval_rhs(E, tj, E->ys, E->fs)) return model_failure(E, err, tj);
   ode->events(tj, E->ys, E->fs, g, ode->ctx);
   return CD_OK;
+}
+
+/* The screen from rk8pd's stages (ode->stage_events): event k at the step's
+ * start, its end and the 12 stage states between (at t0 + c_i h, c_i from
+ * 1/18 to 0.92, no gap wider than 0.28 h). The stage states are not on the
+ * solution, but close: on the paper's run their event values stay within
+ * 1.3e-3 of the event's spread over the step from its values on the
+ * interpolant (rtol 1e-4 to 1e-10, 345 to 3492 steps). A step is clear when
+ * every event keeps its sign at all 14 points and stays away from zero by a
+ * twentieth of its spread there, forty times that error: a change of sign
+ * and back between two of them would need a dip that steep, which the step
+ * control (following the solution's own time scale) does not allow, as
+ * between the quarter probes. */
+static int stages_clear(const engine *E) {
+  int ne = E->ne;
+  for (int k = 0; k < ne; k++) {
+    double ga = E->ga[k], gb = E->gb[k];
+    if (!(ga != 0.0) || !(gb != 0.0) || (ga > 0.0) != (gb > 0.0)) return 0;
+    double lo = fmin(ga, gb), hi = fmax(ga, gb);
+    for (int m = 0; m < NSTAGE; m++) {
+      double g = E->kg[(size_t)m * (size_t)ne + (size_t)k];
+      if (g < lo) lo = g;
+      if (g > hi) hi = g;
+      if (!(g == g)) return 0;
+    }
+    double margin = 0.05 * (hi - lo);
+    if (ga > 0.0 ? !(lo > margin) : !(hi < -margin)) return 0;
+  }
+  return 1;
 }
 
 /* Could an event change sign in this step? Its functions at the quarters,
@@ -682,7 +766,12 @@ static int probe_events(engine *E, double tj, int exact, double *g, cd_error *er
 static int events_possible(engine *E, int restarted, cd_error *err, int *possible) {
   int ne = E->ne;
   *possible = 1;
-  if (E->ode->events_without_rates || restarted) return CD_OK;
+  if (restarted) return CD_OK;
+  if (E->kg && E->stages_ok) {
+    *possible = stages_clear(E) ? 0 : 1;
+    return CD_OK;
+  }
+  if (E->ode->events_without_rates) return CD_OK;
   const double *prev = E->ga;
   for (int j = 1; j <= 4; j++) {
     double *cur = j < 4 ? (j % 2 ? E->gs : E->gt) : E->gb;
@@ -911,7 +1000,6 @@ int cd_engine_run(const cd_ode *ode, const cd_engine_def *d, const double *y0, c
       continue;
     }
     st->steps++;
-    if (E.ne > 0) ode->events(t, E.yb, E.fb, E.gb, ode->ctx);
     event_hit hit;
     if ((status = event_search(&E, restarted, &hit, st, err)) != CD_OK) break;
     if ((status = emit_samples(&E, hit.t, st)) != CD_OK) {

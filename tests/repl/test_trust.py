@@ -2,8 +2,7 @@
 scripts get plain numbers, laws that print as laws, help on laws, units and
 topics, a hint for help(h:max), completion that hides internals and completes
 inside a string only what that call accepts. Run at 80 columns."""
-import re
-import os, sys, tempfile
+import os, re, sys, tempfile
 sys.path.insert(0, os.path.dirname(__file__))
 from ptydrive import Session, Tests
 
