@@ -475,7 +475,8 @@ local function ct_extreme()
   end
   return tbl({{"contact", law()}, {"link", law(true)}, {"seat", law()},
     {"spring", function() return tbl({{"mass", function() return pick{"0.001", "0.03", "0.2"} end},
-      {"elements", function() return pick{"1", "2", "8", "30", "100"} end},
+      -- (100 elements now and then: a million steps of them outlast a campaign's slice under ASan)
+      {"elements", function() return chance(0.1) and "100" or pick{"1", "2", "8", "30"} end},
       {"damping_ratio", function() return pick{"0", "1e-4", "0.02", "0.5", "1"} end},
       {"travel_to_solid", function() return pick{"0.002", "0.005", "0.008", "0.02"} end}}, 0.02) end}}, 0.02)
 end

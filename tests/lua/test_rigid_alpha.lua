@@ -71,6 +71,17 @@ local Nmax = h:max("contact.force")
 local smax = -math.huge
 for i = 1, #h do smax = math.max(smax, Nget[i]) end
 T.ok(Nmax >= smax and Nmax < smax * 1.001, "h:max(contact.force) " .. Nmax .. " against the samples' " .. smax)
+-- the extremes' values are the closed form's at their instants, as a study's
+-- measures are (searched through the kernel's path for many samples at once)
+local res = camdyn.sweep{model = train, vary = {torque = {M}}, run = function(p)
+  return {torque = p.torque, omega0 = 1000 * rpm, t_end = 0.05} end, measure = {"max:contact.force", "min:contact.force"}}
+for _, which in ipairs{"max", "min"} do
+  local v, tv = h[which](h, "contact.force")
+  local s = h:at(tv)
+  local Nw = contact(s.phi, s.omega, s.alpha)
+  T.near(v, Nw, 1e-9 * Nw, "h:" .. which .. "('contact.force') is N's closed form at its instant")
+  T.near(res[1][which .. ":contact.force"], Nw, 1e-9 * Nw, "and a study's " .. which .. ":contact.force")
+end
 -- the work of the constant torque is the energy gained: M (phi - phi0)
 local E0, last = h[1]["energy.total"], h[#h]
 T.near(last["energy.total"] - E0, M * (last.phi - h[1].phi), 1e-6 * M * last.phi,
