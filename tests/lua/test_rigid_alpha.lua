@@ -48,6 +48,38 @@ do
     "state: M2 = A alpha + y' N at alpha = -8000, 250 deg")
 end
 
+---------------------------------------------------------------- the exact rocker
+-- B(y) = m3 + m5 k^2 + I40 / (l1^2 cos^2 psi), sin psi = y / l1, and the term
+-- 1/2 B'(y) ydot^2 in N; the state's N and torque A alpha + y' N with it
+do
+  local exact = train:with{rocker = {small_angle = false}}
+  for _, c in ipairs{{120 * deg, 3000 * rpm, 0}, {70 * deg, 2500 * rpm, 4000}, {300 * deg, 1000 * rpm, -3000}} do
+    local phi, w, a = c[1], c[2], c[3]
+    local y, y1, y2 = e * (1 - math.cos(phi)), e * math.sin(phi), e * math.cos(phi)
+    local g2 = 1 - (y / l1) ^ 2
+    local Bx = m3 + m5 * k ^ 2 + I40 / (l1 ^ 2 * g2)
+    local dB = 2 * I40 * y / (l1 ^ 4 * g2 ^ 2)
+    local N = Bx * (y2 * w ^ 2 + y1 * a) + 0.5 * dB * (y1 * w) ^ 2 + load(phi)
+    local s = exact:state(phi, w, a)
+    local where = string.format(" at %g deg, %g rpm, alpha %g", phi / deg, w / rpm, a)
+    T.near(s["contact.force"], N, 1e-9 * N, "exact rocker: N with 1/2 B' ydot^2" .. where)
+    T.near(s["cam.torque"], A * a + y1 * N, 1e-9, "exact rocker: M2 = A alpha + y' N" .. where)
+  end
+  -- driven: (A + B y'^2) alpha + y' (B y'' + 1/2 B' y'^2) w^2 = M2 - y' L at every sample
+  local hx = exact:run{torque = 2, omega0 = 1000 * rpm, t_end = 0.02}
+  local worst = 0
+  for i = 1, #hx do
+    local sm = hx[i]
+    local phi, w = sm.phi, sm.omega
+    local y, y1, y2 = e * (1 - math.cos(phi)), e * math.sin(phi), e * math.cos(phi)
+    local g2 = 1 - (y / l1) ^ 2
+    local Bx, dB = m3 + m5 * k ^ 2 + I40 / (l1 ^ 2 * g2), 2 * I40 * y / (l1 ^ 4 * g2 ^ 2)
+    local aw = (2 - y1 * load(phi) - y1 * (Bx * y2 + 0.5 * dB * y1 ^ 2) * w ^ 2) / (A + Bx * y1 ^ 2)
+    worst = math.max(worst, math.abs(sm.alpha - aw) / 6000)
+  end
+  T.ok(worst < 1e-9, "exact rocker, driven: alpha is the equation of motion's at every sample (worst " .. worst .. ")")
+end
+
 ---------------------------------------------------------------- a torque-driven run
 -- 2 N m from 1000 rpm: alpha swings between about -1800 and 5700 rad/s^2
 local M = 2
