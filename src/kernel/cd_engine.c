@@ -84,6 +84,7 @@ typedef struct engine {
   double order;          /* the method's */
   double h;              /* the next step to try, s */
   double hcap;           /* the longest step dense output allows, s */
+  double prev_ratio, prev_h; /* the last accepted step's interpolation error (/ tolerance) and length (0: none) */
   double hfloor;         /* steps may not shrink below this, s */
   /* the output grid */
   size_t nsamp, next;    /* samples, and the next to emit */
@@ -677,7 +678,19 @@ static int dense_output(engine *E, int capped, int *retake, cd_engine_stats *st,
   if (E->fixed) return CD_OK;
   double ratio;
   if (interp_error(E, &ratio)) return model_failure(E, err, E->tb);
-  double grow = ratio > 0 ? 0.8 * pow(ratio, -1.0 / 6.0) : 5.0;
+  /* the next step's cap from this step's estimate, or from the last
+     accepted one's scaled to this step's length (error ~ h^6) where that
+     says more: one estimate at a single point is noisy (on the paper's run
+     a step 1.26 times its predecessor met 77 times its error), and the
+     larger of two keeps a chance low one from letting the step grow into a
+     rejection */
+  double pred = ratio;
+  if (E->prev_h > 0.0) {
+    double q = E->hstep / E->prev_h, q6 = q * q * q;
+    q6 *= q6;
+    if (E->prev_ratio * q6 > pred) pred = E->prev_ratio * q6;
+  }
+  double grow = pred > 0 ? 0.8 * pow(pred, -1.0 / 6.0) : 5.0;
   if (!(grow <= 5.0)) grow = 5.0;
   if (grow < 0.2) grow = 0.2;
   E->hcap = E->hstep * grow;
@@ -691,6 +704,8 @@ static int dense_output(engine *E, int capped, int *retake, cd_engine_stats *st,
     *retake = 1;
     return CD_OK;
   }
+  E->prev_ratio = ratio;
+  E->prev_h = E->hstep;
   if (E->multistep) {
     E->h = E->hnow;
     return CD_OK;
@@ -950,6 +965,7 @@ static int start_at(engine *E, double t, cd_engine_stats *st, cd_error *err) {
   /* rk8pd takes f' at the start from the step's stages; the others by
      differences, ahead of the restart (behind it the rates may be others) */
   E->pa_known = 0;
+  E->prev_h = 0.0;   /* behind a restart the last step says nothing */
   if (!E->kring) {
     if (rate_of_rates(E, t, E->ya, E->fa, E->h, E->pa, 1)) return model_failure(E, err, t);
     E->pa_known = 1;
