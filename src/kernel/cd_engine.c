@@ -8,6 +8,7 @@
 #include <gsl/gsl_odeiv2.h>
 #include <gsl/gsl_roots.h>
 #include <math.h>
+#include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -71,7 +72,7 @@ typedef struct engine {
   double *yl, *fl;       /* an event's left limit */
   double *gp, *gs;       /* events at the start and end of the piece being scanned */
   double *kring;         /* rk8pd: the rates of GSL's last NSTAGE calls (ring), or NULL */
-  double *kg;            /* the events at those calls (ode->stage_events), or NULL */
+  double *kg;            /* the events at those calls (ode->rhs_events), or NULL */
   double ktime[NSTAGE];  /* their times */
   int kpos;              /* the oldest */
   int stages_ok;         /* the last step's calls were its rk8pd stages (stage_rates) */
@@ -112,21 +113,31 @@ static int eval_rhs(engine *E, double t, const double *y, double *f) {
 /* The right-hand side as GSL calls it. For rk8pd its calls are the stages
  * of the step it takes: the last 13 are kept (times and rates), so the
  * step's f' at both ends comes from them (stage_rates); with
- * ode->stage_events also the events there, which screen the step for a
- * change of sign (events_possible). This runs some fourteen times a step:
- * a plain loop and a compare, no memcpy or division. */
+ * ode->rhs_events also the events there, from the same call, which screen
+ * the step for a change of sign (events_possible). This runs some fourteen
+ * times a step: one call of the model, a plain loop and a compare, no
+ * division. */
 static int gsl_rhs(double t, const double y[], double f[], void *p) {
   engine *E = p;
-  if (eval_rhs(E, t, y, f)) return GSL_EBADFUNC;
-  if (E->kring) {
-    int pos = E->kpos, n = E->n;
-    double *dst = E->kring + (size_t)pos * (size_t)n;
-    if (n <= 4) for (int k = 0; k < n; k++) dst[k] = f[k];
-    else memcpy(dst, f, sizeof(double) * (size_t)n);
-    E->ktime[pos] = t;
-    if (E->kg) E->ode->events(t, y, f, E->kg + (size_t)pos * (size_t)E->ne, E->ode->ctx);
-    E->kpos = pos + 1 == NSTAGE ? 0 : pos + 1;
+  const cd_ode *ode = E->ode;
+  if (!E->kring) return eval_rhs(E, t, y, f) ? GSL_EBADFUNC : GSL_SUCCESS;
+  int pos = E->kpos, n = E->n;
+  E->evals++;
+  int st = E->kg ? ode->rhs_events(t, y, f, E->kg + (size_t)pos * (size_t)E->ne, ode->ctx)
+                 : ode->rhs(t, y, f, ode->ctx);
+  if (st) {
+    E->rhs_status = st;
+    return GSL_EBADFUNC;
   }
+  double *dst = E->kring + (size_t)pos * (size_t)n;
+  if (n == 2) {   /* the rigid model: two moves */
+    dst[0] = f[0];
+    dst[1] = f[1];
+  } else {
+    memcpy(dst, f, sizeof(double) * (size_t)n);
+  }
+  E->ktime[pos] = t;
+  E->kpos = pos + 1 == NSTAGE ? 0 : pos + 1;
   return GSL_SUCCESS;
 }
 
@@ -242,8 +253,14 @@ static int stage_rates(engine *E) {
   E->stages_ok = 0;
   if (!E->kring) return 0;
   double h = E->hstep, tol = 8.0 * DBL_EPSILON * fmax(fabs(E->ta), fabs(E->tb)) + 4.0 * DBL_EPSILON * h;
-  int slot = E->kpos;   /* the oldest call: the stage at c_2 */
-  for (int m = 0; m < NSTAGE; m++, slot = slot + 1 == NSTAGE ? 0 : slot + 1) {
+  /* the oldest call (the stage at c_2), one between and the last two: GSL
+     calls the stages in order, so a ring that holds another step's calls, or
+     another stepper's, misses one of these four */
+  static const int check[4] = {0, 6, NSTAGE - 2, NSTAGE - 1};
+  int slot;
+  for (int j = 0; j < 4; j++) {
+    int m = check[j];
+    slot = E->kpos + m >= NSTAGE ? E->kpos + m - NSTAGE : E->kpos + m;
     double want = m + 1 < NSTAGE ? E->ta + rk8pd_c[m] * h : E->tb;
     if (!(fabs(E->ktime[slot] - want) <= tol)) return 0;
   }
@@ -524,7 +541,7 @@ static int engine_open(engine *E, const cd_ode *ode, const cd_engine_def *d, cd_
   E->gs = m; m += ng;            /* at its end */
   if (d->method == CD_METHOD_RK8PD) E->kring = m;
   m += NSTAGE * (size_t)n;
-  if (d->method == CD_METHOD_RK8PD && ode->stage_events && ne > 0) E->kg = m;
+  if (d->method == CD_METHOD_RK8PD && ode->rhs_events && ne > 0) E->kg = m;
   m += NSTAGE * ng;
   E->burst = m;
 
@@ -662,6 +679,26 @@ static int take_step(engine *E, double *t, int *capped, cd_error *err) {
   return CD_OK;
 }
 
+/* x^p for a step-size factor (x > 0): exp(p ln x) with ln x from the
+ * exponent and a short series of the mantissa, to 1e-8 (a factor needs two
+ * figures); a third of what pow costs, which ran twice a step. */
+static double step_pow(double x, double p) {
+  if (!(x >= DBL_MIN && x <= DBL_MAX)) return pow(x, p);
+  uint64_t b;
+  memcpy(&b, &x, sizeof b);
+  int e = (int)(b >> 52) - 1023;
+  b = (b & ((UINT64_C(1) << 52) - 1)) | (UINT64_C(1023) << 52);
+  double m;
+  memcpy(&m, &b, sizeof m);   /* x = m 2^e, m in [1, 2) */
+  if (m > 1.4142135623730951) {
+    m *= 0.5;
+    e++;
+  }
+  double s = (m - 1.0) / (m + 1.0), s2 = s * s;   /* |s| <= 0.172 */
+  double ln = 2.0 * s * (1.0 + s2 * (1.0 / 3.0 + s2 * (1.0 / 5.0 + s2 * (1.0 / 7.0 + s2 / 9.0))));
+  return exp(p * ((double)e * 0.69314718055994531 + ln));
+}
+
 /* The step's interpolant (f' at its end, the quintic), and whether it is as
  * good as the step: *retake when it is not (the step is taken again from
  * its start, shorter). Also proposes the next step. */
@@ -690,7 +727,7 @@ static int dense_output(engine *E, int capped, int *retake, cd_engine_stats *st,
     q6 *= q6;
     if (E->prev_ratio * q6 > pred) pred = E->prev_ratio * q6;
   }
-  double grow = pred > 0 ? 0.8 * pow(pred, -1.0 / 6.0) : 5.0;
+  double grow = pred > 0 ? 0.8 * step_pow(pred, -1.0 / 6.0) : 5.0;
   if (!(grow <= 5.0)) grow = 5.0;
   if (grow < 0.2) grow = 0.2;
   E->hcap = E->hstep * grow;
@@ -719,7 +756,7 @@ static int dense_output(engine *E, int capped, int *retake, cd_engine_stats *st,
     double q = fabs(drv->e->yerr[k]) / D;
     if (q > r) r = q;
   }
-  double g = r > 0 ? 0.9 * pow(r, -1.0 / (E->order + 1.0)) : 10.0;
+  double g = r > 0 ? 0.9 * step_pow(r, -1.0 / (E->order + 1.0)) : 10.0;
   if (!(g <= 10.0)) g = 10.0;
   if (g < 0.2) g = 0.2;
   double hfree = E->hstep * g;
@@ -743,7 +780,7 @@ static int probe_events(engine *E, double tj, int exact, double *g, cd_error *er
   return CD_OK;
 }
 
-/* The screen from rk8pd's stages (ode->stage_events): event k at the step's
+/* The screen from rk8pd's stages (ode->rhs_events): event k at the step's
  * start, its end and the 12 stage states between (at t0 + c_i h, c_i from
  * 1/18 to 0.92, no gap wider than 0.28 h). The stage states are not on the
  * solution, but close: on the paper's run their event values stay within

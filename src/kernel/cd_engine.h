@@ -55,12 +55,12 @@ typedef struct cd_ode {
      (the model's other components are not meaningful there) */
   const int *probe_state;
   int nprobe_state;
-  /* 1: events() at the state of the last rhs() call costs next to nothing
-     (the model keeps what its rhs found there, as the rigid model keeps the
-     contact force): the engine then reads the events at each of rk8pd's
-     stages, and a step whose stage values all keep clear of zero is not
-     scanned further (see events_possible in cd_engine.c) */
-  int stage_events;
+  /* optional: the right-hand side and the events at the same state from one
+     call, for a model whose events come free with its rates (the rigid
+     model's contact force): the engine then reads the events at each of
+     rk8pd's stages, and a step whose stage values all keep clear of zero is
+     not scanned further (see events_possible in cd_engine.c) */
+  int (*rhs_events)(double t, const double *y, double *f, double *g, void *ctx);
   /* at event k (dir = +1 rising, -1 falling) located at t: may change y and
      the model's mode; returns a cd_event_action or a negative cd_status */
   int (*on_event)(int k, int dir, double t, double *y, const double *f, void *ctx);

@@ -674,6 +674,10 @@ static double alpha_and_contact(const cd_train *tr, double phi, double omega, do
   return a;
 }
 
+/* (inlined into rigid_rhs_events, which the engine calls at every stage) */
+#if defined(__GNUC__)
+__attribute__((always_inline)) inline
+#endif
 static int rigid_rhs(double t, const double *y, double *f, void *p) {
   rigid_ctx *c = p;
   const cd_run_def *r = c->run;
@@ -704,6 +708,14 @@ static int rigid_rhs(double t, const double *y, double *f, void *p) {
     return CD_EINTEGRATION;
   }
   return CD_OK;
+}
+
+/* The right-hand side and the contact force (the event) from one
+ * evaluation of the cam: the engine reads it at every stage. */
+static int rigid_rhs_events(double t, const double *y, double *f, double *g, void *p) {
+  int st = rigid_rhs(t, y, f, p);
+  g[0] = ((const rigid_ctx *)p)->last_N;
+  return st;
 }
 
 static int rigid_fail(void *p, cd_error *err) {
@@ -808,7 +820,7 @@ cd_history *cd_train_run(const cd_train *tr, const cd_run_def *r, cd_error *err)
   c.last_t = NAN;
   static const int dir[1] = {0};
   cd_ode ode = {.dim = 2, .rhs = rigid_rhs, .nevent = 1, .direction = dir, .events = rigid_events_fn,
-                .stage_events = 1,
+                .rhs_events = rigid_rhs_events,
                 .on_event = rigid_on_event, .point = rigid_point, .point_rates = r->drive == CD_DRIVE_FUNCTION ? 2 : 0,
                 .points = r->drive == CD_DRIVE_FUNCTION ? NULL : rigid_points,
                 .fail = rigid_fail, .event_name = rigid_event_name, .ctx = &c,
