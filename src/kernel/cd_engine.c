@@ -8,7 +8,6 @@
 #include <gsl/gsl_odeiv2.h>
 #include <gsl/gsl_roots.h>
 #include <math.h>
-#include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -679,26 +678,6 @@ static int take_step(engine *E, double *t, int *capped, cd_error *err) {
   return CD_OK;
 }
 
-/* x^p for a step-size factor (x > 0): exp(p ln x) with ln x from the
- * exponent and a short series of the mantissa, to 1e-8 (a factor needs two
- * figures); a third of what pow costs, which ran twice a step. */
-static double step_pow(double x, double p) {
-  if (!(x >= DBL_MIN && x <= DBL_MAX)) return pow(x, p);
-  uint64_t b;
-  memcpy(&b, &x, sizeof b);
-  int e = (int)(b >> 52) - 1023;
-  b = (b & ((UINT64_C(1) << 52) - 1)) | (UINT64_C(1023) << 52);
-  double m;
-  memcpy(&m, &b, sizeof m);   /* x = m 2^e, m in [1, 2) */
-  if (m > 1.4142135623730951) {
-    m *= 0.5;
-    e++;
-  }
-  double s = (m - 1.0) / (m + 1.0), s2 = s * s;   /* |s| <= 0.172 */
-  double ln = 2.0 * s * (1.0 + s2 * (1.0 / 3.0 + s2 * (1.0 / 5.0 + s2 * (1.0 / 7.0 + s2 / 9.0))));
-  return exp(p * ((double)e * 0.69314718055994531 + ln));
-}
-
 /* The step's interpolant (f' at its end, the quintic), and whether it is as
  * good as the step: *retake when it is not (the step is taken again from
  * its start, shorter). Also proposes the next step. */
@@ -727,7 +706,7 @@ static int dense_output(engine *E, int capped, int *retake, cd_engine_stats *st,
     q6 *= q6;
     if (E->prev_ratio * q6 > pred) pred = E->prev_ratio * q6;
   }
-  double grow = pred > 0 ? 0.8 * step_pow(pred, -1.0 / 6.0) : 5.0;
+  double grow = pred > 0 ? 0.8 * pow(pred, -1.0 / 6.0) : 5.0;
   if (!(grow <= 5.0)) grow = 5.0;
   if (grow < 0.2) grow = 0.2;
   E->hcap = E->hstep * grow;
@@ -756,7 +735,7 @@ static int dense_output(engine *E, int capped, int *retake, cd_engine_stats *st,
     double q = fabs(drv->e->yerr[k]) / D;
     if (q > r) r = q;
   }
-  double g = r > 0 ? 0.9 * step_pow(r, -1.0 / (E->order + 1.0)) : 10.0;
+  double g = r > 0 ? 0.9 * pow(r, -1.0 / (E->order + 1.0)) : 10.0;
   if (!(g <= 10.0)) g = 10.0;
   if (g < 0.2) g = 0.2;
   double hfree = E->hstep * g;
