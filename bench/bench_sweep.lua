@@ -49,7 +49,8 @@ end
 
 -- Issue 10's study: 100,000 dynamic runs (motor drive from the point's speed,
 -- 2 revolutions each, the default 0.5-degree samples: 1441 a run) with two
--- measures, on every core. Goal: <= 10 s on 2 cores.
+-- measures, on every core. Goal (issue 21): <= 4 s on 2 cores, and >= 80 % of
+-- the throughput of the plain C loop bench_sweep_peer.c.
 local N = tonumber(os.getenv("CAMDYN_BENCH_RUNS") or "") or 100000
 local ns = 100
 local big = {
@@ -69,7 +70,7 @@ local bad = 0
 for _, r in ipairs(res) do if r.error then bad = bad + 1 end end
 print(string.format("\n%d dynamic runs (2 rev, 1441 samples, 2 measures) on %d threads: %.2f s, %.0f runs/s, "
   .. "%.0f runs/s/core, %d failed", #res, cores, el, #res / el, #res / el / cores, bad))
-print(string.format("  time for 100,000 runs on %d cores: %.2f s   (goal <= 10 s on 2 cores)", cores, el * 100000 / #res))
+print(string.format("  time for 100,000 runs on %d cores: %.2f s   (goal <= 4 s on 2 cores)", cores, el * 100000 / #res))
 -- the machine may be shared: the processor time the study took (all threads)
 -- says what it costs whatever else runs; on idle cores the wall time is about
 -- this over the cores

@@ -229,7 +229,7 @@ int main(int argc, char **argv) {
     for (double e = 1e-4; e >= 1e-10 * 0.99; e /= 10)
       printf("  %.0e: evaluations %7.0f / %7.0f = %5.2fx\n", e, evals_at(cq, NTOL, e), evals_at(pq, NTOL, e),
              evals_at(cq, NTOL, e) / evals_at(pq, NTOL, e));
-    /* the curves, for bench/work_figure.lua: "curve tol error evaluations steps rejected" */
+    /* the curves, for bench/work_figure.sh: "curve tol error evaluations steps rejected" */
     for (int k = 0; k < NTOL; k++) {
       printf("curve camdyn %.6e %.6e %zu %zu %zu\n", cq[k].tol, cq[k].err, cq[k].res.evals, cq[k].res.steps,
              cq[k].res.rejected);

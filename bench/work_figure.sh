@@ -9,6 +9,8 @@
 # cannot blur as it blurs times. Run from the source tree after
 #   cmake --build build --target bench_work
 # Usage: bench/work_figure.sh [build-dir] [out.svg]   (needs gnuplot; valgrind for the right panel)
+# (each curve joins its points in order of error: a tolerance grid gives errors
+# that are not monotone in the tolerance)
 set -eu
 BUILD=${1:-build}
 OUT=${2:-figures/work_precision.svg}
@@ -47,11 +49,11 @@ set xlabel "error |phi(2 s) - reference|, rad"
 set grid
 set key top right
 set ylabel "right-hand-side evaluations"
-plot "$TMP/cd.dat" using 2:3 with points pt 7 ps 0.6 title "camdyn (61 tolerances)", \
-     "$TMP/gsl.dat" using 2:3 with points pt 4 ps 0.6 title "GSL rk8pd to T"
+plot "< sort -g -k2 $TMP/cd.dat" using 2:3 with linespoints lw 1.5 pt 7 ps 0.5 title "camdyn (61 tolerances)", \
+     "< sort -g -k2 $TMP/gsl.dat" using 2:3 with linespoints lw 1.5 pt 4 ps 0.5 title "GSL rk8pd to T"
 set ylabel "instructions a run (callgrind)"
-plot "$TMP/cd_ir.dat" using 1:2 with points pt 7 ps 0.6 title "camdyn (every third tolerance)", \
-     "$TMP/gsl_ir.dat" using 1:2 with points pt 4 ps 0.6 title "GSL rk8pd to T"
+plot "< sort -g -k1 $TMP/cd_ir.dat" using 1:2 with linespoints lw 1.5 pt 7 ps 0.5 title "camdyn (every third tolerance)", \
+     "< sort -g -k1 $TMP/gsl_ir.dat" using 1:2 with linespoints lw 1.5 pt 4 ps 0.5 title "GSL rk8pd to T"
 unset multiplot
 EOF
 cat "$TMP/ratios.txt"

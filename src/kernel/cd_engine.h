@@ -7,18 +7,22 @@
  * at an event, and receives the output points.
  *
  * Dense output. Each accepted step [t0, t1] is interpolated by the quintic
- * Hermite polynomial through y, y' = f and y'' = df/dt at both ends (df/dt by
- * a directional difference of f along the step). Its accuracy is checked
- * a fifth into the step, where its error's slope is 86% of its largest (at
- * u = 0.28) and far from the middle, where it vanishes: the defect
- * p' - f(t, p) there estimates the interpolation error, and a step whose
- * interpolant misses the tolerance is taken again, shorter. So samples are as
- * accurate as the integration, wherever they fall, and their number does not
- * set the number of steps.
+ * Hermite polynomial through y, y' = f and y'' = df/dt at both ends (for
+ * rk8pd df/dt from the step's own stages, otherwise by a directional
+ * difference of f along the step). Its accuracy is checked at u = 0.8 of
+ * the step, where its error's slope is 86% of its largest and far from the
+ * middle, where it vanishes: the defect p' - f(t, p) there estimates the
+ * interpolation error, and a step whose interpolant misses the tolerance is
+ * taken again, shorter; the next step is capped from the larger of this
+ * step's estimate and the last one's. So samples are as accurate as the
+ * integration, wherever they fall, and their number does not set the number
+ * of steps.
  *
  * Events. After each step the event functions are evaluated at its quarters
- * (on the interpolant) and at its end; the first sign change (in the event's direction)
- * is located by Brent's method on the interpolant. The model then continues
+ * (on the interpolant) and at its end, unless the model gives them with its
+ * rates and their values at the step's stages keep clear of zero; the first
+ * sign change (in the event's direction) is located by Brent's method on the
+ * interpolant. The model then continues
  * (it only records the event), restarts (its mode or state changed: the
  * engine stops the step there, records the left and right limits as output
  * points, and starts the integration afresh) or stops the run.
