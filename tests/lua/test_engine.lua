@@ -132,6 +132,54 @@ for i = 1, #ev do
   T.near(soft:state(s.phi, s.omega, s.alpha)["contact.force"], 0, 1e-6, "N = 0 at event " .. i)
 end
 
+-- The events found where rk8pd's stages screen the steps (a step is probed
+-- only where the stages' contact forces come near zero): a harmonic cam,
+-- whose acceleration jumps at the ends of its rise and return, on soft
+-- springs above their jump speeds. N by the model changes sign at each
+-- event (through 0, or in a jump of the cam's acceleration), the events
+-- alternate lost/regained, and at every sample the contact force's
+-- sign is the one the events say (a pair of crossings the screen let
+-- through unprobed would show as samples of N < 0 while "in contact")
+do
+  local hcam = camdyn.cam.segments{base_radius = 15 * mm, {"rise", 60 * deg, lift = 8 * mm, law = "harmonic"},
+    {"dwell", 20 * deg}, {"return", 60 * deg, law = "harmonic"}, {"dwell", 220 * deg}}
+  local seen = 0
+  for _, k in ipairs{8e3, 15e3} do
+    local ht = camdyn.valvetrain{cam = hcam, cam_inertia = 1e-3, tappet_mass = 0.08,
+      rocker = {inertia = 4e-5, l1 = 30 * mm, l2 = 45 * mm}, valve_mass = 0.1, spring = {stiffness = k, preload = 8 * mm}}
+    for _, sp in ipairs{4000, 6000, 8000} do
+      local h = ht:run{torque = {stall = 20, no_load_speed = 1.05 * sp * rpm}, omega0 = sp * rpm,
+        t_end = 4 * pi / (sp * rpm), rtol = 1e-6, atol = 1e-6}
+      local evs = h:events()
+      local what = string.format("harmonic cam, %g N/m, %d rpm", k, sp)
+      for i = 1, #evs do
+        -- N by the model changes sign there: through zero, or in a jump where
+        -- the cam's acceleration jumps (the harmonic law's ends)
+        local te = evs[i].t
+        local a, b = h:at(math.max(te - 1e-7, 0)), h:at(math.min(te + 1e-7, h[#h].t))
+        local Na = ht:state(a.phi, a.omega, a.alpha)["contact.force"]
+        local Nb = ht:state(b.phi, b.omega, b.alpha)["contact.force"]
+        T.ok(Na * Nb <= 0 or math.min(math.abs(Na), math.abs(Nb)) < 1e-2,
+          string.format("%s: N changes sign at event %d (%.4g N to %.4g N)", what, i, Na, Nb))
+        T.eq(evs[i].kind, i % 2 == 1 and "contact_lost" or "contact_regained", what .. ": events alternate")
+      end
+      seen = seen + #evs
+      local j, wrong = 1, 0
+      for i = 1, #h do
+        local t = h[i].t
+        while j <= #evs and evs[j].t <= t do j = j + 1 end
+        local lost = (j - 1) % 2 == 1   -- after an odd number of events
+        local N = h[i]["contact.force"]
+        -- (samples within a microsecond of an event may read either side)
+        local near = (j > 1 and t - evs[j - 1].t < 1e-6) or (j <= #evs and evs[j].t - t < 1e-6)
+        if not near and ((lost and N > 1e-6) or (not lost and N < -1e-6)) then wrong = wrong + 1 end
+      end
+      T.eq(wrong, 0, what .. ": every sample's contact force has the sign the events say")
+    end
+  end
+  T.ok(seen >= 20, "the harmonic cam's runs lose and regain contact (" .. seen .. " events)")
+end
+
 ---------------------------------------------------------------- output spacing
 local ka = train:run{speed = 3000 * rpm, revolutions = 1, step_angle = 0.5 * deg}
 T.eq(#ka, 721, "step_angle = 0.5 deg, kinematic: 721 samples a revolution")
