@@ -1,6 +1,7 @@
 /* l_history.c — time histories of any model: channels, interpolation,
  * extremes, events, CSV. */
 #include <errno.h>
+#include <limits.h>
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
@@ -30,13 +31,20 @@ void cdL_new_history(lua_State *L, int model_idx) {
   lua_setiuservalue(L, -2, 1);
 }
 
-/* h borrows the model of user value 1 (open or closed: h's run held it). */
+/* h borrows the model of user value 1 (open or closed: h's run held it).
+ * Its memory is the kernel's, which Lua's collector does not see: a step of
+ * the collector as if h's bytes had been allocated in Lua, so that a loop of
+ * runs frees the histories it no longer holds at the pace it makes them (a
+ * compliant run's history is about 1 MB: 41 runs in a loop held 41 MB and
+ * faulted in fresh pages for each, a third of the run's processor time). */
 void cdL_set_history(lua_State *L, int idx, cd_history *h) {
   cdL_handle *x = luaL_checkudata(L, idx, CD_HISTORY_MT);
   lua_getiuservalue(L, idx, 1);
   cdL_handle *model = cdL_tohandle(L, -1);
   lua_pop(L, 1);
   cdL_handle_set(x, h, model);
+  size_t kb = h ? cd_history_bytes(h) / 1024 : 0;
+  if (kb > 0) lua_gc(L, LUA_GCSTEP, kb > INT_MAX ? INT_MAX : (int)kb);
 }
 
 /* model:run{...} for any model at index 1 (its type's run): the options
