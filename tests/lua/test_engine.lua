@@ -333,6 +333,20 @@ for _, ends in ipairs{{0.01, 0.02}, {100 * dt, 200 * dt}, {100 * dt + 1e-18, 200
   end
 end
 
+---------------------------------------------------------------- histories dropped in a loop
+-- A history's memory is the kernel's, which Lua's collector does not see: a
+-- run hands it over with a step of the collector as large as its bytes, so a
+-- loop of runs frees the histories it dropped as it goes (before: all 30 of
+-- these compliant runs' histories, some 1 MB each, were still alive at the end)
+do
+  local ctg = train:compliant{}
+  local alive = setmetatable({}, {__mode = "k"})
+  for _ = 1, 30 do alive[ctg:run{speed = 3000 * rpm, revolutions = 2}] = true end
+  local n = 0
+  for _ in pairs(alive) do n = n + 1 end
+  T.ok(n <= 10, "a loop of 30 runs keeps at most 10 of the histories it dropped alive (" .. n .. ")")
+end
+
 ---------------------------------------------------------------- limits
 -- a run that would need more steps than max_steps fails early (well before
 -- its end, so at once), saying what to change
