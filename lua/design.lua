@@ -105,15 +105,15 @@ local function valve_timing(cam, ratio, lash, opts, fname)
   return setmetatable(add_crank(t, four, tdc), Timing)
 end
 
-local function lash_opt(opts, fname)
-  local lash = type(opts) == "table" and opts.lash or 0
+local function lash_opt(opts, fname, default)
+  local lash = type(opts) == "table" and opts.lash or default or 0
   if type(lash) ~= "number" or not (lash >= 0) then fail(fname, "lash must be >= 0 m, at the valve (got %s)", tostring(lash)) end
   return lash
 end
 
 T.Train.__index.timing = function(tr, opts)
   local t = tr:terms()
-  return valve_timing(tr:cam(), t.ratio, lash_opt(opts, "train:timing"), opts, "train:timing")
+  return valve_timing(tr:cam(), t.ratio, lash_opt(opts, "train:timing", tr:params().lash), opts, "train:timing")
 end
 T.Compliant.__index.timing = function(ct, opts)
   if type(opts) == "table" and opts.lash ~= nil then fail("ct:timing", "a compliant train has its own lash (link.lash)") end
@@ -155,6 +155,32 @@ function camdyn.overlap(intake, exhaust, opts)
   local ov = arc_overlap(i.open, i.duration, e.open, e.duration)
   return setmetatable({overlap = i.crank_factor * ov, overlap_cam = ov,
     separation = wrap(i.centre - e.centre), check = i.check, intake = i, exhaust = e}, Overlap)
+end
+
+---------------------------------------------------------------- crank-angle columns
+-- h:csv(path, {"crank", "valve.z", ...}): "crank" is the crank angle of a
+-- four-stroke engine in degrees (°CA, twice the cam's); other names as the
+-- history writes them. Without "crank", the history's own writer.
+local hist_methods = T.History.methods
+local c_csv = hist_methods.csv
+function hist_methods.csv(h, path, names, ...)
+  local wants = false
+  if type(names) == "table" then for _, n in ipairs(names) do if n == "crank" then wants = true end end end
+  if not wants then return c_csv(h, path, names, ...) end   -- (its options and checks: lua/series.lua)
+  local cols, order, units = {t = h:get("t")}, {"t"}, {t = "s"}
+  for _, n in ipairs(names) do
+    if n == "crank" then
+      local phi = h:get("phi")
+      for i, v in ipairs(phi) do phi[i] = 2 * v / deg end
+      cols.crank, units.crank = phi, "deg CA"
+    elseif n ~= "t" then
+      local ok, v = pcall(h.get, h, n)
+      if not ok then internal.raise((tostring(v):gsub("^h:get", "h:csv"))) end
+      cols[n], units[n] = v, h:unit(n)
+    end
+    if n ~= "t" then order[#order + 1] = n end
+  end
+  return camdyn.series{columns = cols, order = order, units = units}:csv(path, names, ...)
 end
 
 ---------------------------------------------------------------- gas force
@@ -243,8 +269,9 @@ function camdyn.gas_force(def)
 end
 
 -- What a story says when the gas force is what takes the tappet off the cam:
--- at the angle and speed where it left, the rigid train's contact force with
--- the gas force is not positive, and without it it would be. nil otherwise.
+-- it pulls the valve open (F < 0) and at the angle and speed where the tappet
+-- left, the rigid train's contact force with the gas force is not positive
+-- (~0: the loss's root), and without it it would be. nil otherwise.
 function internal.gas_lift_note(train, phi, omega, alpha)
   local F = train:gas_force(phi)
   if F == 0 then return nil end
@@ -252,7 +279,8 @@ function internal.gas_lift_note(train, phi, omega, alpha)
   local ok, bare = pcall(function() return train:with{gas_force = 0} end)
   if not ok then return nil end
   local without = bare:state(phi, omega, alpha or 0)["contact.force"]
-  if with <= 0 and without > 0 then
+  -- at the angle of the loss the contact force with the gas force is ~0 (the event's root)
+  if F < 0 and with <= 1e-6 * math.abs(without) and without > 0 then
     return string.format("the gas force is what lifts the tappet off the cam, %s N on the valve, without which " ..
       "the contact force there would be %s N", fmt.num(F, 4), fmt.num(without, 4))
   end
@@ -462,6 +490,7 @@ end
 
 -- the wanted motion's deviation for any run: camdyn.deviation(h, valve)
 function camdyn.deviation(h, valve)
+  if getmetatable(h) ~= T.History then fail("camdyn.deviation", "h must be a run's history (got %s)", type(h)) end
   if getmetatable(valve) ~= T.Cam then fail("camdyn.deviation", "valve must be a cam whose lift is the valve's wanted lift") end
   local phis, zs = h:get("phi"), h:get("valve.z")
   local worst, at = 0, 0

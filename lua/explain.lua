@@ -198,12 +198,20 @@ local function derivation(tr, o)
   -- one instant, by hand
   local phi, w, al = o.phi or 120 * units.deg, o.speed or 3000 * units.rpm, o.alpha or 0
   local y, y1, y2 = tr:cam():eval(phi)
+  -- round-off as 0 (fmt.clean), against each derivative's largest value
+  -- over the turn: at 90 deg an eccentric cam's y'' is e cos(pi/2) = 3e-19 m
+  local sc = {0, 0, 0}
+  for i = 0, 359 do
+    local v = table.pack(tr:cam():eval(i * 2 * math.pi / 360))
+    for j = 1, 3 do if v[j] == v[j] then sc[j] = math.max(sc[j], math.abs(v[j])) end end
+  end
+  y, y1, y2 = fmt.clean(y, sc[1]), fmt.clean(y1, sc[2]), fmt.clean(y2, sc[3])
   local st = tr:state(phi, w, al)
   local F = tr:gas_force(phi)
   local z = k.ratio * y
   local Bh = k.B
   if exact then Bh = k.B_tappet + k.B_valve + k.B_rocker / (1 - (y / l1) ^ 2) end
-  local ydd = y2 * w * w + y1 * al
+  local ydd = fmt.clean(y2 * w * w + y1 * al, sc[3] * w * w + sc[2] * math.abs(al))
   local load = k.G3 - k.ratio * (k.G5 - c * (z + b) - F)
   local N = Bh * ydd + load
   local extra = 0
@@ -258,12 +266,19 @@ local function derivation(tr, o)
   return steps, {N = N, M2 = M2, ydd = ydd}
 end
 
-local function render_text(steps, only)
+-- The text of the steps (or step `only`); with chunks, also each step's own
+-- text (the first with the introduction), for the pager.
+local function render_text(steps, only, chunks)
   local out = {"The paper's derivation with this train's numbers.  φ', φ'': the cam's speed",
     "and acceleration (d/dt); y', y'': dy/dφ, d²y/dφ² of the profile y(φ)."}
   if only then out = {} end
+  local from = 1
   for i, st in ipairs(steps) do
     if only and i ~= only then goto continue end
+    if chunks and i > 1 and not only then
+      chunks[#chunks + 1] = lines_out({table.unpack(out, from)})
+      from = #out + 1
+    end
     if #out > 0 then out[#out + 1] = "" end
     out[#out + 1] = string.format("Step %d of %d: %s%s", i, #steps, st.title,
       st.eqs ~= "" and ("   paper eqs. " .. st.eqs) or "")
@@ -272,6 +287,7 @@ local function render_text(steps, only)
     end
     ::continue::
   end
+  if chunks then chunks[#chunks + 1] = lines_out({table.unpack(out, from)}) end
   return lines_out(out)
 end
 
@@ -349,10 +365,11 @@ function M.explain(tr, opts)
   if opts.file ~= nil and type(opts.file) ~= "string" then
     error("train:explain: file must be a path (got " .. type(opts.file) .. ")", 2)
   end
-  local text
+  local text, steps
+  local chunks = {}
   if opts.steps or only or format == "latex" or opts.phi or opts.speed or opts.alpha then
-    local steps = derivation(tr, opts)
-    text = format == "latex" and render_latex(steps, only) or render_text(steps, only)
+    steps = derivation(tr, opts)
+    text = format == "latex" and render_latex(steps, only) or render_text(steps, only, chunks)
   else
     text = short(tr)
   end
@@ -361,6 +378,13 @@ function M.explain(tr, opts)
     return opts.file
   end
   if opts.text then return text end
+  -- at the REPL, on a terminal: the derivation one step at a time
+  local repl = require("camdyn.repl")
+  if steps and format == "text" and not only and repl.interactive() then
+    return repl.page(text, chunks, function(i)
+      return string.format("step %d of %d: %s", i, #steps, steps[i].title)
+    end)
+  end
   print(text)
 end
 

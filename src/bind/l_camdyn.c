@@ -17,9 +17,13 @@
 #include "embedded.h"
 
 /* internal.interrupt(): raises the kernel's interrupt flag (tests use it);
- * internal.clear_interrupt() lowers it. */
+ * internal.clear_interrupt() lowers it; internal.interrupt_pending() reads it.
+ * The flag, not an error's text, is what tells a Ctrl-C: the program's SIGINT
+ * handler raises it before its hook raises any error, and it stays up until
+ * the call ends or a study that stopped cleanly lowers it (lua/sweep.lua). */
 static int l_interrupt(lua_State *L) { (void)L; cd_interrupt_request(); return 0; }
 static int l_clear_interrupt(lua_State *L) { (void)L; cd_interrupt_clear(); return 0; }
+static int l_interrupt_pending(lua_State *L) { lua_pushboolean(L, cd_interrupt_pending()); return 1; }
 
 /* internal.minimize(f, a, m, b) -> x, f(x): Brent's method (GSL) on a Lua
  * function, from an interior point m with f(m) <= f(a), f(b). For the Lua
@@ -134,9 +138,9 @@ static int l_term_rows(lua_State *L) {
 }
 
 /* internal.wait_key(seconds): waits up to `seconds` (at most 10: it paces
- * animation frames) for a key on a terminal stdin (read without echo, the
- * terminal restored before returning); true if one was pressed. On a
- * non-terminal stdin it just sleeps. */
+ * animation frames and the pager's prompt) for a key on a terminal stdin
+ * (read without echo, the terminal restored before returning); true and the
+ * key's byte if one was pressed. On a non-terminal stdin it just sleeps. */
 static int l_wait_key(lua_State *L) {
   double sec = luaL_checknumber(L, 1);
   if (!(sec >= 0)) sec = 0;
@@ -159,13 +163,13 @@ static int l_wait_key(lua_State *L) {
   FD_SET(0, &fds);
   int r = select(1, &fds, NULL, NULL, &tv);
   int key = 0;
-  if (r > 0) {
-    char c;
-    key = read(0, &c, 1) == 1;
-  }
+  char c = 0;
+  if (r > 0) key = read(0, &c, 1) == 1;
   tcsetattr(0, TCSANOW, &old);
   lua_pushboolean(L, key);
-  return 1;
+  if (!key) return 1;
+  lua_pushlstring(L, &c, 1);
+  return 2;
 }
 
 /* internal.mkdirs(dir) -> true | nil, message: creates dir and its parents
@@ -322,7 +326,8 @@ int cd_luaopen_camdyn(lua_State *L) {
   cdL_open_compliant(L, cd);
   cdL_open_sweep(L, cd);
   static const luaL_Reg internal_fns[] = {
-    {"interrupt", l_interrupt}, {"clear_interrupt", l_clear_interrupt}, {"minimize", l_minimize},
+    {"interrupt", l_interrupt}, {"clear_interrupt", l_clear_interrupt},
+    {"interrupt_pending", l_interrupt_pending}, {"minimize", l_minimize},
     {"isatty", l_isatty}, {"term_columns", l_term_columns}, {"term_rows", l_term_rows},
     {"wait_key", l_wait_key}, {"mkdirs", l_mkdirs}, {"write_atomic", l_write_atomic},
     {"tempfile", l_tempfile}, {NULL, NULL}

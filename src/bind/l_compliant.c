@@ -103,6 +103,7 @@ static int l_compliant(lua_State *L) {
   lua_settop(L, 2);
   cdL_check_keys(L, 2, fn, "", keys);
   cd_compliant_def d = cd_compliant_def_default();
+  d.lash = cd_train_get_def(cdL_checktrain(L, 1))->lash;   /* the rigid train's lash, unless link.lash says */
   read_law(L, 2, fn, "contact", &d.cam, 0, NULL);
   read_law(L, 2, fn, "link", &d.link, 1, &d.lash);
   read_law(L, 2, fn, "seat", &d.seat, 0, NULL);
@@ -128,7 +129,7 @@ static int l_compliant(lua_State *L) {
     lua_pop(L, 1);
   }
   cdL_handle *h = cdL_handle_new(L, CD_COMPLIANT_MT, 2, compliant_free);
-  lua_pushvalue(L, 2);
+  cdL_push_copy(L, 2, "the compliant options");   /* kept apart from the caller's table */
   lua_setiuservalue(L, -2, 1);
   lua_pushvalue(L, 1);
   lua_setiuservalue(L, -2, 2);
@@ -367,10 +368,12 @@ static int ct_terms(lua_State *L) {
   return 1;
 }
 
-/* ct:params(): the options it was built from. */
+/* ct:params(): the options it was built from, a fresh copy each call (a
+ * compliant train is immutable: a change to what a caller got shows nowhere). */
 static int ct_params(lua_State *L) {
   checkct(L, 1);
   lua_getiuservalue(L, 1, 1);
+  cdL_push_copy(L, -1, "the compliant options");
   return 1;
 }
 

@@ -47,12 +47,38 @@ static int sub_table(lua_State *L, int idx, const char *fn, const char *name, co
   return lua_gettop(L);
 }
 
+/* The options as the constructor read them, into a new plain table: each
+ * known key read as lua_getfield reads it (so an options table that answers
+ * through __index is kept whole), the sub-tables rocker and spring likewise
+ * with their own keys; values shared (the cam, a gas-force function). */
+static void push_read_options(lua_State *L, int idx, const char *const keys[], const char *const rocker_keys[],
+                              const char *const spring_keys[]) {
+  idx = lua_absindex(L, idx);
+  lua_newtable(L);
+  int out = lua_gettop(L);
+  for (int i = 0; keys[i]; i++) {
+    lua_getfield(L, idx, keys[i]);
+    const char *const *sub = strcmp(keys[i], "rocker") == 0 ? rocker_keys
+                             : strcmp(keys[i], "spring") == 0 ? spring_keys : NULL;
+    if (sub && lua_istable(L, -1)) {
+      int from = lua_gettop(L);
+      lua_newtable(L);
+      for (int j = 0; sub[j]; j++) {
+        lua_getfield(L, from, sub[j]);
+        lua_setfield(L, -2, sub[j]);
+      }
+      lua_replace(L, from);
+    }
+    lua_setfield(L, out, keys[i]);
+  }
+}
+
 /* camdyn.valvetrain{cam = ..., cam_inertia = I20, tappet_mass = m3,
  *   rocker = {inertia = I40, l1 = .., l2 = ..}, valve_mass = m5,
- *   spring = {stiffness = c, preload = b}, gas_force = F | function(phi), gravity = g} */
+ *   spring = {stiffness = c, preload = b}, gas_force = F | function(phi), gravity = g, lash = l} */
 static int l_valvetrain(lua_State *L) {
   static const char *const keys[] = {"cam", "cam_inertia", "tappet_mass", "rocker", "valve_mass",
-                                     "spring", "gas_force", "gravity", NULL};
+                                     "spring", "gas_force", "gravity", "lash", NULL};
   static const char *const rocker_keys[] = {"inertia", "l1", "l2", "small_angle", NULL};
   static const char *const spring_keys[] = {"stiffness", "preload", NULL};
   const char *fn = "camdyn.valvetrain";
@@ -72,6 +98,7 @@ static int l_valvetrain(lua_State *L) {
   d.tappet_mass = cdL_opt_number(L, 1, fn, "tappet_mass", 0.0, 0);
   d.valve_mass = cdL_opt_number(L, 1, fn, "valve_mass", 0.0, 0);
   d.gravity = cdL_opt_number(L, 1, fn, "gravity", 9.81, 0);
+  d.lash = cdL_opt_number(L, 1, fn, "lash", 0.0, 0);   /* valve lash at the valve, m (issue 23.2) */
   int ri = sub_table(L, 1, fn, "rocker", rocker_keys);
   d.rocker_inertia = sub_number(L, ri, fn, "rocker", "inertia", 0.0, 0);
   d.l1 = sub_number(L, ri, fn, "rocker", "l1", 0.0, 1);
@@ -111,8 +138,12 @@ static int l_valvetrain(lua_State *L) {
   } else if (!lua_isnil(L, -1)) {
     d.gas_force = cdL_opt_number(L, 1, fn, "gas_force", 0.0, 0);
   }
+  /* the options as they were read: a copy, so changing the caller's table
+     later changes nothing here */
+  push_read_options(L, 1, keys, rocker_keys, spring_keys);
+  int opts = lua_gettop(L);
   cdL_handle *t = cdL_handle_new(L, CD_TRAIN_MT, 2, train_free);
-  lua_pushvalue(L, 1);
+  lua_pushvalue(L, opts);
   lua_setiuservalue(L, -2, 1);
   lua_pushvalue(L, cam_idx);
   lua_setiuservalue(L, -2, 2);
@@ -203,13 +234,17 @@ void cdL_read_run_model(lua_State *L, int idx, const char *fn, cd_run_def *out, 
                         int speed_integrates) {
   static const char *const keys[] = {"speed", "revolutions", "t_end", "step", "step_angle", "torque", "omega0",
                                      "phi0", "rtol", "atol", "method", "h", "max_samples", "max_steps",
-                                     "max_bytes", NULL};
+                                     "max_bytes", "crank_speed", NULL};
   idx = lua_absindex(L, idx);
   if (!lua_istable(L, idx)) cdL_error(L, fn, "run options must be a table such as {speed = 3000*rpm} (got %s)",
                                       luaL_typename(L, idx));
   cdL_check_keys(L, idx, fn, "", keys);
   cd_run_def r = cd_run_def_default();
-  int has_speed = opt_present(L, idx, "speed"), has_torque = opt_present(L, idx, "torque");
+  /* crank_speed: the engine's speed, the cam turning at half of it (a four-stroke engine, issue 23.2) */
+  int has_crank = opt_present(L, idx, "crank_speed");
+  if (has_crank && opt_present(L, idx, "speed"))
+    cdL_error(L, fn, "give speed (the cam's) or crank_speed (the engine's, twice the cam's), not both");
+  int has_speed = opt_present(L, idx, "speed") || has_crank, has_torque = opt_present(L, idx, "torque");
   if (has_speed == has_torque)
     cdL_error(L, fn, has_speed ? "give speed (kinematic drive) or torque (dynamic drive), not both"
                                       : "give speed = omega (kinematic drive) or torque = M (dynamic drive)");
@@ -234,8 +269,14 @@ void cdL_read_run_model(lua_State *L, int idx, const char *fn, cd_run_def *out, 
   cb->errref = LUA_NOREF;
   if (has_speed) {
     r.drive = CD_DRIVE_SPEED;
-    r.speed = cdL_opt_number(L, idx, fn, "speed", 0, 1);
-    if (!(r.speed > 0)) cdL_error(L, fn, "speed must be > 0 rad/s (got %f)", r.speed);
+    if (has_crank) {
+      double wc = cdL_opt_number(L, idx, fn, "crank_speed", 0, 1);
+      if (!(wc > 0)) cdL_error(L, fn, "crank_speed must be > 0 rad/s (got %f)", wc);
+      r.speed = 0.5 * wc;
+    } else {
+      r.speed = cdL_opt_number(L, idx, fn, "speed", 0, 1);
+      if (!(r.speed > 0)) cdL_error(L, fn, "speed must be > 0 rad/s (got %f)", r.speed);
+    }
     static const char *const dyn_only[] = {"omega0", "rtol", "atol", "method", "h", "max_steps", NULL};
     /* the rigid model's motion under a prescribed speed is exact from the cam;
        a model that integrates it takes the integrator's options (not omega0) */
@@ -365,9 +406,13 @@ static int train_gas_force(lua_State *L) {
   return 1;
 }
 
+/* train:params(): the options it was built from, as a fresh copy each call:
+ * a train is immutable, so what a caller changes in the table it got shows
+ * nowhere else (not in later calls, nor in train:with). */
 static int train_params(lua_State *L) {
   cdL_checktrain(L, 1);
   lua_getiuservalue(L, 1, 1);
+  cdL_push_copy(L, -1, "the train's options");
   return 1;
 }
 

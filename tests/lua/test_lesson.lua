@@ -104,6 +104,70 @@ local function check_steps(name, def, out, lines, meta)
   end
 end
 
+-- a value that is a function of what the student built: evaluated in the
+-- world the lesson's own commands build (its setup and the earlier steps'
+-- proposed commands, as a resumed lesson replays them)
+local function world(def, upto)
+  local G = setmetatable({}, {__index = function(_, k) local v = rawget(_G, k) if v == nil then v = lesson.helpers[k] end return v end})
+  if def.setup then assert(load(def.setup, "=setup", "t", G))() end
+  for i = 1, upto - 1 do
+    local st = def.steps[i]
+    -- (not a plot's, nor one that writes a file: this runs in the test's own folder)
+    if st.try and not (type(st.check) == "table" and st.check.plot) and not st.try:find("file%s*=") then
+      local f = load("return " .. st.try, "=try", "t", G) or load(st.try, "=try", "t", G)
+      local p, w = print, io.write
+      print, io.write = function() end, function() end
+      pcall(f)
+      print, io.write = p, w
+    end
+  end
+  return G
+end
+
+---------------------------------------------------------------- the lessons' numbers
+-- A lesson's check value (lessons/*.lua, check = {value, tol}) is a regression
+-- value: the number a build printed when the lesson was written; a lesson that
+-- plays through above says camdyn still prints it, not that it is right. Those
+-- with a closed form are held to it here, within the lesson's own tolerance
+-- (the paper's train: e = 5 mm, k = l2/l1 = 1.5, c = 30 kN/m, b = 8 mm). The
+-- compliant lesson's float speed, seating velocity and drop rebound have none
+-- and stay regression values (test_compliant*.lua checks their physics).
+do
+  local U = camdyn.units
+  local e, kk, c, b, g = 5 * U.mm, 1.5, 30e3, 8 * U.mm, 9.81
+  local B = 0.08 + 4e-5 / 0.03 ^ 2 + 0.1 * kk ^ 2
+  local w3 = 3000 * U.rpm
+  local function C0(cs) return 0.08 * g - kk * 0.1 * g + kk * cs * (kk * e + b) end
+  local function jump(cs) return math.sqrt((C0(cs) + kk ^ 2 * cs * e) / (B * e)) / U.rpm end
+  local truth = {
+    {"basics", "h:max(\"valve.z\")", 2 * kk * e / U.mm},                    -- the valve's lift, mm
+    {"basics", "h:max(\"spring.force\")", c * (2 * kk * e + b)},            -- the spring at full lift
+    {"basics", "h:min(\"contact.force\")", B * e * w3 ^ 2 - kk ^ 2 * c * e + C0(c)},   -- N at phi = 0
+    {"basics", "train:jump_speed()", jump(c)},
+    {"basics", "soft:jump_speed()", jump(15e3)},
+    {"derivation", "0.080 + 4.0e-5", B},
+    {"derivation", "0.225 / 0.3494", 0.1 * kk ^ 2 / B},
+    {"derivation", "0.3494*(-5*mm)", -B * e * w3 ^ 2 + kk ^ 2 * c * e + C0(c)},   -- N at phi = pi
+    {"derivation", "train:state(180*deg", -B * e * w3 ^ 2 + kk ^ 2 * c * e + C0(c)},
+    {"derivation", "math.sqrt(", jump(c)},
+    {"derivation", "train:jump_speed()", jump(c)},
+    {"laws", "cyc:svaj", 2 * math.pi * 8 * U.mm / (110 * U.deg) ^ 2 * w3 ^ 2},   -- cycloidal: 2 pi h w^2 / beta^2
+    {"float", "0.1244 + 0.100", B},
+  }
+  for _, tr in ipairs(truth) do
+    local def, found = lesson.load(tr[1]), false
+    for i, st in ipairs(def.steps) do
+      if st.try and st.try:find(tr[2], 1, true) and type(st.check) == "table" and st.check.value then
+        found = true
+        local v = st.check.value
+        if type(v) == "function" then v = v(world(def, i)) end
+        T.near(v, tr[3], st.check.tol, string.format("%s step %d (%s): the lesson's number is the closed form's", tr[1], i, st.try))
+      end
+    end
+    T.ok(found, tr[1] .. ": a step checking " .. tr[2] .. " (renamed? update this table)")
+  end
+end
+
 ---------------------------------------------------------------- each lesson
 
 local names = lesson.names()
@@ -112,11 +176,24 @@ T.eq(names[1], "basics", "the first lesson is basics")
 
 for _, name in ipairs(names) do
   local def = lesson.load(name)
-  -- the texts fit an 80-column terminal (with the two-space indent)
+  -- the texts fit an 80-column terminal (with the two-space indent), as
+  -- the student sees them (filled in from the lesson's own commands' world)
+  local G = world(def, 1)
   for i, st in ipairs(def.steps) do
     for _, field in ipairs{"text", "ok"} do
       if st[field] then
-        for line in (lesson.dedent(st[field]) .. "\n"):gmatch("(.-)\n") do
+        if field == "ok" and st.try then G = world(def, i + 1) end
+        local shown = lesson.render(st[field], G)
+        if type(st[field]) == "string" then
+          for expr in st[field]:gmatch("{{(.-)}}") do
+            local f = load("return " .. expr, "=lesson text", "t", G)
+            local ok, v = false, nil
+            if f then ok, v = pcall(f) end
+            T.ok(ok and v ~= nil, string.format("%s step %d %s: {{%s}} fills in (%s)", name, i, field, expr, tostring(v)))
+          end
+        end
+        T.ok(shown ~= "", string.format("%s step %d %s is text", name, i, field))
+        for line in (lesson.dedent(shown) .. "\n"):gmatch("(.-)\n") do
           T.ok(utf8.len(line) <= 76, string.format("%s step %d %s fits 80 columns: %s", name, i, field, line))
         end
       end
@@ -225,6 +302,100 @@ do
   check_steps("springs", def, out, lines, meta)
   local out2 = play("-i", {"lesson.list()"}, state)
   T.ok(out2:find("springs%s+" .. def.title:sub(1, 20):gsub("%p", "%%%0") .. "[^\n]*done"), "a lesson file appears in the list\n" .. out2)
+end
+
+---------------------------------------------------------------- damaged progress, names that are not UTF-8
+
+-- issue 20.12: a damaged progress file (a 20-digit number, a cut line, junk)
+-- is read leniently: the bad lines are skipped and reported once, the rest
+-- kept; lesson.list() and lesson starts work, and the next save drops them.
+do
+  local state = tmp .. "/state-damaged"
+  T.ok(internal.mkdirs(state .. "/camdyn"), "state folder")
+  local f = io.open(state .. "/camdyn/lessons", "w")
+  f:write("basics\t99999999999999999999\t16\topen\t1700000000\t\n",
+    "laws\t3\t99999999999999999999\topen\t1700000000\t\n",
+    "derivation\t2\t11\topen\t1700000000\t\n",
+    "float\t2\t17\topen\t99999999999999999999\t\n",
+    "garbage line\n", "basi")
+  f:close()
+  local out = play("-i", {"lesson.list()", "lesson.list()"}, state)
+  T.ok(not out:find("lua/lesson.lua", 1, true) and not out:find("error", 1, true), "no error\n" .. out)
+  T.ok(out:find("derivation%s+Derivation[^\n]*at step 2 of 11"), "the good line is kept\n" .. out)
+  T.ok(out:find("basics%s+First steps[^\n]*not started"), "the damaged one is skipped\n" .. out)
+  local _, reports = out:gsub("lesson progress: lines 1, 2, 4, 5, 6 of [^\n]* are damaged and skipped", "")
+  T.eq(reports, 1, "reported once, with the lines\n" .. out)
+  local out2 = play("--lesson basics", {"", "train", "lesson.stop()"}, state)
+  T.ok(out2:find("basics · step 1 of 16", 1, true) and out2:find("Stopped at step 3 of 16", 1, true),
+    "a lesson starts and saves\n" .. out2)
+  local g = io.open(state .. "/camdyn/lessons")
+  local saved = g:read("a")
+  g:close()
+  T.ok(saved:find("^basics\t3\t16\topen\t%d+\t\nderivation\t2\t11\topen\t1700000000\t\n$"),
+    "the next save writes only good lines: " .. saved)
+  T.eq(internal.lesson.read_progress == nil, false, "read_progress is there for tests")
+end
+
+-- issue 20.13: a teacher's lesson whose title is not UTF-8, in a file whose
+-- name is not UTF-8: it starts, lesson.list() lists it, no error points into lua/
+do
+  local state = tmp .. "/state-latin1"
+  local name = "le\xe7on.lua"   -- "leçon" in Latin-1
+  local f = io.open(tmp .. "/work/" .. name, "w")
+  f:write('return {title = "Une le\xe7on de ressorts", steps = {{text = "Deux et deux ?", try = "2 + 2", '
+    .. 'check = {value = 4, tol = 0}}}}\n')
+  f:close()
+  local out = play("-i", {"lesson('le\\231on.lua')", "lesson.list()", "2 + 2", "lesson.list()"}, state)
+  T.ok(not out:find("lua/lesson.lua", 1, true) and not out:find("error", 1, true), "no error\n" .. out)
+  T.ok(out:find("camdyn lesson: Une le?on de ressorts", 1, true), "the title shown, its bad byte as ?\n" .. out)
+  T.ok(out:find("le?on · step 1 of 1", 1, true), "the lesson's name too\n" .. out)
+  T.ok(out:find("le%?on%s+Une le%?on de ressorts[^\n]*now: step 1 of 1"), "lesson.list() lists it\n" .. out)
+  T.ok(out:find("le?on · done", 1, true), "and it can be finished\n" .. out)
+  T.ok(out:find("le%?on%s+Une le%?on de ressorts[^\n]*done"), "the list says so\n" .. out)
+end
+
+---------------------------------------------------------------- what the student ran (issue 19.15)
+
+-- basics run at 4000 rpm instead of 3000: the later steps say 4000 and check
+-- the student's own run against the contact force's closed form at 4000 rpm
+do
+  local def = lesson.load("basics")
+  local lines = {}
+  for i = 1, 11 do
+    local st = def.steps[i]
+    local cmd = st.try or ""
+    if i == 6 then cmd = "h = train:run{speed = 4000*rpm, revolutions = 2}" end
+    lines[#lines + 1] = cmd
+  end
+  local out = play("--lesson basics", lines, tmp .. "/state-4000")
+  T.ok(out:find("note: You ran at 4000 rpm, not 3000: the steps below use your run.", 1, true), "step 6 notes it\n" .. out)
+  T.ok(out:find("keeps the tappet on the cam at 4000 rpm.", 1, true), "step 7 says 4000 rpm\n" .. out)
+  T.ok(not out:find("at 3000 rpm", 1, true), "nothing says 3000 rpm\n" .. out)
+  T.ok(out:find("smallest value in your run h\n  (at 4000 rpm)", 1, true), "step 11 asks about 4000 rpm\n" .. out)
+  -- N(0) = B e w^2 - k^2 c e + m3 g - k m5 g + k c (k e + b) = 665.9 N at 4000 rpm
+  local U = camdyn.units
+  local B, e, kk, c, b, g = 0.08 + 4e-5 / 0.03 ^ 2 + 0.1 * 1.5 ^ 2, 5 * U.mm, 1.5, 30e3, 8 * U.mm, 9.81
+  local w = 4000 * U.rpm
+  local N = B * e * w ^ 2 - kk ^ 2 * c * e + 0.08 * g - kk * 0.1 * g + kk * c * (kk * e + b)
+  T.near(N, 665.9, 0.05, "the closed form")
+  local seg = out:match("> h:min%(\"contact.force\"%)\n(.-)\n> ") or out:match("> h:min%(\"contact.force\"%)\n(.*)$") or ""
+  T.ok(seg:find("✓ About 666 N, at φ = 0°", 1, true), "the student's answer is right for their run:\n" .. seg)
+end
+
+-- the float lesson takes a train of the student's own (a soft link): it says
+-- the lesson's numbers will differ, then reads and checks the student's train
+do
+  local lines = {"", "ct = train:compliant{link = {stiffness = 1e6}}", "ct", "0.1244 + 0.100 * 1.5^2", "ct:float_speed{} / rpm"}
+  local out = play("--lesson float", lines, tmp .. "/state-soft")
+  T.ok(out:find("note: You gave ct options of your own: the numbers this lesson quotes are", 1, true),
+    "step 2 says the numbers will differ\n" .. out)
+  T.ok(out:find("100 g valve on a 1e6 N/m link", 1, true) and out:find("505.2", 1, true),
+    "step 3 reads the student's train: its link and its valve-open mode (505 Hz)\n" .. out)
+  local fs = out:match("> ct:float_speed{} / rpm\n([%d.]+)\n")
+  T.ok(fs ~= nil, "the student's float speed printed\n" .. out)
+  local seg = out:match("> ct:float_speed{} / rpm\n(.*)$") or ""
+  T.ok(seg:find("✓", 1, true) and not seg:find("✗", 1, true), "and accepted for their train\n" .. seg)
+  T.ok(fs and math.abs(tonumber(fs) - 6614.7) > 100, "it is not the default's 6614.7 rpm: " .. tostring(fs))
 end
 
 os.execute("rm -rf " .. q(tmp))

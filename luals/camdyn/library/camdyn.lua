@@ -377,6 +377,7 @@ function camdyn.deviation(h, valve) end
 ---@field spring camdyn.SpringOptions
 ---@field gas_force? number|fun(phi: number): number F on the valve, a number or a function of the cam angle [N]
 ---@field gravity? number g, default 9.81 [m/s²]
+---@field lash? number valve lash at the valve: its lift is max(0, (l2/l1) y − lash), default 0 [m]
 
 ---The paper's one-degree-of-freedom cam–tappet–rocker–valve mechanism.
 ---@param opts camdyn.ValvetrainOptions
@@ -391,6 +392,7 @@ function camdyn.valvetrain(opts) end
 
 ---@class (exact) camdyn.RunOptions
 ---@field speed? number kinematic drive: the cam's constant speed [rad/s]
+---@field crank_speed? number kinematic drive by the engine's speed: the cam turns at half of it (four-stroke) [rad/s]
 ---@field revolutions? number the run's length in revolutions of the cam [rev]
 ---@field t_end? number the run's length [s]
 ---@field torque? number|camdyn.Motor|fun(t: number, phi: number, omega: number): number dynamic drive: the torque on the cam shaft [N m]
@@ -783,11 +785,15 @@ function History:ranges() end
 ---@return camdyn.History
 function History:slice(t0, t1) end
 
+---@class (exact) camdyn.CsvOptions
+---@field units? table<string|integer, string> a channel's unit in the file, as a study's (`{["valve.z"] = "mm", phi = "deg"}`), or units for every channel of their kind (`{"mm", "deg"}`)
+
 ---Writes channels (all, or those named) as CSV with a `name [unit]` header, atomically; returns the path.
 ---@param path string
 ---@param names? camdyn.Channel[]
+---@param opts? camdyn.CsvOptions
 ---@return string path
-function History:csv(path, names) end
+function History:csv(path, names, opts) end
 
 ---@class (exact) camdyn.PlotOptions
 ---@field [integer] camdyn.Channel|camdyn.Channel[] a panel: a channel, or channels sharing it
@@ -966,8 +972,9 @@ function Series:plot(spec, ...) end
 ---Writes the channels as CSV with a `name [unit]` header, atomically; returns the path.
 ---@param path string
 ---@param names? string[]
+---@param opts? camdyn.CsvOptions
 ---@return string path
-function Series:csv(path, names) end
+function Series:csv(path, names, opts) end
 
 ---------------------------------------------------------------- studies
 
