@@ -71,7 +71,7 @@ typedef struct engine {
   double *yl, *fl;       /* an event's left limit */
   double *gp, *gs;       /* events at the start and end of the piece being scanned */
   double *kring;         /* rk8pd: the rates of GSL's last NSTAGE calls (ring), or NULL */
-  double *kg;            /* the events at those calls (ode->stage_events), or NULL */
+  double *kg;            /* the events at those calls (ode->rhs_events), or NULL */
   double ktime[NSTAGE];  /* their times */
   int kpos;              /* the oldest */
   int stages_ok;         /* the last step's calls were its rk8pd stages (stage_rates) */
@@ -84,6 +84,7 @@ typedef struct engine {
   double order;          /* the method's */
   double h;              /* the next step to try, s */
   double hcap;           /* the longest step dense output allows, s */
+  double prev_ratio, prev_h; /* the last accepted step's interpolation error (/ tolerance) and length (0: none) */
   double hfloor;         /* steps may not shrink below this, s */
   /* the output grid */
   size_t nsamp, next;    /* samples, and the next to emit */
@@ -111,21 +112,31 @@ static int eval_rhs(engine *E, double t, const double *y, double *f) {
 /* The right-hand side as GSL calls it. For rk8pd its calls are the stages
  * of the step it takes: the last 13 are kept (times and rates), so the
  * step's f' at both ends comes from them (stage_rates); with
- * ode->stage_events also the events there, which screen the step for a
- * change of sign (events_possible). This runs some fourteen times a step:
- * a plain loop and a compare, no memcpy or division. */
+ * ode->rhs_events also the events there, from the same call, which screen
+ * the step for a change of sign (events_possible). This runs some fourteen
+ * times a step: one call of the model, a plain loop and a compare, no
+ * division. */
 static int gsl_rhs(double t, const double y[], double f[], void *p) {
   engine *E = p;
-  if (eval_rhs(E, t, y, f)) return GSL_EBADFUNC;
-  if (E->kring) {
-    int pos = E->kpos, n = E->n;
-    double *dst = E->kring + (size_t)pos * (size_t)n;
-    if (n <= 4) for (int k = 0; k < n; k++) dst[k] = f[k];
-    else memcpy(dst, f, sizeof(double) * (size_t)n);
-    E->ktime[pos] = t;
-    if (E->kg) E->ode->events(t, y, f, E->kg + (size_t)pos * (size_t)E->ne, E->ode->ctx);
-    E->kpos = pos + 1 == NSTAGE ? 0 : pos + 1;
+  const cd_ode *ode = E->ode;
+  if (!E->kring) return eval_rhs(E, t, y, f) ? GSL_EBADFUNC : GSL_SUCCESS;
+  int pos = E->kpos, n = E->n;
+  E->evals++;
+  int st = E->kg ? ode->rhs_events(t, y, f, E->kg + (size_t)pos * (size_t)E->ne, ode->ctx)
+                 : ode->rhs(t, y, f, ode->ctx);
+  if (st) {
+    E->rhs_status = st;
+    return GSL_EBADFUNC;
   }
+  double *dst = E->kring + (size_t)pos * (size_t)n;
+  if (n == 2) {   /* the rigid model: two moves */
+    dst[0] = f[0];
+    dst[1] = f[1];
+  } else {
+    memcpy(dst, f, sizeof(double) * (size_t)n);
+  }
+  E->ktime[pos] = t;
+  E->kpos = pos + 1 == NSTAGE ? 0 : pos + 1;
   return GSL_SUCCESS;
 }
 
@@ -241,8 +252,14 @@ static int stage_rates(engine *E) {
   E->stages_ok = 0;
   if (!E->kring) return 0;
   double h = E->hstep, tol = 8.0 * DBL_EPSILON * fmax(fabs(E->ta), fabs(E->tb)) + 4.0 * DBL_EPSILON * h;
-  int slot = E->kpos;   /* the oldest call: the stage at c_2 */
-  for (int m = 0; m < NSTAGE; m++, slot = slot + 1 == NSTAGE ? 0 : slot + 1) {
+  /* the oldest call (the stage at c_2), one between and the last two: GSL
+     calls the stages in order, so a ring that holds another step's calls, or
+     another stepper's, misses one of these four */
+  static const int check[4] = {0, 6, NSTAGE - 2, NSTAGE - 1};
+  int slot;
+  for (int j = 0; j < 4; j++) {
+    int m = check[j];
+    slot = E->kpos + m >= NSTAGE ? E->kpos + m - NSTAGE : E->kpos + m;
     double want = m + 1 < NSTAGE ? E->ta + rk8pd_c[m] * h : E->tb;
     if (!(fabs(E->ktime[slot] - want) <= tol)) return 0;
   }
@@ -523,7 +540,7 @@ static int engine_open(engine *E, const cd_ode *ode, const cd_engine_def *d, cd_
   E->gs = m; m += ng;            /* at its end */
   if (d->method == CD_METHOD_RK8PD) E->kring = m;
   m += NSTAGE * (size_t)n;
-  if (d->method == CD_METHOD_RK8PD && ode->stage_events && ne > 0) E->kg = m;
+  if (d->method == CD_METHOD_RK8PD && ode->rhs_events && ne > 0) E->kg = m;
   m += NSTAGE * ng;
   E->burst = m;
 
@@ -677,7 +694,19 @@ static int dense_output(engine *E, int capped, int *retake, cd_engine_stats *st,
   if (E->fixed) return CD_OK;
   double ratio;
   if (interp_error(E, &ratio)) return model_failure(E, err, E->tb);
-  double grow = ratio > 0 ? 0.8 * pow(ratio, -1.0 / 6.0) : 5.0;
+  /* the next step's cap from this step's estimate, or from the last
+     accepted one's scaled to this step's length (error ~ h^6) where that
+     says more: one estimate at a single point is noisy (on the paper's run
+     a step 1.26 times its predecessor met 77 times its error), and the
+     larger of two keeps a chance low one from letting the step grow into a
+     rejection */
+  double pred = ratio;
+  if (E->prev_h > 0.0) {
+    double q = E->hstep / E->prev_h, q6 = q * q * q;
+    q6 *= q6;
+    if (E->prev_ratio * q6 > pred) pred = E->prev_ratio * q6;
+  }
+  double grow = pred > 0 ? 0.8 * pow(pred, -1.0 / 6.0) : 5.0;
   if (!(grow <= 5.0)) grow = 5.0;
   if (grow < 0.2) grow = 0.2;
   E->hcap = E->hstep * grow;
@@ -691,6 +720,8 @@ static int dense_output(engine *E, int capped, int *retake, cd_engine_stats *st,
     *retake = 1;
     return CD_OK;
   }
+  E->prev_ratio = ratio;
+  E->prev_h = E->hstep;
   if (E->multistep) {
     E->h = E->hnow;
     return CD_OK;
@@ -728,7 +759,7 @@ static int probe_events(engine *E, double tj, int exact, double *g, cd_error *er
   return CD_OK;
 }
 
-/* The screen from rk8pd's stages (ode->stage_events): event k at the step's
+/* The screen from rk8pd's stages (ode->rhs_events): event k at the step's
  * start, its end and the 12 stage states between (at t0 + c_i h, c_i from
  * 1/18 to 0.92, no gap wider than 0.28 h). The stage states are not on the
  * solution, but close: on the paper's run their event values stay within
@@ -950,6 +981,7 @@ static int start_at(engine *E, double t, cd_engine_stats *st, cd_error *err) {
   /* rk8pd takes f' at the start from the step's stages; the others by
      differences, ahead of the restart (behind it the rates may be others) */
   E->pa_known = 0;
+  E->prev_h = 0.0;   /* behind a restart the last step says nothing */
   if (!E->kring) {
     if (rate_of_rates(E, t, E->ya, E->fa, E->h, E->pa, 1)) return model_failure(E, err, t);
     E->pa_known = 1;

@@ -7,18 +7,22 @@
  * at an event, and receives the output points.
  *
  * Dense output. Each accepted step [t0, t1] is interpolated by the quintic
- * Hermite polynomial through y, y' = f and y'' = df/dt at both ends (df/dt by
- * a directional difference of f along the step). Its accuracy is checked
- * a fifth into the step, where its error's slope is 86% of its largest (at
- * u = 0.28) and far from the middle, where it vanishes: the defect
- * p' - f(t, p) there estimates the interpolation error, and a step whose
- * interpolant misses the tolerance is taken again, shorter. So samples are as
- * accurate as the integration, wherever they fall, and their number does not
- * set the number of steps.
+ * Hermite polynomial through y, y' = f and y'' = df/dt at both ends (for
+ * rk8pd df/dt from the step's own stages, otherwise by a directional
+ * difference of f along the step). Its accuracy is checked at u = 0.8 of
+ * the step, where its error's slope is 86% of its largest and far from the
+ * middle, where it vanishes: the defect p' - f(t, p) there estimates the
+ * interpolation error, and a step whose interpolant misses the tolerance is
+ * taken again, shorter; the next step is capped from the larger of this
+ * step's estimate and the last one's. So samples are as accurate as the
+ * integration, wherever they fall, and their number does not set the number
+ * of steps.
  *
  * Events. After each step the event functions are evaluated at its quarters
- * (on the interpolant) and at its end; the first sign change (in the event's direction)
- * is located by Brent's method on the interpolant. The model then continues
+ * (on the interpolant) and at its end, unless the model gives them with its
+ * rates and their values at the step's stages keep clear of zero; the first
+ * sign change (in the event's direction) is located by Brent's method on the
+ * interpolant. The model then continues
  * (it only records the event), restarts (its mode or state changed: the
  * engine stops the step there, records the left and right limits as output
  * points, and starts the integration afresh) or stops the run.
@@ -55,12 +59,12 @@ typedef struct cd_ode {
      (the model's other components are not meaningful there) */
   const int *probe_state;
   int nprobe_state;
-  /* 1: events() at the state of the last rhs() call costs next to nothing
-     (the model keeps what its rhs found there, as the rigid model keeps the
-     contact force): the engine then reads the events at each of rk8pd's
-     stages, and a step whose stage values all keep clear of zero is not
-     scanned further (see events_possible in cd_engine.c) */
-  int stage_events;
+  /* optional: the right-hand side and the events at the same state from one
+     call, for a model whose events come free with its rates (the rigid
+     model's contact force): the engine then reads the events at each of
+     rk8pd's stages, and a step whose stage values all keep clear of zero is
+     not scanned further (see events_possible in cd_engine.c) */
+  int (*rhs_events)(double t, const double *y, double *f, double *g, void *ctx);
   /* at event k (dir = +1 rising, -1 falling) located at t: may change y and
      the model's mode; returns a cd_event_action or a negative cd_status */
   int (*on_event)(int k, int dir, double t, double *y, const double *f, void *ctx);
