@@ -81,15 +81,19 @@ function Result:plot(opts)
   return self:series():plot(spec)
 end
 
+-- result:csv(path): every evaluation as a row, through the one file writer
+-- every other CSV uses (a link written through, a FIFO or device in place,
+-- never replaced: issue 20.2), fields quoted as a study's CSV quotes them.
 function Result:csv(path)
+  if type(path) ~= "string" or path == "" then internal.raise("result:csv: path must be a file name") end
   local names = {"eval"}
   for _, n in ipairs(self.names) do names[#names + 1] = n end
   names[#names + 1] = "f"
   for _, c in ipairs(self.constraints) do names[#names + 1] = c.text end
   names[#names + 1] = "feasible"
   names[#names + 1] = "error"
+  local q = internal.csv_field
   local lines = {}
-  local function q(s) s = tostring(s) if s:find('[,"]') then s = '"' .. s:gsub('"', '""') .. '"' end return s end
   local head = {}
   for i, n in ipairs(names) do head[i] = q(n) end
   lines[1] = table.concat(head, ",")
@@ -99,15 +103,10 @@ function Result:csv(path)
     row[#row + 1] = e.f and string.format("%.12g", e.f) or ""
     for k = 1, #self.constraints do row[#row + 1] = e.values and e.values[k] and string.format("%.12g", e.values[k]) or "" end
     row[#row + 1] = e.feasible and "1" or "0"
-    row[#row + 1] = e.error and q(e.error) or ""
+    row[#row + 1] = e.error and q(tostring(e.error)) or ""
     lines[#lines + 1] = table.concat(row, ",")
   end
-  local f, err = io.open(path .. ".tmp", "w")
-  if not f then fail("cannot write %s: %s", path, tostring(err)) end
-  f:write(table.concat(lines, "\n"), "\n")
-  f:close()
-  local ok, e2 = os.rename(path .. ".tmp", path)
-  if not ok then os.remove(path .. ".tmp") fail("cannot write %s: %s", path, tostring(e2)) end
+  require("camdyn.plot").write_atomic(path, table.concat(lines, "\n") .. "\n", "result:csv")
   return path
 end
 

@@ -726,6 +726,7 @@ internal.types.SweepResult = Results
 internal.sweep_unit_factor = M.unit_factor
 internal.is_interrupt = is_interrupt   -- for the other loops over runs (optimize.lua)
 internal.sweep_csv_text = csv_text
+internal.csv_field = csv_field   -- one quoting for every CSV of rows (optimize.lua)
 internal.sweep_parse_shard = function(spec, source) M.parse_shard(spec, source or "camdyn --shard") end
 
 return M

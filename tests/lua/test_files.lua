@@ -20,6 +20,8 @@ local tr = camdyn.valvetrain{cam = cam, cam_inertia = 1e-3, tappet_mass = 0.05, 
   rocker = {l1 = 30 * mm, l2 = 45 * mm}, spring = {stiffness = 2e4}}
 local h = tr:run{speed = 100}
 local series = cam:svaj{speed = 100, samples = 16}
+local best = camdyn.optimize{vary = {x = {0, 1}}, minimize = function(p) return (p.x - 0.25)^2 end,
+  max_evals = 8, progress = false}
 local res = camdyn.sweep{model = tr, vary = {speed = {50, 100}}, run = function(p) return {speed = p.speed} end,
   measure = {"max:valve.z"}}
 
@@ -29,6 +31,9 @@ local writers = {
   {"cam:write_profile", function(p) return cam:write_profile(p, 16) end},
   {"series:csv", function(p) return series:csv(p) end},
   {"res:csv", function(p) return res:csv(p) end},
+  -- camdyn.optimize's result wrote its own <path>.tmp and renamed it over a
+  -- link, a FIFO or a device (20.2 again), its errors naming camdyn.optimize
+  {"result:csv", function(p) return best:csv(p) end},
 }
 
 ---------------------------------------------------------------- 14.14
